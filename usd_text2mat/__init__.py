@@ -1,0 +1,69 @@
+"""usd_text2mat: plain-language material descriptions -> physically based UsdShade materials.
+
+The public API, by pipeline stage (heavy modules load on first use, so ``import usd_text2mat`` is cheap)::
+
+    # parameters
+    MaterialParams, MaterialPrediction
+    # text -> material
+    predict(prompts, predictor=None) -> list[MaterialPrediction]
+    # authoring on a Usd.Stage you own
+    define_look(stage, prediction) -> UsdShade.Material
+    bind_material(stage, prim_path, material) -> list[Binding]
+    assign(stage, {prim_path: prompt}) -> AssignResult
+    # checking
+    validate_stage(stage) -> list[Finding]
+    # errors
+    Text2MatError (and subclasses in usd_text2mat.errors)
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "__version__",
+    # parameters
+    "MaterialParams",
+    "MaterialPrediction",
+    # text -> material
+    "predict",
+    # authoring
+    "define_look",
+    "bind_material",
+    "assign",
+    "author_looks",
+    # checking
+    "validate_stage",
+    # errors
+    "Text2MatError",
+]
+
+_LAZY = {
+    "MaterialParams": "params",
+    "MaterialPrediction": "params",
+    "predict": "predict",
+    "define_look": "author",
+    "bind_material": "author",
+    "assign": "pipeline",
+    "author_looks": "pipeline",
+    "validate_stage": "validate",
+    "Text2MatError": "errors",
+}
+
+if TYPE_CHECKING:
+    from .author import bind_material, define_look
+    from .errors import Text2MatError
+    from .params import MaterialParams, MaterialPrediction
+    from .pipeline import assign, author_looks
+    from .predict import predict
+    from .validate import validate_stage
+
+
+def __getattr__(name: str) -> Any:
+    if name in _LAZY:
+        import importlib
+
+        return getattr(importlib.import_module(f".{_LAZY[name]}", __name__), name)
+    raise AttributeError(f"module 'usd_text2mat' has no attribute {name!r}")

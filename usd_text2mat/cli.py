@@ -1,0 +1,341 @@
+"""``usd-text2mat`` command line. Thin: parse arguments, call the API, print, map errors to exit codes.
+
+Data goes to stdout (``--json`` for pipelines), diagnostics to stderr. Errors print one line,
+``Error: ...``, and exit with the code documented in ``docs/errors.md`` (``--debug`` shows tracebacks).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import traceback
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import Any, NoReturn
+
+from . import __version__
+from .errors import EXIT_CODES, InputError, OutputError, Text2MatError
+
+__all__ = ["main"]
+
+Handler = Callable[[argparse.Namespace], int]
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str) -> NoReturn:
+        sys.stderr.write(f"Error: {message} (try '{self.prog} --help')\n")
+        raise SystemExit(2)
+
+
+def _emit_json(obj: Any) -> None:
+    sys.stdout.write(json.dumps(obj, indent=2, sort_keys=True) + "\n")
+
+
+def _warn(msg: str) -> None:
+    sys.stderr.write(f"Warning: {msg}\n")
+
+
+def _provenance(predictor: str, prompts: Sequence[str]) -> dict[str, Any]:
+    from .encode import default_encoder
+
+    return {
+        "tool": f"usd_text2mat {__version__}",
+        "predictor": predictor,
+        "text_encoder": default_encoder().name,
+        "prompts": list(prompts),
+    }
+
+
+def _params_table(preds: Sequence[Any]) -> str:
+    cols = [("metal", "base_metalness"), ("rough", "specular_roughness"), ("spec", "specular_weight"),
+            ("aniso", "specular_roughness_anisotropy"), ("coat", "coat_weight"), ("fuzz", "fuzz_weight"),
+            ("sss", "subsurface_weight"), ("trans", "transmission_weight"), ("ior", "specular_ior")]
+    w = max([len(p.prompt) for p in preds] + [6])
+    lines = [f"{'prompt':<{w}}  {'base_color (linear)':<20} " + " ".join(f"{c:>5}" for c, _ in cols)]
+    for p in preds:
+        d = p.params.to_dict()
+        rgb = "(" + ", ".join(f"{c:.2f}" for c in d["base_color"]) + ")"
+        lines.append(f"{p.prompt:<{w}}  {rgb:<20} " + " ".join(f"{d[k]:5.2f}" for _, k in cols))
+    return "\n".join(lines)
+
+
+# --------------------------------------------------------------------------------------------- commands
+def cmd_predict(args: argparse.Namespace) -> int:
+    from .predict import predict
+
+    preds = predict(args.prompts, predictor=args.predictor, chroma_url=args.chroma_url)
+    if args.json:
+        out = []
+        for p in preds:
+            d = p.to_json_dict()
+            if args.explain:
+                d["explain"] = p.explain
+            out.append(d)
+        _emit_json(out)
+    else:
+        print(_params_table(preds))
+        if args.explain:
+            for p in preds:
+                print(f"\n{p.prompt}: {p.source}")
+                print(json.dumps(p.explain, indent=2, sort_keys=True))
+    return 0
+
+
+def _mdl_dir_arg(args: argparse.Namespace, out: Path) -> tuple[Path | None, str | None]:
+    if not args.mdl_dir:
+        return None, None
+    d = Path(args.mdl_dir)
+    if d.exists() and not d.is_dir():
+        raise OutputError(f"--mdl-dir {str(d)!r} is a file; expected a folder")
+    rel = os.path.relpath(d.resolve(), out.parent)
+    return d.resolve(), (rel if rel.startswith("..") else f"./{rel}")
+
+
+def _write_mdl_modules(mdl_dir: Path, preds: dict[str, Any], materials: dict[str, Any]) -> list[str]:
+    from .layers import atomic_write_bytes
+    from .mdl import mdl_module_text
+
+    mdl_dir.mkdir(parents=True, exist_ok=True)
+    written = []
+    for prompt, mat in materials.items():
+        name = mat.GetPath().name
+        path = mdl_dir / f"{name}.mdl"
+        atomic_write_bytes(path, mdl_module_text(preds[prompt], name).encode("utf-8"))
+        written.append(str(path))
+    return written
+
+
+def _check_written(out: Path, baseline: list[Any] | None = None) -> list[str]:
+    """Open the written layer and return validation errors it adds beyond ``baseline``."""
+    from .layers import open_stage
+    from .validate import real_errors, validate_stage
+
+    findings = real_errors(validate_stage(open_stage(out).stage))
+    seen = {(f.rule, f.message) for f in (baseline or [])}
+    return [f"{f.rule}: {f.message}" for f in findings if (f.rule, f.message) not in seen]
+
+
+def cmd_material(args: argparse.Namespace) -> int:
+    from .layers import check_output_path, new_stage, save_layer
+    from .pipeline import author_looks
+    from .predict import DEFAULT_PREDICTOR, predict
+
+    out = check_output_path(args.output)
+    mdl_dir, mdl_rel = _mdl_dir_arg(args, out)
+    preds = predict(args.prompts, predictor=args.predictor, chroma_url=args.chroma_url)
+    stage, layer = new_stage()
+    materials = author_looks(stage, preds, mdl=args.mdl, mdl_module_dir=mdl_rel)
+    modules = _write_mdl_modules(mdl_dir, {p.prompt: p for p in preds}, materials) if mdl_dir else []
+    save_layer(layer, out, _provenance(args.predictor or DEFAULT_PREDICTOR, [p.prompt for p in preds]))
+    problems = _check_written(out)
+    for p in problems:
+        _warn(f"validation: {p}")
+    if args.json:
+        _emit_json({
+            "output": str(out),
+            "materials": [dict(p.to_json_dict(), path=str(materials[p.prompt].GetPath())) for p in preds],
+            "mdl_modules": modules,
+            "validation_errors": problems,
+        })
+    else:
+        for p in preds:
+            print(f"{materials[p.prompt].GetPath()}  <- {p.prompt!r}  [{p.source}]")
+        print(f"wrote {out}" + (f" and {len(modules)} MDL modules in {mdl_dir}" if modules else ""))
+    return 0
+
+
+def _parse_assign(items: Sequence[str]) -> list[tuple[str, str]]:
+    pairs = []
+    for item in items:
+        path, sep, prompt = item.partition("=")
+        if not sep or not path.strip() or not prompt.strip():
+            raise InputError(f"--assign {item!r}: expected PRIM_PATH=PROMPT, e.g. /World/Chair='worn oak'")
+        pairs.append((path.strip(), prompt.strip()))
+    return pairs
+
+
+def cmd_assign(args: argparse.Namespace) -> int:
+    from .layers import check_output_path, open_stage, override_stage, save_layer
+    from .pipeline import assign
+    from .predict import DEFAULT_PREDICTOR
+    from .validate import real_errors, validate_stage
+
+    pairs = _parse_assign(args.assign)
+    src = open_stage(args.stage)
+    out = check_output_path(args.output, [src.path])
+    mdl_dir, mdl_rel = _mdl_dir_arg(args, out)
+    for w in src.warnings:
+        _warn(w)
+    baseline = real_errors(validate_stage(src.stage))
+    stage, layer = override_stage(src)
+    res = assign(stage, pairs, predictor=args.predictor, purpose=args.purpose, mdl=args.mdl, mdl_module_dir=mdl_rel)
+    modules = _write_mdl_modules(mdl_dir, res.predictions, res.materials) if mdl_dir else []
+    save_layer(layer, out, _provenance(args.predictor or DEFAULT_PREDICTOR, list(res.predictions)))
+    problems = _check_written(out, baseline)
+    for p in problems:
+        _warn(f"validation: {p}")
+    if args.json:
+        _emit_json({
+            "output": str(out),
+            "materials": [dict(p.to_json_dict(), path=str(res.materials[k].GetPath())) for k, p in res.predictions.items()],
+            "bindings": [b.__dict__ if not hasattr(b, "__slots__") else {s: getattr(b, s) for s in b.__slots__} for b in res.bindings],
+            "mdl_modules": modules,
+            "warnings": src.warnings,
+            "validation_errors": problems,
+        })
+    else:
+        for b in res.bindings:
+            extra = f"  ({b.note})" if b.note else ""
+            print(f"{b.bound_on} -> {b.material}{extra}")
+        print(f"wrote {out}")
+    return 0
+
+
+def cmd_validate(args: argparse.Namespace) -> int:
+    from .layers import open_stage
+    from .validate import validate_stage
+
+    src = open_stage(args.stage)
+    findings = validate_stage(src.stage)
+    real = [f for f in findings if not f.ignored and (f.level == "error" or args.strict)]
+    if args.json:
+        _emit_json({"stage": str(src.path), "ok": not real, "findings": [f.to_json_dict() for f in findings],
+                    "composition_warnings": src.warnings})
+    else:
+        for w in src.warnings:
+            _warn(w)
+        for f in findings:
+            tag = f"ignored ({f.ignored})" if f.ignored else f.level
+            sites = ", ".join(f.sites[:3])
+            print(f"[{tag}] {f.rule}: {f.message}" + (f"  @ {sites}" if sites else ""))
+        ignored = sum(1 for f in findings if f.ignored)
+        print(f"{len(real)} problem(s), {ignored} known usd-core false positive(s) ignored")
+    if real:
+        from .errors import ValidationFailedError
+
+        return ValidationFailedError.exit_code
+    return 0
+
+
+def cmd_finishes(args: argparse.Namespace) -> int:
+    from .finishes import FINISHES
+
+    if args.markdown:
+        print("| finish | synonyms | edits | why |\n|---|---|---|---|")
+        for f in FINISHES:
+            edits = "; ".join(f"`{k}` " + ", ".join(str(op) for op in ops) for k, ops in f.edits.items())
+            print(f"| {f.word} | {', '.join(f.synonyms)} | {edits} | {f.why} |")
+    elif args.json:
+        _emit_json([{"word": f.word, "synonyms": list(f.synonyms), "edits": {k: [list(o) for o in v] for k, v in f.edits.items()},
+                     "why": f.why} for f in FINISHES])
+    else:
+        for f in FINISHES:
+            print(f"{f.word:<16} {f.why}")
+    return 0
+
+
+# ------------------------------------------------------------------------------------------- the parser
+def _common(p: argparse.ArgumentParser, predictor: bool = True) -> None:
+    p.add_argument("--json", action="store_true", help="print machine-readable JSON on stdout")
+    if predictor:
+        p.add_argument("--predictor", default=None, help="text->material predictor (default: retrieval)")
+        p.add_argument("--chroma-url", default=None, metavar="URL",
+                       help="use a Chroma server (http://HOST:PORT) instead of the embedded cache "
+                            "(env USD_TEXT2MAT_CHROMA_URL)")
+
+
+def _authoring(p: argparse.ArgumentParser) -> None:
+    p.add_argument("-o", "--output", required=True, metavar="OUT.usda", help="layer to write (never an input)")
+    p.add_argument("--mdl", choices=["OmniSurface", "OmniPBR"], default="OmniSurface",
+                   help="Omniverse MDL material for outputs:mdl:surface (default OmniSurface)")
+    p.add_argument("--mdl-dir", metavar="DIR", help="also write one standalone .mdl module per look into DIR "
+                                                   "and point the MDL shaders at them")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(
+        prog="usd-text2mat",
+        description="Turn plain-language material descriptions into physically based UsdShade materials.",
+        epilog="Exit codes: " + ", ".join(f"{v} {k}" for k, v in EXIT_CODES.items()),
+    )
+    parser.add_argument("--version", action="version", version=f"usd_text2mat {__version__}")
+    parser.add_argument("--debug", action="store_true", help="show tracebacks for errors")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+
+    p = sub.add_parser("predict", help="print material parameters for prompts",
+                       description="Predict physically based parameters for each PROMPT.")
+    p.add_argument("prompts", nargs="+", metavar="PROMPT")
+    p.add_argument("--explain", action="store_true", help="show which knowledge entries produced each value")
+    _common(p)
+    p.set_defaults(func=cmd_predict)
+
+    p = sub.add_parser("material", help="write a stage of looks, one per prompt",
+                       description="Write a new stage holding one UsdShade Material per PROMPT under /World/Looks.")
+    p.add_argument("prompts", nargs="+", metavar="PROMPT")
+    _authoring(p)
+    _common(p)
+    p.set_defaults(func=cmd_material)
+
+    p = sub.add_parser("assign", help="bind looks to named prims (non-destructive layer)",
+                       description="Bind a look per PROMPT to each PRIM_PATH, in a new layer that sublayers STAGE.")
+    p.add_argument("stage", metavar="STAGE")
+    p.add_argument("--assign", action="append", required=True, metavar="PRIM_PATH=PROMPT",
+                   help="bind PROMPT's look to PRIM_PATH (repeatable)")
+    p.add_argument("--purpose", choices=["all", "full", "preview"], default="all", help="binding purpose (default all)")
+    _authoring(p)
+    _common(p)
+    p.set_defaults(func=cmd_assign)
+
+    p = sub.add_parser("validate", help="run UsdValidation, ignoring known usd-core noise",
+                       description="Validate STAGE with UsdValidation; exit 8 when it has real errors.")
+    p.add_argument("stage", metavar="STAGE")
+    p.add_argument("--strict", action="store_true", help="treat warnings as problems")
+    _common(p, predictor=False)
+    p.set_defaults(func=cmd_validate)
+
+    p = sub.add_parser("finishes", help="list the finish adjectives and what each does")
+    p.add_argument("--markdown", action="store_true", help="print a Markdown table")
+    _common(p, predictor=False)
+    p.set_defaults(func=cmd_finishes)
+
+    for extra in _EXTRA_COMMANDS:
+        extra(sub)
+    return parser
+
+
+#: Later stages register their sub-commands here: ``f(subparsers)``.
+_EXTRA_COMMANDS: list[Callable[[Any], None]] = []
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = build_parser()
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as e:
+        return int(e.code or 0)
+    if not getattr(args, "func", None):
+        parser.print_help(sys.stderr)
+        return 2
+    try:
+        return int(args.func(args))
+    except Text2MatError as e:
+        if args.debug:
+            traceback.print_exc()
+        sys.stderr.write(f"Error: {e}\n")
+        return e.exit_code
+    except KeyboardInterrupt:
+        sys.stderr.write("Error: interrupted\n")
+        return 130
+    except BrokenPipeError:
+        return 0
+    except Exception as e:  # noqa: BLE001 - the last line of defence: one line, not a traceback
+        if args.debug:
+            traceback.print_exc()
+        sys.stderr.write(f"Error: internal error ({type(e).__name__}: {e}); rerun with --debug and report it\n")
+        return 1
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

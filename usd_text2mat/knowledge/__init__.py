@@ -1,0 +1,93 @@
+"""The packaged material knowledge base: materials, colour names, IOR table, finish adjectives.
+
+Everything here is plain data read from ``knowledge/data`` (see ``SOURCES.md`` there); loading is cached.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+from dataclasses import dataclass
+from functools import cache
+from importlib import resources
+from typing import Any
+
+from ..params import MaterialParams
+
+__all__ = [
+    "MaterialEntry",
+    "colors",
+    "data_path",
+    "ior_table",
+    "material_entries",
+    "index_entries",
+]
+
+
+@dataclass(frozen=True, slots=True)
+class MaterialEntry:
+    """One knowledge-base row: a material noun with its parameters and provenance."""
+
+    name: str
+    aliases: tuple[str, ...]
+    category: str
+    params: MaterialParams
+    source: str
+    license: str
+    priority: int  # 0 measured (physicallybased.info), 1 curated, 2 OpenPBR examples, 3 MaterialX examples
+
+
+def data_path(name: str) -> Any:
+    """A ``Traversable`` for a file under ``knowledge/data``."""
+    return resources.files(__package__).joinpath("data", name)
+
+
+@cache
+def material_entries() -> tuple[MaterialEntry, ...]:
+    """Every material row, all sources, in file order."""
+    rows = json.loads(data_path("materials.json").read_text(encoding="utf-8"))
+    return tuple(
+        MaterialEntry(
+            name=r["name"],
+            aliases=tuple(r["aliases"]),
+            category=r["category"],
+            params=MaterialParams.from_dict(r["params"]),
+            source=r["source"],
+            license=r["license"],
+            priority=int(r["priority"]),
+        )
+        for r in rows
+    )
+
+
+@cache
+def index_entries() -> tuple[MaterialEntry, ...]:
+    """One row per distinct noun: the highest-priority (measured first) source wins."""
+    best: dict[str, MaterialEntry] = {}
+    for e in material_entries():
+        if e.name not in best or e.priority < best[e.name].priority:
+            best[e.name] = e
+    return tuple(sorted(best.values(), key=lambda e: e.name))
+
+
+@cache
+def colors() -> dict[str, tuple[float, float, float]]:
+    """Colour name (lower case, single-spaced) -> linear Rec.709 RGB."""
+    out: dict[str, tuple[float, float, float]] = {}
+    with data_path("colors.tsv").open(encoding="utf-8", newline="") as fh:
+        for rec in csv.DictReader(fh, delimiter="\t"):
+            out[rec["name"]] = (float(rec["r"]), float(rec["g"]), float(rec["b"]))
+    return out
+
+
+@cache
+def color_sources() -> dict[str, str]:
+    with data_path("colors.tsv").open(encoding="utf-8", newline="") as fh:
+        return {rec["name"]: rec["source"] for rec in csv.DictReader(fh, delimiter="\t")}
+
+
+@cache
+def ior_table() -> dict[str, float]:
+    """Medium name -> refractive index at ~589 nm (Hecht, *Optics*)."""
+    with data_path("ior.tsv").open(encoding="utf-8", newline="") as fh:
+        return {rec["name"].replace("_", " "): float(rec["ior_589nm"]) for rec in csv.DictReader(fh, delimiter="\t")}

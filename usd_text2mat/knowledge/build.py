@@ -1,0 +1,340 @@
+"""Rebuild the packaged knowledge base from the project's source data folder.
+
+Developer tool, not used at run time. Run from the repository root::
+
+    python -m usd_text2mat.knowledge.build PATH_TO_SHARED_DATA
+
+``PATH_TO_SHARED_DATA`` is the folder holding ``physicallybased/``, ``materialx_presets/``,
+``openpbr_examples/``, ``colors/``, ``ior/``, ``nltk_data/`` and ``norms/``. The outputs are written to
+``usd_text2mat/knowledge/data/`` with each source's licence beside them; ``SOURCES.md`` there lists them.
+Every material row records the source it came from.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import shutil
+import sys
+from pathlib import Path
+from typing import Any
+
+OUT = Path(__file__).resolve().parent / "data"
+CURATED = Path(__file__).resolve().parent / "curated_materials.tsv"
+
+# ACEScg (AP1, D60) -> linear Rec.709 (D65, Bradford); the OpenPBR examples are authored in ACEScg.
+AP1_TO_REC709 = (
+    (1.70505, -0.62179, -0.08326),
+    (-0.13026, 1.14080, -0.01055),
+    (-0.02400, -0.12897, 1.15297),
+)
+
+DEFAULTS: dict[str, Any] = {
+    "base_metalness": 0.0,
+    "specular_roughness": 0.5,
+    "specular_weight": 1.0,
+    "specular_roughness_anisotropy": 0.0,
+    "coat_weight": 0.0,
+    "coat_roughness": 0.1,
+    "fuzz_weight": 0.0,
+    "subsurface_weight": 0.0,
+    "base_color": [0.8, 0.8, 0.8],
+    "transmission_weight": 0.0,
+    "specular_ior": 1.5,
+}
+
+
+def clamp(x: float, lo: float = 0.0, hi: float = 1.0) -> float:
+    return max(lo, min(hi, float(x)))
+
+
+def srgb_to_linear(c: float) -> float:
+    return c / 12.92 if c <= 0.04045 else ((c + 0.055) / 1.055) ** 2.4
+
+
+def hex_to_linear(h: str) -> list[float]:
+    h = h.strip().lstrip("#")
+    rgb = [int(h[i : i + 2], 16) / 255.0 for i in (0, 2, 4)]
+    return [round(srgb_to_linear(c), 5) for c in rgb]
+
+
+def acescg_to_rec709(rgb: list[float]) -> list[float]:
+    return [round(clamp(sum(m * c for m, c in zip(row, rgb, strict=True))), 5) for row in AP1_TO_REC709]
+
+
+def finish_params(p: dict[str, Any]) -> dict[str, Any]:
+    out = dict(DEFAULTS)
+    out.update({k: v for k, v in p.items() if v is not None})
+    for k in DEFAULTS:
+        if k == "base_color":
+            out[k] = [round(clamp(c), 5) for c in out[k]]
+        elif k == "specular_ior":
+            out[k] = round(clamp(out[k], 1.0, 3.0), 4)
+        else:
+            out[k] = round(clamp(out[k]), 4)
+    return out
+
+
+def floats(s: str) -> list[float]:
+    return [float(x) for x in s.replace(",", " ").split()]
+
+
+def pb_noun(name: str) -> tuple[str, list[str]]:
+    """'Juice (Apple)' -> ('apple juice', ['juice']); 'Plastic (PVC)' -> ('pvc plastic', ['pvc'])."""
+    if "(" in name:
+        head, qual = name.split("(", 1)
+        head, qual = head.strip().lower(), qual.rstrip(")").strip().lower()
+        return f"{qual} {head}", [qual] if head in {"plastic"} else []
+    return name.lower(), []
+
+
+def physicallybased(root: Path) -> list[dict[str, Any]]:
+    rows = []
+    for m in json.loads((root / "physicallybased/materials_v2.json").read_text())["data"]:
+        color = next((c["color"] for c in m.get("color", []) if c["colorSpace"] == "srgb-linear"), None)
+        p: dict[str, Any] = {
+            "base_metalness": m.get("metalness", 0),
+            "specular_roughness": m.get("roughness", 0.5),
+            "transmission_weight": m.get("transmission", 0) or 0,
+        }
+        if color:
+            p["base_color"] = color
+        if m.get("ior"):
+            p["specular_ior"] = m["ior"][0] if isinstance(m["ior"], list) else m["ior"]
+        if m.get("subsurfaceRadius"):
+            p["subsurface_weight"] = 0.8
+        cats = [c.lower() for c in m.get("category", [])]
+        if "car paint" in m["name"].lower():
+            p["coat_weight"] = 1.0
+            p["coat_roughness"] = 0.02
+        noun, aliases = pb_noun(m["name"])
+        aliases += [t.lower() for t in m.get("tags", []) if t.lower() not in {"mirror", "metal", "liquid"}]
+        rows.append(
+            {
+                "name": noun,
+                "aliases": sorted(set(aliases) - {noun}),
+                "category": cats[0] if cats else "",
+                "params": finish_params(p),
+                "source": f"physicallybased.info: {m['name']}",
+                "license": "CC0-1.0",
+                "priority": 0,
+            }
+        )
+    return rows
+
+
+OPENPBR_KEYS = {
+    "base_metalness": "base_metalness",
+    "specular_roughness": "specular_roughness",
+    "specular_weight": "specular_weight",
+    "specular_roughness_anisotropy": "specular_roughness_anisotropy",
+    "coat_weight": "coat_weight",
+    "coat_roughness": "coat_roughness",
+    "fuzz_weight": "fuzz_weight",
+    "subsurface_weight": "subsurface_weight",
+    "transmission_weight": "transmission_weight",
+    "specular_ior": "specular_ior",
+}
+STDSURF_KEYS = {
+    "metalness": "base_metalness",
+    "specular_roughness": "specular_roughness",
+    "specular": "specular_weight",
+    "specular_anisotropy": "specular_roughness_anisotropy",
+    "coat": "coat_weight",
+    "coat_roughness": "coat_roughness",
+    "sheen": "fuzz_weight",
+    "subsurface": "subsurface_weight",
+    "transmission": "transmission_weight",
+    "specular_IOR": "specular_ior",
+}
+SIMPLE_KEYS = {  # glTF PBR, Disney principled, UsdPreviewSurface
+    "metallic": "base_metalness",
+    "roughness": "specular_roughness",
+    "anisotropic": "specular_roughness_anisotropy",
+    "clearcoat": "coat_weight",
+    "clearcoat_roughness": "coat_roughness",
+    "clearcoatRoughness": "coat_roughness",
+    "sheen": "fuzz_weight",
+    "subsurface": "subsurface_weight",
+    "transmission": "transmission_weight",
+    "specTrans": "transmission_weight",
+    "ior": "specular_ior",
+}
+
+
+def preset_noun(stem: str) -> str:
+    for pre in ("open_pbr_", "standard_surface_", "usd_preview_surface_", "gltf_pbr_", "disney_principled_"):
+        stem = stem.removeprefix(pre)
+    stem = stem.replace("carpaint", "car paint").replace("soapbubble", "soap bubble")
+    stem = stem.replace("metal_brushed", "brushed metal").replace("glass_tinted", "tinted glass")
+    stem = stem.replace("thin_film", "thin film").replace("lightbulb", "light bulb")
+    return stem.replace("_", " ").lower()
+
+
+def openpbr_examples(root: Path) -> list[dict[str, Any]]:
+    rows = []
+    for m in json.loads((root / "openpbr_examples/openpbr_example_materials.json").read_text()):
+        prm = m["params"]
+        p: dict[str, Any] = {dst: float(prm[src]) for src, dst in OPENPBR_KEYS.items() if src in prm}
+        col = prm.get("transmission_color") if float(prm.get("transmission_weight", 0)) > 0.5 else None
+        col = col or prm.get("base_color")
+        if col:
+            p["base_color"] = acescg_to_rec709(floats(col))
+        name = m["material"].replace("_", " ").lower()
+        if "emission_luminance" in prm or "light bulb" in name or "lcd" in name or name == "default":
+            continue
+        rows.append(
+            {
+                "name": name,
+                "aliases": [],
+                "category": "",
+                "params": finish_params(p),
+                "source": f"OpenPBR examples: {m['file']}",
+                "license": "Apache-2.0",
+                "priority": 2,
+            }
+        )
+    return rows
+
+
+def materialx_presets(root: Path) -> list[dict[str, Any]]:
+    rows = []
+    for m in json.loads((root / "materialx_presets/materialx_example_presets.json").read_text()):
+        if m["uses_graph_inputs"] or not m["params"]:
+            continue
+        stem = m["file"].removesuffix(".mtlx")
+        noun = preset_noun(stem)
+        if noun in {"default", "greysphere", "thin film"}:
+            continue
+        prm = m["params"]
+        keys = {"open_pbr_surface": OPENPBR_KEYS, "standard_surface": STDSURF_KEYS}.get(m["shader"], SIMPLE_KEYS)
+        p: dict[str, Any] = {dst: float(prm[src]) for src, dst in keys.items() if src in prm}
+        if p.get("specular_ior") == 0:
+            del p["specular_ior"]
+        if m["shader"] == "gltf_pbr":
+            p.setdefault("base_metalness", 1.0)  # glTF's metallicFactor defaults to 1
+        if m["shader"] == "UsdPreviewSurface" and "opacity" in prm:  # glass as opacity
+            p["transmission_weight"] = 1.0 - float(prm["opacity"])
+        col = prm.get("base_color") or prm.get("baseColor") or prm.get("diffuseColor")
+        if m["shader"] == "standard_surface" and float(prm.get("transmission", 0)) > 0.5:
+            col = prm.get("transmission_color", col)
+        if col:
+            p["base_color"] = floats(col)
+        rows.append(
+            {
+                "name": noun,
+                "aliases": [],
+                "category": "",
+                "params": finish_params(p),
+                "source": f"MaterialX examples ({m['shader']}): {m['file']}",
+                "license": "Apache-2.0",
+                "priority": 3,
+            }
+        )
+    return rows
+
+
+def curated() -> list[dict[str, Any]]:
+    rows = []
+    lines = [ln for ln in CURATED.read_text().splitlines() if ln and not ln.startswith("#")]
+    for rec in csv.DictReader(lines[0:], delimiter="\t"):
+        p = {
+            "base_color": hex_to_linear(rec["hex"]),
+            "base_metalness": float(rec["metal"]),
+            "specular_roughness": float(rec["rough"]),
+            "specular_weight": float(rec["spec"]),
+            "specular_roughness_anisotropy": float(rec["aniso"]),
+            "coat_weight": float(rec["coat"]),
+            "coat_roughness": float(rec["coat_rough"]),
+            "fuzz_weight": float(rec["fuzz"]),
+            "subsurface_weight": float(rec["sss"]),
+            "transmission_weight": float(rec["trans"]),
+            "specular_ior": float(rec["ior"]),
+        }
+        rows.append(
+            {
+                "name": rec["name"].lower(),
+                "aliases": [a.strip().lower() for a in rec["aliases"].split("|") if a.strip()],
+                "category": rec["category"].lower(),
+                "params": finish_params(p),
+                "source": "usd_text2mat curated estimate (curated_materials.tsv)",
+                "license": "CC0-1.0",
+                "priority": 1,
+            }
+        )
+    return rows
+
+
+COLOR_LISTS = [  # (file, source label, licence); earlier lists win on a name clash
+    ("css4_colors.tsv", "CSS Color Module 4 named colours", "facts (W3C)"),
+    ("xkcd_colors_cc0.tsv", "XKCD colour survey", "CC0-1.0"),
+    ("nbsIscc_cc0.tsv", "NBS-ISCC colour names", "CC0-1.0"),
+    ("werner_cc0.tsv", "Werner's Nomenclature of Colours", "CC0-1.0"),
+    ("thesaurus_cc0.tsv", "Colour thesaurus", "CC0-1.0"),
+    ("mlmc_english_cc0.tsv", "Many Lists Many Colours (English)", "CC0-1.0"),
+]
+
+
+def colors(root: Path) -> list[list[str]]:
+    seen: dict[str, list[str]] = {}
+    for fname, label, _lic in COLOR_LISTS:
+        with open(root / "colors" / fname, newline="") as fh:
+            for rec in csv.DictReader(fh, delimiter="\t"):
+                name = " ".join(rec["name"].lower().replace("'", "").split())
+                if not name or name in seen:
+                    continue
+                r, g, b = hex_to_linear(rec["hex"])
+                seen[name] = [name, f"{r:.5f}", f"{g:.5f}", f"{b:.5f}", label]
+    return list(seen.values())
+
+
+def main(argv: list[str]) -> int:
+    if len(argv) != 1:
+        print(__doc__, file=sys.stderr)
+        return 2
+    root = Path(argv[0])
+    OUT.mkdir(parents=True, exist_ok=True)
+    mats = physicallybased(root) + openpbr_examples(root) + materialx_presets(root) + curated()
+    (OUT / "materials.json").write_text(json.dumps(mats, indent=1, sort_keys=True) + "\n")
+    with open(OUT / "colors.tsv", "w", newline="") as fh:
+        w = csv.writer(fh, delimiter="\t", lineterminator="\n")
+        w.writerow(["name", "r", "g", "b", "source"])
+        w.writerows(colors(root))
+    shutil.copy(root / "ior/mitsuba3_ior_table.tsv", OUT / "ior.tsv")
+    # NLTK tagger (zipped, as nltk.data expects) + sentence splitter, used by the paragraph parser.
+    nl = OUT / "nltk_data"
+    if nl.exists():
+        shutil.rmtree(nl)
+    (nl / "taggers").mkdir(parents=True)
+    shutil.copy(root / "nltk_data/taggers/averaged_perceptron_tagger_eng.zip", nl / "taggers")
+    shutil.copytree(root / "nltk_data/tokenizers/punkt_tab", nl / "tokenizers/punkt_tab")
+    # Lancaster perceptual norms: keep the columns the concreteness screen uses.
+    with open(root / "norms/lancaster_sensorimotor_norms_subset.csv", newline="") as fh, open(
+        OUT / "perceptual_norms.tsv", "w", newline=""
+    ) as out:
+        w = csv.writer(out, delimiter="\t", lineterminator="\n")
+        w.writerow(["word", "visual", "haptic", "max_perceptual"])
+        for rec in csv.DictReader(fh):
+            w.writerow([rec["Word"].lower(), rec["Visual"], rec["Haptic"], rec["Max_perceptual"]])
+    lic = OUT / "licenses"
+    lic.mkdir(exist_ok=True)
+    for src, dst in [
+        ("physicallybased/LICENSE_CC0.txt", "physicallybased_CC0.txt"),
+        ("physicallybased/SOURCE.txt", "physicallybased_SOURCE.txt"),
+        ("materialx_presets/LICENSE_Apache-2.0.txt", "materialx_Apache-2.0.txt"),
+        ("materialx_presets/SOURCE.txt", "materialx_SOURCE.txt"),
+        ("openpbr_examples/LICENSE.txt", "openpbr_Apache-2.0.txt"),
+        ("openpbr_examples/SOURCE.txt", "openpbr_SOURCE.txt"),
+        ("colors/SOURCE_AND_LICENSE.txt", "colors_SOURCE_AND_LICENSE.txt"),
+        ("ior/SOURCE.txt", "ior_SOURCE.txt"),
+        ("norms/SOURCE_AND_LICENSE.txt", "norms_SOURCE_AND_LICENSE.txt"),
+        ("nltk_data/DATASET-LICENSES.md", "nltk_data_DATASET-LICENSES.md"),
+    ]:
+        shutil.copy(root / src, lic / dst)
+    nouns = {r["name"] for r in mats}
+    print(f"materials: {len(mats)} rows, {len(nouns)} distinct nouns; colours written to {OUT}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main(sys.argv[1:]))

@@ -1,0 +1,206 @@
+"""Opening inputs and writing outputs: the only module that touches files.
+
+* :func:`open_stage` opens a user's stage with clear errors (missing, a directory, corrupt) and collects
+  composition errors as warnings.
+* :func:`override_stage` builds the non-destructive result: an in-memory root layer that sublayers the
+  input and carries its ``defaultPrim``, ``upAxis`` and ``metersPerUnit``; every edit lands in it.
+* :func:`save_layer` writes that layer atomically (temporary file in the same folder, then rename),
+  rewriting the sublayer and asset paths relative to the output, with provenance in ``customLayerData``.
+"""
+
+from __future__ import annotations
+
+import errno
+import os
+import tempfile
+from collections.abc import Iterable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from pxr import Sdf, Tf, Usd, UsdGeom, UsdUtils, Vt
+
+from .errors import InputError, InputNotFoundError, OutputError
+
+__all__ = ["OpenedStage", "atomic_write_bytes", "check_output_path", "open_stage", "override_stage", "save_layer"]
+
+USD_EXTS = {".usd", ".usda", ".usdc", ".usdz"}
+
+
+@dataclass
+class OpenedStage:
+    stage: Usd.Stage
+    path: Path
+    warnings: list[str] = field(default_factory=list)
+
+
+def check_input_file(path: str | os.PathLike[str], what: str = "input") -> Path:
+    p = Path(path)
+    if not p.exists():
+        raise InputNotFoundError(f"{what} {str(p)!r} does not exist")
+    if p.is_dir():
+        raise InputNotFoundError(f"{what} {str(p)!r} is a directory; expected a file")
+    if not os.access(p, os.R_OK):
+        raise InputNotFoundError(f"{what} {str(p)!r} is not readable")
+    return p.resolve()
+
+
+def open_stage(path: str | os.PathLike[str], load_payloads: bool = True) -> OpenedStage:
+    """Open a USD stage for reading.
+
+    Raises:
+        InputNotFoundError: missing, a directory, unreadable.
+        InputError: wrong extension, empty, or not parseable as USD.
+    """
+    p = check_input_file(path, "stage")
+    if p.suffix.lower() not in USD_EXTS:
+        raise InputError(f"stage {str(path)!r}: expected a file ending in {sorted(USD_EXTS)}, got {p.suffix or 'no extension'!r}")
+    if p.stat().st_size == 0:
+        raise InputError(f"stage {str(path)!r} is empty (0 bytes)")
+    try:
+        layer = Sdf.Layer.FindOrOpen(str(p))
+    except Tf.ErrorException as e:
+        raise InputError(f"stage {str(path)!r} could not be parsed as USD: {_first_line(e)}") from e
+    if layer is None:
+        raise InputError(f"stage {str(path)!r} could not be parsed as USD")
+    load = Usd.Stage.LoadAll if load_payloads else Usd.Stage.LoadNone
+    try:
+        stage = Usd.Stage.Open(layer, load)
+    except Tf.ErrorException as e:
+        raise InputError(f"stage {str(path)!r} could not be opened: {_first_line(e)}") from e
+    warnings = [f"composition error: {err}" for err in stage.GetCompositionErrors()]
+    return OpenedStage(stage, p, warnings)
+
+
+def _first_line(e: BaseException) -> str:
+    text = " ".join(str(e).split())
+    return text[:300]
+
+
+def override_stage(source: OpenedStage) -> tuple[Usd.Stage, Sdf.Layer]:
+    """A stage whose root layer (in memory) sublayers ``source`` and holds every new opinion."""
+    src_layer = source.stage.GetRootLayer()
+    layer = Sdf.Layer.CreateAnonymous(".usda")
+    UsdUtils.CopyLayerMetadata(src_layer, layer, skipSublayers=True, bakeUnauthoredFallbacks=False)
+    # Stage metadata is read from the root layer only: author the values the input resolves to.
+    src = source.stage
+    layer.defaultPrim = src.GetDefaultPrim().GetName() if src.GetDefaultPrim() else layer.defaultPrim
+    root = layer.pseudoRoot
+    if not root.HasInfo(UsdGeom.Tokens.upAxis):
+        root.SetInfo(UsdGeom.Tokens.upAxis, UsdGeom.GetStageUpAxis(src))
+    if not root.HasInfo(UsdGeom.Tokens.metersPerUnit):
+        root.SetInfo(UsdGeom.Tokens.metersPerUnit, UsdGeom.GetStageMetersPerUnit(src))
+    layer.subLayerPaths.append(str(source.path))
+    stage = Usd.Stage.Open(layer, Usd.Stage.LoadAll)
+    stage.SetEditTarget(Usd.EditTarget(layer))
+    return stage, layer
+
+
+def new_stage(up_axis: str = "Z", meters_per_unit: float = 1.0, default_prim: str = "World") -> tuple[Usd.Stage, Sdf.Layer]:
+    """An empty in-memory stage with explicit up axis, units and a default prim (for ``material``)."""
+    layer = Sdf.Layer.CreateAnonymous(".usda")
+    stage = Usd.Stage.Open(layer)
+    UsdGeom.SetStageUpAxis(stage, up_axis)
+    UsdGeom.SetStageMetersPerUnit(stage, meters_per_unit)
+    root = UsdGeom.Xform.Define(stage, f"/{default_prim}")
+    stage.SetDefaultPrim(root.GetPrim())
+    return stage, layer
+
+
+def check_output_path(out: str | os.PathLike[str], inputs: Iterable[Path] = (), exts: set[str] | None = None) -> Path:
+    """Validate an output path before any work: parent is a folder, not an input, right extension."""
+    p = Path(out)
+    exts = USD_EXTS - {".usdz"} if exts is None else exts
+    if p.suffix.lower() not in exts:
+        raise OutputError(f"output {str(out)!r}: expected a file ending in {sorted(exts)}, got {p.suffix or 'no extension'!r}")
+    parent = p.parent if str(p.parent) else Path(".")
+    if parent.exists() and not parent.is_dir():
+        raise OutputError(f"output {str(out)!r}: its parent {str(parent)!r} is a file, not a folder")
+    if not parent.exists():
+        raise OutputError(f"output {str(out)!r}: folder {str(parent)!r} does not exist")
+    if p.is_dir():
+        raise OutputError(f"output {str(out)!r} is a directory; expected a file path")
+    if not os.access(parent, os.W_OK):
+        raise OutputError(f"output {str(out)!r}: folder {str(parent)!r} is not writable")
+    resolved = p.resolve()
+    for i in inputs:
+        if resolved == Path(i).resolve():
+            raise OutputError(f"output {str(out)!r} is the same file as an input; inputs are never overwritten")
+    return resolved
+
+
+def atomic_write_bytes(path: Path, data: bytes) -> None:
+    """Write ``data`` to ``path`` via a temporary file in the same folder and ``os.replace``."""
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            fh.write(data)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    except OSError as e:
+        _unlink(tmp)
+        raise OutputError(f"could not write {str(path)!r}: {_oserror(e)}") from e
+    except BaseException:
+        _unlink(tmp)
+        raise
+
+
+def _unlink(p: str) -> None:
+    try:
+        os.unlink(p)
+    except FileNotFoundError:
+        pass
+
+
+def _oserror(e: OSError) -> str:
+    if e.errno == errno.ENOSPC:
+        return "no space left on device"
+    return e.strerror or str(e)
+
+
+def _relative(asset: str, out_dir: Path) -> str:
+    if not asset or not os.path.isabs(asset):
+        return asset
+    rel = os.path.relpath(asset, out_dir)
+    return rel if rel.startswith("..") else f"./{rel}"
+
+
+def _vt(value: Any) -> Any:
+    """Python values -> types Sdf can store in a dictionary (lists of str become ``Vt.StringArray``)."""
+    if isinstance(value, dict):
+        return {str(k): _vt(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        if all(isinstance(v, str) for v in value):
+            return Vt.StringArray(list(value))
+        if all(isinstance(v, int | float) for v in value):
+            return Vt.DoubleArray([float(v) for v in value])
+        return Vt.StringArray([str(v) for v in value])
+    return value
+
+
+def save_layer(layer: Sdf.Layer, out: Path, provenance: dict[str, Any] | None = None) -> None:
+    """Write ``layer`` to ``out`` atomically; absolute sublayer paths become relative to ``out``.
+
+    ``layer`` itself is left unchanged (a copy is written), so a stage built on it keeps composing.
+    """
+    copy = Sdf.Layer.CreateAnonymous(out.suffix or ".usda")
+    copy.TransferContent(layer)
+    copy.subLayerPaths = [_relative(s, out.parent) for s in layer.subLayerPaths]
+    if provenance is not None:
+        data = dict(copy.customLayerData)
+        data["usd_text2mat"] = _vt(provenance)
+        copy.customLayerData = data
+    if out.suffix.lower() == ".usda":
+        atomic_write_bytes(out, copy.ExportToString().encode("utf-8"))
+        return
+    fd, tmp = tempfile.mkstemp(prefix=f".{out.name}.", suffix=out.suffix, dir=out.parent)
+    os.close(fd)
+    try:
+        if not copy.Export(tmp):
+            raise OutputError(f"could not write {str(out)!r}")
+        os.replace(tmp, out)
+    except OSError as e:
+        raise OutputError(f"could not write {str(out)!r}: {_oserror(e)}") from e
+    finally:
+        _unlink(tmp)

@@ -1,0 +1,43 @@
+"""Standalone MDL modules, one per look, filled from ``shaders/usd_text2mat_material.mdl.in``.
+
+The module exports one material named like the look, with the 11 canonical parameters as its
+arguments' defaults, built from the MDL standard ``df`` module only (no Omniverse libraries needed).
+"""
+
+from __future__ import annotations
+
+import re
+from string import Template
+
+from . import __version__
+from .names import look_name
+from .params import MaterialPrediction
+from .resources import shader_text
+
+__all__ = ["TEMPLATE", "mdl_module_text"]
+
+TEMPLATE = "usd_text2mat_material.mdl.in"
+_SAFE = re.compile(r"[^A-Za-z0-9 ,.;:()'_+-]")
+
+
+def _f(x: float) -> str:
+    return f"{float(x):.6g}" if "." in f"{float(x):.6g}" or "e" in f"{float(x):.6g}" else f"{float(x):.1f}"
+
+
+def mdl_module_text(prediction: MaterialPrediction, name: str | None = None) -> str:
+    """MDL source of a module exporting material ``name`` (a valid MDL identifier) for ``prediction``."""
+    name = look_name(name or prediction.name)
+    p = prediction.params
+    comment = _SAFE.sub("?", prediction.prompt.replace("\n", " "))[:200]
+    values = {k: _f(v) for k, v in p.to_dict().items() if k != "base_color"}
+    r, g, b = (_f(c) for c in p.base_color)
+    return Template(shader_text(TEMPLATE)).substitute(
+        version=__version__,
+        prompt_comment=comment,
+        name=name,
+        display_name=comment.replace('"', "'"),
+        r=r,
+        g=g,
+        b=b,
+        **values,
+    )

@@ -1,0 +1,175 @@
+"""Prompt -> :class:`MaterialPrediction`. Predictors are selected by name (``--predictor``).
+
+``retrieval`` (the paper's "database retrieval" baseline, and the default until a learned model beats it):
+the prompt is split into colour names (longest match first), finish adjectives and the remaining noun
+phrase; the noun phrase is embedded and its nearest knowledge-base material fetched from Chroma; the
+colour replaces ``base_color`` and the finishes edit the result (:mod:`usd_text2mat.finishes`).
+"""
+
+from __future__ import annotations
+
+import re
+import threading
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from typing import Any, Protocol
+
+from . import knowledge
+from .encode import TextEncoder, default_encoder
+from .errors import InputError
+from .finishes import Finish, apply_finishes, finish_for
+from .names import look_name
+from .params import MaterialPrediction
+
+__all__ = ["PREDICTORS", "Predictor", "RetrievalPredictor", "get_predictor", "predict", "split_prompt"]
+
+MAX_PROMPT_CHARS = 1000
+_TOKEN = re.compile(r"[a-z0-9]+(?:[-'][a-z0-9]+)*")
+STOPWORDS = frozenset(
+    "a an the of with and in on made from finish finished look looking surface material texture some very "
+    "slightly quite rather bit kind sort like".split()
+)
+#: Noun used when a prompt names only colours and finishes ("shiny red").
+GENERIC_NOUN = "paint"
+
+
+class Predictor(Protocol):
+    name: str
+
+    def predict(self, prompts: Sequence[str]) -> list[MaterialPrediction]: ...
+
+
+@dataclass(frozen=True, slots=True)
+class PromptParts:
+    """A prompt split for retrieval: colour phrase, finishes, and the noun phrase to look up."""
+
+    tokens: tuple[str, ...]
+    color: str | None
+    finishes: tuple[Finish, ...]
+    noun: str
+
+
+def tokens(prompt: str) -> list[str]:
+    return _TOKEN.findall(prompt.lower().replace("\u2019", "'"))
+
+
+def check_prompt(prompt: object) -> str:
+    if not isinstance(prompt, str):
+        raise InputError(f"prompt: expected a string, got {type(prompt).__name__}")
+    text = " ".join(prompt.split())
+    if not text:
+        raise InputError("prompt is empty; expected a material description such as 'polished brass'")
+    if len(text) > MAX_PROMPT_CHARS:
+        raise InputError(f"prompt is {len(text)} characters; expected at most {MAX_PROMPT_CHARS} (use 'apply' for paragraphs)")
+    if not tokens(text):
+        raise InputError(f"prompt {text[:60]!r} has no words; expected a material description such as 'polished brass'")
+    return text
+
+
+def split_prompt(prompt: str) -> PromptParts:
+    """Split a prompt into colour name, finish adjectives and noun phrase (see module doc)."""
+    toks = [t for t in tokens(prompt) if t not in STOPWORDS] or tokens(prompt)
+    cols = knowledge.colors()
+    nouns = {e.name for e in knowledge.index_entries()}
+    color: str | None = None
+    used = [False] * len(toks)
+    for n in (4, 3, 2, 1):
+        if color:
+            break
+        for i in range(len(toks) - n + 1):
+            phrase = " ".join(toks[i : i + n])
+            if phrase in cols and not any(used[i : i + n]):
+                # A material word in head position ("lustrous copper", "orange") is the material itself;
+                # elsewhere ("gold paint") it names a colour.
+                if phrase in nouns and i + n == len(toks):
+                    continue
+                color = phrase
+                for j in range(i, i + n):
+                    used[j] = True
+                break
+    fins: list[Finish] = []
+    noun_toks: list[str] = []
+    for j, t in enumerate(toks):
+        if used[j]:
+            continue
+        f = finish_for(t)
+        # Keep a finish word that is itself the whole noun phrase's head ("frosted glass" stays a finish).
+        if f is not None and not (j == len(toks) - 1 and not noun_toks and t in nouns):
+            if f not in fins:
+                fins.append(f)
+        else:
+            noun_toks.append(t)
+    noun = " ".join(noun_toks) or GENERIC_NOUN
+    return PromptParts(tuple(toks), color, tuple(fins), noun)
+
+
+class RetrievalPredictor:
+    """Nearest knowledge-base noun + colour words + finish adjectives."""
+
+    name = "retrieval"
+
+    def __init__(self, encoder: TextEncoder | None = None, chroma_url: str | None = None) -> None:
+        from .vectordb import open_db
+
+        self.encoder = encoder or default_encoder()
+        self.db = open_db(self.encoder, chroma_url=chroma_url)
+
+    def predict(self, prompts: Sequence[str]) -> list[MaterialPrediction]:
+        clean = [check_prompt(p) for p in prompts]
+        parts = [split_prompt(p) for p in clean]
+        if not parts:
+            return []
+        hits = self.db.query("materials", self.encoder.encode([p.noun for p in parts]), k=3)
+        entries = knowledge.index_entries()
+        cols = knowledge.colors()
+        out = []
+        for prompt, part, h in zip(clean, parts, hits, strict=True):
+            entry = entries[int(h[0].metadata["entry"])]
+            params = entry.params
+            if part.color:
+                params = params.with_(base_color=cols[part.color])
+            params = apply_finishes(params, list(part.finishes))
+            explain: dict[str, Any] = {
+                "noun_query": part.noun,
+                "material": {"name": entry.name, "matched": h[0].document, "similarity": round(h[0].similarity, 4),
+                             "source": entry.source},
+                "alternatives": [{"matched": x.document, "similarity": round(x.similarity, 4)} for x in h[1:]],
+                "color": {"name": part.color, "source": knowledge.color_sources()[part.color]} if part.color else None,
+                "finishes": [f.word for f in part.finishes],
+            }
+            desc = [f"material {entry.name!r} (sim {h[0].similarity:.2f}, {entry.source})"]
+            if part.color:
+                desc.append(f"colour {part.color!r}")
+            if part.finishes:
+                desc.append("finishes " + ", ".join(f.word for f in part.finishes))
+            out.append(MaterialPrediction(prompt, look_name(prompt), params, "retrieval: " + "; ".join(desc), explain))
+        return out
+
+
+PREDICTORS: dict[str, Callable[..., Predictor]] = {"retrieval": RetrievalPredictor}
+DEFAULT_PREDICTOR = "retrieval"
+_CACHE: dict[tuple[str, str | None], Predictor] = {}
+_LOCK = threading.Lock()
+
+
+def get_predictor(name: str | None = None, chroma_url: str | None = None) -> Predictor:
+    """The named predictor, built once per process."""
+    name = name or DEFAULT_PREDICTOR
+    if name not in PREDICTORS:
+        raise InputError(f"unknown predictor {name!r}; expected one of {sorted(PREDICTORS)}")
+    key = (name, chroma_url)
+    with _LOCK:
+        if key not in _CACHE:
+            _CACHE[key] = PREDICTORS[name](chroma_url=chroma_url)
+        return _CACHE[key]
+
+
+def predict(prompts: Sequence[str] | str, predictor: str | None = None, chroma_url: str | None = None) -> list[MaterialPrediction]:
+    """Predict one material per prompt.
+
+    >>> [p.name for p in predict(["polished brass"])]
+    ['Polished_Brass']
+    """
+    if isinstance(prompts, str):
+        prompts = [prompts]
+    return get_predictor(predictor, chroma_url).predict(list(prompts))

@@ -1,0 +1,208 @@
+"""The knowledge base in Chroma: text -> value collections queried by embedding similarity.
+
+Collections (all cosine space, embeddings passed explicitly so Chroma never loads its own model):
+
+* ``materials`` - one document per material noun or alias; metadata ``entry`` indexes
+  :func:`knowledge.index_entries`.
+* ``colors`` - colour names; metadata ``r, g, b`` (linear Rec.709).
+* ``ior`` - media and material nouns with a known IOR; metadata ``ior``.
+* ``transparency`` - material nouns with their transmission weight; metadata ``transmission``.
+
+By default the database is an embedded ``chromadb.PersistentClient`` under the user cache directory,
+built on first use and rebuilt when the knowledge base or encoder changes (or the files are corrupt).
+``USD_TEXT2MAT_CHROMA_URL`` / ``--chroma-url`` selects a Chroma server through its HTTP client instead.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import logging
+import os
+import shutil
+import warnings
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+from urllib.parse import urlparse
+
+import numpy as np
+
+from . import knowledge
+from .cache import cache_dir, locked
+from .encode import Array, TextEncoder
+from .errors import InputError, Text2MatError
+
+__all__ = ["Hit", "KnowledgeDB", "open_db"]
+
+log = logging.getLogger(__name__)
+SCHEMA = 1
+COLLECTIONS = ("materials", "colors", "ior", "transparency")
+
+
+@dataclass(frozen=True, slots=True)
+class Hit:
+    """One nearest neighbour: the stored text, its cosine similarity and its metadata."""
+
+    document: str
+    similarity: float
+    metadata: dict[str, Any]
+
+
+def _documents() -> dict[str, tuple[list[str], list[dict[str, Any]]]]:
+    docs: dict[str, tuple[list[str], list[dict[str, Any]]]] = {c: ([], []) for c in COLLECTIONS}
+    for i, e in enumerate(knowledge.index_entries()):
+        for text in (e.name, *e.aliases):
+            docs["materials"][0].append(text)
+            docs["materials"][1].append({"entry": i, "name": e.name})
+        docs["ior"][0].append(e.name)
+        docs["ior"][1].append({"ior": e.params.specular_ior})
+        docs["transparency"][0].append(e.name)
+        docs["transparency"][1].append({"transmission": e.params.transmission_weight})
+    for name, ior in knowledge.ior_table().items():
+        docs["ior"][0].append(name)
+        docs["ior"][1].append({"ior": ior})
+    for name, (r, g, b) in knowledge.colors().items():
+        docs["colors"][0].append(name)
+        docs["colors"][1].append({"r": r, "g": g, "b": b})
+    return docs
+
+
+def content_hash(encoder_name: str) -> str:
+    h = hashlib.sha256(f"schema={SCHEMA};encoder={encoder_name}".encode())
+    for name in ("materials.json", "colors.tsv", "ior.tsv"):
+        h.update(knowledge.data_path(name).read_bytes())
+    return h.hexdigest()[:16]
+
+
+class KnowledgeDB:
+    """Query access to the knowledge collections, whichever Chroma client holds them."""
+
+    def __init__(self, client: Any, prefix: str, encoder: TextEncoder) -> None:
+        self.client = client
+        self.prefix = prefix
+        self.encoder = encoder
+        self._cols = {c: client.get_collection(f"{prefix}{c}") for c in COLLECTIONS}
+
+    def query(self, collection: str, embeddings: Array, k: int = 5) -> list[list[Hit]]:
+        """k nearest documents for each embedding row, most similar first."""
+        if collection not in self._cols:
+            raise InputError(f"unknown knowledge collection {collection!r}; expected one of {list(COLLECTIONS)}")
+        if len(embeddings) == 0:
+            return []
+        res = self._cols[collection].query(
+            query_embeddings=np.asarray(embeddings, np.float32), n_results=k, include=["documents", "distances", "metadatas"]
+        )
+        out: list[list[Hit]] = []
+        for docs, dists, metas in zip(res["documents"], res["distances"], res["metadatas"], strict=True):
+            out.append([Hit(d, 1.0 - float(x), dict(m)) for d, x, m in zip(docs, dists, metas, strict=True)])
+        return out
+
+
+def _fill(client: Any, prefix: str, encoder: TextEncoder, progress: bool) -> None:
+    docs = _documents()
+    for name in COLLECTIONS:
+        full = f"{prefix}{name}"
+        try:
+            client.delete_collection(full)
+        except Exception:  # noqa: BLE001 - chroma raises different types for "does not exist" across versions
+            pass
+        col = client.create_collection(full, embedding_function=None, configuration={"hnsw": {"space": "cosine"}})
+        texts, metas = docs[name]
+        embs = _encode_with_progress(encoder, texts, f"embedding {name}", progress)
+        step = 2000
+        for s in range(0, len(texts), step):
+            col.add(
+                ids=[f"{name}-{i}" for i in range(s, min(s + step, len(texts)))],
+                embeddings=embs[s : s + step],
+                documents=texts[s : s + step],
+                metadatas=metas[s : s + step],
+            )
+
+
+def _encode_with_progress(encoder: TextEncoder, texts: list[str], desc: str, progress: bool) -> Array:
+    if not progress:
+        return encoder.encode(texts)
+    from tqdm import tqdm
+
+    parts = []
+    step = 256
+    for s in tqdm(range(0, len(texts), step), desc=desc, unit="batch", leave=False):
+        parts.append(encoder.encode(texts[s : s + step]))
+    return np.concatenate(parts) if parts else np.zeros((0, encoder.dim), np.float32)
+
+
+def _chroma() -> Any:
+    os.environ.setdefault("ANONYMIZED_TELEMETRY", "False")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        import chromadb
+
+    return chromadb
+
+
+def open_db(encoder: TextEncoder, chroma_url: str | None = None, progress: bool = False) -> KnowledgeDB:
+    """Open (building on first use) the knowledge collections for ``encoder``.
+
+    Args:
+        encoder: the text encoder whose embeddings the collections hold.
+        chroma_url: ``http://host:port`` of a Chroma server; default ``$USD_TEXT2MAT_CHROMA_URL`` or,
+            when unset, the embedded persistent database in the user cache directory.
+        progress: show a progress bar while building.
+    """
+    chromadb = _chroma()
+    from chromadb.config import Settings
+
+    settings = Settings(anonymized_telemetry=False, allow_reset=True)
+    tag = content_hash(encoder.name)
+    chroma_url = chroma_url or os.environ.get("USD_TEXT2MAT_CHROMA_URL") or None
+    if chroma_url:
+        u = urlparse(chroma_url)
+        if u.scheme not in {"http", "https"} or not u.hostname:
+            raise InputError(f"--chroma-url: expected http://HOST:PORT, got {chroma_url!r}")
+        try:
+            client = chromadb.HttpClient(
+                host=u.hostname, port=u.port or (443 if u.scheme == "https" else 8000), ssl=u.scheme == "https", settings=settings
+            )
+            prefix = f"t2m-{tag}-"
+            have = {c.name if hasattr(c, "name") else str(c) for c in client.list_collections()}
+            if not all(f"{prefix}{c}" in have for c in COLLECTIONS):
+                _fill(client, prefix, encoder, progress)
+            return KnowledgeDB(client, prefix, encoder)
+        except Text2MatError:
+            raise
+        except Exception as e:  # noqa: BLE001 - network / server errors of many kinds
+            raise InputError(f"Chroma server at {chroma_url}: {type(e).__name__}: {e}") from e
+
+    root = cache_dir() / f"chroma-{tag}"
+    manifest = root / "usd_text2mat.json"
+    with locked(f"chroma-{tag}"):
+        for attempt in (1, 2):
+            try:
+                if not manifest.is_file():
+                    if root.exists():
+                        shutil.rmtree(root)
+                    client = chromadb.PersistentClient(path=str(root), settings=settings)
+                    _fill(client, "", encoder, progress)
+                    manifest.write_text(json.dumps({"content": tag, "encoder": encoder.name}))
+                else:
+                    client = chromadb.PersistentClient(path=str(root), settings=settings)
+                db = KnowledgeDB(client, "", encoder)
+                db.query("materials", encoder.encode(["probe"]), k=1)
+                return db
+            except Text2MatError:
+                raise
+            except Exception as e:  # noqa: BLE001 - a corrupt sqlite/HNSW store fails in many ways
+                if attempt == 2:
+                    raise InputError(f"knowledge database at {root} could not be built: {e}") from e
+                warnings.warn(f"knowledge database at {root} is unreadable ({e}); rebuilding it", stacklevel=2)
+                _drop(root, chromadb)
+    raise AssertionError("unreachable")
+
+
+def _drop(root: Path, chromadb: Any) -> None:
+    try:
+        chromadb.api.client.SharedSystemClient.clear_system_cache()
+    except Exception:  # noqa: BLE001
+        pass
+    shutil.rmtree(root, ignore_errors=True)
