@@ -13,7 +13,7 @@ The canonical parameters and prompt are kept on the Material as ``customData["us
 from __future__ import annotations
 
 from dataclasses import dataclass
-from enum import Enum
+from enum import StrEnum
 from typing import Any
 
 from pxr import Gf, Sdf, Usd, UsdGeom, UsdShade
@@ -36,12 +36,12 @@ LOOKS = "Looks"
 CUSTOM_KEY = "usd_text2mat"
 
 
-class MdlShader(str, Enum):
+class MdlShader(StrEnum):
     OMNI_SURFACE = "OmniSurface"
     OMNI_PBR = "OmniPBR"
 
 
-class Purpose(str, Enum):
+class Purpose(StrEnum):
     ALL = "all"
     FULL = "full"
     PREVIEW = "preview"
@@ -277,15 +277,26 @@ def bind_material(
         return [Binding(str(path), str(root.GetPath()), mat_path, purpose.value, strong, note)]
     if prim.IsInstance():
         _bind_one(prim, material, purpose, strong)
-        return [Binding(str(path), str(path), mat_path, purpose.value, strong, "instance root: strongerThanDescendants")]
+        return [
+            Binding(str(path), str(path), mat_path, purpose.value, strong, "instance root: strongerThanDescendants")
+        ]
     _bind_one(prim, material, purpose, strength)
     records.append(Binding(str(path), str(path), mat_path, purpose.value, strength))
     if prim.IsA(UsdGeom.Imageable):
         for subset in UsdShade.MaterialBindingAPI(prim).GetMaterialBindSubsets():
             sp = subset.GetPrim()
-            if sp.HasRelationship("material:binding") or any(r.GetName().startswith("material:binding") for r in sp.GetRelationships()):
+            if sp.HasRelationship("material:binding") or any(
+                r.GetName().startswith("material:binding") for r in sp.GetRelationships()
+            ):
                 _bind_one(sp, material, purpose, strength)
                 records.append(
-                    Binding(str(path), str(sp.GetPath()), mat_path, purpose.value, strength, "materialBind subset of the mesh")
+                    Binding(
+                        str(path),
+                        str(sp.GetPath()),
+                        mat_path,
+                        purpose.value,
+                        strength,
+                        "materialBind subset of the mesh",
+                    )
                 )
     return records

@@ -12,6 +12,7 @@ import os
 import sys
 import traceback
 from collections.abc import Callable, Sequence
+from dataclasses import asdict
 from pathlib import Path
 from typing import Any, NoReturn
 
@@ -49,9 +50,17 @@ def _provenance(predictor: str, prompts: Sequence[str]) -> dict[str, Any]:
 
 
 def _params_table(preds: Sequence[Any]) -> str:
-    cols = [("metal", "base_metalness"), ("rough", "specular_roughness"), ("spec", "specular_weight"),
-            ("aniso", "specular_roughness_anisotropy"), ("coat", "coat_weight"), ("fuzz", "fuzz_weight"),
-            ("sss", "subsurface_weight"), ("trans", "transmission_weight"), ("ior", "specular_ior")]
+    cols = [
+        ("metal", "base_metalness"),
+        ("rough", "specular_roughness"),
+        ("spec", "specular_weight"),
+        ("aniso", "specular_roughness_anisotropy"),
+        ("coat", "coat_weight"),
+        ("fuzz", "fuzz_weight"),
+        ("sss", "subsurface_weight"),
+        ("trans", "transmission_weight"),
+        ("ior", "specular_ior"),
+    ]
     w = max([len(p.prompt) for p in preds] + [6])
     lines = [f"{'prompt':<{w}}  {'base_color (linear)':<20} " + " ".join(f"{c:>5}" for c, _ in cols)]
     for p in preds:
@@ -130,15 +139,17 @@ def cmd_material(args: argparse.Namespace) -> int:
     modules = _write_mdl_modules(mdl_dir, {p.prompt: p for p in preds}, materials) if mdl_dir else []
     save_layer(layer, out, _provenance(args.predictor or DEFAULT_PREDICTOR, [p.prompt for p in preds]))
     problems = _check_written(out)
-    for p in problems:
-        _warn(f"validation: {p}")
+    for problem in problems:
+        _warn(f"validation: {problem}")
     if args.json:
-        _emit_json({
-            "output": str(out),
-            "materials": [dict(p.to_json_dict(), path=str(materials[p.prompt].GetPath())) for p in preds],
-            "mdl_modules": modules,
-            "validation_errors": problems,
-        })
+        _emit_json(
+            {
+                "output": str(out),
+                "materials": [dict(p.to_json_dict(), path=str(materials[p.prompt].GetPath())) for p in preds],
+                "mdl_modules": modules,
+                "validation_errors": problems,
+            }
+        )
     else:
         for p in preds:
             print(f"{materials[p.prompt].GetPath()}  <- {p.prompt!r}  [{p.source}]")
@@ -174,17 +185,21 @@ def cmd_assign(args: argparse.Namespace) -> int:
     modules = _write_mdl_modules(mdl_dir, res.predictions, res.materials) if mdl_dir else []
     save_layer(layer, out, _provenance(args.predictor or DEFAULT_PREDICTOR, list(res.predictions)))
     problems = _check_written(out, baseline)
-    for p in problems:
-        _warn(f"validation: {p}")
+    for problem in problems:
+        _warn(f"validation: {problem}")
     if args.json:
-        _emit_json({
-            "output": str(out),
-            "materials": [dict(p.to_json_dict(), path=str(res.materials[k].GetPath())) for k, p in res.predictions.items()],
-            "bindings": [b.__dict__ if not hasattr(b, "__slots__") else {s: getattr(b, s) for s in b.__slots__} for b in res.bindings],
-            "mdl_modules": modules,
-            "warnings": src.warnings,
-            "validation_errors": problems,
-        })
+        _emit_json(
+            {
+                "output": str(out),
+                "materials": [
+                    dict(p.to_json_dict(), path=str(res.materials[k].GetPath())) for k, p in res.predictions.items()
+                ],
+                "bindings": [asdict(b) for b in res.bindings],
+                "mdl_modules": modules,
+                "warnings": src.warnings,
+                "validation_errors": problems,
+            }
+        )
     else:
         for b in res.bindings:
             extra = f"  ({b.note})" if b.note else ""
@@ -201,8 +216,14 @@ def cmd_validate(args: argparse.Namespace) -> int:
     findings = validate_stage(src.stage)
     real = [f for f in findings if not f.ignored and (f.level == "error" or args.strict)]
     if args.json:
-        _emit_json({"stage": str(src.path), "ok": not real, "findings": [f.to_json_dict() for f in findings],
-                    "composition_warnings": src.warnings})
+        _emit_json(
+            {
+                "stage": str(src.path),
+                "ok": not real,
+                "findings": [f.to_json_dict() for f in findings],
+                "composition_warnings": src.warnings,
+            }
+        )
     else:
         for w in src.warnings:
             _warn(w)
@@ -228,8 +249,17 @@ def cmd_finishes(args: argparse.Namespace) -> int:
             edits = "; ".join(f"`{k}` " + ", ".join(str(op) for op in ops) for k, ops in f.edits.items())
             print(f"| {f.word} | {', '.join(f.synonyms)} | {edits} | {f.why} |")
     elif args.json:
-        _emit_json([{"word": f.word, "synonyms": list(f.synonyms), "edits": {k: [list(o) for o in v] for k, v in f.edits.items()},
-                     "why": f.why} for f in FINISHES])
+        _emit_json(
+            [
+                {
+                    "word": f.word,
+                    "synonyms": list(f.synonyms),
+                    "edits": {k: [list(o) for o in v] for k, v in f.edits.items()},
+                    "why": f.why,
+                }
+                for f in FINISHES
+            ]
+        )
     else:
         for f in FINISHES:
             print(f"{f.word:<16} {f.why}")
@@ -241,17 +271,27 @@ def _common(p: argparse.ArgumentParser, predictor: bool = True) -> None:
     p.add_argument("--json", action="store_true", help="print machine-readable JSON on stdout")
     if predictor:
         p.add_argument("--predictor", default=None, help="text->material predictor (default: retrieval)")
-        p.add_argument("--chroma-url", default=None, metavar="URL",
-                       help="use a Chroma server (http://HOST:PORT) instead of the embedded cache "
-                            "(env USD_TEXT2MAT_CHROMA_URL)")
+        p.add_argument(
+            "--chroma-url",
+            default=None,
+            metavar="URL",
+            help="use a Chroma server (http://HOST:PORT) instead of the embedded cache (env USD_TEXT2MAT_CHROMA_URL)",
+        )
 
 
 def _authoring(p: argparse.ArgumentParser) -> None:
     p.add_argument("-o", "--output", required=True, metavar="OUT.usda", help="layer to write (never an input)")
-    p.add_argument("--mdl", choices=["OmniSurface", "OmniPBR"], default="OmniSurface",
-                   help="Omniverse MDL material for outputs:mdl:surface (default OmniSurface)")
-    p.add_argument("--mdl-dir", metavar="DIR", help="also write one standalone .mdl module per look into DIR "
-                                                   "and point the MDL shaders at them")
+    p.add_argument(
+        "--mdl",
+        choices=["OmniSurface", "OmniPBR"],
+        default="OmniSurface",
+        help="Omniverse MDL material for outputs:mdl:surface (default OmniSurface)",
+    )
+    p.add_argument(
+        "--mdl-dir",
+        metavar="DIR",
+        help="also write one standalone .mdl module per look into DIR and point the MDL shaders at them",
+    )
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -264,32 +304,49 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--debug", action="store_true", help="show tracebacks for errors")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
 
-    p = sub.add_parser("predict", help="print material parameters for prompts",
-                       description="Predict physically based parameters for each PROMPT.")
+    p = sub.add_parser(
+        "predict",
+        help="print material parameters for prompts",
+        description="Predict physically based parameters for each PROMPT.",
+    )
     p.add_argument("prompts", nargs="+", metavar="PROMPT")
     p.add_argument("--explain", action="store_true", help="show which knowledge entries produced each value")
     _common(p)
     p.set_defaults(func=cmd_predict)
 
-    p = sub.add_parser("material", help="write a stage of looks, one per prompt",
-                       description="Write a new stage holding one UsdShade Material per PROMPT under /World/Looks.")
+    p = sub.add_parser(
+        "material",
+        help="write a stage of looks, one per prompt",
+        description="Write a new stage holding one UsdShade Material per PROMPT under /World/Looks.",
+    )
     p.add_argument("prompts", nargs="+", metavar="PROMPT")
     _authoring(p)
     _common(p)
     p.set_defaults(func=cmd_material)
 
-    p = sub.add_parser("assign", help="bind looks to named prims (non-destructive layer)",
-                       description="Bind a look per PROMPT to each PRIM_PATH, in a new layer that sublayers STAGE.")
+    p = sub.add_parser(
+        "assign",
+        help="bind looks to named prims (non-destructive layer)",
+        description="Bind a look per PROMPT to each PRIM_PATH, in a new layer that sublayers STAGE.",
+    )
     p.add_argument("stage", metavar="STAGE")
-    p.add_argument("--assign", action="append", required=True, metavar="PRIM_PATH=PROMPT",
-                   help="bind PROMPT's look to PRIM_PATH (repeatable)")
+    p.add_argument(
+        "--assign",
+        action="append",
+        required=True,
+        metavar="PRIM_PATH=PROMPT",
+        help="bind PROMPT's look to PRIM_PATH (repeatable)",
+    )
     p.add_argument("--purpose", choices=["all", "full", "preview"], default="all", help="binding purpose (default all)")
     _authoring(p)
     _common(p)
     p.set_defaults(func=cmd_assign)
 
-    p = sub.add_parser("validate", help="run UsdValidation, ignoring known usd-core noise",
-                       description="Validate STAGE with UsdValidation; exit 8 when it has real errors.")
+    p = sub.add_parser(
+        "validate",
+        help="run UsdValidation, ignoring known usd-core noise",
+        description="Validate STAGE with UsdValidation; exit 8 when it has real errors.",
+    )
     p.add_argument("stage", metavar="STAGE")
     p.add_argument("--strict", action="store_true", help="treat warnings as problems")
     _common(p, predictor=False)

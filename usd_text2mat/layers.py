@@ -54,7 +54,9 @@ def open_stage(path: str | os.PathLike[str], load_payloads: bool = True) -> Open
     """
     p = check_input_file(path, "stage")
     if p.suffix.lower() not in USD_EXTS:
-        raise InputError(f"stage {str(path)!r}: expected a file ending in {sorted(USD_EXTS)}, got {p.suffix or 'no extension'!r}")
+        raise InputError(
+            f"stage {str(path)!r}: expected a file ending in {sorted(USD_EXTS)}, got {p.suffix or 'no extension'!r}"
+        )
     if p.stat().st_size == 0:
         raise InputError(f"stage {str(path)!r} is empty (0 bytes)")
     try:
@@ -96,7 +98,9 @@ def override_stage(source: OpenedStage) -> tuple[Usd.Stage, Sdf.Layer]:
     return stage, layer
 
 
-def new_stage(up_axis: str = "Z", meters_per_unit: float = 1.0, default_prim: str = "World") -> tuple[Usd.Stage, Sdf.Layer]:
+def new_stage(
+    up_axis: str = "Z", meters_per_unit: float = 1.0, default_prim: str = "World"
+) -> tuple[Usd.Stage, Sdf.Layer]:
     """An empty in-memory stage with explicit up axis, units and a default prim (for ``material``)."""
     layer = Sdf.Layer.CreateAnonymous(".usda")
     stage = Usd.Stage.Open(layer)
@@ -112,7 +116,9 @@ def check_output_path(out: str | os.PathLike[str], inputs: Iterable[Path] = (), 
     p = Path(out)
     exts = USD_EXTS - {".usdz"} if exts is None else exts
     if p.suffix.lower() not in exts:
-        raise OutputError(f"output {str(out)!r}: expected a file ending in {sorted(exts)}, got {p.suffix or 'no extension'!r}")
+        raise OutputError(
+            f"output {str(out)!r}: expected a file ending in {sorted(exts)}, got {p.suffix or 'no extension'!r}"
+        )
     parent = p.parent if str(p.parent) else Path(".")
     if parent.exists() and not parent.is_dir():
         raise OutputError(f"output {str(out)!r}: its parent {str(parent)!r} is a file, not a folder")

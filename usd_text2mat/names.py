@@ -10,8 +10,27 @@ __all__ = ["look_name", "unique_name", "words"]
 
 _WORD = re.compile(r"[A-Za-z0-9]+")
 # USD keywords and schema-ish tokens that make confusing prim names on their own.
-_RESERVED = {"def", "over", "class", "variantSet", "variants", "references", "payload", "inherits", "specializes",
-             "subLayers", "kind", "instanceable", "active", "None", "true", "false", "uniform", "custom", "rel"}
+_RESERVED = {
+    "def",
+    "over",
+    "class",
+    "variantSet",
+    "variants",
+    "references",
+    "payload",
+    "inherits",
+    "specializes",
+    "subLayers",
+    "kind",
+    "instanceable",
+    "active",
+    "None",
+    "true",
+    "false",
+    "uniform",
+    "custom",
+    "rel",
+}
 
 
 def words(text: str) -> list[str]:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
+
 from pxr import Usd, UsdShade
 
 from .author import Binding, MdlShader, Purpose, bind_material, define_look

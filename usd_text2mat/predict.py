@@ -26,8 +26,8 @@ __all__ = ["PREDICTORS", "Predictor", "RetrievalPredictor", "get_predictor", "pr
 MAX_PROMPT_CHARS = 1000
 _TOKEN = re.compile(r"[a-z0-9]+(?:[-'][a-z0-9]+)*")
 STOPWORDS = frozenset(
-    "a an the of with and in on made from finish finished look looking surface material texture some very "
-    "slightly quite rather bit kind sort like".split()
+    ("a an the of with and in on made from finish finished look looking surface material texture some very"
+     + " slightly quite rather bit kind sort like").split()
 )
 #: Noun used when a prompt names only colours and finishes ("shiny red").
 GENERIC_NOUN = "paint"
@@ -60,7 +60,9 @@ def check_prompt(prompt: object) -> str:
     if not text:
         raise InputError("prompt is empty; expected a material description such as 'polished brass'")
     if len(text) > MAX_PROMPT_CHARS:
-        raise InputError(f"prompt is {len(text)} characters; expected at most {MAX_PROMPT_CHARS} (use 'apply' for paragraphs)")
+        raise InputError(
+            f"prompt is {len(text)} characters; expected at most {MAX_PROMPT_CHARS} (use 'apply' for paragraphs)"
+        )
     if not tokens(text):
         raise InputError(f"prompt {text[:60]!r} has no words; expected a material description such as 'polished brass'")
     return text
@@ -131,8 +133,12 @@ class RetrievalPredictor:
             params = apply_finishes(params, list(part.finishes))
             explain: dict[str, Any] = {
                 "noun_query": part.noun,
-                "material": {"name": entry.name, "matched": h[0].document, "similarity": round(h[0].similarity, 4),
-                             "source": entry.source},
+                "material": {
+                    "name": entry.name,
+                    "matched": h[0].document,
+                    "similarity": round(h[0].similarity, 4),
+                    "source": entry.source,
+                },
                 "alternatives": [{"matched": x.document, "similarity": round(x.similarity, 4)} for x in h[1:]],
                 "color": {"name": part.color, "source": knowledge.color_sources()[part.color]} if part.color else None,
                 "finishes": [f.word for f in part.finishes],
@@ -164,7 +170,9 @@ def get_predictor(name: str | None = None, chroma_url: str | None = None) -> Pre
         return _CACHE[key]
 
 
-def predict(prompts: Sequence[str] | str, predictor: str | None = None, chroma_url: str | None = None) -> list[MaterialPrediction]:
+def predict(
+    prompts: Sequence[str] | str, predictor: str | None = None, chroma_url: str | None = None
+) -> list[MaterialPrediction]:
     """Predict one material per prompt.
 
     >>> [p.name for p in predict(["polished brass"])]

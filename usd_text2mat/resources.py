@@ -22,4 +22,6 @@ def shader_text(name: str) -> str:
     checkout = Path(__file__).resolve().parent.parent / "shaders" / name
     if checkout.is_file():
         return checkout.read_text(encoding="utf-8")
-    raise AuthoringError(f"shader template {name!r} is missing from the installation (looked in {packaged} and {checkout})")
+    raise AuthoringError(
+        f"shader template {name!r} is missing from the installation (looked in {packaged} and {checkout})"
+    )

@@ -18,8 +18,16 @@ __all__ = ["KNOWN_NOISE", "Finding", "validate_stage"]
 #: (validator name, message pattern, why it is noise with usd-core)
 KNOWN_NOISE: tuple[tuple[str, str, str], ...] = (
     ("usdShadeValidators:ShaderSdrCompliance", r"sourceType 'mdl'|'mdl'", "usd-core has no MDL Sdr parser"),
-    ("usdShadeValidators:ShaderSdrCompliance", r"'ND_[A-Za-z0-9_]+'|ND_[A-Za-z0-9_]+", "usd-core has no MaterialX Sdr plugin"),
-    ("usdUtilsValidators:MissingReferenceValidator", r"\.mdl\b", "MDL modules resolve on the renderer's MDL search path"),
+    (
+        "usdShadeValidators:ShaderSdrCompliance",
+        r"'ND_[A-Za-z0-9_]+'|ND_[A-Za-z0-9_]+",
+        "usd-core has no MaterialX Sdr plugin",
+    ),
+    (
+        "usdUtilsValidators:MissingReferenceValidator",
+        r"\.mdl\b",
+        "MDL modules resolve on the renderer's MDL search path",
+    ),
 )
 
 

@@ -91,7 +91,9 @@ class KnowledgeDB:
         if len(embeddings) == 0:
             return []
         res = self._cols[collection].query(
-            query_embeddings=np.asarray(embeddings, np.float32), n_results=k, include=["documents", "distances", "metadatas"]
+            query_embeddings=np.asarray(embeddings, np.float32),
+            n_results=k,
+            include=["documents", "distances", "metadatas"],
         )
         out: list[list[Hit]] = []
         for docs, dists, metas in zip(res["documents"], res["distances"], res["metadatas"], strict=True):
@@ -162,7 +164,10 @@ def open_db(encoder: TextEncoder, chroma_url: str | None = None, progress: bool 
             raise InputError(f"--chroma-url: expected http://HOST:PORT, got {chroma_url!r}")
         try:
             client = chromadb.HttpClient(
-                host=u.hostname, port=u.port or (443 if u.scheme == "https" else 8000), ssl=u.scheme == "https", settings=settings
+                host=u.hostname,
+                port=u.port or (443 if u.scheme == "https" else 8000),
+                ssl=u.scheme == "https",
+                settings=settings,
             )
             prefix = f"t2m-{tag}-"
             have = {c.name if hasattr(c, "name") else str(c) for c in client.list_collections()}

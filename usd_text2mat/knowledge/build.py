@@ -309,9 +309,10 @@ def main(argv: list[str]) -> int:
     shutil.copy(root / "nltk_data/taggers/averaged_perceptron_tagger_eng.zip", nl / "taggers")
     shutil.copytree(root / "nltk_data/tokenizers/punkt_tab", nl / "tokenizers/punkt_tab")
     # Lancaster perceptual norms: keep the columns the concreteness screen uses.
-    with open(root / "norms/lancaster_sensorimotor_norms_subset.csv", newline="") as fh, open(
-        OUT / "perceptual_norms.tsv", "w", newline=""
-    ) as out:
+    with (
+        open(root / "norms/lancaster_sensorimotor_norms_subset.csv", newline="") as fh,
+        open(OUT / "perceptual_norms.tsv", "w", newline="") as out,
+    ):
         w = csv.writer(out, delimiter="\t", lineterminator="\n")
         w.writerow(["word", "visual", "haptic", "max_perceptual"])
         for rec in csv.DictReader(fh):

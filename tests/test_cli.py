@@ -1,0 +1,187 @@
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+from pxr import Usd, UsdShade
+
+from usd_text2mat.cli import main
+
+from .conftest import tree_digest
+from .helpers import bound, instanced_stage
+
+
+def run(capsys: pytest.CaptureFixture[str], *argv: str) -> tuple[int, str, str]:
+    code = main(list(argv))
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def test_help_lists_commands(capsys: pytest.CaptureFixture[str]) -> None:
+    code, out, _ = run(capsys, "--help")
+    assert code == 0
+    for cmd in ("predict", "material", "assign", "validate"):
+        assert cmd in out
+
+
+def test_predict_json(capsys: pytest.CaptureFixture[str]) -> None:
+    code, out, _ = run(capsys, "predict", "polished brass", "dull plastic", "--json")
+    assert code == 0
+    data = json.loads(out)
+    assert [d["prompt"] for d in data] == ["polished brass", "dull plastic"]
+    assert set(data[0]) == {"prompt", "name", "params", "source"} and len(data[0]["params"]) == 11
+
+
+def test_material_done_when(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
+    out_path = tmp_path / "looks.usda"
+    code, _, err = run(
+        capsys,
+        "material",
+        "polished brass",
+        "dull plastic",
+        "frosted glass",
+        "-o",
+        str(out_path),
+        "--mdl-dir",
+        str(tmp_path / "mdl"),
+    )
+    assert code == 0, err
+    stage = Usd.Stage.Open(str(out_path))
+    looks = {p.GetName(): UsdShade.Material(p) for p in stage.GetPrimAtPath("/World/Looks").GetChildren()}
+    assert set(looks) == {"Polished_Brass", "Dull_Plastic", "Frosted_Glass"}
+    for m in looks.values():
+        for ctx in ("", "mdl", "mtlx"):
+            assert m.ComputeSurfaceSource(ctx)[0], ctx
+
+    def get(p: str) -> float:
+        return float(stage.GetAttributeAtPath(p).Get())
+
+    assert get("/World/Looks/Polished_Brass/OpenPBR.inputs:base_metalness") >= 0.9
+    assert get("/World/Looks/Polished_Brass/OpenPBR.inputs:specular_roughness") <= 0.35
+    assert get("/World/Looks/Dull_Plastic/OpenPBR.inputs:base_metalness") <= 0.1
+    assert get("/World/Looks/Dull_Plastic/OpenPBR.inputs:specular_roughness") >= 0.4
+    assert get("/World/Looks/Frosted_Glass/OpenPBR.inputs:transmission_weight") >= 0.8
+    assert 1.4 <= get("/World/Looks/Frosted_Glass/OpenPBR.inputs:specular_ior") <= 1.6
+    mdl = (tmp_path / "mdl" / "Frosted_Glass.mdl").read_text()
+    assert mdl.startswith("mdl 1.6;") and "export material Frosted_Glass(" in mdl
+    asset = stage.GetAttributeAtPath("/World/Looks/Frosted_Glass/MDLShader.info:mdl:sourceAsset").Get()
+    assert asset.path == "./mdl/Frosted_Glass.mdl"
+    assert stage.GetRootLayer().customLayerData["usd_text2mat"]["predictor"] == "retrieval"
+    code, out, _ = run(capsys, "validate", str(out_path), "--json")
+    assert code == 0 and json.loads(out)["ok"] is True
+
+
+def test_assign_instanced_stage(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
+    src = instanced_stage(tmp_path / "inst.usda")
+    before = src.read_bytes()
+    out_path = tmp_path / "inst.looks.usda"
+    code, out, err = run(
+        capsys, "assign", str(src), "--assign", "/World/Chair_1/Seat=worn oak", "-o", str(out_path), "--json"
+    )
+    assert code == 0, err
+    rep = json.loads(out)
+    assert rep["bindings"][0]["bound_on"] == "/World/Chair_1" and rep["validation_errors"] == []
+    stage = Usd.Stage.Open(str(out_path))
+    assert bound(stage, "/World/Chair_1/Seat") == "/World/Looks/Worn_Oak"
+    assert src.read_bytes() == before
+    layer = stage.GetRootLayer()
+    assert list(layer.subLayerPaths) == ["./inst.usda"]
+    assert layer.defaultPrim == "World" and layer.pseudoRoot.GetInfo("upAxis") == "Z"
+
+
+@pytest.mark.assets
+def test_assign_teapot_done_when(capsys: pytest.CaptureFixture[str], teapot_copy: Path) -> None:
+    digest = tree_digest(teapot_copy.parent)
+    out_path = teapot_copy.parent / "teapot.looks.usda"
+    code, _, err = run(
+        capsys, "assign", str(teapot_copy), "--assign", "/Teapot/Geometry=glossy red ceramic", "-o", str(out_path)
+    )
+    assert code == 0, err
+    stage = Usd.Stage.Open(str(out_path))
+    assert bound(stage, "/Teapot/Geometry") == "/Teapot/Looks/Glossy_Red_Ceramic"
+    for sub in ("Body", "Lid", "Spout", "Handle"):
+        assert bound(stage, f"/Teapot/Geometry/{sub}") == "/Teapot/Looks/Glossy_Red_Ceramic"
+    after = tree_digest(teapot_copy.parent)
+    del after["teapot.looks.usda"]
+    assert after == digest
+    code, _, _ = run(capsys, "validate", str(out_path))
+    assert code == 0
+
+
+@pytest.mark.assets
+def test_assign_car_kit_subsets(capsys: pytest.CaptureFixture[str], carkit_copy: Path) -> None:
+    root = carkit_copy.parents[2]
+    digest = tree_digest(root)
+    out_path = carkit_copy.parent / "cars.looks.usda"
+    mesh = "/vehicleVariant/tractorFullAsset/tractor/geo/tractor"
+    code, out, err = run(
+        capsys,
+        "assign",
+        str(carkit_copy),
+        "--assign",
+        f"{mesh}=glossy green car paint",
+        "--assign",
+        f"{mesh}/_4_windowMax=clear glass",
+        "-o",
+        str(out_path),
+        "--json",
+    )
+    assert code == 0, err
+    assert json.loads(out)["validation_errors"] == []
+    stage = Usd.Stage.Open(str(out_path))
+    paint, glass = "/vehicleVariant/Looks/Glossy_Green_Car_Paint", "/vehicleVariant/Looks/Clear_Glass"
+    assert bound(stage, f"{mesh}/_2_redMax") == paint
+    assert bound(stage, f"{mesh}/_4_windowMax") == glass
+    after = tree_digest(root)
+    del after[str(out_path.relative_to(root))]
+    assert after == digest
+
+
+@pytest.mark.parametrize(
+    ("argv", "code", "needle"),
+    [
+        (["predict", ""], 4, "prompt is empty"),
+        (["predict", "!!!"], 4, "no words"),
+        (["predict", "oak", "--predictor", "nope"], 4, "unknown predictor"),
+        (["material", "oak", "-o", "{tmp}/x.txt"], 6, "expected a file ending in"),
+        (["material", "oak", "-o", "{tmp}/missing/x.usda"], 6, "does not exist"),
+        (["material", "oak", "-o", "{file}/x.usda"], 6, "is a file"),
+        (["assign", "{tmp}/none.usda", "--assign", "/A=oak", "-o", "{tmp}/o.usda"], 3, "does not exist"),
+        (["assign", "{tmp}", "--assign", "/A=oak", "-o", "{tmp}/o.usda"], 3, "is a directory"),
+        (["assign", "{corrupt}", "--assign", "/A=oak", "-o", "{tmp}/o.usda"], 4, "could not be parsed"),
+        (["assign", "{empty}", "--assign", "/A=oak", "-o", "{tmp}/o.usda"], 4, "is empty"),
+        (["assign", "{inst}", "--assign", "/World/Nope=oak", "-o", "{tmp}/o.usda"], 5, "not on the stage"),
+        (["assign", "{inst}", "--assign", "nonsense", "-o", "{tmp}/o.usda"], 4, "expected PRIM_PATH=PROMPT"),
+        (["assign", "{inst}", "--assign", "/World/Chair_0=oak", "-o", "{inst}"], 6, "same file as an input"),
+        (["validate", "{tmp}/none.usda"], 3, "does not exist"),
+        (["bogus"], 2, "invalid choice"),
+    ],
+)
+def test_cli_errors(
+    capsys: pytest.CaptureFixture[str], tmp_path: Path, argv: list[str], code: int, needle: str
+) -> None:
+    (tmp_path / "afile").write_text("x")
+    (tmp_path / "corrupt.usda").write_text('#usda 1.0\ndef Xform "A" {{{ nope')
+    (tmp_path / "empty.usda").write_bytes(b"")
+    inst = instanced_stage(tmp_path / "inst.usda")
+    inst_bytes = inst.read_bytes()
+    subs = {
+        "{tmp}": str(tmp_path),
+        "{file}": str(tmp_path / "afile"),
+        "{corrupt}": str(tmp_path / "corrupt.usda"),
+        "{empty}": str(tmp_path / "empty.usda"),
+        "{inst}": str(inst),
+    }
+    args = []
+    for a in argv:
+        for k, v in subs.items():
+            a = a.replace(k, v)
+        args.append(a)
+    got, out, err = run(capsys, *args)
+    assert got == code, err
+    lines = [ln for ln in err.splitlines() if ln.startswith("Error:")]
+    assert len(lines) == 1 and needle in lines[0], err
+    assert "Traceback" not in err
+    assert not (tmp_path / "o.usda").exists() and not (tmp_path / "x.usda").exists()
+    assert inst.read_bytes() == inst_bytes

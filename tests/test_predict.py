@@ -1,0 +1,53 @@
+from __future__ import annotations
+
+import pytest
+
+from usd_text2mat.errors import InputError
+from usd_text2mat.predict import predict, split_prompt
+
+
+def one(prompt: str):  # type: ignore[no-untyped-def]
+    return predict([prompt])[0]
+
+
+def test_done_when_values() -> None:
+    brass, plastic, glass = predict(["polished brass", "dull plastic", "frosted glass"])
+    assert brass.params.base_metalness >= 0.9 and brass.params.specular_roughness <= 0.35
+    assert plastic.params.base_metalness <= 0.1 and plastic.params.specular_roughness >= 0.4
+    assert glass.params.transmission_weight >= 0.8 and 1.4 <= glass.params.specular_ior <= 1.6
+    assert brass.name == "Polished_Brass" and brass.source.startswith("retrieval")
+
+
+def test_split_colour_finish_noun() -> None:
+    p = split_prompt("glossy pale blue ceramic")
+    assert p.color == "pale blue" and [f.word for f in p.finishes] == ["glossy"] and p.noun == "ceramic"
+    assert split_prompt("lustrous copper").color is None  # head noun stays the material
+    assert split_prompt("gold paint").color == "gold"
+    assert split_prompt("shiny red").noun == "paint"
+
+
+def test_colour_word_sets_base_color() -> None:
+    red = one("red ceramic")
+    assert red.params.base_color[0] > 0.8 and red.params.base_color[1] < 0.1
+
+
+def test_adjective_directions_on_one_noun() -> None:
+    rough = {w: one(f"{w} oak").params.specular_roughness for w in ["polished", "glossy", "matte", "rough"]}
+    assert max(rough["polished"], rough["glossy"]) < min(rough["matte"], rough["rough"])
+    assert one("dark oak").params.base_color[0] < one("oak").params.base_color[0]
+
+
+def test_explain_lists_sources() -> None:
+    e = one("brushed steel").explain
+    assert e["material"]["name"] == "steel" and e["finishes"] == ["brushed"]
+
+
+@pytest.mark.parametrize("bad", ["", "   ", "!!!", "?" * 5])
+def test_bad_prompts(bad: str) -> None:
+    with pytest.raises(InputError):
+        predict([bad])
+
+
+def test_unicode_and_emoji_do_not_crash() -> None:
+    p = one("שולחן oak 🙂 table")
+    assert p.name.isascii() and p.params is not None
