@@ -240,6 +240,119 @@ def cmd_validate(args: argparse.Namespace) -> int:
     return 0
 
 
+MAX_TEXT_BYTES = 2 * 1024 * 1024
+
+
+def _read_text(args: argparse.Namespace) -> str:
+    if args.text is not None:
+        return str(args.text)
+    from .layers import check_input_file
+
+    p = check_input_file(args.text_file, "text file")
+    if p.stat().st_size > MAX_TEXT_BYTES + 1024:
+        raise InputError(f"text file {args.text_file!r} is {p.stat().st_size:,} bytes; expected at most 2 MiB")
+    try:
+        return p.read_text(encoding="utf-8")
+    except UnicodeDecodeError as e:
+        raise InputError(f"text file {args.text_file!r} is not UTF-8 (byte {e.start}: {e.reason})") from e
+
+
+def cmd_apply(args: argparse.Namespace) -> int:
+    from .layers import check_output_path, open_stage, override_stage, save_layer
+    from .pipeline import apply_text
+    from .predict import DEFAULT_PREDICTOR
+    from .validate import real_errors, validate_stage
+
+    text = _read_text(args)
+    extra = _parse_assign(args.assign or [])
+    if not text.strip() and not extra:
+        raise InputError("text is empty; expected a scene description such as 'worn oak cabinets and copper pots'")
+    src = open_stage(args.stage)
+    out = check_output_path(args.output, [src.path])
+    report_path = check_output_path(args.report, [src.path, out], exts={".json"}) if args.report else None
+    preview_path = check_output_path(args.preview, [src.path, out], exts={".png"}) if args.preview else None
+    mdl_dir, mdl_rel = _mdl_dir_arg(args, out)
+    for w in src.warnings:
+        _warn(w)
+    stage, layer = override_stage(src)
+    try:
+        res = apply_text(
+            stage,
+            text,
+            extra,
+            predictor=args.predictor,
+            purpose=args.purpose,
+            mdl=args.mdl,
+            mdl_module_dir=mdl_rel,
+            dry_run=args.dry_run,
+        )
+    except Text2MatError as e:
+        if report_path is not None and getattr(e, "exit_code", 0) == 7:
+            from .layers import atomic_write_bytes
+
+            atomic_write_bytes(
+                report_path, json.dumps({"bindings": [], "unmatched": [], "error": str(e)}, indent=2).encode()
+            )
+        raise
+    doc = res.to_json_dict()
+    doc.update({"stage": str(src.path), "output": None if args.dry_run else str(out), "warnings": src.warnings})
+    if not args.dry_run:
+        baseline = real_errors(validate_stage(src.stage))
+        modules = _write_mdl_modules(mdl_dir, res.assigned.predictions, res.assigned.materials) if mdl_dir else []
+        save_layer(layer, out, _provenance(args.predictor or DEFAULT_PREDICTOR, list(res.assigned.predictions)))
+        doc["validation_errors"] = _check_written(out, baseline)
+        doc["mdl_modules"] = modules
+        for problem in doc["validation_errors"]:
+            _warn(f"validation: {problem}")
+        if preview_path is not None:
+            doc["preview"] = _render_preview(out, preview_path, args, before=src.path if args.before_after else None)
+    if report_path is not None:
+        from .layers import atomic_write_bytes
+
+        atomic_write_bytes(report_path, (json.dumps(doc, indent=2, sort_keys=True) + "\n").encode())
+    if args.json:
+        _emit_json(doc)
+    else:
+        _print_apply(doc, args.dry_run)
+    return 0
+
+
+def _render_preview(stage_path: Path, png: Path, args: argparse.Namespace, before: Path | None) -> str:
+    from .preview import render_to_png
+
+    w, h = _size(args.size)
+    render_to_png(stage_path, png, width=w, height=h, before=before)
+    return str(png)
+
+
+def _size(text: str) -> tuple[int, int]:
+    try:
+        w, h = (int(x) for x in text.lower().split("x"))
+    except ValueError:
+        raise InputError(f"--size {text!r}: expected WIDTHxHEIGHT such as 1024x768") from None
+    if not (16 <= w <= 8192 and 16 <= h <= 8192):
+        raise InputError(f"--size {text!r}: each side must be in [16, 8192]")
+    return w, h
+
+
+def _print_apply(doc: dict[str, Any], dry_run: bool) -> None:
+    rows = doc["bindings"]
+    if rows:
+        wp = max(len(r["prim"]) for r in rows)
+        wm = max(len(str(r["mention"])) for r in rows)
+        print(f"{'prim':<{wp}}  {'mention':<{wm}}  {'score':>5}  prompt -> material")
+        for r in rows:
+            mat = r["material"] or "(dry run)"
+            print(f"{r['prim']:<{wp}}  {str(r['mention']):<{wm}}  {r['score']:5.2f}  {r['prompt']!r} -> {mat}")
+    for u in doc["unmatched"]:
+        near = ", ".join(f"{n['prim']} ({n['score']:.2f})" for n in u["nearest"]) or "no candidate"
+        print(f"unmatched: {u['mention']!r} ({u['prompt']!r}); nearest: {near}")
+    for c in doc.get("conflicts", []):
+        print(f"conflict: {c}")
+    if not dry_run:
+        print(f"wrote {doc['output']}" + (f" and {doc['preview']}" if doc.get("preview") else ""))
+
+
 def cmd_finishes(args: argparse.Namespace) -> int:
     from .finishes import FINISHES
 
@@ -351,6 +464,27 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--strict", action="store_true", help="treat warnings as problems")
     _common(p, predictor=False)
     p.set_defaults(func=cmd_validate)
+
+    p = sub.add_parser(
+        "apply",
+        help="describe a scene in prose; bind looks to the objects it names",
+        description="Parse a scene paragraph, match each described object to prims of STAGE, and "
+        + "bind one look per distinct material, in a new layer that sublayers STAGE.",
+    )
+    p.add_argument("stage", metavar="STAGE")
+    src = p.add_mutually_exclusive_group(required=True)
+    src.add_argument("--text", metavar="TEXT", help="the scene description")
+    src.add_argument("--text-file", metavar="FILE", help="read the description from a UTF-8 file (at most 2 MiB)")
+    p.add_argument("--assign", action="append", metavar="PRIM_PATH=PROMPT", help="explicit extra binding (repeatable)")
+    p.add_argument("--report", metavar="REPORT.json", help="write every decision as JSON")
+    p.add_argument("--dry-run", action="store_true", help="decide and report, write no layer")
+    p.add_argument("--purpose", choices=["all", "full", "preview"], default="all", help="binding purpose (default all)")
+    p.add_argument("--preview", metavar="OUT.png", help="render the result to a PNG (needs EGL)")
+    p.add_argument("--before-after", action="store_true", help="with --preview: unshaded and shaded side by side")
+    p.add_argument("--size", default="1024x768", metavar="WxH", help="preview size (default 1024x768)")
+    _authoring(p)
+    _common(p)
+    p.set_defaults(func=cmd_apply)
 
     p = sub.add_parser("finishes", help="list the finish adjectives and what each does")
     p.add_argument("--markdown", action="store_true", help="print a Markdown table")

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 from pxr import Usd, UsdShade
 
@@ -12,7 +13,7 @@ from .errors import InputError
 from .params import MaterialPrediction
 from .predict import predict
 
-__all__ = ["AssignResult", "assign", "author_looks"]
+__all__ = ["ApplyResult", "AssignResult", "apply_text", "assign", "author_looks"]
 
 
 @dataclass
@@ -71,4 +72,88 @@ def assign(
     for path, prompt in pairs:
         mat = result.materials[" ".join(prompt.split())]
         result.bindings.extend(bind_material(stage, path, mat, purpose=purpose))
+    return result
+
+
+@dataclass
+class ApplyResult:
+    """Everything ``apply`` decided: mentions, matches, bindings and what was not understood."""
+
+    mentions: list[Any] = field(default_factory=list)
+    report: Any = None
+    assigned: AssignResult = field(default_factory=AssignResult)
+    rows: list[dict[str, Any]] = field(default_factory=list)
+    unmatched: list[dict[str, Any]] = field(default_factory=list)
+
+    def to_json_dict(self) -> dict[str, Any]:
+        return {
+            "bindings": self.rows,
+            "unmatched": self.unmatched,
+            "conflicts": list(self.report.conflicts) if self.report else [],
+            "materials": [
+                dict(p.to_json_dict(), path=str(self.assigned.materials[k].GetPath()))
+                for k, p in self.assigned.predictions.items()
+            ],
+        }
+
+
+def apply_text(
+    stage: Usd.Stage,
+    text: str,
+    extra: Sequence[tuple[str, str]] = (),
+    predictor: str | None = None,
+    purpose: Purpose | str = Purpose.ALL,
+    mdl: MdlShader | str = MdlShader.OMNI_SURFACE,
+    mdl_module_dir: str | None = None,
+    dry_run: bool = False,
+) -> ApplyResult:
+    """Parse ``text``, match mentions to prims, author one look per distinct prompt and bind.
+
+    ``extra`` holds explicit ``(prim_path, prompt)`` pairs (``--assign``) applied after the paragraph's.
+    With ``dry_run`` nothing is authored; the result still lists every decision.
+    """
+    from .encode import default_encoder
+    from .errors import NoMaterialPhraseError
+    from .match import match_mentions
+    from .parse import parse
+
+    result = ApplyResult()
+    result.mentions = parse(text) if text.strip() else []
+    report = match_mentions(stage, result.mentions, encoder=default_encoder())
+    result.report = report
+    result.unmatched = [
+        {
+            "mention": m.object,
+            "prompt": m.prompt,
+            "span": list(m.span),
+            "nearest": [{"prim": p, "score": s} for p, s in near],
+        }
+        for m, near in report.unmatched
+    ]
+    pairs = [(mt.prim, mt.mention.prompt) for mt in report.matches] + list(extra)
+    if not pairs:
+        why = "no object/material phrase was found" if not result.mentions else "no mention matched a prim"
+        raise NoMaterialPhraseError(f"nothing to bind: {why} (mentions: {len(result.mentions)})")
+    if not dry_run:
+        result.assigned = assign(
+            stage, pairs, predictor=predictor, purpose=purpose, mdl=mdl, mdl_module_dir=mdl_module_dir
+        )
+    by_prim = {mt.prim: mt for mt in report.matches}
+    bound_on = {b.requested: b for b in result.assigned.bindings}
+    for prim, prompt in pairs:
+        mt = by_prim.get(prim)
+        key = " ".join(prompt.split())
+        mat = result.assigned.materials.get(key)
+        b = bound_on.get(prim)
+        result.rows.append(
+            {
+                "prim": prim,
+                "mention": mt.mention.object if mt else None,
+                "prompt": key,
+                "material": str(mat.GetPath()) if mat else None,
+                "score": mt.score if mt else 1.0,
+                "bound_on": b.bound_on if b else None,
+                "why": mt.why if mt else "--assign",
+            }
+        )
     return result

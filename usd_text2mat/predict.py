@@ -26,8 +26,10 @@ __all__ = ["PREDICTORS", "Predictor", "RetrievalPredictor", "get_predictor", "pr
 MAX_PROMPT_CHARS = 1000
 _TOKEN = re.compile(r"[a-z0-9]+(?:[-'][a-z0-9]+)*")
 STOPWORDS = frozenset(
-    ("a an the of with and in on made from finish finished look looking surface material texture some very"
-     + " slightly quite rather bit kind sort like").split()
+    (
+        "a an the of with and in on made from finish finished look looking surface material texture some very"
+        + " slightly quite rather bit kind sort like"
+    ).split()
 )
 #: Noun used when a prompt names only colours and finishes ("shiny red").
 GENERIC_NOUN = "paint"

@@ -7,7 +7,12 @@ are filtered; :data:`KNOWN_NOISE` lists the rules in one place.
 
 from __future__ import annotations
 
+import contextlib
+import os
 import re
+import sys
+import tempfile
+from collections.abc import Iterator
 from dataclasses import asdict, dataclass
 from typing import Any
 
@@ -60,12 +65,42 @@ def _noise(rule: str, message: str) -> str:
     return ""
 
 
+@contextlib.contextmanager
+def _quiet_mdl_warnings() -> Iterator[None]:
+    """usd-core's asset localisation prints a Tf warning for every unresolvable ``*.mdl`` module straight to
+    file descriptor 2; the same fact comes back as a (filtered) finding, so drop those lines only."""
+    try:
+        saved = os.dup(2)
+    except OSError:
+        yield
+        return
+    with tempfile.TemporaryFile() as tmp:
+        sys.stderr.flush()
+        os.dup2(tmp.fileno(), 2)
+        try:
+            yield
+        finally:
+            sys.stderr.flush()
+            os.dup2(saved, 2)
+            os.close(saved)
+            tmp.seek(0)
+            text = tmp.read().decode("utf-8", "replace")
+    keep = [ln for ln in text.splitlines() if ln and not _MDL_WARNING.search(ln)]
+    if keep:
+        sys.stderr.write("\n".join(keep) + "\n")
+
+
+_MDL_WARNING = re.compile(r"Failed to resolve reference @[^@]*\.mdl@")
+
+
 def validate_stage(stage: Usd.Stage) -> list[Finding]:
     """All findings of every registered validator, in a stable order (known noise marked, not dropped)."""
     reg = UsdValidation.ValidationRegistry()
     ctx = UsdValidation.ValidationContext(reg.GetOrLoadAllValidators())
     out = []
-    for e in ctx.Validate(stage):
+    with _quiet_mdl_warnings():
+        errors = ctx.Validate(stage)
+    for e in errors:
         validator = e.GetValidator()
         rule = validator.GetMetadata().name if validator else e.GetName()
         msg = e.GetMessage()
