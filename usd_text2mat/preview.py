@@ -1,0 +1,337 @@
+"""Stage -> PNG with pyrender (headless EGL; Mesa llvmpipe works on CPU), and prompt swatch sheets.
+
+The composed stage is read with payloads loaded and instances expanded; meshes are fan-triangulated,
+GeomSubsets with their own bindings become separate primitives, gprims (Cube, Sphere, Cylinder, Cone,
+Capsule) are tessellated with trimesh, and world transforms come from ``UsdGeom.XformCache``. A bound
+material gives a pyrender metallic-roughness material from our canonical parameters when present,
+else from its UsdPreviewSurface constants; unbound geometry uses ``displayColor`` (else grey).
+Transmission becomes alpha blending. Z-up stages are rotated to pyrender's Y-up; the camera frames the
+scene's bounds unless ``camera`` names a UsdGeom.Camera. Lighting: key, fill and rim lights + ambient.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .errors import InputError, PreviewError
+
+__all__ = ["GL_PACKAGES", "PreviewResult", "gl_available", "render_stage", "render_to_png", "render_swatches"]
+
+GL_PACKAGES = "libegl1 libegl-mesa0 libgl1-mesa-dri"
+
+
+@dataclass
+class PreviewResult:
+    color: np.ndarray  # (H, W, 3) uint8, sRGB
+    triangles: int
+    meshes: int
+
+
+@dataclass
+class _Look:
+    color: tuple[float, float, float]
+    metallic: float
+    roughness: float
+    alpha: float
+
+
+def _pyrender() -> Any:
+    os.environ.setdefault("PYOPENGL_PLATFORM", "egl")
+    try:
+        import pyrender
+    except Exception as e:  # noqa: BLE001 - missing libEGL surfaces as several exception types
+        raise PreviewError(f"pyrender/OpenGL could not load ({e}); install the Debian packages {GL_PACKAGES}") from e
+    return pyrender
+
+
+def gl_available() -> tuple[bool, str]:
+    """Whether an offscreen GL context can be made here, and why not."""
+    try:
+        pr = _pyrender()
+        r = pr.OffscreenRenderer(8, 8)
+        r.delete()
+        return True, ""
+    except Exception as e:  # noqa: BLE001
+        return False, f"no EGL/OpenGL context ({type(e).__name__}: {e}); install {GL_PACKAGES}"
+
+
+def _look_from_material(mat: Any) -> _Look | None:
+    from pxr import UsdShade
+
+    from .author import material_params
+
+    p = material_params(mat)
+    if p is not None:
+        return _Look(p.base_color, p.base_metalness, p.specular_roughness, max(0.15, 1.0 - 0.85 * p.transmission_weight))
+    src = mat.ComputeSurfaceSource("")[0]
+    if not src:
+        return None
+    sh = UsdShade.Shader(src.GetPrim())
+
+    def val(name: str, default: Any) -> Any:
+        i = sh.GetInput(name)
+        v = i.Get() if i else None
+        return default if v is None else v
+
+    c = val("diffuseColor", (0.18, 0.18, 0.18))
+    return _Look((float(c[0]), float(c[1]), float(c[2])), float(val("metallic", 0.0)), float(val("roughness", 0.5)),
+                 float(val("opacity", 1.0)))
+
+
+def _bound_look(prim: Any, purpose: str) -> _Look | None:
+    from pxr import UsdShade
+
+    mat, _ = UsdShade.MaterialBindingAPI(prim).ComputeBoundMaterial(purpose)
+    return _look_from_material(mat) if mat else None
+
+
+def _display_look(prim: Any) -> _Look:
+    from pxr import UsdGeom
+
+    pv = UsdGeom.PrimvarsAPI(prim).GetPrimvar("displayColor")
+    v = pv.ComputeFlattened() if pv else None
+    if v is not None and len(v):
+        c = v[0]
+        return _Look((float(c[0]), float(c[1]), float(c[2])), 0.0, 0.6, 1.0)
+    return _Look((0.5, 0.5, 0.5), 0.0, 0.6, 1.0)
+
+
+def _triangulate(counts: np.ndarray, indices: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Fan-triangulate polygons; returns (triangles (T, 3) of point indices, face id per triangle)."""
+    tris, faces = [], []
+    start = 0
+    for f, n in enumerate(counts):
+        for k in range(1, n - 1):
+            tris.append((indices[start], indices[start + k], indices[start + k + 1]))
+            faces.append(f)
+        start += n
+    if not tris:
+        return np.zeros((0, 3), np.int64), np.zeros(0, np.int64)
+    return np.asarray(tris, np.int64), np.asarray(faces, np.int64)
+
+
+def _gprim_mesh(prim: Any) -> tuple[np.ndarray, np.ndarray] | None:
+    import trimesh
+    from pxr import UsdGeom
+
+    t = prim.GetTypeName()
+    if t == "Cube":
+        s = UsdGeom.Cube(prim).GetSizeAttr().Get() or 2.0
+        m = trimesh.creation.box(extents=(s, s, s))
+    elif t == "Sphere":
+        m = trimesh.creation.icosphere(subdivisions=3, radius=UsdGeom.Sphere(prim).GetRadiusAttr().Get() or 1.0)
+    elif t in ("Cylinder", "Cone", "Capsule"):
+        g = {"Cylinder": UsdGeom.Cylinder, "Cone": UsdGeom.Cone, "Capsule": UsdGeom.Capsule}[t](prim)
+        r, h = g.GetRadiusAttr().Get() or 1.0, g.GetHeightAttr().Get() or 2.0
+        axis = g.GetAxisAttr().Get() or "Z"
+        maker = {"Cylinder": trimesh.creation.cylinder, "Cone": trimesh.creation.cone,
+                 "Capsule": trimesh.creation.capsule}[t]
+        m = maker(radius=r, height=h)
+        if t == "Cone":
+            m.apply_translation((0, 0, -h / 2))
+        if axis == "X":
+            m.apply_transform(trimesh.transformations.rotation_matrix(math.pi / 2, (0, 1, 0)))
+        elif axis == "Y":
+            m.apply_transform(trimesh.transformations.rotation_matrix(-math.pi / 2, (1, 0, 0)))
+    else:
+        return None
+    return np.asarray(m.vertices, np.float64), np.asarray(m.faces, np.int64)
+
+
+@dataclass
+class _Batch:
+    positions: np.ndarray
+    look: _Look
+
+
+def _collect(stage: Any, purpose: str) -> list[_Batch]:
+    from pxr import Usd, UsdGeom, UsdShade
+
+    xc = UsdGeom.XformCache(Usd.TimeCode.Default())
+    batches: list[_Batch] = []
+    pred = Usd.TraverseInstanceProxies(Usd.PrimDefaultPredicate)
+    for prim in Usd.PrimRange(stage.GetPseudoRoot(), pred):
+        if not prim.IsA(UsdGeom.Gprim):
+            continue
+        img = UsdGeom.Imageable(prim)
+        if img.ComputeVisibility() == UsdGeom.Tokens.invisible:
+            continue
+        if img.ComputePurpose() not in (UsdGeom.Tokens.default_, UsdGeom.Tokens.render):
+            continue
+        m = np.asarray(xc.GetLocalToWorldTransform(prim), np.float64)
+        if prim.IsA(UsdGeom.Mesh):
+            mesh = UsdGeom.Mesh(prim)
+            pts = mesh.GetPointsAttr().Get()
+            counts = mesh.GetFaceVertexCountsAttr().Get()
+            idx = mesh.GetFaceVertexIndicesAttr().Get()
+            if not pts or not counts or not idx:
+                continue
+            tris, face_of = _triangulate(np.asarray(counts), np.asarray(idx))
+            points = np.asarray(pts, np.float64)
+        else:
+            g = _gprim_mesh(prim)
+            if g is None:
+                continue
+            points, tris = g
+            face_of = np.arange(len(tris))
+        if not len(tris) or tris.max() >= len(points):
+            continue
+        world = points @ m[:3, :3] + m[3, :3]  # USD matrices are row-vector convention
+        base = _bound_look(prim, purpose) or _display_look(prim)
+        used = np.zeros(len(tris), bool)
+        if prim.IsA(UsdGeom.Mesh):
+            for subset in UsdShade.MaterialBindingAPI(prim).GetMaterialBindSubsets():
+                look = _bound_look(subset.GetPrim(), purpose)
+                ids = subset.GetIndicesAttr().Get()
+                if look is None or ids is None:
+                    continue
+                sel = np.isin(face_of, np.asarray(ids)) & ~used
+                if sel.any():
+                    batches.append(_Batch(world[tris[sel]].reshape(-1, 3), look))
+                    used |= sel
+        if (~used).any():
+            batches.append(_Batch(world[tris[~used]].reshape(-1, 3), base))
+    return batches
+
+
+def _look_at(eye: np.ndarray, target: np.ndarray, up: np.ndarray) -> np.ndarray:
+    f = target - eye
+    f /= np.linalg.norm(f)
+    r = np.cross(f, up)
+    r /= np.linalg.norm(r)
+    u = np.cross(r, f)
+    m = np.eye(4)
+    m[:3, 0], m[:3, 1], m[:3, 2], m[:3, 3] = r, u, -f, eye
+    return m
+
+
+def render_stage(stage: Any, width: int = 1024, height: int = 768, purpose: str = "", camera: str | None = None) -> PreviewResult:
+    """Render a composed ``Usd.Stage``; returns the sRGB image and what was drawn."""
+    from pxr import UsdGeom
+
+    pr = _pyrender()
+    batches = _collect(stage, purpose)
+    if not batches:
+        raise InputError("the stage has no renderable geometry (no visible Mesh or gprim)")
+    zup = UsdGeom.GetStageUpAxis(stage) == UsdGeom.Tokens.z
+    fix = np.array([[1, 0, 0], [0, 0, 1], [0, -1, 0]], np.float64) if zup else np.eye(3)  # Z-up -> Y-up
+    scene = pr.Scene(bg_color=[0.92, 0.92, 0.94, 1.0], ambient_light=[0.25, 0.25, 0.27])
+    lo, hi = np.full(3, np.inf), np.full(3, -np.inf)
+    tri_count = 0
+    for b in batches:
+        pos = (b.positions @ fix.T).astype(np.float32)
+        lo, hi = np.minimum(lo, pos.min(0)), np.maximum(hi, pos.max(0))
+        alpha = float(np.clip(b.look.alpha, 0.0, 1.0))
+        mat = pr.MetallicRoughnessMaterial(
+            baseColorFactor=[*b.look.color, alpha], metallicFactor=float(b.look.metallic),
+            roughnessFactor=float(max(0.04, b.look.roughness)), alphaMode="BLEND" if alpha < 0.999 else "OPAQUE",
+            doubleSided=True)
+        scene.add(pr.Mesh([pr.Primitive(positions=pos, mode=4, material=mat)]))
+        tri_count += len(pos) // 3
+    center, radius = (lo + hi) / 2, float(np.linalg.norm(hi - lo) / 2) or 1.0
+    yfov = math.radians(40)
+    cam_pose = None
+    if camera:
+        cam_prim = stage.GetPrimAtPath(camera)
+        if not cam_prim or not cam_prim.IsA(UsdGeom.Camera):
+            raise InputError(f"--camera {camera}: no UsdGeom.Camera at that path")
+        gf = UsdGeom.Camera(cam_prim).GetCamera()
+        m = np.asarray(gf.transform, np.float64).T
+        cam_pose = np.eye(4)
+        cam_pose[:3, :3], cam_pose[:3, 3] = fix @ m[:3, :3], fix @ m[:3, 3]
+        yfov = 2 * math.atan(gf.verticalAperture / (2 * gf.focalLength))
+    if cam_pose is None:
+        direction = np.array([0.55, 0.45, 0.75])
+        direction /= np.linalg.norm(direction)
+        dist = radius / math.sin(yfov / 2) * 0.9
+        cam_pose = _look_at(center + direction * dist, center, np.array([0.0, 1.0, 0.0]))
+    scene.add(pr.PerspectiveCamera(yfov=yfov, aspectRatio=width / height, znear=radius * 0.01, zfar=radius * 20),
+              pose=cam_pose)
+    for d, intensity in (((0.5, 0.8, 0.6), 3.0), ((-0.7, 0.3, 0.4), 1.2), ((0.0, 0.4, -1.0), 1.5)):
+        v = np.asarray(d, np.float64)
+        scene.add(pr.DirectionalLight(color=np.ones(3), intensity=intensity),
+                  pose=_look_at(center + v * radius, center, np.array([0.0, 1.0, 0.0]) if abs(v[1]) < 0.99 else np.array([0, 0, 1.0])))
+    try:
+        r = pr.OffscreenRenderer(width, height)
+    except Exception as e:  # noqa: BLE001
+        raise PreviewError(f"no EGL/OpenGL context ({type(e).__name__}: {e}); install the Debian packages {GL_PACKAGES}") from e
+    try:
+        color, _ = r.render(scene)
+    finally:
+        r.delete()
+    return PreviewResult(np.ascontiguousarray(color[:, :, :3]), tri_count, len(batches))
+
+
+def render_to_png(stage_path: Path, png: Path, width: int = 1024, height: int = 768, before: Path | None = None,
+                  purpose: str = "", camera: str | None = None) -> PreviewResult:
+    """Open, render and write ``png`` atomically; with ``before``, render it too and put both side by side."""
+    from PIL import Image
+
+    from .layers import atomic_write_bytes, open_stage
+
+    res = render_stage(open_stage(stage_path).stage, width, height, purpose, camera)
+    img = res.color
+    if before is not None:
+        left = render_stage(open_stage(before).stage, width, height, purpose, camera).color
+        img = np.concatenate([left, np.full((height, 8, 3), 255, np.uint8), img], axis=1)
+    import io
+
+    buf = io.BytesIO()
+    Image.fromarray(img).save(buf, format="PNG")
+    atomic_write_bytes(png, buf.getvalue())
+    return res
+
+
+def render_swatches(predictions: list[Any], png: Path, cell: int = 256, columns: int = 4) -> None:
+    """A labelled grid of material balls, one per prediction, written to ``png``."""
+    import io
+
+    import trimesh
+    from PIL import Image, ImageDraw
+
+    from .layers import atomic_write_bytes
+
+    pr = _pyrender()
+    sphere = trimesh.creation.icosphere(subdivisions=4, radius=1.0)
+    pos = np.asarray(sphere.vertices[sphere.faces].reshape(-1, 3), np.float32)
+    nrm = np.asarray(sphere.vertex_normals[sphere.faces].reshape(-1, 3), np.float32)
+    try:
+        r = pr.OffscreenRenderer(cell, cell)
+    except Exception as e:  # noqa: BLE001
+        raise PreviewError(f"no EGL/OpenGL context ({type(e).__name__}: {e}); install the Debian packages {GL_PACKAGES}") from e
+    tiles = []
+    try:
+        for p in predictions:
+            q = p.params
+            alpha = max(0.15, 1.0 - 0.85 * q.transmission_weight)
+            mat = pr.MetallicRoughnessMaterial(baseColorFactor=[*q.base_color, alpha], metallicFactor=q.base_metalness,
+                                               roughnessFactor=max(0.04, q.specular_roughness),
+                                               alphaMode="BLEND" if alpha < 0.999 else "OPAQUE")
+            scene = pr.Scene(bg_color=[0.35, 0.35, 0.37, 1.0], ambient_light=[0.2, 0.2, 0.2])
+            scene.add(pr.Mesh([pr.Primitive(positions=pos, normals=nrm, mode=4, material=mat)]))
+            scene.add(pr.PerspectiveCamera(yfov=math.radians(30)), pose=_look_at(np.array([0, 0, 4.2]), np.zeros(3), np.array([0, 1.0, 0])))
+            for d, i in (((1, 1, 1), 3.0), ((-1, 0.3, 0.5), 1.0), ((0, 0.5, -1), 2.0)):
+                v = np.asarray(d, np.float64)
+                scene.add(pr.DirectionalLight(color=np.ones(3), intensity=i), pose=_look_at(v * 3, np.zeros(3), np.array([0, 1.0, 0])))
+            color, _ = r.render(scene)
+            tiles.append(color[:, :, :3].copy())
+    finally:
+        r.delete()
+    rows = math.ceil(len(tiles) / columns)
+    label_h = 34
+    sheet = Image.new("RGB", (columns * cell, rows * (cell + label_h)), (30, 30, 32))
+    draw = ImageDraw.Draw(sheet)
+    for i, (tile, p) in enumerate(zip(tiles, predictions, strict=True)):
+        x, y = (i % columns) * cell, (i // columns) * (cell + label_h)
+        sheet.paste(Image.fromarray(tile), (x, y))
+        text = p.prompt if len(p.prompt) <= 34 else p.prompt[:33] + "…"
+        draw.text((x + 8, y + cell + 9), text, fill=(235, 235, 235))
+    buf = io.BytesIO()
+    sheet.save(buf, format="PNG")
+    atomic_write_bytes(png, buf.getvalue())
