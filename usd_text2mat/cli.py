@@ -353,6 +353,37 @@ def _print_apply(doc: dict[str, Any], dry_run: bool) -> None:
         print(f"wrote {doc['output']}" + (f" and {doc['preview']}" if doc.get("preview") else ""))
 
 
+def cmd_preview(args: argparse.Namespace) -> int:
+    from .layers import check_input_file, check_output_path
+    from .preview import render_to_png
+
+    stage = check_input_file(args.stage, "stage")
+    png = check_output_path(args.output, [stage], exts={".png"})
+    w, h = _size(args.size)
+    purpose = {"all": "", "full": "full", "preview": "preview"}[args.purpose]
+    res = render_to_png(stage, png, w, h, purpose=purpose, camera=args.camera)
+    if args.json:
+        _emit_json({"output": str(png), "triangles": res.triangles, "batches": res.meshes})
+    else:
+        print(f"wrote {png} ({res.triangles:,} triangles)")
+    return 0
+
+
+def cmd_swatch(args: argparse.Namespace) -> int:
+    from .layers import check_output_path
+    from .predict import predict
+    from .preview import render_swatches
+
+    png = check_output_path(args.output, exts={".png"})
+    preds = predict(args.prompts, predictor=args.predictor, chroma_url=args.chroma_url)
+    render_swatches(preds, png, columns=args.columns)
+    if args.json:
+        _emit_json({"output": str(png), "materials": [p.to_json_dict() for p in preds]})
+    else:
+        print(f"wrote {png} ({len(preds)} swatches)")
+    return 0
+
+
 def cmd_finishes(args: argparse.Namespace) -> int:
     from .finishes import FINISHES
 
@@ -485,6 +516,26 @@ def build_parser() -> argparse.ArgumentParser:
     _authoring(p)
     _common(p)
     p.set_defaults(func=cmd_apply)
+
+    p = sub.add_parser(
+        "preview",
+        help="render a stage to a PNG (pyrender, headless EGL)",
+        description="Render STAGE (payloads loaded, instances expanded) to OUT.png.",
+    )
+    p.add_argument("stage", metavar="STAGE")
+    p.add_argument("-o", "--output", required=True, metavar="OUT.png")
+    p.add_argument("--size", default="1024x768", metavar="WxH", help="image size (default 1024x768)")
+    p.add_argument("--camera", metavar="PRIM", help="a UsdGeom.Camera to render from (default: auto-frame)")
+    p.add_argument("--purpose", choices=["all", "full", "preview"], default="all", help="material purpose")
+    _common(p, predictor=False)
+    p.set_defaults(func=cmd_preview)
+
+    p = sub.add_parser("swatch", help="render a labelled sheet of material balls, one per prompt")
+    p.add_argument("prompts", nargs="+", metavar="PROMPT")
+    p.add_argument("-o", "--output", required=True, metavar="SHEET.png")
+    p.add_argument("--columns", type=int, default=4, help="balls per row (default 4)")
+    _common(p)
+    p.set_defaults(func=cmd_swatch)
 
     p = sub.add_parser("finishes", help="list the finish adjectives and what each does")
     p.add_argument("--markdown", action="store_true", help="print a Markdown table")

@@ -178,7 +178,7 @@ def match_mentions(
             for p in by_head[h]:
                 path = str(p.GetPath())
                 extra = [w for w in m.object.split()[:-1] if singular(w) in words_of[path]]
-                score = min(1.0, s + MODIFIER_BONUS * len(extra))
+                score = s + MODIFIER_BONUS * len(extra)  # may exceed 1: modifiers break ties
                 scored.append((score, path, f"head {m.head!r}~{h!r} {s:.2f}" + (f" +{extra}" if extra else "")))
         scored.sort(key=lambda x: (-x[0], x[1]))
         hits = [x for x in scored if x[0] >= threshold]

@@ -12,7 +12,7 @@ finds noun groups and the relations that tie a material phrase to an object:
 
 A word is material-like when it is a knowledge-base material noun, a material adjective ("wooden"), a
 colour name or a finish adjective. Object nouns are screened for concreteness with the Lancaster
-perceptual norms (visual strength >= ``MIN_VISUAL``), as the paper screens prompts, so "a sense of
+perceptual norms (visual strength >= ``MIN_VISUAL`` = 2.5 of 5), as the paper screens prompts, so "a sense of
 warmth" yields nothing.
 """
 
@@ -28,7 +28,7 @@ from .finishes import finish_for
 
 __all__ = ["MIN_VISUAL", "ObjectMention", "parse", "singular"]
 
-MIN_VISUAL = 3.0
+MIN_VISUAL = 2.5
 MAX_CHARS = 2_000_000
 COPULAS = {"is", "are", "was", "were", "looks", "look", "seems", "seem", "appears", "appear", "'s", "be", "being"}
 PREPS_MATERIAL = {"of", "in", "from"}
@@ -276,7 +276,14 @@ def _groups(toks: list[_Tok]) -> list[_Group]:
                 objs.insert(0, mods.pop())
                 objs[0].kind = "N"
             # A material noun that is the subject of a copula is the object: "the rug is red wool".
-            if mods and not objs and mods[-1].tag.startswith("NN") and j < len(toks) and toks[j].low in COPULAS:
+            if (
+                mods
+                and not objs
+                and len(mods) > 0
+                and mods[-1].tag.startswith("NN")
+                and j < len(toks)
+                and (toks[j].low in COPULAS or (toks[j].tag.startswith("VB") and len(mods) > 1))
+            ):
                 objs.append(mods.pop())
                 objs[0].kind = "N"
             if mods or objs:

@@ -48,8 +48,11 @@ def assign(
     purpose: Purpose | str = Purpose.ALL,
     mdl: MdlShader | str = MdlShader.OMNI_SURFACE,
     mdl_module_dir: str | None = None,
+    strengths: Mapping[str, str] | None = None,
 ) -> AssignResult:
     """Predict a look per distinct prompt, author it, and bind it to each prim path.
+
+    ``strengths`` optionally maps a prim path to its binding strength (default weakerThanDescendants).
 
     Every prim path is checked before anything is authored, so a bad path leaves the stage untouched.
     """
@@ -71,7 +74,8 @@ def assign(
     result.materials = author_looks(stage, preds, mdl=mdl, mdl_module_dir=mdl_module_dir)
     for path, prompt in pairs:
         mat = result.materials[" ".join(prompt.split())]
-        result.bindings.extend(bind_material(stage, path, mat, purpose=purpose))
+        strength = (strengths or {}).get(path)
+        result.bindings.extend(bind_material(stage, path, mat, purpose=purpose, strength=strength))
     return result
 
 
@@ -134,9 +138,22 @@ def apply_text(
     if not pairs:
         why = "no object/material phrase was found" if not result.mentions else "no mention matched a prim"
         raise NoMaterialPhraseError(f"nothing to bind: {why} (mentions: {len(result.mentions)})")
+    # A described object wins over bindings authored below it (the Teapot's mesh binding, say), unless this
+    # run also binds something below it ("the chair is oak; its seat is leather").
+    targets = [p for p, _ in pairs]
+    strengths = {
+        p: "strongerThanDescendants" if not any(q.startswith(p + "/") for q in targets) else "weakerThanDescendants"
+        for p in targets
+    }
     if not dry_run:
         result.assigned = assign(
-            stage, pairs, predictor=predictor, purpose=purpose, mdl=mdl, mdl_module_dir=mdl_module_dir
+            stage,
+            pairs,
+            predictor=predictor,
+            purpose=purpose,
+            mdl=mdl,
+            mdl_module_dir=mdl_module_dir,
+            strengths=strengths,
         )
     by_prim = {mt.prim: mt for mt in report.matches}
     bound_on = {b.requested: b for b in result.assigned.bindings}

@@ -68,7 +68,9 @@ def _look_from_material(mat: Any) -> _Look | None:
 
     p = material_params(mat)
     if p is not None:
-        return _Look(p.base_color, p.base_metalness, p.specular_roughness, max(0.15, 1.0 - 0.85 * p.transmission_weight))
+        return _Look(
+            p.base_color, p.base_metalness, p.specular_roughness, max(0.15, 1.0 - 0.85 * p.transmission_weight)
+        )
     src = mat.ComputeSurfaceSource("")[0]
     if not src:
         return None
@@ -80,8 +82,12 @@ def _look_from_material(mat: Any) -> _Look | None:
         return default if v is None else v
 
     c = val("diffuseColor", (0.18, 0.18, 0.18))
-    return _Look((float(c[0]), float(c[1]), float(c[2])), float(val("metallic", 0.0)), float(val("roughness", 0.5)),
-                 float(val("opacity", 1.0)))
+    return _Look(
+        (float(c[0]), float(c[1]), float(c[2])),
+        float(val("metallic", 0.0)),
+        float(val("roughness", 0.5)),
+        float(val("opacity", 1.0)),
+    )
 
 
 def _bound_look(prim: Any, purpose: str) -> _Look | None:
@@ -130,9 +136,12 @@ def _gprim_mesh(prim: Any) -> tuple[np.ndarray, np.ndarray] | None:
         g = {"Cylinder": UsdGeom.Cylinder, "Cone": UsdGeom.Cone, "Capsule": UsdGeom.Capsule}[t](prim)
         r, h = g.GetRadiusAttr().Get() or 1.0, g.GetHeightAttr().Get() or 2.0
         axis = g.GetAxisAttr().Get() or "Z"
-        maker = {"Cylinder": trimesh.creation.cylinder, "Cone": trimesh.creation.cone,
-                 "Capsule": trimesh.creation.capsule}[t]
-        m = maker(radius=r, height=h)
+        maker = {
+            "Cylinder": trimesh.creation.cylinder,
+            "Cone": trimesh.creation.cone,
+            "Capsule": trimesh.creation.capsule,
+        }[t]
+        m = maker(radius=r, height=h)  # type: ignore[operator]
         if t == "Cone":
             m.apply_translation((0, 0, -h / 2))
         if axis == "X":
@@ -200,6 +209,14 @@ def _collect(stage: Any, purpose: str) -> list[_Batch]:
     return batches
 
 
+def _flat_normals(pos: np.ndarray) -> np.ndarray:
+    """Per-corner normals of a triangle soup (each triangle's face normal, three times)."""
+    t = pos.reshape(-1, 3, 3).astype(np.float64)
+    n = np.cross(t[:, 1] - t[:, 0], t[:, 2] - t[:, 0])
+    n /= np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-12)
+    return np.repeat(n, 3, axis=0).astype(np.float32)
+
+
 def _look_at(eye: np.ndarray, target: np.ndarray, up: np.ndarray) -> np.ndarray:
     f = target - eye
     f /= np.linalg.norm(f)
@@ -211,7 +228,9 @@ def _look_at(eye: np.ndarray, target: np.ndarray, up: np.ndarray) -> np.ndarray:
     return m
 
 
-def render_stage(stage: Any, width: int = 1024, height: int = 768, purpose: str = "", camera: str | None = None) -> PreviewResult:
+def render_stage(
+    stage: Any, width: int = 1024, height: int = 768, purpose: str = "", camera: str | None = None
+) -> PreviewResult:
     """Render a composed ``Usd.Stage``; returns the sRGB image and what was drawn."""
     from pxr import UsdGeom
 
@@ -229,10 +248,13 @@ def render_stage(stage: Any, width: int = 1024, height: int = 768, purpose: str 
         lo, hi = np.minimum(lo, pos.min(0)), np.maximum(hi, pos.max(0))
         alpha = float(np.clip(b.look.alpha, 0.0, 1.0))
         mat = pr.MetallicRoughnessMaterial(
-            baseColorFactor=[*b.look.color, alpha], metallicFactor=float(b.look.metallic),
-            roughnessFactor=float(max(0.04, b.look.roughness)), alphaMode="BLEND" if alpha < 0.999 else "OPAQUE",
-            doubleSided=True)
-        scene.add(pr.Mesh([pr.Primitive(positions=pos, mode=4, material=mat)]))
+            baseColorFactor=[*b.look.color, alpha],
+            metallicFactor=float(b.look.metallic),
+            roughnessFactor=float(max(0.04, b.look.roughness)),
+            alphaMode="BLEND" if alpha < 0.999 else "OPAQUE",
+            doubleSided=True,
+        )
+        scene.add(pr.Mesh([pr.Primitive(positions=pos, normals=_flat_normals(pos), mode=4, material=mat)]))
         tri_count += len(pos) // 3
     center, radius = (lo + hi) / 2, float(np.linalg.norm(hi - lo) / 2) or 1.0
     yfov = math.radians(40)
@@ -251,16 +273,24 @@ def render_stage(stage: Any, width: int = 1024, height: int = 768, purpose: str 
         direction /= np.linalg.norm(direction)
         dist = radius / math.sin(yfov / 2) * 0.9
         cam_pose = _look_at(center + direction * dist, center, np.array([0.0, 1.0, 0.0]))
-    scene.add(pr.PerspectiveCamera(yfov=yfov, aspectRatio=width / height, znear=radius * 0.01, zfar=radius * 20),
-              pose=cam_pose)
+    scene.add(
+        pr.PerspectiveCamera(yfov=yfov, aspectRatio=width / height, znear=radius * 0.01, zfar=radius * 20),
+        pose=cam_pose,
+    )
     for d, intensity in (((0.5, 0.8, 0.6), 3.0), ((-0.7, 0.3, 0.4), 1.2), ((0.0, 0.4, -1.0), 1.5)):
         v = np.asarray(d, np.float64)
-        scene.add(pr.DirectionalLight(color=np.ones(3), intensity=intensity),
-                  pose=_look_at(center + v * radius, center, np.array([0.0, 1.0, 0.0]) if abs(v[1]) < 0.99 else np.array([0, 0, 1.0])))
+        scene.add(
+            pr.DirectionalLight(color=np.ones(3), intensity=intensity),
+            pose=_look_at(
+                center + v * radius, center, np.array([0.0, 1.0, 0.0]) if abs(v[1]) < 0.99 else np.array([0, 0, 1.0])
+            ),
+        )
     try:
         r = pr.OffscreenRenderer(width, height)
     except Exception as e:  # noqa: BLE001
-        raise PreviewError(f"no EGL/OpenGL context ({type(e).__name__}: {e}); install the Debian packages {GL_PACKAGES}") from e
+        raise PreviewError(
+            f"no EGL/OpenGL context ({type(e).__name__}: {e}); install the Debian packages {GL_PACKAGES}"
+        ) from e
     try:
         color, _ = r.render(scene)
     finally:
@@ -268,8 +298,15 @@ def render_stage(stage: Any, width: int = 1024, height: int = 768, purpose: str 
     return PreviewResult(np.ascontiguousarray(color[:, :, :3]), tri_count, len(batches))
 
 
-def render_to_png(stage_path: Path, png: Path, width: int = 1024, height: int = 768, before: Path | None = None,
-                  purpose: str = "", camera: str | None = None) -> PreviewResult:
+def render_to_png(
+    stage_path: Path,
+    png: Path,
+    width: int = 1024,
+    height: int = 768,
+    before: Path | None = None,
+    purpose: str = "",
+    camera: str | None = None,
+) -> PreviewResult:
     """Open, render and write ``png`` atomically; with ``before``, render it too and put both side by side."""
     from PIL import Image
 
@@ -304,21 +341,32 @@ def render_swatches(predictions: list[Any], png: Path, cell: int = 256, columns:
     try:
         r = pr.OffscreenRenderer(cell, cell)
     except Exception as e:  # noqa: BLE001
-        raise PreviewError(f"no EGL/OpenGL context ({type(e).__name__}: {e}); install the Debian packages {GL_PACKAGES}") from e
+        raise PreviewError(
+            f"no EGL/OpenGL context ({type(e).__name__}: {e}); install the Debian packages {GL_PACKAGES}"
+        ) from e
     tiles = []
     try:
         for p in predictions:
             q = p.params
             alpha = max(0.15, 1.0 - 0.85 * q.transmission_weight)
-            mat = pr.MetallicRoughnessMaterial(baseColorFactor=[*q.base_color, alpha], metallicFactor=q.base_metalness,
-                                               roughnessFactor=max(0.04, q.specular_roughness),
-                                               alphaMode="BLEND" if alpha < 0.999 else "OPAQUE")
+            mat = pr.MetallicRoughnessMaterial(
+                baseColorFactor=[*q.base_color, alpha],
+                metallicFactor=q.base_metalness,
+                roughnessFactor=max(0.04, q.specular_roughness),
+                alphaMode="BLEND" if alpha < 0.999 else "OPAQUE",
+            )
             scene = pr.Scene(bg_color=[0.35, 0.35, 0.37, 1.0], ambient_light=[0.2, 0.2, 0.2])
             scene.add(pr.Mesh([pr.Primitive(positions=pos, normals=nrm, mode=4, material=mat)]))
-            scene.add(pr.PerspectiveCamera(yfov=math.radians(30)), pose=_look_at(np.array([0, 0, 4.2]), np.zeros(3), np.array([0, 1.0, 0])))
+            scene.add(
+                pr.PerspectiveCamera(yfov=math.radians(30)),
+                pose=_look_at(np.array([0, 0, 4.2]), np.zeros(3), np.array([0, 1.0, 0])),
+            )
             for d, i in (((1, 1, 1), 3.0), ((-1, 0.3, 0.5), 1.0), ((0, 0.5, -1), 2.0)):
                 v = np.asarray(d, np.float64)
-                scene.add(pr.DirectionalLight(color=np.ones(3), intensity=i), pose=_look_at(v * 3, np.zeros(3), np.array([0, 1.0, 0])))
+                scene.add(
+                    pr.DirectionalLight(color=np.ones(3), intensity=i),
+                    pose=_look_at(v * 3, np.zeros(3), np.array([0, 1.0, 0])),
+                )
             color, _ = r.render(scene)
             tiles.append(color[:, :, :3].copy())
     finally:
