@@ -50,6 +50,16 @@ def _pyrender() -> Any:
     return pyrender
 
 
+def _offscreen(pr: Any, width: int, height: int) -> Any:
+    """An EGL offscreen renderer, or a PreviewError naming the packages to install."""
+    try:
+        return pr.OffscreenRenderer(width, height)
+    except Exception as e:  # noqa: BLE001 - EGL failures surface as several exception types
+        raise PreviewError(
+            f"no EGL/OpenGL context ({type(e).__name__}: {e}); install the Debian packages {GL_PACKAGES}"
+        ) from e
+
+
 def gl_available() -> tuple[bool, str]:
     """Whether an offscreen GL context can be made here, and why not."""
     try:
@@ -285,12 +295,7 @@ def render_stage(
                 center + v * radius, center, np.array([0.0, 1.0, 0.0]) if abs(v[1]) < 0.99 else np.array([0, 0, 1.0])
             ),
         )
-    try:
-        r = pr.OffscreenRenderer(width, height)
-    except Exception as e:  # noqa: BLE001
-        raise PreviewError(
-            f"no EGL/OpenGL context ({type(e).__name__}: {e}); install the Debian packages {GL_PACKAGES}"
-        ) from e
+    r = _offscreen(pr, width, height)
     try:
         color, _ = r.render(scene)
     finally:
@@ -338,12 +343,7 @@ def render_swatches(predictions: list[Any], png: Path, cell: int = 256, columns:
     sphere = trimesh.creation.icosphere(subdivisions=4, radius=1.0)
     pos = np.asarray(sphere.vertices[sphere.faces].reshape(-1, 3), np.float32)
     nrm = np.asarray(sphere.vertex_normals[sphere.faces].reshape(-1, 3), np.float32)
-    try:
-        r = pr.OffscreenRenderer(cell, cell)
-    except Exception as e:  # noqa: BLE001
-        raise PreviewError(
-            f"no EGL/OpenGL context ({type(e).__name__}: {e}); install the Debian packages {GL_PACKAGES}"
-        ) from e
+    r = _offscreen(pr, cell, cell)
     tiles = []
     try:
         for p in predictions:
