@@ -100,7 +100,7 @@ def name_head(words: tuple[str, ...]) -> str:
     from .finishes import finish_for
 
     cols = knowledge.colors()
-    nouns = {e.name for e in knowledge.index_entries()}
+    nouns = knowledge.noun_names()
     for w in reversed(words):
         if (
             (w not in cols or w in nouns)

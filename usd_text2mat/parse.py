@@ -166,11 +166,7 @@ def _visual() -> dict[str, float]:
 
 @cache
 def _material_vocab() -> tuple[frozenset[str], int]:
-    words: set[str] = set()
-    for e in knowledge.index_entries():
-        words.add(e.name)
-        words.update(e.aliases)
-    words.update(knowledge.colors())
+    words = set(knowledge.material_nouns()) | set(knowledge.colors())
     longest = max(len(w.split()) for w in words)
     return frozenset(words), min(longest, 3)
 
@@ -184,7 +180,7 @@ def _is_material_word(low: str) -> bool:
 
 
 def _colour_only(low: str) -> bool:
-    vocab = {e.name for e in knowledge.index_entries()} | {a for e in knowledge.index_entries() for a in e.aliases}
+    vocab = knowledge.material_nouns()
     return low in knowledge.colors() and low not in vocab and low not in MATERIAL_ADJ and finish_for(low) is None
 
 

@@ -74,7 +74,7 @@ def split_prompt(prompt: str) -> PromptParts:
     """Split a prompt into colour name, finish adjectives and noun phrase (see module doc)."""
     toks = [t for t in tokens(prompt) if t not in STOPWORDS] or tokens(prompt)
     cols = knowledge.colors()
-    nouns = {e.name for e in knowledge.index_entries()}
+    nouns = knowledge.noun_names()
     color: str | None = None
     used = [False] * len(toks)
     for n in (4, 3, 2, 1):

@@ -21,6 +21,8 @@ __all__ = [
     "ior_table",
     "material_entries",
     "index_entries",
+    "material_nouns",
+    "noun_names",
 ]
 
 
@@ -68,6 +70,18 @@ def index_entries() -> tuple[MaterialEntry, ...]:
         if e.name not in best or e.priority < best[e.name].priority:
             best[e.name] = e
     return tuple(sorted(best.values(), key=lambda e: e.name))
+
+
+@cache
+def noun_names() -> frozenset[str]:
+    """Every indexed material noun ("brass", "cast iron")."""
+    return frozenset(e.name for e in index_entries())
+
+
+@cache
+def material_nouns() -> frozenset[str]:
+    """Every indexed material noun and alias."""
+    return noun_names() | frozenset(a for e in index_entries() for a in e.aliases)
 
 
 @cache
