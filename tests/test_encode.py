@@ -1,12 +1,22 @@
 from __future__ import annotations
 
+import sqlite3
+from pathlib import Path
+
 import numpy as np
 import pytest
 
-from usd_text2mat.encode import MiniLMEncoder, default_encoder, model_dir
+from usd_text2mat.encode import CachedEncoder, MiniLMEncoder, OnnxMiniLMEncoder, default_encoder, model_dir
 from usd_text2mat.errors import EncoderError
 
 PROMPTS = ["polished brass", "dull plastic", "a worn oak table with brushed steel legs", "é€漢字 🙂", "x"]
+_BACKENDS: dict[str, MiniLMEncoder] = {}
+
+
+def backend(name: str) -> MiniLMEncoder:
+    if name not in _BACKENDS:
+        _BACKENDS[name] = OnnxMiniLMEncoder() if name == "onnx" else MiniLMEncoder()
+    return _BACKENDS[name]
 
 
 def test_unit_length_and_shape() -> None:
@@ -17,20 +27,54 @@ def test_unit_length_and_shape() -> None:
     assert e.encode([]).shape == (0, 384)
 
 
-def test_batching_does_not_change_results() -> None:
-    e = default_encoder()
+@pytest.mark.parametrize("name", ["numpy", "onnx"])
+def test_batching_does_not_change_results(name: str) -> None:
+    e = backend(name)
     together = e.encode(PROMPTS)
     alone = np.stack([e.encode([p])[0] for p in PROMPTS])
     assert np.allclose(together, alone, atol=1e-5)
 
 
+def test_backends_agree_and_share_an_identity() -> None:
+    a, b = backend("numpy"), backend("onnx")
+    assert a.name == b.name  # same model: the Chroma store and learned models are shared
+    cos = (a.encode(PROMPTS) * b.encode(PROMPTS)).sum(1)
+    assert cos.min() >= 0.99999, cos
+
+
 @pytest.mark.slow
-def test_matches_sentence_transformers_reference() -> None:
+@pytest.mark.parametrize("name", ["numpy", "onnx"])
+def test_matches_sentence_transformers_reference(name: str) -> None:
     st = pytest.importorskip("sentence_transformers")
     ref = st.SentenceTransformer(str(model_dir()), device="cpu").encode(PROMPTS, normalize_embeddings=True)
-    ours = default_encoder().encode(PROMPTS)
+    ours = backend(name).encode(PROMPTS)
     cos = (ref * ours).sum(1)
     assert cos.min() >= 0.999, cos
+
+
+def test_embedding_cache_persists_and_survives_corruption(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setenv("USD_TEXT2MAT_CACHE", str(tmp_path))
+    inner = backend("numpy")
+    calls: list[int] = []
+
+    class Counting:
+        name, dim = inner.name, inner.dim
+
+        def encode(self, texts):  # type: ignore[no-untyped-def]
+            calls.append(len(texts))
+            return inner.encode(texts)
+
+    first = CachedEncoder(Counting()).encode(["polished brass", "oak"])  # type: ignore[arg-type]
+    again = CachedEncoder(Counting()).encode(["oak", "polished brass", "oak"])  # type: ignore[arg-type]
+    assert calls == [2]  # the second process-like instance read the persisted rows
+    assert np.array_equal(again[1], first[0]) and np.array_equal(again[0], again[2])
+    db = next(tmp_path.glob("embeddings-*.sqlite"))
+    for f in tmp_path.glob("embeddings-*"):
+        f.write_bytes(b"garbage" * 64)
+    with pytest.warns(UserWarning, match="corrupt"):
+        out = CachedEncoder(Counting()).encode(["oak"])  # type: ignore[arg-type]
+    assert np.allclose(out[0], first[1], atol=1e-6) and calls == [2, 1]
+    assert sqlite3.connect(db).execute("select count(*) from emb").fetchone()[0] == 1
 
 
 def test_missing_model_is_a_clear_error(tmp_path) -> None:  # type: ignore[no-untyped-def]

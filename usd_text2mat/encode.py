@@ -18,14 +18,14 @@ import os
 import threading
 from collections.abc import Sequence
 from pathlib import Path
-from typing import Protocol
+from typing import Any, Protocol
 
 import numpy as np
 import numpy.typing as npt
 
 from .errors import EncoderError
 
-__all__ = ["MiniLMEncoder", "TextEncoder", "default_encoder", "model_dir"]
+__all__ = ["CachedEncoder", "MiniLMEncoder", "TextEncoder", "default_encoder", "get_encoder", "model_dir"]
 
 Array = npt.NDArray[np.float32]
 
@@ -115,7 +115,9 @@ class MiniLMEncoder:
             p = f"encoder.layer.{i}."
 
             def lin(t: Array, name: str, p: str = p) -> Array:
-                return t @ wt[p + name + ".weight"] + w[p + name + ".bias"]
+                # 2-D GEMM: numpy's stacked (3-D) matmul does not reach BLAS efficiently.
+                out = t.reshape(-1, t.shape[-1]) @ wt[p + name + ".weight"] + w[p + name + ".bias"]
+                return out.reshape(*t.shape[:-1], -1)
 
             q = lin(x, "attention.self.query").reshape(bsz, n, self._heads, hd).transpose(0, 2, 1, 3)
             k = lin(x, "attention.self.key").reshape(bsz, n, self._heads, hd).transpose(0, 2, 3, 1)
@@ -164,14 +166,300 @@ class MiniLMEncoder:
         return out
 
 
+def _onnx_graph(w: dict[str, Any], heads: int, layers: int, eps: float) -> bytes:
+    """The MiniLM forward pass (same maths as :meth:`MiniLMEncoder._forward`) as an ONNX model."""
+    from onnx import TensorProto, helper, numpy_helper
+
+    inits: list[Any] = []
+    nodes: list[Any] = []
+
+    def const(name: str, arr: Any) -> str:
+        inits.append(numpy_helper.from_array(np.asarray(arr), name))
+        return name
+
+    def node(op: str, ins: list[str], out: str, **attrs: Any) -> str:
+        nodes.append(helper.make_node(op, ins, [out], **attrs))
+        return out
+
+    hidden = w["embeddings.word_embeddings.weight"].shape[1]
+    hd = hidden // heads
+    x = node("Gather", [const("wemb", w["embeddings.word_embeddings.weight"]), "input_ids"], "we")
+    x = node(
+        "Add",
+        [x, node("Gather", [const("pemb", w["embeddings.position_embeddings.weight"]), "position_ids"], "pe")],
+        "e1",
+    )
+    x = node("Add", [x, const("temb", w["embeddings.token_type_embeddings.weight"][0])], "e2")
+    x = node(
+        "LayerNormalization",
+        [x, const("eln_w", w["embeddings.LayerNorm.weight"]), const("eln_b", w["embeddings.LayerNorm.bias"])],
+        "e3",
+        axis=-1,
+        epsilon=eps,
+    )  # noqa: E501
+    split_shape = const("split_shape", np.array([0, 0, heads, hd], np.int64))
+    merge_shape = const("merge_shape", np.array([0, 0, hidden], np.int64))
+    scale = const("scale", np.array(1.0 / np.sqrt(hd), np.float32))
+    half, one, rt2 = (
+        const("half", np.float32(0.5)),
+        const("one", np.float32(1.0)),
+        const("rt2", np.float32(np.sqrt(2.0))),
+    )
+    for i in range(layers):
+        p = f"encoder.layer.{i}."
+
+        def lin(t: str, name: str, out: str, p: str = p) -> str:
+            wt = const(out + "_w", np.ascontiguousarray(w[p + name + ".weight"].T))
+            return node("Add", [node("MatMul", [t, wt], out + "_mm"), const(out + "_b", w[p + name + ".bias"])], out)
+
+        def heads_of(t: str, perm: list[int], out: str) -> str:
+            return node("Transpose", [node("Reshape", [t, split_shape], out + "_r")], out, perm=perm)
+
+        q = heads_of(lin(x, "attention.self.query", f"q{i}"), [0, 2, 1, 3], f"qh{i}")
+        k = heads_of(lin(x, "attention.self.key", f"k{i}"), [0, 2, 3, 1], f"kh{i}")
+        v = heads_of(lin(x, "attention.self.value", f"v{i}"), [0, 2, 1, 3], f"vh{i}")
+        att = node("Add", [node("Mul", [node("MatMul", [q, k], f"qk{i}"), scale], f"qks{i}"), "mask_bias"], f"att{i}")
+        att = node("Softmax", [att], f"sm{i}", axis=-1)
+        ctx = node("Transpose", [node("MatMul", [att, v], f"ctx{i}")], f"ctxt{i}", perm=[0, 2, 1, 3])
+        ctx = node("Reshape", [ctx, merge_shape], f"ctxm{i}")
+        a = node("Add", [lin(ctx, "attention.output.dense", f"ao{i}"), x], f"ar{i}")
+        x = node(
+            "LayerNormalization",
+            [
+                a,
+                const(f"aln_w{i}", w[p + "attention.output.LayerNorm.weight"]),
+                const(f"aln_b{i}", w[p + "attention.output.LayerNorm.bias"]),
+            ],
+            f"aln{i}",
+            axis=-1,
+            epsilon=eps,
+        )  # noqa: E501
+        h = lin(x, "intermediate.dense", f"h{i}")
+        erf = node("Erf", [node("Div", [h, rt2], f"hd{i}")], f"erf{i}")
+        g = node("Mul", [node("Mul", [h, half], f"hh{i}"), node("Add", [erf, one], f"e1p{i}")], f"gelu{i}")
+        o = node("Add", [lin(g, "output.dense", f"o{i}"), x], f"or{i}")
+        x = node(
+            "LayerNormalization",
+            [
+                o,
+                const(f"oln_w{i}", w[p + "output.LayerNorm.weight"]),
+                const(f"oln_b{i}", w[p + "output.LayerNorm.bias"]),
+            ],
+            f"oln{i}",
+            axis=-1,
+            epsilon=eps,
+        )  # noqa: E501
+    m3 = node("Unsqueeze", ["mask", const("ax2", np.array([2], np.int64))], "m3")
+    summed = node("ReduceSum", [node("Mul", [x, m3], "xm"), const("ax1", np.array([1], np.int64))], "sum", keepdims=0)
+    count = node(
+        "Max", [node("ReduceSum", ["mask", "ax1"], "cnt", keepdims=1), const("tiny", np.float32(1e-9))], "cntc"
+    )
+    pooled = node("Div", [summed, count], "pooled")
+    norm = node(
+        "Max", [node("ReduceL2", [pooled], "l2", axes=[1], keepdims=1), const("tiny2", np.float32(1e-12))], "l2c"
+    )
+    node("Div", [pooled, norm], "embedding")
+    graph = helper.make_graph(
+        nodes,
+        "minilm",
+        [
+            helper.make_tensor_value_info("input_ids", TensorProto.INT64, ["B", "T"]),
+            helper.make_tensor_value_info("position_ids", TensorProto.INT64, ["T"]),
+            helper.make_tensor_value_info("mask", TensorProto.FLOAT, ["B", "T"]),
+            helper.make_tensor_value_info("mask_bias", TensorProto.FLOAT, ["B", 1, 1, "T"]),
+        ],
+        [helper.make_tensor_value_info("embedding", TensorProto.FLOAT, ["B", hidden])],
+        inits,
+    )
+    model = helper.make_model(graph, opset_imports=[helper.make_opsetid("", 17)], producer_name="usd_text2mat")
+    model.ir_version = 8
+    return bytes(model.SerializeToString())
+
+
+class OnnxMiniLMEncoder(MiniLMEncoder):
+    """The same MiniLM forward pass run by onnxruntime (faster than NumPy on small batches).
+
+    The ONNX graph is built once from the packaged safetensors (no torch export needed) and cached in the
+    user cache directory, keyed by the encoder identity. Embeddings match :class:`MiniLMEncoder`.
+    """
+
+    def __init__(self, path: Path | None = None, max_length: int = 256) -> None:
+        super().__init__(path, max_length)
+        import onnxruntime as ort
+
+        from .cache import cache_dir, locked
+
+        safe = "".join(c if c.isalnum() else "-" for c in self.name)
+        onnx_path = cache_dir() / f"{safe}.onnx"
+        with locked(onnx_path.name):
+            if not onnx_path.is_file():
+                data = _onnx_graph(self._w, self._heads, self._layers, self._eps)
+                tmp = onnx_path.with_suffix(".tmp")
+                tmp.write_bytes(data)
+                tmp.replace(onnx_path)
+        opts = ort.SessionOptions()
+        opts.intra_op_num_threads = max(1, min(os.cpu_count() or 1, 4))
+        opts.log_severity_level = 3
+        try:
+            self._sess = ort.InferenceSession(str(onnx_path), opts, providers=["CPUExecutionProvider"])
+        except Exception:  # noqa: BLE001 - a damaged cached graph: rebuild it once
+            onnx_path.unlink(missing_ok=True)
+            data = _onnx_graph(self._w, self._heads, self._layers, self._eps)
+            onnx_path.write_bytes(data)
+            self._sess = ort.InferenceSession(str(onnx_path), opts, providers=["CPUExecutionProvider"])
+        self._w = {}  # weights live in the session now
+        self._wt = {}
+
+    def _forward(self, ids: npt.NDArray[np.int64], mask: npt.NDArray[np.float32]) -> Array:
+        n = ids.shape[1]
+        bias = ((1.0 - mask) * np.float32(-1e9))[:, None, None, :].astype(np.float32)
+        out = self._sess.run(
+            ["embedding"],
+            {"input_ids": ids, "position_ids": np.arange(n, dtype=np.int64), "mask": mask, "mask_bias": bias},
+        )[0]
+        return np.asarray(out, np.float32)
+
+
+class CachedEncoder:
+    """Wraps an encoder with an embedding cache: in memory, and persisted in SQLite in the user cache.
+
+    Keyed by the wrapped encoder's identity (``name``), so a different model never reads stale vectors.
+    A corrupt cache file is replaced (with a warning); ``USD_TEXT2MAT_EMBED_CACHE=0`` turns persistence off.
+    """
+
+    def __init__(self, inner: TextEncoder, persist: bool | None = None) -> None:
+        self.inner = inner
+        self.name = inner.name
+        self.dim = inner.dim
+        self._mem: dict[str, Array] = {}
+        self._lock = threading.Lock()
+        if hasattr(inner, "encode_images"):  # CLIP: the image tower passes through uncached
+            self.encode_images = inner.encode_images
+        if persist is None:
+            persist = os.environ.get("USD_TEXT2MAT_EMBED_CACHE", "1") != "0"
+        self._db_path: Path | None = None
+        if persist:
+            from .cache import cache_dir
+
+            safe = "".join(c if c.isalnum() else "-" for c in inner.name)
+            self._db_path = cache_dir() / f"embeddings-{safe}.sqlite"
+        self._conn: Any = None
+
+    def _db(self) -> Any:
+        if self._db_path is None:
+            return None
+        if self._conn is None:
+            import sqlite3
+
+            for attempt in (1, 2):
+                try:
+                    conn = sqlite3.connect(str(self._db_path), timeout=30, check_same_thread=False)
+                    conn.execute("PRAGMA journal_mode=WAL")
+                    conn.execute("CREATE TABLE IF NOT EXISTS emb (text TEXT PRIMARY KEY, vec BLOB NOT NULL)")
+                    conn.execute("SELECT count(*) FROM emb LIMIT 1").fetchone()
+                    self._conn = conn
+                    break
+                except sqlite3.DatabaseError as e:
+                    if attempt == 2:
+                        import warnings
+
+                        warnings.warn(f"embedding cache {self._db_path} unusable ({e}); not persisting", stacklevel=2)
+                        self._db_path = None
+                        return None
+                    import warnings
+
+                    warnings.warn(f"embedding cache {self._db_path} is corrupt ({e}); rebuilding it", stacklevel=2)
+                    for suffix in ("", "-wal", "-shm"):
+                        Path(str(self._db_path) + suffix).unlink(missing_ok=True)
+        return self._conn
+
+    def encode(self, texts: Sequence[str]) -> Array:
+        """Embeddings of ``texts`` (cached rows are returned without running the model)."""
+        texts = [str(t) for t in texts]
+        with self._lock:
+            missing = [t for t in dict.fromkeys(texts) if t not in self._mem]
+            if missing:
+                self._load(missing)
+                todo = [t for t in missing if t not in self._mem]
+                if todo:
+                    vecs = self.inner.encode(todo)
+                    for t, v in zip(todo, vecs, strict=True):
+                        self._mem[t] = v
+                    self._store(todo, vecs)
+            if not texts:
+                return np.zeros((0, self.dim), np.float32)
+            return np.stack([self._mem[t] for t in texts])
+
+    def _load(self, texts: list[str]) -> None:
+        conn = self._db()
+        if conn is None:
+            return
+        import sqlite3
+
+        try:
+            for s in range(0, len(texts), 500):
+                chunk = texts[s : s + 500]
+                q = f"SELECT text, vec FROM emb WHERE text IN ({','.join('?' * len(chunk))})"
+                for t, blob in conn.execute(q, chunk):
+                    v = np.frombuffer(blob, np.float32)
+                    if v.shape == (self.dim,):
+                        self._mem[t] = v
+        except sqlite3.DatabaseError:
+            self._db_path, self._conn = None, None
+
+    def _store(self, texts: list[str], vecs: Array) -> None:
+        conn = self._db()
+        if conn is None:
+            return
+        import sqlite3
+
+        try:
+            with conn:
+                conn.executemany(
+                    "INSERT OR REPLACE INTO emb (text, vec) VALUES (?, ?)",
+                    [(t, np.asarray(v, np.float32).tobytes()) for t, v in zip(texts, vecs, strict=True)],
+                )
+        except sqlite3.DatabaseError:
+            self._db_path, self._conn = None, None
+
+
 _DEFAULT: TextEncoder | None = None
 _DEFAULT_LOCK = threading.Lock()
 
 
-def default_encoder() -> TextEncoder:
-    """The process-wide default encoder (loaded once)."""
-    global _DEFAULT
+_BY_SPEC: dict[str, TextEncoder] = {}
+
+
+def get_encoder(spec: str | None = None) -> TextEncoder:
+    """An encoder by spec: ``minilm`` (the packaged all-MiniLM-L6-v2, run by onnxruntime when installed),
+    ``minilm-numpy`` (the same model in NumPy) or ``clip:DIR`` (a local CLIP folder).
+
+    Loaded once per process. Nothing is ever downloaded.
+    """
+    spec = (spec or "minilm").strip()
     with _DEFAULT_LOCK:
-        if _DEFAULT is None:
-            _DEFAULT = MiniLMEncoder()
-        return _DEFAULT
+        if spec not in _BY_SPEC:
+            if spec == "minilm":
+                fast = all(importlib.util.find_spec(m) is not None for m in ("onnxruntime", "onnx"))
+                _BY_SPEC[spec] = CachedEncoder(OnnxMiniLMEncoder() if fast else MiniLMEncoder())
+            elif spec == "minilm-numpy":
+                _BY_SPEC[spec] = CachedEncoder(MiniLMEncoder())
+            elif spec.startswith("clip:") and spec[5:]:
+                from .clip_backend import ClipEncoder
+
+                _BY_SPEC[spec] = CachedEncoder(ClipEncoder(spec[5:]))
+            else:
+                raise EncoderError(
+                    f"text encoder {spec!r}: expected 'minilm', 'minilm-numpy' or 'clip:/path/to/clip-folder'"
+                )
+        return _BY_SPEC[spec]
+
+
+def default_encoder() -> TextEncoder:
+    """The process-wide default encoder: ``$USD_TEXT2MAT_ENCODER`` (see :func:`get_encoder`), else MiniLM."""
+    global _DEFAULT
+    if _DEFAULT is None:
+        enc = get_encoder(os.environ.get("USD_TEXT2MAT_ENCODER") or None)
+        with _DEFAULT_LOCK:
+            _DEFAULT = enc
+    return _DEFAULT
