@@ -67,7 +67,7 @@ def test_material_done_when(capsys: pytest.CaptureFixture[str], tmp_path: Path) 
     assert mdl.startswith("mdl 1.6;") and "export material Frosted_Glass(" in mdl
     asset = stage.GetAttributeAtPath("/World/Looks/Frosted_Glass/MDLShader.info:mdl:sourceAsset").Get()
     assert asset.path == "./mdl/Frosted_Glass.mdl"
-    assert stage.GetRootLayer().customLayerData["usd_text2mat"]["predictor"] == "retrieval"
+    assert stage.GetRootLayer().customLayerData["usd_text2mat"]["predictor"] == "learned"
     code, out, _ = run(capsys, "validate", str(out_path), "--json")
     assert code == 0 and json.loads(out)["ok"] is True
 

@@ -15,7 +15,7 @@ def test_done_when_values() -> None:
     assert brass.params.base_metalness >= 0.9 and brass.params.specular_roughness <= 0.35
     assert plastic.params.base_metalness <= 0.1 and plastic.params.specular_roughness >= 0.4
     assert glass.params.transmission_weight >= 0.8 and 1.4 <= glass.params.specular_ior <= 1.6
-    assert brass.name == "Polished_Brass" and brass.source.startswith("retrieval")
+    assert brass.name == "Polished_Brass" and brass.source.startswith("learned")
 
 
 def test_split_colour_finish_noun() -> None:
@@ -38,7 +38,7 @@ def test_adjective_directions_on_one_noun() -> None:
 
 
 def test_explain_lists_sources() -> None:
-    e = one("brushed steel").explain
+    e = predict(["brushed steel"], predictor="retrieval")[0].explain
     assert e["material"]["name"] == "steel" and e["finishes"] == ["brushed"]
 
 

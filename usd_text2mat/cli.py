@@ -264,6 +264,8 @@ def cmd_apply(args: argparse.Namespace) -> int:
     from .validate import real_errors, validate_stage
 
     text = _read_text(args)
+    if args.variants and not 2 <= args.variants <= 16:
+        raise InputError(f"--variants {args.variants}: expected a number of candidate looks between 2 and 16")
     extra = _parse_assign(args.assign or [])
     if not text.strip() and not extra:
         raise InputError("text is empty; expected a scene description such as 'worn oak cabinets and copper pots'")
@@ -285,6 +287,7 @@ def cmd_apply(args: argparse.Namespace) -> int:
             mdl=args.mdl,
             mdl_module_dir=mdl_rel,
             dry_run=args.dry_run,
+            variants=args.variants,
         )
     except Text2MatError as e:
         if report_path is not None and getattr(e, "exit_code", 0) == 7:
@@ -349,6 +352,8 @@ def _print_apply(doc: dict[str, Any], dry_run: bool) -> None:
         print(f"unmatched: {u['mention']!r} ({u['prompt']!r}); nearest: {near}")
     for c in doc.get("conflicts", []):
         print(f"conflict: {c}")
+    for prim, names in doc.get("variants", {}).items():
+        print(f"lookdev variants on {prim}: {', '.join(names)} (selected: {names[0]})")
     if not dry_run:
         print(f"wrote {doc['output']}" + (f" and {doc['preview']}" if doc.get("preview") else ""))
 
@@ -376,11 +381,13 @@ def cmd_swatch(args: argparse.Namespace) -> int:
 
     png = check_output_path(args.output, exts={".png"})
     preds = predict(args.prompts, predictor=args.predictor, chroma_url=args.chroma_url)
-    render_swatches(preds, png, columns=args.columns)
+    if not 1 <= args.columns <= 64:
+        raise InputError(f"--columns {args.columns}: expected 1..64")
+    used = render_swatches(preds, png, columns=args.columns, renderer=args.renderer)
     if args.json:
-        _emit_json({"output": str(png), "materials": [p.to_json_dict() for p in preds]})
+        _emit_json({"output": str(png), "renderer": used, "materials": [p.to_json_dict() for p in preds]})
     else:
-        print(f"wrote {png} ({len(preds)} swatches)")
+        print(f"wrote {png} ({len(preds)} swatches, {used} renderer)")
     return 0
 
 
@@ -410,11 +417,89 @@ def cmd_finishes(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_batch(args: argparse.Namespace) -> int:
+    from .batch import load_manifest, run_jobs, summary
+    from .errors import BatchFailedError
+
+    jobs = load_manifest(args.manifest)
+    if args.jobs is not None and not 1 <= args.jobs <= 256:
+        raise InputError(f"--jobs {args.jobs}: expected 1..256 worker processes")
+    results = run_jobs(jobs, workers=args.jobs, dask=args.dask, progress=not args.json)
+    doc = summary(results)
+    if args.json:
+        _emit_json(doc)
+    else:
+        for r in results:
+            status = (
+                f"ok ({r.bindings} bindings, {r.unmatched} unmatched)" if r.ok else f"FAILED [{r.exit_code}] {r.error}"
+            )
+            print(f"job {r.index}: {r.stage} -> {r.output}: {status}")
+        print(f"{doc['succeeded']} succeeded, {doc['failed']} failed")
+    if doc["failed"]:
+        sys.stderr.write(f"Error: {doc['failed']} of {len(results)} batch job(s) failed (see above)\n")
+        return BatchFailedError.exit_code
+    return 0
+
+
+def _need_torch(what: str) -> None:
+    import importlib.util
+
+    if importlib.util.find_spec("torch") is None:
+        raise InputError(f"{what} needs torch: pip install torch==2.13.0 'usd_text2mat[train]'")
+
+
+def cmd_train(args: argparse.Namespace) -> int:
+    _need_torch("train")
+    from .layers import check_output_dir
+    from .train import train
+
+    out = check_output_dir(args.output)
+    from .encode import get_encoder
+
+    encoder = get_encoder(args.encoder) if args.encoder else None
+    model = train(out, config=args.config, seed=args.seed, scale=args.scale, encoder=encoder, progress=not args.json)
+    cfg = model.config
+    if args.json:
+        _emit_json({"output": str(out), "config": cfg})
+    else:
+        print(
+            f"wrote {out}/model.safetensors and config.json ({cfg['name']}, seed {cfg['seed']}, "
+            + f"{cfg['n_prompts']} prompts, data {cfg['data_hash']}, {cfg['train_seconds']} s)"
+        )
+    return 0
+
+
+def cmd_eval(args: argparse.Namespace) -> int:
+    from .evaluate import evaluate, summary_table
+
+    report = evaluate(models=args.models)
+    if args.output:
+        from .layers import atomic_write_bytes, check_output_path
+
+        atomic_write_bytes(
+            check_output_path(args.output, exts={".json"}),
+            (json.dumps(report, indent=2, sort_keys=True) + "\n").encode(),
+        )
+    if args.json:
+        _emit_json(report)
+    else:
+        print(summary_table(report))
+        print(
+            "\nMAE = mean absolute error of the 8 learned values; dE00 = CIEDE2000; direction = adjective-direction"
+            + " accuracy on held-out nouns. Full numbers: --json."
+        )
+    return 0
+
+
 # ------------------------------------------------------------------------------------------- the parser
 def _common(p: argparse.ArgumentParser, predictor: bool = True) -> None:
     p.add_argument("--json", action="store_true", help="print machine-readable JSON on stdout")
     if predictor:
-        p.add_argument("--predictor", default=None, help="text->material predictor (default: retrieval)")
+        p.add_argument(
+            "--predictor",
+            default=None,
+            help="text->material predictor: learned (default), paper, retrieval, or learned:MODEL_DIR",
+        )
         p.add_argument(
             "--chroma-url",
             default=None,
@@ -509,6 +594,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--assign", action="append", metavar="PRIM_PATH=PROMPT", help="explicit extra binding (repeatable)")
     p.add_argument("--report", metavar="REPORT.json", help="write every decision as JSON")
     p.add_argument("--dry-run", action="store_true", help="decide and report, write no layer")
+    p.add_argument(
+        "--variants",
+        type=int,
+        default=0,
+        metavar="K",
+        help="add a 'lookdev' variant set with the K best candidate looks on each bound object (2-16)",
+    )
     p.add_argument("--purpose", choices=["all", "full", "preview"], default="all", help="binding purpose (default all)")
     p.add_argument("--preview", metavar="OUT.png", help="render the result to a PNG (needs EGL)")
     p.add_argument("--before-after", action="store_true", help="with --preview: unshaded and shaded side by side")
@@ -534,6 +626,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("prompts", nargs="+", metavar="PROMPT")
     p.add_argument("-o", "--output", required=True, metavar="SHEET.png")
     p.add_argument("--columns", type=int, default=4, help="balls per row (default 4)")
+    p.add_argument(
+        "--renderer",
+        choices=["auto", "ball", "gl"],
+        default="auto",
+        help="ball: our material-ball renderer (torch; shows coat, fuzz, anisotropy...); gl: pyrender; "
+        + "auto (default): ball when torch is installed",
+    )
     _common(p)
     p.set_defaults(func=cmd_swatch)
 
@@ -541,6 +640,50 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--markdown", action="store_true", help="print a Markdown table")
     _common(p, predictor=False)
     p.set_defaults(func=cmd_finishes)
+
+    p = sub.add_parser(
+        "batch",
+        help="run many apply jobs from a manifest (process pool or Dask)",
+        description="Run the apply jobs listed in MANIFEST (JSON or CSV: stage, text|text_file, output, "
+        + "optional report, assign, predictor, variants) in parallel. A failed job is reported and the others "
+        + "go on; exit 12 when any failed.",
+    )
+    p.add_argument("manifest", metavar="MANIFEST")
+    p.add_argument("--jobs", type=int, default=None, help="local worker processes (default: CPU count)")
+    p.add_argument("--dask", metavar="SCHEDULER_ADDRESS", help="run on a Dask distributed scheduler instead")
+    _common(p, predictor=False)
+    p.set_defaults(func=cmd_batch)
+
+    p = sub.add_parser(
+        "train",
+        help="train the learned model from scratch (needs torch)",
+        description="Train the text->BRDF autoencoder (semi-supervised, then unsupervised) and write "
+        + "model.safetensors + config.json into OUT_DIR. The shipped 'default' model is "
+        + "'train -o DIR --config default --seed 0'.",
+    )
+    p.add_argument("-o", "--output", required=True, metavar="OUT_DIR", help="folder for the model files")
+    p.add_argument("--config", default="default", choices=["default", "paper"], help="training configuration")
+    p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    p.add_argument("--scale", type=float, default=1.0, help="scale steps and data (0.01 = smoke run)")
+    p.add_argument("--encoder", metavar="SPEC", help="text encoder: minilm (default) or clip:DIR (a local CLIP folder)")
+    _common(p, predictor=False)
+    p.set_defaults(func=cmd_train)
+
+    p = sub.add_parser(
+        "eval",
+        help="evaluate predictors on held-out words and materials",
+        description="Compare retrieval and the learned models on nouns and adjectives held out of training.",
+    )
+    p.add_argument(
+        "--models",
+        nargs="+",
+        default=["paper", "default"],
+        metavar="MODEL",
+        help="learned models to evaluate: shipped names or folders (default: paper default)",
+    )
+    p.add_argument("-o", "--output", metavar="REPORT.json", help="also write the full report")
+    _common(p, predictor=False)
+    p.set_defaults(func=cmd_eval)
 
     for extra in _EXTRA_COMMANDS:
         extra(sub)

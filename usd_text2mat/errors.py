@@ -9,6 +9,7 @@ from __future__ import annotations
 __all__ = [
     "EXIT_CODES",
     "AuthoringError",
+    "BatchFailedError",
     "EncoderError",
     "InputError",
     "InputNotFoundError",
@@ -90,6 +91,12 @@ class AuthoringError(Text2MatError):
     exit_code = 11
 
 
+class BatchFailedError(Text2MatError):
+    """``batch``: at least one job failed (each failure is reported; the others still ran). Exit code 12."""
+
+    exit_code = 12
+
+
 EXIT_CODES: dict[str, int] = {
     "ok": 0,
     "error (unexpected)": 1,
@@ -103,5 +110,6 @@ EXIT_CODES: dict[str, int] = {
     "preview unavailable": PreviewError.exit_code,
     "encoder unavailable": EncoderError.exit_code,
     "authoring failed": AuthoringError.exit_code,
+    "batch: some jobs failed": BatchFailedError.exit_code,
     "interrupted": 130,
 }

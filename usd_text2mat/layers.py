@@ -135,6 +135,19 @@ def check_output_path(out: str | os.PathLike[str], inputs: Iterable[Path] = (), 
     return resolved
 
 
+def check_output_dir(out: str | os.PathLike[str]) -> Path:
+    """Validate an output folder: absent (its parent must exist) or an existing writable folder."""
+    p = Path(out)
+    if p.exists() and not p.is_dir():
+        raise OutputError(f"output folder {str(out)!r} is a file; expected a folder")
+    parent = p if p.exists() else (p.parent if str(p.parent) else Path("."))
+    if not parent.is_dir():
+        raise OutputError(f"output folder {str(out)!r}: {str(parent)!r} does not exist or is not a folder")
+    if not os.access(parent, os.W_OK):
+        raise OutputError(f"output folder {str(out)!r}: {str(parent)!r} is not writable")
+    return p.resolve()
+
+
 def atomic_write_bytes(path: Path, data: bytes) -> None:
     """Write ``data`` to ``path`` via a temporary file in the same folder and ``os.replace``."""
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)

@@ -12,7 +12,7 @@ import re
 import threading
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import Any, Protocol
+from typing import TYPE_CHECKING, Any, Protocol
 
 from . import knowledge
 from .encode import TextEncoder, default_encoder
@@ -20,6 +20,9 @@ from .errors import InputError
 from .finishes import Finish, apply_finishes, finish_for
 from .names import look_name
 from .params import MaterialPrediction
+
+if TYPE_CHECKING:
+    from .vectordb import KnowledgeDB
 
 __all__ = ["PREDICTORS", "Predictor", "RetrievalPredictor", "get_predictor", "predict", "split_prompt"]
 
@@ -70,8 +73,14 @@ def check_prompt(prompt: object) -> str:
     return text
 
 
-def split_prompt(prompt: str) -> PromptParts:
-    """Split a prompt into colour name, finish adjectives and noun phrase (see module doc)."""
+FinishLookup = Callable[[str], Finish | None]
+
+
+def split_prompt(prompt: str, finish_lookup: FinishLookup = finish_for) -> PromptParts:
+    """Split a prompt into colour name, finish adjectives and noun phrase (see module doc).
+
+    ``finish_lookup`` maps a word to its finish (default: every finish word and synonym).
+    """
     toks = [t for t in tokens(prompt) if t not in STOPWORDS] or tokens(prompt)
     cols = knowledge.colors()
     nouns = knowledge.noun_names()
@@ -96,7 +105,7 @@ def split_prompt(prompt: str) -> PromptParts:
     for j, t in enumerate(toks):
         if used[j]:
             continue
-        f = finish_for(t)
+        f = finish_lookup(t)
         # Keep a finish word that is itself the whole noun phrase's head ("frosted glass" stays a finish).
         if f is not None and not (j == len(toks) - 1 and not noun_toks and t in nouns):
             if f not in fins:
@@ -107,24 +116,53 @@ def split_prompt(prompt: str) -> PromptParts:
     return PromptParts(tuple(toks), color, tuple(fins), noun)
 
 
+MEMO_MAX = 100_000
+
+
+def memoized(
+    memo: dict[str, MaterialPrediction], clean: Sequence[str], compute: Callable[[list[str]], list[MaterialPrediction]]
+) -> list[MaterialPrediction]:
+    """Predictions for ``clean`` prompts, computing only those not in ``memo`` (an in-process cache)."""
+    todo = [p for p in dict.fromkeys(clean) if p not in memo]
+    if todo:
+        if len(memo) + len(todo) > MEMO_MAX:
+            memo.clear()
+        for p in compute(todo):
+            memo[p.prompt] = p
+    return [memo[p] for p in clean]
+
+
 class RetrievalPredictor:
     """Nearest knowledge-base noun + colour words + finish adjectives."""
 
     name = "retrieval"
 
-    def __init__(self, encoder: TextEncoder | None = None, chroma_url: str | None = None) -> None:
+    def __init__(
+        self,
+        encoder: TextEncoder | None = None,
+        chroma_url: str | None = None,
+        db: KnowledgeDB | None = None,
+        entries: Sequence[knowledge.MaterialEntry] | None = None,
+        finish_lookup: FinishLookup = finish_for,
+    ) -> None:
+        """``db``/``entries``/``finish_lookup`` restrict the knowledge (evaluation on held-out words)."""
         from .vectordb import open_db
 
         self.encoder = encoder or default_encoder()
-        self.db = open_db(self.encoder, chroma_url=chroma_url)
+        self.db = db or open_db(self.encoder, chroma_url=chroma_url)
+        self.entries = tuple(entries) if entries is not None else knowledge.index_entries()
+        self.finish_lookup = finish_lookup
+        self._memo: dict[str, MaterialPrediction] = {}
 
     def predict(self, prompts: Sequence[str]) -> list[MaterialPrediction]:
-        clean = [check_prompt(p) for p in prompts]
-        parts = [split_prompt(p) for p in clean]
+        return memoized(self._memo, [check_prompt(p) for p in prompts], self._predict)
+
+    def _predict(self, clean: list[str]) -> list[MaterialPrediction]:
+        parts = [split_prompt(p, self.finish_lookup) for p in clean]
         if not parts:
             return []
         hits = self.db.query("materials", self.encoder.encode([p.noun for p in parts]), k=3)
-        entries = knowledge.index_entries()
+        entries = self.entries
         cols = knowledge.colors()
         out = []
         for prompt, part, h in zip(clean, parts, hits, strict=True):
@@ -154,8 +192,23 @@ class RetrievalPredictor:
         return out
 
 
-PREDICTORS: dict[str, Callable[..., Predictor]] = {"retrieval": RetrievalPredictor}
-DEFAULT_PREDICTOR = "retrieval"
+def _learned(model: str) -> Callable[..., Predictor]:
+    def make(**kwargs: Any) -> Predictor:
+        from .learned import LearnedPredictor
+
+        return LearnedPredictor(model, **kwargs)
+
+    return make
+
+
+#: Predictor names for ``--predictor``: ``learned`` (our training config), ``paper`` (the paper's
+#: configuration) and ``retrieval``; ``learned:DIR`` loads a model folder written by ``usd-text2mat train``.
+PREDICTORS: dict[str, Callable[..., Predictor]] = {
+    "retrieval": RetrievalPredictor,
+    "learned": _learned("default"),
+    "paper": _learned("paper"),
+}
+DEFAULT_PREDICTOR = "learned"
 _CACHE: dict[tuple[str, str | None], Predictor] = {}
 _LOCK = threading.Lock()
 
@@ -163,6 +216,12 @@ _LOCK = threading.Lock()
 def get_predictor(name: str | None = None, chroma_url: str | None = None) -> Predictor:
     """The named predictor, built once per process."""
     name = name or DEFAULT_PREDICTOR
+    if name.startswith("learned:"):
+        key = (name, chroma_url)
+        with _LOCK:
+            if key not in _CACHE:
+                _CACHE[key] = _learned(name.partition(":")[2])(chroma_url=chroma_url)
+            return _CACHE[key]
     if name not in PREDICTORS:
         raise InputError(f"unknown predictor {name!r}; expected one of {sorted(PREDICTORS)}")
     key = (name, chroma_url)

@@ -21,6 +21,7 @@ import logging
 import os
 import shutil
 import warnings
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -33,7 +34,7 @@ from .cache import cache_dir, locked
 from .encode import Array, TextEncoder
 from .errors import InputError, Text2MatError
 
-__all__ = ["Hit", "KnowledgeDB", "open_db"]
+__all__ = ["Hit", "KnowledgeDB", "memory_db", "open_db"]
 
 log = logging.getLogger(__name__)
 SCHEMA = 1
@@ -49,9 +50,12 @@ class Hit:
     metadata: dict[str, Any]
 
 
-def _documents() -> dict[str, tuple[list[str], list[dict[str, Any]]]]:
+def _documents(
+    entries: Sequence[knowledge.MaterialEntry] | None = None,
+) -> dict[str, tuple[list[str], list[dict[str, Any]]]]:
     docs: dict[str, tuple[list[str], list[dict[str, Any]]]] = {c: ([], []) for c in COLLECTIONS}
-    for i, e in enumerate(knowledge.index_entries()):
+    subset = entries is not None
+    for i, e in enumerate(knowledge.index_entries() if entries is None else entries):
         for text in (e.name, *e.aliases):
             docs["materials"][0].append(text)
             docs["materials"][1].append({"entry": i, "name": e.name})
@@ -59,7 +63,10 @@ def _documents() -> dict[str, tuple[list[str], list[dict[str, Any]]]]:
         docs["ior"][1].append({"ior": e.params.specular_ior})
         docs["transparency"][0].append(e.name)
         docs["transparency"][1].append({"transmission": e.params.transmission_weight})
+    names = {e.name for e in entries} if entries is not None else set()
     for name, ior in knowledge.ior_table().items():
+        if subset and name in knowledge.noun_names() and name not in names:
+            continue  # a held-out material must not leak in through the IOR table
         docs["ior"][0].append(name)
         docs["ior"][1].append({"ior": ior})
     for name, (r, g, b) in knowledge.colors().items():
@@ -101,8 +108,14 @@ class KnowledgeDB:
         return out
 
 
-def _fill(client: Any, prefix: str, encoder: TextEncoder, progress: bool) -> None:
-    docs = _documents()
+def _fill(
+    client: Any,
+    prefix: str,
+    encoder: TextEncoder,
+    progress: bool,
+    entries: Sequence[knowledge.MaterialEntry] | None = None,
+) -> None:
+    docs = _documents(entries)
     for name in COLLECTIONS:
         full = f"{prefix}{name}"
         try:
@@ -203,6 +216,20 @@ def open_db(encoder: TextEncoder, chroma_url: str | None = None, progress: bool 
                 warnings.warn(f"knowledge database at {root} is unreadable ({e}); rebuilding it", stacklevel=2)
                 _drop(root, chromadb)
     raise AssertionError("unreachable")
+
+
+def memory_db(encoder: TextEncoder, entries: Sequence[knowledge.MaterialEntry]) -> KnowledgeDB:
+    """An in-memory Chroma database holding only ``entries`` (evaluation on held-out materials).
+
+    Metadata ``entry`` then indexes ``entries``, not :func:`knowledge.index_entries`.
+    """
+    chromadb = _chroma()
+    from chromadb.config import Settings
+
+    client = chromadb.EphemeralClient(settings=Settings(anonymized_telemetry=False, allow_reset=True))
+    prefix = "mem-" + hashlib.sha256("|".join(e.name for e in entries).encode()).hexdigest()[:10] + "-"
+    _fill(client, prefix, encoder, False, entries)
+    return KnowledgeDB(client, prefix, encoder)
 
 
 def _drop(root: Path, chromadb: Any) -> None:

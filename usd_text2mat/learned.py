@@ -1,0 +1,344 @@
+"""The learned text -> BRDF predictor (the paper's autoencoder), run in NumPy - no torch at inference.
+
+The model maps a text embedding to the 8 :data:`~usd_text2mat.params.LEARNED_FIELDS` (its sigmoid latent);
+its decoder, used only in training, reconstructs the embedding. The looked-up values come from Chroma, as
+in the paper, each a similarity-weighted sum of the ``k`` nearest text -> value entries:
+
+* ``base_color``: a colour word in the prompt (exact colour-table match), else the nearest materials'
+  colours; colour finishes ("dark", "bleached") then edit it;
+* ``transmission_weight``: the ``transparency`` collection; transmission finishes edit it;
+* ``specular_ior``: the ``ior`` collection.
+
+A model is a folder with ``model.safetensors`` (weights only, never pickle) and ``config.json``
+(architecture, encoder identity, training data hash, versions), validated on load.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+import numpy.typing as npt
+
+from . import knowledge
+from .encode import TextEncoder, default_encoder
+from .errors import InputError
+from .finishes import Finish, apply_finishes, finish_for
+from .names import look_name
+from .params import LEARNED_FIELDS, MaterialParams, MaterialPrediction
+from .predict import FinishLookup, check_prompt, memoized, split_prompt
+
+if TYPE_CHECKING:
+    from .vectordb import Hit, KnowledgeDB
+
+__all__ = ["FORMAT", "LearnedModel", "LearnedPredictor", "model_path"]
+
+FORMAT = "usd_text2mat-autoencoder"
+FORMAT_VERSION = 1
+#: Similarity temperature of the looked-up values' weighted sums (weights = softmax(sim / T)).
+LOOKUP_TEMPERATURE = 0.05
+LOOKUP_K = 4
+F32 = npt.NDArray[np.float32]
+
+
+def model_path(name: str) -> Path:
+    """Folder of a shipped model (``default``, ``paper``) or a user path."""
+    p = Path(name)
+    if p.is_dir():
+        return p
+    shipped = Path(__file__).parent / "models" / name
+    if shipped.is_dir():
+        return shipped
+    raise InputError(f"model {name!r}: no such shipped model or folder; expected 'default', 'paper' or a folder")
+
+
+@dataclass(frozen=True)
+class LearnedModel:
+    """Weights and config of one trained autoencoder."""
+
+    config: dict[str, Any]
+    enc: tuple[tuple[F32, F32], ...]  # (W (in, out), b) per encoder layer; the last one is the latent
+    dec: tuple[tuple[F32, F32], ...]
+    path: Path | None = None
+
+    @classmethod
+    def load(cls, path: Path | str) -> LearnedModel:
+        """Load and validate a model folder (``config.json`` + ``model.safetensors``)."""
+        from safetensors import SafetensorError
+        from safetensors.numpy import load_file
+
+        path = Path(path)
+        cfg_file, w_file = path / "config.json", path / "model.safetensors"
+        for f in (cfg_file, w_file):
+            if not f.is_file():
+                raise InputError(
+                    f"model folder {path}: {f.name} is missing; expected config.json and model.safetensors"
+                )
+        try:
+            cfg = json.loads(cfg_file.read_text(encoding="utf-8"))
+        except (UnicodeDecodeError, json.JSONDecodeError) as e:
+            raise InputError(f"{cfg_file}: not valid JSON ({e})") from e
+        _check_config(cfg, cfg_file)
+        try:
+            w = load_file(str(w_file))
+        except (SafetensorError, OSError, ValueError) as e:
+            raise InputError(f"{w_file}: not a readable safetensors file ({e})") from e
+        dims = cfg["encoder_dims"]
+        enc = tuple(_layer(w, f"enc.{i}", dims[i], dims[i + 1], w_file) for i in range(len(dims) - 1))
+        rdims = list(reversed(dims))
+        rdims[-1] = int(cfg.get("text_dim", dims[0]))
+        dec = tuple(_layer(w, f"dec.{i}", rdims[i], rdims[i + 1], w_file) for i in range(len(rdims) - 1))
+        return cls(cfg, enc, dec, path)
+
+    @property
+    def encoder_name(self) -> str:
+        return str(self.config["text_encoder"])
+
+    @property
+    def input_kind(self) -> str:
+        return str(self.config.get("input", "prompt"))
+
+    def latent(self, x: F32) -> F32:
+        """Model input ``(n, d)`` -> learned parameters ``(n, 8)`` in [0, 1].
+
+        The input is the prompt embedding (``input: prompt``, the paper) or :func:`features`
+        (``input: features``); ``residual`` models add their output to the logit of the retrieved base.
+        """
+        x = np.asarray(x, np.float32)
+        inp = x
+        last = len(self.enc) - 1
+        for i, (wt, b) in enumerate(self.enc):
+            x = x @ wt + b
+            if i < last:
+                x = np.maximum(x, 0.0)
+        if self.config.get("residual"):
+            d = self.dec[-1][0].shape[1]
+            base = np.clip(inp[:, 2 * d : 2 * d + 8], 0.02, 0.98)
+            x = x + np.log(base / (1 - base))
+        return (1.0 / (1.0 + np.exp(-x))).astype(np.float32)
+
+    def reconstruct(self, m: F32) -> F32:
+        """Learned parameters ``(n, 8)`` -> reconstructed embedding ``(n, d)`` (the decoder)."""
+        x = np.asarray(m, np.float32)
+        last = len(self.dec) - 1
+        for i, (wt, b) in enumerate(self.dec):
+            x = x @ wt + b
+            if i < last:
+                x = np.maximum(x, 0.0)
+        return x
+
+
+def parse_prompt(
+    prompt: str, finish_lookup: FinishLookup = finish_for
+) -> tuple[str, list[str], list[Finish], str | None]:
+    """Noun, modifier words, the modifiers' known finishes, and colour word of a prompt.
+
+    The noun is the longest known material-noun suffix of the prompt (else its last word), so an
+    unknown adjective ("lustrous copper") stays a modifier instead of joining the noun query.
+    """
+    from .predict import STOPWORDS, tokens
+
+    parts = split_prompt(prompt, finish_lookup)
+    color_toks = set(parts.color.split()) if parts.color else set()
+    toks = [t for t in tokens(prompt) if t not in STOPWORDS and t not in color_toks] or tokens(prompt)
+    nouns = knowledge.material_nouns()
+    noun, mods = toks[-1], toks[:-1]
+    for k in range(min(4, len(toks)), 0, -1):
+        if " ".join(toks[-k:]) in nouns:
+            noun, mods = " ".join(toks[-k:]), toks[:-k]
+            break
+    if not mods and noun not in nouns and parts.noun == "paint":
+        noun = "paint"  # colour/finish-only prompts ("shiny red") describe paint
+    fins: list[Finish] = []
+    for m in mods:
+        f = finish_lookup(m)
+        if f is not None and f not in fins:
+            fins.append(f)
+    return noun, mods, fins, parts.color
+
+
+def features(z_prompt: F32, z_mods: F32, base: F32, sim: F32) -> F32:
+    """The default model's input: prompt embedding, mean modifier embedding, retrieved base (8), similarity."""
+    return np.concatenate([z_prompt, z_mods, base, sim[:, None]], 1).astype(np.float32)
+
+
+def _check_config(cfg: Any, where: Path) -> None:
+    if not isinstance(cfg, dict):
+        raise InputError(f"{where}: expected a JSON object, got {type(cfg).__name__}")
+    if cfg.get("format") != FORMAT or cfg.get("format_version") != FORMAT_VERSION:
+        raise InputError(
+            f"{where}: format {cfg.get('format')!r} v{cfg.get('format_version')!r}; "
+            + f"expected {FORMAT!r} v{FORMAT_VERSION}"
+        )
+    dims = cfg.get("encoder_dims")
+    if not (
+        isinstance(dims, list)
+        and 2 <= len(dims) <= 12
+        and all(isinstance(d, int) and not isinstance(d, bool) and 1 <= d <= 8192 for d in dims)
+        and dims[-1] == len(LEARNED_FIELDS)
+    ):
+        raise InputError(f"{where}: encoder_dims {dims!r}; expected a list of 2-12 layer widths ending in 8")
+    if cfg.get("latent_fields") != list(LEARNED_FIELDS):
+        raise InputError(f"{where}: latent_fields {cfg.get('latent_fields')!r}; expected {list(LEARNED_FIELDS)}")
+    if cfg.get("input", "prompt") not in {"prompt", "features"} or not isinstance(cfg.get("residual", False), bool):
+        raise InputError(
+            f"{where}: input {cfg.get('input')!r} / residual {cfg.get('residual')!r}; expected prompt|features, bool"
+        )
+    if cfg.get("input") == "features" and dims[0] != 2 * int(cfg.get("text_dim", 0)) + 9:
+        raise InputError(f"{where}: a features model needs encoder_dims[0] == 2 * text_dim + 9")
+    if not isinstance(cfg.get("text_encoder"), str):
+        raise InputError(f"{where}: text_encoder missing; expected the encoder identity string")
+
+
+def _layer(w: dict[str, Any], key: str, d_in: int, d_out: int, where: Path) -> tuple[F32, F32]:
+    wk, bk = f"{key}.weight", f"{key}.bias"
+    if wk not in w or bk not in w:
+        raise InputError(f"{where}: tensor {wk} or {bk} missing")
+    W, b = np.asarray(w[wk], np.float32), np.asarray(w[bk], np.float32)
+    if W.shape != (d_out, d_in) or b.shape != (d_out,):
+        raise InputError(
+            f"{where}: {wk} has shape {W.shape}, {bk} {b.shape}; expected ({d_out}, {d_in}) and ({d_out},)"
+        )
+    if not (np.isfinite(W).all() and np.isfinite(b).all()):
+        raise InputError(f"{where}: {key} holds NaN or infinite values")
+    return np.ascontiguousarray(W.T), b
+
+
+def _weights(hits: Sequence[Hit]) -> list[float]:
+    m = max(h.similarity for h in hits)
+    ex = [math.exp((h.similarity - m) / LOOKUP_TEMPERATURE) for h in hits]
+    s = sum(ex)
+    return [x / s for x in ex]
+
+
+def _only(fins: Sequence[Finish], fields: set[str]) -> list[Finish]:
+    out = []
+    for f in fins:
+        edits = {k: v for k, v in f.edits.items() if k in fields}
+        if edits:
+            out.append(Finish(f.word, edits, f.why, f.synonyms))
+    return out
+
+
+class LearnedPredictor:
+    """8 values from the autoencoder's latent, 3 looked up in Chroma (module doc)."""
+
+    def __init__(
+        self,
+        model: LearnedModel | str = "default",
+        encoder: TextEncoder | None = None,
+        chroma_url: str | None = None,
+        db: KnowledgeDB | None = None,
+        entries: Sequence[knowledge.MaterialEntry] | None = None,
+        finish_lookup: FinishLookup = finish_for,
+    ) -> None:
+        from .vectordb import open_db
+
+        self.model = model if isinstance(model, LearnedModel) else LearnedModel.load(model_path(model))
+        self.name = "learned:" + str(self.model.config.get("name", "model"))
+        self.encoder = encoder or default_encoder()
+        if self.encoder.name != self.model.encoder_name:
+            raise InputError(
+                f"model {self.model.path} was trained with text encoder {self.model.encoder_name!r}, "
+                + f"but the current one is {self.encoder.name!r}; retrain with 'usd-text2mat train'"
+            )
+        self.db = db or open_db(self.encoder, chroma_url=chroma_url)
+        self.entries = tuple(entries) if entries is not None else knowledge.index_entries()
+        self.finish_lookup = finish_lookup
+        self._memo: dict[str, MaterialPrediction] = {}
+
+    def predict(self, prompts: Sequence[str]) -> list[MaterialPrediction]:
+        return memoized(self._memo, [check_prompt(p) for p in prompts], self._predict)
+
+    def model_inputs(self, prompts: Sequence[str]) -> F32:
+        """What the network sees for each prompt (for interpolation studies): ``(n, encoder_dims[0])``."""
+        clean = [check_prompt(p) for p in prompts]
+        parsed = [parse_prompt(p, self.finish_lookup) for p in clean]
+        words = sorted({m for _, mods, _, _ in parsed for m in mods})
+        z = self.encoder.encode(clean + [noun for noun, _, _, _ in parsed] + words)
+        n = len(clean)
+        mats = self.db.query("materials", z[n : 2 * n], k=LOOKUP_K)
+        return self._inputs(parsed, z[:n], dict(zip(words, z[2 * n :], strict=True)), mats)
+
+    def _inputs(
+        self,
+        parsed: Sequence[tuple[str, list[str], list[Finish], str | None]],
+        z_prompt: F32,
+        z_word: dict[str, F32],
+        mats: Any,
+    ) -> F32:
+        if self.model.input_kind != "features":
+            return z_prompt
+        n = len(parsed)
+        base = np.zeros((n, len(LEARNED_FIELDS)), np.float32)
+        for i, (_, _, fins, _) in enumerate(parsed):
+            p0 = apply_finishes(self.entries[int(mats[i][0].metadata["entry"])].params, fins)
+            base[i] = [getattr(p0, f) for f in LEARNED_FIELDS]
+        sim = np.array([h[0].similarity for h in mats], np.float32)
+        dim = z_prompt.shape[1]
+        z_mods = np.stack(
+            [np.mean([z_word[m] for m in mods], 0) if mods else np.zeros(dim, np.float32) for _, mods, _, _ in parsed]
+        )
+        return features(z_prompt, z_mods.astype(np.float32), base, sim)
+
+    def _predict(self, clean: list[str]) -> list[MaterialPrediction]:
+        if not clean:
+            return []
+        parsed = [parse_prompt(p, self.finish_lookup) for p in clean]
+        words = sorted({m for _, mods, _, _ in parsed for m in mods})
+        z = self.encoder.encode(clean + [noun for noun, _, _, _ in parsed] + words)
+        n = len(clean)
+        z_prompt, z_noun = z[:n], z[n : 2 * n]
+        z_word = dict(zip(words, z[2 * n :], strict=True))
+        mats = self.db.query("materials", z_noun, k=LOOKUP_K)
+        latent = self.model.latent(self._inputs(parsed, z_prompt, z_word, mats))
+        trans = self.db.query("transparency", z_noun, k=LOOKUP_K)
+        iors = self.db.query("ior", z_noun, k=LOOKUP_K)
+        cols = knowledge.colors()
+        out = []
+        for i, (prompt, (noun, _mods, fins, color_word)) in enumerate(zip(clean, parsed, strict=True)):
+            wm, wt, wi = _weights(mats[i]), _weights(trans[i]), _weights(iors[i])
+            if color_word:
+                color = cols[color_word]
+                color_src: dict[str, Any] = {"color_word": color_word}
+            else:
+                rgb = np.zeros(3)
+                for h, w in zip(mats[i], wm, strict=True):
+                    rgb += w * np.asarray(self.entries[int(h.metadata["entry"])].params.base_color)
+                color = (float(rgb[0]), float(rgb[1]), float(rgb[2]))
+                color_src = {
+                    "nearest": [
+                        {"matched": h.document, "weight": round(w, 4)} for h, w in zip(mats[i], wm, strict=True)
+                    ]
+                }
+            t = sum(w * float(h.metadata["transmission"]) for h, w in zip(trans[i], wt, strict=True))
+            ior = sum(w * float(h.metadata["ior"]) for h, w in zip(iors[i], wi, strict=True))
+            values: dict[str, Any] = {f: float(v) for f, v in zip(LEARNED_FIELDS, latent[i], strict=True)}
+            values.update(base_color=color, transmission_weight=t, specular_ior=ior)
+            params = MaterialParams.clamped(**values)
+            looked_up = _only(fins, {"base_color", "transmission_weight"})
+            params = apply_finishes(params, looked_up)
+            explain: dict[str, Any] = {
+                "model": str(self.model.config.get("name")),
+                "learned": {f: round(float(v), 4) for f, v in zip(LEARNED_FIELDS, latent[i], strict=True)},
+                "noun_query": noun,
+                "base_color": color_src,
+                "transmission_weight": [
+                    {"matched": h.document, "value": h.metadata["transmission"], "weight": round(w, 4)}
+                    for h, w in zip(trans[i], wt, strict=True)
+                ],
+                "specular_ior": [
+                    {"matched": h.document, "value": h.metadata["ior"], "weight": round(w, 4)}
+                    for h, w in zip(iors[i], wi, strict=True)
+                ],
+                "finish_edits_on_looked_up_values": [f.word for f in looked_up],
+            }
+            top = mats[i][0].document
+            src = f"{self.name}: latent from the prompt embedding; colour/transmission/IOR near {top!r}"
+            out.append(MaterialPrediction(prompt, look_name(prompt), params, src, explain))
+        return out
