@@ -36,11 +36,11 @@ demo: $(STAMP) gl-deps
 
 test: $(STAMP) gl-deps
 	$(BIN)/python -m pytest -q
-	$(BIN)/ruff check usd_text2mat tests samples
+	$(BIN)/ruff check usd_text2mat tests samples bench
 	$(BIN)/mypy
 
 lint: $(STAMP)
-	$(BIN)/ruff check usd_text2mat tests samples
+	$(BIN)/ruff check usd_text2mat tests samples bench
 	$(BIN)/mypy
 
 bench: $(STAMP)

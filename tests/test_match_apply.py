@@ -186,3 +186,36 @@ def test_apply_teapot_and_carkit(capsys: pytest.CaptureFixture[str], teapot_copy
     doc = json.loads(capsys.readouterr().out)
     assert code == 0 and doc["validation_errors"] == [], doc
     assert any("tractor" in r["prim"] for r in doc["bindings"])
+
+
+@pytest.mark.parametrize("root", ["kitchen.usda", "kitchen_instanced.usda"])
+def test_apply_lookdev_variants(capsys: pytest.CaptureFixture[str], tmp_path: Path, root: str) -> None:
+    out = tmp_path / "o.usda"
+    text = "The fridge is brushed steel. The kitchen table is walnut."
+    code = main(["apply", str(KITCHEN / root), "--text", text, "-o", str(out), "--variants", "3", "--json"])
+    stdout, err = capsys.readouterr()
+    assert code == 0, err
+    doc = json.loads(stdout)
+    assert doc["validation_errors"] == []
+    fridge = f"{P}/North_grp/FridgeArea_grp/Refridgerator_1"
+    table = f"{P}/DiningTable_grp/KitchenTable_1"
+    assert set(doc["variants"]) == {fridge, table}
+    stage = Usd.Stage.Open(str(out))
+    for prim_path, first in ((fridge, "Brushed_Steel"), (table, "Walnut")):
+        names = doc["variants"][prim_path]
+        assert len(names) == 3 and names[0] == first and len(set(names)) == 3
+        vset = stage.GetPrimAtPath(prim_path).GetVariantSet("lookdev")
+        assert vset.GetVariantNames() == sorted(names) and vset.GetVariantSelection() == first
+        seen = []
+        for name in names:  # switching the variant switches the bound look
+            vset.SetVariantSelection(name)
+            seen.append(bound(stage, prim_path))
+        assert seen == [f"/Kitchen_set/Looks/{n}" for n in names]
+    src = Usd.Stage.Open(str(KITCHEN / root))
+    assert not src.GetPrimAtPath(fridge).GetVariantSets().HasVariantSet("lookdev")  # input untouched
+
+
+def test_variants_out_of_range(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
+    code = main(["apply", str(KITCHEN / "kitchen.usda"), "--text", "oak chairs", "-o", str(tmp_path / "o.usda"),
+                 "--variants", "40"])  # fmt: skip
+    assert code == 4 and "--variants 40" in capsys.readouterr().err

@@ -6,14 +6,17 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
-from pxr import Usd, UsdShade
+from pxr import Usd, UsdGeom, UsdShade
 
 from .author import Binding, MdlShader, Purpose, bind_material, define_look
 from .errors import InputError
 from .params import MaterialPrediction
 from .predict import predict
 
-__all__ = ["ApplyResult", "AssignResult", "apply_text", "assign", "author_looks"]
+__all__ = ["ApplyResult", "AssignResult", "add_lookdev_variants", "apply_text", "assign", "author_looks", "candidates"]
+
+#: Name of the variant set ``--variants`` authors on each bound object.
+LOOKDEV_SET = "lookdev"
 
 
 @dataclass
@@ -79,6 +82,92 @@ def assign(
     return result
 
 
+def candidates(prompt: str, k: int) -> list[str]:
+    """The prompt and up to ``k - 1`` alternatives: the same words with the next-nearest material nouns.
+
+    "worn oak" -> ["worn oak", "worn <2nd nearest wood>", ...] - ranked by Chroma similarity to the noun.
+    """
+    from .encode import default_encoder
+    from .learned import parse_prompt
+    from .vectordb import open_db
+
+    text = " ".join(prompt.split())
+    if k <= 1:
+        return [text]
+    noun, _mods, _fins, _color = parse_prompt(text)
+    enc = default_encoder()
+    hits = open_db(enc).query("materials", enc.encode([noun]), k=4 * k)[0]
+    out = [text]
+    low = text.lower()
+    seen = {noun}
+    for h in hits:
+        name = str(h.metadata["name"])
+        if name in seen or len(out) >= k:
+            continue
+        seen.add(name)
+        i = low.rfind(noun)
+        out.append((text[:i] + name + text[i + len(noun) :]) if i >= 0 else f"{text} {name}")
+    return out
+
+
+def add_lookdev_variants(
+    stage: Usd.Stage,
+    result: AssignResult,
+    k: int,
+    predictor: str | None = None,
+    mdl: MdlShader | str = MdlShader.OMNI_SURFACE,
+    mdl_module_dir: str | None = None,
+) -> dict[str, list[str]]:
+    """Move each authored binding into a ``lookdev`` variant set holding the ``k`` best candidate looks.
+
+    A variant opinion is weaker than a local one, so the binding authored by :func:`assign` on the prim is
+    removed from the edit layer and re-authored inside each variant; the first variant (the chosen look) is
+    selected. Subset bindings stay as they are. Returns prim path -> variant names, in rank order.
+    """
+    from .names import unique_name
+
+    if not 1 <= k <= 16:
+        raise InputError(f"--variants {k}: expected a number of looks between 1 and 16")
+    layer = stage.GetEditTarget().GetLayer()
+    by_prompt: dict[str, list[str]] = {p: candidates(p, k) for p in result.predictions}
+    extra = list(dict.fromkeys(c for cs in by_prompt.values() for c in cs if c not in result.predictions))
+    if extra:
+        preds = predict(extra, predictor=predictor)
+        result.predictions.update({p.prompt: p for p in preds})
+        result.materials.update(author_looks(stage, preds, mdl=mdl, mdl_module_dir=mdl_module_dir))
+    mat_prompt = {str(m.GetPath()): p for p, m in result.materials.items()}
+    out: dict[str, list[str]] = {}
+    for b in result.bindings:
+        prim = stage.GetPrimAtPath(b.bound_on)
+        if not prim or prim.IsA(UsdGeom.Subset) or b.bound_on in out:
+            continue
+        prompt = mat_prompt.get(b.material)
+        if prompt is None:
+            continue
+        all_purpose = b.purpose in ("", "all", "allPurpose")
+        rel_name = "material:binding" if all_purpose else f"material:binding:{b.purpose}"
+        spec = layer.GetPrimAtPath(b.bound_on)
+        if spec is None or rel_name not in spec.relationships:
+            continue
+        spec.RemoveProperty(spec.relationships[rel_name])
+        vset = prim.GetVariantSets().AddVariantSet(LOOKDEV_SET)
+        names: list[str] = []
+        for cand in by_prompt[prompt]:
+            mat = result.materials[cand]
+            vname = unique_name(mat.GetPath().name, set(names))
+            vset.AddVariant(vname)
+            vset.SetVariantSelection(vname)
+            with vset.GetVariantEditContext():
+                purpose = Purpose.ALL if all_purpose else Purpose(b.purpose)
+                UsdShade.MaterialBindingAPI.Apply(prim).Bind(
+                    mat, bindingStrength=b.strength, materialPurpose=purpose.token
+                )
+            names.append(vname)
+        vset.SetVariantSelection(names[0])
+        out[b.bound_on] = names
+    return out
+
+
 @dataclass
 class ApplyResult:
     """Everything ``apply`` decided: mentions, matches, bindings and what was not understood."""
@@ -88,10 +177,12 @@ class ApplyResult:
     assigned: AssignResult = field(default_factory=AssignResult)
     rows: list[dict[str, Any]] = field(default_factory=list)
     unmatched: list[dict[str, Any]] = field(default_factory=list)
+    variants: dict[str, list[str]] = field(default_factory=dict)
 
     def to_json_dict(self) -> dict[str, Any]:
         return {
             "bindings": self.rows,
+            "variants": self.variants,
             "unmatched": self.unmatched,
             "conflicts": list(self.report.conflicts) if self.report else [],
             "materials": [
@@ -110,6 +201,7 @@ def apply_text(
     mdl: MdlShader | str = MdlShader.OMNI_SURFACE,
     mdl_module_dir: str | None = None,
     dry_run: bool = False,
+    variants: int = 0,
 ) -> ApplyResult:
     """Parse ``text``, match mentions to prims, author one look per distinct prompt and bind.
 
@@ -155,6 +247,10 @@ def apply_text(
             mdl_module_dir=mdl_module_dir,
             strengths=strengths,
         )
+        if variants > 1:
+            result.variants = add_lookdev_variants(
+                stage, result.assigned, variants, predictor=predictor, mdl=mdl, mdl_module_dir=mdl_module_dir
+            )
     by_prim = {mt.prim: mt for mt in report.matches}
     bound_on = {b.requested: b for b in result.assigned.bindings}
     for prim, prompt in pairs:

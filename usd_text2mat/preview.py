@@ -330,14 +330,21 @@ def render_to_png(
     return res
 
 
-def render_swatches(predictions: list[Any], png: Path, cell: int = 256, columns: int = 4) -> None:
-    """A labelled grid of material balls, one per prediction, written to ``png``."""
-    import io
+def swatch_renderer(choice: str = "auto") -> str:
+    """Which renderer draws swatches: ``ball`` (our differentiable renderer, needs torch) or ``gl`` (pyrender)."""
+    import importlib.util
 
+    if choice not in {"auto", "ball", "gl"}:
+        raise InputError(f"swatch renderer {choice!r}; expected auto, ball or gl")
+    if choice == "auto":
+        return "ball" if importlib.util.find_spec("torch") is not None else "gl"
+    if choice == "ball" and importlib.util.find_spec("torch") is None:
+        raise InputError("swatch renderer 'ball' needs torch: pip install torch==2.13.0 (or use --renderer gl)")
+    return choice
+
+
+def _gl_tiles(predictions: list[Any], cell: int) -> list[np.ndarray]:
     import trimesh
-    from PIL import Image, ImageDraw
-
-    from .layers import atomic_write_bytes
 
     pr = _pyrender()
     sphere = trimesh.creation.icosphere(subdivisions=4, radius=1.0)
@@ -371,6 +378,30 @@ def render_swatches(predictions: list[Any], png: Path, cell: int = 256, columns:
             tiles.append(color[:, :, :3].copy())
     finally:
         r.delete()
+    return tiles
+
+
+def render_swatches(
+    predictions: list[Any], png: Path, cell: int = 256, columns: int = 4, renderer: str = "auto"
+) -> str:
+    """A labelled grid of material balls, one per prediction, written to ``png``; returns the renderer used.
+
+    ``renderer``: ``ball`` draws every learned value (coat, fuzz, anisotropy, subsurface, transmission) with
+    :mod:`usd_text2mat.render`; ``gl`` uses pyrender's metallic-roughness model; ``auto`` prefers ``ball``.
+    """
+    import io
+
+    from PIL import Image, ImageDraw
+
+    from .layers import atomic_write_bytes
+
+    used = swatch_renderer(renderer)
+    if used == "ball":
+        from .render import render_params
+
+        tiles = list(render_params([p.params for p in predictions], cell))
+    else:
+        tiles = _gl_tiles(predictions, cell)
     rows = math.ceil(len(tiles) / columns)
     label_h = 34
     sheet = Image.new("RGB", (columns * cell, rows * (cell + label_h)), (30, 30, 32))
@@ -383,3 +414,4 @@ def render_swatches(predictions: list[Any], png: Path, cell: int = 256, columns:
     buf = io.BytesIO()
     sheet.save(buf, format="PNG")
     atomic_write_bytes(png, buf.getvalue())
+    return used

@@ -1,0 +1,60 @@
+"""Regenerate the documentation figures: latent interpolation strip and the swatch sheet.
+
+.venv/bin/python bench/figures.py          # writes docs/img/latent_interpolation.png, docs/img/swatches.png
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import numpy as np
+from PIL import Image, ImageDraw
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+
+from usd_text2mat.encode import default_encoder  # noqa: E402
+from usd_text2mat.learned import LearnedModel, model_path  # noqa: E402
+from usd_text2mat.params import LEARNED_FIELDS, MaterialParams  # noqa: E402
+from usd_text2mat.render import render_params  # noqa: E402
+
+PAIRS = [("polished chrome", "matte rubber"), ("glossy red lacquer", "red velvet"), ("wax", "brushed aluminium")]
+STEPS = 8
+
+
+def interpolation(out: Path) -> None:
+    enc = default_encoder()
+    model = LearnedModel.load(model_path("paper"))
+    cell, label = 96, 18
+    sheet = Image.new("RGB", (STEPS * cell, len(PAIRS) * (cell + label)), (30, 30, 32))
+    draw = ImageDraw.Draw(sheet)
+    for r, (a, b) in enumerate(PAIRS):
+        za, zb = enc.encode([a, b])
+        z = np.stack([(1 - t) * za + t * zb for t in np.linspace(0, 1, STEPS)]).astype(np.float32)
+        latent = model.latent(z)
+        params = [MaterialParams.clamped(**dict(zip(LEARNED_FIELDS, row, strict=True)), base_color=(0.7, 0.7, 0.7))
+                  for row in latent]  # fmt: skip
+        for c, img in enumerate(render_params(params, cell)):
+            sheet.paste(Image.fromarray(img), (c * cell, r * (cell + label)))
+        draw.text(
+            (4, r * (cell + label) + cell + 3), f"{a}  ->  {b}   (paper model, grey base colour)", fill=(230, 230, 230)
+        )
+    sheet.save(out)
+
+
+def swatches(out: Path) -> None:
+    from usd_text2mat.predict import predict
+    from usd_text2mat.preview import render_swatches
+
+    prompts = ["polished brass", "dull plastic", "frosted glass", "worn oak", "lustrous copper", "red velvet",
+               "brushed steel", "glossy white porcelain", "waxy candle", "green lacquered wood", "rusty iron",
+               "sun-bleached driftwood"]  # fmt: skip
+    render_swatches(predict(prompts), out, cell=192, columns=6, renderer="ball")
+
+
+if __name__ == "__main__":
+    img = ROOT / "docs" / "img"
+    interpolation(img / "latent_interpolation.png")
+    swatches(img / "swatches.png")
+    print(f"wrote {img / 'latent_interpolation.png'} and {img / 'swatches.png'}")
