@@ -93,3 +93,78 @@ def test_preview_command_and_errors(tmp_path: Path, capsys: pytest.CaptureFixtur
     assert main(["preview", str(kitchen), "-o", str(tmp_path / "p.jpg")]) == 6
     assert main(["preview", str(kitchen), "-o", str(png), "--size", "big"]) == 4
     capsys.readouterr()
+
+
+def _coverage(img: np.ndarray) -> np.ndarray:
+    bg = np.array([0.92, 0.92, 0.94]) * 255
+    return np.abs(img.astype(float) - bg).sum(-1) > 30
+
+
+def test_point_instancer_is_expanded() -> None:
+    from pxr import Gf, UsdGeom, Vt
+
+    def stage_with(n: int):  # type: ignore[no-untyped-def]
+        stage, _ = new_stage()
+        UsdGeom.Cube.Define(stage, "/World/Ground").GetSizeAttr().Set(0.1)  # fixes the framing across runs
+        inst = UsdGeom.PointInstancer.Define(stage, "/World/Trees")
+        cube_mesh(stage, "/World/Trees/Prototypes/Box", size=1.0)
+        inst.CreatePrototypesRel().SetTargets(["/World/Trees/Prototypes/Box"])
+        inst.CreatePositionsAttr(Vt.Vec3fArray([Gf.Vec3f(3.0 * i - 3.0, 0, 0) for i in range(n)]))
+        inst.CreateProtoIndicesAttr(Vt.IntArray([0] * n))
+        UsdGeom.Cube.Define(stage, "/World/FarLeft").GetSizeAttr().Set(0.1)
+        UsdGeom.Xformable(stage.GetPrimAtPath("/World/FarLeft")).AddTranslateOp().Set(Gf.Vec3d(-6, 0, 0))
+        UsdGeom.Xformable(stage.GetPrimAtPath("/World/Ground")).AddTranslateOp().Set(Gf.Vec3d(6, 0, 0))
+        return stage
+
+    one = render_stage(stage_with(1), 200, 100)
+    three = render_stage(stage_with(3), 200, 100)
+    assert three.triangles - one.triangles == 2 * 12  # two more instances of the 12-triangle box
+    ratio = _coverage(three.color).mean() / _coverage(one.color).mean()
+    assert 2.3 < ratio < 3.5, ratio  # three boxes drawn where the prototype alone drew one
+
+
+def test_authored_normals_are_used() -> None:
+    """A faceted cylinder with smooth (faceVarying) normals shades continuously; without them it shows facets."""
+    import trimesh
+    from pxr import UsdGeom, Vt
+
+    m = trimesh.creation.cylinder(radius=1.0, height=2.0, sections=8)
+
+    def stage_with(normals: bool):  # type: ignore[no-untyped-def]
+        stage, _ = new_stage()
+        mesh = UsdGeom.Mesh.Define(stage, "/World/Can")
+        mesh.CreatePointsAttr(Vt.Vec3fArray.FromNumpy(np.asarray(m.vertices, np.float32)))
+        mesh.CreateFaceVertexCountsAttr(Vt.IntArray([3] * len(m.faces)))
+        mesh.CreateFaceVertexIndicesAttr(Vt.IntArray(np.asarray(m.faces).ravel().tolist()))
+        if normals:
+            fv = np.asarray(m.vertex_normals, np.float32)[np.asarray(m.faces).ravel()]
+            mesh.CreateNormalsAttr(Vt.Vec3fArray.FromNumpy(fv))
+            mesh.SetNormalsInterpolation(UsdGeom.Tokens.faceVarying)
+        return stage
+
+    flat = render_stage(stage_with(False), 200, 150).color.astype(float)
+    smooth = render_stage(stage_with(True), 200, 150).color.astype(float)
+    assert np.abs(flat - smooth).mean() > 1.0
+
+    inside = _coverage(flat) & _coverage(smooth)
+    for _ in range(3):  # erode: silhouette edges are not facet edges
+        inside = inside & np.roll(inside, 1, 0) & np.roll(inside, -1, 0) & np.roll(inside, 1, 1) & np.roll(inside, -1, 1)
+
+    def jumps(img: np.ndarray) -> float:  # big steps between neighbouring interior pixels = facet edges
+        g = np.abs(np.diff(img.mean(-1), axis=1))
+        return float((g[inside[:, 1:]] > 6).sum())
+
+    assert jumps(smooth) < 0.5 * jumps(flat), (jumps(smooth), jumps(flat))
+
+
+def test_framing_is_unit_independent() -> None:
+    """The same box in centimetres (metersPerUnit 0.01) and in metres frames identically."""
+    from pxr import UsdGeom
+
+    images = []
+    for size, mpu in ((200.0, 0.01), (2.0, 1.0)):
+        stage, _ = new_stage()
+        UsdGeom.SetStageMetersPerUnit(stage, mpu)
+        cube_mesh(stage, "/World/Box", size=size)
+        images.append(render_stage(stage, 160, 120).color.astype(float))
+    assert np.abs(images[0] - images[1]).mean() < 1.0

@@ -118,18 +118,50 @@ def _display_look(prim: Any) -> _Look:
     return _Look((0.5, 0.5, 0.5), 0.0, 0.6, 1.0)
 
 
-def _triangulate(counts: np.ndarray, indices: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Fan-triangulate polygons; returns (triangles (T, 3) of point indices, face id per triangle)."""
-    tris, faces = [], []
-    start = 0
-    for f, n in enumerate(counts):
-        for k in range(1, n - 1):
-            tris.append((indices[start], indices[start + k], indices[start + k + 1]))
-            faces.append(f)
-        start += n
-    if not tris:
-        return np.zeros((0, 3), np.int64), np.zeros(0, np.int64)
-    return np.asarray(tris, np.int64), np.asarray(faces, np.int64)
+def _triangulate(counts: np.ndarray, indices: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Fan-triangulate polygons (vectorised).
+
+    Returns triangles ``(T, 3)`` of point indices, the face id of each triangle, and ``(T, 3)`` corner
+    indices into ``faceVertexIndices`` (for face-varying primvars).
+    """
+    counts = np.asarray(counts, np.int64)
+    indices = np.asarray(indices, np.int64)
+    if counts.sum() != len(indices):
+        return np.zeros((0, 3), np.int64), np.zeros(0, np.int64), np.zeros((0, 3), np.int64)
+    starts = np.cumsum(counts) - counts
+    per = np.maximum(counts - 2, 0)
+    face = np.repeat(np.arange(len(counts)), per)
+    if not len(face):
+        return np.zeros((0, 3), np.int64), face, np.zeros((0, 3), np.int64)
+    first = np.repeat(np.cumsum(per) - per, per)
+    k = np.arange(len(face)) - first + 1
+    s0 = starts[face]
+    corners = np.stack([s0, s0 + k, s0 + k + 1], 1)
+    return indices[corners], face, corners
+
+
+def _mesh_normals(mesh: Any, tris: np.ndarray, face: np.ndarray, corners: np.ndarray) -> np.ndarray | None:
+    """Authored normals per triangle corner ``(T, 3, 3)``, honouring their interpolation, or None."""
+    from pxr import UsdGeom
+
+    pv = UsdGeom.PrimvarsAPI(mesh.GetPrim()).GetPrimvar("normals")
+    if pv and pv.HasAuthoredValue():
+        values, interp = pv.ComputeFlattened(), pv.GetInterpolation()
+    else:
+        attr = mesh.GetNormalsAttr()
+        values, interp = (attr.Get(), mesh.GetNormalsInterpolation()) if attr.HasAuthoredValue() else (None, "")
+    if values is None or not len(values):
+        return None
+    n = np.asarray(values, np.float64)
+    pick = {
+        UsdGeom.Tokens.faceVarying: corners,
+        UsdGeom.Tokens.vertex: tris,
+        UsdGeom.Tokens.varying: tris,
+        UsdGeom.Tokens.uniform: np.repeat(face[:, None], 3, 1),
+    }.get(interp)
+    if pick is None or not len(pick) or pick.max() >= len(n):
+        return None
+    return n[pick]
 
 
 def _gprim_mesh(prim: Any) -> tuple[np.ndarray, np.ndarray] | None:
@@ -165,58 +197,145 @@ def _gprim_mesh(prim: Any) -> tuple[np.ndarray, np.ndarray] | None:
 
 @dataclass
 class _Batch:
-    positions: np.ndarray
+    positions: np.ndarray  # (3T, 3) world-space triangle soup
     look: _Look
+    normals: np.ndarray | None = None  # (3T, 3) world-space, or None for flat shading
+
+
+#: Upper bound on PointInstancer instances drawn per instancer (a preview, not a final render).
+MAX_INSTANCES = 100_000
+
+
+def _gprim_geometry(prim: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray | None] | None:
+    """Local points, triangles, face id per triangle and corner normals of a Mesh or implicit gprim."""
+    from pxr import UsdGeom
+
+    if prim.IsA(UsdGeom.Mesh):
+        mesh = UsdGeom.Mesh(prim)
+        pts = mesh.GetPointsAttr().Get()
+        counts = mesh.GetFaceVertexCountsAttr().Get()
+        idx = mesh.GetFaceVertexIndicesAttr().Get()
+        if not pts or not counts or not idx:
+            return None
+        tris, face_of, corners = _triangulate(np.asarray(counts), np.asarray(idx))
+        points = np.asarray(pts, np.float64)
+        if not len(tris) or tris.max() >= len(points):
+            return None
+        return points, tris, face_of, _mesh_normals(mesh, tris, face_of, corners)
+    g = _gprim_mesh(prim)
+    if g is None:
+        return None
+    points, tris = g
+    return points, tris, np.arange(len(tris)), None
+
+
+def _emit(
+    batches: list[_Batch], prim: Any, geo: tuple[Any, ...], m: np.ndarray, purpose: str, base: _Look | None = None
+) -> None:
+    from pxr import UsdGeom, UsdShade
+
+    points, tris, face_of, normals = geo
+    world = points @ m[:3, :3] + m[3, :3]  # USD matrices are row-vector convention
+    wn = None
+    if normals is not None:
+        inv_t = np.linalg.inv(m[:3, :3]).T
+        wn = normals.reshape(-1, 3) @ inv_t.T
+        wn /= np.maximum(np.linalg.norm(wn, axis=1, keepdims=True), 1e-12)
+        wn = wn.reshape(-1, 3, 3)
+    look = base or _bound_look(prim, purpose) or _display_look(prim)
+    used = np.zeros(len(tris), bool)
+    if prim.IsA(UsdGeom.Mesh):
+        for subset in UsdShade.MaterialBindingAPI(prim).GetMaterialBindSubsets():
+            sub_look = _bound_look(subset.GetPrim(), purpose)
+            ids = subset.GetIndicesAttr().Get()
+            if sub_look is None or ids is None:
+                continue
+            sel = np.isin(face_of, np.asarray(ids)) & ~used
+            if sel.any():
+                batches.append(
+                    _Batch(world[tris[sel]].reshape(-1, 3), sub_look, None if wn is None else wn[sel].reshape(-1, 3))
+                )
+                used |= sel
+    if (~used).any():
+        batches.append(
+            _Batch(world[tris[~used]].reshape(-1, 3), look, None if wn is None else wn[~used].reshape(-1, 3))
+        )
+
+
+def _drawable(prim: Any) -> bool:
+    from pxr import UsdGeom
+
+    img = UsdGeom.Imageable(prim)
+    if img.ComputeVisibility() == UsdGeom.Tokens.invisible:
+        return False
+    return img.ComputePurpose() in (UsdGeom.Tokens.default_, UsdGeom.Tokens.render)
+
+
+def _expand_instancer(batches: list[_Batch], inst: Any, xc: Any, purpose: str) -> None:
+    """Draw every instance of a PointInstancer: prototype geometry x instance transform x instancer."""
+    from pxr import Usd, UsdGeom
+
+    pi = UsdGeom.PointInstancer(inst)
+    xforms = pi.ComputeInstanceTransformsAtTime(Usd.TimeCode.Default(), Usd.TimeCode.Default())
+    indices = pi.GetProtoIndicesAttr().Get()
+    protos = pi.GetPrototypesRel().GetTargets()
+    if xforms is None or indices is None or not protos:
+        return
+    inst_world = np.asarray(xc.GetLocalToWorldTransform(inst), np.float64)
+    mats = np.asarray(xforms, np.float64)[:MAX_INSTANCES]
+    stage = inst.GetStage()
+    for p_i, proto_path in enumerate(protos):
+        root = stage.GetPrimAtPath(proto_path)
+        which = np.flatnonzero(np.asarray(indices)[: len(mats)] == p_i)
+        if not root or not len(which):
+            continue
+        # The prototype root keeps its own transform; whatever is above it does not apply.
+        parent_inv = np.linalg.inv(np.asarray(xc.GetLocalToWorldTransform(root.GetParent()), np.float64))
+        for prim in Usd.PrimRange(root, Usd.TraverseInstanceProxies(Usd.PrimDefaultPredicate)):
+            if not prim.IsA(UsdGeom.Gprim) or not _drawable(prim):
+                continue
+            geo = _gprim_geometry(prim)
+            if geo is None:
+                continue
+            local = np.asarray(xc.GetLocalToWorldTransform(prim), np.float64) @ parent_inv
+            look = _bound_look(prim, purpose) or _display_look(prim)
+            for j in which:
+                _emit(batches, prim, geo, local @ mats[j] @ inst_world, purpose, look)
 
 
 def _collect(stage: Any, purpose: str) -> list[_Batch]:
-    from pxr import Usd, UsdGeom, UsdShade
+    from pxr import Usd, UsdGeom
 
     xc = UsdGeom.XformCache(Usd.TimeCode.Default())
     batches: list[_Batch] = []
-    pred = Usd.TraverseInstanceProxies(Usd.PrimDefaultPredicate)
-    for prim in Usd.PrimRange(stage.GetPseudoRoot(), pred):
-        if not prim.IsA(UsdGeom.Gprim):
+    it = iter(Usd.PrimRange(stage.GetPseudoRoot(), Usd.TraverseInstanceProxies(Usd.PrimDefaultPredicate)))
+    for prim in it:
+        if prim.IsA(UsdGeom.PointInstancer):
+            it.PruneChildren()  # prototypes are drawn through the instancer only, as Hydra does
+            if _drawable(prim):
+                _expand_instancer(batches, prim, xc, purpose)
             continue
-        img = UsdGeom.Imageable(prim)
-        if img.ComputeVisibility() == UsdGeom.Tokens.invisible:
+        if not prim.IsA(UsdGeom.Gprim) or not _drawable(prim):
             continue
-        if img.ComputePurpose() not in (UsdGeom.Tokens.default_, UsdGeom.Tokens.render):
+        geo = _gprim_geometry(prim)
+        if geo is None:
             continue
-        m = np.asarray(xc.GetLocalToWorldTransform(prim), np.float64)
-        if prim.IsA(UsdGeom.Mesh):
-            mesh = UsdGeom.Mesh(prim)
-            pts = mesh.GetPointsAttr().Get()
-            counts = mesh.GetFaceVertexCountsAttr().Get()
-            idx = mesh.GetFaceVertexIndicesAttr().Get()
-            if not pts or not counts or not idx:
-                continue
-            tris, face_of = _triangulate(np.asarray(counts), np.asarray(idx))
-            points = np.asarray(pts, np.float64)
-        else:
-            g = _gprim_mesh(prim)
-            if g is None:
-                continue
-            points, tris = g
-            face_of = np.arange(len(tris))
-        if not len(tris) or tris.max() >= len(points):
-            continue
-        world = points @ m[:3, :3] + m[3, :3]  # USD matrices are row-vector convention
-        base = _bound_look(prim, purpose) or _display_look(prim)
-        used = np.zeros(len(tris), bool)
-        if prim.IsA(UsdGeom.Mesh):
-            for subset in UsdShade.MaterialBindingAPI(prim).GetMaterialBindSubsets():
-                look = _bound_look(subset.GetPrim(), purpose)
-                ids = subset.GetIndicesAttr().Get()
-                if look is None or ids is None:
-                    continue
-                sel = np.isin(face_of, np.asarray(ids)) & ~used
-                if sel.any():
-                    batches.append(_Batch(world[tris[sel]].reshape(-1, 3), look))
-                    used |= sel
-        if (~used).any():
-            batches.append(_Batch(world[tris[~used]].reshape(-1, 3), base))
-    return batches
+        _emit(batches, prim, geo, np.asarray(xc.GetLocalToWorldTransform(prim), np.float64), purpose)
+    return _merge(batches)
+
+
+def _merge(batches: list[_Batch]) -> list[_Batch]:
+    """One draw batch per distinct look (thousands of small meshes draw much faster merged)."""
+    groups: dict[tuple[Any, ...], list[_Batch]] = {}
+    for b in batches:
+        key = (b.look.color, b.look.metallic, b.look.roughness, b.look.alpha, b.normals is None)
+        groups.setdefault(key, []).append(b)
+    out = []
+    for bs in groups.values():
+        pos = np.concatenate([b.positions for b in bs])
+        nrm = None if bs[0].normals is None else np.concatenate([b.normals for b in bs if b.normals is not None])
+        out.append(_Batch(pos, bs[0].look, nrm))
+    return out
 
 
 def _flat_normals(pos: np.ndarray) -> np.ndarray:
@@ -264,7 +383,8 @@ def render_stage(
             alphaMode="BLEND" if alpha < 0.999 else "OPAQUE",
             doubleSided=True,
         )
-        scene.add(pr.Mesh([pr.Primitive(positions=pos, normals=_flat_normals(pos), mode=4, material=mat)]))
+        nrm = _flat_normals(pos) if b.normals is None else (b.normals @ fix.T).astype(np.float32)
+        scene.add(pr.Mesh([pr.Primitive(positions=pos, normals=nrm, mode=4, material=mat)]))
         tri_count += len(pos) // 3
     center, radius = (lo + hi) / 2, float(np.linalg.norm(hi - lo) / 2) or 1.0
     yfov = math.radians(40)
