@@ -94,5 +94,5 @@ def test_corrupt_embedded_store_is_rebuilt_with_a_warning(tmp_path: Path, monkey
         f.write_bytes(b"this is not a database" * 100)
     with pytest.warns(UserWarning, match="rebuilding"):
         db = open_db(enc)
-    hit = db.query("materials", enc.encode(["brass"]), k=1)[0][0]
+        hit = db.query("materials", enc.encode(["brass"]), k=1)[0][0]  # connects lazily: detects, rebuilds
     assert hit.document == "brass"

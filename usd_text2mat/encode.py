@@ -16,7 +16,7 @@ import importlib.util
 import json
 import os
 import threading
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any, Protocol
 
@@ -72,6 +72,19 @@ def _gelu(x: Array) -> Array:
     return (0.5 * x * (1.0 + erf)).astype(np.float32)
 
 
+def minilm_identity(path: Path | None = None) -> str:
+    """The encoder identity (``minilm-l6-v2:<hash>``) without loading the model: header + first MiB + size."""
+    weights = (path or model_dir()) / "model.safetensors"
+    h = hashlib.sha256()
+    try:
+        with open(weights, "rb") as fh:
+            h.update(fh.read(1 << 20))
+        h.update(str(weights.stat().st_size).encode())
+    except OSError as e:
+        raise EncoderError(f"MiniLM weights {weights} unreadable: {e}") from e
+    return f"minilm-l6-v2:{h.hexdigest()[:12]}"
+
+
 class MiniLMEncoder:
     """all-MiniLM-L6-v2 sentence embeddings (mean pooling + L2 normalisation), NumPy forward pass."""
 
@@ -93,11 +106,7 @@ class MiniLMEncoder:
         self._tok = Tokenizer.from_file(str(path / "tokenizer.json"))
         self._tok.enable_truncation(max_length)
         self._tok.no_padding()
-        h = hashlib.sha256()
-        with open(weights, "rb") as fh:
-            h.update(fh.read(1 << 20))  # the header + first MiB identify the file cheaply
-        h.update(str(weights.stat().st_size).encode())
-        self.name = f"minilm-l6-v2:{h.hexdigest()[:12]}"
+        self.name = minilm_identity(path)
         self._lock = threading.Lock()
         # Pre-transpose the dense weights once (x @ W.T is the hot path).
         self._wt = {k: np.ascontiguousarray(v.T) for k, v in self._w.items() if k.endswith(".weight") and v.ndim == 2}
@@ -327,23 +336,47 @@ class CachedEncoder:
     A corrupt cache file is replaced (with a warning); ``USD_TEXT2MAT_EMBED_CACHE=0`` turns persistence off.
     """
 
-    def __init__(self, inner: TextEncoder, persist: bool | None = None) -> None:
-        self.inner = inner
-        self.name = inner.name
-        self.dim = inner.dim
+    def __init__(
+        self,
+        inner: TextEncoder | Callable[[], TextEncoder],
+        persist: bool | None = None,
+        name: str | None = None,
+        dim: int | None = None,
+    ) -> None:
+        """``inner`` is an encoder, or a factory called on the first cache miss (then give ``name`` and ``dim``):
+        a prompt seen before is answered without loading the model at all."""
+        if isinstance(inner, type) or (callable(inner) and not hasattr(inner, "encode")):
+            if name is None or dim is None:
+                raise ValueError("a lazy CachedEncoder needs the encoder's name and dim")
+            self._factory: Callable[[], TextEncoder] | None = inner
+            self._inner: TextEncoder | None = None
+        else:
+            self._factory, self._inner = None, inner  # type: ignore[assignment]
+            name, dim = inner.name, inner.dim  # type: ignore[union-attr]
+            if hasattr(inner, "encode_images"):  # CLIP: the image tower passes through uncached
+                self.encode_images = inner.encode_images
+        self.name, self.dim = str(name), int(dim)  # type: ignore[arg-type]
         self._mem: dict[str, Array] = {}
         self._lock = threading.Lock()
-        if hasattr(inner, "encode_images"):  # CLIP: the image tower passes through uncached
-            self.encode_images = inner.encode_images
         if persist is None:
             persist = os.environ.get("USD_TEXT2MAT_EMBED_CACHE", "1") != "0"
         self._db_path: Path | None = None
         if persist:
             from .cache import cache_dir
 
-            safe = "".join(c if c.isalnum() else "-" for c in inner.name)
+            safe = "".join(c if c.isalnum() else "-" for c in self.name)
             self._db_path = cache_dir() / f"embeddings-{safe}.sqlite"
         self._conn: Any = None
+
+    @property
+    def inner(self) -> TextEncoder:
+        """The wrapped encoder (loaded now if it was lazy)."""
+        if self._inner is None:
+            assert self._factory is not None
+            self._inner = self._factory()
+            if self._inner.name != self.name:
+                raise EncoderError(f"encoder identity changed while loading: {self.name} -> {self._inner.name}")
+        return self._inner
 
     def _db(self) -> Any:
         if self._db_path is None:
@@ -372,6 +405,14 @@ class CachedEncoder:
                     for suffix in ("", "-wal", "-shm"):
                         Path(str(self._db_path) + suffix).unlink(missing_ok=True)
         return self._conn
+
+    def missing(self, texts: Sequence[str]) -> list[str]:
+        """Texts not cached yet (the cached ones are loaded into memory as a side effect)."""
+        with self._lock:
+            todo = [t for t in dict.fromkeys(str(t) for t in texts) if t not in self._mem]
+            if todo:
+                self._load(todo)
+            return [t for t in todo if t not in self._mem]
 
     def encode(self, texts: Sequence[str]) -> Array:
         """Embeddings of ``texts`` (cached rows are returned without running the model)."""
@@ -441,9 +482,10 @@ def get_encoder(spec: str | None = None) -> TextEncoder:
         if spec not in _BY_SPEC:
             if spec == "minilm":
                 fast = all(importlib.util.find_spec(m) is not None for m in ("onnxruntime", "onnx"))
-                _BY_SPEC[spec] = CachedEncoder(OnnxMiniLMEncoder() if fast else MiniLMEncoder())
+                make: Callable[[], TextEncoder] = OnnxMiniLMEncoder if fast else MiniLMEncoder
+                _BY_SPEC[spec] = CachedEncoder(make, name=minilm_identity(), dim=MiniLMEncoder.dim)
             elif spec == "minilm-numpy":
-                _BY_SPEC[spec] = CachedEncoder(MiniLMEncoder())
+                _BY_SPEC[spec] = CachedEncoder(MiniLMEncoder, name=minilm_identity(), dim=MiniLMEncoder.dim)
             elif spec.startswith("clip:") and spec[5:]:
                 from .clip_backend import ClipEncoder
 

@@ -209,6 +209,15 @@ def _layer(w: dict[str, Any], key: str, d_in: int, d_out: int, where: Path) -> t
     return np.ascontiguousarray(W.T), b
 
 
+def _prefetch_if_new(encoder: TextEncoder, texts: list[str]) -> None:
+    """New text means the model loads; import chromadb meanwhile (its queries will miss the cache too)."""
+    missing = getattr(encoder, "missing", None)
+    if missing is not None and missing(texts):
+        from .vectordb import prefetch_chroma
+
+        prefetch_chroma()
+
+
 def _weights(hits: Sequence[Hit]) -> list[float]:
     m = max(h.similarity for h in hits)
     ex = [math.exp((h.similarity - m) / LOOKUP_TEMPERATURE) for h in hits]
@@ -291,7 +300,9 @@ class LearnedPredictor:
             return []
         parsed = [parse_prompt(p, self.finish_lookup) for p in clean]
         words = sorted({m for _, mods, _, _ in parsed for m in mods})
-        z = self.encoder.encode(clean + [noun for noun, _, _, _ in parsed] + words)
+        texts = clean + [noun for noun, _, _, _ in parsed] + words
+        _prefetch_if_new(self.encoder, texts)
+        z = self.encoder.encode(texts)
         n = len(clean)
         z_prompt, z_noun = z[:n], z[n : 2 * n]
         z_word = dict(zip(words, z[2 * n :], strict=True))

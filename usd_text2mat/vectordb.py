@@ -108,6 +108,101 @@ class KnowledgeDB:
         return out
 
 
+class CachedKnowledgeDB(KnowledgeDB):
+    """A :class:`KnowledgeDB` that connects to Chroma on the first query it cannot answer from its cache.
+
+    Results of real Chroma queries are kept in memory and, for the embedded store, persisted in SQLite next
+    to it, keyed by the store's content tag, the collection, ``k`` and the exact query embedding; so a prompt
+    seen before is answered without importing chromadb (the CLI's cold start). The first query of any
+    embedding always goes to Chroma.
+    """
+
+    def __init__(self, connect: Any, encoder: TextEncoder, cache_file: Path | None) -> None:
+        self._connect = connect
+        self._db: KnowledgeDB | None = None
+        self.encoder = encoder
+        self.prefix = ""
+        self._mem: dict[str, list[Hit]] = {}
+        self._cache_file = cache_file
+        self._conn: Any = None
+
+    @property
+    def client(self) -> Any:  # type: ignore[override]
+        return self.connected().client
+
+    def connected(self) -> KnowledgeDB:
+        if self._db is None:
+            self._db = self._connect()
+        return self._db
+
+    def _sql(self) -> Any:
+        if self._cache_file is None:
+            return None
+        if self._conn is None:
+            import sqlite3
+
+            try:
+                conn = sqlite3.connect(str(self._cache_file), timeout=30, check_same_thread=False)
+                conn.execute("PRAGMA journal_mode=WAL")
+                conn.execute("CREATE TABLE IF NOT EXISTS q (key TEXT PRIMARY KEY, hits TEXT NOT NULL)")
+                self._conn = conn
+            except sqlite3.DatabaseError as e:
+                warnings.warn(f"query cache {self._cache_file} unusable ({e}); rebuilding it", stacklevel=2)
+                for suffix in ("", "-wal", "-shm"):
+                    Path(str(self._cache_file) + suffix).unlink(missing_ok=True)
+                self._cache_file = None
+        return self._conn
+
+    def query(self, collection: str, embeddings: Array, k: int = 5) -> list[list[Hit]]:
+        if collection not in COLLECTIONS:
+            raise InputError(f"unknown knowledge collection {collection!r}; expected one of {list(COLLECTIONS)}")
+        emb = np.asarray(embeddings, np.float32)
+        keys = [hashlib.sha1(f"{collection}|{k}|".encode() + row.tobytes()).hexdigest() for row in emb]
+        missing = [key for key in dict.fromkeys(keys) if key not in self._mem]
+        conn = self._sql() if missing else None
+        if conn is not None:
+            import sqlite3
+
+            try:
+                marks = ",".join("?" * len(missing))
+                for key, text in conn.execute(f"SELECT key, hits FROM q WHERE key IN ({marks})", missing):
+                    self._mem[key] = [Hit(d, float(sim), m) for d, sim, m in json.loads(text)]
+            except sqlite3.DatabaseError:
+                self._cache_file, self._conn = None, None
+        todo = [i for i, key in enumerate(keys) if key not in self._mem]
+        if todo:
+            first: dict[str, int] = {}
+            for i in todo:
+                first.setdefault(keys[i], i)
+            rows = list(first.values())
+            got = self.connected().query(collection, emb[rows], k)
+            new = {keys[i]: hits for i, hits in zip(rows, got, strict=True)}
+            self._mem.update(new)
+            conn = self._sql()
+            if conn is not None:
+                import sqlite3
+
+                try:
+                    with conn:
+                        conn.executemany(
+                            "INSERT OR REPLACE INTO q (key, hits) VALUES (?, ?)",
+                            [
+                                (key, json.dumps([[h.document, h.similarity, h.metadata] for h in hs]))
+                                for key, hs in new.items()
+                            ],
+                        )
+                except sqlite3.DatabaseError:
+                    self._cache_file, self._conn = None, None
+        return [self._mem[key] for key in keys]
+
+
+def prefetch_chroma() -> None:
+    """Start importing chromadb in a background thread (it takes about a second; the encoder loads meanwhile)."""
+    import threading
+
+    threading.Thread(target=_chroma, name="import-chromadb", daemon=True).start()
+
+
 def _fill(
     client: Any,
     prefix: str,
@@ -157,7 +252,9 @@ def _chroma() -> Any:
 
 
 def open_db(encoder: TextEncoder, chroma_url: str | None = None, progress: bool = False) -> KnowledgeDB:
-    """Open (building on first use) the knowledge collections for ``encoder``.
+    """The knowledge collections for ``encoder``: connects (building on first use) at the first uncached query.
+
+    See :class:`CachedKnowledgeDB`; the server path caches in memory only (the server's content may change).
 
     Args:
         encoder: the text encoder whose embeddings the collections hold.
@@ -165,16 +262,25 @@ def open_db(encoder: TextEncoder, chroma_url: str | None = None, progress: bool 
             when unset, the embedded persistent database in the user cache directory.
         progress: show a progress bar while building.
     """
-    chromadb = _chroma()
-    from chromadb.config import Settings
-
-    settings = Settings(anonymized_telemetry=False, allow_reset=True)
     tag = content_hash(encoder.name)
     chroma_url = chroma_url or os.environ.get("USD_TEXT2MAT_CHROMA_URL") or None
     if chroma_url:
         u = urlparse(chroma_url)
         if u.scheme not in {"http", "https"} or not u.hostname:
             raise InputError(f"--chroma-url: expected http://HOST:PORT, got {chroma_url!r}")
+        return CachedKnowledgeDB(lambda: _connect(encoder, chroma_url, progress, tag), encoder, None)
+    return CachedKnowledgeDB(
+        lambda: _connect(encoder, None, progress, tag), encoder, cache_dir() / f"queries-{tag}.sqlite"
+    )
+
+
+def _connect(encoder: TextEncoder, chroma_url: str | None, progress: bool, tag: str) -> KnowledgeDB:
+    chromadb = _chroma()
+    from chromadb.config import Settings
+
+    settings = Settings(anonymized_telemetry=False, allow_reset=True)
+    if chroma_url:
+        u = urlparse(chroma_url)
         try:
             client = chromadb.HttpClient(
                 host=u.hostname,
