@@ -148,7 +148,7 @@ def test_authored_normals_are_used() -> None:
 
     inside = _coverage(flat) & _coverage(smooth)
     for _ in range(3):  # erode: silhouette edges are not facet edges
-        inside = inside & np.roll(inside, 1, 0) & np.roll(inside, -1, 0) & np.roll(inside, 1, 1) & np.roll(inside, -1, 1)
+        inside &= np.roll(inside, 1, 0) & np.roll(inside, -1, 0) & np.roll(inside, 1, 1) & np.roll(inside, -1, 1)
 
     def jumps(img: np.ndarray) -> float:  # big steps between neighbouring interior pixels = facet edges
         g = np.abs(np.diff(img.mean(-1), axis=1))
