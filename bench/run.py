@@ -106,7 +106,8 @@ def apply_scale(sizes: list[int], repeat: int) -> list[Row]:
         stage = tmp / f"set_{n}.usdc"
         write_stage(stage, n)
         out = tmp / f"out_{n}.usda"
-        ts = timed(lambda s=stage, o=out: run_cli(["apply", str(s), "--text-file", str(text), "-o", str(o)]), repeat)
+        reps = repeat if n <= 10_000 else 1
+        ts = timed(lambda s=stage, o=out: run_cli(["apply", str(s), "--text-file", str(text), "-o", str(o)]), reps)
         base = base or statistics.median(ts) / n
         rows.append((f"apply: {n:,} meshes, 50 mentions (CLI wall)", ts, "s", None, "<= 8 s at 10k; ~linear"))
         rows.append((f"  per 1,000 meshes at {n:,}", [statistics.median(ts) / n * 1000], "s", base * 1000, "~constant"))

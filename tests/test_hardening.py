@@ -107,6 +107,7 @@ MATRIX = [
     ("train: output is a file", ["train", "-o", "{in}/afile", "--scale", "0.01"], 6, "is a file"),
     ("assign: output is the input", ["assign", "{good}", "--assign", "/World=oak", "-o", "{good}"], 6, "same file as an input"),
     ("apply: report is the input", ["apply", "{good}", "--text", "oak chairs", "-o", "{out}/o.usda", "--report", "{good}"], 6, "expected a file ending in"),
+    ("material: --mdl-dir outside the output folder", ["material", "oak", "-o", "{out}/o.usda", "--mdl-dir", "{in}/../mdl"], 6, "outside the output layer"),
     # text files
     ("apply: non-UTF-8 text", ["apply", "{good}", "--text-file", "{in}/latin1.txt", "-o", "{out}/o.usda"], 4, "not UTF-8"),
     ("apply: 3 MiB text", ["apply", "{good}", "--text-file", "{in}/huge.txt", "-o", "{out}/o.usda"], 4, "at most 2 MiB"),
@@ -400,3 +401,9 @@ def test_prompt_check_is_total(text: str) -> None:
         return
     parts = split_prompt(clean)
     assert parts.noun
+
+
+def test_docs_list_every_case() -> None:
+    doc = (ROOT / "docs" / "hardening.md").read_text()
+    missing = [case for case, *_ in MATRIX if f"| {case} |" not in doc]
+    assert not missing, f"docs/hardening.md lacks {missing}"

@@ -99,7 +99,12 @@ def _mdl_dir_arg(args: argparse.Namespace, out: Path) -> tuple[Path | None, str 
     if d.exists() and not d.is_dir():
         raise OutputError(f"--mdl-dir {str(d)!r} is a file; expected a folder")
     rel = os.path.relpath(d.resolve(), out.parent)
-    return d.resolve(), (rel if rel.startswith("..") else f"./{rel}")
+    if rel == ".." or rel.startswith(".." + os.sep) or os.path.isabs(rel):
+        raise OutputError(
+            f"--mdl-dir {str(d)!r} is outside the output layer's folder {str(out.parent)!r}; asset paths written "
+            + "into the layer stay relative and inside it"
+        )
+    return d.resolve(), f"./{rel}"
 
 
 def _write_mdl_modules(mdl_dir: Path, preds: dict[str, Any], materials: dict[str, Any]) -> list[str]:
@@ -116,13 +121,18 @@ def _write_mdl_modules(mdl_dir: Path, preds: dict[str, Any], materials: dict[str
     return written
 
 
-def _check_written(out: Path, baseline: list[Any] | None = None) -> list[str]:
-    """Open the written layer and return validation errors it adds beyond ``baseline``."""
+def _check_written(out: Path, baseline: Callable[[], list[Any]] | None = None) -> list[str]:
+    """Open the written layer and return validation errors it adds beyond those of ``baseline()``.
+
+    The baseline (validating the input stage) is only computed when the output has errors at all.
+    """
     from .layers import open_stage
     from .validate import real_errors, validate_stage
 
     findings = real_errors(validate_stage(open_stage(out).stage))
-    seen = {(f.rule, f.message) for f in (baseline or [])}
+    if not findings:
+        return []
+    seen = {(f.rule, f.message) for f in (baseline() if baseline else [])}
     return [f"{f.rule}: {f.message}" for f in findings if (f.rule, f.message) not in seen]
 
 
@@ -179,7 +189,9 @@ def cmd_assign(args: argparse.Namespace) -> int:
     mdl_dir, mdl_rel = _mdl_dir_arg(args, out)
     for w in src.warnings:
         _warn(w)
-    baseline = real_errors(validate_stage(src.stage))
+    def baseline() -> list[Any]:
+        return real_errors(validate_stage(src.stage))
+
     stage, layer = override_stage(src)
     res = assign(stage, pairs, predictor=args.predictor, purpose=args.purpose, mdl=args.mdl, mdl_module_dir=mdl_rel)
     modules = _write_mdl_modules(mdl_dir, res.predictions, res.materials) if mdl_dir else []
@@ -300,7 +312,9 @@ def cmd_apply(args: argparse.Namespace) -> int:
     doc = res.to_json_dict()
     doc.update({"stage": str(src.path), "output": None if args.dry_run else str(out), "warnings": src.warnings})
     if not args.dry_run:
-        baseline = real_errors(validate_stage(src.stage))
+        def baseline() -> list[Any]:
+            return real_errors(validate_stage(src.stage))
+
         modules = _write_mdl_modules(mdl_dir, res.assigned.predictions, res.assigned.materials) if mdl_dir else []
         save_layer(layer, out, _provenance(args.predictor or DEFAULT_PREDICTOR, list(res.assigned.predictions)))
         doc["validation_errors"] = _check_written(out, baseline)

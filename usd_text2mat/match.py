@@ -149,6 +149,15 @@ def _candidates(stage: Usd.Stage) -> list[Usd.Prim]:
     return out
 
 
+def has_descendant(path: str, ordered: Sequence[str]) -> bool:
+    """Whether the sorted ``ordered`` holds a path below ``path`` (binary search)."""
+    import bisect
+
+    prefix = path + "/"
+    i = bisect.bisect_left(ordered, prefix)
+    return i < len(ordered) and ordered[i].startswith(prefix)
+
+
 def match_mentions(
     stage: Usd.Stage,
     mentions: Sequence[ObjectMention],
@@ -189,8 +198,8 @@ def match_mentions(
         best = hits[0][0]
         # keep the best-scoring tier (ties within 0.02: "chairs" binds every chair)
         tier = [x for x in hits if x[0] >= best - 0.02]
-        paths = {p for _, p, _ in tier}
-        tier = [x for x in tier if not any(q != x[1] and q.startswith(x[1] + "/") for q in paths)]
+        ordered = sorted({p for _, p, _ in tier})
+        tier = [x for x in tier if not has_descendant(x[1], ordered)]
         for score, path, why in tier:
             if path in claimed and claimed[path].score >= score:
                 report.conflicts.append(f"{path}: kept {claimed[path].mention.object!r} over {m.object!r}")

@@ -29,7 +29,7 @@ from .finishes import finish_for
 __all__ = ["MIN_VISUAL", "ObjectMention", "parse", "singular"]
 
 MIN_VISUAL = 2.5
-MAX_CHARS = 2_000_000
+MAX_CHARS = 2 * 1024 * 1024  # the same 2 MiB the CLI accepts for --text-file
 COPULAS = {"is", "are", "was", "were", "looks", "look", "seems", "seem", "appears", "appear", "'s", "be", "being"}
 PREPS_MATERIAL = {"of", "in", "from"}
 FINISH_NOUNS = {"finish", "coat", "coating", "sheen", "look", "surface", "texture", "glaze", "patina"}
@@ -147,15 +147,36 @@ class _Tok:
 
 @cache
 def _nltk() -> tuple[object, object]:
-    import nltk
+    import sys
+
+    # nltk's package init imports scipy when present (for collocation statistics we do not use): about 2 s.
+    block = "scipy" not in sys.modules
+    if block:
+        sys.modules["scipy"] = None  # type: ignore[assignment]
+    try:
+        import nltk
+    finally:
+        if block and sys.modules.get("scipy", 0) is None:
+            del sys.modules["scipy"]
 
     root = str(knowledge.data_path("nltk_data"))
     if root not in nltk.data.path:
         nltk.data.path.insert(0, root)
+    import json
+    import zipfile
+
     from nltk.tag.perceptron import PerceptronTagger
     from nltk.tokenize import PunktTokenizer
 
-    return PunktTokenizer("english"), PerceptronTagger()
+    # Our own packaged tagger: read its three JSON files directly (nltk's guarded loader walks every value
+    # of the 5.7 MB weights file for non-finite numbers, about half a second we need not spend).
+    tagger = PerceptronTagger(load=False)
+    name = "averaged_perceptron_tagger_eng"
+    with zipfile.ZipFile(knowledge.data_path(f"nltk_data/taggers/{name}.zip").open("rb")) as z:
+        tagger.decode_json_params(
+            json.loads(z.read(f"{name}/{name}.{part}.json")) for part in ("weights", "tagdict", "classes")
+        )
+    return PunktTokenizer("english"), tagger
 
 
 @cache
@@ -407,6 +428,31 @@ def parse(text: str) -> list[ObjectMention]:
         raise InputError(f"text is {len(text):,} characters; expected at most {MAX_CHARS:,}")
     splitter, _ = _nltk()
     mentions: list[ObjectMention] = []
-    for si, (s, e) in enumerate(splitter.span_tokenize(text)):  # type: ignore[attr-defined]
-        mentions.extend(_mentions(_tokens(text[s:e], s), si))
+    si = 0
+    for c0, c1 in _chunks(text):
+        for s, e in splitter.span_tokenize(text[c0:c1]):  # type: ignore[attr-defined]
+            mentions.extend(_mentions(_tokens(text[c0 + s : c0 + e], c0 + s), si))
+            si += 1
     return mentions
+
+
+#: Punkt runs on pieces of at most this many characters (its regexes have a time limit per call).
+CHUNK_CHARS = 20_000
+_BREAK = re.compile(r"\n\s*\n|(?<=[.!?])\s+")
+
+
+def _chunks(text: str) -> list[tuple[int, int]]:
+    """Split long text at paragraph or sentence breaks into spans of at most ~CHUNK_CHARS characters."""
+    if len(text) <= CHUNK_CHARS:
+        return [(0, len(text))]
+    out, start = [], 0
+    while len(text) - start > CHUNK_CHARS:
+        window = text[start : start + CHUNK_CHARS]
+        cut = None
+        for m in _BREAK.finditer(window):
+            cut = m.end()
+        end = start + (cut if cut and cut > CHUNK_CHARS // 4 else CHUNK_CHARS)
+        out.append((start, end))
+        start = end
+    out.append((start, len(text)))
+    return out

@@ -210,7 +210,7 @@ def apply_text(
     """
     from .encode import default_encoder
     from .errors import NoMaterialPhraseError
-    from .match import match_mentions
+    from .match import has_descendant, match_mentions
     from .parse import parse
 
     result = ApplyResult()
@@ -233,9 +233,9 @@ def apply_text(
     # A described object wins over bindings authored below it (the Teapot's mesh binding, say), unless this
     # run also binds something below it ("the chair is oak; its seat is leather").
     targets = [p for p, _ in pairs]
+    ordered = sorted(targets)
     strengths = {
-        p: "strongerThanDescendants" if not any(q.startswith(p + "/") for q in targets) else "weakerThanDescendants"
-        for p in targets
+        p: "weakerThanDescendants" if has_descendant(p, ordered) else "strongerThanDescendants" for p in targets
     }
     if not dry_run:
         result.assigned = assign(

@@ -27,7 +27,7 @@ if TYPE_CHECKING:
 __all__ = ["PREDICTORS", "Predictor", "RetrievalPredictor", "get_predictor", "predict", "split_prompt"]
 
 MAX_PROMPT_CHARS = 1000
-_TOKEN = re.compile(r"[a-z0-9]+(?:[-'][a-z0-9]+)*")
+_TOKEN = re.compile(r"[^\W_]+(?:[-'][^\W_]+)*")  # Unicode words: "زجاج" and "naïve" are words too
 STOPWORDS = frozenset(
     (
         "a an the of with and in on made from finish finished look looking surface material texture some very"
