@@ -162,6 +162,27 @@ def parse_prompt(
     return noun, mods, fins, parts.color
 
 
+def blended_base(
+    candidates: Sequence[tuple[str, float]], params: dict[str, MaterialParams], fins: Sequence[Finish], k: int
+) -> tuple[list[float], float]:
+    """The retrieved base: the ``k`` most similar distinct nouns' learned values (finishes applied), blended
+    with weights softmax(similarity / LOOKUP_TEMPERATURE); and the best similarity. ``k = 1`` is the nearest."""
+    best: dict[str, float] = {}
+    for name, sim in candidates:
+        if sim > best.get(name, -9.0):
+            best[name] = sim
+    top = sorted(best.items(), key=lambda x: -x[1])[: max(1, k)]
+    m = top[0][1]
+    w = [math.exp((s - m) / LOOKUP_TEMPERATURE) for _, s in top]
+    total = sum(w)
+    out = [0.0] * len(LEARNED_FIELDS)
+    for (name, _), wi in zip(top, w, strict=True):
+        p0 = apply_finishes(params[name], list(fins))
+        for j, f in enumerate(LEARNED_FIELDS):
+            out[j] += wi / total * float(getattr(p0, f))
+    return out, m
+
+
 def features(z_prompt: F32, z_mods: F32, base: F32, sim: F32) -> F32:
     """The default model's input: prompt embedding, mean modifier embedding, retrieved base (8), similarity."""
     return np.concatenate([z_prompt, z_mods, base, sim[:, None]], 1).astype(np.float32)
@@ -284,11 +305,14 @@ class LearnedPredictor:
         if self.model.input_kind != "features":
             return z_prompt
         n = len(parsed)
+        k = int(self.model.config.get("base_k", 1))
         base = np.zeros((n, len(LEARNED_FIELDS)), np.float32)
+        sim = np.zeros(n, np.float32)
+        params = {e.name: e.params for e in self.entries}
         for i, (_, _, fins, _) in enumerate(parsed):
-            p0 = apply_finishes(self.entries[int(mats[i][0].metadata["entry"])].params, fins)
-            base[i] = [getattr(p0, f) for f in LEARNED_FIELDS]
-        sim = np.array([h[0].similarity for h in mats], np.float32)
+            cands = [(self.entries[int(h.metadata["entry"])].name, h.similarity) for h in mats[i]]
+            values, sim[i] = blended_base(cands, params, fins, k)
+            base[i] = values
         dim = z_prompt.shape[1]
         z_mods = np.stack(
             [np.mean([z_word[m] for m in mods], 0) if mods else np.zeros(dim, np.float32) for _, mods, _, _ in parsed]

@@ -68,6 +68,7 @@ class TrainConfig:
     image_every: int = 1  # compute the image-embedding and similarity terms every N steps
     loo: float = 0.5  # features: share of samples whose base comes from the nearest *other* noun
     finish_drop: float = 0.5  # features: share of known finishes left out of the base (learned instead)
+    base_k: int = 1  # features: nearest nouns blended into the base (learned.blended_base)
 
 
 CONFIGS: dict[str, TrainConfig] = {
@@ -275,10 +276,10 @@ def train_features(
     finishes from the modifier embedding too (which is how unseen adjectives are handled).
     """
     from . import knowledge
-    from .finishes import apply_finishes
-    from .learned import features, parse_prompt
+    from .learned import blended_base, features, parse_prompt
 
     entries = {e.name: e for e in knowledge.index_entries()}
+    params = {n: e.params for n, e in entries.items()}
     forms = [(f, n) for n in split.train_nouns for f in (n, *entries[n].aliases)]
     lookup = split.train_forms.get
     parsed = [parse_prompt(p, lookup) for p in prompts]
@@ -296,11 +297,10 @@ def train_features(
         row = sims[i].copy()
         if own_nouns[i] and rng.random() < cfg.loo:
             row[owner == own_nouns[i]] = -2.0
-        j = int(row.argmax())
         kept = [f for f in fins if rng.random() >= cfg.finish_drop]
-        p0 = apply_finishes(entries[str(owner[j])].params, kept)
-        base[i] = [getattr(p0, f) for f in LEARNED_FIELDS]
-        best[i] = row[j]
+        top = np.argsort(-row)[: 4 * max(1, cfg.base_k)]
+        values, best[i] = blended_base([(str(owner[j]), float(row[j])) for j in top], params, kept, cfg.base_k)
+        base[i] = values
         if mods:
             z_mods[i] = np.mean([z_words[m] for m in mods], 0)
     return features(z_prompt, z_mods, base, best)
@@ -482,6 +482,7 @@ def export(
         "encoder_dims": list(cfg.encoder_dims),
         "latent_fields": list(LEARNED_FIELDS),
         "input": cfg.input,
+        "base_k": cfg.base_k,
         "residual": cfg.residual,
         "text_dim": encoder.dim,
         "text_encoder": encoder.name,
