@@ -15,31 +15,46 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 from usd_text2mat.encode import default_encoder  # noqa: E402
-from usd_text2mat.learned import LearnedModel, model_path  # noqa: E402
 from usd_text2mat.params import LEARNED_FIELDS, MaterialParams  # noqa: E402
 from usd_text2mat.render import render_params  # noqa: E402
 
-PAIRS = [("polished chrome", "matte rubber"), ("glossy red lacquer", "red velvet"), ("wax", "brushed aluminium")]
+PAIRS = [
+    ("polished chrome", "matte black rubber"),
+    ("glossy red lacquer", "red velvet"),
+    ("frosted glass", "brushed copper"),
+]
 STEPS = 8
 
 
 def interpolation(out: Path) -> None:
-    enc = default_encoder()
-    model = LearnedModel.load(model_path("paper"))
+    """Shipped default model: its input is interpolated between two prompts; the looked-up values
+    (colour, transmission, IOR) are interpolated linearly between the two predictions."""
+    from usd_text2mat.learned import LearnedPredictor
+
+    pred = LearnedPredictor("default", default_encoder())
     cell, label = 96, 18
     sheet = Image.new("RGB", (STEPS * cell, len(PAIRS) * (cell + label)), (30, 30, 32))
     draw = ImageDraw.Draw(sheet)
     for r, (a, b) in enumerate(PAIRS):
-        za, zb = enc.encode([a, b])
-        z = np.stack([(1 - t) * za + t * zb for t in np.linspace(0, 1, STEPS)]).astype(np.float32)
-        latent = model.latent(z)
-        params = [MaterialParams.clamped(**dict(zip(LEARNED_FIELDS, row, strict=True)), base_color=(0.7, 0.7, 0.7))
-                  for row in latent]  # fmt: skip
+        xa, xb = pred.model_inputs([a, b])
+        ends = pred.predict([a, b])
+        ts = np.linspace(0, 1, STEPS)
+        latent = pred.model.latent(np.stack([(1 - t) * xa + t * xb for t in ts]).astype(np.float32))
+        params = []
+        for t, row in zip(ts, latent, strict=True):
+            pa, pb = ends[0].params, ends[1].params
+            color = tuple((1 - t) * ca + t * cb for ca, cb in zip(pa.base_color, pb.base_color, strict=True))
+            params.append(
+                MaterialParams.clamped(
+                    **dict(zip(LEARNED_FIELDS, row, strict=True)),
+                    base_color=color,
+                    transmission_weight=(1 - t) * pa.transmission_weight + t * pb.transmission_weight,
+                    specular_ior=(1 - t) * pa.specular_ior + t * pb.specular_ior,
+                )
+            )
         for c, img in enumerate(render_params(params, cell)):
             sheet.paste(Image.fromarray(img), (c * cell, r * (cell + label)))
-        draw.text(
-            (4, r * (cell + label) + cell + 3), f"{a}  ->  {b}   (paper model, grey base colour)", fill=(230, 230, 230)
-        )
+        draw.text((4, r * (cell + label) + cell + 3), f"{a}  ->  {b}", fill=(230, 230, 230))
     sheet.save(out)
 
 

@@ -388,6 +388,7 @@ class CachedEncoder:
                 try:
                     conn = sqlite3.connect(str(self._db_path), timeout=30, check_same_thread=False)
                     conn.execute("PRAGMA journal_mode=WAL")
+                    conn.execute("PRAGMA synchronous=NORMAL")  # a rebuildable cache: no fsync per commit
                     conn.execute("CREATE TABLE IF NOT EXISTS emb (text TEXT PRIMARY KEY, vec BLOB NOT NULL)")
                     conn.execute("SELECT count(*) FROM emb LIMIT 1").fetchone()
                     self._conn = conn

@@ -44,6 +44,17 @@ def author_looks(
     return out
 
 
+def check_prim_path(path: str) -> None:
+    """An absolute prim path made only of prim names: no ``..``, ``.``, properties or variant selections."""
+    from pxr import Sdf
+
+    ok, _why = Sdf.Path.IsValidPathString(path) if path else (False, "")
+    if not ok or not path.startswith("/") or not Sdf.Path(path).IsPrimPath() or "/." in path:
+        raise InputError(
+            f"prim path {path!r}: expected an absolute prim path such as /World/Chair (no '..', '.', ':' or '{{}}')"
+        )
+
+
 def assign(
     stage: Usd.Stage,
     assignments: Mapping[str, str] | Sequence[tuple[str, str]],
@@ -66,8 +77,7 @@ def assign(
     if not pairs:
         raise InputError("no assignments given; expected PRIM_PATH=PROMPT")
     for path, _ in pairs:
-        if not str(path).startswith("/"):
-            raise InputError(f"prim path {path!r}: expected an absolute path such as /World/Chair")
+        check_prim_path(str(path))
         if not stage.GetPrimAtPath(str(path)):
             raise PrimNotFoundError(f"prim {path} is not on the stage")
     prompts = list(dict.fromkeys(p for _, p in pairs))

@@ -144,6 +144,7 @@ class CachedKnowledgeDB(KnowledgeDB):
             try:
                 conn = sqlite3.connect(str(self._cache_file), timeout=30, check_same_thread=False)
                 conn.execute("PRAGMA journal_mode=WAL")
+                conn.execute("PRAGMA synchronous=NORMAL")  # a rebuildable cache: no fsync per commit
                 conn.execute("CREATE TABLE IF NOT EXISTS q (key TEXT PRIMARY KEY, hits TEXT NOT NULL)")
                 self._conn = conn
             except sqlite3.DatabaseError as e:
