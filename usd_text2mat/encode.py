@@ -473,24 +473,20 @@ _BY_SPEC: dict[str, TextEncoder] = {}
 
 
 def get_encoder(spec: str | None = None) -> TextEncoder:
-    """An encoder by spec: ``minilm`` (the packaged all-MiniLM-L6-v2 in NumPy; alias ``minilm-numpy``),
-    ``minilm-onnx`` (the same model run by onnxruntime) or ``clip:DIR`` (a local CLIP folder).
+    """An encoder by spec: ``minilm`` (the packaged all-MiniLM-L6-v2, run by onnxruntime when installed),
+    ``minilm-numpy`` (the same model in NumPy) or ``clip:DIR`` (a local CLIP folder).
 
     Loaded once per process. Nothing is ever downloaded.
     """
     spec = (spec or "minilm").strip()
     with _DEFAULT_LOCK:
         if spec not in _BY_SPEC:
-            if spec in ("minilm", "minilm-numpy"):
-                # NumPy is the default: on this project's 2-core reference machine it loads in 0.3 s against
-                # 0.9 s for the onnxruntime session, and is as fast per prompt (docs/benchmarks.md).
+            if spec == "minilm":
+                fast = all(importlib.util.find_spec(m) is not None for m in ("onnxruntime", "onnx"))
+                make: Callable[[], TextEncoder] = OnnxMiniLMEncoder if fast else MiniLMEncoder
+                _BY_SPEC[spec] = CachedEncoder(make, name=minilm_identity(), dim=MiniLMEncoder.dim)
+            elif spec == "minilm-numpy":
                 _BY_SPEC[spec] = CachedEncoder(MiniLMEncoder, name=minilm_identity(), dim=MiniLMEncoder.dim)
-            elif spec == "minilm-onnx":
-                if not all(importlib.util.find_spec(m) is not None for m in ("onnxruntime", "onnx")):
-                    raise EncoderError(
-                        "text encoder 'minilm-onnx' needs onnxruntime and onnx: pip install onnxruntime onnx"
-                    )
-                _BY_SPEC[spec] = CachedEncoder(OnnxMiniLMEncoder, name=minilm_identity(), dim=MiniLMEncoder.dim)
             elif spec.startswith("clip:") and spec[5:]:
                 from .clip_backend import ClipEncoder
 
