@@ -482,6 +482,8 @@ def get_encoder(spec: str | None = None) -> TextEncoder:
     with _DEFAULT_LOCK:
         if spec not in _BY_SPEC:
             if spec == "minilm":
+                # onnxruntime when installed: 9.4 vs 14.8 ms per new prompt and 178 vs 123 prompts/s batched
+                # on the reference machine (docs/benchmarks.md); its session loads slower (0.9 vs 0.3 s).
                 fast = all(importlib.util.find_spec(m) is not None for m in ("onnxruntime", "onnx"))
                 make: Callable[[], TextEncoder] = OnnxMiniLMEncoder if fast else MiniLMEncoder
                 _BY_SPEC[spec] = CachedEncoder(make, name=minilm_identity(), dim=MiniLMEncoder.dim)
