@@ -197,10 +197,18 @@ class CachedKnowledgeDB(KnowledgeDB):
         return [self._mem[key] for key in keys]
 
 
+_PREFETCHED = False
+
+
 def prefetch_chroma() -> None:
     """Start importing chromadb in a background thread (it takes about a second; the encoder loads meanwhile)."""
+    import sys
     import threading
 
+    global _PREFETCHED
+    if _PREFETCHED or "chromadb" in sys.modules:
+        return
+    _PREFETCHED = True
     threading.Thread(target=_chroma, name="import-chromadb", daemon=True).start()
 
 
