@@ -260,7 +260,7 @@ def _chroma() -> Any:
     return chromadb
 
 
-def open_db(encoder: TextEncoder, chroma_url: str | None = None, progress: bool = False) -> KnowledgeDB:
+def open_db(encoder: TextEncoder, chroma_url: str | None = None, progress: bool | None = None) -> KnowledgeDB:
     """The knowledge collections for ``encoder``: connects (building on first use) at the first uncached query.
 
     See :class:`CachedKnowledgeDB`; the server path caches in memory only (the server's content may change).
@@ -269,8 +269,12 @@ def open_db(encoder: TextEncoder, chroma_url: str | None = None, progress: bool 
         encoder: the text encoder whose embeddings the collections hold.
         chroma_url: ``http://host:port`` of a Chroma server; default ``$USD_TEXT2MAT_CHROMA_URL`` or,
             when unset, the embedded persistent database in the user cache directory.
-        progress: show a progress bar while building.
+        progress: show a progress bar while building (default: when stderr is a terminal).
     """
+    if progress is None:  # a progress bar while building the store, when someone is watching
+        import sys
+
+        progress = sys.stderr.isatty()
     tag = content_hash(encoder.name)
     chroma_url = chroma_url or os.environ.get("USD_TEXT2MAT_CHROMA_URL") or None
     if chroma_url:
