@@ -190,6 +190,10 @@ def _onnx_graph(w: dict[str, Any], heads: int, layers: int, eps: float) -> bytes
         nodes.append(helper.make_node(op, ins, [out], **attrs))
         return out
 
+    def norm(t: str, key: str, out: str) -> str:
+        ins = [t, const(out + "_w", w[key + ".weight"]), const(out + "_b", w[key + ".bias"])]
+        return node("LayerNormalization", ins, out, axis=-1, epsilon=eps)
+
     hidden = w["embeddings.word_embeddings.weight"].shape[1]
     hd = hidden // heads
     x = node("Gather", [const("wemb", w["embeddings.word_embeddings.weight"]), "input_ids"], "we")
@@ -199,13 +203,7 @@ def _onnx_graph(w: dict[str, Any], heads: int, layers: int, eps: float) -> bytes
         "e1",
     )
     x = node("Add", [x, const("temb", w["embeddings.token_type_embeddings.weight"][0])], "e2")
-    x = node(
-        "LayerNormalization",
-        [x, const("eln_w", w["embeddings.LayerNorm.weight"]), const("eln_b", w["embeddings.LayerNorm.bias"])],
-        "e3",
-        axis=-1,
-        epsilon=eps,
-    )  # noqa: E501
+    x = norm(x, "embeddings.LayerNorm", "e3")
     split_shape = const("split_shape", np.array([0, 0, heads, hd], np.int64))
     merge_shape = const("merge_shape", np.array([0, 0, hidden], np.int64))
     scale = const("scale", np.array(1.0 / np.sqrt(hd), np.float32))
@@ -232,42 +230,22 @@ def _onnx_graph(w: dict[str, Any], heads: int, layers: int, eps: float) -> bytes
         ctx = node("Transpose", [node("MatMul", [att, v], f"ctx{i}")], f"ctxt{i}", perm=[0, 2, 1, 3])
         ctx = node("Reshape", [ctx, merge_shape], f"ctxm{i}")
         a = node("Add", [lin(ctx, "attention.output.dense", f"ao{i}"), x], f"ar{i}")
-        x = node(
-            "LayerNormalization",
-            [
-                a,
-                const(f"aln_w{i}", w[p + "attention.output.LayerNorm.weight"]),
-                const(f"aln_b{i}", w[p + "attention.output.LayerNorm.bias"]),
-            ],
-            f"aln{i}",
-            axis=-1,
-            epsilon=eps,
-        )  # noqa: E501
+        x = norm(a, p + "attention.output.LayerNorm", f"aln{i}")
         h = lin(x, "intermediate.dense", f"h{i}")
         erf = node("Erf", [node("Div", [h, rt2], f"hd{i}")], f"erf{i}")
         g = node("Mul", [node("Mul", [h, half], f"hh{i}"), node("Add", [erf, one], f"e1p{i}")], f"gelu{i}")
         o = node("Add", [lin(g, "output.dense", f"o{i}"), x], f"or{i}")
-        x = node(
-            "LayerNormalization",
-            [
-                o,
-                const(f"oln_w{i}", w[p + "output.LayerNorm.weight"]),
-                const(f"oln_b{i}", w[p + "output.LayerNorm.bias"]),
-            ],
-            f"oln{i}",
-            axis=-1,
-            epsilon=eps,
-        )  # noqa: E501
+        x = norm(o, p + "output.LayerNorm", f"oln{i}")
     m3 = node("Unsqueeze", ["mask", const("ax2", np.array([2], np.int64))], "m3")
     summed = node("ReduceSum", [node("Mul", [x, m3], "xm"), const("ax1", np.array([1], np.int64))], "sum", keepdims=0)
     count = node(
         "Max", [node("ReduceSum", ["mask", "ax1"], "cnt", keepdims=1), const("tiny", np.float32(1e-9))], "cntc"
     )
     pooled = node("Div", [summed, count], "pooled")
-    norm = node(
+    length = node(
         "Max", [node("ReduceL2", [pooled], "l2", axes=[1], keepdims=1), const("tiny2", np.float32(1e-12))], "l2c"
     )
-    node("Div", [pooled, norm], "embedding")
+    node("Div", [pooled, length], "embedding")
     graph = helper.make_graph(
         nodes,
         "minilm",

@@ -31,7 +31,7 @@ from .errors import InputError
 from .finishes import Finish, apply_finishes, finish_for
 from .names import look_name
 from .params import LEARNED_FIELDS, MaterialParams, MaterialPrediction
-from .predict import FinishLookup, check_prompt, memoized, split_prompt
+from .predict import FinishLookup, KnowledgePredictor, check_prompt, split_prompt
 
 if TYPE_CHECKING:
     from .vectordb import Hit, KnowledgeDB
@@ -255,7 +255,7 @@ def _only(fins: Sequence[Finish], fields: set[str]) -> list[Finish]:
     return out
 
 
-class LearnedPredictor:
+class LearnedPredictor(KnowledgePredictor):
     """8 values from the autoencoder's latent, 3 looked up in Chroma (module doc)."""
 
     def __init__(
@@ -267,23 +267,15 @@ class LearnedPredictor:
         entries: Sequence[knowledge.MaterialEntry] | None = None,
         finish_lookup: FinishLookup = finish_for,
     ) -> None:
-        from .vectordb import open_db
-
         self.model = model if isinstance(model, LearnedModel) else LearnedModel.load(model_path(model))
         self.name = "learned:" + str(self.model.config.get("name", "model"))
-        self.encoder = encoder or default_encoder()
-        if self.encoder.name != self.model.encoder_name:
+        encoder = encoder or default_encoder()
+        if encoder.name != self.model.encoder_name:
             raise InputError(
                 f"model {self.model.path} was trained with text encoder {self.model.encoder_name!r}, "
-                + f"but the current one is {self.encoder.name!r}; retrain with 'usd-text2mat train'"
+                + f"but the current one is {encoder.name!r}; retrain with 'usd-text2mat train'"
             )
-        self.db = db or open_db(self.encoder, chroma_url=chroma_url)
-        self.entries = tuple(entries) if entries is not None else knowledge.index_entries()
-        self.finish_lookup = finish_lookup
-        self._memo: dict[str, MaterialPrediction] = {}
-
-    def predict(self, prompts: Sequence[str]) -> list[MaterialPrediction]:
-        return memoized(self._memo, [check_prompt(p) for p in prompts], self._predict)
+        self._knowledge(encoder, chroma_url, db, entries, finish_lookup)
 
     def model_inputs(self, prompts: Sequence[str]) -> F32:
         """What the network sees for each prompt (for interpolation studies): ``(n, encoder_dims[0])``."""

@@ -132,7 +132,34 @@ def memoized(
     return [memo[p] for p in clean]
 
 
-class RetrievalPredictor:
+class KnowledgePredictor:
+    """What every knowledge-backed predictor shares: encoder, Chroma database, entries, finish lookup,
+    and an in-process memo of predictions (a prompt seen before costs a dict lookup)."""
+
+    def _knowledge(
+        self,
+        encoder: TextEncoder,
+        chroma_url: str | None,
+        db: KnowledgeDB | None,
+        entries: Sequence[knowledge.MaterialEntry] | None,
+        finish_lookup: FinishLookup,
+    ) -> None:
+        from .vectordb import open_db
+
+        self.encoder = encoder
+        self.db = db or open_db(self.encoder, chroma_url=chroma_url)
+        self.entries = tuple(entries) if entries is not None else knowledge.index_entries()
+        self.finish_lookup = finish_lookup
+        self._memo: dict[str, MaterialPrediction] = {}
+
+    def predict(self, prompts: Sequence[str]) -> list[MaterialPrediction]:
+        return memoized(self._memo, [check_prompt(p) for p in prompts], self._predict)
+
+    def _predict(self, clean: list[str]) -> list[MaterialPrediction]:
+        raise NotImplementedError
+
+
+class RetrievalPredictor(KnowledgePredictor):
     """Nearest knowledge-base noun + colour words + finish adjectives."""
 
     name = "retrieval"
@@ -146,16 +173,7 @@ class RetrievalPredictor:
         finish_lookup: FinishLookup = finish_for,
     ) -> None:
         """``db``/``entries``/``finish_lookup`` restrict the knowledge (evaluation on held-out words)."""
-        from .vectordb import open_db
-
-        self.encoder = encoder or default_encoder()
-        self.db = db or open_db(self.encoder, chroma_url=chroma_url)
-        self.entries = tuple(entries) if entries is not None else knowledge.index_entries()
-        self.finish_lookup = finish_lookup
-        self._memo: dict[str, MaterialPrediction] = {}
-
-    def predict(self, prompts: Sequence[str]) -> list[MaterialPrediction]:
-        return memoized(self._memo, [check_prompt(p) for p in prompts], self._predict)
+        self._knowledge(encoder or default_encoder(), chroma_url, db, entries, finish_lookup)
 
     def _predict(self, clean: list[str]) -> list[MaterialPrediction]:
         parts = [split_prompt(p, self.finish_lookup) for p in clean]
