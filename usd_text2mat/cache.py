@@ -5,10 +5,13 @@ from __future__ import annotations
 import contextlib
 import fcntl
 import os
-from collections.abc import Iterator
+import threading
+import warnings
+from collections.abc import Iterator, Sequence
 from pathlib import Path
+from typing import Any
 
-__all__ = ["cache_dir", "locked"]
+__all__ = ["SqliteCache", "cache_dir", "locked"]
 
 
 def cache_dir() -> Path:
@@ -33,3 +36,77 @@ def locked(name: str) -> Iterator[None]:
             yield
         finally:
             fcntl.flock(fh, fcntl.LOCK_UN)
+
+
+class SqliteCache:
+    """A rebuildable key -> value table in one SQLite file (WAL; safe across threads and processes).
+
+    Opened on first use. A corrupt file is replaced once, with a warning; if that fails too, or the file
+    breaks later, the cache turns itself off for the process (lookups miss, stores do nothing).
+    """
+
+    def __init__(self, path: Path, table: str, key: str, value: str, what: str) -> None:
+        self.path: Path | None = path
+        self._sql = (table, key, value)
+        self._what = what
+        self._conn: Any = None
+        self._lock = threading.Lock()
+
+    def _connection(self) -> Any:
+        if self.path is None or self._conn is not None:
+            return self._conn
+        import sqlite3
+
+        table, key, value = self._sql
+        for attempt in (1, 2):
+            try:
+                conn = sqlite3.connect(str(self.path), timeout=30, check_same_thread=False)
+                conn.execute("PRAGMA journal_mode=WAL")
+                conn.execute("PRAGMA synchronous=NORMAL")  # a rebuildable cache: no fsync per commit
+                conn.execute(f"CREATE TABLE IF NOT EXISTS {table} ({key} TEXT PRIMARY KEY, {value} NOT NULL)")
+                conn.execute(f"SELECT count(*) FROM {table} LIMIT 1").fetchone()
+                self._conn = conn
+                return conn
+            except sqlite3.DatabaseError as e:
+                if attempt == 2:
+                    warnings.warn(f"{self._what} {self.path} unusable ({e}); not persisting", stacklevel=3)
+                    self.path = None
+                    return None
+                warnings.warn(f"{self._what} {self.path} is corrupt ({e}); rebuilding it", stacklevel=3)
+                for suffix in ("", "-wal", "-shm"):
+                    Path(str(self.path) + suffix).unlink(missing_ok=True)
+        return None
+
+    def get_many(self, keys: Sequence[str]) -> dict[str, Any]:
+        """The stored values of those ``keys`` that are present."""
+        import sqlite3
+
+        table, key, value = self._sql
+        out: dict[str, Any] = {}
+        with self._lock:
+            conn = self._connection() if keys else None
+            if conn is None:
+                return out
+            try:
+                for s in range(0, len(keys), 500):
+                    chunk = list(keys[s : s + 500])
+                    marks = ",".join("?" * len(chunk))
+                    out.update(conn.execute(f"SELECT {key}, {value} FROM {table} WHERE {key} IN ({marks})", chunk))
+            except sqlite3.DatabaseError:
+                self.path, self._conn = None, None
+        return out
+
+    def put_many(self, items: Sequence[tuple[str, Any]]) -> None:
+        """Store (key, value) pairs, replacing existing keys."""
+        import sqlite3
+
+        table, key, value = self._sql
+        with self._lock:
+            conn = self._connection() if items else None
+            if conn is None:
+                return
+            try:
+                with conn:
+                    conn.executemany(f"INSERT OR REPLACE INTO {table} ({key}, {value}) VALUES (?, ?)", items)
+            except sqlite3.DatabaseError:
+                self.path, self._conn = None, None

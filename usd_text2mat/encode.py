@@ -18,12 +18,15 @@ import os
 import threading
 from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import Any, Protocol
+from typing import TYPE_CHECKING, Any, Protocol
 
 import numpy as np
 import numpy.typing as npt
 
 from .errors import EncoderError
+
+if TYPE_CHECKING:
+    from .cache import SqliteCache
 
 __all__ = ["CachedEncoder", "MiniLMEncoder", "TextEncoder", "default_encoder", "get_encoder", "model_dir"]
 
@@ -338,13 +341,13 @@ class CachedEncoder:
         self._lock = threading.Lock()
         if persist is None:
             persist = os.environ.get("USD_TEXT2MAT_EMBED_CACHE", "1") != "0"
-        self._db_path: Path | None = None
+        self._disk: SqliteCache | None = None
         if persist:
-            from .cache import cache_dir
+            from .cache import SqliteCache, cache_dir
 
             safe = "".join(c if c.isalnum() else "-" for c in self.name)
-            self._db_path = cache_dir() / f"embeddings-{safe}.sqlite"
-        self._conn: Any = None
+            path = cache_dir() / f"embeddings-{safe}.sqlite"
+            self._disk = SqliteCache(path, "emb", "text", "vec", "embedding cache")
 
     @property
     def inner(self) -> TextEncoder:
@@ -355,35 +358,6 @@ class CachedEncoder:
             if self._inner.name != self.name:
                 raise EncoderError(f"encoder identity changed while loading: {self.name} -> {self._inner.name}")
         return self._inner
-
-    def _db(self) -> Any:
-        if self._db_path is None:
-            return None
-        if self._conn is None:
-            import sqlite3
-
-            for attempt in (1, 2):
-                try:
-                    conn = sqlite3.connect(str(self._db_path), timeout=30, check_same_thread=False)
-                    conn.execute("PRAGMA journal_mode=WAL")
-                    conn.execute("PRAGMA synchronous=NORMAL")  # a rebuildable cache: no fsync per commit
-                    conn.execute("CREATE TABLE IF NOT EXISTS emb (text TEXT PRIMARY KEY, vec BLOB NOT NULL)")
-                    conn.execute("SELECT count(*) FROM emb LIMIT 1").fetchone()
-                    self._conn = conn
-                    break
-                except sqlite3.DatabaseError as e:
-                    if attempt == 2:
-                        import warnings
-
-                        warnings.warn(f"embedding cache {self._db_path} unusable ({e}); not persisting", stacklevel=2)
-                        self._db_path = None
-                        return None
-                    import warnings
-
-                    warnings.warn(f"embedding cache {self._db_path} is corrupt ({e}); rebuilding it", stacklevel=2)
-                    for suffix in ("", "-wal", "-shm"):
-                        Path(str(self._db_path) + suffix).unlink(missing_ok=True)
-        return self._conn
 
     def missing(self, texts: Sequence[str]) -> list[str]:
         """Texts not cached yet (the cached ones are loaded into memory as a side effect)."""
@@ -411,36 +385,16 @@ class CachedEncoder:
             return np.stack([self._mem[t] for t in texts])
 
     def _load(self, texts: list[str]) -> None:
-        conn = self._db()
-        if conn is None:
+        if self._disk is None:
             return
-        import sqlite3
-
-        try:
-            for s in range(0, len(texts), 500):
-                chunk = texts[s : s + 500]
-                q = f"SELECT text, vec FROM emb WHERE text IN ({','.join('?' * len(chunk))})"
-                for t, blob in conn.execute(q, chunk):
-                    v = np.frombuffer(blob, np.float32)
-                    if v.shape == (self.dim,):
-                        self._mem[t] = v
-        except sqlite3.DatabaseError:
-            self._db_path, self._conn = None, None
+        for t, blob in self._disk.get_many(texts).items():
+            v = np.frombuffer(blob, np.float32)
+            if v.shape == (self.dim,):
+                self._mem[t] = v
 
     def _store(self, texts: list[str], vecs: Array) -> None:
-        conn = self._db()
-        if conn is None:
-            return
-        import sqlite3
-
-        try:
-            with conn:
-                conn.executemany(
-                    "INSERT OR REPLACE INTO emb (text, vec) VALUES (?, ?)",
-                    [(t, np.asarray(v, np.float32).tobytes()) for t, v in zip(texts, vecs, strict=True)],
-                )
-        except sqlite3.DatabaseError:
-            self._db_path, self._conn = None, None
+        if self._disk is not None:
+            self._disk.put_many([(t, np.asarray(v, np.float32).tobytes()) for t, v in zip(texts, vecs, strict=True)])
 
 
 _DEFAULT: TextEncoder | None = None

@@ -30,7 +30,7 @@ from urllib.parse import urlparse
 import numpy as np
 
 from . import knowledge
-from .cache import cache_dir, locked
+from .cache import SqliteCache, cache_dir, locked
 from .encode import Array, TextEncoder
 from .errors import InputError, Text2MatError
 
@@ -123,8 +123,7 @@ class CachedKnowledgeDB(KnowledgeDB):
         self.encoder = encoder
         self.prefix = ""
         self._mem: dict[str, list[Hit]] = {}
-        self._cache_file = cache_file
-        self._conn: Any = None
+        self._disk = SqliteCache(cache_file, "q", "key", "hits", "query cache") if cache_file else None
 
     @property
     def client(self) -> Any:  # type: ignore[override]
@@ -135,41 +134,15 @@ class CachedKnowledgeDB(KnowledgeDB):
             self._db = self._connect()
         return self._db
 
-    def _sql(self) -> Any:
-        if self._cache_file is None:
-            return None
-        if self._conn is None:
-            import sqlite3
-
-            try:
-                conn = sqlite3.connect(str(self._cache_file), timeout=30, check_same_thread=False)
-                conn.execute("PRAGMA journal_mode=WAL")
-                conn.execute("PRAGMA synchronous=NORMAL")  # a rebuildable cache: no fsync per commit
-                conn.execute("CREATE TABLE IF NOT EXISTS q (key TEXT PRIMARY KEY, hits TEXT NOT NULL)")
-                self._conn = conn
-            except sqlite3.DatabaseError as e:
-                warnings.warn(f"query cache {self._cache_file} unusable ({e}); rebuilding it", stacklevel=2)
-                for suffix in ("", "-wal", "-shm"):
-                    Path(str(self._cache_file) + suffix).unlink(missing_ok=True)
-                self._cache_file = None
-        return self._conn
-
     def query(self, collection: str, embeddings: Array, k: int = 5) -> list[list[Hit]]:
         if collection not in COLLECTIONS:
             raise InputError(f"unknown knowledge collection {collection!r}; expected one of {list(COLLECTIONS)}")
         emb = np.asarray(embeddings, np.float32)
         keys = [hashlib.sha1(f"{collection}|{k}|".encode() + row.tobytes()).hexdigest() for row in emb]
         missing = [key for key in dict.fromkeys(keys) if key not in self._mem]
-        conn = self._sql() if missing else None
-        if conn is not None:
-            import sqlite3
-
-            try:
-                marks = ",".join("?" * len(missing))
-                for key, text in conn.execute(f"SELECT key, hits FROM q WHERE key IN ({marks})", missing):
-                    self._mem[key] = [Hit(d, float(sim), m) for d, sim, m in json.loads(text)]
-            except sqlite3.DatabaseError:
-                self._cache_file, self._conn = None, None
+        if missing and self._disk is not None:
+            for key, text in self._disk.get_many(missing).items():
+                self._mem[key] = [Hit(d, float(sim), m) for d, sim, m in json.loads(text)]
         todo = [i for i, key in enumerate(keys) if key not in self._mem]
         if todo:
             first: dict[str, int] = {}
@@ -179,21 +152,10 @@ class CachedKnowledgeDB(KnowledgeDB):
             got = self.connected().query(collection, emb[rows], k)
             new = {keys[i]: hits for i, hits in zip(rows, got, strict=True)}
             self._mem.update(new)
-            conn = self._sql()
-            if conn is not None:
-                import sqlite3
-
-                try:
-                    with conn:
-                        conn.executemany(
-                            "INSERT OR REPLACE INTO q (key, hits) VALUES (?, ?)",
-                            [
-                                (key, json.dumps([[h.document, h.similarity, h.metadata] for h in hs]))
-                                for key, hs in new.items()
-                            ],
-                        )
-                except sqlite3.DatabaseError:
-                    self._cache_file, self._conn = None, None
+            if self._disk is not None:
+                self._disk.put_many(
+                    [(key, json.dumps([[h.document, h.similarity, h.metadata] for h in hs])) for key, hs in new.items()]
+                )
         return [self._mem[key] for key in keys]
 
 
