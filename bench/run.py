@@ -46,7 +46,7 @@ def run_cli(args: list[str]) -> None:
 def cold_start(repeat: int) -> list[Row]:
     run_cli(["predict", "dull plastic"])  # builds the cache once (not timed)
     cli = timed(lambda: run_cli(["predict", "dull plastic"]), repeat)
-    cli_new = [0.0] * 0
+    cli_new: list[float] = []
     for i in range(repeat):  # a prompt never seen before: no embedding-cache hit
         t = time.perf_counter()
         run_cli(["predict", f"dull plastic number {time.time_ns()}{i}"])

@@ -157,7 +157,8 @@ def run_job(job: Job) -> JobResult:
         try:
             code = main(job.argv())
         except BaseException as e:  # noqa: BLE001 - a worker must always report back
-            code, _ = 1, err.write(f"Error: {type(e).__name__}: {e}\n")
+            err.write(f"Error: {type(e).__name__}: {e}\n")
+            code = 1
     res = JobResult(job.index, job.stage, job.output, code)
     if code != 0:
         lines = [ln for ln in err.getvalue().splitlines() if ln.startswith("Error:")]

@@ -186,7 +186,6 @@ def eval_samples(split: WordSplit | None = None, seed: int = 1) -> dict[str, lis
     entries = _entries()
     rng = random.Random(seed)
     sets: dict[str, list[Sample]] = {"heldout_nouns": [], "heldout_adjectives": [], "heldout_both": []}
-    primary = {f.word: f for f in FINISHES}
     for name in split.heldout_nouns:
         e = entries[name]
         sets["heldout_nouns"].append(Sample(name, e.params, name))
@@ -197,7 +196,6 @@ def eval_samples(split: WordSplit | None = None, seed: int = 1) -> dict[str, lis
         for word in rng.sample(sorted(split.heldout_forms), 2):
             f = split.heldout_forms[word]
             sets["heldout_both"].append(Sample(f"{word} {name}", _target(e, None, [f]), name, (word,)))
-    del primary
     train_nouns = [n for n in split.train_nouns if " " not in n]
     for word, f in sorted(split.heldout_forms.items()):
         for name in rng.sample(train_nouns, 4):

@@ -31,7 +31,7 @@ from .errors import InputError
 from .finishes import Finish, apply_finishes, finish_for
 from .names import look_name
 from .params import LEARNED_FIELDS, MaterialParams, MaterialPrediction
-from .predict import FinishLookup, KnowledgePredictor, check_prompt, split_prompt
+from .predict import FinishLookup, KnowledgePredictor, Parsed, check_prompt, parse_prompt
 
 if TYPE_CHECKING:
     from .vectordb import Hit, KnowledgeDB
@@ -117,7 +117,7 @@ class LearnedModel:
             if i < last:
                 x = np.maximum(x, 0.0)
         if self.config.get("residual"):
-            d = self.dec[-1][0].shape[1]
+            d = int(self.config["text_dim"])
             base = np.clip(inp[:, 2 * d : 2 * d + 8], 0.02, 0.98)
             x = x + np.log(base / (1 - base))
         return (1.0 / (1.0 + np.exp(-x))).astype(np.float32)
@@ -131,35 +131,6 @@ class LearnedModel:
             if i < last:
                 x = np.maximum(x, 0.0)
         return x
-
-
-def parse_prompt(
-    prompt: str, finish_lookup: FinishLookup = finish_for
-) -> tuple[str, list[str], list[Finish], str | None]:
-    """Noun, modifier words, the modifiers' known finishes, and colour word of a prompt.
-
-    The noun is the longest known material-noun suffix of the prompt (else its last word), so an
-    unknown adjective ("lustrous copper") stays a modifier instead of joining the noun query.
-    """
-    from .predict import STOPWORDS, tokens
-
-    parts = split_prompt(prompt, finish_lookup)
-    color_toks = set(parts.color.split()) if parts.color else set()
-    toks = [t for t in tokens(prompt) if t not in STOPWORDS and t not in color_toks] or tokens(prompt)
-    nouns = knowledge.material_nouns()
-    noun, mods = toks[-1], toks[:-1]
-    for k in range(min(4, len(toks)), 0, -1):
-        if " ".join(toks[-k:]) in nouns:
-            noun, mods = " ".join(toks[-k:]), toks[:-k]
-            break
-    if not mods and noun not in nouns and parts.noun == "paint":
-        noun = "paint"  # colour/finish-only prompts ("shiny red") describe paint
-    fins: list[Finish] = []
-    for m in mods:
-        f = finish_lookup(m)
-        if f is not None and f not in fins:
-            fins.append(f)
-    return noun, mods, fins, parts.color
 
 
 def blended_base(
@@ -210,6 +181,8 @@ def _check_config(cfg: Any, where: Path) -> None:
         raise InputError(
             f"{where}: input {cfg.get('input')!r} / residual {cfg.get('residual')!r}; expected prompt|features, bool"
         )
+    if cfg.get("residual") and cfg.get("input") != "features":
+        raise InputError(f"{where}: residual models add to the retrieved base, so they need input 'features'")
     if cfg.get("input") == "features" and dims[0] != 2 * int(cfg.get("text_dim", 0)) + 9:
         raise InputError(f"{where}: a features model needs encoder_dims[0] == 2 * text_dim + 9")
     if not isinstance(cfg.get("text_encoder"), str):
@@ -276,44 +249,15 @@ class LearnedPredictor(KnowledgePredictor):
                 + f"but the current one is {encoder.name!r}; retrain with 'usd-text2mat train'"
             )
         self._knowledge(encoder, chroma_url, db, entries, finish_lookup)
+        self._params = {e.name: e.params for e in self.entries}
 
     def model_inputs(self, prompts: Sequence[str]) -> F32:
         """What the network sees for each prompt (for interpolation studies): ``(n, encoder_dims[0])``."""
-        clean = [check_prompt(p) for p in prompts]
-        parsed = [parse_prompt(p, self.finish_lookup) for p in clean]
-        words = sorted({m for _, mods, _, _ in parsed for m in mods})
-        z = self.encoder.encode(clean + [noun for noun, _, _, _ in parsed] + words)
-        n = len(clean)
-        mats = self.db.query("materials", z[n : 2 * n], k=LOOKUP_K)
-        return self._inputs(parsed, z[:n], dict(zip(words, z[2 * n :], strict=True)), mats)
+        return self._lookup([check_prompt(p) for p in prompts])[1]
 
-    def _inputs(
-        self,
-        parsed: Sequence[tuple[str, list[str], list[Finish], str | None]],
-        z_prompt: F32,
-        z_word: dict[str, F32],
-        mats: Any,
-    ) -> F32:
-        if self.model.input_kind != "features":
-            return z_prompt
-        n = len(parsed)
-        k = int(self.model.config.get("base_k", 1))
-        base = np.zeros((n, len(LEARNED_FIELDS)), np.float32)
-        sim = np.zeros(n, np.float32)
-        params = {e.name: e.params for e in self.entries}
-        for i, (_, _, fins, _) in enumerate(parsed):
-            cands = [(self.entries[int(h.metadata["entry"])].name, h.similarity) for h in mats[i]]
-            values, sim[i] = blended_base(cands, params, fins, k)
-            base[i] = values
-        dim = z_prompt.shape[1]
-        z_mods = np.stack(
-            [np.mean([z_word[m] for m in mods], 0) if mods else np.zeros(dim, np.float32) for _, mods, _, _ in parsed]
-        )
-        return features(z_prompt, z_mods.astype(np.float32), base, sim)
-
-    def _predict(self, clean: list[str]) -> list[MaterialPrediction]:
-        if not clean:
-            return []
+    def _lookup(self, clean: list[str]) -> tuple[list[Parsed], F32, F32, list[list[Hit]]]:
+        """Parse, embed (prompt, noun, modifier words) and fetch the nearest materials: the parsed prompts,
+        the model inputs, the noun embeddings and the material hits."""
         parsed = [parse_prompt(p, self.finish_lookup) for p in clean]
         words = sorted({m for _, mods, _, _ in parsed for m in mods})
         texts = clean + [noun for noun, _, _, _ in parsed] + words
@@ -321,9 +265,29 @@ class LearnedPredictor(KnowledgePredictor):
         z = self.encoder.encode(texts)
         n = len(clean)
         z_prompt, z_noun = z[:n], z[n : 2 * n]
-        z_word = dict(zip(words, z[2 * n :], strict=True))
         mats = self.db.query("materials", z_noun, k=LOOKUP_K)
-        latent = self.model.latent(self._inputs(parsed, z_prompt, z_word, mats))
+        if self.model.input_kind != "features":
+            return parsed, z_prompt, z_noun, mats
+        z_word = dict(zip(words, z[2 * n :], strict=True))
+        k = int(self.model.config.get("base_k", 1))
+        base = np.zeros((n, len(LEARNED_FIELDS)), np.float32)
+        sim = np.zeros(n, np.float32)
+        for i, (_, _, fins, _) in enumerate(parsed):
+            cands = [(self.entries[int(h.metadata["entry"])].name, h.similarity) for h in mats[i]]
+            base[i], sim[i] = blended_base(cands, self._params, fins, k)
+        z_mods = np.stack(
+            [
+                np.mean([z_word[m] for m in mods], 0) if mods else np.zeros(z.shape[1], np.float32)
+                for _, mods, _, _ in parsed
+            ]
+        )
+        return parsed, features(z_prompt, z_mods.astype(np.float32), base, sim), z_noun, mats
+
+    def _predict(self, clean: list[str]) -> list[MaterialPrediction]:
+        if not clean:
+            return []
+        parsed, inputs, z_noun, mats = self._lookup(clean)
+        latent = self.model.latent(inputs)
         trans = self.db.query("transparency", z_noun, k=LOOKUP_K)
         iors = self.db.query("ior", z_noun, k=LOOKUP_K)
         cols = knowledge.colors()

@@ -98,7 +98,7 @@ def candidates(prompt: str, k: int) -> list[str]:
     "worn oak" -> ["worn oak", "worn <2nd nearest wood>", ...] - ranked by Chroma similarity to the noun.
     """
     from .encode import default_encoder
-    from .learned import parse_prompt
+    from .predict import parse_prompt
     from .vectordb import open_db
 
     text = " ".join(prompt.split())

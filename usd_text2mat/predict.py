@@ -116,6 +116,35 @@ def split_prompt(prompt: str, finish_lookup: FinishLookup = finish_for) -> Promp
     return PromptParts(tuple(toks), color, tuple(fins), noun)
 
 
+#: A prompt parsed for the learned predictor: (noun, modifier words, their known finishes, colour word).
+Parsed = tuple[str, list[str], list[Finish], str | None]
+
+
+def parse_prompt(prompt: str, finish_lookup: FinishLookup = finish_for) -> Parsed:
+    """Noun, modifier words, the modifiers' known finishes, and colour word of a prompt.
+
+    The noun is the longest known material-noun suffix of the prompt (else its last word), so an
+    unknown adjective ("lustrous copper") stays a modifier instead of joining the noun query.
+    """
+    parts = split_prompt(prompt, finish_lookup)
+    color_toks = set(parts.color.split()) if parts.color else set()
+    toks = [t for t in tokens(prompt) if t not in STOPWORDS and t not in color_toks] or tokens(prompt)
+    nouns = knowledge.material_nouns()
+    noun, mods = toks[-1], toks[:-1]
+    for k in range(min(4, len(toks)), 0, -1):
+        if " ".join(toks[-k:]) in nouns:
+            noun, mods = " ".join(toks[-k:]), toks[:-k]
+            break
+    if not mods and noun not in nouns and parts.noun == "paint":
+        noun = "paint"  # colour/finish-only prompts ("shiny red") describe paint
+    fins: list[Finish] = []
+    for m in mods:
+        f = finish_lookup(m)
+        if f is not None and f not in fins:
+            fins.append(f)
+    return noun, mods, fins, parts.color
+
+
 MEMO_MAX = 100_000
 
 

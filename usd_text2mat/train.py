@@ -276,7 +276,8 @@ def train_features(
     finishes from the modifier embedding too (which is how unseen adjectives are handled).
     """
     from . import knowledge
-    from .learned import blended_base, features, parse_prompt
+    from .learned import blended_base, features
+    from .predict import parse_prompt
 
     entries = {e.name: e for e in knowledge.index_entries()}
     params = {n: e.params for n, e in entries.items()}
@@ -354,7 +355,6 @@ def train(
     torch.manual_seed(seed)
     random.seed(seed)
     np.random.seed(seed)
-    torch.set_num_threads(max(1, torch.get_num_threads()))
     # The NumPy MiniLM by default: deterministic embeddings whichever runtime is installed.
     encoder = encoder or get_encoder("minilm-numpy")
     split = dataset.word_split()
