@@ -92,8 +92,9 @@ def assign(
     return result
 
 
-def candidates(prompt: str, k: int) -> list[str]:
-    """The prompt and up to ``k - 1`` alternatives: the same words with the next-nearest material nouns.
+def candidates(prompt: str, k: int, db: Any = None) -> list[str]:
+    """The prompt and up to ``k - 1`` alternatives: the same words with the next-nearest material nouns
+    (``db``: an open knowledge database to reuse).
 
     "worn oak" -> ["worn oak", "worn <2nd nearest wood>", ...] - ranked by Chroma similarity to the noun.
     """
@@ -106,7 +107,7 @@ def candidates(prompt: str, k: int) -> list[str]:
         return [text]
     noun, _mods, _fins, _color = parse_prompt(text)
     enc = default_encoder()
-    hits = open_db(enc).query("materials", enc.encode([noun]), k=4 * k)[0]
+    hits = (db or open_db(enc)).query("materials", enc.encode([noun]), k=4 * k)[0]
     out = [text]
     low = text.lower()
     seen = {noun}
@@ -139,7 +140,11 @@ def add_lookdev_variants(
     if not 1 <= k <= 16:
         raise InputError(f"--variants {k}: expected a number of looks between 1 and 16")
     layer = stage.GetEditTarget().GetLayer()
-    by_prompt: dict[str, list[str]] = {p: candidates(p, k) for p in result.predictions}
+    from .encode import default_encoder
+    from .vectordb import open_db
+
+    db = open_db(default_encoder())  # one connection for every prompt's candidates
+    by_prompt: dict[str, list[str]] = {p: candidates(p, k, db) for p in result.predictions}
     extra = list(dict.fromkeys(c for cs in by_prompt.values() for c in cs if c not in result.predictions))
     if extra:
         preds = predict(extra, predictor=predictor)
