@@ -96,3 +96,46 @@ def test_corrupt_embedded_store_is_rebuilt_with_a_warning(tmp_path: Path, monkey
         db = open_db(enc)
         hit = db.query("materials", enc.encode(["brass"]), k=1)[0][0]  # connects lazily: detects, rebuilds
     assert hit.document == "brass"
+
+
+def _all_hits(db: object, enc: object) -> dict[str, list[list[tuple[str, float, dict[str, object]]]]]:
+    from usd_text2mat.vectordb import COLLECTIONS
+
+    z = enc.encode(["polished brass", "frosted glass", "water", "dark red", "worn oak"])  # type: ignore[attr-defined]
+    return {
+        c: [[(h.document, round(h.similarity, 5), h.metadata) for h in hs] for hs in db.query(c, z, k=6)]  # type: ignore[attr-defined]
+        for c in COLLECTIONS
+    }
+
+
+def test_built_store_is_read_through_the_engine_with_the_public_clients_answers(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """A built store is queried through Chroma's Rust engine (no chromadb import); same hits as the client."""
+    from usd_text2mat.vectordb import _EngineClient, open_db
+
+    enc = default_encoder()
+    open_db(enc).connected()  # built (or found) in the user cache
+    monkeypatch.setenv("USD_TEXT2MAT_EMBED_CACHE", "0")
+    fast = open_db(enc)
+    assert isinstance(fast.connected().client, _EngineClient)
+    monkeypatch.setenv("USD_TEXT2MAT_CHROMA_ENGINE", "0")
+    slow = open_db(enc)
+    assert not isinstance(slow.connected().client, _EngineClient)
+    a, b = _all_hits(fast.connected(), enc), _all_hits(slow.connected(), enc)
+    assert a == b
+    assert a["materials"][0][0][0] == "brass" and a["colors"][3][0][0] == "dark red"
+
+
+def test_cold_new_prompt_does_not_import_chromadb() -> None:
+    """The CLI's cold path for a new prompt: encoder + engine only (chromadb's Python API costs ~1 s)."""
+    default_encoder().encode(["probe"])
+    main(["predict", "dull plastic"])  # the store exists
+    code = (
+        "import sys; from usd_text2mat.cli import main; "
+        + f"rc = main(['predict', 'dull plastic {time.time_ns()}']); "
+        + "print(rc, 'chromadb' in sys.modules, 'chromadb_rust_bindings' in sys.modules)"
+    )
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=dict(os.environ))
+    assert r.returncode == 0, r.stderr[-2000:]
+    assert r.stdout.splitlines()[-1] == "0 False True", r.stdout[-500:]

@@ -203,13 +203,12 @@ def _layer(w: dict[str, Any], key: str, d_in: int, d_out: int, where: Path) -> t
     return np.ascontiguousarray(W.T), b
 
 
-def _prefetch_if_new(encoder: TextEncoder, texts: list[str]) -> None:
-    """New text means the model loads; import chromadb meanwhile (its queries will miss the cache too)."""
+def _prefetch_if_new(encoder: TextEncoder, db: KnowledgeDB, texts: list[str]) -> None:
+    """New text means the model loads; connect to Chroma meanwhile (its queries will miss the cache too)."""
     missing = getattr(encoder, "missing", None)
-    if missing is not None and missing(texts):
-        from .vectordb import prefetch_chroma
-
-        prefetch_chroma()
+    prefetch = getattr(db, "prefetch", None)
+    if missing is not None and prefetch is not None and missing(texts):
+        prefetch()
 
 
 def _weights(hits: Sequence[Hit]) -> list[float]:
@@ -261,7 +260,7 @@ class LearnedPredictor(KnowledgePredictor):
         parsed = [parse_prompt(p, self.finish_lookup) for p in clean]
         words = sorted({m for _, mods, _, _ in parsed for m in mods})
         texts = clean + [noun for noun, _, _, _ in parsed] + words
-        _prefetch_if_new(self.encoder, texts)
+        _prefetch_if_new(self.encoder, self.db, texts)
         z = self.encoder.encode(texts)
         n = len(clean)
         z_prompt, z_noun = z[:n], z[n : 2 * n]

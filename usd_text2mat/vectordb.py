@@ -20,6 +20,7 @@ import json
 import logging
 import os
 import shutil
+import threading
 import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -124,15 +125,28 @@ class CachedKnowledgeDB(KnowledgeDB):
         self.prefix = ""
         self._mem: dict[str, list[Hit]] = {}
         self._disk = SqliteCache(cache_file, "q", "key", "hits", "query cache") if cache_file else None
+        self._lock = threading.Lock()
 
     @property
     def client(self) -> Any:  # type: ignore[override]
         return self.connected().client
 
     def connected(self) -> KnowledgeDB:
-        if self._db is None:
-            self._db = self._connect()
-        return self._db
+        with self._lock:
+            if self._db is None:
+                self._db = self._connect()
+            return self._db
+
+    def prefetch(self) -> None:
+        """Connect in a background thread (a cold CLI loads the text encoder meanwhile)."""
+        if self._db is None and not self._lock.locked():
+            threading.Thread(target=self._connect_quietly, name="connect-chroma", daemon=True).start()
+
+    def _connect_quietly(self) -> None:
+        try:
+            self.connected()
+        except Exception:  # noqa: BLE001 - the foreground query connects again and reports the error
+            pass
 
     def query(self, collection: str, embeddings: Array, k: int = 5) -> list[list[Hit]]:
         if collection not in COLLECTIONS:
@@ -157,21 +171,6 @@ class CachedKnowledgeDB(KnowledgeDB):
                     [(key, json.dumps([[h.document, h.similarity, h.metadata] for h in hs])) for key, hs in new.items()]
                 )
         return [self._mem[key] for key in keys]
-
-
-_PREFETCHED = False
-
-
-def prefetch_chroma() -> None:
-    """Start importing chromadb in a background thread (it takes about a second; the encoder loads meanwhile)."""
-    import sys
-    import threading
-
-    global _PREFETCHED
-    if _PREFETCHED or "chromadb" in sys.modules:
-        return
-    _PREFETCHED = True
-    threading.Thread(target=_chroma, name="import-chromadb", daemon=True).start()
 
 
 def _fill(
@@ -222,6 +221,68 @@ def _chroma() -> Any:
     return chromadb
 
 
+def _settings() -> Any:
+    from chromadb.config import Settings
+
+    return Settings(anonymized_telemetry=False, allow_reset=True)
+
+
+def _probe(db: KnowledgeDB) -> None:
+    """One query, so an unreadable store fails here (where it can be rebuilt) rather than mid-prediction."""
+    probe = np.zeros((1, db.encoder.dim), np.float32)
+    probe[0, 0] = 1.0
+    db.query("materials", probe, k=1)
+
+
+class _EngineCollection:
+    """One collection of the embedded store, queried through Chroma's Rust engine (see :class:`_EngineClient`)."""
+
+    def __init__(self, bindings: Any, name: str) -> None:
+        self._b = bindings
+        self._id = str(bindings.get_collection(name, _TENANT, _DATABASE).id)
+
+    def query(self, query_embeddings: Array, n_results: int, include: list[str]) -> dict[str, Any]:
+        r = self._b.query(self._id, None, list(query_embeddings), n_results, None, None, include, _TENANT, _DATABASE)
+        return {"documents": r.documents, "distances": r.distances, "metadatas": r.metadatas}
+
+
+class _EngineClient:
+    """Read-only access to a built embedded store through ``chromadb_rust_bindings`` - the engine that
+    ``chromadb.PersistentClient`` itself drives, on the same files - without importing chromadb's Python
+    API (about 1 s; the engine imports in about 20 ms). Used only to query a store that is already built;
+    building, repairing and the server path go through the public client."""
+
+    def __init__(self, root: Path) -> None:
+        import chromadb_rust_bindings as rb
+
+        sqlite = rb.SqliteDBConfig(
+            hash_type=rb.MigrationHash.MD5, migration_mode=rb.MigrationMode.Validate, url=str(root / "chroma.sqlite3")
+        )
+        self.path = root
+        self._b = rb.Bindings(allow_reset=False, sqlite_db_config=sqlite, persist_path=str(root), hnsw_cache_size=64)
+
+    def get_collection(self, name: str) -> _EngineCollection:
+        return _EngineCollection(self._b, name)
+
+
+_TENANT, _DATABASE = "default_tenant", "default_database"
+
+
+def _open_engine(root: Path, encoder: TextEncoder) -> KnowledgeDB | None:
+    """The built store at ``root`` through the engine, or None (then the public client takes over).
+
+    ``USD_TEXT2MAT_CHROMA_ENGINE=0`` always uses the public client."""
+    if os.environ.get("USD_TEXT2MAT_CHROMA_ENGINE", "1") == "0":
+        return None
+    try:
+        db = KnowledgeDB(_EngineClient(root), "", encoder)
+        _probe(db)
+        return db
+    except Exception as e:  # noqa: BLE001 - another chromadb version, a damaged store: the slow path decides
+        log.debug("Chroma engine read path unavailable for %s: %s", root, e)
+        return None
+
+
 def open_db(encoder: TextEncoder, chroma_url: str | None = None, progress: bool | None = None) -> KnowledgeDB:
     """The knowledge collections for ``encoder``: connects (building on first use) at the first uncached query.
 
@@ -250,11 +311,9 @@ def open_db(encoder: TextEncoder, chroma_url: str | None = None, progress: bool 
 
 
 def _connect(encoder: TextEncoder, chroma_url: str | None, progress: bool, tag: str) -> KnowledgeDB:
-    chromadb = _chroma()
-    from chromadb.config import Settings
-
-    settings = Settings(anonymized_telemetry=False, allow_reset=True)
     if chroma_url:
+        chromadb = _chroma()
+        settings = _settings()
         u = urlparse(chroma_url)
         try:
             client = chromadb.HttpClient(
@@ -276,6 +335,12 @@ def _connect(encoder: TextEncoder, chroma_url: str | None, progress: bool, tag: 
     root = cache_dir() / f"chroma-{tag}"
     manifest = root / "usd_text2mat.json"
     with locked(f"chroma-{tag}"):
+        if manifest.is_file():
+            fast = _open_engine(root, encoder)
+            if fast is not None:
+                return fast
+        chromadb = _chroma()
+        settings = _settings()
         for attempt in (1, 2):
             try:
                 if not manifest.is_file():
@@ -287,7 +352,7 @@ def _connect(encoder: TextEncoder, chroma_url: str | None, progress: bool, tag: 
                 else:
                     client = chromadb.PersistentClient(path=str(root), settings=settings)
                 db = KnowledgeDB(client, "", encoder)
-                db.query("materials", encoder.encode(["probe"]), k=1)
+                _probe(db)
                 return db
             except Text2MatError:
                 raise
@@ -305,9 +370,7 @@ def memory_db(encoder: TextEncoder, entries: Sequence[knowledge.MaterialEntry]) 
     Metadata ``entry`` then indexes ``entries``, not :func:`knowledge.index_entries`.
     """
     chromadb = _chroma()
-    from chromadb.config import Settings
-
-    client = chromadb.EphemeralClient(settings=Settings(anonymized_telemetry=False, allow_reset=True))
+    client = chromadb.EphemeralClient(settings=_settings())
     prefix = "mem-" + hashlib.sha256("|".join(e.name for e in entries).encode()).hexdigest()[:10] + "-"
     _fill(client, prefix, encoder, False, entries)
     return KnowledgeDB(client, prefix, encoder)
