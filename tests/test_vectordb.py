@@ -124,6 +124,8 @@ def test_built_store_is_read_through_the_engine_with_the_public_clients_answers(
     assert not isinstance(slow.connected().client, _EngineClient)
     a, b = _all_hits(fast.connected(), enc), _all_hits(slow.connected(), enc)
     assert a == b
+    for _ in range(3):  # indexes stay loadable across rounds (a too-small engine cache failed on round two)
+        assert _all_hits(fast.connected(), enc) == a
     assert a["materials"][0][0][0] == "brass" and a["colors"][3][0][0] == "dark red"
 
 
@@ -139,3 +141,25 @@ def test_cold_new_prompt_does_not_import_chromadb() -> None:
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=dict(os.environ))
     assert r.returncode == 0, r.stderr[-2000:]
     assert r.stdout.splitlines()[-1] == "0 False True", r.stdout[-500:]
+
+
+def test_engine_failure_mid_session_falls_back_to_the_public_client(monkeypatch: pytest.MonkeyPatch) -> None:
+    import numpy as np
+
+    from usd_text2mat import vectordb
+
+    enc = default_encoder()
+    db = vectordb.open_db(enc)
+    assert isinstance(db.connected().client, vectordb._EngineClient)
+
+    def broken(*args: object, **kwargs: object) -> None:
+        raise vectordb.EngineError("Internal error: Nothing found on disk")
+
+    monkeypatch.setattr(vectordb._EngineCollection, "query", broken)
+    z = np.random.default_rng(time.time_ns()).standard_normal((1, enc.dim)).astype(np.float32)  # misses every cache
+    z /= np.linalg.norm(z)
+    with pytest.warns(UserWarning, match="using the chromadb client"):
+        hits = db.query("ior", z, k=3)[0]
+    assert not isinstance(db.connected().client, vectordb._EngineClient)
+    monkeypatch.setenv("USD_TEXT2MAT_CHROMA_ENGINE", "0")
+    assert hits == vectordb.open_db(enc).connected().query("ior", z, k=3)[0]

@@ -22,7 +22,7 @@ import os
 import shutil
 import threading
 import warnings
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -118,7 +118,8 @@ class CachedKnowledgeDB(KnowledgeDB):
     embedding always goes to Chroma.
     """
 
-    def __init__(self, connect: Any, encoder: TextEncoder, cache_file: Path | None) -> None:
+    def __init__(self, connect: Callable[[bool], KnowledgeDB], encoder: TextEncoder, cache_file: Path | None) -> None:
+        """``connect(engine)`` opens the database; ``engine=False`` must not use the Rust engine read path."""
         self._connect = connect
         self._db: KnowledgeDB | None = None
         self.encoder = encoder
@@ -134,7 +135,7 @@ class CachedKnowledgeDB(KnowledgeDB):
     def connected(self) -> KnowledgeDB:
         with self._lock:
             if self._db is None:
-                self._db = self._connect()
+                self._db = self._connect(True)
             return self._db
 
     def prefetch(self) -> None:
@@ -163,7 +164,14 @@ class CachedKnowledgeDB(KnowledgeDB):
             for i in todo:
                 first.setdefault(keys[i], i)
             rows = list(first.values())
-            got = self.connected().query(collection, emb[rows], k)
+            db = self.connected()
+            try:
+                got = db.query(collection, emb[rows], k)
+            except EngineError as e:  # the engine read path failed mid-way: the public client answers
+                warnings.warn(f"Chroma engine query failed ({e}); using the chromadb client", stacklevel=2)
+                with self._lock:
+                    self._db = db = self._connect(False)
+                got = db.query(collection, emb[rows], k)
             new = {keys[i]: hits for i, hits in zip(rows, got, strict=True)}
             self._mem.update(new)
             if self._disk is not None:
@@ -234,6 +242,10 @@ def _probe(db: KnowledgeDB) -> None:
     db.query("materials", probe, k=1)
 
 
+class EngineError(Exception):
+    """A query through the Rust engine read path failed (the caller falls back to the chromadb client)."""
+
+
 class _EngineCollection:
     """One collection of the embedded store, queried through Chroma's Rust engine (see :class:`_EngineClient`)."""
 
@@ -242,7 +254,12 @@ class _EngineCollection:
         self._id = str(bindings.get_collection(name, _TENANT, _DATABASE).id)
 
     def query(self, query_embeddings: Array, n_results: int, include: list[str]) -> dict[str, Any]:
-        r = self._b.query(self._id, None, list(query_embeddings), n_results, None, None, include, _TENANT, _DATABASE)
+        try:
+            r = self._b.query(
+                self._id, None, list(query_embeddings), n_results, None, None, include, _TENANT, _DATABASE
+            )
+        except Exception as e:  # noqa: BLE001 - the engine raises its own error types
+            raise EngineError(f"{type(e).__name__}: {e}") from e
         return {"documents": r.documents, "distances": r.distances, "metadatas": r.metadatas}
 
 
@@ -259,7 +276,15 @@ class _EngineClient:
             hash_type=rb.MigrationHash.MD5, migration_mode=rb.MigrationMode.Validate, url=str(root / "chroma.sqlite3")
         )
         self.path = root
-        self._b = rb.Bindings(allow_reset=False, sqlite_db_config=sqlite, persist_path=str(root), hnsw_cache_size=64)
+        # chromadb sizes this cache as RLIMIT_NOFILE // 5; below ~150 this engine version fails to reload an
+        # evicted index ("Nothing found on disk"), so never go under 1000 (we hold four small indexes).
+        try:
+            import resource
+
+            size = max(1000, resource.getrlimit(resource.RLIMIT_NOFILE)[0] // 5)
+        except (ImportError, ValueError, OSError):
+            size = 1000
+        self._b = rb.Bindings(allow_reset=False, sqlite_db_config=sqlite, persist_path=str(root), hnsw_cache_size=size)
 
     def get_collection(self, name: str) -> _EngineCollection:
         return _EngineCollection(self._b, name)
@@ -304,13 +329,15 @@ def open_db(encoder: TextEncoder, chroma_url: str | None = None, progress: bool 
         u = urlparse(chroma_url)
         if u.scheme not in {"http", "https"} or not u.hostname:
             raise InputError(f"--chroma-url: expected http://HOST:PORT, got {chroma_url!r}")
-        return CachedKnowledgeDB(lambda: _connect(encoder, chroma_url, progress, tag), encoder, None)
+        return CachedKnowledgeDB(lambda engine: _connect(encoder, chroma_url, progress, tag), encoder, None)
     return CachedKnowledgeDB(
-        lambda: _connect(encoder, None, progress, tag), encoder, cache_dir() / f"queries-{tag}.sqlite"
+        lambda engine: _connect(encoder, None, progress, tag, engine), encoder, cache_dir() / f"queries-{tag}.sqlite"
     )
 
 
-def _connect(encoder: TextEncoder, chroma_url: str | None, progress: bool, tag: str) -> KnowledgeDB:
+def _connect(
+    encoder: TextEncoder, chroma_url: str | None, progress: bool, tag: str, engine: bool = True
+) -> KnowledgeDB:
     if chroma_url:
         chromadb = _chroma()
         settings = _settings()
@@ -335,7 +362,7 @@ def _connect(encoder: TextEncoder, chroma_url: str | None, progress: bool, tag: 
     root = cache_dir() / f"chroma-{tag}"
     manifest = root / "usd_text2mat.json"
     with locked(f"chroma-{tag}"):
-        if manifest.is_file():
+        if engine and manifest.is_file():
             fast = _open_engine(root, encoder)
             if fast is not None:
                 return fast
