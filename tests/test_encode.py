@@ -10,10 +10,10 @@ from usd_text2mat.encode import CachedEncoder, MiniLMEncoder, OnnxMiniLMEncoder,
 from usd_text2mat.errors import EncoderError
 
 PROMPTS = ["polished brass", "dull plastic", "a worn oak table with brushed steel legs", "é€漢字 🙂", "x"]
-_BACKENDS: dict[str, MiniLMEncoder] = {}
+_BACKENDS: dict[str, MiniLMEncoder | OnnxMiniLMEncoder] = {}
 
 
-def backend(name: str) -> MiniLMEncoder:
+def backend(name: str) -> MiniLMEncoder | OnnxMiniLMEncoder:
     if name not in _BACKENDS:
         _BACKENDS[name] = OnnxMiniLMEncoder() if name == "onnx" else MiniLMEncoder()
     return _BACKENDS[name]
@@ -80,3 +80,23 @@ def test_embedding_cache_persists_and_survives_corruption(tmp_path: Path, monkey
 def test_missing_model_is_a_clear_error(tmp_path) -> None:  # type: ignore[no-untyped-def]
     with pytest.raises(EncoderError, match="lacks model.safetensors"):
         MiniLMEncoder(tmp_path)
+
+
+def test_cached_graph_is_rebuilt_when_damaged_and_old_versions_removed(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    from usd_text2mat.encode import GRAPH_VERSION
+
+    monkeypatch.setenv("USD_TEXT2MAT_CACHE", str(tmp_path))
+    ref = backend("numpy").encode(PROMPTS)
+    safe = "".join(c if c.isalnum() else "-" for c in backend("numpy").name)
+    stale = [tmp_path / f"{safe}.onnx", tmp_path / f"{safe}-g{GRAPH_VERSION - 1}.onnx"]
+    for f in stale:
+        f.write_bytes(b"an older graph")
+    OnnxMiniLMEncoder()
+    graph = tmp_path / f"{safe}-g{GRAPH_VERSION}.onnx"
+    assert graph.is_file() and not any(f.exists() for f in stale)
+    graph.write_bytes(b"not an onnx model")
+    z = OnnxMiniLMEncoder().encode(PROMPTS)
+    assert (z * ref).sum(1).min() >= 0.99999
+    assert graph.stat().st_size > 10_000_000

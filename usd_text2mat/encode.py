@@ -88,31 +88,70 @@ def minilm_identity(path: Path | None = None) -> str:
     return f"minilm-l6-v2:{h.hexdigest()[:12]}"
 
 
-class MiniLMEncoder:
-    """all-MiniLM-L6-v2 sentence embeddings (mean pooling + L2 normalisation), NumPy forward pass."""
+class _MiniLM:
+    """What both MiniLM runtimes share: config, tokenizer, identity, and batching by length."""
 
     dim = 384
 
     def __init__(self, path: Path | None = None, max_length: int = 256) -> None:
         path = path or model_dir()
-        weights = path / "model.safetensors"
-        if not weights.is_file() or not (path / "tokenizer.json").is_file():
+        if not (path / "model.safetensors").is_file() or not (path / "tokenizer.json").is_file():
             raise EncoderError(f"MiniLM model folder {path} lacks model.safetensors or tokenizer.json")
-        from safetensors.numpy import load_file
         from tokenizers import Tokenizer
 
         cfg = json.loads((path / "config.json").read_text())
+        self._path = path
         self._heads = int(cfg["num_attention_heads"])
         self._layers = int(cfg["num_hidden_layers"])
         self._eps = float(cfg["layer_norm_eps"])
-        self._w = load_file(str(weights))
         self._tok = Tokenizer.from_file(str(path / "tokenizer.json"))
         self._tok.enable_truncation(max_length)
         self._tok.no_padding()
         self.name = minilm_identity(path)
         self._lock = threading.Lock()
+
+    def _weights(self) -> dict[str, Any]:
+        from safetensors.numpy import load_file
+
+        return dict(load_file(str(self._path / "model.safetensors")))
+
+    def _forward(self, ids: npt.NDArray[np.int64], mask: npt.NDArray[np.float32]) -> Array:
+        raise NotImplementedError
+
+    def encode(self, texts: Sequence[str], batch_size: int = 64) -> Array:
+        """Embed ``texts``; shape ``(len(texts), 384)``, rows of unit length."""
+        if not len(texts):
+            return np.zeros((0, self.dim), np.float32)
+        out = np.zeros((len(texts), self.dim), np.float32)
+        with self._lock:
+            encs = self._tok.encode_batch([str(t) for t in texts])
+        # Batch prompts of similar length together so padding costs little.
+        order = sorted(range(len(texts)), key=lambda i: len(encs[i].ids))
+        for s in range(0, len(order), batch_size):
+            idx = order[s : s + batch_size]
+            n = max(len(encs[i].ids) for i in idx)
+            ids = np.zeros((len(idx), n), np.int64)
+            mask = np.zeros((len(idx), n), np.float32)
+            for r, i in enumerate(idx):
+                e = encs[i].ids
+                ids[r, : len(e)] = e
+                mask[r, : len(e)] = 1.0
+            out[idx] = self._forward(ids, mask)
+        return out
+
+
+class MiniLMEncoder(_MiniLM):
+    """all-MiniLM-L6-v2 sentence embeddings (mean pooling + L2 normalisation), NumPy forward pass."""
+
+    def __init__(self, path: Path | None = None, max_length: int = 256) -> None:
+        super().__init__(path, max_length)
+        self._w = self._weights()
         # Pre-transpose the dense weights once (x @ W.T is the hot path).
-        self._wt = {k: np.ascontiguousarray(v.T) for k, v in self._w.items() if k.endswith(".weight") and v.ndim == 2}
+        self._wt = {
+            k: np.ascontiguousarray(v.T)
+            for k, v in self._w.items()
+            if k.startswith("encoder.") and k.endswith(".weight") and v.ndim == 2
+        }
 
     def _forward(self, ids: npt.NDArray[np.int64], mask: npt.NDArray[np.float32]) -> Array:
         w, wt = self._w, self._wt
@@ -156,49 +195,45 @@ class MiniLMEncoder:
         norm = np.linalg.norm(pooled, axis=1, keepdims=True)
         return (pooled / np.maximum(norm, 1e-12)).astype(np.float32)
 
-    def encode(self, texts: Sequence[str], batch_size: int = 64) -> Array:
-        """Embed ``texts``; shape ``(len(texts), 384)``, rows of unit length."""
-        if not len(texts):
-            return np.zeros((0, self.dim), np.float32)
-        out = np.zeros((len(texts), self.dim), np.float32)
-        with self._lock:
-            encs = self._tok.encode_batch([str(t) for t in texts])
-        # Batch prompts of similar length together so padding costs little.
-        order = sorted(range(len(texts)), key=lambda i: len(encs[i].ids))
-        for s in range(0, len(order), batch_size):
-            idx = order[s : s + batch_size]
-            n = max(len(encs[i].ids) for i in idx)
-            ids = np.zeros((len(idx), n), np.int64)
-            mask = np.zeros((len(idx), n), np.float32)
-            for r, i in enumerate(idx):
-                e = encs[i].ids
-                ids[r, : len(e)] = e
-                mask[r, : len(e)] = 1.0
-            out[idx] = self._forward(ids, mask)
-        return out
+
+#: Bump when the graph :func:`_onnx_graph` writes changes (it names the cached file).
+GRAPH_VERSION = 2
 
 
 def _onnx_graph(w: dict[str, Any], heads: int, layers: int, eps: float) -> bytes:
-    """The MiniLM forward pass (same maths as :meth:`MiniLMEncoder._forward`) as an ONNX model."""
+    """The MiniLM forward pass (same maths as :meth:`MiniLMEncoder._forward`) as an ONNX model.
+
+    Each layer is onnxruntime's fused BERT kernels (``com.microsoft`` ``Attention`` with packed Q/K/V,
+    ``SkipLayerNormalization``, ``BiasGelu``): 7 nodes instead of ~30, about 10% faster per short prompt.
+    """
     from onnx import TensorProto, helper, numpy_helper
 
     inits: list[Any] = []
     nodes: list[Any] = []
+    ms = "com.microsoft"
 
     def const(name: str, arr: Any) -> str:
         inits.append(numpy_helper.from_array(np.asarray(arr), name))
         return name
 
-    def node(op: str, ins: list[str], out: str, **attrs: Any) -> str:
-        nodes.append(helper.make_node(op, ins, [out], **attrs))
+    def node(op: str, ins: list[str], out: str, domain: str = "", **attrs: Any) -> str:
+        nodes.append(helper.make_node(op, ins, [out], name=out, domain=domain, **attrs))
         return out
 
-    def norm(t: str, key: str, out: str) -> str:
-        ins = [t, const(out + "_w", w[key + ".weight"]), const(out + "_b", w[key + ".bias"])]
-        return node("LayerNormalization", ins, out, axis=-1, epsilon=eps)
+    def dense(key: str) -> Array:
+        return np.ascontiguousarray(w[key + ".weight"].T)
+
+    def skip_norm(t: str, residual: str, key: str, out: str) -> str:
+        """LayerNorm(t + dense bias + residual) for a BERT output block ``key`` (``...dense`` + ``...LayerNorm``)."""
+        ins = [
+            t,
+            residual,
+            const(out + "_g", w[key + ".LayerNorm.weight"]),
+            const(out + "_b", w[key + ".LayerNorm.bias"]),
+        ]
+        return node("SkipLayerNormalization", [*ins, const(out + "_db", w[key + ".dense.bias"])], out, ms, epsilon=eps)
 
     hidden = w["embeddings.word_embeddings.weight"].shape[1]
-    hd = hidden // heads
     x = node("Gather", [const("wemb", w["embeddings.word_embeddings.weight"]), "input_ids"], "we")
     x = node(
         "Add",
@@ -206,39 +241,21 @@ def _onnx_graph(w: dict[str, Any], heads: int, layers: int, eps: float) -> bytes
         "e1",
     )
     x = node("Add", [x, const("temb", w["embeddings.token_type_embeddings.weight"][0])], "e2")
-    x = norm(x, "embeddings.LayerNorm", "e3")
-    split_shape = const("split_shape", np.array([0, 0, heads, hd], np.int64))
-    merge_shape = const("merge_shape", np.array([0, 0, hidden], np.int64))
-    scale = const("scale", np.array(1.0 / np.sqrt(hd), np.float32))
-    half, one, rt2 = (
-        const("half", np.float32(0.5)),
-        const("one", np.float32(1.0)),
-        const("rt2", np.float32(np.sqrt(2.0))),
-    )
+    ln = [const("eln_w", w["embeddings.LayerNorm.weight"]), const("eln_b", w["embeddings.LayerNorm.bias"])]
+    x = node("LayerNormalization", [x, *ln], "e3", axis=-1, epsilon=eps)
+    mask_index = node("Cast", ["mask"], "mask_i32", to=TensorProto.INT32)
     for i in range(layers):
         p = f"encoder.layer.{i}."
-
-        def lin(t: str, name: str, out: str, p: str = p) -> str:
-            wt = const(out + "_w", np.ascontiguousarray(w[p + name + ".weight"].T))
-            return node("Add", [node("MatMul", [t, wt], out + "_mm"), const(out + "_b", w[p + name + ".bias"])], out)
-
-        def heads_of(t: str, perm: list[int], out: str) -> str:
-            return node("Transpose", [node("Reshape", [t, split_shape], out + "_r")], out, perm=perm)
-
-        q = heads_of(lin(x, "attention.self.query", f"q{i}"), [0, 2, 1, 3], f"qh{i}")
-        k = heads_of(lin(x, "attention.self.key", f"k{i}"), [0, 2, 3, 1], f"kh{i}")
-        v = heads_of(lin(x, "attention.self.value", f"v{i}"), [0, 2, 1, 3], f"vh{i}")
-        att = node("Add", [node("Mul", [node("MatMul", [q, k], f"qk{i}"), scale], f"qks{i}"), "mask_bias"], f"att{i}")
-        att = node("Softmax", [att], f"sm{i}", axis=-1)
-        ctx = node("Transpose", [node("MatMul", [att, v], f"ctx{i}")], f"ctxt{i}", perm=[0, 2, 1, 3])
-        ctx = node("Reshape", [ctx, merge_shape], f"ctxm{i}")
-        a = node("Add", [lin(ctx, "attention.output.dense", f"ao{i}"), x], f"ar{i}")
-        x = norm(a, p + "attention.output.LayerNorm", f"aln{i}")
-        h = lin(x, "intermediate.dense", f"h{i}")
-        erf = node("Erf", [node("Div", [h, rt2], f"hd{i}")], f"erf{i}")
-        g = node("Mul", [node("Mul", [h, half], f"hh{i}"), node("Add", [erf, one], f"e1p{i}")], f"gelu{i}")
-        o = node("Add", [lin(g, "output.dense", f"o{i}"), x], f"or{i}")
-        x = norm(o, p + "output.LayerNorm", f"oln{i}")
+        qkv = [p + f"attention.self.{n}" for n in ("query", "key", "value")]
+        wqkv = const(f"wqkv{i}", np.concatenate([dense(k) for k in qkv], 1))
+        bqkv = const(f"bqkv{i}", np.concatenate([w[k + ".bias"] for k in qkv]))
+        att = node("Attention", [x, wqkv, bqkv, mask_index], f"att{i}", ms, num_heads=heads)
+        ao = node("MatMul", [att, const(f"wo{i}", dense(p + "attention.output.dense"))], f"ao{i}")
+        x = skip_norm(ao, x, p + "attention.output", f"sln1_{i}")
+        h = node("MatMul", [x, const(f"wi{i}", dense(p + "intermediate.dense"))], f"h{i}")
+        g = node("BiasGelu", [h, const(f"bi{i}", w[p + "intermediate.dense.bias"])], f"gelu{i}", ms)
+        o = node("MatMul", [g, const(f"wf{i}", dense(p + "output.dense"))], f"o{i}")
+        x = skip_norm(o, x, p + "output", f"sln2_{i}")
     m3 = node("Unsqueeze", ["mask", const("ax2", np.array([2], np.int64))], "m3")
     summed = node("ReduceSum", [node("Mul", [x, m3], "xm"), const("ax1", np.array([1], np.int64))], "sum", keepdims=0)
     count = node(
@@ -256,21 +273,22 @@ def _onnx_graph(w: dict[str, Any], heads: int, layers: int, eps: float) -> bytes
             helper.make_tensor_value_info("input_ids", TensorProto.INT64, ["B", "T"]),
             helper.make_tensor_value_info("position_ids", TensorProto.INT64, ["T"]),
             helper.make_tensor_value_info("mask", TensorProto.FLOAT, ["B", "T"]),
-            helper.make_tensor_value_info("mask_bias", TensorProto.FLOAT, ["B", 1, 1, "T"]),
         ],
         [helper.make_tensor_value_info("embedding", TensorProto.FLOAT, ["B", hidden])],
         inits,
     )
-    model = helper.make_model(graph, opset_imports=[helper.make_opsetid("", 17)], producer_name="usd_text2mat")
+    opsets = [helper.make_opsetid("", 17), helper.make_opsetid(ms, 1)]
+    model = helper.make_model(graph, opset_imports=opsets, producer_name="usd_text2mat")
     model.ir_version = 8
     return bytes(model.SerializeToString())
 
 
-class OnnxMiniLMEncoder(MiniLMEncoder):
+class OnnxMiniLMEncoder(_MiniLM):
     """The same MiniLM forward pass run by onnxruntime (faster than NumPy on small batches).
 
     The ONNX graph is built once from the packaged safetensors (no torch export needed) and cached in the
-    user cache directory, keyed by the encoder identity. Embeddings match :class:`MiniLMEncoder`.
+    user cache directory, keyed by the encoder identity and :data:`GRAPH_VERSION`; later loads read only the
+    graph. Embeddings match :class:`MiniLMEncoder`.
     """
 
     def __init__(self, path: Path | None = None, max_length: int = 256) -> None:
@@ -280,34 +298,32 @@ class OnnxMiniLMEncoder(MiniLMEncoder):
         from .cache import cache_dir, locked
 
         safe = "".join(c if c.isalnum() else "-" for c in self.name)
-        onnx_path = cache_dir() / f"{safe}.onnx"
-        with locked(onnx_path.name):
-            if not onnx_path.is_file():
-                data = _onnx_graph(self._w, self._heads, self._layers, self._eps)
-                tmp = onnx_path.with_suffix(".tmp")
-                tmp.write_bytes(data)
-                tmp.replace(onnx_path)
+        onnx_path = cache_dir() / f"{safe}-g{GRAPH_VERSION}.onnx"
+
+        def build() -> None:
+            data = _onnx_graph(self._weights(), self._heads, self._layers, self._eps)
+            tmp = onnx_path.with_suffix(f".{os.getpid()}.tmp")
+            tmp.write_bytes(data)
+            tmp.replace(onnx_path)
+            for old in (*cache_dir().glob(f"{safe}.onnx"), *cache_dir().glob(f"{safe}-g*.onnx")):
+                if old != onnx_path:  # graphs of earlier versions (90 MB each)
+                    old.unlink(missing_ok=True)
+
         opts = ort.SessionOptions()
         opts.intra_op_num_threads = max(1, min(os.cpu_count() or 1, 4))
         opts.log_severity_level = 3
-        try:
-            self._sess = ort.InferenceSession(str(onnx_path), opts, providers=["CPUExecutionProvider"])
-        except Exception:  # noqa: BLE001 - a damaged cached graph: rebuild it once
-            onnx_path.unlink(missing_ok=True)
-            data = _onnx_graph(self._w, self._heads, self._layers, self._eps)
-            onnx_path.write_bytes(data)
-            self._sess = ort.InferenceSession(str(onnx_path), opts, providers=["CPUExecutionProvider"])
-        self._w = {}  # weights live in the session now
-        self._wt = {}
+        with locked(onnx_path.name):
+            if not onnx_path.is_file():
+                build()
+            try:
+                self._sess = ort.InferenceSession(str(onnx_path), opts, providers=["CPUExecutionProvider"])
+            except Exception:  # noqa: BLE001 - a damaged cached graph: rebuild it once
+                build()
+                self._sess = ort.InferenceSession(str(onnx_path), opts, providers=["CPUExecutionProvider"])
 
     def _forward(self, ids: npt.NDArray[np.int64], mask: npt.NDArray[np.float32]) -> Array:
-        n = ids.shape[1]
-        bias = ((1.0 - mask) * np.float32(-1e9))[:, None, None, :].astype(np.float32)
-        out = self._sess.run(
-            ["embedding"],
-            {"input_ids": ids, "position_ids": np.arange(n, dtype=np.int64), "mask": mask, "mask_bias": bias},
-        )[0]
-        return np.asarray(out, np.float32)
+        feed = {"input_ids": ids, "position_ids": np.arange(ids.shape[1], dtype=np.int64), "mask": mask}
+        return np.asarray(self._sess.run(["embedding"], feed)[0], np.float32)
 
 
 class CachedEncoder:
