@@ -163,3 +163,32 @@ def test_engine_failure_mid_session_falls_back_to_the_public_client(monkeypatch:
     assert not isinstance(db.connected().client, vectordb._EngineClient)
     monkeypatch.setenv("USD_TEXT2MAT_CHROMA_ENGINE", "0")
     assert hits == vectordb.open_db(enc).connected().query("ior", z, k=3)[0]
+
+
+def test_known_nouns_are_answered_without_a_live_query(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """The store's own vocabulary is pre-queried once (VOCAB_QUERIES), so both predictors answer a prompt
+    with a known material noun from the query cache; a new noun still goes to Chroma."""
+    from usd_text2mat import vectordb
+    from usd_text2mat.learned import LearnedPredictor
+    from usd_text2mat.predict import RetrievalPredictor
+
+    src = cache_dir()
+    monkeypatch.setenv("USD_TEXT2MAT_CACHE", str(tmp_path))
+    for f in src.glob("embeddings-*.sqlite"):
+        shutil.copy(f, tmp_path / f.name)
+    enc = default_encoder()
+    db = vectordb.open_db(enc)
+    db.connected()  # builds the store in tmp_path, then pre-queries its vocabulary
+    live: list[str] = []
+    real = vectordb.KnowledgeDB.query
+
+    def counting(self: vectordb.KnowledgeDB, collection: str, embeddings: object, k: int = 5) -> object:
+        live.append(collection)
+        return real(self, collection, embeddings, k)  # type: ignore[arg-type]
+
+    monkeypatch.setattr(vectordb.KnowledgeDB, "query", counting)
+    for pred in (RetrievalPredictor(db=db), LearnedPredictor(db=db)):
+        pred.predict(["scratched teal brass", "glossy walnut", "frosted glass"])
+    assert live == []
+    LearnedPredictor(db=db).predict([f"polished zorbanite{time.time_ns()}"])
+    assert sorted(set(live)) == ["ior", "materials", "transparency"]

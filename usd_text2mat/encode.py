@@ -123,8 +123,12 @@ class _MiniLM:
         if not len(texts):
             return np.zeros((0, self.dim), np.float32)
         out = np.zeros((len(texts), self.dim), np.float32)
-        with self._lock:
-            encs = self._tok.encode_batch([str(t) for t in texts])
+        with self._lock:  # (one text: encode() skips encode_batch's thread hand-off, ~0.07 ms)
+            encs = (
+                [self._tok.encode(str(texts[0]))]
+                if len(texts) == 1
+                else self._tok.encode_batch([str(t) for t in texts])
+            )
         # Batch prompts of similar length together so padding costs little.
         order = sorted(range(len(texts)), key=lambda i: len(encs[i].ids))
         for s in range(0, len(order), batch_size):

@@ -109,6 +109,17 @@ class KnowledgeDB:
         return out
 
 
+#: The (collection, k) lookups the predictors make per noun (retrieval: materials k=3; learned: k=4 in
+#: three collections), answered ahead for the knowledge base's own vocabulary; tests/test_vectordb.py checks
+#: that a prompt with a known noun then makes no live query.
+VOCAB_QUERIES = (("materials", 3), ("materials", 4), ("transparency", 4), ("ior", 4))
+_VOCAB_MARK = "vocabulary-prequeried"
+
+
+def _dump(hits: Sequence[Hit]) -> str:
+    return json.dumps([[h.document, h.similarity, h.metadata] for h in hits])
+
+
 class CachedKnowledgeDB(KnowledgeDB):
     """A :class:`KnowledgeDB` that connects to Chroma on the first query it cannot answer from its cache.
 
@@ -136,7 +147,31 @@ class CachedKnowledgeDB(KnowledgeDB):
         with self._lock:
             if self._db is None:
                 self._db = self._connect(True)
+                self._prequery_vocabulary(self._db)
             return self._db
+
+    def _prequery_vocabulary(self, db: KnowledgeDB) -> None:
+        """Once per store: Chroma's answers for every material name and alias, in a few batched queries.
+
+        A prompt whose noun the knowledge base knows then needs no live query (one costs about 1 ms, a
+        batched row about 0.2 ms). Only for the embedded store, whose contents are fixed by its tag."""
+        if self._disk is None or self._disk.get_many([_VOCAB_MARK]):
+            return
+        texts = list(dict.fromkeys(_documents()["materials"][0]))
+        emb = np.asarray(self.encoder.encode(texts), np.float32)
+        try:
+            for collection, k in VOCAB_QUERIES:
+                got = db.query(collection, emb, k)
+                items = [(self._key(collection, k, row), _dump(hs)) for row, hs in zip(emb, got, strict=True)]
+                self._disk.put_many(items)
+        except EngineError as e:  # an optimisation only: the first real query falls back to the client
+            log.debug("vocabulary pre-query skipped: %s", e)
+            return
+        self._disk.put_many([(_VOCAB_MARK, "1")])
+
+    @staticmethod
+    def _key(collection: str, k: int, row: Array) -> str:
+        return hashlib.sha1(f"{collection}|{k}|".encode() + row.tobytes()).hexdigest()
 
     def prefetch(self) -> None:
         """Connect in a background thread (a cold CLI loads the text encoder meanwhile)."""
@@ -153,7 +188,7 @@ class CachedKnowledgeDB(KnowledgeDB):
         if collection not in COLLECTIONS:
             raise InputError(f"unknown knowledge collection {collection!r}; expected one of {list(COLLECTIONS)}")
         emb = np.asarray(embeddings, np.float32)
-        keys = [hashlib.sha1(f"{collection}|{k}|".encode() + row.tobytes()).hexdigest() for row in emb]
+        keys = [self._key(collection, k, row) for row in emb]
         missing = [key for key in dict.fromkeys(keys) if key not in self._mem]
         if missing and self._disk is not None:
             for key, text in self._disk.get_many(missing).items():
@@ -175,9 +210,7 @@ class CachedKnowledgeDB(KnowledgeDB):
             new = {keys[i]: hits for i, hits in zip(rows, got, strict=True)}
             self._mem.update(new)
             if self._disk is not None:
-                self._disk.put_many(
-                    [(key, json.dumps([[h.document, h.similarity, h.metadata] for h in hs])) for key, hs in new.items()]
-                )
+                self._disk.put_many([(key, _dump(hs)) for key, hs in new.items()])
         return [self._mem[key] for key in keys]
 
 
