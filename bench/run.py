@@ -67,30 +67,92 @@ def cold_start(repeat: int) -> list[Row]:
     ]
 
 
+def fresh_prompts(encoder: object, n: int, seed: int) -> list[str]:
+    """``n`` realistic prompts (finish adjective + colour + known material noun) the encoder has never
+    embedded: each misses the persisted embedding cache, so the model runs for every one of them."""
+    import random
+
+    from usd_text2mat import knowledge
+    from usd_text2mat.finishes import FINISHES
+
+    rng = random.Random(seed)
+    adjs = [f.word for f in FINISHES]
+    cols = [c for c in knowledge.colors() if " " not in c]
+    nouns = [e.name for e in knowledge.index_entries()]
+    out: dict[str, None] = {}
+    while len(out) < n:
+        p = f"{rng.choice(adjs)} {rng.choice(cols)} {rng.choice(nouns)}"
+        if p not in out and encoder.missing([p]):  # type: ignore[attr-defined]
+            out[p] = None
+    return list(out)
+
+
+def made_up_nouns(n: int, seed: int) -> list[str]:
+    """Prompts whose noun no cache or table knows (live Chroma queries for each)."""
+    import random
+    import string
+
+    rng = random.Random(seed)
+    return [f"polished {''.join(rng.choice(string.ascii_lowercase) for _ in range(7))}ite" for _ in range(n)]
+
+
+def gemm_peak() -> float:
+    """This machine's fp32 matrix-multiply rate (numpy/OpenBLAS, 2048^3), in FLOP/s."""
+    import numpy as np
+
+    a = np.random.default_rng(0).random((2048, 2048), dtype=np.float32)
+    a @ a
+    ts = timed(lambda: a @ a, 5)
+    return 2 * 2048**3 / statistics.median(ts)
+
+
 def prompt_latency(repeat: int) -> list[Row]:
     from usd_text2mat.predict import get_predictor
 
     rows: list[Row] = []
     paper = 0.005
+    seed = time.time_ns()
     for name in ("learned", "retrieval"):
         pred = get_predictor(name)
         pred.predict(["warm up"])
-        stamp = time.time_ns()
-        fresh = [f"worn oak {stamp} {i}" for i in range(repeat * 20)]
-        it = iter(fresh)
-        unc = timed(lambda p=pred, it=it: p.predict([next(it)]), repeat * 20)
+        enc = pred.encoder  # type: ignore[attr-defined]
+        fresh = iter(fresh_prompts(enc, repeat * 40, seed))
+        unc = timed(lambda p=pred, it=fresh: p.predict([next(it)]), repeat * 40)
+        odd = iter(made_up_nouns(repeat * 20, seed))
+        new_noun = timed(lambda p=pred, it=odd: p.predict([next(it)]), repeat * 20)
         pred.predict(["polished brass"])
         cached = timed(lambda p=pred: p.predict(["polished brass"]), repeat * 20)
-        batch = [f"shiny {stamp} material {i}" for i in range(2000)]
+        batch = fresh_prompts(enc, 2000, seed + 1)
         t = timed(lambda p=pred, b=batch: p.predict(b), 1)[0]
         per = [t / len(batch)]
         seen = timed(lambda p=pred, b=batch: p.predict(b), 1)[0] / len(batch)
         rows += [
-            (f"{name}: one new prompt (API)", unc, "s", paper, "<= 5 ms"),
+            (f"{name}: one new prompt, known words (API)", unc, "s", paper, "<= 5 ms"),
+            (f"{name}: one new prompt, made-up noun (API)", new_noun, "s", paper, "<= 5 ms"),
             (f"{name}: one cached prompt (API)", cached, "s", paper, "<= 0.5 ms"),
             (f"{name}: batch of 2,000 new prompts, per prompt", per, f"s ({1 / per[0]:,.0f}/s)", paper, ">= 2,000/s"),
             (f"{name}: same batch again (cached), per prompt", [seen], f"s ({1 / seen:,.0f}/s)", paper, ">= 2,000/s"),
         ]
+    # The floor under every uncached row: the text encoder alone, and what this CPU's GEMM rate allows.
+    inner = get_predictor("learned").encoder.inner  # type: ignore[attr-defined]
+    batch = fresh_prompts(get_predictor("learned").encoder, 2000, seed + 2)  # type: ignore[attr-defined]
+    tokens = sum(len(e.ids) for e in inner._tok.encode_batch(batch)) / len(batch)
+    singles = iter(fresh_prompts(get_predictor("learned").encoder, repeat * 40, seed + 3))  # type: ignore[attr-defined]
+    one = timed(lambda it=singles: inner.encode([next(it)]), repeat * 40)
+    t = timed(lambda b=batch: inner.encode(b), 1)[0] / len(batch)
+    flops = 2 * 6 * (4 * 384 * 384 + 2 * 384 * 1536) * tokens  # MiniLM-L6 dense layers, per prompt
+    peak = gemm_peak()
+    rows += [
+        (f"encoder only: one prompt ({tokens:.1f} tokens)", one, "s", paper, "-"),
+        ("encoder only: 2,000 new prompts, per prompt", [t], f"s ({1 / t:,.0f}/s)", paper, "-"),
+        (
+            f"GEMM bound: {flops / 1e6:.0f} MFLOP/prompt at {peak / 1e9:.0f} GFLOP/s (numpy 2048^3)",
+            [flops / peak],
+            f"s ({peak / flops:,.0f}/s at most)",
+            paper,
+            "-",
+        ),
+    ]
     return rows
 
 
