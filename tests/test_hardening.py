@@ -172,9 +172,8 @@ def test_composition_errors_are_warnings(capsys: pytest.CaptureFixture[str], inp
 
 @pytest.mark.slow
 def test_two_megabyte_paragraph_completes(capsys: pytest.CaptureFixture[str], inputs: dict[str, str]) -> None:
-    """A 2 MiB paragraph (about 116,000 sentences) is parsed and applied; mentions are deduplicated."""
+    """A 2 MiB paragraph (about 116,000 sentences) is parsed and applied; repeated mentions are merged."""
     Path(inputs["{out}"]).mkdir()
-    t = time.perf_counter()
     code = main(
         [
             "apply",
@@ -188,7 +187,8 @@ def test_two_megabyte_paragraph_completes(capsys: pytest.CaptureFixture[str], in
     )
     doc = json.loads(capsys.readouterr().out)
     assert code == 0 and len(doc["materials"]) == 1
-    assert time.perf_counter() - t < 240
+    assert doc["repeated_mentions"] == 2 * 1024 * 1024 // 18 - 1 and doc["conflicts"] == []
+    assert {b["prompt"] for b in doc["bindings"]} == {"oak"} and len(doc["bindings"]) == 2  # good.usda: 2 chairs
 
 
 def test_ten_thousand_prompts(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:

@@ -72,6 +72,16 @@ def test_matcher_cases(text: str, prims: list[str], expected: list[str]) -> None
         assert rep.unmatched and rep.unmatched[0][0].object == "lamp"
 
 
+def test_repeated_mentions_are_merged_but_real_conflicts_reported() -> None:
+    stage = _stage_with("Chair_1", "Table_1")
+    rep = match_mentions(
+        stage, parse("The chair is oak. The chair is oak. The table is glass. The chair is red."), default_encoder()
+    )
+    assert rep.repeated == 1
+    assert [(m.prim, m.mention.prompt) for m in rep.matches] == [("/World/Chair_1", "oak"), ("/World/Table_1", "glass")]
+    assert rep.conflicts == ["/World/Chair_1: kept 'chair' over 'chair'"]  # the red chair: a different material
+
+
 def test_group_and_component_roots(tmp_path: Path) -> None:
     # the kitchen sample's assets are components: a mention binds the component root, not its meshes
     stage = Usd.Stage.Open(str(KITCHEN / "kitchen.usda"))

@@ -189,6 +189,7 @@ def cmd_assign(args: argparse.Namespace) -> int:
     mdl_dir, mdl_rel = _mdl_dir_arg(args, out)
     for w in src.warnings:
         _warn(w)
+
     def baseline() -> list[Any]:
         return real_errors(validate_stage(src.stage))
 
@@ -312,6 +313,7 @@ def cmd_apply(args: argparse.Namespace) -> int:
     doc = res.to_json_dict()
     doc.update({"stage": str(src.path), "output": None if args.dry_run else str(out), "warnings": src.warnings})
     if not args.dry_run:
+
         def baseline() -> list[Any]:
             return real_errors(validate_stage(src.stage))
 
@@ -366,6 +368,8 @@ def _print_apply(doc: dict[str, Any], dry_run: bool) -> None:
         print(f"unmatched: {u['mention']!r} ({u['prompt']!r}); nearest: {near}")
     for c in doc.get("conflicts", []):
         print(f"conflict: {c}")
+    if doc.get("repeated_mentions"):
+        print(f"{doc['repeated_mentions']} repeated mention(s) (same object and material as an earlier one) merged")
     for prim, names in doc.get("variants", {}).items():
         print(f"lookdev variants on {prim}: {', '.join(names)} (selected: {names[0]})")
     if not dry_run:

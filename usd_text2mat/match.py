@@ -128,6 +128,7 @@ class MatchReport:
     matches: list[Match] = field(default_factory=list)
     unmatched: list[tuple[ObjectMention, list[tuple[str, float]]]] = field(default_factory=list)
     conflicts: list[str] = field(default_factory=list)
+    repeated: int = 0  # mentions identical (object and prompt) to an earlier one: same decision, skipped
 
 
 def _candidates(stage: Usd.Stage) -> list[Usd.Prim]:
@@ -179,7 +180,12 @@ def match_mentions(
     sim = _head_similarity(mention_heads, heads, encoder)
     report = MatchReport()
     claimed: dict[str, Match] = {}
+    seen: set[tuple[str, str]] = set()
     for m in mentions:
+        if (m.object, m.prompt) in seen:  # scores equal the first one's, which keeps every tie
+            report.repeated += 1
+            continue
+        seen.add((m.object, m.prompt))
         mh = _canon(m.head)
         row = sim.get(mh, {})
         scored: list[tuple[float, str, str]] = []

@@ -200,6 +200,7 @@ class ApplyResult:
             "variants": self.variants,
             "unmatched": self.unmatched,
             "conflicts": list(self.report.conflicts) if self.report else [],
+            "repeated_mentions": self.report.repeated if self.report else 0,
             "materials": [
                 dict(p.to_json_dict(), path=str(self.assigned.materials[k].GetPath()))
                 for k, p in self.assigned.predictions.items()
