@@ -170,6 +170,29 @@ def test_composition_errors_are_warnings(capsys: pytest.CaptureFixture[str], inp
     assert code == 0 and "Warning:" in err and "missing_asset" in err
 
 
+@pytest.mark.parametrize("command", ["assign", "apply", "preview", "validate"])
+def test_usd_warnings_are_ours_and_said_once(
+    capfd: pytest.CaptureFixture[str], inputs: dict[str, str], command: str
+) -> None:
+    """USD's own warnings reach stderr once each in our format: no raw 'Warning: in _ReportErrors at line ...
+    of stage.cpp' lines (one per composed stage), no noise about the Omniverse MDL modules we reference."""
+    out, stage = inputs["{out}"], f"{inputs['{in}']}/broken_refs.usda"
+    Path(out).mkdir()
+    argv, expected = {
+        "assign": (["assign", stage, "--assign", "/World/Box=oak", "-o", f"{out}/o.usda"], 0),
+        "apply": (["apply", stage, "--text", "the box is oak", "-o", f"{out}/o.usda", "--preview", f"{out}/o.png"], 0),
+        "preview": (["preview", stage, "-o", f"{out}/p.png"], 0),
+        "validate": (["validate", stage], 8),  # the missing reference is a finding
+    }[command]
+    code = main(argv)
+    err = capfd.readouterr().err  # file-descriptor level: USD's C++ diagnostics would show here
+    lines = [ln for ln in err.splitlines() if ln.strip()]
+    assert code == expected and lines, err
+    assert not any(ln.startswith("Warning: in ") for ln in lines), err
+    assert "OmniSurface.mdl" not in err and "OmniPBR.mdl" not in err, err
+    assert sum("missing_asset" in ln for ln in lines) == 1, err
+
+
 @pytest.mark.slow
 def test_two_megabyte_paragraph_completes(capsys: pytest.CaptureFixture[str], inputs: dict[str, str]) -> None:
     """A 2 MiB paragraph (about 116,000 sentences) is parsed and applied; repeated mentions are merged."""

@@ -7,11 +7,13 @@ Data goes to stdout (``--json`` for pipelines), diagnostics to stderr. Errors pr
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import os
+import re
 import sys
 import traceback
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import asdict
 from pathlib import Path
 from typing import Any, NoReturn
@@ -34,8 +36,49 @@ def _emit_json(obj: Any) -> None:
     sys.stdout.write(json.dumps(obj, indent=2, sort_keys=True) + "\n")
 
 
+_WARNED: list[str] = []
+
+
 def _warn(msg: str) -> None:
+    _WARNED.append(msg)
     sys.stderr.write(f"Warning: {msg}\n")
+
+
+_USD_NOISE = re.compile(r"^In <[^>]*>: |\s*\(instantiating stage on stage @[^@]*@ <0x[0-9a-f]+>\)$")
+
+
+@contextlib.contextmanager
+def _usd_warnings() -> Iterator[None]:
+    """USD's own warnings (a missing reference, say), once each as our ``Warning:`` lines, instead of one
+    raw ``Warning: in _ReportErrors at line ... of stage.cpp`` line per stage USD composes. Warnings that
+    repeat one we printed already (composition errors) are dropped; on failure only the error is shown."""
+    from pxr import Tf
+
+    from .author import MdlShader
+
+    ours = {f"{m.value}.mdl" for m in MdlShader}  # Omniverse's MDL library: resolves there, not here
+    trap_type = getattr(Tf, "DiagnosticTrap", None)
+    if trap_type is None:  # an older USD: its warnings print as they always did
+        yield
+        return
+    with trap_type() as trap:
+        ok = False
+        try:
+            yield
+            ok = True
+        finally:
+            for w in trap.GetWarnings() if ok else []:
+                text = _USD_NOISE.sub("", " ".join(str(w.commentary).split()))
+                assets = set(re.findall(r"@([^@]+)@|<([^>]+)>", text))
+                assets = {a or b for a, b in assets}
+                if not text or assets & ours:
+                    continue
+                told = " ".join(_WARNED)
+                if text in told or any(a.startswith("/") and f"@{a}@" in told for a in assets):
+                    continue  # said already: a composition error names the same missing asset (which USD's
+                    # missing-reference validator also turns into an "Ill-formed SdfPath </that/file>" warning)
+                _warn(f"USD: {text}")
+            trap.ClearWarnings()
 
 
 def _provenance(predictor: str, prompts: Sequence[str]) -> dict[str, Any]:
@@ -712,6 +755,10 @@ def build_parser() -> argparse.ArgumentParser:
 _EXTRA_COMMANDS: list[Callable[[Any], None]] = []
 
 
+#: Commands that compose USD stages (their USD warnings go through :func:`_usd_warnings`).
+_STAGE_COMMANDS: set[Handler] = {cmd_material, cmd_assign, cmd_validate, cmd_apply, cmd_preview}
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     try:
@@ -722,6 +769,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         parser.print_help(sys.stderr)
         return 2
     try:
+        if args.func in _STAGE_COMMANDS:
+            with _usd_warnings():
+                return int(args.func(args))
         return int(args.func(args))
     except Text2MatError as e:
         if args.debug:
