@@ -51,3 +51,26 @@ def test_bad_prompts(bad: str) -> None:
 def test_unicode_and_emoji_do_not_crash() -> None:
     p = one("שולחן oak 🙂 table")
     assert p.name.isascii() and p.params is not None
+
+
+@pytest.mark.parametrize(
+    ("prompt", "noun", "mods"),
+    [
+        ("lustrous copper", "copper", ["lustrous"]),  # an unknown adjective stays a modifier
+        ("brushed stainless steel", "stainless steel", ["brushed"]),  # the longest known suffix
+        ("oak 2x4", "oak", ["2x4"]),  # a known noun left of a number
+        ("frosted glass 108", "frosted glass", ["108"]),
+        ("polished zorbanite", "zorbanite", ["polished"]),  # unknown noun: the last word
+        ("polished zorbanite 7", "zorbanite", ["polished", "7"]),  # ... with a letter in it
+    ],
+)
+def test_parse_prompt_noun(prompt: str, noun: str, mods: list[str]) -> None:
+    from usd_text2mat.predict import parse_prompt
+
+    got = parse_prompt(prompt)
+    assert (got[0], got[1]) == (noun, mods)
+
+
+def test_a_trailing_number_does_not_become_the_material() -> None:
+    glass = one("frosted glass 108")
+    assert "glass" in glass.explain["noun_query"] and glass.params.transmission_weight >= 0.8

@@ -123,17 +123,24 @@ Parsed = tuple[str, list[str], list[Finish], str | None]
 def parse_prompt(prompt: str, finish_lookup: FinishLookup = finish_for) -> Parsed:
     """Noun, modifier words, the modifiers' known finishes, and colour word of a prompt.
 
-    The noun is the longest known material-noun suffix of the prompt (else its last word), so an
-    unknown adjective ("lustrous copper") stays a modifier instead of joining the noun query.
+    The noun is the longest known material-noun suffix of the prompt, so an unknown adjective
+    ("lustrous copper") stays a modifier instead of joining the noun query; else the rightmost known
+    material noun anywhere ("copper kettle", "glass 108"); else the last word with a letter in it.
     """
     parts = split_prompt(prompt, finish_lookup)
     color_toks = set(parts.color.split()) if parts.color else set()
     toks = [t for t in tokens(prompt) if t not in STOPWORDS and t not in color_toks] or tokens(prompt)
     nouns = knowledge.material_nouns()
-    noun, mods = toks[-1], toks[:-1]
-    for k in range(min(4, len(toks)), 0, -1):
-        if " ".join(toks[-k:]) in nouns:
-            noun, mods = " ".join(toks[-k:]), toks[:-k]
+    worded = [i for i, t in enumerate(toks) if any(c.isalpha() for c in t)]
+    last = worded[-1] if worded else len(toks) - 1
+    noun, mods = toks[last], toks[:last] + toks[last + 1 :]
+    found = False
+    for end in range(len(toks), 0, -1):  # the suffix first, then further left
+        for k in range(min(4, end), 0, -1):
+            if " ".join(toks[end - k : end]) in nouns:
+                noun, mods, found = " ".join(toks[end - k : end]), toks[: end - k] + toks[end:], True
+                break
+        if found:
             break
     if not mods and noun not in nouns and parts.noun == "paint":
         noun = "paint"  # colour/finish-only prompts ("shiny red") describe paint
