@@ -412,6 +412,8 @@ def _apply_scalar(x: float, op: Op) -> float:
 
 def apply_finishes(params: MaterialParams, finishes: list[Finish]) -> MaterialParams:
     """Apply each finish's edits in order; values are clamped to their ranges."""
+    if not finishes:
+        return params  # immutable: nothing to copy
     values = params.to_dict()
     for fin in finishes:
         for field_name, ops in fin.edits.items():

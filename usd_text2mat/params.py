@@ -116,7 +116,7 @@ class MaterialParams:
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready mapping of the 11 fields; ``base_color`` as a list."""
-        d: dict[str, Any] = {f.name: getattr(self, f.name) for f in fields(self)}
+        d: dict[str, Any] = {name: getattr(self, name) for name in _FIELD_NAMES}
         d["base_color"] = list(self.base_color)
         return d
 
@@ -139,6 +139,9 @@ class MaterialParams:
     def learned_vector(self) -> list[float]:
         """The 8 learned values in latent order."""
         return [float(getattr(self, n)) for n in LEARNED_FIELDS]
+
+
+_FIELD_NAMES: tuple[str, ...] = tuple(f.name for f in fields(MaterialParams))
 
 
 @dataclass(frozen=True, slots=True)
