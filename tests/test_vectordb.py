@@ -129,18 +129,20 @@ def test_built_store_is_read_through_the_engine_with_the_public_clients_answers(
     assert a["materials"][0][0][0] == "brass" and a["colors"][3][0][0] == "dark red"
 
 
-def test_cold_new_prompt_does_not_import_chromadb() -> None:
-    """The CLI's cold path for a new prompt: encoder + engine only (chromadb's Python API costs ~1 s)."""
+@pytest.mark.parametrize(("noun", "engine"), [("plastic", False), ("zorbanite", True)])
+def test_cold_new_prompt_does_not_import_chromadb(noun: str, engine: bool) -> None:
+    """The CLI's cold path for a new prompt: encoder, plus Chroma's engine only when the noun is new
+    (a known noun's lookups are cached); never chromadb's Python API (~1 s to import)."""
     default_encoder().encode(["probe"])
     main(["predict", "dull plastic"])  # the store exists
     code = (
         "import sys; from usd_text2mat.cli import main; "
-        + f"rc = main(['predict', 'dull plastic {time.time_ns()}']); "
+        + f"rc = main(['predict', 'dull teal {noun}{time.time_ns() if engine else ''} x{time.time_ns()}']); "
         + "print(rc, 'chromadb' in sys.modules, 'chromadb_rust_bindings' in sys.modules)"
     )
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=dict(os.environ))
     assert r.returncode == 0, r.stderr[-2000:]
-    assert r.stdout.splitlines()[-1] == "0 False True", r.stdout[-500:]
+    assert r.stdout.splitlines()[-1] == f"0 False {engine}", r.stdout[-500:]
 
 
 def test_engine_failure_mid_session_falls_back_to_the_public_client(monkeypatch: pytest.MonkeyPatch) -> None:

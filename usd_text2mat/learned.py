@@ -203,11 +203,12 @@ def _layer(w: dict[str, Any], key: str, d_in: int, d_out: int, where: Path) -> t
     return np.ascontiguousarray(W.T), b
 
 
-def _prefetch_if_new(encoder: TextEncoder, db: KnowledgeDB, texts: list[str]) -> None:
-    """New text means the model loads; connect to Chroma meanwhile (its queries will miss the cache too)."""
+def _prefetch_if_new(encoder: TextEncoder, db: KnowledgeDB, nouns: list[str]) -> None:
+    """A noun never embedded before means Chroma queries the cache cannot answer: connect in the background
+    while the model loads and runs (a known noun's lookups are cached, so nothing is connected then)."""
     missing = getattr(encoder, "missing", None)
     prefetch = getattr(db, "prefetch", None)
-    if missing is not None and prefetch is not None and missing(texts):
+    if missing is not None and prefetch is not None and missing(nouns):
         prefetch()
 
 
@@ -259,8 +260,9 @@ class LearnedPredictor(KnowledgePredictor):
         the model inputs, the noun embeddings and the material hits."""
         parsed = [parse_prompt(p, self.finish_lookup) for p in clean]
         words = sorted({m for _, mods, _, _ in parsed for m in mods})
-        texts = clean + [noun for noun, _, _, _ in parsed] + words
-        _prefetch_if_new(self.encoder, self.db, texts)
+        nouns = [noun for noun, _, _, _ in parsed]
+        texts = clean + nouns + words
+        _prefetch_if_new(self.encoder, self.db, nouns)
         z = self.encoder.encode(texts)
         n = len(clean)
         z_prompt, z_noun = z[:n], z[n : 2 * n]
