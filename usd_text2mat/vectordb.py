@@ -125,8 +125,10 @@ class CachedKnowledgeDB(KnowledgeDB):
 
     Results of real Chroma queries are kept in memory and, for the embedded store, persisted in SQLite next
     to it, keyed by the store's content tag, the collection, ``k`` and the exact query embedding; so a prompt
-    seen before is answered without importing chromadb (the CLI's cold start). The first query of any
-    embedding always goes to Chroma.
+    seen before is answered without opening the store (the CLI's cold start). The first query of any
+    embedding goes to Chroma, except for the knowledge base's own nouns, pre-queried in batches when the
+    embedded store is first opened (:data:`VOCAB_QUERIES`). A built embedded store is opened through Chroma's
+    Rust engine (:class:`_EngineClient`); if an engine query fails, the public client takes over.
     """
 
     def __init__(self, connect: Callable[[bool], KnowledgeDB], encoder: TextEncoder, cache_file: Path | None) -> None:
