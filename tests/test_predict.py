@@ -74,3 +74,24 @@ def test_parse_prompt_noun(prompt: str, noun: str, mods: list[str]) -> None:
 def test_a_trailing_number_does_not_become_the_material() -> None:
     glass = one("frosted glass 108")
     assert "glass" in glass.explain["noun_query"] and glass.params.transmission_weight >= 0.8
+
+
+@pytest.mark.parametrize(
+    ("prompt", "material", "color"),
+    [
+        ("copper kettle", "copper", None),  # a material word before an object word is the material
+        ("silver spoon", "silver", None),
+        ("gold paint", "paint", "gold"),  # ... before another material it is a colour
+        ("red kettle", "kettle", "red"),
+    ],
+)
+def test_material_word_or_colour(prompt: str, material: str, color: str | None) -> None:
+    from usd_text2mat.predict import parse_prompt
+
+    noun, _mods, _fins, col = parse_prompt(prompt)
+    assert (noun, col) == (material, color)
+
+
+def test_copper_kettle_is_copper() -> None:
+    kettle = one("copper kettle")
+    assert kettle.params.base_metalness >= 0.9 and kettle.explain["noun_query"] == "copper"

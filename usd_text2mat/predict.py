@@ -92,9 +92,10 @@ def split_prompt(prompt: str, finish_lookup: FinishLookup = finish_for) -> Promp
         for i in range(len(toks) - n + 1):
             phrase = " ".join(toks[i : i + n])
             if phrase in cols and not any(used[i : i + n]):
-                # A material word in head position ("lustrous copper", "orange") is the material itself;
-                # elsewhere ("gold paint") it names a colour.
-                if phrase in nouns and i + n == len(toks):
+                # A material word is the material itself in head position ("lustrous copper", "orange") or
+                # before an object word ("copper kettle"); before another material ("gold paint") it names
+                # a colour.
+                if phrase in nouns and not any(t in nouns for t in toks[i + n :]):
                     continue
                 color = phrase
                 for j in range(i, i + n):
