@@ -430,3 +430,11 @@ def test_docs_list_every_case() -> None:
     doc = (ROOT / "docs" / "hardening.md").read_text()
     missing = [case for case, *_ in MATRIX if f"| {case} |" not in doc]
     assert not missing, f"docs/hardening.md lacks {missing}"
+
+
+def test_usd_warnings_repeat_for_each_run(capfd: pytest.CaptureFixture[str], inputs: dict[str, str]) -> None:
+    """Batch workers call main() once per job: a second job on the same stage gets its warning too."""
+    stage = f"{inputs['{in}']}/broken_refs.usda"
+    for _ in range(2):
+        assert main(["preview", stage, "-o", f"{inputs['{in}']}/../p.png"]) == 0
+        assert "missing_asset" in capfd.readouterr().err

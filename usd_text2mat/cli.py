@@ -760,6 +760,7 @@ _STAGE_COMMANDS: set[Handler] = {cmd_material, cmd_assign, cmd_validate, cmd_app
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    _WARNED.clear()  # per run: batch workers call main() once per job
     parser = build_parser()
     try:
         args = parser.parse_args(argv)
