@@ -356,7 +356,8 @@ class OnnxMiniLMEncoder(_MiniLM):
         opts = ort.SessionOptions()
         opts.intra_op_num_threads = max(1, min(os.cpu_count() or 1, 4))
         opts.log_severity_level = 3
-        before = _anon_regions()
+        huge = os.environ.get("USD_TEXT2MAT_HUGEPAGES", "1") != "0"
+        before = _anon_regions() if huge else set()
         with locked(onnx_path.name):
             if not onnx_path.is_file():
                 build()
@@ -366,9 +367,7 @@ class OnnxMiniLMEncoder(_MiniLM):
                 build()
                 self._sess = ort.InferenceSession(str(onnx_path), opts, providers=["CPUExecutionProvider"])
         # Where the session put its weights: mappings that appeared or grew while it loaded.
-        self._weights_at = sorted(_anon_regions() - before)
-        if os.environ.get("USD_TEXT2MAT_HUGEPAGES", "1") == "0":
-            self._weights_at = []
+        self._weights_at = sorted(_anon_regions() - before) if huge else []
         self._runs = 0
 
     def _forward(self, ids: npt.NDArray[np.int64], mask: npt.NDArray[np.float32]) -> Array:

@@ -135,13 +135,10 @@ def parse_prompt(prompt: str, finish_lookup: FinishLookup = finish_for) -> Parse
     worded = [i for i, t in enumerate(toks) if any(c.isalpha() for c in t)]
     last = worded[-1] if worded else len(toks) - 1
     noun, mods = toks[last], toks[:last] + toks[last + 1 :]
-    found = False
     for end in range(len(toks), 0, -1):  # the suffix first, then further left
-        for k in range(min(4, end), 0, -1):
-            if " ".join(toks[end - k : end]) in nouns:
-                noun, mods, found = " ".join(toks[end - k : end]), toks[: end - k] + toks[end:], True
-                break
-        if found:
+        k = next((k for k in range(min(4, end), 0, -1) if " ".join(toks[end - k : end]) in nouns), 0)
+        if k:
+            noun, mods = " ".join(toks[end - k : end]), toks[: end - k] + toks[end:]
             break
     if not mods and noun not in nouns and parts.noun == "paint":
         noun = "paint"  # colour/finish-only prompts ("shiny red") describe paint

@@ -277,6 +277,9 @@ def _probe(db: KnowledgeDB) -> None:
     db.query("materials", probe, k=1)
 
 
+_TENANT, _DATABASE = "default_tenant", "default_database"
+
+
 class EngineError(Exception):
     """A query through the Rust engine read path failed (the caller falls back to the chromadb client)."""
 
@@ -310,7 +313,6 @@ class _EngineClient:
         sqlite = rb.SqliteDBConfig(
             hash_type=rb.MigrationHash.MD5, migration_mode=rb.MigrationMode.Validate, url=str(root / "chroma.sqlite3")
         )
-        self.path = root
         # chromadb sizes this cache as RLIMIT_NOFILE // 5; below ~150 this engine version fails to reload an
         # evicted index ("Nothing found on disk"), so never go under 1000 (we hold four small indexes).
         try:
@@ -323,9 +325,6 @@ class _EngineClient:
 
     def get_collection(self, name: str) -> _EngineCollection:
         return _EngineCollection(self._b, name)
-
-
-_TENANT, _DATABASE = "default_tenant", "default_database"
 
 
 def _open_engine(root: Path, encoder: TextEncoder) -> KnowledgeDB | None:
