@@ -59,7 +59,7 @@ def interpolation(out: Path) -> None:
 
 
 def swatches(out: Path) -> None:
-    from usd_text2mat.predict import predict
+    from usd_text2mat.predictors import predict
     from usd_text2mat.preview import render_swatches
 
     prompts = ["polished brass", "dull plastic", "frosted glass", "worn oak", "lustrous copper", "red velvet",

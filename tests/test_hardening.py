@@ -343,7 +343,7 @@ def test_racing_for_a_fresh_cache_does_not_corrupt_it(tmp_path: Path) -> None:
 
 
 def test_threads_share_one_predictor() -> None:
-    from usd_text2mat.predict import predict
+    from usd_text2mat.predictors import predict
 
     results: list[list[MaterialPrediction]] = []
 
@@ -416,7 +416,7 @@ def test_parser_never_crashes_and_spans_point_into_the_text(text: str) -> None:
 @given(st.text(max_size=40))
 def test_prompt_check_is_total(text: str) -> None:
     from usd_text2mat.errors import InputError
-    from usd_text2mat.predict import check_prompt, split_prompt
+    from usd_text2mat.predictors import check_prompt, split_prompt
 
     try:
         clean = check_prompt(text)

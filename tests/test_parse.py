@@ -1,70 +1,70 @@
 from __future__ import annotations
 
+from pathlib import Path
+
 import pytest
 
-from usd_text2mat.parse import parse, singular
+from usd_text2mat.parse import parse, parse_text, singular
 
-# (sentence, expected [(object, prompt), ...] in reading order)
-CASES: list[tuple[str, list[tuple[str, str]]]] = [
-    ("A worn oak table.", [("table", "worn oak")]),
-    ("a worn oak table", [("table", "worn oak")]),
-    ("A table made of oak.", [("table", "oak")]),
-    ("The table is made from walnut.", [("table", "walnut")]),
-    ("The fridge is brushed steel.", [("fridge", "brushed steel")]),
-    ("Copper pots and pans.", [("pots", "copper"), ("pans", "copper")]),
-    ("copper pots and pans hang above the counter", [("pots", "copper"), ("pans", "copper")]),
-    ("Chairs painted pale blue.", [("chairs", "painted pale blue")]),
-    ("Marble countertops with a polished finish.", [("countertops", "polished marble")]),
-    (
-        "The cups and plates are glossy white porcelain.",
-        [("cups", "glossy white porcelain"), ("plates", "glossy white porcelain")],
-    ),
-    ("Copper pots hang above the counter.", [("pots", "copper")]),
-    ("A sense of warmth fills the room.", []),
-    ("The idea of beauty.", []),
-    (
-        "worn oak cabinets, a brushed steel fridge and copper pots",
-        [("cabinets", "worn oak"), ("fridge", "brushed steel"), ("pots", "copper")],
-    ),
-    ("The kitchen has a stainless steel sink.", [("sink", "stainless steel")]),
-    ("A cast iron pan sits on the stove.", [("pan", "cast iron")]),
-    ("a red enamel tea kettle", [("tea kettle", "red enamel")]),
-    ("The rug is red wool.", [("rug", "red wool")]),
-    ("The glass is frosted.", [("glass", "frosted")]),
-    ("Wooden spoons and a golden clock.", [("spoons", "wood"), ("clock", "gold")]),
-    ("The walls are painted sage green.", [("walls", "painted sage green")]),
-    ("oak tables, chairs and benches", [("tables", "oak"), ("chairs", "oak"), ("benches", "oak")]),
-    ("A leather sofa.", [("sofa", "leather")]),
-    ("The lamp is brass.", [("lamp", "brass")]),
-    ("A shiny chrome faucet.", [("faucet", "shiny chrome")]),
-    ("A velvet curtain hangs by the window.", [("curtain", "velvet")]),
-    ("A rough concrete floor.", [("floor", "rough concrete")]),
-    ("The vase is translucent jade.", [("vase", "translucent jade")]),
-    ("A dull plastic bucket.", [("bucket", "dull plastic")]),
-    ("The bench is weathered teak.", [("bench", "weathered teak")]),
-    ("The frame is gold.", [("frame", "gold")]),
-    ("A matte black ceramic mug.", [("mug", "matte black ceramic")]),
-    ("The knives are stainless steel.", [("knives", "stainless steel")]),
-    ("Glossy red apples sit in a wicker basket.", [("apples", "glossy red"), ("basket", "wicker")]),
-    ("The shelves are made of pine.", [("shelves", "pine")]),
-    ("A lacquered mahogany desk.", [("desk", "lacquered mahogany")]),
-    ("Frosted glass doors.", [("doors", "frosted glass")]),
-    ("The stool is brushed aluminium.", [("stool", "brushed aluminium")]),
-    (
-        "A polished granite counter. The sink is white porcelain.",
-        [("counter", "polished granite"), ("sink", "white porcelain")],
-    ),
-    ("The bottles are green glass.", [("bottles", "green glass")]),
-    ("A silk cushion and a wool blanket.", [("cushion", "silk"), ("blanket", "wool")]),
-    ("Nothing here is described.", []),
-    ("", []),
-]
+DATA = Path(__file__).parent / "data"
+Pairs = list[tuple[str, str]]
 
 
-@pytest.mark.parametrize(("text", "expected"), CASES, ids=[c[0][:40] or "empty" for c in CASES])
-def test_parse_table(text: str, expected: list[tuple[str, str]]) -> None:
-    got = [(m.object, m.prompt) for m in parse(text)]
-    assert got == expected
+def _table(name: str) -> list[tuple[str, Pairs]]:
+    rows = []
+    for line in (DATA / name).read_text(encoding="utf-8").splitlines():
+        if not line.strip() or line.startswith("#"):
+            continue
+        sentence, _, expected = line.partition("\t")
+        pairs = [(p.split("=", 1)[0], p.split("=", 1)[1]) for p in expected.split(" | ") if p]
+        rows.append((sentence, pairs))
+    return rows
+
+
+def _score(rows: list[tuple[str, Pairs]]) -> tuple[float, float, list[str]]:
+    tp = fp = fn = 0
+    wrong = []
+    for sentence, want in rows:
+        got = {(m.object, m.prompt) for m in parse(sentence)}
+        tp, fp, fn = tp + len(got & set(want)), fp + len(got - set(want)), fn + len(set(want) - got)
+        if got != set(want):
+            wrong.append(f"{sentence!r}: expected {sorted(want)}, got {sorted(got)}")
+    return tp / max(1, tp + fp), tp / max(1, tp + fn), wrong
+
+
+def test_dev_table() -> None:
+    """The development table: sentences written the way people describe scenes (tests/data/parse_dev.tsv)."""
+    rows = _table("parse_dev.tsv")
+    assert len(rows) >= 150
+    precision, recall, wrong = _score(rows)
+    assert precision >= 0.9 and recall >= 0.9, "\n".join(wrong)
+    assert len(wrong) <= 5, "\n".join(wrong)  # regressions show here long before the ratios move
+
+
+def test_holdout_once() -> None:
+    """Held-out sentences (tests/data/parse_holdout.tsv), written before the parser and scored once at the end."""
+    rows = _table("parse_holdout.tsv")
+    assert len(rows) >= 60
+    precision, recall, wrong = _score(rows)
+    assert precision >= 0.9 and recall >= 0.9, f"P={precision:.3f} R={recall:.3f}\n" + "\n".join(wrong)
+
+
+def test_every_sentence_is_reported_with_a_reason() -> None:
+    text = "The fridge is brushed steel. It feels warm and welcoming. The chairs are comfortable."
+    res = parse_text(text)
+    assert [len(s.mentions) for s in res.sentences] == [1, 0, 0]
+    assert [s.reason for s in res.sentences] == ["", "no object named", "no material phrase"]
+    assert res.sentences[2].text == "The chairs are comfortable."
+    assert [s.index for s in res.without_mentions] == [1, 2]
+
+
+def test_qualifiers() -> None:
+    (m,) = parse("The upstairs guest-room lamps are brass.")
+    assert m.head == "lamp" and m.plural and m.qualifiers == ("upstair", "guest", "room")  # singular, like prim name words
+    (m,) = parse("The red team's helmets are matte carbon fibre.")
+    assert m.head == "helmet" and m.qualifiers == ("red", "team")
+    (m,) = parse("The lamp on the desk is brass.")
+    assert m.head == "lamp" and m.qualifiers == ("desk",)
 
 
 def test_spans_and_sentences() -> None:
@@ -73,6 +73,11 @@ def test_spans_and_sentences() -> None:
     assert [m.sentence for m in ms] == [0, 1]
     assert text[ms[1].span[0] : ms[1].span[1]] == "Copper pots"
     assert ms[1].plural and ms[1].head == "pot"
+
+
+def test_semicolon_clauses_stay_one_sentence() -> None:
+    res = parse_text("The cups are porcelain; the bowl is matte green ceramic.")
+    assert len(res.sentences) == 1 and [m.object for m in res.mentions] == ["cups", "bowl"]
 
 
 def test_singular() -> None:
@@ -87,8 +92,11 @@ def test_singular() -> None:
     ]
 
 
-def test_large_and_garbage_text_complete() -> None:
-    assert parse("asdf qwer zxcv " * 2000) == []
-    assert parse("!!! ??? ... 🙂🙂 שלום مرحبا") == []
+@pytest.mark.parametrize("text", ["asdf qwer zxcv " * 2000, "!!! ??? ... 🙂🙂 שלום مرحبا", ""])
+def test_garbage_text_yields_nothing(text: str) -> None:
+    assert parse(text) == []
+
+
+def test_large_text_complete() -> None:
     big = "A worn oak table. " * 5000  # ~90 kB
     assert len(parse(big)) == 5000

@@ -3,7 +3,7 @@ from __future__ import annotations
 import pytest
 
 from usd_text2mat.errors import InputError
-from usd_text2mat.predict import predict, split_prompt
+from usd_text2mat.predictors import predict, split_prompt
 
 
 def one(prompt: str):  # type: ignore[no-untyped-def]
@@ -65,7 +65,7 @@ def test_unicode_and_emoji_do_not_crash() -> None:
     ],
 )
 def test_parse_prompt_noun(prompt: str, noun: str, mods: list[str]) -> None:
-    from usd_text2mat.predict import parse_prompt
+    from usd_text2mat.predictors import parse_prompt
 
     got = parse_prompt(prompt)
     assert (got[0], got[1]) == (noun, mods)
@@ -86,7 +86,7 @@ def test_a_trailing_number_does_not_become_the_material() -> None:
     ],
 )
 def test_material_word_or_colour(prompt: str, material: str, color: str | None) -> None:
-    from usd_text2mat.predict import parse_prompt
+    from usd_text2mat.predictors import parse_prompt
 
     noun, _mods, _fins, col = parse_prompt(prompt)
     assert (noun, col) == (material, color)

@@ -172,7 +172,7 @@ def test_known_nouns_are_answered_without_a_live_query(tmp_path: Path, monkeypat
     with a known material noun from the query cache; a new noun still goes to Chroma."""
     from usd_text2mat import vectordb
     from usd_text2mat.learned import LearnedPredictor
-    from usd_text2mat.predict import RetrievalPredictor
+    from usd_text2mat.predictors import RetrievalPredictor
 
     src = cache_dir()
     monkeypatch.setenv("USD_TEXT2MAT_CACHE", str(tmp_path))

@@ -10,8 +10,11 @@ The public API, by pipeline stage (heavy modules load on first use, so ``import 
     define_look(stage, prediction) -> UsdShade.Material
     bind_material(stage, prim_path, material) -> list[Binding]
     assign(stage, {prim_path: prompt}) -> AssignResult
+    apply_text(stage, "the fridge is brushed steel ...") -> ApplyResult
     # checking
     validate_stage(stage) -> list[Finding]
+
+No submodule shares a name with an exported function, so every name stays what it is on repeated access.
     # errors
     Text2MatError (and subclasses in usd_text2mat.errors)
 """
@@ -34,8 +37,13 @@ __all__ = [
     "bind_material",
     "assign",
     "author_looks",
+    "apply_text",
+    "Binding",
+    "AssignResult",
+    "ApplyResult",
     # checking
     "validate_stage",
+    "Finding",
     # errors
     "Text2MatError",
 ]
@@ -43,12 +51,17 @@ __all__ = [
 _LAZY = {
     "MaterialParams": "params",
     "MaterialPrediction": "params",
-    "predict": "predict",
+    "predict": "predictors",
     "define_look": "author",
     "bind_material": "author",
+    "Binding": "author",
     "assign": "pipeline",
     "author_looks": "pipeline",
+    "apply_text": "pipeline",
+    "AssignResult": "pipeline",
+    "ApplyResult": "pipeline",
     "validate_stage": "validate",
+    "Finding": "validate",
     "Text2MatError": "errors",
 }
 
@@ -57,7 +70,7 @@ if TYPE_CHECKING:
     from .errors import Text2MatError
     from .params import MaterialParams, MaterialPrediction
     from .pipeline import assign, author_looks
-    from .predict import predict
+    from .predictors import predict
     from .validate import validate_stage
 
 
@@ -65,5 +78,7 @@ def __getattr__(name: str) -> Any:
     if name in _LAZY:
         import importlib
 
-        return getattr(importlib.import_module(f".{_LAZY[name]}", __name__), name)
+        value = getattr(importlib.import_module(f".{_LAZY[name]}", __name__), name)
+        globals()[name] = value  # later lookups find it directly
+        return value
     raise AttributeError(f"module 'usd_text2mat' has no attribute {name!r}")

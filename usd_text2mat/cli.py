@@ -115,7 +115,7 @@ def _params_table(preds: Sequence[Any]) -> str:
 
 # --------------------------------------------------------------------------------------------- commands
 def cmd_predict(args: argparse.Namespace) -> int:
-    from .predict import predict
+    from .predictors import predict
 
     preds = predict(args.prompts, predictor=args.predictor, chroma_url=args.chroma_url)
     if args.json:
@@ -182,7 +182,7 @@ def _check_written(out: Path, baseline: Callable[[], list[Any]] | None = None) -
 def cmd_material(args: argparse.Namespace) -> int:
     from .layers import check_output_path, new_stage, save_layer
     from .pipeline import author_looks
-    from .predict import DEFAULT_PREDICTOR, predict
+    from .predictors import DEFAULT_PREDICTOR, predict
 
     out = check_output_path(args.output)
     mdl_dir, mdl_rel = _mdl_dir_arg(args, out)
@@ -223,7 +223,7 @@ def _parse_assign(items: Sequence[str]) -> list[tuple[str, str]]:
 def cmd_assign(args: argparse.Namespace) -> int:
     from .layers import check_output_path, open_stage, override_stage, save_layer
     from .pipeline import assign
-    from .predict import DEFAULT_PREDICTOR
+    from .predictors import DEFAULT_PREDICTOR
     from .validate import real_errors, validate_stage
 
     pairs = _parse_assign(args.assign)
@@ -316,7 +316,7 @@ def _read_text(args: argparse.Namespace) -> str:
 def cmd_apply(args: argparse.Namespace) -> int:
     from .layers import check_output_path, open_stage, override_stage, save_layer
     from .pipeline import apply_text
-    from .predict import DEFAULT_PREDICTOR
+    from .predictors import DEFAULT_PREDICTOR
     from .validate import real_errors, validate_stage
 
     text = _read_text(args)
@@ -437,7 +437,7 @@ def cmd_preview(args: argparse.Namespace) -> int:
 
 def cmd_swatch(args: argparse.Namespace) -> int:
     from .layers import check_output_path
-    from .predict import predict
+    from .predictors import predict
     from .preview import render_swatches
 
     png = check_output_path(args.output, exts={".png"})

@@ -21,7 +21,7 @@ import numpy as np
 from . import dataset, knowledge
 from .encode import TextEncoder, default_encoder
 from .params import LEARNED_FIELDS, MaterialParams
-from .predict import Predictor, RetrievalPredictor
+from .predictors import Predictor, RetrievalPredictor
 
 __all__ = ["ciede2000", "evaluate", "linear_to_lab"]
 

@@ -31,7 +31,7 @@ from .errors import InputError
 from .finishes import Finish, apply_finishes, finish_for
 from .names import look_name
 from .params import LEARNED_FIELDS, MaterialParams, MaterialPrediction
-from .predict import FinishLookup, KnowledgePredictor, Parsed, check_prompt, parse_prompt
+from .predictors import FinishLookup, KnowledgePredictor, Parsed, check_prompt, parse_prompt
 
 if TYPE_CHECKING:
     from .vectordb import Hit, KnowledgeDB

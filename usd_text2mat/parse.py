@@ -1,110 +1,96 @@
-"""Scene paragraph -> ``list[ObjectMention]``: which objects are described with which material.
+"""Scene paragraph -> ``ParsedText``: which objects are described with which material, sentence by sentence.
 
 NLTK does sentence splitting (Punkt) and part-of-speech tagging (averaged perceptron), both vendored under
 ``knowledge/data/nltk_data`` (``nltk.download`` is never called). On the tagged tokens a small grammar
-finds noun groups and the relations that tie a material phrase to an object:
+chunks noun phrases and then reads the *role* each phrase plays, so a material is recognised by the
+sentence's structure, not by membership in our noun table:
 
-* modifier:     "a worn oak table", "copper pots and pans" (bare coordinated nouns share the modifier)
-* made of / in: "a table made of oak", "chairs in red velvet"
-* copula:       "the fridge is brushed steel", "the cups and plates are glossy white porcelain"
-* painted:      "chairs painted pale blue"
-* finish:       "marble countertops with a polished finish" (adds "polished")
+* copula:        "the fridge is brushed steel", "the wall is tadelakt", "the cups and plates are ..."
+  (the whole subject is the object: "the iron gate is wrought iron" -> 'iron gate' / 'wrought iron');
+* made of / in:  "the pawns are made of wenge", "a table made from oak", "chairs upholstered in velvet";
+* participles:   "chairs painted pale blue", "the island is topped with quartz";
+* imperative:    "make the bookshelf walnut", "paint the shutters olive green";
+* prenominal:    "a worn oak table", "copper pots and pans" (bare coordinated nouns share the material);
+* finish:        "marble countertops with a polished finish" (adds "polished").
 
-A word is material-like when it is a knowledge-base material noun, a material adjective ("wooden"), a
-colour name or a finish adjective. Object nouns are screened for concreteness with the Lancaster
-perceptual norms (visual strength >= ``MIN_VISUAL`` = 2.5 of 5), as the paper screens prompts, so "a sense of
-warmth" yields nothing.
+A predicate becomes a prompt whatever its words (open vocabulary); word knowledge - the knowledge base's
+material nouns, colour names, finish adjectives - only breaks ties: a prenominal word is a material only
+when it is known to be one, a predicate that is a bare plural count noun ("covered in posters") or a
+plain adjective ("the room is quiet") is not. Subjects are screened for concreteness with the Lancaster
+perceptual norms (visual strength >= ``MIN_VISUAL`` = 2.5 of 5), as the paper screens prompts.
+
+Every sentence is kept in the result with its mentions, or with the reason it has none.
 """
 
 from __future__ import annotations
 
 import csv
 import re
-from dataclasses import dataclass
+from collections.abc import Sequence
+from dataclasses import dataclass, field
 from functools import cache
 
 from . import knowledge
 from .finishes import finish_for
 
-__all__ = ["MIN_VISUAL", "ObjectMention", "parse", "singular"]
+__all__ = ["MIN_VISUAL", "ObjectMention", "ParsedSentence", "ParsedText", "parse", "parse_text", "singular"]
 
 MIN_VISUAL = 2.5
 MAX_CHARS = 2 * 1024 * 1024  # the same 2 MiB the CLI accepts for --text-file
-COPULAS = {"is", "are", "was", "were", "looks", "look", "seems", "seem", "appears", "appear", "'s", "be", "being"}
-PREPS_MATERIAL = {"of", "in", "from"}
+
+COPULAS = {
+    "is", "are", "was", "were", "be", "been", "being", "looks", "look", "seems", "seem", "appears", "appear",
+    "becomes", "become", "remains", "remain", "feels", "feel",
+}  # fmt: skip
+#: Verbs whose object, after an optional preposition, is the material: "made of", "upholstered in".
+MATERIAL_VERBS = {
+    "made", "built", "crafted", "carved", "cast", "constructed", "fashioned", "formed", "hewn", "moulded",
+    "molded", "woven", "knitted", "sewn", "blown", "turned", "forged", "covered", "clad", "coated", "upholstered",
+    "finished", "done", "wrapped", "lined", "plated", "dipped", "topped", "tiled", "trimmed", "edged", "faced",
+    "panelled", "paneled", "surfaced", "dressed", "encased", "cased", "framed", "painted", "lacquered",
+    "varnished", "stained", "glazed", "enamelled", "enameled", "gilded", "dyed", "tinted",
+}  # fmt: skip
+#: Of those, the verbs that are part of the look and stay in the prompt ("painted pale blue").
+KEEP_VERBS = {"painted", "lacquered", "varnished", "stained", "glazed", "enamelled", "enameled", "gilded", "dyed"}
+MATERIAL_PREPS = {"of", "from", "in", "with", "out"}
+IMPERATIVES = {"make", "paint", "colour", "color", "turn", "render", "finish", "do", "set"}
 FINISH_NOUNS = {"finish", "coat", "coating", "sheen", "look", "surface", "texture", "glaze", "patina"}
+#: Finish adjectives too generic to name a look on their own ("the room is quiet", "the table is old").
+WEAK_FINISHES = {
+    "old", "new", "clean", "bright", "dark", "light", "fresh", "soft", "flat", "deep", "used", "raw", "finished",
+    "coated", "painted", "clear", "muted", "plush", "smooth", "vibrant", "vivid", "saturated", "dusky",
+}  # fmt: skip
+#: Colour names people use as adjectives; other colour names that are nouns ("tea", "coffee", "wine") form
+#: compounds before a noun ("tea kettle", "coffee table") rather than naming a colour.
+COLOUR_WORDS = {
+    "red", "orange", "yellow", "green", "blue", "purple", "violet", "pink", "brown", "black", "white", "grey",
+    "gray", "beige", "cream", "ivory", "navy", "teal", "turquoise", "maroon", "burgundy", "crimson", "scarlet",
+    "magenta", "cyan", "lilac", "lavender", "mauve", "olive", "khaki", "tan", "taupe", "charcoal", "amber",
+    "emerald", "indigo", "ochre", "rust", "sage", "mint", "coral", "salmon", "peach", "plum", "mustard", "aqua",
+    "cobalt", "ruby", "sapphire", "jade", "bronze", "copper", "silver", "gold", "golden", "azure", "cerulean",
+    "vermilion", "umber", "sienna", "sepia", "ebony", "pearl", "rose", "blush", "fuchsia", "lime",
+}  # fmt: skip
 MATERIAL_ADJ = {
-    "wooden": "wood",
-    "woolen": "wool",
-    "woollen": "wool",
-    "golden": "gold",
-    "silken": "silk",
-    "leathern": "leather",
-    "earthen": "earthenware",
-    "stony": "stone",
-    "brazen": "brass",
-    "glassy": "glass",
-    "metal": "metal",
-    "plastic": "plastic",
-    "ceramic": "ceramic",
-    "marble": "marble",
-    "marbled": "marble",
-    "copper": "copper",
-    "iron": "iron",
-    "steel": "steel",
-    "velvet": "velvet",
-    "tin": "tin",
-    "rubber": "rubber",
-    "paper": "paper",
-    "oaken": "oak",
-    "wicker": "wicker",
-    "porcelain": "porcelain",
-    "crystal": "crystal",
-    "concrete": "concrete",
-}
+    "wooden": "wood", "woolen": "wool", "woollen": "wool", "golden": "gold", "silken": "silk",
+    "leathern": "leather", "earthen": "earthenware", "stony": "stone", "brazen": "brass", "glassy": "glass",
+    "oaken": "oak", "marbled": "marble", "metal": "metal", "plastic": "plastic", "ceramic": "ceramic",
+}  # fmt: skip
+DETERMINERS = {
+    "the", "a", "an", "this", "that", "these", "those", "my", "our", "your", "his", "her", "its", "their", "all",
+    "both", "each", "every", "some", "any", "another", "one", "two", "three", "four", "several", "many",
+}  # fmt: skip
+#: Words that are never the object of a material phrase on their own.
 STOP_OBJECTS = {
-    "thing",
-    "things",
-    "one",
-    "ones",
-    "kind",
-    "sort",
-    "lot",
-    "piece",
-    "pieces",
-    "set",
-    "color",
-    "colour",
-    "shade",
-    "tone",
-    "style",
-    "way",
-    "part",
-    "side",
-    "top",
-}
+    "thing", "things", "kind", "sort", "lot", "color", "colour", "tone", "style", "way", "side", "pair",
+    "everything", "something", "nothing", "anything", "rest", "material", "materials", "there", "it", "they",
+}  # fmt: skip
+_ADVERBS = {"all", "both", "each", "also", "mostly", "entirely", "completely", "fully", "now", "still", "too", "then"}
 _IRREGULAR = {
-    "knives": "knife",
-    "shelves": "shelf",
-    "leaves": "leaf",
-    "loaves": "loaf",
-    "glasses": "glass",
-    "dishes": "dish",
-    "benches": "bench",
-    "boxes": "box",
-    "brushes": "brush",
-    "matches": "match",
-    "women": "woman",
-    "men": "man",
-    "feet": "foot",
-    "teeth": "tooth",
-    "mice": "mouse",
-    "geese": "goose",
-    "potatoes": "potato",
-    "tomatoes": "tomato",
-    "series": "series",
-    "species": "species",
-}
+    "knives": "knife", "shelves": "shelf", "leaves": "leaf", "loaves": "loaf", "glasses": "glass", "dishes": "dish",
+    "benches": "bench", "boxes": "box", "brushes": "brush", "matches": "match", "women": "woman", "men": "man",
+    "feet": "foot", "teeth": "tooth", "mice": "mouse", "geese": "goose", "potatoes": "potato",
+    "tomatoes": "tomato", "series": "series", "species": "species", "furniture": "furniture",
+}  # fmt: skip
 
 
 def singular(word: str) -> str:
@@ -125,14 +111,57 @@ def singular(word: str) -> str:
 
 @dataclass(frozen=True, slots=True)
 class ObjectMention:
-    """An object described with a material. ``span`` is (start, end) character offsets into the text."""
+    """An object described with a material. ``span`` is (start, end) character offsets into the text.
 
-    object: str  # object phrase as written, e.g. "pots"
-    head: str  # singular head noun, e.g. "pot"
-    prompt: str  # material prompt, e.g. "copper"
+    ``object`` is the object phrase without determiners ("iron gate", "upstairs lamps", "red team's
+    helmets"); ``head`` its singular head noun; the other words of ``object`` are qualifiers the matcher
+    looks for in prim and group names.
+    """
+
+    object: str
+    head: str
+    prompt: str
     span: tuple[int, int]
     sentence: int
     plural: bool
+
+    @property
+    def qualifiers(self) -> tuple[str, ...]:
+        """Words of the object phrase other than the head (hyphenated words split, no stop words)."""
+        words = [w for part in self.object.replace("'s", " ").split() for w in part.split("-")]
+        out = [singular(w) for w in words if w and w not in DETERMINERS and w not in _LINK_WORDS]
+        if out and out[-1] == self.head:
+            out.pop()
+        elif self.head in out:
+            out.remove(self.head)
+        return tuple(out)
+
+
+_LINK_WORDS = {"on", "in", "of", "at", "by", "near", "under", "above", "over", "for", "from", "with", "and"}
+
+
+@dataclass(frozen=True, slots=True)
+class ParsedSentence:
+    """One sentence: its character span, its mentions, and why it has none (``reason``, else "")."""
+
+    index: int
+    text: str
+    span: tuple[int, int]
+    mentions: tuple[ObjectMention, ...]
+    reason: str = ""
+
+
+@dataclass(frozen=True, slots=True)
+class ParsedText:
+    sentences: tuple[ParsedSentence, ...] = ()
+
+    @property
+    def mentions(self) -> list[ObjectMention]:
+        return [m for s in self.sentences for m in s.mentions]
+
+    @property
+    def without_mentions(self) -> list[ParsedSentence]:
+        return [s for s in self.sentences if not s.mentions]
 
 
 @dataclass
@@ -142,32 +171,34 @@ class _Tok:
     tag: str
     start: int
     end: int
-    kind: str = ""  # "M" material-like, "N" object noun, "" other
+    merged: bool = False  # a multi-word material or colour name ("stainless steel", "pale blue")
+
+
+@dataclass
+class _NP:
+    toks: list[_Tok]
+    start: int  # token index range in the sentence
+    end: int
+    det: bool = False  # began with a determiner or possessive pronoun
+    words: list[_Tok] = field(default_factory=list)  # tokens without leading determiners
+
+    @property
+    def text(self) -> str:
+        return _join(self.words)
 
 
 @cache
 def _nltk() -> tuple[object, object]:
-    import sys
+    import json
+    import zipfile
 
-    # nltk's package init imports scipy when present (for collocation statistics we do not use): about 2 s.
-    block = "scipy" not in sys.modules
-    if block:
-        sys.modules["scipy"] = None  # type: ignore[assignment]
-    try:
-        import nltk
-    finally:
-        if block and sys.modules.get("scipy", 0) is None:
-            del sys.modules["scipy"]
+    import nltk
+    from nltk.tag.perceptron import PerceptronTagger
+    from nltk.tokenize import PunktTokenizer
 
     root = str(knowledge.data_path("nltk_data"))
     if root not in nltk.data.path:
         nltk.data.path.insert(0, root)
-    import json
-    import zipfile
-
-    from nltk.tag.perceptron import PerceptronTagger
-    from nltk.tokenize import PunktTokenizer
-
     # Our own packaged tagger: read its three JSON files directly (nltk's guarded loader walks every value
     # of the 5.7 MB weights file for non-finite numbers, about half a second we need not spend).
     tagger = PerceptronTagger(load=False)
@@ -186,47 +217,91 @@ def _visual() -> dict[str, float]:
 
 
 @cache
-def _material_vocab() -> tuple[frozenset[str], int]:
-    words = set(knowledge.material_nouns()) | set(knowledge.colors())
-    longest = max(len(w.split()) for w in words)
-    return frozenset(words), min(longest, 3)
+def _vocab() -> tuple[frozenset[str], frozenset[str], int]:
+    """(material nouns, colour names, longest multi-word name in words, at most 3)."""
+    nouns = frozenset(knowledge.material_nouns())
+    colours = frozenset(knowledge.colors())
+    longest = max(len(w.split()) for w in nouns | colours)
+    return nouns, colours, min(longest, 3)
 
 
 _WORD_RE = re.compile(r"[A-Za-z0-9]+(?:[-'][A-Za-z0-9]+)*|[^\sA-Za-z0-9]")
 
 
-def _is_material_word(low: str) -> bool:
-    vocab, _ = _material_vocab()
-    return low in vocab or low in MATERIAL_ADJ or finish_for(low) is not None or singular(low) in vocab
+def _join(toks: Sequence[_Tok]) -> str:
+    out = ""
+    for t in toks:
+        out += t.low if t.low == "'s" or not out else " " + t.low
+    return out
 
 
-def _colour_only(low: str) -> bool:
-    vocab = knowledge.material_nouns()
-    return low in knowledge.colors() and low not in vocab and low not in MATERIAL_ADJ and finish_for(low) is None
+def _material_noun(low: str) -> bool:
+    nouns, _, _ = _vocab()
+    return low in nouns or singular(low) in nouns or low in MATERIAL_ADJ
+
+
+def _colour(t: _Tok) -> bool:
+    _, colours, _ = _vocab()
+    if t.low in COLOUR_WORDS or (t.merged and t.low in colours):
+        return True
+    return t.low in colours and _unseen(t.low)  # a rare colour name: "cerise", "celadon"
+
+
+def _finish(low: str) -> bool:
+    return finish_for(low) is not None or (low.endswith("ed") and finish_for(low[:-1]) is not None)
+
+
+def _known(t: _Tok, strong_only: bool = False) -> bool:
+    """Whether ``t`` is known to describe a material: a material noun, colour or finish."""
+    if _material_noun(t.low) or _colour(t):
+        return True
+    if _finish(t.low) or "-" in t.low and any(_finish(p) or _material_noun(p) for p in t.low.split("-")):
+        return not (strong_only and t.low in WEAK_FINISHES)
+    return False
+
+
+def _unseen(low: str) -> bool:
+    """Whether the tagger never saw ``low`` in training: a rare word, likely a noun (a trade or wood name)."""
+    _, tagger = _nltk()
+    return low not in tagger.tagdict and f"i word {low}" not in tagger.model.weights  # type: ignore[attr-defined]
+
+
+@cache
+def _verb_form(low: str) -> bool:
+    """Whether the tagger reads ``low`` as a verb after a pronoun ("it hangs"): "sits", not "countertops"."""
+    _, tagger = _nltk()
+    return bool(tagger.tag(["it", low])[1][1] == "VBZ")  # type: ignore[attr-defined]
 
 
 def _concrete(word: str) -> bool:
-    v = _visual().get(word) if word in _visual() else _visual().get(singular(word))
+    vis = _visual()
+    v = vis.get(word, vis.get(singular(word)))
     return v is None or v >= MIN_VISUAL
 
 
 def _tokens(sentence: str, offset: int) -> list[_Tok]:
     _, tagger = _nltk()
-    raw = [
-        _Tok(m.group(), m.group().lower(), "", m.start() + offset, m.end() + offset)
-        for m in _WORD_RE.finditer(sentence)
-    ]
-    # merge multi-word material names ("stainless steel", "pale blue", "cast iron") before tagging, and
-    # show the tagger their last word so the words around them are tagged in a natural context
-    vocab, longest = _material_vocab()
+    raw: list[_Tok] = []
+    for m in _WORD_RE.finditer(sentence.replace("\u2019", "'")):
+        s, e, text = m.start() + offset, m.end() + offset, m.group()
+        if text.lower().endswith("'s") and len(text) > 2:  # the possessive is a token of its own
+            raw.append(_Tok(text[:-2], text[:-2].lower(), "", s, e - 2))
+            raw.append(_Tok("'s", "'s", "", e - 2, e))
+        else:
+            raw.append(_Tok(text, text.lower(), "", s, e))
+    # Merge multi-word material and colour names ("stainless steel", "pale blue", "cast iron") before tagging,
+    # and show the tagger their last word so the words around them are tagged in a natural context.
+    nouns, colours, longest = _vocab()
     out: list[_Tok] = []
     i = 0
     while i < len(raw):
         for n in range(longest, 1, -1):
             if i + n <= len(raw):
                 phrase = " ".join(t.low for t in raw[i : i + n])
-                if phrase in vocab:
-                    out.append(_Tok(raw[i + n - 1].text, phrase, "", raw[i].start, raw[i + n - 1].end, "M"))
+                last = raw[i + n - 1].low
+                known_last = last in nouns or singular(last) in nouns or last in COLOUR_WORDS or last in colours
+                if (phrase in nouns or phrase in colours) and known_last:
+                    out.append(_Tok(raw[i + n - 1].text, phrase, "", raw[i].start, raw[i + n - 1].end, True))
                     i += n
                     break
         else:
@@ -235,184 +310,352 @@ def _tokens(sentence: str, offset: int) -> list[_Tok]:
     tags = tagger.tag([t.text for t in out]) if out else []  # type: ignore[attr-defined]
     for t, (_, tag) in zip(out, tags, strict=True):
         t.tag = tag
-        if t.kind == "M":
+        if t.merged:
             t.text = t.low
-    for t in out:
-        if t.kind:
-            continue
-        if not t.low[:1].isalnum():
-            continue
-        if _is_material_word(t.low) and t.low not in COPULAS:
-            t.kind = "M"
-        elif t.tag.startswith("NN") and t.low not in STOP_OBJECTS and t.low not in FINISH_NOUNS and _concrete(t.low):
-            t.kind = "N"
-    # A material-like noun directly before a copula or at a group end with no object noun after it is still
-    # the object when it is the subject ("the glass is frosted"): handled in _mentions via groups.
+            t.tag = "NN" if t.low in nouns else "JJ"
+        elif t.low == "'s":
+            t.tag = "POS" if tag == "POS" else "VBZ"
+        elif t.low in COPULAS or t.low in _LINK_WORDS and tag.startswith("NN"):
+            t.tag = "VBZ" if t.low in COPULAS else "IN"
+        elif t.low.isalpha() and not tag.startswith(("NN", "JJ")) and _unseen(t.low):
+            t.tag = "NN"  # a word the tagger never saw is most likely a noun: "the bench is purpleheart"
+    for a, b, c in zip(out, out[1:], out[2:], strict=False):
+        if a.tag in ("DT", "PRP$") and b.tag.startswith("JJ") and (c.low in COPULAS or c.tag == "MD"):
+            b.tag = "NN"  # "the tabletop is ...": a subject's last word is a noun
     return out
 
 
-@dataclass
-class _Group:
-    mods: list[_Tok]  # material-like words and other adjectives before the object
-    objs: list[_Tok]  # object noun run (compound nouns: "tea kettle")
-    start: int  # token index range in the sentence
-    end: int
-    has_det: bool
+def _is_noun(t: _Tok) -> bool:
+    return t.tag.startswith("NN") or t.merged or _material_noun(t.low)
 
 
-def _groups(toks: list[_Tok]) -> list[_Group]:
-    groups: list[_Group] = []
-    i = 0
+def _np_word(t: _Tok, nxt: _Tok | None) -> bool:
+    """Whether ``t`` can be a word of a noun phrase (before its end)."""
+    if not t.low[:1].isalnum() or t.low in COPULAS or t.low in _LINK_WORDS or t.low in {"and", "or", "but"}:
+        return False
+    if t.tag.startswith(("NN", "JJ", "CD")) or t.merged or _known(t):
+        return True
+    if t.tag in ("VBN", "VBG", "VBD") and nxt is not None and (_is_noun(nxt) or nxt.tag.startswith("JJ")):
+        return True  # "reclaimed pine", "hand-thrown stoneware"
+    return t.tag == "RB" and nxt is not None and nxt.tag.startswith(("JJ", "NN", "VBN")) and t.low not in _ADVERBS
+
+
+def _noun_phrases(toks: list[_Tok]) -> list[_NP]:
+    nps: list[_NP] = []
+    i = 1 if toks and toks[0].low in IMPERATIVES and toks[0].tag.startswith("VB") else 0
     while i < len(toks):
-        t = toks[i]
-        if t.kind or t.tag in ("DT", "PRP$", "CD") or t.tag.startswith("JJ"):
-            j = i
-            mods: list[_Tok] = []
-            objs: list[_Tok] = []
-            has_det = False
-            while j < len(toks):
-                u = toks[j]
-                if u.tag in ("DT", "PRP$", "CD") and not mods and not objs:
-                    has_det = True
-                elif u.kind == "M" and not objs:
-                    mods.append(u)
-                elif u.kind == "N":
-                    if objs and objs[-1].tag == "NNS":
-                        break  # plurals end a compound: "cabinets line the wall"
-                    nxt_tag = toks[j + 1].tag if j + 1 < len(toks) else "."
-                    if objs and u.tag == "NNS" and nxt_tag in ("IN", "DT", "RB", "RP", "TO"):
-                        break  # a 3rd-person verb mis-tagged as a plural: "a sink sits under ..."
-                    objs.append(u)
-                elif u.tag.startswith("JJ") and not objs and u.low not in COPULAS:
-                    mods.append(u)
-                else:
-                    break
-                j += 1
-            # A noun that is only a colour name right before the object is part of a compound ("tea kettle").
-            while mods and objs and mods[-1].tag.startswith("NN") and _colour_only(mods[-1].low):
-                objs.insert(0, mods.pop())
-                objs[0].kind = "N"
-            # A material noun that is the subject of a copula is the object: "the rug is red wool".
-            if (
-                mods
-                and not objs
-                and len(mods) > 0
-                and mods[-1].tag.startswith("NN")
-                and j < len(toks)
-                and (toks[j].low in COPULAS or (toks[j].tag.startswith("VB") and len(mods) > 1))
-            ):
-                objs.append(mods.pop())
-                objs[0].kind = "N"
-            if mods or objs:
-                groups.append(_Group(mods, objs, i, j, has_det))
-                i = j
+        j, det = i, False
+        while j < len(toks) and (toks[j].tag in ("DT", "PRP$", "PDT") or toks[j].low in DETERMINERS):
+            if toks[j].low in {"that", "this"} and j + 1 < len(toks) and toks[j + 1].low in COPULAS:
+                break  # "that is" is a pronoun subject, not a determiner
+            det, j = True, j + 1
+        k = j
+        while k < len(toks):
+            t, nxt = toks[k], toks[k + 1] if k + 1 < len(toks) else None
+            if t.low == "'s" and t.tag == "POS" and k > j:
+                k += 1  # a possessive continues the phrase: "the red team's helmets"
+                while k < len(toks) and toks[k].tag in ("DT", "PRP$"):
+                    k += 1
                 continue
+            if not _np_word(t, nxt):
+                break
+            if k > j and _is_noun(toks[k - 1]) and toks[k - 1].tag == "NNS" and not _material_noun(toks[k - 1].low):
+                break  # plurals end a compound: "cabinets line the wall"
+            if k > j and t.tag in ("NN", "NNS") and t.low.endswith("s") and nxt is not None and nxt.tag in (
+                "IN", "DT", "RB", "RP", "TO", "PRP$"
+            ):
+                if toks[k - 1].tag == "NN" and _verb_form(t.low):
+                    break  # a 3rd-person verb mis-tagged as a plural: "a sink sits under ..."
+            k += 1
+        words = toks[j:k]
+        while words and not (_is_noun(words[-1]) or _known(words[-1]) or words[-1].tag.startswith("JJ")):
+            words.pop()  # a phrase ends in a noun or adjective
+            k -= 1
+        if words:
+            nps.append(_NP(toks[i:k], i, k, det, words))
+            i = k
+        else:
+            i = max(i + 1, j)
+    return nps
+
+
+def _between(toks: list[_Tok], a: _NP, b: _NP) -> list[str]:
+    return [t.low for t in toks[a.end : b.start]]
+
+
+def _split_prenominal(np: _NP) -> tuple[list[_Tok], list[_Tok]] | None:
+    """(object words, material words) of "a worn oak table", or None when no known material precedes a noun."""
+    words = np.words
+    last_pos = max((i for i, t in enumerate(words) if t.low == "'s"), default=-1)
+    head_i = len(words) - 1
+    if head_i <= last_pos + 1 or not _is_noun(words[head_i]):
+        return None
+    # the object's nouns: the trailing run of nouns that are not known materials ("tea kettle")
+    k = head_i
+    while k - 1 > last_pos and _is_noun(words[k - 1]) and not _known(words[k - 1], strong_only=True):
+        k -= 1
+    head = words[head_i]
+    if _known(head, strong_only=True) and not (head.tag == "NNS" and singular(head.low) != head.low):
+        return None  # the phrase ends in a material word: no object of its own
+    mat_end = k
+    mat_start = mat_end
+    while mat_start - 1 > last_pos and _known(words[mat_start - 1]):
+        mat_start -= 1
+    material = words[mat_start:mat_end]
+    if not material or not any(_known(t, strong_only=True) for t in material):
+        return None
+    return words[:mat_start] + words[mat_end:], material
+
+
+def _prompt(words: Sequence[_Tok], verb: str = "") -> str:
+    out = [MATERIAL_ADJ.get(t.low, t.low) for t in words if t.low not in DETERMINERS]
+    return " ".join(([verb] if verb else []) + out)
+
+
+def _predicate(toks: list[_Tok], i: int, nps_at: dict[int, _NP]) -> tuple[str, int] | None:
+    """The material prompt starting at token ``i`` (after a copula or a subject), and the token index after it."""
+    n = len(toks)
+    while i < n and (toks[i].low in _ADVERBS or toks[i].tag == "RB" and toks[i].low in {"all", "both", "mostly"}):
         i += 1
-    return groups
+    if i >= n:
+        return None
+    t = toks[i]
+    verb = ""
+    nxt_low = toks[i + 1].low if i + 1 < n else ""
+    if t.low in MATERIAL_VERBS and (nxt_low in MATERIAL_PREPS or t.low in KEEP_VERBS or t.low == "made"):
+        verb = t.low if t.low in KEEP_VERBS else ""
+        i += 1
+        while i < n and toks[i].low in _ADVERBS | {"entirely", "wholly", "mainly", "mostly"}:
+            i += 1
+        if i < n and toks[i].low == "out" and i + 1 < n and toks[i + 1].low == "of":
+            i += 2
+        elif i < n and toks[i].low in MATERIAL_PREPS:
+            i += 1
+        np = nps_at.get(i)
+        if np is None:
+            adj = _adjectives(toks, i)
+            if adj and verb:
+                return _prompt(adj[0], verb), adj[1]
+            return None
+        if np.det and not any(_known(w) for w in np.words):
+            return None
+        if not verb and _count_plural(np):
+            return None  # "covered in posters"
+        return _prompt(np.words, verb), np.end
+    if t.low == "in" and i + 1 < n:
+        np = nps_at.get(i + 1)  # "the sofa is in green velvet" (not "in the corner")
+        if np is not None and not np.det and not _count_plural(np):
+            return _prompt(np.words), np.end
+        return None
+    np = nps_at.get(i)
+    if np is not None:
+        if np.det:
+            known = [w for w in np.words if _known(w, strong_only=True)]
+            if not known or _split_prenominal(np) is not None:
+                return None  # "a gift from my aunt", "a brass lamp" (an object, not a material)
+            return _prompt(np.words), np.end
+        if not any(_is_noun(w) for w in np.words):
+            if not any(_known(w, strong_only=True) or _unseen(w.low) for w in np.words):
+                return None  # "the room is quiet" (but "the wall is tadelakt": a word the tagger never saw)
+        elif _count_plural(np):
+            return None
+        if any(w.tag.startswith("VB") and w.low not in MATERIAL_VERBS and not _known(w) for w in np.words[:1]):
+            return None
+        return _prompt(np.words), np.end
+    adj = _adjectives(toks, i)
+    if adj and any(_known(w, strong_only=True) or _unseen(w.low) for w in adj[0]):
+        return _prompt(adj[0]), adj[1]
+    return None
 
 
-def _prompt(mods: list[_Tok]) -> str:
-    words = [MATERIAL_ADJ.get(m.low, m.low) for m in mods]
-    return " ".join(words)
+def _adjectives(toks: list[_Tok], i: int) -> tuple[list[_Tok], int] | None:
+    j = i
+    while j < len(toks) and (toks[j].tag.startswith("JJ") or toks[j].tag == "VBN" or _known(toks[j])):
+        j += 1
+    return (toks[i:j], j) if j > i else None
 
 
-def _has_material(mods: list[_Tok]) -> bool:
-    return any(m.kind == "M" for m in mods)
+def _count_plural(np: _NP) -> bool:
+    head = np.words[-1]
+    return head.tag == "NNS" and not _known(head) and head.low != singular(head.low)
 
 
-def _mentions(toks: list[_Tok], sent_idx: int) -> list[ObjectMention]:
-    groups = _groups(toks)
-    found: dict[int, tuple[_Group, str]] = {}  # group index -> (group, prompt)
-    for gi, g in enumerate(groups):
-        if g.objs and _has_material(g.mods):
-            found[gi] = (g, _prompt(g.mods))
-    for gi, g in enumerate(groups):
-        nxt = groups[gi + 1] if gi + 1 < len(groups) else None
-        between = [t.low for t in toks[g.end : nxt.start]] if nxt else []
-        # coordination: "copper pots and pans", "oak tables, chairs and benches"
-        if (
-            gi in found
-            and nxt
-            and nxt.objs
-            and not nxt.mods
-            and not nxt.has_det
-            and between in (["and"], [","], ["or"])
-        ):
-            found[gi + 1] = (nxt, found[gi][1])
-        if not g.objs or nxt is None or not _has_material(nxt.mods + nxt.objs):
-            continue
-        material = nxt.mods + [o for o in nxt.objs if o.kind == "M"]
-        if nxt.objs and any(o.kind == "N" for o in nxt.objs) and not _has_material(nxt.mods):
-            continue
-        # "made of oak", "in red velvet", "painted pale blue", copula "is brushed steel"
-        if not between and not nxt.objs:  # post-modifier: "chairs painted pale blue"
-            found.setdefault(gi, (g, _prompt(material)))
-            continue
-        rel = between[-2:] if between else []
-        subjects = [gi]
-        if between and between[0] in COPULAS | {
-            "painted",
-            "made",
-            "in",
-            "of",
-            "from",
-            "finished",
-            "covered",
-            "upholstered",
-            "clad",
-            "coated",
-            "lacquered",
-            "varnished",
-        }:
-            # collect coordinated subjects before the copula: "the cups and plates are ..."
-            k = gi
-            while k > 0:
-                prev = groups[k - 1]
-                glue = [t.low for t in toks[prev.end : groups[k].start]]
-                if prev.objs and glue in (["and"], [","], ["or"]) and prev.start >= 0:
-                    subjects.insert(0, k - 1)
-                    k -= 1
-                else:
-                    break
-            extra = [w for w in between if w in {"painted", "lacquered", "varnished", "coated"}]
-            prompt = " ".join(extra + [_prompt(material)])
-            for s in subjects:
-                if s not in found:
-                    found[s] = (groups[s], prompt)
-        elif rel == ["made", "of"] or rel == ["made", "from"]:
-            found.setdefault(gi, (g, _prompt(material)))
-    # "with a polished finish": finish words after "with" join the preceding mention's prompt
-    for gi, (g, prompt) in list(found.items()):
-        j = g.end
-        if j < len(toks) and toks[j].low == "with":
-            k = j + 1
-            words = []
-            while k < len(toks) and (toks[k].tag in ("DT",) or finish_for(toks[k].low) or toks[k].low in FINISH_NOUNS):
-                if finish_for(toks[k].low):
-                    words.append(toks[k].low)
-                if toks[k].low in FINISH_NOUNS:
-                    break
+def _with_finish(toks: list[_Tok], j: int) -> list[str]:
+    """Finish words of a following "with a polished finish"."""
+    if j >= len(toks) or toks[j].low != "with":
+        return []
+    k, words = j + 1, []
+    while k < len(toks) and (toks[k].tag == "DT" or _finish(toks[k].low) or toks[k].tag == "RB"):
+        if _finish(toks[k].low):
+            words.append(toks[k].low)
+        k += 1
+    return words if words and k < len(toks) and toks[k].low in FINISH_NOUNS else []
+
+
+def _object_ok(words: Sequence[_Tok], any_tag: bool = False) -> bool:
+    nouns = [w for w in words if (_is_noun(w) or any_tag) and w.low != "'s"]
+    if not nouns:
+        return False
+    head = nouns[-1].low
+    return head not in STOP_OBJECTS and head not in FINISH_NOUNS and _concrete(head)
+
+
+def _mentions(toks: list[_Tok], sent: int) -> tuple[list[ObjectMention], str]:
+    nps = _noun_phrases(toks)
+    nps_at = {np.start: np for np in nps}
+    found: dict[int, tuple[list[_Tok], str]] = {}  # np index -> (object words, prompt)
+    spans: dict[int, tuple[int, int]] = {}  # np index -> the phrase's characters, when wider than the object
+    used: set[int] = set()  # noun phrases that are a predicate (their words are the material)
+    starts_imperative = bool(toks) and toks[0].low in IMPERATIVES and toks[0].tag.startswith("VB") or (
+        bool(toks) and toks[0].low in IMPERATIVES and len(nps) >= 2 and nps[0].start == 1
+    )
+    gi = 0
+    while gi < len(nps):
+        # a coordination of subjects: "the cups and plates", "the walls and the ceiling"
+        group = [gi]
+        while group[-1] + 1 < len(nps) and _between(toks, nps[group[-1]], nps[group[-1] + 1]) in (
+            ["and"], [","], ["or"], [",", "and"], [",", "or"],
+        ):  # fmt: skip
+            group.append(group[-1] + 1)
+        last = nps[group[-1]]
+        subject_of = {g: nps[g].words for g in group}
+        j = last.end
+        # "the lamp on the desk is brass": a prepositional phrase qualifies the subject
+        if len(group) == 1 and j < len(toks) and toks[j].low in _LINK_WORDS - {"and", "with"}:
+            nxt = nps_at.get(j + 1)
+            if nxt is not None and nxt.end < len(toks) and toks[nxt.end].low in COPULAS:
+                subject_of = {gi: nps[gi].words + toks[j : nxt.end]}
+                used.add(nps.index(nxt))
+                j = nxt.end
+        pred: tuple[str, int] | None = None
+        if j < len(toks):
+            t = toks[j]
+            k = j
+            if t.tag == "MD" or t.low in {"has", "have", "had", "to"}:
                 k += 1
-            if words and k < len(toks) and toks[k].low in FINISH_NOUNS:
-                found[gi] = (g, " ".join(words + [prompt]))
-    out = []
-    for _, (g, prompt) in sorted(found.items()):
-        objs = [o for o in g.objs if o.kind == "N"]
-        if not objs or not prompt.strip():
+                while k < len(toks) and toks[k].low in {"be", "been", "not"} | _ADVERBS:
+                    k += 1
+                if k > j + 1 and toks[k - 1].low in {"be", "been"}:
+                    pred = _predicate(toks, k, nps_at)
+            elif t.low in COPULAS or t.low == "'s" and t.tag == "VBZ":
+                like = j + 1 < len(toks) and toks[j + 1].low == "like" and t.low in {"looks", "look", "seems", "seem"}
+                pred = _predicate(toks, j + 2 if like else j + 1, nps_at)
+            elif t.low in MATERIAL_VERBS and t.tag in ("VBN", "VBD", "JJ"):
+                pred = _predicate(toks, j, nps_at)  # "a table made of oak", "chairs painted pale blue"
+            elif t.low == "in" or t.low == "of" and j + 1 < len(toks):
+                np = nps_at.get(j + 1)
+                if np is not None and not np.det and _known(np.words[-1], strong_only=True):
+                    pred = (_prompt(np.words), np.end)  # "chairs in red velvet", "a bench of solid oak"
+        if pred is None and starts_imperative and gi == 0 and group[-1] + 1 < len(nps):
+            nxt = nps[group[-1] + 1]
+            if nxt.start == last.end or _between(toks, last, nxt) in (["out", "of"], ["in"], ["into"]):
+                verb = "painted" if toks[0].low == "paint" else ""
+                if not (nxt.det and _split_prenominal(nxt) is not None):
+                    pred = (_prompt(nxt.words, verb), nxt.end)
+        if pred is None and starts_imperative and gi == 0:
+            # "make the bookshelf walnut", "make the lamp brass and the shade linen": each phrase chunked as
+            # one, its last word the material
+            for g in group:
+                *obj, mat = nps[g].words
+                if obj and (_is_noun(mat) or _known(mat)) and _object_ok(obj, any_tag=True):
+                    found[g] = (obj, _prompt([mat], "painted" if toks[0].low == "paint" else ""))
+        if pred is not None:
+            prompt, end = pred
+            finish = _with_finish(toks, end)
+            prompt = " ".join(finish + [prompt])
+            for g, words in subject_of.items():
+                if _object_ok(words):
+                    found[g] = (list(words), prompt)
+            for k2, np in enumerate(nps):
+                if np.start >= last.end and np.end <= end:
+                    used.add(k2)
+            gi = next((k2 for k2, np in enumerate(nps) if np.start >= end), len(nps))
             continue
-        head = objs[-1]
-        obj_text = " ".join(o.text for o in objs)
-        start = min([m.start for m in g.mods] + [objs[0].start])
+        gi += 1
+    # prenominal materials: "a worn oak table", and the bare nouns coordinated with it: "copper pots and pans"
+    for k, np in enumerate(nps):
+        if k in found or k in used:
+            continue
+        split = _split_prenominal(np)
+        if split is None:
+            continue
+        obj, material = split
+        if not _object_ok(obj):
+            continue
+        prompt = " ".join(_with_finish(toks, np.end) + [_prompt(material)])
+        found[k] = (obj, prompt)
+        spans[k] = (np.words[0].start, np.words[-1].end)
+        k2 = k
+        while k2 + 1 < len(nps) and _between(toks, nps[k2], nps[k2 + 1]) in (["and"], [","], ["or"], [",", "and"]):
+            nxt = nps[k2 + 1]
+            if nxt.det or k2 + 1 in found or k2 + 1 in used or len(nxt.words) != 1 or not _object_ok(nxt.words):
+                break
+            found[k2 + 1] = (nxt.words, prompt)
+            k2 += 1
+    out = []
+    for k, (words, prompt) in sorted(found.items()):
+        nouns = [w for w in words if _is_noun(w) and w.low != "'s"] or [words[-1]]
+        head = nouns[-1] if not any(w.low in _LINK_WORDS for w in words) else _head_before_link(words)
+        obj = _join(words)
         out.append(
             ObjectMention(
-                obj_text.lower(),
+                obj,
                 singular(head.low),
                 " ".join(prompt.split()),
-                (start, head.end),
-                sent_idx,
+                spans.get(k, (words[0].start, words[-1].end)),
+                sent,
                 singular(head.low) != head.low,
             )
         )
+    if out:
+        return out, ""
+    if not nps or not any(_object_ok(np.words) for np in nps):
+        return [], "no object named"
+    return [], "no material phrase"
+
+
+def _head_before_link(words: Sequence[_Tok]) -> _Tok:
+    """The head of "lamp on the desk": the last noun before the first linking preposition."""
+    i = next(i for i, w in enumerate(words) if w.low in _LINK_WORDS)
+    nouns = [w for w in words[:i] if _is_noun(w)]
+    return nouns[-1] if nouns else words[0]
+
+
+def parse_text(text: str) -> ParsedText:
+    """Every sentence of ``text`` with its object/material mentions (or the reason it has none)."""
+    if len(text) > MAX_CHARS:
+        from .errors import InputError
+
+        raise InputError(f"text is {len(text):,} characters; expected at most {MAX_CHARS:,}")
+    splitter, _ = _nltk()
+    sentences: list[ParsedSentence] = []
+    for c0, c1 in _chunks(text):
+        for s, e in splitter.span_tokenize(text[c0:c1]):  # type: ignore[attr-defined]
+            si = len(sentences)
+            chunk = text[c0 + s : c0 + e]
+            for part_s, part_e in _clauses(chunk):
+                piece = chunk[part_s:part_e]
+                if not piece.strip():
+                    continue
+                mentions, reason = _mentions(_tokens(piece, c0 + s + part_s), si)
+                prev = sentences[-1] if sentences and sentences[-1].index == si else None
+                if prev is not None:  # a second clause of the same sentence (after a ';')
+                    merged = prev.mentions + tuple(mentions)
+                    sentences[-1] = ParsedSentence(si, prev.text, prev.span, merged, "" if merged else prev.reason)
+                else:
+                    sentences.append(
+                        ParsedSentence(si, " ".join(chunk.split()), (c0 + s, c0 + e), tuple(mentions), reason)
+                    )
+    return ParsedText(tuple(sentences))
+
+
+def _clauses(sentence: str) -> list[tuple[int, int]]:
+    """Split at semicolons, colons and line breaks: each part is read on its own."""
+    out, start = [], 0
+    for m in re.finditer(r"[;\n]", sentence):
+        out.append((start, m.start()))
+        start = m.end()
+    out.append((start, len(sentence)))
     return out
 
 
@@ -422,18 +665,7 @@ def parse(text: str) -> list[ObjectMention]:
     >>> [(m.object, m.prompt) for m in parse("A worn oak table and copper pots and pans.")]
     [('table', 'worn oak'), ('pots', 'copper'), ('pans', 'copper')]
     """
-    if len(text) > MAX_CHARS:
-        from .errors import InputError
-
-        raise InputError(f"text is {len(text):,} characters; expected at most {MAX_CHARS:,}")
-    splitter, _ = _nltk()
-    mentions: list[ObjectMention] = []
-    si = 0
-    for c0, c1 in _chunks(text):
-        for s, e in splitter.span_tokenize(text[c0:c1]):  # type: ignore[attr-defined]
-            mentions.extend(_mentions(_tokens(text[c0 + s : c0 + e], c0 + s), si))
-            si += 1
-    return mentions
+    return parse_text(text).mentions
 
 
 #: Punkt runs on pieces of at most this many characters (its regexes have a time limit per call).

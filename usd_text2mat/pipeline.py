@@ -11,7 +11,7 @@ from pxr import Usd, UsdGeom, UsdShade
 from .author import Binding, MdlShader, Purpose, bind_material, define_look
 from .errors import InputError
 from .params import MaterialPrediction
-from .predict import predict
+from .predictors import predict
 
 __all__ = ["ApplyResult", "AssignResult", "add_lookdev_variants", "apply_text", "assign", "author_looks", "candidates"]
 
@@ -99,7 +99,7 @@ def candidates(prompt: str, k: int, db: Any = None) -> list[str]:
     "worn oak" -> ["worn oak", "worn <2nd nearest wood>", ...] - ranked by Chroma similarity to the noun.
     """
     from .encode import default_encoder
-    from .predict import parse_prompt
+    from .predictors import parse_prompt
     from .vectordb import open_db
 
     text = " ".join(prompt.split())

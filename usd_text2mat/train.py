@@ -277,7 +277,7 @@ def train_features(
     """
     from . import knowledge
     from .learned import blended_base, features
-    from .predict import parse_prompt
+    from .predictors import parse_prompt
 
     entries = {e.name: e for e in knowledge.index_entries()}
     params = {n: e.params for n, e in entries.items()}
