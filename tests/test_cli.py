@@ -123,6 +123,8 @@ def test_assign_car_kit_subsets(capsys: pytest.CaptureFixture[str], carkit_copy:
         f"{mesh}=glossy green car paint",
         "--assign",
         f"{mesh}/_4_windowMax=clear glass",
+        "--override",
+        "all",  # every part of the body takes the paint (the default keeps parts with looks of their own)
         "-o",
         str(out_path),
         "--json",

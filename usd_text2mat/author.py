@@ -24,9 +24,13 @@ from .params import MaterialParams, MaterialPrediction
 
 __all__ = [
     "Binding",
+    "KeptPart",
     "MdlShader",
+    "ObjectBinding",
+    "Override",
     "Purpose",
     "bind_material",
+    "bind_object",
     "define_look",
     "looks_scope",
     "material_params",
@@ -131,17 +135,50 @@ def _set_inputs(shader: UsdShade.Shader, inputs: dict[str, tuple[Any, Any]]) -> 
         shader.CreateInput(name, typ).Set(float(value) if typ == F else value)
 
 
-def looks_scope(stage: Usd.Stage) -> Sdf.Path:
-    """``/<defaultPrim>/Looks`` (created as a Scope if missing); ``/Looks`` when the stage has no default prim."""
+def looks_scope(stage: Usd.Stage, path: str | Sdf.Path | None = None) -> Sdf.Path:
+    """The scope that holds the looks, created as a Scope if missing.
+
+    ``path`` given (``--looks``): that prim path, which must be absent or a Scope. Otherwise
+    ``/<defaultPrim>/Looks`` (``/Looks`` without a default prim); when that prim exists as another type
+    (an Xform, say), the first free ``Looks_2``, ``Looks_3``... is used - :func:`looks_scope_note` says so.
+    """
+    if path is not None:
+        p = Sdf.Path(str(path))
+        if not p.IsAbsolutePath() or not p.IsPrimPath():
+            raise InputError(f"--looks {str(path)!r}: expected an absolute prim path such as /World/Looks")
+        prim = stage.GetPrimAtPath(p)
+        if prim and not _is_scope(prim):
+            raise AuthoringError(f"--looks {p}: that prim is a {prim.GetTypeName()}; expected a Scope or a free path")
+        if not prim:
+            UsdGeom.Scope.Define(stage, p)
+        return p
     root = stage.GetDefaultPrim()
     base = root.GetPath() if root and root.IsValid() else Sdf.Path.absoluteRootPath
-    path = base.AppendChild(LOOKS)
-    prim = stage.GetPrimAtPath(path)
-    if not prim:
-        UsdGeom.Scope.Define(stage, path)
-    elif not prim.IsA(UsdGeom.Scope) and prim.GetTypeName() not in ("Scope", ""):
-        raise AuthoringError(f"{path} exists as a {prim.GetTypeName()}; expected a Scope to hold the looks")
-    return path
+    name = LOOKS
+    taken = {
+        c.GetName()
+        for c in (root.GetAllChildren() if root and root.IsValid() else stage.GetPseudoRoot().GetAllChildren())
+    }
+    i = 2
+    while name in taken and not _is_scope(stage.GetPrimAtPath(base.AppendChild(name))):
+        name, i = f"{LOOKS}_{i}", i + 1
+    scope = base.AppendChild(name)
+    if not stage.GetPrimAtPath(scope):
+        UsdGeom.Scope.Define(stage, scope)
+    return scope
+
+
+def looks_scope_note(scope: Sdf.Path) -> str:
+    """A line for the user when :func:`looks_scope` had to pick another name than ``Looks``."""
+    return (
+        ""
+        if scope.name == LOOKS
+        else f"the looks went to {scope}: {scope.GetParentPath()}/{LOOKS} exists and is not a Scope"
+    )
+
+
+def _is_scope(prim: Usd.Prim) -> bool:
+    return bool(prim) and (prim.IsA(UsdGeom.Scope) or prim.GetTypeName() in ("Scope", ""))
 
 
 def define_look(
@@ -300,3 +337,140 @@ def bind_material(
                     )
                 )
     return records
+
+
+class Override(StrEnum):
+    """How a look given to a whole object treats parts that carry looks of their own."""
+
+    MAIN = "main"  # restyle the main surface (the look covering most area), keep distinct parts' looks
+    ALL = "all"  # restyle every part (strongerThanDescendants)
+
+
+@dataclass(frozen=True, slots=True)
+class KeptPart:
+    """A part of a restyled object that keeps its own look (``override=main``)."""
+
+    object: str
+    part: str
+    material: str
+    area: float
+
+
+@dataclass
+class ObjectBinding:
+    bindings: list[Binding]
+    kept: list[KeptPart]
+
+
+def _area(prim: Usd.Prim, cache: UsdGeom.XformCache) -> float:
+    """World-space surface area of a gprim or GeomSubset (meshes exactly, other gprims by their extent)."""
+    import numpy as np
+
+    subset = UsdGeom.Subset(prim) if prim.IsA(UsdGeom.Subset) else None
+    gprim = prim.GetParent() if subset else prim
+    xf = np.array(cache.GetLocalToWorldTransform(gprim), dtype=np.float64)
+    mesh = UsdGeom.Mesh(gprim)
+    if gprim.IsA(UsdGeom.Mesh):
+        pts = np.asarray(mesh.GetPointsAttr().Get() or [], dtype=np.float64).reshape(-1, 3)
+        counts = np.asarray(mesh.GetFaceVertexCountsAttr().Get() or [], dtype=np.int64)
+        idx = np.asarray(mesh.GetFaceVertexIndicesAttr().Get() or [], dtype=np.int64)
+        if not len(pts) or not len(counts) or counts.sum() != len(idx) or (len(idx) and idx.max() >= len(pts)):
+            return 0.0
+        pts = pts @ xf[:3, :3] + xf[3, :3]
+        starts = np.concatenate([[0], np.cumsum(counts)[:-1]])
+        faces = np.arange(len(counts))
+        if subset is not None:
+            faces = np.asarray(subset.GetIndicesAttr().Get() or [], dtype=np.int64)
+            faces = faces[(faces >= 0) & (faces < len(counts))]
+        total = 0.0
+        for n in np.unique(counts[faces]):  # fan-triangulate faces of n vertices together
+            if n < 3:
+                continue
+            f = faces[counts[faces] == n]
+            corner = idx[starts[f][:, None] + np.arange(n)[None, :]]
+            a = pts[corner[:, 0]]
+            for k in range(1, n - 1):
+                b, c = pts[corner[:, k]], pts[corner[:, k + 1]]
+                total += 0.5 * float(np.linalg.norm(np.cross(b - a, c - a), axis=1).sum())
+        return total
+    ext = UsdGeom.Boundable(gprim).ComputeExtent(Usd.TimeCode.Default()) if gprim.IsA(UsdGeom.Boundable) else None
+    if not ext or len(ext) != 2:
+        return 0.0
+    d = np.abs(np.array(ext[1]) - np.array(ext[0])) * np.abs(np.diag(xf)[:3])
+    return float(2 * (d[0] * d[1] + d[1] * d[2] + d[0] * d[2]))
+
+
+def _parts(root: Usd.Prim) -> list[Usd.Prim]:
+    """Renderable leaves under ``root``: gprims (not guide/proxy), or their bound GeomSubsets."""
+    out = []
+    for prim in Usd.PrimRange(root, Usd.TraverseInstanceProxies(Usd.PrimDefaultPredicate)):
+        if prim.IsA(UsdGeom.Imageable) and UsdGeom.Imageable(prim).GetPurposeAttr().Get() in (
+            UsdGeom.Tokens.guide,
+            UsdGeom.Tokens.proxy,
+        ):
+            continue
+        if not prim.IsA(UsdGeom.Gprim):
+            continue
+        subsets = [
+            s.GetPrim()
+            for s in UsdShade.MaterialBindingAPI(prim).GetMaterialBindSubsets()
+            if any(r.GetName().startswith("material:binding") for r in s.GetPrim().GetRelationships())
+        ]
+        out.extend(subsets or [prim])
+    return out
+
+
+def bind_object(
+    stage: Usd.Stage,
+    prim_path: str,
+    material: UsdShade.Material,
+    purpose: Purpose | str = Purpose.ALL,
+    override: Override | str = Override.MAIN,
+    keep_below: frozenset[str] = frozenset(),
+) -> ObjectBinding:
+    """Give a whole object (a group or model) or a part (a gprim or subset) a look.
+
+    A part is bound directly. For a whole object with ``override=main``, its renderable parts are grouped by
+    the look they resolve to now: when they share one look (or none), the object is bound
+    ``strongerThanDescendants`` and every part takes the new look; otherwise the object is bound
+    ``weakerThanDescendants`` (parts without a look take it), the parts of the look covering the most surface
+    area are bound directly, and the other parts keep their looks (returned in ``kept``). ``override=all``
+    binds the object ``strongerThanDescendants``. Paths in ``keep_below`` (other targets of the same run) are
+    never overridden. Instances cannot be split: a prim in or at an instance binds the instance root.
+    """
+    override = Override(override)
+    purpose = Purpose(purpose)
+    prim = stage.GetPrimAtPath(prim_path)
+    if not prim:
+        raise PrimNotFoundError(f"prim {prim_path} is not on the stage")
+    below = sorted(p for p in keep_below if p.startswith(prim_path + "/"))
+    leaf = prim.IsA(UsdGeom.Subset) or (prim.IsA(UsdGeom.Gprim) and _parts(prim) == [prim])
+    if leaf or prim.IsInstanceProxy() or prim.IsInstance():
+        strength = None if below or prim.IsA(UsdGeom.Subset) else UsdShade.Tokens.strongerThanDescendants
+        return ObjectBinding(bind_material(stage, prim_path, material, purpose, strength), [])
+    strong, weak = UsdShade.Tokens.strongerThanDescendants, UsdShade.Tokens.weakerThanDescendants
+    if override is Override.ALL and not below:
+        return ObjectBinding(bind_material(stage, prim_path, material, purpose, strong), [])
+    cache = UsdGeom.XformCache()
+    looks: dict[str, list[tuple[Usd.Prim, float]]] = {}
+    for part in _parts(prim):
+        path = str(part.GetPath())
+        if any(path == b or path.startswith(b + "/") for b in below):
+            continue
+        bound, _ = UsdShade.MaterialBindingAPI(part).ComputeBoundMaterial(purpose.token)
+        looks.setdefault(str(bound.GetPath()) if bound else "", []).append((part, _area(part, cache)))
+    if len(looks) <= 1 and not below:
+        return ObjectBinding(bind_material(stage, prim_path, material, purpose, strong), [])
+    _bind_one(prim, material, purpose, weak)  # the object itself, without bind_material's subset rule
+    records = [Binding(prim_path, prim_path, str(material.GetPath()), purpose.value, weak, "object: main surface")]
+    main = max(looks, key=lambda k: (sum(a for _, a in looks[k]), k == "")) if looks else ""
+    kept: list[KeptPart] = []
+    for look, parts in sorted(looks.items()):
+        for part, area in parts:
+            if look and (look == main or override is Override.ALL):
+                if part.IsInstanceProxy():
+                    continue  # cannot be edited; the object binding above reaches it only if it has no look
+                records += bind_material(stage, part.GetPath(), material, purpose, weak)
+            elif look:
+                kept.append(KeptPart(prim_path, str(part.GetPath()), look, round(area, 6)))
+    return ObjectBinding(records, kept)

@@ -4,12 +4,12 @@ A manifest is JSON (a list of objects, or ``{"jobs": [...]}``) or CSV with a hea
 ``stage``, ``output``, and ``text`` or ``text_file``; optional ``report``, ``assign`` (list of
 ``PRIM=PROMPT``; in CSV separated by ``;``), ``predictor``, ``variants``. Relative paths are relative to
 the manifest's folder. Every job is checked before any runs; a job's failure is recorded and the others go
-on. Each job runs the ``apply`` command in a worker, so a job behaves exactly as the CLI does.
+on. Each job calls :func:`usd_text2mat.apply_file.apply_file` in a worker - the function the ``apply``
+command calls - so a job behaves exactly as the CLI does.
 """
 
 from __future__ import annotations
 
-import contextlib
 import csv
 import io
 import json
@@ -18,7 +18,7 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
-from .errors import InputError, InputNotFoundError
+from .errors import InputError, InputNotFoundError, Text2MatError
 
 __all__ = ["Job", "JobResult", "load_manifest", "run_jobs"]
 
@@ -38,19 +38,6 @@ class Job:
     assign: tuple[str, ...] = ()
     predictor: str | None = None
     variants: int = 0
-
-    def argv(self) -> list[str]:
-        args = ["apply", self.stage, "-o", self.output, "--json"]
-        args += ["--text", self.text] if self.text is not None else ["--text-file", str(self.text_file)]
-        if self.report:
-            args += ["--report", self.report]
-        for a in self.assign:
-            args += ["--assign", a]
-        if self.predictor:
-            args += ["--predictor", self.predictor]
-        if self.variants:
-            args += ["--variants", str(self.variants)]
-        return args
 
 
 @dataclass
@@ -149,27 +136,34 @@ def load_manifest(path: str | Path) -> list[Job]:
 
 
 def run_job(job: Job) -> JobResult:
-    """Run one job in this process through the CLI's ``apply`` (stdout/stderr captured)."""
-    from .cli import main
+    """Run one job in this process: :func:`usd_text2mat.apply_file.apply_file`, errors as a failed result."""
+    from .apply_file import ApplyOptions, apply_file, parse_assign_items, read_text_file
 
-    out, err = io.StringIO(), io.StringIO()
-    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
-        try:
-            code = main(job.argv())
-        except BaseException as e:  # noqa: BLE001 - a worker must always report back
-            err.write(f"Error: {type(e).__name__}: {e}\n")
-            code = 1
-    res = JobResult(job.index, job.stage, job.output, code)
-    if code != 0:
-        lines = [ln for ln in err.getvalue().splitlines() if ln.startswith("Error:")]
-        res.error = lines[-1][len("Error: ") :] if lines else f"exit code {code}"
-    else:
-        try:
-            doc = json.loads(out.getvalue())
-            res.bindings, res.unmatched = len(doc.get("bindings", [])), len(doc.get("unmatched", []))
-        except json.JSONDecodeError:
-            pass
-    return res
+    try:
+        text = job.text if job.text is not None else read_text_file(str(job.text_file))
+        opts = ApplyOptions(
+            stage=job.stage,
+            output=job.output,
+            text=text,
+            extra=tuple(parse_assign_items(job.assign)),
+            report=job.report,
+            predictor=job.predictor,
+            variants=job.variants,
+        )
+        done = apply_file(opts)
+    except Text2MatError as e:
+        return JobResult(job.index, job.stage, job.output, e.exit_code, str(e))
+    except Exception as e:  # noqa: BLE001 - a worker must always report back
+        return JobResult(job.index, job.stage, job.output, 1, f"internal error: {type(e).__name__}: {e}")
+    return JobResult(
+        job.index,
+        job.stage,
+        job.output,
+        0,
+        bindings=len(done.doc.get("bindings", [])),
+        unmatched=len(done.doc.get("unmatched", [])),
+        extra={"warnings": done.warnings},
+    )
 
 
 def _progress(total: int, show: bool) -> Any:

@@ -9,7 +9,6 @@ from __future__ import annotations
 import argparse
 import contextlib
 import json
-import os
 import re
 import sys
 import traceback
@@ -19,7 +18,8 @@ from pathlib import Path
 from typing import Any, NoReturn
 
 from . import __version__
-from .errors import EXIT_CODES, InputError, OutputError, Text2MatError
+from .apply_file import mdl_dir_arg, parse_assign_items, provenance, write_mdl_modules
+from .errors import EXIT_CODES, InputError, Text2MatError
 
 __all__ = ["main"]
 
@@ -81,17 +81,6 @@ def _usd_warnings() -> Iterator[None]:
             trap.ClearWarnings()
 
 
-def _provenance(predictor: str, prompts: Sequence[str]) -> dict[str, Any]:
-    from .encode import default_encoder
-
-    return {
-        "tool": f"usd_text2mat {__version__}",
-        "predictor": predictor,
-        "text_encoder": default_encoder().name,
-        "prompts": list(prompts),
-    }
-
-
 def _params_table(preds: Sequence[Any]) -> str:
     cols = [
         ("metal", "base_metalness"),
@@ -135,35 +124,6 @@ def cmd_predict(args: argparse.Namespace) -> int:
     return 0
 
 
-def _mdl_dir_arg(args: argparse.Namespace, out: Path) -> tuple[Path | None, str | None]:
-    if not args.mdl_dir:
-        return None, None
-    d = Path(args.mdl_dir)
-    if d.exists() and not d.is_dir():
-        raise OutputError(f"--mdl-dir {str(d)!r} is a file; expected a folder")
-    rel = os.path.relpath(d.resolve(), out.parent)
-    if rel == ".." or rel.startswith(".." + os.sep) or os.path.isabs(rel):
-        raise OutputError(
-            f"--mdl-dir {str(d)!r} is outside the output layer's folder {str(out.parent)!r}; asset paths written "
-            + "into the layer stay relative and inside it"
-        )
-    return d.resolve(), f"./{rel}"
-
-
-def _write_mdl_modules(mdl_dir: Path, preds: dict[str, Any], materials: dict[str, Any]) -> list[str]:
-    from .layers import atomic_write_bytes
-    from .mdl import mdl_module_text
-
-    mdl_dir.mkdir(parents=True, exist_ok=True)
-    written = []
-    for prompt, mat in materials.items():
-        name = mat.GetPath().name
-        path = mdl_dir / f"{name}.mdl"
-        atomic_write_bytes(path, mdl_module_text(preds[prompt], name).encode("utf-8"))
-        written.append(str(path))
-    return written
-
-
 def _check_written(out: Path, baseline: Callable[[], list[Any]] | None = None) -> list[str]:
     """Open the written layer and return validation errors it adds beyond those of ``baseline()``.
 
@@ -185,12 +145,12 @@ def cmd_material(args: argparse.Namespace) -> int:
     from .predictors import DEFAULT_PREDICTOR, predict
 
     out = check_output_path(args.output)
-    mdl_dir, mdl_rel = _mdl_dir_arg(args, out)
+    mdl_dir, mdl_rel = mdl_dir_arg(args.mdl_dir, out)
     preds = predict(args.prompts, predictor=args.predictor, chroma_url=args.chroma_url)
     stage, layer = new_stage()
     materials = author_looks(stage, preds, mdl=args.mdl, mdl_module_dir=mdl_rel)
-    modules = _write_mdl_modules(mdl_dir, {p.prompt: p for p in preds}, materials) if mdl_dir else []
-    save_layer(layer, out, _provenance(args.predictor or DEFAULT_PREDICTOR, [p.prompt for p in preds]))
+    modules = write_mdl_modules(mdl_dir, {p.prompt: p for p in preds}, materials, args.overwrite) if mdl_dir else []
+    save_layer(layer, out, provenance(args.predictor or DEFAULT_PREDICTOR, [p.prompt for p in preds]))
     problems = _check_written(out)
     for problem in problems:
         _warn(f"validation: {problem}")
@@ -210,26 +170,16 @@ def cmd_material(args: argparse.Namespace) -> int:
     return 0
 
 
-def _parse_assign(items: Sequence[str]) -> list[tuple[str, str]]:
-    pairs = []
-    for item in items:
-        path, sep, prompt = item.partition("=")
-        if not sep or not path.strip() or not prompt.strip():
-            raise InputError(f"--assign {item!r}: expected PRIM_PATH=PROMPT, e.g. /World/Chair='worn oak'")
-        pairs.append((path.strip(), prompt.strip()))
-    return pairs
-
-
 def cmd_assign(args: argparse.Namespace) -> int:
     from .layers import check_output_path, open_stage, override_stage, save_layer
     from .pipeline import assign
     from .predictors import DEFAULT_PREDICTOR
     from .validate import real_errors, validate_stage
 
-    pairs = _parse_assign(args.assign)
+    pairs = parse_assign_items(args.assign)
     src = open_stage(args.stage)
     out = check_output_path(args.output, [src.path])
-    mdl_dir, mdl_rel = _mdl_dir_arg(args, out)
+    mdl_dir, mdl_rel = mdl_dir_arg(args.mdl_dir, out)
     for w in src.warnings:
         _warn(w)
 
@@ -237,9 +187,18 @@ def cmd_assign(args: argparse.Namespace) -> int:
         return real_errors(validate_stage(src.stage))
 
     stage, layer = override_stage(src)
-    res = assign(stage, pairs, predictor=args.predictor, purpose=args.purpose, mdl=args.mdl, mdl_module_dir=mdl_rel)
-    modules = _write_mdl_modules(mdl_dir, res.predictions, res.materials) if mdl_dir else []
-    save_layer(layer, out, _provenance(args.predictor or DEFAULT_PREDICTOR, list(res.predictions)))
+    res = assign(
+        stage,
+        pairs,
+        predictor=args.predictor,
+        purpose=args.purpose,
+        mdl=args.mdl,
+        mdl_module_dir=mdl_rel,
+        override=args.override,
+        looks=args.looks,
+    )
+    modules = write_mdl_modules(mdl_dir, res.predictions, res.materials, args.overwrite) if mdl_dir else []
+    save_layer(layer, out, provenance(args.predictor or DEFAULT_PREDICTOR, list(res.predictions)))
     problems = _check_written(out, baseline)
     for problem in problems:
         _warn(f"validation: {problem}")
@@ -296,86 +255,37 @@ def cmd_validate(args: argparse.Namespace) -> int:
     return 0
 
 
-MAX_TEXT_BYTES = 2 * 1024 * 1024
-
-
-def _read_text(args: argparse.Namespace) -> str:
-    if args.text is not None:
-        return str(args.text)
-    from .layers import check_input_file
-
-    p = check_input_file(args.text_file, "text file")
-    if p.stat().st_size > MAX_TEXT_BYTES + 1024:
-        raise InputError(f"text file {args.text_file!r} is {p.stat().st_size:,} bytes; expected at most 2 MiB")
-    try:
-        return p.read_text(encoding="utf-8")
-    except UnicodeDecodeError as e:
-        raise InputError(f"text file {args.text_file!r} is not UTF-8 (byte {e.start}: {e.reason})") from e
-
-
 def cmd_apply(args: argparse.Namespace) -> int:
-    from .layers import check_output_path, open_stage, override_stage, save_layer
-    from .pipeline import apply_text
-    from .predictors import DEFAULT_PREDICTOR
-    from .validate import real_errors, validate_stage
+    from .apply_file import ApplyOptions, apply_file, read_text_file
 
-    text = _read_text(args)
-    if args.variants and not 2 <= args.variants <= 16:
-        raise InputError(f"--variants {args.variants}: expected a number of candidate looks between 2 and 16")
-    extra = _parse_assign(args.assign or [])
-    if not text.strip() and not extra:
-        raise InputError("text is empty; expected a scene description such as 'worn oak cabinets and copper pots'")
-    src = open_stage(args.stage)
-    out = check_output_path(args.output, [src.path])
-    report_path = check_output_path(args.report, [src.path, out], exts={".json"}) if args.report else None
-    preview_path = check_output_path(args.preview, [src.path, out], exts={".png"}) if args.preview else None
-    mdl_dir, mdl_rel = _mdl_dir_arg(args, out)
-    for w in src.warnings:
+    text = str(args.text) if args.text is not None else read_text_file(args.text_file)
+    opts = ApplyOptions(
+        stage=args.stage,
+        output=args.output,
+        text=text,
+        extra=tuple(parse_assign_items(args.assign or [])),
+        report=args.report,
+        preview=args.preview,
+        before_after=args.before_after,
+        size=_size(args.size),
+        predictor=args.predictor,
+        purpose=args.purpose,
+        mdl=args.mdl,
+        mdl_dir=args.mdl_dir,
+        overwrite=args.overwrite,
+        dry_run=args.dry_run,
+        variants=args.variants,
+        override=args.override,
+        looks=args.looks,
+        load=args.load,
+    )
+    res = apply_file(opts)
+    for w in res.warnings:
         _warn(w)
-    stage, layer = override_stage(src)
-    try:
-        res = apply_text(
-            stage,
-            text,
-            extra,
-            predictor=args.predictor,
-            purpose=args.purpose,
-            mdl=args.mdl,
-            mdl_module_dir=mdl_rel,
-            dry_run=args.dry_run,
-            variants=args.variants,
-        )
-    except Text2MatError as e:
-        if report_path is not None and getattr(e, "exit_code", 0) == 7:
-            from .layers import atomic_write_bytes
-
-            atomic_write_bytes(
-                report_path, json.dumps({"bindings": [], "unmatched": [], "error": str(e)}, indent=2).encode()
-            )
-        raise
-    doc = res.to_json_dict()
-    doc.update({"stage": str(src.path), "output": None if args.dry_run else str(out), "warnings": src.warnings})
-    if not args.dry_run:
-
-        def baseline() -> list[Any]:
-            return real_errors(validate_stage(src.stage))
-
-        modules = _write_mdl_modules(mdl_dir, res.assigned.predictions, res.assigned.materials) if mdl_dir else []
-        save_layer(layer, out, _provenance(args.predictor or DEFAULT_PREDICTOR, list(res.assigned.predictions)))
-        doc["validation_errors"] = _check_written(out, baseline)
-        doc["mdl_modules"] = modules
-        for problem in doc["validation_errors"]:
-            _warn(f"validation: {problem}")
-        if preview_path is not None:
-            doc["preview"] = _render_preview(out, preview_path, args, before=src.path if args.before_after else None)
-    if report_path is not None:
-        from .layers import atomic_write_bytes
-
-        atomic_write_bytes(report_path, (json.dumps(doc, indent=2, sort_keys=True) + "\n").encode())
     if args.json:
-        _emit_json(doc)
+        _emit_json(res.doc)
     else:
-        _print_apply(doc, args.dry_run)
+        _print_apply(res.doc, args.dry_run)
     return 0
 
 
@@ -407,8 +317,15 @@ def _print_apply(doc: dict[str, Any], dry_run: bool) -> None:
             mat = r["material"] or "(dry run)"
             print(f"{r['prim']:<{wp}}  {str(r['mention']):<{wm}}  {r['score']:5.2f}  {r['prompt']!r} -> {mat}")
     for u in doc["unmatched"]:
-        near = ", ".join(f"{n['prim']} ({n['score']:.2f})" for n in u["nearest"]) or "no candidate"
-        print(f"unmatched: {u['mention']!r} ({u['prompt']!r}); nearest: {near}")
+        if "mention" not in u:
+            print(f"no binding: sentence {u['sentence'] + 1} {u['text']!r}: {u['reason']}")
+            continue
+        near = ", ".join(f"{n['prim']} ({n['score']:.2f})" for n in u["nearest"])
+        print(f"unmatched: {u['mention']!r} ({u['prompt']!r}): {u['reason']}" + (f"; nearest: {near}" if near else ""))
+    kept = doc.get("kept_parts", [])
+    if kept:
+        objs = sorted({k["object"] for k in kept})
+        print(f"kept {len(kept)} part(s) with their own looks on {', '.join(objs)} (--override all restyles them)")
     for c in doc.get("conflicts", []):
         print(f"conflict: {c}")
     if doc.get("repeated_mentions"):
@@ -582,6 +499,7 @@ def _authoring(p: argparse.ArgumentParser) -> None:
         metavar="DIR",
         help="also write one standalone .mdl module per look into DIR and point the MDL shaders at them",
     )
+    p.add_argument("--overwrite", action="store_true", help="with --mdl-dir: replace modules already in DIR")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -628,6 +546,13 @@ def build_parser() -> argparse.ArgumentParser:
         help="bind PROMPT's look to PRIM_PATH (repeatable)",
     )
     p.add_argument("--purpose", choices=["all", "full", "preview"], default="all", help="binding purpose (default all)")
+    p.add_argument(
+        "--override",
+        choices=["main", "all"],
+        default="main",
+        help="a look for a whole object: its main surface, keeping parts with their own looks (main), or all parts",
+    )
+    p.add_argument("--looks", metavar="PRIM_PATH", help="scope for the new materials (default /<defaultPrim>/Looks)")
     _authoring(p)
     _common(p)
     p.set_defaults(func=cmd_assign)
@@ -660,7 +585,19 @@ def build_parser() -> argparse.ArgumentParser:
         type=int,
         default=0,
         metavar="K",
-        help="add a 'lookdev' variant set with the K best candidate looks on each bound object (2-16)",
+        help="offer the K best candidate looks per bound object (2-16) in a 'usd_text2mat_look' variant set "
+        + "on a switch material (instancing is kept)",
+    )
+    p.add_argument(
+        "--override",
+        choices=["main", "all"],
+        default="main",
+        help="a look for a whole object: restyle its main surface and keep parts with their own looks (main, "
+        + "default), or restyle every part (all)",
+    )
+    p.add_argument("--looks", metavar="PRIM_PATH", help="scope for the new materials (default /<defaultPrim>/Looks)")
+    p.add_argument(
+        "--load", choices=["all", "none"], default="all", help="load payloads (default all); none matches outside them"
     )
     p.add_argument("--purpose", choices=["all", "full", "preview"], default="all", help="binding purpose (default all)")
     p.add_argument("--preview", metavar="OUT.png", help="render the result to a PNG (needs EGL)")

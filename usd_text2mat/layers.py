@@ -12,8 +12,10 @@ from __future__ import annotations
 
 import errno
 import os
+import re
 import tempfile
-from collections.abc import Iterable
+import uuid
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -22,7 +24,17 @@ from pxr import Sdf, Tf, Usd, UsdGeom, UsdUtils, Vt
 
 from .errors import InputError, InputNotFoundError, OutputError
 
-__all__ = ["OpenedStage", "atomic_write_bytes", "check_output_path", "open_stage", "override_stage", "save_layer"]
+__all__ = [
+    "OpenedStage",
+    "OverrideStage",
+    "atomic_write_bytes",
+    "check_output_path",
+    "open_override_stage",
+    "open_stage",
+    "override_stage",
+    "save_layer",
+    "summarise_composition_errors",
+]
 
 USD_EXTS = {".usd", ".usda", ".usdc", ".usdz"}
 
@@ -45,13 +57,7 @@ def check_input_file(path: str | os.PathLike[str], what: str = "input") -> Path:
     return p.resolve()
 
 
-def open_stage(path: str | os.PathLike[str], load_payloads: bool = True) -> OpenedStage:
-    """Open a USD stage for reading.
-
-    Raises:
-        InputNotFoundError: missing, a directory, unreadable.
-        InputError: wrong extension, empty, or not parseable as USD.
-    """
+def _open_layer(path: str | os.PathLike[str]) -> tuple[Path, Sdf.Layer]:
     p = check_input_file(path, "stage")
     if p.suffix.lower() not in USD_EXTS:
         raise InputError(
@@ -65,13 +71,81 @@ def open_stage(path: str | os.PathLike[str], load_payloads: bool = True) -> Open
         raise InputError(f"stage {str(path)!r} could not be parsed as USD: {_first_line(e)}") from e
     if layer is None:
         raise InputError(f"stage {str(path)!r} could not be parsed as USD")
+    return p, layer
+
+
+def open_stage(path: str | os.PathLike[str], load_payloads: bool = True) -> OpenedStage:
+    """Open a USD stage for reading.
+
+    Raises:
+        InputNotFoundError: missing, a directory, unreadable.
+        InputError: wrong extension, empty, or not parseable as USD.
+    """
+    p, layer = _open_layer(path)
     load = Usd.Stage.LoadAll if load_payloads else Usd.Stage.LoadNone
     try:
         stage = Usd.Stage.Open(layer, load)
     except Tf.ErrorException as e:
         raise InputError(f"stage {str(path)!r} could not be opened: {_first_line(e)}") from e
-    warnings = [f"composition error: {err}" for err in stage.GetCompositionErrors()]
+    warnings, _ = summarise_composition_errors([str(e) for e in stage.GetCompositionErrors()])
     return OpenedStage(stage, p, warnings)
+
+
+_ASSET = re.compile(r"@([^@]+)@")
+
+
+def summarise_composition_errors(errors: Sequence[str]) -> tuple[list[str], list[str]]:
+    """(one warning line per cause, every error in full). References to ``.mtlx`` files are one cause:
+    usd-core has no MaterialX file-format plug-in, and the looks authored here do not need them."""
+    mtlx = [e for e in errors if any(a.split(":SDF_FORMAT_ARGS")[0].lower().endswith(".mtlx") for a in _ASSET.findall(e))]  # noqa: E501
+    lines = [f"composition error: {e}" for e in errors if e not in mtlx]
+    if mtlx:
+        lines.append(
+            f"{len(mtlx)} MaterialX reference(s) not loaded: usd-core has no .mtlx plug-in; the looks authored "
+            + "here do not depend on them (full list in the JSON report's composition_errors)"
+        )
+    return lines, list(errors)
+
+
+@dataclass
+class OverrideStage:
+    """The input composed once under a new in-memory root layer that receives every edit."""
+
+    stage: Usd.Stage
+    layer: Sdf.Layer
+    source_path: Path
+    warnings: list[str] = field(default_factory=list)
+    composition_errors: list[str] = field(default_factory=list)
+
+    def validate_input(self) -> list[Any]:
+        """Validation errors of the input stage alone (composed only when asked: a baseline for new errors)."""
+        from .validate import real_errors, validate_stage
+
+        return real_errors(validate_stage(Usd.Stage.Open(str(self.source_path), Usd.Stage.LoadAll)))
+
+
+def open_override_stage(path: str | os.PathLike[str], load_payloads: bool = True) -> OverrideStage:
+    """Open ``path`` for a non-destructive edit: an in-memory root layer that sublayers it and carries its
+    ``defaultPrim``, ``upAxis`` and ``metersPerUnit``. The input is composed once, by this stage."""
+    p, src_layer = _open_layer(path)
+    layer = Sdf.Layer.CreateAnonymous(".usda")
+    UsdUtils.CopyLayerMetadata(src_layer, layer, skipSublayers=True, bakeUnauthoredFallbacks=False)
+    root = layer.pseudoRoot
+    if src_layer.HasDefaultPrim():
+        layer.defaultPrim = src_layer.defaultPrim
+    if not root.HasInfo(UsdGeom.Tokens.upAxis):
+        root.SetInfo(UsdGeom.Tokens.upAxis, UsdGeom.GetFallbackUpAxis())  # USD's fallback, written down
+    if not root.HasInfo(UsdGeom.Tokens.metersPerUnit):
+        root.SetInfo(UsdGeom.Tokens.metersPerUnit, 0.01)  # USD's fallback (centimetres), written down
+    layer.subLayerPaths.append(str(p))
+    try:
+        stage = Usd.Stage.Open(layer, Usd.Stage.LoadAll if load_payloads else Usd.Stage.LoadNone)
+    except Tf.ErrorException as e:
+        raise InputError(f"stage {str(path)!r} could not be opened: {_first_line(e)}") from e
+    stage.SetEditTarget(Usd.EditTarget(layer))
+    errors = [str(e) for e in stage.GetCompositionErrors()]
+    warnings, full = summarise_composition_errors(errors)
+    return OverrideStage(stage, layer, p, warnings, full)
 
 
 def _first_line(e: BaseException) -> str:
@@ -149,10 +223,14 @@ def check_output_dir(out: str | os.PathLike[str]) -> Path:
 
 
 def atomic_write_bytes(path: Path, data: bytes) -> None:
-    """Write ``data`` to ``path`` via a temporary file in the same folder and ``os.replace``."""
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    """Write ``data`` to ``path`` via a temporary file in the same folder and ``os.replace``.
+
+    The temporary file is created with mode 0o666, which the OS narrows by the process umask, so the
+    result has the user's normal permissions (nothing here reads or changes the umask).
+    """
+    tmp = str(path.parent / f".{path.name}.{uuid.uuid4().hex}.tmp")
     try:
-        os.fchmod(fd, 0o666 & ~_umask())  # mkstemp makes 0600; give the file the user's normal mode
+        fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_BINARY", 0), 0o666)
         with os.fdopen(fd, "wb") as fh:
             fh.write(data)
             fh.flush()
@@ -164,12 +242,6 @@ def atomic_write_bytes(path: Path, data: bytes) -> None:
     except BaseException:
         _unlink(tmp)
         raise
-
-
-def _umask() -> int:
-    mask = os.umask(0)
-    os.umask(mask)
-    return mask
 
 
 def _unlink(p: str) -> None:

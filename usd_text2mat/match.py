@@ -1,23 +1,33 @@
-"""Match parsed mentions to prims: name tokens + fuzzy spelling + text-embedding similarity + hierarchy.
+"""Match parsed mentions to prims: name words + embedding similarity + hierarchy. No scene-specific tables.
 
 A prim's name is split into words (``Refridgerator_1`` -> ``refridgerator``; ``ChairB_1`` -> ``chair``;
-``DiningTable_grp`` -> ``dining table``): CamelCase and digit boundaries, underscores, ``grp``/``set``/
-``geo`` tags, single variant letters and trailing numbers are dropped; words are singularised. A mention's
-head noun is compared with the prim's head word (its last word):
+``DiningTable_grp`` -> ``dining table``; ``pCube1`` -> ``cube``): CamelCase, snake_case and digit
+boundaries; ``grp``/``geo``/``mesh``-style tags, single letters and numbers are dropped; words are
+singularised. Its *head* is the last word that is not an adjective (``wheelWide`` -> ``wheel``). A
+mention's head noun scores against a prim's head:
 
-* exact or synonym (:data:`SYNONYMS`) -> 1.0;
-* otherwise ``max(fuzzy, embedding)`` where fuzzy is difflib's ratio (catches ``refridgerator``) and
-  embedding the MiniLM cosine of the two words (catches ``fridge`` ~ ``refrigerator``).
+* the same word -> 1.0; the last part of a compound (``kettle`` in ``teakettle``) -> 0.95;
+* a misspelling -> 0.9: one edit away, when the prim's word is no English word (``refridgerator``, not
+  ``plane`` for ``plate``) - "English word" means a word of the Lancaster norms' 39,707;
+* otherwise the MiniLM cosine of the two words (``fridge`` ~ ``refrigerator``, ``sofa`` ~ ``couch``).
 
-The head score must reach :data:`BIND_THRESHOLD` (0.80). Other words of the mention that also appear in
-the prim name add :data:`MODIFIER_BONUS` each (``dining table`` prefers ``DiningTable_grp``). Candidates
-are model-kind aware: inside a component, only the component root is a candidate, so a mention binds
-``PotA_1`` rather than each mesh below it. Among matches for one mention, a match that is an ancestor of
-another match is dropped (the most specific wins).
+A prim binds at :data:`BIND_THRESHOLD` or above; between :data:`NEAR_THRESHOLD` and it, the prim is a
+near miss, reported and not bound. Both were chosen on ``tests/data/name_pairs.tsv`` (92 labelled pairs
+in usd-wg, Kitchen-Set and DCC naming): the highest non-match there scores 0.62 (lamp ~ Light), the lowest
+match 0.71 (mug ~ Cup); 0.66 sits between. tap ~ Faucet (0.46) is the one match missed.
+Qualifiers of the mention ("upstairs lamps", "red team's helmets", "kitchen table") found in the prim's
+name or an ancestor's name add :data:`QUALIFIER_BONUS` each, and only the best tier binds, so "the
+upstairs lamps" binds the lamps under ``Upstairs_grp``.
+Collective nouns ("the chess pieces", "the props") bind the components under the group they name.
+
+Candidates are renderable geometry only: gprims, GeomSubsets, and the groups and models above them;
+lights, cameras, materials and guide/proxy purposes never are. When a component and a prim inside it
+both match, the component wins (the whole object); otherwise the most specific match wins.
 """
 
 from __future__ import annotations
 
+import bisect
 import difflib
 import re
 from collections.abc import Sequence
@@ -25,61 +35,48 @@ from dataclasses import dataclass, field
 from functools import cache
 
 import numpy as np
-from pxr import Kind, Usd, UsdGeom
+from pxr import Kind, Usd, UsdGeom, UsdShade
 
 from .encode import TextEncoder
-from .parse import ObjectMention, singular
+from .parse import ObjectMention, ParsedSentence, singular
 
-__all__ = ["BIND_THRESHOLD", "Match", "MatchReport", "match_mentions", "name_words"]
+__all__ = [
+    "BIND_THRESHOLD",
+    "NEAR_THRESHOLD",
+    "Match",
+    "MatchReport",
+    "Unmatched",
+    "head_score",
+    "match_mentions",
+    "name_head",
+    "name_words",
+]
 
-BIND_THRESHOLD = 0.80
-MODIFIER_BONUS = 0.05
-SYNONYMS = {
-    "fridge": "refrigerator",
-    "refridgerator": "refrigerator",
-    "icebox": "refrigerator",
-    "countertop": "counter",
-    "worktop": "counter",
-    "cupboard": "cabinet",
-    "cooker": "stove",
-    "oven": "stove",
-    "kettle": "teakettle",
-    "teakettle": "teakettle",
-    "mug": "cup",
-    "saucepan": "pot",
-    "skillet": "iron",  # the Kitchen Set names its skillet CastIron
-    "frypan": "pan",
-    "sofa": "couch",
-    "lamp": "light",
-    "carpet": "rug",
-    "tap": "faucet",
-    "bin": "trashcan",
-    "stool": "stool",
-    "jug": "pitcher",
-    "cutlery": "fork",
-}
+BIND_THRESHOLD = 0.66
+NEAR_THRESHOLD = 0.50
+QUALIFIER_BONUS = 0.05
+#: Nouns that name a set of objects rather than one: they bind the components under the group they name.
+COLLECTIVE = {"piece", "part", "prop", "furniture", "item", "object", "element", "component", "asset", "model"}
 _DROP = {
-    "grp",
-    "group",
-    "set",
-    "geo",
-    "geom",
-    "mesh",
-    "shape",
-    "xform",
-    "instance",
-    "inst",
-    "lod",
-    "proxy",
-    "render",
-    "asset",
-    "root",
-    "model",
-    "obj",
-    "node",
-    "null",
-}
+    "grp", "group", "set", "geo", "geom", "geometry", "mesh", "shape", "xform", "instance", "inst", "lod", "proxy",
+    "render", "asset", "root", "model", "obj", "node", "null", "hi", "lo", "high", "low", "max", "mat", "full",
+}  # fmt: skip
 _SPLIT = re.compile(r"[A-Z]+(?=[A-Z][a-z])|[A-Z]?[a-z]+|[A-Z]+|\d+")
+
+
+@cache
+def _english() -> frozenset[str]:
+    from .parse import _visual
+
+    return frozenset(_visual())
+
+
+@cache
+def _adjective(word: str) -> bool:
+    from .parse import _nltk
+
+    _, tagger = _nltk()
+    return str(tagger.tagdict.get(word, "")).startswith(("JJ", "RB"))  # type: ignore[attr-defined]
 
 
 @cache
@@ -88,31 +85,46 @@ def name_words(name: str) -> tuple[str, ...]:
     words = []
     for w in _SPLIT.findall(name):
         low = w.lower()
-        if low.isdigit() or len(low) == 1 or low in _DROP:
-            continue
+        if low.isdigit() or len(low) == 1 or low in _DROP or (len(low) == 2 and low not in _english()):
+            continue  # numbers, variant letters, tags, and position codes ("FL", "LR")
         words.append(singular(low))
     return tuple(words)
 
 
-def name_head(words: tuple[str, ...]) -> str:
-    """The head word of a prim name: the last word that is not a colour or finish (``CupCBlue`` -> ``cup``)."""
+def name_head(words: Sequence[str]) -> str:
+    """The head word of a prim name: the last word that is not a colour, finish or adjective."""
     from . import knowledge
     from .finishes import finish_for
 
     cols = knowledge.colors()
-    nouns = knowledge.noun_names()
     for w in reversed(words):
-        if (
-            (w not in cols or w in nouns)
-            and finish_for(w) is None
-            and w not in {"clean", "worn", "large", "small", "tall", "short"}
-        ):
+        if w not in cols and finish_for(w) is None and not _adjective(w):
             return w
     return words[-1]
 
 
-def _canon(word: str) -> str:
-    return SYNONYMS.get(word, word)
+def _one_edit(a: str, b: str) -> bool:
+    """``a`` and ``b`` differ by one insertion, deletion, substitution or swap of neighbours."""
+    if a == b or abs(len(a) - len(b)) > 1:
+        return False
+    if len(a) == len(b):
+        diff = [i for i in range(len(a)) if a[i] != b[i]]
+        return len(diff) == 1 or (len(diff) == 2 and diff[1] == diff[0] + 1 and a[diff[0]] == b[diff[1]])
+    short, long_ = sorted((a, b), key=len)
+    return any(long_[:i] + long_[i + 1 :] == short for i in range(len(long_)))
+
+
+def head_score(mention_head: str, prim_head: str, cosine: float) -> tuple[float, str]:
+    """How well ``prim_head`` names ``mention_head`` (0..1), and the rule that gave it."""
+    if mention_head == prim_head:
+        return 1.0, "same word"
+    rest = prim_head[: -len(mention_head)]
+    if prim_head.endswith(mention_head) and len(rest) >= 2 and rest in _english():
+        return 0.95, "compound"
+    if min(len(mention_head), len(prim_head)) >= 5 and prim_head not in _english():
+        if _one_edit(mention_head, prim_head) or difflib.SequenceMatcher(None, mention_head, prim_head).ratio() >= 0.9:
+            return 0.9, "spelling"
+    return max(0.0, cosine), "meaning"
 
 
 @dataclass(frozen=True, slots=True)
@@ -123,40 +135,88 @@ class Match:
     why: str
 
 
+@dataclass(frozen=True, slots=True)
+class Unmatched:
+    """A mention that binds nothing, or a sentence with no mention, and why (``nearest``: near misses)."""
+
+    reason: str
+    mention: ObjectMention | None = None
+    sentence: ParsedSentence | None = None
+    nearest: tuple[tuple[str, float], ...] = ()
+
+
 @dataclass
 class MatchReport:
     matches: list[Match] = field(default_factory=list)
-    unmatched: list[tuple[ObjectMention, list[tuple[str, float]]]] = field(default_factory=list)
+    unmatched: list[Unmatched] = field(default_factory=list)
     conflicts: list[str] = field(default_factory=list)
     repeated: int = 0  # mentions identical (object and prompt) to an earlier one: same decision, skipped
 
 
-def _candidates(stage: Usd.Stage) -> list[Usd.Prim]:
-    """Prims a mention may bind: gprims and groups, but only component roots inside components."""
-    out = []
+@dataclass(frozen=True, slots=True)
+class _Cand:
+    prim: Usd.Prim
+    path: str
+    words: tuple[str, ...]
+    head: str
+    context: frozenset[str]  # words of the prim's name and every ancestor's
+    component: bool
+
+
+def _skip(prim: Usd.Prim) -> bool:
+    if prim.IsA(UsdShade.Material) or prim.IsA(UsdShade.Shader) or prim.IsA(UsdShade.NodeGraph):
+        return True
+    if prim.IsA(UsdGeom.Camera) or prim.HasAPI("LightAPI") or prim.GetTypeName().endswith("Light"):
+        return True
+    if prim.IsA(UsdGeom.Imageable):
+        purpose = UsdGeom.Imageable(prim).GetPurposeAttr().Get()
+        return purpose in (UsdGeom.Tokens.guide, UsdGeom.Tokens.proxy)
+    return False
+
+
+def candidates(stage: Usd.Stage) -> list[Usd.Prim]:
+    """Prims a mention may bind: gprims, their GeomSubsets, and the groups/models that hold gprims."""
+    geometry: list[Usd.Prim] = []
     it = iter(Usd.PrimRange(stage.GetPseudoRoot(), Usd.TraverseInstanceProxies(Usd.PrimAllPrimsPredicate)))
     for prim in it:
         if prim.IsPseudoRoot():
             continue
-        if not prim.IsActive() or prim.GetTypeName() in ("Material", "Shader", "NodeGraph", "GeomSubset"):
-            it.PruneChildren() if hasattr(it, "PruneChildren") else None
-            continue
-        if not (prim.IsA(UsdGeom.Imageable)):
-            continue
-        kind = Usd.ModelAPI(prim).GetKind()
-        out.append(prim)
-        if kind and Kind.Registry.IsA(kind, Kind.Tokens.component):
+        if not prim.IsActive() or _skip(prim):
             it.PruneChildren()
-    return out
+            continue
+        if prim.IsA(UsdGeom.Gprim) or prim.IsA(UsdGeom.Subset):
+            geometry.append(prim)
+    holders: dict[str, Usd.Prim] = {}
+    for g in geometry:
+        parent = g.GetParent()
+        while parent and not parent.IsPseudoRoot() and str(parent.GetPath()) not in holders:
+            holders[str(parent.GetPath())] = parent
+            parent = parent.GetParent()
+    return sorted(geometry + list(holders.values()), key=lambda p: str(p.GetPath()))
 
 
 def has_descendant(path: str, ordered: Sequence[str]) -> bool:
     """Whether the sorted ``ordered`` holds a path below ``path`` (binary search)."""
-    import bisect
-
     prefix = path + "/"
     i = bisect.bisect_left(ordered, prefix)
     return i < len(ordered) and ordered[i].startswith(prefix)
+
+
+def _index(stage: Usd.Stage) -> list[_Cand]:
+    out: list[_Cand] = []
+    context: dict[str, frozenset[str]] = {}
+    for p in candidates(stage):
+        path = str(p.GetPath())
+        words = name_words(p.GetName())
+        parent = path.rsplit("/", 1)[0]
+        ctx = context.get(parent, frozenset()) | frozenset(words)
+        context[path] = ctx
+        if not words:
+            continue
+        kind = Usd.ModelAPI(p).GetKind()
+        comp = bool(kind) and Kind.Registry.IsA(kind, Kind.Tokens.component)
+        out.append(_Cand(p, path, words, name_head(words), ctx, comp))
+    return out
 
 
 def match_mentions(
@@ -165,47 +225,30 @@ def match_mentions(
     encoder: TextEncoder | None = None,
     threshold: float = BIND_THRESHOLD,
 ) -> MatchReport:
-    """Decide which prims each mention binds. Every decision is in the returned report."""
-    prims = _candidates(stage)
-    by_head: dict[str, list[Usd.Prim]] = {}
-    words_of: dict[str, tuple[str, ...]] = {}
-    for p in prims:
-        ws = name_words(p.GetName())
-        if not ws:
-            continue
-        words_of[str(p.GetPath())] = ws
-        by_head.setdefault(_canon(name_head(ws)), []).append(p)
-    heads = sorted(by_head)
-    mention_heads = sorted({_canon(m.head) for m in mentions})
-    sim = _head_similarity(mention_heads, heads, encoder)
+    """Decide which prims each mention binds. Every decision, and every mention left unbound, is reported."""
+    cands = _index(stage)
+    by_head: dict[str, list[_Cand]] = {}
+    for c in cands:
+        by_head.setdefault(c.head, []).append(c)
+    mention_heads = sorted({m.head for m in mentions})
+    cos = _cosines(mention_heads, sorted(by_head), encoder)
     report = MatchReport()
     claimed: dict[str, Match] = {}
     seen: set[tuple[str, str]] = set()
+    tiers: list[tuple[ObjectMention, list[str]]] = []
     for m in mentions:
         if (m.object, m.prompt) in seen:  # scores equal the first one's, which keeps every tie
             report.repeated += 1
             continue
         seen.add((m.object, m.prompt))
-        mh = _canon(m.head)
-        row = sim.get(mh, {})
-        scored: list[tuple[float, str, str]] = []
-        for h, s in row.items():
-            for p in by_head[h]:
-                path = str(p.GetPath())
-                extra = [w for w in m.object.split()[:-1] if singular(w) in words_of[path]]
-                score = s + MODIFIER_BONUS * len(extra)  # may exceed 1: modifiers break ties
-                scored.append((score, path, f"head {m.head!r}~{h!r} {s:.2f}" + (f" +{extra}" if extra else "")))
-        scored.sort(key=lambda x: (-x[0], x[1]))
-        hits = [x for x in scored if x[0] >= threshold]
-        if not hits:
-            near = [(p, round(s, 3)) for s, p, _ in scored[:3]]
-            report.unmatched.append((m, near))
+        if m.head in COLLECTIVE:
+            tier, why_not = _collective(m, cands)
+        else:
+            tier, why_not = _best_tier(m, by_head, cos, threshold)
+        if not tier:
+            report.unmatched.append(Unmatched(why_not[0], mention=m, nearest=why_not[1]))
             continue
-        best = hits[0][0]
-        # keep the best-scoring tier (ties within 0.02: "chairs" binds every chair)
-        tier = [x for x in hits if x[0] >= best - 0.02]
-        ordered = sorted({p for _, p, _ in tier})
-        tier = [x for x in tier if not has_descendant(x[1], ordered)]
+        tiers.append((m, [path for _, path, _ in tier]))
         for score, path, why in tier:
             if path in claimed and claimed[path].score >= score:
                 report.conflicts.append(f"{path}: kept {claimed[path].mention.object!r} over {m.object!r}")
@@ -214,28 +257,84 @@ def match_mentions(
                 report.conflicts.append(f"{path}: {m.object!r} replaced {claimed[path].mention.object!r}")
             claimed[path] = Match(m, path, round(score, 4), why)
     report.matches = sorted(claimed.values(), key=lambda x: (x.mention.span, x.prim))
+    bound = {id(x.mention) for x in report.matches}
+    for m, lost in tiers:
+        if id(m) not in bound:
+            taken = ", ".join(f"{p.rsplit('/', 1)[-1]} (by {claimed[p].mention.object!r})" for p in lost[:3])
+            report.unmatched.append(Unmatched(f"every prim it matched went to another mention: {taken}", mention=m))
     return report
 
 
-def _head_similarity(
+Tier = list[tuple[float, str, str]]
+WhyNot = tuple[str, tuple[tuple[str, float], ...]]
+
+
+def _best_tier(
+    m: ObjectMention, by_head: dict[str, list[_Cand]], cos: dict[tuple[str, str], float], threshold: float
+) -> tuple[Tier, WhyNot]:
+    quals = set(m.qualifiers)
+    scored: list[tuple[float, float, _Cand, str]] = []  # (score with qualifiers, head score, cand, why)
+    for head, group in by_head.items():
+        s, rule = head_score(m.head, head, cos.get((m.head, head), 0.0))
+        if s < NEAR_THRESHOLD:
+            continue
+        for c in group:
+            found = sorted(q for q in quals if q in c.context)
+            total = s + QUALIFIER_BONUS * len(found)
+            why = f"head {m.head!r}~{head!r} {s:.2f} ({rule})" + (f" +{found}" if found else "")
+            scored.append((total, s, c, why))
+    scored.sort(key=lambda x: (-x[0], x[2].path))
+    hits = [x for x in scored if x[1] >= threshold]
+    if not hits:
+        near = tuple((x[2].path, round(x[1], 3)) for x in scored[:3])
+        if near:
+            name = near[0][0].rsplit("/", 1)[-1]
+            return [], (f"near miss only: {name!r} scored {near[0][1]:.2f}, below the {threshold:.2f} to bind", near)
+        return [], (f"no prim named like {m.object.split()[-1]!r}", ())
+    best = hits[0][0]
+    tier = [x for x in hits if x[0] >= best - 0.02]  # ties within 0.02: "chairs" binds every chair
+    paths = sorted(x[2].path for x in tier)
+    comps = {x[2].path for x in tier if x[2].component}
+    kept = []
+    for x in tier:
+        inside = any(x[2].path.startswith(c + "/") for c in comps)
+        if inside or (x[2].path not in comps and has_descendant(x[2].path, paths)):
+            continue  # a component and a part inside it: the component; a group and a match below: the match
+        kept.append(x)
+    if not m.plural and len(kept) > 1:
+        parents = sorted({x[2].path.rsplit("/", 1)[0] for x in kept})
+        if len(parents) > 1:
+            names = ", ".join(p.rsplit("/", 1)[-1] for p in parents[:3])
+            near = tuple((x[2].path, round(x[0], 3)) for x in kept[:3])
+            hint = parents[0].rsplit("/", 1)[-1].split("_")[0].lower()
+            why = f"ambiguous: {len(kept)} prims in {len(parents)} groups ({names}); name one: 'the {hint} {m.head}'"
+            return [], (why, near)
+    return [(x[0], x[2].path, x[3]) for x in kept], ("", ())
+
+
+def _collective(m: ObjectMention, cands: Sequence[_Cand]) -> tuple[Tier, WhyNot]:
+    """ "the chess pieces" -> the components (else the direct children) under the group named 'chess'."""
+    want = set(m.qualifiers) or {m.head}
+    groups = [c for c in cands if want & set(c.words) and not c.prim.IsA(UsdGeom.Gprim)]
+    groups = [g for g in groups if not any(g.path.startswith(o.path + "/") for o in groups)]
+    if not groups:
+        what = " ".join(sorted(want))
+        return [], (f"collective noun {m.object.split()[-1]!r}: no group named like {what!r}", ())
+    tier: Tier = []
+    for g in groups:
+        members = [c for c in cands if c.component and c.path.startswith(g.path + "/")]
+        members = [c for c in members if not any(c.path.startswith(o.path + "/") for o in members)]
+        paths = [c.path for c in members] or [str(ch.GetPath()) for ch in g.prim.GetChildren() if not _skip(ch)]
+        tier += [(1.0, p, f"{m.head!r} under group {g.path.rsplit('/', 1)[-1]!r}") for p in paths]
+    return tier, ("", ())
+
+
+def _cosines(
     mention_heads: Sequence[str], heads: Sequence[str], encoder: TextEncoder | None
-) -> dict[str, dict[str, float]]:
-    """mention head -> {prim head: similarity in [0, 1]} for pairs worth considering."""
-    out: dict[str, dict[str, float]] = {}
-    emb: dict[str, np.ndarray] = {}
-    if encoder is not None and mention_heads and heads:
-        vecs = encoder.encode(list(mention_heads) + list(heads))
-        emb = {w: vecs[i] for i, w in enumerate(list(mention_heads) + list(heads))}
-    for mh in mention_heads:
-        row: dict[str, float] = {}
-        for h in heads:
-            if h == mh:
-                row[h] = 1.0
-                continue
-            fuzzy = difflib.SequenceMatcher(None, mh, h).ratio() if abs(len(mh) - len(h)) <= 4 else 0.0
-            cos = float(emb[mh] @ emb[h]) if emb else 0.0
-            s = max(fuzzy, cos)
-            if s >= 0.5:
-                row[h] = s
-        out[mh] = row
-    return out
+) -> dict[tuple[str, str], float]:
+    if encoder is None or not mention_heads or not heads:
+        return {}
+    words = list(dict.fromkeys(list(mention_heads) + list(heads)))
+    vecs = encoder.encode(words)
+    emb = {w: np.asarray(vecs[i]) for i, w in enumerate(words)}
+    return {(a, b): float(emb[a] @ emb[b]) for a in mention_heads for b in heads}

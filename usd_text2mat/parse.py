@@ -361,8 +361,12 @@ def _noun_phrases(toks: list[_Tok]) -> list[_NP]:
                 break
             if k > j and _is_noun(toks[k - 1]) and toks[k - 1].tag == "NNS" and not _material_noun(toks[k - 1].low):
                 break  # plurals end a compound: "cabinets line the wall"
-            if k > j and t.tag in ("NN", "NNS") and t.low.endswith("s") and nxt is not None and nxt.tag in (
-                "IN", "DT", "RB", "RP", "TO", "PRP$"
+            if (
+                k > j
+                and t.tag in ("NN", "NNS")
+                and t.low.endswith("s")
+                and nxt is not None
+                and nxt.tag in ("IN", "DT", "RB", "RP", "TO", "PRP$")
             ):
                 if toks[k - 1].tag == "NN" and _verb_form(t.low):
                     break  # a 3rd-person verb mis-tagged as a plural: "a sink sits under ..."
@@ -506,8 +510,11 @@ def _mentions(toks: list[_Tok], sent: int) -> tuple[list[ObjectMention], str]:
     found: dict[int, tuple[list[_Tok], str]] = {}  # np index -> (object words, prompt)
     spans: dict[int, tuple[int, int]] = {}  # np index -> the phrase's characters, when wider than the object
     used: set[int] = set()  # noun phrases that are a predicate (their words are the material)
-    starts_imperative = bool(toks) and toks[0].low in IMPERATIVES and toks[0].tag.startswith("VB") or (
-        bool(toks) and toks[0].low in IMPERATIVES and len(nps) >= 2 and nps[0].start == 1
+    starts_imperative = (
+        bool(toks)
+        and toks[0].low in IMPERATIVES
+        and toks[0].tag.startswith("VB")
+        or (bool(toks) and toks[0].low in IMPERATIVES and len(nps) >= 2 and nps[0].start == 1)
     )
     gi = 0
     while gi < len(nps):
@@ -596,10 +603,9 @@ def _mentions(toks: list[_Tok], sent: int) -> tuple[list[ObjectMention], str]:
     for k, (words, prompt) in sorted(found.items()):
         nouns = [w for w in words if _is_noun(w) and w.low != "'s"] or [words[-1]]
         head = nouns[-1] if not any(w.low in _LINK_WORDS for w in words) else _head_before_link(words)
-        obj = _join(words)
         out.append(
             ObjectMention(
-                obj,
+                _join(words),
                 singular(head.low),
                 " ".join(prompt.split()),
                 spans.get(k, (words[0].start, words[-1].end)),
@@ -650,9 +656,10 @@ def parse_text(text: str) -> ParsedText:
 
 
 def _clauses(sentence: str) -> list[tuple[int, int]]:
-    """Split at semicolons, colons and line breaks: each part is read on its own."""
+    """Split at semicolons and blank lines: each part is read on its own (a single line break is not a break:
+    descriptions wrap)."""
     out, start = [], 0
-    for m in re.finditer(r"[;\n]", sentence):
+    for m in re.finditer(r";|\n\s*\n", sentence):
         out.append((start, m.start()))
         start = m.end()
     out.append((start, len(sentence)))

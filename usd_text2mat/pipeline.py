@@ -8,22 +8,27 @@ from typing import Any
 
 from pxr import Usd, UsdGeom, UsdShade
 
-from .author import Binding, MdlShader, Purpose, bind_material, define_look
+from .author import Binding, KeptPart, MdlShader, Override, Purpose, bind_object, define_look
 from .errors import InputError
+from .match import MatchReport, Unmatched
 from .params import MaterialPrediction
+from .parse import ObjectMention, ParsedSentence
 from .predictors import predict
 
 __all__ = ["ApplyResult", "AssignResult", "add_lookdev_variants", "apply_text", "assign", "author_looks", "candidates"]
 
-#: Name of the variant set ``--variants`` authors on each bound object.
-LOOKDEV_SET = "lookdev"
+#: Name of the variant set ``--variants`` authors: our own, so an asset's own ``lookdev`` set is never touched.
+LOOKDEV_SET = "usd_text2mat_look"
 
 
 @dataclass
 class AssignResult:
+    """Looks authored (prompt -> prediction, prompt -> Material), bindings made, and parts that kept theirs."""
+
     predictions: dict[str, MaterialPrediction] = field(default_factory=dict)
     materials: dict[str, UsdShade.Material] = field(default_factory=dict)
     bindings: list[Binding] = field(default_factory=list)
+    kept: list[KeptPart] = field(default_factory=list)
 
 
 def author_looks(
@@ -31,6 +36,7 @@ def author_looks(
     predictions: Sequence[MaterialPrediction],
     mdl: MdlShader | str = MdlShader.OMNI_SURFACE,
     mdl_module_dir: str | None = None,
+    scope: Any = None,
 ) -> dict[str, UsdShade.Material]:
     """One Material per distinct prompt; returns prompt -> Material.
 
@@ -40,7 +46,7 @@ def author_looks(
     out: dict[str, UsdShade.Material] = {}
     for pred in predictions:
         if pred.prompt not in out:
-            out[pred.prompt] = define_look(stage, pred, mdl=mdl, mdl_module_dir=mdl_module_dir)
+            out[pred.prompt] = define_look(stage, pred, mdl=mdl, mdl_module_dir=mdl_module_dir, scope=scope)
     return out
 
 
@@ -62,11 +68,14 @@ def assign(
     purpose: Purpose | str = Purpose.ALL,
     mdl: MdlShader | str = MdlShader.OMNI_SURFACE,
     mdl_module_dir: str | None = None,
-    strengths: Mapping[str, str] | None = None,
+    override: Override | str = Override.MAIN,
+    looks: str | None = None,
 ) -> AssignResult:
     """Predict a look per distinct prompt, author it, and bind it to each prim path.
 
-    ``strengths`` optionally maps a prim path to its binding strength (default weakerThanDescendants).
+    Binding follows :func:`usd_text2mat.author.bind_object`: a part is bound directly; a whole object takes
+    the look on its main surface and keeps parts with looks of their own (``override="all"`` restyles
+    every part). ``looks`` is the scope for the materials (default ``/<defaultPrim>/Looks``).
 
     Every prim path is checked before anything is authored, so a bad path leaves the stage untouched.
     """
@@ -80,15 +89,18 @@ def assign(
         check_prim_path(str(path))
         if not stage.GetPrimAtPath(str(path)):
             raise PrimNotFoundError(f"prim {path} is not on the stage")
-    prompts = list(dict.fromkeys(p for _, p in pairs))
+    override = Override(override)
+    prompts = list(dict.fromkeys(" ".join(p.split()) for _, p in pairs))
     preds = predict(prompts, predictor=predictor)
     result = AssignResult(predictions={p.prompt: p for p in preds})
-    looks_scope(stage)
-    result.materials = author_looks(stage, preds, mdl=mdl, mdl_module_dir=mdl_module_dir)
+    scope = looks_scope(stage, looks)
+    result.materials = author_looks(stage, preds, mdl=mdl, mdl_module_dir=mdl_module_dir, scope=scope)
+    targets = frozenset(str(p) for p, _ in pairs)
     for path, prompt in pairs:
         mat = result.materials[" ".join(prompt.split())]
-        strength = (strengths or {}).get(path)
-        result.bindings.extend(bind_material(stage, path, mat, purpose=purpose, strength=strength))
+        done = bind_object(stage, str(path), mat, purpose=purpose, override=override, keep_below=targets)
+        result.bindings.extend(done.bindings)
+        result.kept.extend(done.kept)
     return result
 
 
@@ -128,44 +140,47 @@ def add_lookdev_variants(
     predictor: str | None = None,
     mdl: MdlShader | str = MdlShader.OMNI_SURFACE,
     mdl_module_dir: str | None = None,
+    scope: Any = None,
 ) -> dict[str, list[str]]:
-    """Move each authored binding into a ``lookdev`` variant set holding the ``k`` best candidate looks.
+    """Offer the ``k`` best candidate looks per bound prim through a variant set of our own.
 
-    A variant opinion is weaker than a local one, so the binding authored by :func:`assign` on the prim is
-    removed from the edit layer and re-authored inside each variant; the first variant (the chosen look) is
-    selected. Subset bindings stay as they are. Returns prim path -> variant names, in rank order.
+    Each bound prim's binding is re-pointed at a *switch* material ``<Looks>/Lookdev/<Prim>`` that holds the
+    variant set :data:`LOOKDEV_SET`; each variant internally references one candidate look, the first (the
+    chosen look) is selected. The variant set lives on the switch material, not on the bound prim, so
+    instance roots keep sharing their prototypes and an asset's own variant sets are never touched.
+    Returns bound prim path -> variant names, in rank order.
     """
-    from .names import unique_name
+    from pxr import Sdf
+
+    from .author import looks_scope
+    from .encode import default_encoder
+    from .names import look_name, unique_name
+    from .vectordb import open_db
 
     if not 1 <= k <= 16:
         raise InputError(f"--variants {k}: expected a number of looks between 1 and 16")
-    layer = stage.GetEditTarget().GetLayer()
-    from .encode import default_encoder
-    from .vectordb import open_db
-
     db = open_db(default_encoder())  # one connection for every prompt's candidates
     by_prompt: dict[str, list[str]] = {p: candidates(p, k, db) for p in result.predictions}
     extra = list(dict.fromkeys(c for cs in by_prompt.values() for c in cs if c not in result.predictions))
+    base = Sdf.Path(str(scope)) if scope is not None else looks_scope(stage)
     if extra:
         preds = predict(extra, predictor=predictor)
         result.predictions.update({p.prompt: p for p in preds})
-        result.materials.update(author_looks(stage, preds, mdl=mdl, mdl_module_dir=mdl_module_dir))
+        result.materials.update(author_looks(stage, preds, mdl=mdl, mdl_module_dir=mdl_module_dir, scope=base))
     mat_prompt = {str(m.GetPath()): p for p, m in result.materials.items()}
+    switches = base.AppendChild("Lookdev")
     out: dict[str, list[str]] = {}
     for b in result.bindings:
-        prim = stage.GetPrimAtPath(b.bound_on)
-        if not prim or prim.IsA(UsdGeom.Subset) or b.bound_on in out:
-            continue
         prompt = mat_prompt.get(b.material)
-        if prompt is None:
+        if prompt is None or b.bound_on in out:
             continue
-        all_purpose = b.purpose in ("", "all", "allPurpose")
-        rel_name = "material:binding" if all_purpose else f"material:binding:{b.purpose}"
-        spec = layer.GetPrimAtPath(b.bound_on)
-        if spec is None or rel_name not in spec.relationships:
-            continue
-        spec.RemoveProperty(spec.relationships[rel_name])
-        vset = prim.GetVariantSets().AddVariantSet(LOOKDEV_SET)
+        parent = stage.GetPrimAtPath(switches)
+        taken = {c.GetName() for c in parent.GetAllChildren()} if parent else set()
+        name = unique_name(look_name(b.bound_on.rsplit("/", 1)[-1]), taken)
+        if not parent:
+            UsdGeom.Scope.Define(stage, switches)
+        switch = UsdShade.Material.Define(stage, switches.AppendChild(name))
+        vset = switch.GetPrim().GetVariantSets().AddVariantSet(LOOKDEV_SET)
         names: list[str] = []
         for cand in by_prompt[prompt]:
             mat = result.materials[cand]
@@ -173,39 +188,65 @@ def add_lookdev_variants(
             vset.AddVariant(vname)
             vset.SetVariantSelection(vname)
             with vset.GetVariantEditContext():
-                purpose = Purpose.ALL if all_purpose else Purpose(b.purpose)
-                UsdShade.MaterialBindingAPI.Apply(prim).Bind(
-                    mat, bindingStrength=b.strength, materialPurpose=purpose.token
-                )
+                switch.GetPrim().GetReferences().AddInternalReference(mat.GetPath())
             names.append(vname)
         vset.SetVariantSelection(names[0])
+        purpose = Purpose(b.purpose) if b.purpose in ("full", "preview") else Purpose.ALL
+        UsdShade.MaterialBindingAPI.Apply(stage.GetPrimAtPath(b.bound_on)).Bind(
+            switch, bindingStrength=b.strength, materialPurpose=purpose.token
+        )
         out[b.bound_on] = names
     return out
 
 
 @dataclass
 class ApplyResult:
-    """Everything ``apply`` decided: mentions, matches, bindings and what was not understood."""
+    """Everything ``apply`` decided: sentences, mentions, matches, bindings, and what bound nothing and why."""
 
-    mentions: list[Any] = field(default_factory=list)
-    report: Any = None
+    sentences: list[ParsedSentence] = field(default_factory=list)
+    mentions: list[ObjectMention] = field(default_factory=list)
+    report: MatchReport = field(default_factory=MatchReport)
     assigned: AssignResult = field(default_factory=AssignResult)
     rows: list[dict[str, Any]] = field(default_factory=list)
-    unmatched: list[dict[str, Any]] = field(default_factory=list)
     variants: dict[str, list[str]] = field(default_factory=dict)
+    notes: list[str] = field(default_factory=list)
+
+    @property
+    def unmatched(self) -> list[dict[str, Any]]:
+        """Every sentence with no mention and every mention that bound nothing, with the reason."""
+        return [_unmatched_row(u) for u in self.report.unmatched]
 
     def to_json_dict(self) -> dict[str, Any]:
         return {
             "bindings": self.rows,
             "variants": self.variants,
             "unmatched": self.unmatched,
-            "conflicts": list(self.report.conflicts) if self.report else [],
-            "repeated_mentions": self.report.repeated if self.report else 0,
+            "kept_parts": [
+                {"object": k.object, "part": k.part, "material": k.material, "area": k.area} for k in self.assigned.kept
+            ],
+            "conflicts": list(self.report.conflicts),
+            "repeated_mentions": self.report.repeated,
+            "notes": self.notes,
             "materials": [
                 dict(p.to_json_dict(), path=str(self.assigned.materials[k].GetPath()))
                 for k, p in self.assigned.predictions.items()
             ],
         }
+
+
+def _unmatched_row(u: Unmatched) -> dict[str, Any]:
+    if u.mention is None:
+        s = u.sentence
+        return {"sentence": s.index if s else None, "text": s.text if s else "", "reason": u.reason}
+    m = u.mention
+    return {
+        "sentence": m.sentence,
+        "mention": m.object,
+        "prompt": m.prompt,
+        "span": list(m.span),
+        "reason": u.reason,
+        "nearest": [{"prim": p, "score": sc} for p, sc in u.nearest],
+    }
 
 
 def apply_text(
@@ -218,42 +259,45 @@ def apply_text(
     mdl_module_dir: str | None = None,
     dry_run: bool = False,
     variants: int = 0,
+    override: Override | str = Override.MAIN,
+    looks: str | None = None,
 ) -> ApplyResult:
     """Parse ``text``, match mentions to prims, author one look per distinct prompt and bind.
 
     ``extra`` holds explicit ``(prim_path, prompt)`` pairs (``--assign``) applied after the paragraph's.
-    With ``dry_run`` nothing is authored; the result still lists every decision.
+    With ``dry_run`` nothing is authored; the result still lists every decision. Binding rules as in
+    :func:`assign`. Raises :class:`~usd_text2mat.errors.NoMaterialPhraseError` when nothing would bind.
     """
+    from .author import looks_scope, looks_scope_note
     from .encode import default_encoder
     from .errors import NoMaterialPhraseError
-    from .match import has_descendant, match_mentions
-    from .parse import parse
+    from .match import match_mentions
+    from .parse import parse_text
 
     result = ApplyResult()
-    result.mentions = parse(text) if text.strip() else []
+    parsed = parse_text(text) if text.strip() else None
+    result.sentences = list(parsed.sentences) if parsed else []
+    result.mentions = parsed.mentions if parsed else []
     report = match_mentions(stage, result.mentions, encoder=default_encoder())
+    unloaded = _unloaded_payloads(stage)
+    if unloaded:
+        note = f"{unloaded} payload(s) not loaded: prims inside them cannot match (open with --load all)"
+        result.notes.append(note)
+        report.unmatched = [
+            Unmatched(f"{u.reason}; {note}", u.mention, u.sentence, u.nearest) for u in report.unmatched
+        ]
+    report.unmatched = [Unmatched(s.reason, sentence=s) for s in (parsed.without_mentions if parsed else [])] + list(
+        report.unmatched
+    )
     result.report = report
-    result.unmatched = [
-        {
-            "mention": m.object,
-            "prompt": m.prompt,
-            "span": list(m.span),
-            "nearest": [{"prim": p, "score": s} for p, s in near],
-        }
-        for m, near in report.unmatched
-    ]
     pairs = [(mt.prim, mt.mention.prompt) for mt in report.matches] + list(extra)
     if not pairs:
         why = "no object/material phrase was found" if not result.mentions else "no mention matched a prim"
         raise NoMaterialPhraseError(f"nothing to bind: {why} (mentions: {len(result.mentions)})")
-    # A described object wins over bindings authored below it (the Teapot's mesh binding, say), unless this
-    # run also binds something below it ("the chair is oak; its seat is leather").
-    targets = [p for p, _ in pairs]
-    ordered = sorted(targets)
-    strengths = {
-        p: "weakerThanDescendants" if has_descendant(p, ordered) else "strongerThanDescendants" for p in targets
-    }
     if not dry_run:
+        scope = looks_scope(stage, looks)
+        if note := looks_scope_note(scope):
+            result.notes.append(note)
         result.assigned = assign(
             stage,
             pairs,
@@ -261,28 +305,40 @@ def apply_text(
             purpose=purpose,
             mdl=mdl,
             mdl_module_dir=mdl_module_dir,
-            strengths=strengths,
+            override=override,
+            looks=str(scope),
         )
         if variants > 1:
             result.variants = add_lookdev_variants(
-                stage, result.assigned, variants, predictor=predictor, mdl=mdl, mdl_module_dir=mdl_module_dir
-            )
+                stage, result.assigned, variants, predictor=predictor, mdl=mdl, mdl_module_dir=mdl_module_dir,
+                scope=scope,
+            )  # fmt: skip
     by_prim = {mt.prim: mt for mt in report.matches}
-    bound_on = {b.requested: b for b in result.assigned.bindings}
+    bound_on: dict[str, Binding] = {}
+    for b in result.assigned.bindings:
+        bound_on.setdefault(b.requested, b)
     for prim, prompt in pairs:
         mt = by_prim.get(prim)
         key = " ".join(prompt.split())
         mat = result.assigned.materials.get(key)
-        b = bound_on.get(prim)
+        got = bound_on.get(prim)
         result.rows.append(
             {
                 "prim": prim,
                 "mention": mt.mention.object if mt else None,
+                "sentence": mt.mention.sentence if mt else None,
                 "prompt": key,
                 "material": str(mat.GetPath()) if mat else None,
                 "score": mt.score if mt else 1.0,
-                "bound_on": b.bound_on if b else None,
+                "bound_on": got.bound_on if got else None,
+                "strength": got.strength if got else None,
                 "why": mt.why if mt else "--assign",
             }
         )
     return result
+
+
+def _unloaded_payloads(stage: Usd.Stage) -> int:
+    loadable = stage.FindLoadable()
+    loaded = set(stage.GetLoadSet())
+    return sum(1 for p in loadable if p not in loaded)

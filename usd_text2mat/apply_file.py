@@ -1,0 +1,207 @@
+"""``apply`` on files: open a stage, apply a paragraph, validate, write the layer, report, preview.
+
+:func:`apply_file` is what ``usd-text2mat apply`` and every ``batch`` worker call; it returns an
+:class:`ApplyFileResult` (the JSON document and the warnings) and prints nothing. Every output path is
+checked before any work, the stage is composed once, outputs are written atomically, inputs never change.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from .errors import InputError, OutputError, Text2MatError
+
+__all__ = ["ApplyFileResult", "ApplyOptions", "apply_file", "mdl_dir_arg", "parse_assign_items", "read_text_file"]
+
+MAX_TEXT_BYTES = 2 * 1024 * 1024
+
+
+@dataclass(frozen=True)
+class ApplyOptions:
+    """One ``apply`` run. Paths as the user gave them; ``text`` already read (see :func:`read_text_file`)."""
+
+    stage: str
+    output: str
+    text: str
+    extra: tuple[tuple[str, str], ...] = ()
+    report: str | None = None
+    preview: str | None = None
+    before_after: bool = False
+    size: tuple[int, int] = (1024, 768)
+    predictor: str | None = None
+    purpose: str = "all"
+    mdl: str = "OmniSurface"
+    mdl_dir: str | None = None
+    overwrite: bool = False
+    dry_run: bool = False
+    variants: int = 0
+    override: str = "main"
+    looks: str | None = None
+    load: str = "all"
+
+
+@dataclass
+class ApplyFileResult:
+    doc: dict[str, Any]
+    warnings: list[str] = field(default_factory=list)
+
+
+def parse_assign_items(items: Sequence[str]) -> list[tuple[str, str]]:
+    """``PRIM_PATH=PROMPT`` strings -> pairs."""
+    pairs = []
+    for item in items:
+        path, sep, prompt = item.partition("=")
+        if not sep or not path.strip() or not prompt.strip():
+            raise InputError(f"--assign {item!r}: expected PRIM_PATH=PROMPT, e.g. /World/Chair='worn oak'")
+        pairs.append((path.strip(), prompt.strip()))
+    return pairs
+
+
+def read_text_file(path: str) -> str:
+    from .layers import check_input_file
+
+    p = check_input_file(path, "text file")
+    if p.stat().st_size > MAX_TEXT_BYTES + 1024:
+        raise InputError(f"text file {path!r} is {p.stat().st_size:,} bytes; expected at most 2 MiB")
+    try:
+        return p.read_text(encoding="utf-8")
+    except UnicodeDecodeError as e:
+        raise InputError(f"text file {path!r} is not UTF-8 (byte {e.start}: {e.reason})") from e
+
+
+def mdl_dir_arg(mdl_dir: str | None, out: Path) -> tuple[Path | None, str | None]:
+    """The absolute ``--mdl-dir`` and its path relative to the output layer (it must be inside its folder)."""
+    if not mdl_dir:
+        return None, None
+    d = Path(mdl_dir)
+    if d.exists() and not d.is_dir():
+        raise OutputError(f"--mdl-dir {str(d)!r} is a file; expected a folder")
+    rel = os.path.relpath(d.resolve(), out.parent)
+    if rel == ".." or rel.startswith(".." + os.sep) or os.path.isabs(rel):
+        raise OutputError(
+            f"--mdl-dir {str(d)!r} is outside the output layer's folder {str(out.parent)!r}; asset paths written "
+            + "into the layer stay relative and inside it"
+        )
+    return d.resolve(), f"./{rel}"
+
+
+def write_mdl_modules(
+    mdl_dir: Path, preds: dict[str, Any], materials: dict[str, Any], overwrite: bool = False
+) -> list[str]:
+    """One ``<Look>.mdl`` per look. Existing modules are never replaced unless ``overwrite``: checked for all
+    modules before any is written."""
+    from .layers import atomic_write_bytes
+    from .mdl import mdl_module_text
+
+    paths = {prompt: mdl_dir / f"{mat.GetPath().name}.mdl" for prompt, mat in materials.items()}
+    clash = sorted(p.name for p in paths.values() if p.exists())
+    if clash and not overwrite:
+        more = f" and {len(clash) - 3} more" if len(clash) > 3 else ""
+        raise OutputError(
+            f"--mdl-dir {str(mdl_dir)!r} already holds {', '.join(clash[:3])}{more} (an earlier run?); "
+            + "pass --overwrite to replace them, or choose another folder"
+        )
+    mdl_dir.mkdir(parents=True, exist_ok=True)
+    for prompt, path in paths.items():
+        atomic_write_bytes(path, mdl_module_text(preds[prompt], materials[prompt].GetPath().name).encode("utf-8"))
+    return [str(p) for p in paths.values()]
+
+
+def provenance(predictor: str, prompts: Sequence[str]) -> dict[str, Any]:
+    from . import __version__
+    from .encode import default_encoder
+
+    return {
+        "tool": f"usd_text2mat {__version__}",
+        "predictor": predictor,
+        "text_encoder": default_encoder().name,
+        "prompts": list(prompts),
+    }
+
+
+def new_errors(stage: Any, baseline: Any) -> list[str]:
+    """Validation errors of ``stage`` that ``baseline()`` (the input, validated only when needed) lacks."""
+    from .validate import real_errors, validate_stage
+
+    findings = real_errors(validate_stage(stage))
+    if not findings:
+        return []
+    seen = {(f.rule, f.message) for f in (baseline() if baseline else [])}
+    return [f"{f.rule}: {f.message}" for f in findings if (f.rule, f.message) not in seen]
+
+
+def apply_file(opts: ApplyOptions) -> ApplyFileResult:
+    """Run ``apply`` on files. Raises :class:`~usd_text2mat.errors.Text2MatError` subclasses on bad input."""
+    from .layers import atomic_write_bytes, check_output_path, open_override_stage, save_layer
+    from .pipeline import apply_text
+    from .predictors import DEFAULT_PREDICTOR
+
+    if opts.variants and not 2 <= opts.variants <= 16:
+        raise InputError(f"--variants {opts.variants}: expected a number of candidate looks between 2 and 16")
+    if opts.load not in ("all", "none"):
+        raise InputError(f"--load {opts.load!r}: expected 'all' or 'none'")
+    if not opts.text.strip() and not opts.extra:
+        raise InputError("text is empty; expected a scene description such as 'worn oak cabinets and copper pots'")
+    opened = open_override_stage(opts.stage, load_payloads=opts.load == "all")
+    src = opened.source_path
+    out = check_output_path(opts.output, [src])
+    report_path = check_output_path(opts.report, [src, out], exts={".json"}) if opts.report else None
+    preview_path = check_output_path(opts.preview, [src, out], exts={".png"}) if opts.preview else None
+    mdl_dir, mdl_rel = mdl_dir_arg(opts.mdl_dir, out)
+    warnings = list(opened.warnings)
+    try:
+        res = apply_text(
+            opened.stage,
+            opts.text,
+            opts.extra,
+            predictor=opts.predictor,
+            purpose=opts.purpose,
+            mdl=opts.mdl,
+            mdl_module_dir=mdl_rel,
+            dry_run=opts.dry_run,
+            variants=opts.variants,
+            override=opts.override,
+            looks=opts.looks,
+        )
+    except Text2MatError as e:
+        if report_path is not None and e.exit_code == 7:
+            failed: dict[str, Any] = {"bindings": [], "unmatched": [], "error": str(e)}
+            failed["composition_errors"] = opened.composition_errors
+            atomic_write_bytes(report_path, json.dumps(failed, indent=2).encode())
+        raise
+    doc = res.to_json_dict()
+    doc.update(
+        {
+            "stage": str(src),
+            "output": None if opts.dry_run else str(out),
+            "warnings": warnings,
+            "composition_errors": opened.composition_errors,
+        }
+    )
+    if not opts.dry_run:
+        modules = (
+            write_mdl_modules(mdl_dir, res.assigned.predictions, res.assigned.materials, opts.overwrite)
+            if mdl_dir
+            else []
+        )
+        save_layer(
+            opened.layer, out, provenance(opts.predictor or DEFAULT_PREDICTOR, list(res.assigned.predictions))
+        )
+        doc["validation_errors"] = new_errors(opened.stage, opened.validate_input)
+        doc["mdl_modules"] = modules
+        warnings += [f"validation: {p}" for p in doc["validation_errors"]]
+        if preview_path is not None:
+            from .preview import render_to_png
+
+            w, h = opts.size
+            render_to_png(out, preview_path, width=w, height=h, before=src if opts.before_after else None)
+            doc["preview"] = str(preview_path)
+    warnings += res.notes
+    if report_path is not None:
+        atomic_write_bytes(report_path, (json.dumps(doc, indent=2, sort_keys=True) + "\n").encode())
+    return ApplyFileResult(doc, warnings)
