@@ -267,7 +267,29 @@ class Binding:
     note: str = ""
 
 
+def _family_type(gprim: Usd.Prim) -> None:
+    """Declare the materialBind family ``nonOverlapping`` when it is unset and its subsets really do not overlap
+    (UsdShade requires nonOverlapping or partition for that family)."""
+    api = UsdShade.MaterialBindingAPI(gprim)
+    imageable = UsdGeom.Imageable(gprim)
+    attr = gprim.GetAttribute(f"subsetFamily:{UsdShade.Tokens.materialBind}:familyType")
+    if attr and attr.HasAuthoredValue() and attr.Get() != UsdGeom.Tokens.unrestricted:
+        return
+    subsets = UsdGeom.Subset.GetGeomSubsets(imageable, UsdGeom.Tokens.face, UsdShade.Tokens.materialBind)
+    counts = UsdGeom.Mesh(gprim).GetFaceVertexCountsAttr().Get() if gprim.IsA(UsdGeom.Mesh) else None
+    if counts is None:
+        return
+    ok, _ = UsdGeom.Subset.ValidateSubsets(subsets, len(counts), UsdGeom.Tokens.nonOverlapping)
+    if ok:
+        api.SetMaterialBindSubsetsFamilyType(UsdGeom.Tokens.nonOverlapping)
+
+
 def _bind_one(prim: Usd.Prim, mat: UsdShade.Material, purpose: Purpose, strength: str) -> None:
+    if prim.IsA(UsdGeom.Subset):
+        family = UsdGeom.Subset(prim).GetFamilyNameAttr()
+        if not family.HasAuthoredValue():  # a bound subset must be in the materialBind family (UsdShade rule)
+            UsdGeom.Subset(prim).CreateFamilyNameAttr(UsdShade.Tokens.materialBind)
+            _family_type(prim.GetParent())
     api = UsdShade.MaterialBindingAPI.Apply(prim)
     api.Bind(mat, bindingStrength=strength, materialPurpose=purpose.token)
 

@@ -44,6 +44,7 @@ def _warn(msg: str) -> None:
     sys.stderr.write(f"Warning: {msg}\n")
 
 
+_VALIDATOR_PATH_NOISE = re.compile(r"^Ill-formed SdfPath <[^>]*\.[A-Za-z0-9]+> at character \d+")
 _USD_NOISE = re.compile(r"^In <[^>]*>: |\s*\(instantiating stage on stage @[^@]*@ <0x[0-9a-f]+>\)$")
 
 
@@ -71,8 +72,10 @@ def _usd_warnings() -> Iterator[None]:
                 text = _USD_NOISE.sub("", " ".join(str(w.commentary).split()))
                 assets = set(re.findall(r"@([^@]+)@|<([^>]+)>", text))
                 assets = {a or b for a, b in assets}
-                if not text or assets & ours:
-                    continue
+                if not text or assets & ours or any(a.split(":SDF_FORMAT_ARGS")[0].endswith(".mtlx") for a in assets):
+                    continue  # Omniverse's MDL library, and .mtlx references (summarised in one line already)
+                if _VALIDATOR_PATH_NOISE.match(text):
+                    continue  # UsdValidation's missing-reference check parsing an asset path as a prim path
                 told = " ".join(_WARNED)
                 if text in told or any(a.startswith("/") and f"@{a}@" in told for a in assets):
                     continue  # said already: a composition error names the same missing asset (which USD's

@@ -166,7 +166,7 @@ class _Cand:
 def _skip(prim: Usd.Prim) -> bool:
     if prim.IsA(UsdShade.Material) or prim.IsA(UsdShade.Shader) or prim.IsA(UsdShade.NodeGraph):
         return True
-    if prim.IsA(UsdGeom.Camera) or prim.HasAPI("LightAPI") or prim.GetTypeName().endswith("Light"):
+    if prim.IsA(UsdGeom.Camera) or _is_light(prim):
         return True
     if prim.IsA(UsdGeom.Imageable):
         purpose = UsdGeom.Imageable(prim).GetPurposeAttr().Get()
@@ -177,22 +177,37 @@ def _skip(prim: Usd.Prim) -> bool:
 def candidates(stage: Usd.Stage) -> list[Usd.Prim]:
     """Prims a mention may bind: gprims, their GeomSubsets, and the groups/models that hold gprims."""
     geometry: list[Usd.Prim] = []
+    lights: list[Usd.Prim] = []
     it = iter(Usd.PrimRange(stage.GetPseudoRoot(), Usd.TraverseInstanceProxies(Usd.PrimAllPrimsPredicate)))
     for prim in it:
         if prim.IsPseudoRoot():
             continue
+        if prim.IsActive() and _is_light(prim):
+            lights.append(prim)
         if not prim.IsActive() or _skip(prim):
             it.PruneChildren()
             continue
         if prim.IsA(UsdGeom.Gprim) or prim.IsA(UsdGeom.Subset):
             geometry.append(prim)
     holders: dict[str, Usd.Prim] = {}
-    for g in geometry:
-        parent = g.GetParent()
-        while parent and not parent.IsPseudoRoot() and str(parent.GetPath()) not in holders:
-            holders[str(parent.GetPath())] = parent
-            parent = parent.GetParent()
-    return sorted(geometry + list(holders.values()), key=lambda p: str(p.GetPath()))
+    count: dict[str, list[int]] = {}  # group -> [gprims, lights] below it
+    for items, slot in ((geometry, 0), (lights, 1)):
+        for g in items:
+            if slot == 0 and g.IsA(UsdGeom.Subset):
+                continue
+            parent = g.GetParent()
+            while parent and not parent.IsPseudoRoot():
+                count.setdefault(str(parent.GetPath()), [0, 0])[slot] += 1
+                if slot == 0:
+                    holders[str(parent.GetPath())] = parent
+                parent = parent.GetParent()
+    # a group of lights with their emitter cards ("lights", "emitterTop") is lighting, not an object
+    groups = [p for k, p in holders.items() if count[k][1] < count[k][0]]
+    return sorted(geometry + groups, key=lambda p: str(p.GetPath()))
+
+
+def _is_light(prim: Usd.Prim) -> bool:
+    return prim.HasAPI("LightAPI") or prim.GetTypeName().endswith("Light")
 
 
 def has_descendant(path: str, ordered: Sequence[str]) -> bool:

@@ -1,0 +1,120 @@
+"""The matcher's rules on small stages, and its thresholds on labelled names from real assets."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+from pxr import Usd
+
+from usd_text2mat.encode import default_encoder
+from usd_text2mat.layers import new_stage
+from usd_text2mat.match import BIND_THRESHOLD, NEAR_THRESHOLD, head_score, match_mentions, name_head, name_words
+from usd_text2mat.parse import parse
+
+from .helpers import cube_mesh
+
+PAIRS = Path(__file__).parent / "data" / "name_pairs.tsv"
+
+
+def _stage(*paths: str) -> Usd.Stage:
+    stage, _ = new_stage()
+    for p in paths:
+        cube_mesh(stage, p)
+    return stage
+
+
+def _matched(stage: Usd.Stage, text: str) -> list[str]:
+    return sorted(m.prim for m in match_mentions(stage, parse(text), default_encoder()).matches)
+
+
+def test_thresholds_separate_name_pairs() -> None:
+    """No non-match reaches BIND_THRESHOLD on the labelled names; at least 95 % of the matches do."""
+    rows = [ln.split("\t") for ln in PAIRS.read_text(encoding="utf-8").splitlines() if ln and not ln.startswith("#")]
+    assert len(rows) >= 90
+    enc = default_encoder()
+    tp = fp = fn = 0
+    for word, name, label in rows:
+        words = name_words(name)
+        if not words:
+            s = 0.0
+        else:
+            head = name_head(words)
+            v = enc.encode([word, head])
+            s, _ = head_score(word, head, float(v[0] @ v[1]))
+        hit = s >= BIND_THRESHOLD
+        tp, fp, fn = tp + (hit and label == "1"), fp + (hit and label == "0"), fn + (not hit and label == "1")
+    assert fp == 0 and tp / (tp + fn) >= 0.95, (tp, fp, fn)
+    assert NEAR_THRESHOLD < BIND_THRESHOLD
+
+
+def test_name_words_and_heads() -> None:
+    assert name_words("Refridgerator_1") == ("refridgerator",)
+    assert name_words("DiningTable_grp") == ("dining", "table")
+    assert name_words("pCube1") == ("cube",) and name_words("Mesh_012") == () and name_words("geo_hi") == ()
+    assert name_words("Tyre_FL") == ("tyre",)  # position codes are not words
+    assert name_head(name_words("wheelWideAsset")) == "wheel" and name_head(name_words("CupCBlue_1")) == "cup"
+
+
+def test_plate_does_not_bind_plane_and_is_reported_as_near_miss_or_absent() -> None:
+    stage = _stage("/World/Plane", "/World/Table_1")
+    rep = match_mentions(stage, parse("The plates are white porcelain."), default_encoder())
+    assert rep.matches == []
+    assert rep.unmatched[0].mention is not None and "plate" in rep.unmatched[0].reason
+
+
+def test_near_miss_is_reported_not_bound() -> None:
+    stage = _stage("/World/Stool_1")
+    rep = match_mentions(stage, parse("The chair is oak."), default_encoder())
+    assert rep.matches == [] and rep.unmatched[0].reason.startswith("near miss only: 'Stool_1'")
+    assert rep.unmatched[0].nearest[0][0] == "/World/Stool_1"
+
+
+@pytest.mark.parametrize(
+    ("text", "expected"),
+    [
+        ("The upstairs lamps are brass.", ["/World/Upstairs_grp/Lamp_1", "/World/Upstairs_grp/Lamp_2"]),
+        ("The guest-room chairs are red velvet.", ["/World/GuestRoom_grp/Chair_1"]),
+        ("The red team's helmets are matte carbon fibre.", ["/World/RedTeam/Helmet"]),
+        ("The lamps are brass.", sorted(
+            ["/World/Upstairs_grp/Lamp_1", "/World/Upstairs_grp/Lamp_2", "/World/Downstairs_grp/Lamp_1"]
+        )),
+    ],
+)  # fmt: skip
+def test_qualifiers_resolve_through_group_names(text: str, expected: list[str]) -> None:
+    stage = _stage(
+        "/World/Upstairs_grp/Lamp_1",
+        "/World/Upstairs_grp/Lamp_2",
+        "/World/Downstairs_grp/Lamp_1",
+        "/World/GuestRoom_grp/Chair_1",
+        "/World/Kitchen_grp/Chair_1",
+        "/World/RedTeam/Helmet",
+        "/World/BlueTeam/Helmet",
+    )
+    assert _matched(stage, text) == expected
+
+
+def test_singular_mention_in_several_groups_is_ambiguous() -> None:
+    stage = _stage("/World/Upstairs_grp/Lamp_1", "/World/Downstairs_grp/Lamp_1", "/World/Hall_grp/Lamp_1")
+    rep = match_mentions(stage, parse("The lamp is brass."), default_encoder())
+    assert rep.matches == [] and rep.unmatched[0].reason.startswith("ambiguous: 3 prims in 3 groups")
+
+
+def test_collective_nouns_bind_the_components_of_the_group() -> None:
+    from pxr import Kind
+
+    stage = _stage("/World/ChessSet/Pawn_1/Geom", "/World/ChessSet/Rook_1/Geom", "/World/Table/Top")
+    for p in ("/World/ChessSet/Pawn_1", "/World/ChessSet/Rook_1"):
+        Usd.ModelAPI(stage.GetPrimAtPath(p)).SetKind(Kind.Tokens.component)
+    assert _matched(stage, "The chess pieces are made of wenge.") == ["/World/ChessSet/Pawn_1", "/World/ChessSet/Rook_1"]
+    rep = match_mentions(stage, parse("The garden furniture is teak."), default_encoder())
+    assert rep.matches == [] and "no group named like 'garden'" in rep.unmatched[0].reason
+
+
+def test_component_wins_over_its_own_mesh() -> None:
+    from pxr import Kind
+
+    stage = _stage("/World/Chair_1/Geom/Chair", "/World/Chair_1/Geom/Cushion")
+    Usd.ModelAPI(stage.GetPrimAtPath("/World/Chair_1")).SetKind(Kind.Tokens.component)
+    assert _matched(stage, "The chair is oak.") == ["/World/Chair_1"]
+    assert _matched(stage, "The chair cushion is red velvet.") == ["/World/Chair_1/Geom/Cushion"]
