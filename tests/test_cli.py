@@ -187,3 +187,78 @@ def test_cli_errors(
     assert "Traceback" not in err
     assert not (tmp_path / "o.usda").exists() and not (tmp_path / "x.usda").exists()
     assert inst.read_bytes() == inst_bytes
+
+
+# ------------------------------------------------------------------ production stage options (apply)
+def _xform_looks_stage(path: Path) -> Path:
+    from pxr import UsdGeom
+
+    from .helpers import cube_mesh
+
+    stage = Usd.Stage.CreateNew(str(path))
+    world = UsdGeom.Xform.Define(stage, "/World")
+    stage.SetDefaultPrim(world.GetPrim())
+    UsdGeom.Xform.Define(stage, "/World/Looks")  # an Xform named Looks: not ours to fill
+    cube_mesh(stage, "/World/Chair")
+    stage.GetRootLayer().Save()
+    return path
+
+
+def test_apply_picks_a_free_looks_scope_and_says_so(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
+    src = _xform_looks_stage(tmp_path / "s.usda")
+    code, out, err = run(capsys, "apply", str(src), "--text", "The chair is oak.", "-o", str(tmp_path / "o.usda"),
+                         "--predictor", "retrieval", "--json")  # fmt: skip
+    assert code == 0, err
+    assert json.loads(out)["bindings"][0]["material"] == "/World/Looks_2/Oak"
+    assert "the looks went to /World/Looks_2" in err
+    code, out, err = run(capsys, "apply", str(src), "--text", "The chair is oak.", "-o", str(tmp_path / "o.usda"),
+                         "--predictor", "retrieval", "--json", "--looks", "/World/Materials/Generated")  # fmt: skip
+    assert code == 0, err
+    assert json.loads(out)["bindings"][0]["material"] == "/World/Materials/Generated/Oak"
+    code, _, err = run(capsys, "apply", str(src), "--text", "The chair is oak.", "-o", str(tmp_path / "o.usda"),
+                       "--looks", "/World/Looks")  # fmt: skip
+    assert code != 0 and "--looks /World/Looks: that prim is a Xform" in err and "Traceback" not in err
+
+
+def test_apply_load_none_says_payloads_are_needed(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
+    from pxr import UsdGeom
+
+    from .helpers import cube_mesh
+
+    asset = Usd.Stage.CreateNew(str(tmp_path / "lamp.usda"))
+    UsdGeom.Xform.Define(asset, "/Lamp")
+    asset.SetDefaultPrim(asset.GetPrimAtPath("/Lamp"))
+    cube_mesh(asset, "/Lamp/Shade")
+    asset.GetRootLayer().Save()
+    shot = Usd.Stage.CreateNew(str(tmp_path / "shot.usda"))
+    UsdGeom.Xform.Define(shot, "/World")
+    shot.SetDefaultPrim(shot.GetPrimAtPath("/World"))
+    UsdGeom.Xform.Define(shot, "/World/Desk").GetPrim().GetPayloads().AddPayload("./lamp.usda")
+    shot.GetRootLayer().Save()
+    args = ["apply", str(tmp_path / "shot.usda"), "--text", "The shade is linen.", "-o", str(tmp_path / "o.usda")]
+    code, out, err = run(capsys, *args, "--json", "--predictor", "retrieval")
+    assert code == 0 and json.loads(out)["bindings"][0]["prim"] == "/World/Desk/Shade"
+    code, out, err = run(capsys, *args, "--load", "none", "--dry-run", "--json")
+    assert code == 7 and "nothing to bind" in err  # inside an unloaded payload nothing can match
+
+
+def test_mdl_dir_never_replaces_earlier_modules_silently(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
+    args = ["material", "oak", "-o", str(tmp_path / "a.usda"), "--mdl-dir", str(tmp_path / "mdl"), "--predictor",
+            "retrieval"]  # fmt: skip
+    assert run(capsys, *args)[0] == 0
+    first = (tmp_path / "mdl" / "Oak.mdl").read_bytes()
+    (tmp_path / "mdl" / "Oak.mdl").write_bytes(first + b"// edited by a TD\n")
+    code, _, err = run(capsys, *args)
+    assert code == 6 and "already holds Oak.mdl" in err and "--overwrite" in err
+    assert (tmp_path / "mdl" / "Oak.mdl").read_bytes().endswith(b"// edited by a TD\n")
+    assert run(capsys, *args, "--overwrite")[0] == 0 and (tmp_path / "mdl" / "Oak.mdl").read_bytes() == first
+
+
+def test_apply_summary_lists_what_bound_nothing(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
+    src = _xform_looks_stage(tmp_path / "s.usda")
+    text = "The chair is oak. The benches are teak. It feels warm."
+    code, out, err = run(capsys, "apply", str(src), "--text", text, "-o", str(tmp_path / "o.usda"), "--predictor",
+                         "retrieval")  # fmt: skip
+    assert code == 0, err
+    assert "unmatched: 'benches' ('teak'): no prim named like 'benches'" in out
+    assert "no binding: sentence 3 'It feels warm.'" in out

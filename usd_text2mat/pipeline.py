@@ -286,8 +286,10 @@ def apply_text(
         report.unmatched = [
             Unmatched(f"{u.reason}; {note}", u.mention, u.sentence, u.nearest) for u in report.unmatched
         ]
-    report.unmatched = [Unmatched(s.reason, sentence=s) for s in (parsed.without_mentions if parsed else [])] + list(
-        report.unmatched
+    no_mention = [Unmatched(s.reason, sentence=s) for s in (parsed.without_mentions if parsed else [])]
+    report.unmatched = sorted(
+        no_mention + list(report.unmatched),
+        key=lambda u: u.mention.sentence if u.mention else (u.sentence.index if u.sentence else 0),
     )
     result.report = report
     pairs = [(mt.prim, mt.mention.prompt) for mt in report.matches] + list(extra)
