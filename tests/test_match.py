@@ -106,7 +106,10 @@ def test_collective_nouns_bind_the_components_of_the_group() -> None:
     stage = _stage("/World/ChessSet/Pawn_1/Geom", "/World/ChessSet/Rook_1/Geom", "/World/Table/Top")
     for p in ("/World/ChessSet/Pawn_1", "/World/ChessSet/Rook_1"):
         Usd.ModelAPI(stage.GetPrimAtPath(p)).SetKind(Kind.Tokens.component)
-    assert _matched(stage, "The chess pieces are made of wenge.") == ["/World/ChessSet/Pawn_1", "/World/ChessSet/Rook_1"]
+    assert _matched(stage, "The chess pieces are made of wenge.") == [
+        "/World/ChessSet/Pawn_1",
+        "/World/ChessSet/Rook_1",
+    ]
     rep = match_mentions(stage, parse("The garden furniture is teak."), default_encoder())
     assert rep.matches == [] and "no group named like 'garden'" in rep.unmatched[0].reason
 

@@ -115,10 +115,15 @@ def test_apply_kitchen_sample(capsys: pytest.CaptureFixture[str], tmp_path: Path
     assert doc["validation_errors"] == []
     # what bound nothing is reported with its reason: the sentence without a material, and the skillet (the
     # sample names it CastIron_1, as the Kitchen Set does; no general lexical knowledge links the two)
-    assert doc["unmatched"][0] == {"sentence": 5, "text": "A sense of warmth fills the room.", "reason": "no material phrase"}
-    assert [(u["mention"], u["reason"]) for u in doc["unmatched"][1:]] == [
-        ("skillet", "every prim it matched went to another mention: PanA_1 (by 'pans')")
+    assert [(u.get("mention"), u["reason"]) for u in doc["unmatched"]] == [  # in sentence order
+        ("skillet", "every prim it matched went to another mention: PanA_1 (by 'pans')"),
+        (None, "no material phrase"),
     ]
+    assert doc["unmatched"][1] == {
+        "sentence": 5,
+        "text": "A sense of warmth fills the room.",
+        "reason": "no material phrase",
+    }
     stage = Usd.Stage.Open(str(out))
     for prim, look in EXPECTED.items():
         assert bound(stage, prim) == f"/Kitchen_set/Looks/{look}", prim

@@ -42,7 +42,12 @@ def test_dev_table() -> None:
 
 
 def test_holdout_once() -> None:
-    """Held-out sentences (tests/data/parse_holdout.tsv), written before the parser and scored once at the end."""
+    """Held-out sentences (tests/data/parse_holdout.tsv), written before the parser and scored once at the end.
+
+    Scored once, after development (commit a4657b7 added the file before the new parser): P 0.952, R 0.952. The
+    four misses are left as they are (tuning on them would make this a development set): coordinated materials
+    ("blue and white porcelain", "crystal and brass" keep only the first), "honed limestone", and "the room is
+    quiet tonight" read as a material."""
     rows = _table("parse_holdout.tsv")
     assert len(rows) >= 60
     precision, recall, wrong = _score(rows)
@@ -61,7 +66,9 @@ def test_every_sentence_is_reported_with_a_reason() -> None:
 
 def test_qualifiers() -> None:
     (m,) = parse("The upstairs guest-room lamps are brass.")
-    assert m.head == "lamp" and m.plural and m.qualifiers == ("upstair", "guest", "room")  # singular, like prim name words
+    assert (
+        m.head == "lamp" and m.plural and m.qualifiers == ("upstair", "guest", "room")
+    )  # singular, like prim name words
     (m,) = parse("The red team's helmets are matte carbon fibre.")
     assert m.head == "helmet" and m.qualifiers == ("red", "team")
     (m,) = parse("The lamp on the desk is brass.")

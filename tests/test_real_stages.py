@@ -40,7 +40,9 @@ def make_car_scene(path: Path) -> Path:
     UsdGeom.SetStageMetersPerUnit(stage, 1.0)
     world = UsdGeom.Xform.Define(stage, "/World")
     stage.SetDefaultPrim(world.GetPrim())
-    paint, glass, rubber, chrome = (_material(stage, f"/World/Looks/{n}") for n in ("Paint", "Glass", "Rubber", "Chrome"))
+    paint, glass, rubber, chrome = (
+        _material(stage, f"/World/Looks/{n}") for n in ("Paint", "Glass", "Rubber", "Chrome")
+    )
     car = UsdGeom.Xform.Define(stage, "/World/Garage/Car")
     Usd.ModelAPI(car.GetPrim()).SetKind("component")
     body = cube_mesh(stage, "/World/Garage/Car/Geom/Body", 2.0)
