@@ -31,8 +31,18 @@ def paragraph(n_mentions: int = 50) -> str:
     """One sentence per object kind: "The chairs are worn oak." ..."""
     out = []
     for obj, mat in list(zip(OBJECTS, MATERIALS, strict=True))[:n_mentions]:
-        out.append(f"The {obj.lower()} is {mat}.")
+        out.append(f"The {_plural(obj.lower())} are {mat}.")  # plural: every one of them, in every zone
     return " ".join(out)
+
+
+def _plural(word: str) -> str:
+    if word.endswith(("x", "ch", "sh")):
+        return word + "es"
+    if word.endswith("f"):
+        return word[:-1] + "ves"
+    if word.endswith("fe"):
+        return word[:-2] + "ves"
+    return word + "s"
 
 
 def write_stage(path: Path, n_meshes: int, tris_per_mesh: int = 12) -> int:

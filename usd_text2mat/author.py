@@ -12,6 +12,7 @@ The canonical parameters and prompt are kept on the Material as ``customData["us
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 from enum import StrEnum
 from typing import Any
@@ -442,13 +443,27 @@ def _parts(root: Usd.Prim) -> list[Usd.Prim]:
     return out
 
 
+def _below(path: str, targets: frozenset[str] | Sequence[str]) -> list[str]:
+    """The paths of ``targets`` strictly below ``path`` (``targets`` sorted: binary search)."""
+    import bisect
+
+    ordered = targets if isinstance(targets, list) else sorted(targets)
+    prefix = path + "/"
+    i = bisect.bisect_left(ordered, prefix)
+    out = []
+    while i < len(ordered) and ordered[i].startswith(prefix):
+        out.append(ordered[i])
+        i += 1
+    return out
+
+
 def bind_object(
     stage: Usd.Stage,
     prim_path: str,
     material: UsdShade.Material,
     purpose: Purpose | str = Purpose.ALL,
     override: Override | str = Override.MAIN,
-    keep_below: frozenset[str] = frozenset(),
+    keep_below: frozenset[str] | Sequence[str] = frozenset(),
 ) -> ObjectBinding:
     """Give a whole object (a group or model) or a part (a gprim or subset) a look.
 
@@ -465,7 +480,7 @@ def bind_object(
     prim = stage.GetPrimAtPath(prim_path)
     if not prim:
         raise PrimNotFoundError(f"prim {prim_path} is not on the stage")
-    below = sorted(p for p in keep_below if p.startswith(prim_path + "/"))
+    below = _below(prim_path, keep_below)
     leaf = prim.IsA(UsdGeom.Subset) or (prim.IsA(UsdGeom.Gprim) and _parts(prim) == [prim])
     if leaf or prim.IsInstanceProxy() or prim.IsInstance():
         strength = None if below or prim.IsA(UsdGeom.Subset) else UsdShade.Tokens.strongerThanDescendants
@@ -473,16 +488,17 @@ def bind_object(
     strong, weak = UsdShade.Tokens.strongerThanDescendants, UsdShade.Tokens.weakerThanDescendants
     if override is Override.ALL and not below:
         return ObjectBinding(bind_material(stage, prim_path, material, purpose, strong), [])
-    cache = UsdGeom.XformCache()
-    looks: dict[str, list[tuple[Usd.Prim, float]]] = {}
+    by_look: dict[str, list[Usd.Prim]] = {}
     for part in _parts(prim):
         path = str(part.GetPath())
         if any(path == b or path.startswith(b + "/") for b in below):
             continue
         bound, _ = UsdShade.MaterialBindingAPI(part).ComputeBoundMaterial(purpose.token)
-        looks.setdefault(str(bound.GetPath()) if bound else "", []).append((part, _area(part, cache)))
-    if len(looks) <= 1 and not below:
+        by_look.setdefault(str(bound.GetPath()) if bound else "", []).append(part)
+    if len(by_look) <= 1 and not below:
         return ObjectBinding(bind_material(stage, prim_path, material, purpose, strong), [])
+    cache = UsdGeom.XformCache()  # areas only when the parts differ
+    looks = {k: [(p, _area(p, cache)) for p in parts] for k, parts in by_look.items()}
     _bind_one(prim, material, purpose, weak)  # the object itself, without bind_material's subset rule
     records = [Binding(prim_path, prim_path, str(material.GetPath()), purpose.value, weak, "object: main surface")]
     main = max(looks, key=lambda k: (sum(a for _, a in looks[k]), k == "")) if looks else ""

@@ -312,7 +312,8 @@ def _best_tier(
     comps = {x[2].path for x in tier if x[2].component}
     kept = []
     for x in tier:
-        inside = any(x[2].path.startswith(c + "/") for c in comps)
+        parts = x[2].path.split("/")
+        inside = any("/".join(parts[:k]) in comps for k in range(2, len(parts)))  # below a matched component
         if inside or (x[2].path not in comps and has_descendant(x[2].path, paths)):
             continue  # a component and a part inside it: the component; a group and a match below: the match
         kept.append(x)

@@ -95,7 +95,7 @@ def assign(
     result = AssignResult(predictions={p.prompt: p for p in preds})
     scope = looks_scope(stage, looks)
     result.materials = author_looks(stage, preds, mdl=mdl, mdl_module_dir=mdl_module_dir, scope=scope)
-    targets = frozenset(str(p) for p, _ in pairs)
+    targets = sorted({str(p) for p, _ in pairs})  # sorted: bind_object finds targets below a prim by bisection
     for path, prompt in pairs:
         mat = result.materials[" ".join(prompt.split())]
         done = bind_object(stage, str(path), mat, purpose=purpose, override=override, keep_below=targets)
