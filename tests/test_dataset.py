@@ -6,31 +6,29 @@ from usd_text2mat import dataset, knowledge
 from usd_text2mat.finishes import apply_finishes
 
 
-def _words(prompt: str) -> set[str]:
-    return set(prompt.replace("-", " ").split()) | set(prompt.split())
-
-
-def test_split_is_deterministic_and_disjoint() -> None:
-    a, b = dataset.word_split(), dataset.word_split("split-v1")
-    assert a.heldout_nouns == b.heldout_nouns
-    assert 0.08 < len(a.heldout_nouns) / (len(a.heldout_nouns) + len(a.train_nouns)) < 0.2
-    assert not set(a.heldout_nouns) & set(a.train_nouns)
-    assert not set(a.heldout_forms) & set(a.train_forms)
-    # Primary finish words stay in training (the direction tests use them on held-out nouns).
+def test_split_is_deterministic_and_three_way_disjoint() -> None:
+    a, b = dataset.word_split(), dataset.word_split("split-v2")
+    assert a.validation_nouns == b.validation_nouns and a.test_nouns == b.test_nouns
+    parts = [set(a.train_nouns), set(a.validation_nouns), set(a.test_nouns)]
+    assert not (parts[0] & parts[1] or parts[0] & parts[2] or parts[1] & parts[2])
+    n = sum(len(p) for p in parts)
+    assert 0.05 < len(a.validation_nouns) / n < 0.2 and 0.05 < len(a.test_nouns) / n < 0.2
+    forms = [set(a.train_forms), set(a.validation_forms), set(a.test_forms)]
+    assert not (forms[0] & forms[1] or forms[0] & forms[2] or forms[1] & forms[2])
+    # Primary finish words stay in training; category words ("glass", "wood") too.
     for word in ("shiny", "matte", "metallic", "transparent", "velvety", "dark"):
         assert word in a.train_forms
+    assert {"glass", "wood", "plastic"} <= set(a.train_nouns)
+    assert "lustrous" in a.test_forms or "lustrous" in a.words_heldout()
 
 
 def test_training_prompts_hold_no_heldout_word() -> None:
     split = dataset.word_split()
-    banned = split.words_heldout()
     samples = dataset.composed_samples(3000, seed=3)
     assert len(samples) == 3000 and len({s.prompt for s in samples}) == 3000
-    for s in samples:
-        assert not (_words(s.prompt) & banned), s.prompt
-    for p in dataset.mined_prompts():
-        assert not (set(p.split()) & banned), p
-    assert "lustrous" in banned
+    assert dataset.leaks(split, [s.prompt for s in samples]) == []
+    assert dataset.leaks(split, dataset.mined_prompts()) == []
+    assert "lustrous" in split.words_heldout()
 
 
 def test_composed_targets_follow_the_finish_rules() -> None:
@@ -45,13 +43,15 @@ def test_composed_targets_follow_the_finish_rules() -> None:
             assert s.params == apply_finishes(entries[s.noun].params, fins), s.prompt
 
 
-def test_eval_sets_use_heldout_words() -> None:
+def test_eval_sets_use_their_part_only() -> None:
     split = dataset.word_split()
-    sets = dataset.eval_samples(split)
-    assert all(s.noun in split.heldout_nouns for s in sets["heldout_nouns"])
-    assert all(s.finishes[0] in split.heldout_forms for s in sets["heldout_adjectives"])
-    assert all(s.noun in split.heldout_nouns and s.finishes[0] in split.heldout_forms for s in sets["heldout_both"])
-    assert min(len(v) for v in sets.values()) >= 40
+    for part in ("validation", "test"):
+        sets = dataset.eval_samples(split, part)
+        nouns, forms = split.nouns(part), split.forms(part)
+        assert all(s.noun in nouns for s in sets["heldout_nouns"])
+        assert all(s.finishes[0] in forms for s in sets["heldout_adjectives"])
+        assert all(s.noun in nouns and s.finishes[0] in forms for s in sets["heldout_both"])
+        assert min(len(v) for v in sets.values()) >= 30
 
 
 def test_mined_prompts_are_concrete_material_phrases() -> None:

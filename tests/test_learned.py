@@ -49,15 +49,22 @@ def test_training_smoke(tmp_path: Path, encoder) -> None:  # type: ignore[no-unt
         model = train(out, config, seed=0, scale=0.01, encoder=encoder, progress=False)
         cfg = json.loads((out / "config.json").read_text())
         assert cfg["name"] == config and cfg["seed"] == 0 and len(cfg["data_hash"]) == 16
-        assert cfg["versions"]["torch"] and cfg["heldout_nouns"]
+        assert cfg["versions"]["torch"] and cfg["split"]["test_nouns"]
         assert all(np.isfinite(h["loss"]) for h in cfg["history"])
         pred = LearnedPredictor(model, encoder).predict(["shiny red plastic"])[0]
         assert 0 <= pred.params.specular_roughness <= 1 and pred.params.base_color[0] > pred.params.base_color[2]
+        # the shipped model was written by this train(): the same keys, the same train_config keys, the split
+        shipped = json.loads((model_path(config) / "config.json").read_text())
+        assert set(shipped) == set(cfg) and set(shipped["train_config"]) == set(cfg["train_config"])
+        assert shipped["knowledge_hash"] == cfg["knowledge_hash"] and shipped["split"] == cfg["split"]
+        assert (model_path(config) / "split.json").read_text() == (out / "split.json").read_text()
 
 
-def test_same_seed_same_weights(tmp_path: Path, encoder) -> None:  # type: ignore[no-untyped-def]
-    a = train(tmp_path / "a", "paper", seed=3, scale=0.01, encoder=encoder, progress=False)
-    b = train(tmp_path / "b", "paper", seed=3, scale=0.01, encoder=encoder, progress=False)
+@pytest.mark.parametrize("config", ["paper", "default"])
+def test_same_seed_same_weights(tmp_path: Path, encoder, config: str) -> None:  # type: ignore[no-untyped-def]
+    """train() is deterministic on one machine: two runs give bit-identical weights."""
+    a = train(tmp_path / "a", config, seed=3, scale=0.01, encoder=encoder, progress=False)
+    b = train(tmp_path / "b", config, seed=3, scale=0.01, encoder=encoder, progress=False)
     assert (tmp_path / "a/model.safetensors").read_bytes() == (tmp_path / "b/model.safetensors").read_bytes()
     assert a.config["data_hash"] == b.config["data_hash"]
 
@@ -87,9 +94,13 @@ def test_untrusted_model_files_are_rejected(tmp_path: Path) -> None:
 
 @pytest.mark.parametrize("name", SHIPPED)
 def test_shipped_models_load_and_match_the_encoder(name: str, encoder) -> None:  # type: ignore[no-untyped-def]
+    from usd_text2mat.train import code_hash
+
     m = LearnedModel.load(model_path(name))
     assert m.encoder_name == encoder.name
-    assert m.config["data_hash"] and m.config["scale"] == 1.0
+    assert m.config["data_hash"] and m.config["scale"] == 1.0 and m.config["seed"] == 0
+    # trained by this code: a change to the training modules needs `usd-text2mat train` for both shipped models
+    assert m.config["code_hash"] == code_hash(), "training code changed since the shipped models were trained"
 
 
 def test_lustrous_copper_done_when(encoder) -> None:  # type: ignore[no-untyped-def]

@@ -2,8 +2,9 @@ from __future__ import annotations
 
 import pytest
 
+from usd_text2mat import knowledge
 from usd_text2mat.errors import InputError
-from usd_text2mat.predictors import predict, split_prompt
+from usd_text2mat.predictors import parse_prompt, predict
 
 
 def one(prompt: str):  # type: ignore[no-untyped-def]
@@ -18,12 +19,37 @@ def test_done_when_values() -> None:
     assert brass.name == "Polished_Brass" and brass.source.startswith("learned")
 
 
-def test_split_colour_finish_noun() -> None:
-    p = split_prompt("glossy pale blue ceramic")
+def test_parse_colour_finish_noun() -> None:
+    p = parse_prompt("glossy pale blue ceramic")
     assert p.color == "pale blue" and [f.word for f in p.finishes] == ["glossy"] and p.noun == "ceramic"
-    assert split_prompt("lustrous copper").color is None  # head noun stays the material
-    assert split_prompt("gold paint").color == "gold"
-    assert split_prompt("shiny red").noun == "paint"
+    assert parse_prompt("lustrous copper").color is None  # head noun stays the material
+    assert parse_prompt("gold paint").color == "gold"
+    assert parse_prompt("shiny red").noun == "paint"
+
+
+@pytest.mark.parametrize(
+    ("prompt", "noun"),
+    [
+        ("red wool coat", "wool"),  # not car paint through a 'coat' tag
+        ("audio speaker grille", "grille"),  # no material noun: not brick through an 'audio' tag
+        ("grey slate", "slate"),  # 'grey' is a colour, not gray card
+        ("worn leather armchair", "leather"),
+        ("terracotta pot", "terracotta"),
+        ("snow globe", "snow"),
+        ("black rubber tyre", "tyre"),  # a name of the tire material (a spelling variant)
+        ("clear plexi sheet", "plexi"),  # a trade name of acrylic plastic
+        ("frosted glass vase", "frosted glass"),
+        ("milk jug", "milk"),
+    ],
+)
+def test_everyday_prompts_find_their_noun(prompt: str, noun: str) -> None:
+    assert parse_prompt(prompt).noun == noun
+
+
+def test_aliases_are_names_not_tags() -> None:
+    aliases = {a for e in knowledge.index_entries() for a in e.aliases}
+    assert not aliases & {"coat", "audio", "acoustics", "sss", "pet", "grey", "gem", "clay", "rubber", "ice"}
+    assert {"aluminium", "tyre", "plexi", "chrome"} <= aliases
 
 
 def test_colour_word_sets_base_color() -> None:
@@ -62,13 +88,14 @@ def test_unicode_and_emoji_do_not_crash() -> None:
         ("frosted glass 108", "frosted glass", ["108"]),
         ("polished zorbanite", "zorbanite", ["polished"]),  # unknown noun: the last word
         ("polished zorbanite 7", "zorbanite", ["polished", "7"]),  # ... with a letter in it
+        ("copper kettle", "copper", []),  # the object a material is on is no modifier of the material
+        ("worn leather armchair", "leather", ["worn"]),
+        ("canvas with a frosted finish", "canvas", ["frosted"]),  # a finish word after the noun still counts
     ],
 )
 def test_parse_prompt_noun(prompt: str, noun: str, mods: list[str]) -> None:
-    from usd_text2mat.predictors import parse_prompt
-
     got = parse_prompt(prompt)
-    assert (got[0], got[1]) == (noun, mods)
+    assert (got.noun, list(got.modifiers)) == (noun, mods)
 
 
 def test_a_trailing_number_does_not_become_the_material() -> None:
@@ -86,10 +113,8 @@ def test_a_trailing_number_does_not_become_the_material() -> None:
     ],
 )
 def test_material_word_or_colour(prompt: str, material: str, color: str | None) -> None:
-    from usd_text2mat.predictors import parse_prompt
-
-    noun, _mods, _fins, col = parse_prompt(prompt)
-    assert (noun, col) == (material, color)
+    got = parse_prompt(prompt)
+    assert (got.noun, got.color) == (material, color)
 
 
 def test_copper_kettle_is_copper() -> None:

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import json
 import os
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -124,7 +124,7 @@ def provenance(predictor: str, prompts: Sequence[str]) -> dict[str, Any]:
     }
 
 
-def new_errors(stage: Any, baseline: Any) -> list[str]:
+def new_errors(stage: Any, baseline: Callable[[], list[Any]] | None) -> list[str]:
     """Validation errors of ``stage`` that ``baseline()`` (the input, validated only when needed) lacks."""
     from .validate import real_errors, validate_stage
 

@@ -18,7 +18,7 @@ from pathlib import Path
 from typing import Any, NoReturn
 
 from . import __version__
-from .apply_file import mdl_dir_arg, parse_assign_items, provenance, write_mdl_modules
+from .apply_file import mdl_dir_arg, new_errors, parse_assign_items, provenance, write_mdl_modules
 from .errors import EXIT_CODES, InputError, Text2MatError
 
 __all__ = ["main"]
@@ -128,18 +128,11 @@ def cmd_predict(args: argparse.Namespace) -> int:
 
 
 def _check_written(out: Path, baseline: Callable[[], list[Any]] | None = None) -> list[str]:
-    """Open the written layer and return validation errors it adds beyond those of ``baseline()``.
-
-    The baseline (validating the input stage) is only computed when the output has errors at all.
-    """
+    """Open the written layer and return validation errors it adds beyond those of ``baseline()``
+    (computed only when the output has errors at all)."""
     from .layers import open_stage
-    from .validate import real_errors, validate_stage
 
-    findings = real_errors(validate_stage(open_stage(out).stage))
-    if not findings:
-        return []
-    seen = {(f.rule, f.message) for f in (baseline() if baseline else [])}
-    return [f"{f.rule}: {f.message}" for f in findings if (f.rule, f.message) not in seen]
+    return new_errors(open_stage(out).stage, baseline)
 
 
 def cmd_material(args: argparse.Namespace) -> int:
@@ -451,9 +444,9 @@ def cmd_train(args: argparse.Namespace) -> int:
 
 
 def cmd_eval(args: argparse.Namespace) -> int:
-    from .evaluate import evaluate, summary_table
+    from .evaluate import evaluate, per_value_table, summary_table
 
-    report = evaluate(models=args.models)
+    report = evaluate(models=args.models, part=args.part)
     if args.output:
         from .layers import atomic_write_bytes, check_output_path
 
@@ -464,10 +457,13 @@ def cmd_eval(args: argparse.Namespace) -> int:
     if args.json:
         _emit_json(report)
     else:
+        print(f"{args.part} words\n")
         print(summary_table(report))
+        print("\nper value, every prompt of the part (MAE):\n")
+        print(per_value_table(report))
         print(
-            "\nMAE = mean absolute error of the 8 learned values; dE00 = CIEDE2000; direction = adjective-direction"
-            + " accuracy on held-out nouns. Full numbers: --json."
+            "\nMAE = mean absolute error of the 8 learned values; metal AUC = chance a metal ranks above a dielectric"
+            + " on predicted metalness (0.5 = chance); dE00 = CIEDE2000. Full numbers: --json."
         )
     return 0
 
@@ -681,6 +677,12 @@ def build_parser() -> argparse.ArgumentParser:
         default=["paper", "default"],
         metavar="MODEL",
         help="learned models to evaluate: shipped names or folders (default: paper default)",
+    )
+    p.add_argument(
+        "--part",
+        choices=["validation", "test"],
+        default="validation",
+        help="held-out words to score on: validation (every choice is made on it; default) or test (report once)",
     )
     p.add_argument("-o", "--output", metavar="REPORT.json", help="also write the full report")
     _common(p, predictor=False)

@@ -1,13 +1,16 @@
 """Held-out evaluation of predictors: the numbers behind ``usd-text2mat eval`` and ``docs/learned_model.md``.
 
-Every predictor is evaluated with the same restricted knowledge: a Chroma database holding only the
-training nouns, and only the training adjective forms in the finish table, so no held-out word reaches
-any predictor through a lookup. Targets are built by the documented rules (:mod:`usd_text2mat.dataset`).
+One held-out *part* at a time: ``validation`` (every choice is made on it) or ``test`` (reported once per
+release). Every predictor gets the same restricted knowledge: a Chroma database with only the training
+nouns (their names and the aliases that hold no held-out word), only the training adjective forms in the
+finish table, and the training vocabulary for parsing prompts - :func:`knowledge_vocabulary` returns all of
+it, and ``tests/test_leakage.py`` audits it. Targets are built by the documented rules
+(:mod:`usd_text2mat.dataset`).
 
-Metrics per evaluation set: per-parameter MAE, metal/dielectric accuracy, base-colour CIEDE2000, render-space
-error (mean absolute sRGB difference of 64x64 material-ball renders), and adjective-direction accuracy on
-held-out nouns (for each direction test and noun where the target rule moves the value by more than
-``DIRECTION_MIN_DELTA``, does the prediction move the same way?).
+Metrics per evaluation set: per-value MAE, metal/dielectric accuracy and metalness AUC (the chance that a
+metal target gets a higher predicted metalness than a dielectric one; 0.5 is chance), roughness Spearman
+correlation, base-colour CIEDE2000, render-space error (mean absolute sRGB difference of 64x64 material-ball
+renders).
 """
 
 from __future__ import annotations
@@ -23,9 +26,8 @@ from .encode import TextEncoder, default_encoder
 from .params import LEARNED_FIELDS, MaterialParams
 from .predictors import Predictor, RetrievalPredictor
 
-__all__ = ["ciede2000", "evaluate", "linear_to_lab"]
+__all__ = ["auc", "ciede2000", "evaluate", "knowledge_vocabulary", "linear_to_lab", "spearman"]
 
-DIRECTION_MIN_DELTA = 0.02
 REPORTED_FIELDS = LEARNED_FIELDS + ("transmission_weight", "specular_ior")
 
 
@@ -98,6 +100,10 @@ def _render_error(pred: Sequence[MaterialParams], target: Sequence[MaterialParam
     return float((a - b).abs().mean())
 
 
+def _round(x: float | None, nd: int = 4) -> float | None:
+    return None if x is None else round(float(x), nd)
+
+
 def set_metrics(pred: Sequence[MaterialParams], target: Sequence[MaterialParams]) -> dict[str, Any]:
     """Metrics of predictions against targets (see module doc)."""
     out: dict[str, Any] = {"n": len(pred)}
@@ -112,6 +118,10 @@ def set_metrics(pred: Sequence[MaterialParams], target: Sequence[MaterialParams]
         ),
         4,
     )
+    out["metal_auc"] = _round(auc([p.base_metalness for p in pred], [t.base_metalness > 0.5 for t in target]))
+    out["roughness_spearman"] = _round(
+        spearman([p.specular_roughness for p in pred], [t.specular_roughness for t in target])
+    )
     de = ciede2000(
         linear_to_lab(np.array([p.base_color for p in pred])), linear_to_lab(np.array([t.base_color for t in target]))
     )
@@ -121,84 +131,114 @@ def set_metrics(pred: Sequence[MaterialParams], target: Sequence[MaterialParams]
     return out
 
 
-def direction_accuracy(
-    predictor: Predictor, nouns: Sequence[str], entries: dict[str, knowledge.MaterialEntry]
+def auc(scores: Sequence[float], positive: Sequence[bool]) -> float | None:
+    """Probability that a random positive scores above a random negative (ties count half)."""
+    pos = [x for x, p in zip(scores, positive, strict=True) if p]
+    neg = [x for x, p in zip(scores, positive, strict=True) if not p]
+    if not pos or not neg:
+        return None
+    wins = sum((a > b) + 0.5 * (a == b) for a in pos for b in neg)
+    return wins / (len(pos) * len(neg))
+
+
+def spearman(a: Sequence[float], b: Sequence[float]) -> float | None:
+    """Spearman rank correlation (average ranks for ties)."""
+    if len(a) < 3:
+        return None
+
+    def ranks(x: Sequence[float]) -> np.ndarray:
+        order = np.argsort(x, kind="stable")
+        r = np.empty(len(x))
+        xs = np.asarray(x, float)[order]
+        i = 0
+        while i < len(xs):
+            j = i
+            while j + 1 < len(xs) and xs[j + 1] == xs[i]:
+                j += 1
+            r[order[i : j + 1]] = (i + j) / 2
+            i = j + 1
+        return r
+
+    ra, rb = ranks(a), ranks(b)
+    if ra.std() == 0 or rb.std() == 0:
+        return None
+    return float(np.corrcoef(ra, rb)[0, 1])
+
+
+def knowledge_vocabulary(split: dataset.WordSplit) -> tuple[list[knowledge.MaterialEntry], frozenset[str]]:
+    """The entries (aliases holding a held-out word removed) and the held-out words evaluation must exclude."""
+    from dataclasses import replace
+
+    entries = {e.name: e for e in knowledge.index_entries()}
+    banned = split.words_heldout()
+    train = [
+        replace(entries[n], aliases=tuple(a for a in dataset.noun_forms(entries[n], banned) if a != n))
+        for n in split.train_nouns
+    ]
+    return train, banned
+
+
+def evaluate(
+    models: Sequence[str] = ("paper", "default"),
+    encoder: TextEncoder | None = None,
+    part: str = "validation",
+    split: dataset.WordSplit | None = None,
+    extra: dict[str, Predictor] | None = None,
 ) -> dict[str, Any]:
-    """Adjective-direction accuracy over ``nouns`` (module doc)."""
-    from .finishes import apply_finishes, finish_for
+    """Evaluate retrieval and each learned model on one held-out ``part``; returns a JSON-ready dict.
 
-    cases = dataset.direction_prompts(nouns)
-    fields = {name: f for name, _, _, f in dataset.DIRECTION_TESTS}
-
-    def target(prompt: str, noun: str) -> MaterialParams:
-        words = prompt.split()[:-1] if prompt != noun else []
-        fins = [f for w in words if (f := finish_for(w)) is not None]
-        return apply_finishes(entries[noun].params, fins)
-
-    prompts = sorted({p for _, _, hi, lo in cases for p in (hi, lo)})
-    preds = {p.prompt: p.params for p in predictor.predict(prompts)}
-    per_test: dict[str, list[bool]] = {}
-    for name, noun, hi, lo in cases:
-        f = fields[name]
-        if _value(target(hi, noun), f) - _value(target(lo, noun), f) <= DIRECTION_MIN_DELTA:
-            continue  # the rule itself does not move this value for this noun (already at its limit)
-        per_test.setdefault(name, []).append(_value(preds[hi], f) > _value(preds[lo], f))
-    flat = [x for v in per_test.values() for x in v]
-    return {
-        "accuracy": round(float(np.mean(flat)), 4) if flat else None,
-        "cases": len(flat),
-        "per_test": {k: round(float(np.mean(v)), 3) for k, v in sorted(per_test.items())},
-    }
-
-
-def evaluate(models: Sequence[str] = ("paper", "default"), encoder: TextEncoder | None = None) -> dict[str, Any]:
-    """Evaluate retrieval and each learned model on the held-out sets; returns a JSON-ready dict."""
+    ``extra`` adds predictors built by the caller on the same restricted knowledge (a test's known-bad one).
+    """
     from .learned import LearnedPredictor
     from .vectordb import memory_db
 
     encoder = encoder or default_encoder()
-    split = dataset.word_split()
-    entries = {e.name: e for e in knowledge.index_entries()}
-    train_entries = [entries[n] for n in split.train_nouns]
-    db = memory_db(encoder, train_entries)
+    split = split or dataset.word_split()
+    train_entries, banned = knowledge_vocabulary(split)
+    db = memory_db(encoder, train_entries, exclude=banned)
     lookup = split.train_forms.get
-    sets = dataset.eval_samples(split)
-    measured = {n for n in split.heldout_nouns if entries[n].priority == 0}
+    sets = dataset.eval_samples(split, part)
+    entries = {e.name: e for e in knowledge.index_entries()}
+    measured = {n for n in split.nouns(part) if entries[n].priority == 0}
     sets["heldout_measured"] = [s for s in sets["heldout_nouns"] + sets["heldout_both"] if s.noun in measured]
+    sets["all"] = sets["heldout_nouns"] + sets["heldout_adjectives"] + sets["heldout_both"]
     predictors: dict[str, Predictor] = {
         "retrieval": RetrievalPredictor(encoder, db=db, entries=train_entries, finish_lookup=lookup)
     }
     for m in models:
         predictors[f"learned:{m}"] = LearnedPredictor(m, encoder, db=db, entries=train_entries, finish_lookup=lookup)
+    predictors.update(extra or {})
     report: dict[str, Any] = {
+        "part": part,
         "split": {
-            "heldout_nouns": list(split.heldout_nouns),
-            "heldout_adjectives": sorted(split.heldout_forms),
-            "measured_heldout_nouns": sorted(measured),
+            "nouns": list(split.nouns(part)),
+            "adjectives": sorted(split.forms(part)),
+            "measured_nouns": sorted(measured),
         },
         "predictors": {},
     }
     for name, pred in predictors.items():
         res: dict[str, Any] = {}
         for set_name, samples in sets.items():
+            if not samples:
+                continue
             out = pred.predict([s.prompt for s in samples])
             res[set_name] = set_metrics([o.params for o in out], [s.params for s in samples if s.params])
-        res["direction_heldout_nouns"] = direction_accuracy(pred, split.heldout_nouns, entries)
         report["predictors"][name] = res
     return report
 
 
 def summary_table(report: dict[str, Any]) -> str:
-    """A Markdown table of the headline numbers."""
+    """A Markdown table of the headline numbers of one part."""
     cols = [
-        ("held-out nouns MAE", lambda r: r["heldout_nouns"]["mae_learned_mean"]),
-        ("held-out adjectives MAE", lambda r: r["heldout_adjectives"]["mae_learned_mean"]),
-        ("both held out MAE", lambda r: r["heldout_both"]["mae_learned_mean"]),
-        ("measured held-out MAE", lambda r: r["heldout_measured"]["mae_learned_mean"]),
-        ("metal acc.", lambda r: r["heldout_nouns"]["metal_accuracy"]),
+        ("nouns MAE", lambda r: r["heldout_nouns"]["mae_learned_mean"]),
+        ("adjectives MAE", lambda r: r["heldout_adjectives"]["mae_learned_mean"]),
+        ("both MAE", lambda r: r["heldout_both"]["mae_learned_mean"]),
+        ("measured MAE", lambda r: r.get("heldout_measured", {}).get("mae_learned_mean")),
+        ("metal AUC", lambda r: r["heldout_nouns"]["metal_auc"]),
+        ("rough. Spearman", lambda r: r["heldout_nouns"]["roughness_spearman"]),
         ("colour dE00", lambda r: r["heldout_nouns"]["color_ciede2000"]),
         ("render L1", lambda r: r["heldout_nouns"]["render_l1"]),
-        ("direction acc.", lambda r: r["direction_heldout_nouns"]["accuracy"]),
     ]
     lines = ["| predictor | " + " | ".join(c for c, _ in cols) + " |", "|---" * (len(cols) + 1) + "|"]
     for name, r in report["predictors"].items():
@@ -207,4 +247,14 @@ def summary_table(report: dict[str, Any]) -> str:
             v = fn(r)
             vals.append("-" if v is None or (isinstance(v, float) and math.isnan(v)) else f"{v:.3f}")
         lines.append(f"| {name} | " + " | ".join(vals) + " |")
+    return "\n".join(lines)
+
+
+def per_value_table(report: dict[str, Any], set_name: str = "all") -> str:
+    """MAE of each value on one set (default: every prompt of the part), per predictor (lower is better)."""
+    names = list(report["predictors"])
+    lines = ["| value | " + " | ".join(names) + " |", "|---" * (len(names) + 1) + "|"]
+    for f in REPORTED_FIELDS:
+        row = [report["predictors"][n][set_name]["mae"][f] for n in names]
+        lines.append(f"| {f} | " + " | ".join(f"{v:.3f}" for v in row) + " |")
     return "\n".join(lines)

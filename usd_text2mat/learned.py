@@ -31,7 +31,7 @@ from .errors import InputError
 from .finishes import Finish, apply_finishes, finish_for
 from .names import look_name
 from .params import LEARNED_FIELDS, MaterialParams, MaterialPrediction
-from .predictors import FinishLookup, KnowledgePredictor, Parsed, check_prompt, parse_prompt
+from .predictors import FinishLookup, KnowledgePredictor, PromptParts, check_prompt, parse_prompt
 
 if TYPE_CHECKING:
     from .vectordb import Hit, KnowledgeDB
@@ -255,12 +255,12 @@ class LearnedPredictor(KnowledgePredictor):
         """What the network sees for each prompt (for interpolation studies): ``(n, encoder_dims[0])``."""
         return self._lookup([check_prompt(p) for p in prompts])[1]
 
-    def _lookup(self, clean: list[str]) -> tuple[list[Parsed], F32, F32, list[list[Hit]]]:
+    def _lookup(self, clean: list[str]) -> tuple[list[PromptParts], F32, F32, list[list[Hit]]]:
         """Parse, embed (prompt, noun, modifier words) and fetch the nearest materials: the parsed prompts,
         the model inputs, the noun embeddings and the material hits."""
-        parsed = [parse_prompt(p, self.finish_lookup) for p in clean]
-        words = sorted({m for _, mods, _, _ in parsed for m in mods})
-        nouns = [noun for noun, _, _, _ in parsed]
+        parsed = [parse_prompt(p, self.finish_lookup, self.nouns) for p in clean]
+        words = sorted({m for pp in parsed for m in pp.modifiers})
+        nouns = [pp.noun for pp in parsed]
         texts = clean + nouns + words
         _prefetch_if_new(self.encoder, self.db, nouns)
         z = self.encoder.encode(texts)
@@ -273,13 +273,14 @@ class LearnedPredictor(KnowledgePredictor):
         k = int(self.model.config.get("base_k", 1))
         base = np.zeros((n, len(LEARNED_FIELDS)), np.float32)
         sim = np.zeros(n, np.float32)
-        for i, (_, _, fins, _) in enumerate(parsed):
+        for i, pp in enumerate(parsed):
+            fins = list(pp.finishes)
             cands = [(self.entries[int(h.metadata["entry"])].name, h.similarity) for h in mats[i]]
             base[i], sim[i] = blended_base(cands, self._params, fins, k)
         z_mods = np.stack(
             [
-                np.mean([z_word[m] for m in mods], 0) if mods else np.zeros(z.shape[1], np.float32)
-                for _, mods, _, _ in parsed
+                np.mean([z_word[m] for m in pp.modifiers], 0) if pp.modifiers else np.zeros(z.shape[1], np.float32)
+                for pp in parsed
             ]
         )
         return parsed, features(z_prompt, z_mods.astype(np.float32), base, sim), z_noun, mats
@@ -293,7 +294,8 @@ class LearnedPredictor(KnowledgePredictor):
         iors = self.db.query("ior", z_noun, k=LOOKUP_K)
         cols = knowledge.colors()
         out = []
-        for i, (prompt, (noun, _mods, fins, color_word)) in enumerate(zip(clean, parsed, strict=True)):
+        for i, (prompt, pp) in enumerate(zip(clean, parsed, strict=True)):
+            noun, fins, color_word = pp.noun, list(pp.finishes), pp.color
             wm, wt, wi = _weights(mats[i]), _weights(trans[i]), _weights(iors[i])
             if color_word:
                 color = cols[color_word]

@@ -117,7 +117,7 @@ def candidates(prompt: str, k: int, db: Any = None) -> list[str]:
     text = " ".join(prompt.split())
     if k <= 1:
         return [text]
-    noun, _mods, _fins, _color = parse_prompt(text)
+    noun = parse_prompt(text).noun
     enc = default_encoder()
     hits = (db or open_db(enc)).query("materials", enc.encode([noun]), k=4 * k)[0]
     out = [text]

@@ -1,9 +1,10 @@
 """Prompt -> :class:`MaterialPrediction`. Predictors are selected by name (``--predictor``).
 
-``retrieval`` (the paper's "database retrieval" baseline, and the default until a learned model beats it):
-the prompt is split into colour names (longest match first), finish adjectives and the remaining noun
-phrase; the noun phrase is embedded and its nearest knowledge-base material fetched from Chroma; the
-colour replaces ``base_color`` and the finishes edit the result (:mod:`usd_text2mat.finishes`).
+:func:`parse_prompt` is the one prompt parser: training, retrieval, the learned model and evaluation all use it.
+
+``retrieval`` (the paper's "database retrieval" baseline): the prompt's noun is embedded and its nearest
+knowledge-base material fetched from Chroma; a colour phrase replaces ``base_color`` and the finishes edit the
+result (:mod:`usd_text2mat.finishes`).
 """
 
 from __future__ import annotations
@@ -24,7 +25,7 @@ from .params import MaterialPrediction
 if TYPE_CHECKING:
     from .vectordb import KnowledgeDB
 
-__all__ = ["PREDICTORS", "Predictor", "RetrievalPredictor", "get_predictor", "predict", "split_prompt"]
+__all__ = ["PREDICTORS", "Predictor", "PromptParts", "RetrievalPredictor", "get_predictor", "parse_prompt", "predict"]
 
 MAX_PROMPT_CHARS = 1000
 _TOKEN = re.compile(r"[^\W_]+(?:[-'][^\W_]+)*")  # Unicode words: "زجاج" and "naïve" are words too
@@ -46,12 +47,18 @@ class Predictor(Protocol):
 
 @dataclass(frozen=True, slots=True)
 class PromptParts:
-    """A prompt split for retrieval: colour phrase, finishes, and the noun phrase to look up."""
+    """A parsed prompt - the one parse that training, retrieval, the learned model and eval share.
+
+    ``noun`` is the material noun phrase to look up; ``modifiers`` the other words (finish adjectives and
+    unknown adjectives such as "lustrous"); ``finishes`` the known finishes among them; ``color`` a colour
+    phrase of the colour table or None.
+    """
 
     tokens: tuple[str, ...]
     color: str | None
     finishes: tuple[Finish, ...]
     noun: str
+    modifiers: tuple[str, ...] = ()
 
 
 def tokens(prompt: str) -> list[str]:
@@ -76,14 +83,26 @@ def check_prompt(prompt: object) -> str:
 FinishLookup = Callable[[str], Finish | None]
 
 
-def split_prompt(prompt: str, finish_lookup: FinishLookup = finish_for) -> PromptParts:
-    """Split a prompt into colour name, finish adjectives and noun phrase (see module doc).
+def parse_prompt(
+    prompt: str, finish_lookup: FinishLookup = finish_for, nouns: frozenset[str] | None = None
+) -> PromptParts:
+    """Colour phrase, finishes, noun and modifiers of a prompt.
 
-    ``finish_lookup`` maps a word to its finish (default: every finish word and synonym).
+    ``nouns`` is the material-noun vocabulary the caller may use (default: the whole knowledge base's names and
+    aliases; evaluation passes the training vocabulary only), ``finish_lookup`` the finish words it may use.
+
+    * colour: the longest colour-table phrase, unless it is a material noun in head position ("lustrous
+      copper", "orange") or before an object word ("copper kettle"); before another material ("gold paint") it
+      names a colour;
+    * noun: the longest known material-noun suffix ("cast iron"), else the rightmost known material noun
+      anywhere ("copper kettle", "glass 108"), else the last word with a letter in it; colour- or finish-only
+      prompts ("shiny red") describe paint;
+    * modifiers: the other words, except object words after the material noun ("kettle" in "copper kettle"):
+      only numbers and finish words there count; finishes: the known finishes among the modifiers.
     """
+    vocab = knowledge.material_nouns() if nouns is None else nouns
     toks = [t for t in tokens(prompt) if t not in STOPWORDS] or tokens(prompt)
     cols = knowledge.colors()
-    nouns = knowledge.noun_names()
     color: str | None = None
     used = [False] * len(toks)
     for n in (4, 3, 2, 1):
@@ -92,62 +111,35 @@ def split_prompt(prompt: str, finish_lookup: FinishLookup = finish_for) -> Promp
         for i in range(len(toks) - n + 1):
             phrase = " ".join(toks[i : i + n])
             if phrase in cols and not any(used[i : i + n]):
-                # A material word is the material itself in head position ("lustrous copper", "orange") or
-                # before an object word ("copper kettle"); before another material ("gold paint") it names
-                # a colour.
-                if phrase in nouns and not any(t in nouns for t in toks[i + n :]):
+                if phrase in vocab and not any(t in vocab for t in toks[i + n :]):
                     continue
                 color = phrase
                 for j in range(i, i + n):
                     used[j] = True
                 break
-    fins: list[Finish] = []
-    noun_toks: list[str] = []
-    for j, t in enumerate(toks):
-        if used[j]:
-            continue
-        f = finish_lookup(t)
-        # Keep a finish word that is itself the whole noun phrase's head ("frosted glass" stays a finish).
-        if f is not None and not (j == len(toks) - 1 and not noun_toks and t in nouns):
-            if f not in fins:
-                fins.append(f)
-        else:
-            noun_toks.append(t)
-    noun = " ".join(noun_toks) or GENERIC_NOUN
-    return PromptParts(tuple(toks), color, tuple(fins), noun)
-
-
-#: A prompt parsed for the learned predictor: (noun, modifier words, their known finishes, colour word).
-Parsed = tuple[str, list[str], list[Finish], str | None]
-
-
-def parse_prompt(prompt: str, finish_lookup: FinishLookup = finish_for) -> Parsed:
-    """Noun, modifier words, the modifiers' known finishes, and colour word of a prompt.
-
-    The noun is the longest known material-noun suffix of the prompt, so an unknown adjective
-    ("lustrous copper") stays a modifier instead of joining the noun query; else the rightmost known
-    material noun anywhere ("copper kettle", "glass 108"); else the last word with a letter in it.
-    """
-    parts = split_prompt(prompt, finish_lookup)
-    color_toks = set(parts.color.split()) if parts.color else set()
-    toks = [t for t in tokens(prompt) if t not in STOPWORDS and t not in color_toks] or tokens(prompt)
-    nouns = knowledge.material_nouns()
-    worded = [i for i, t in enumerate(toks) if any(c.isalpha() for c in t)]
-    last = worded[-1] if worded else len(toks) - 1
-    noun, mods = toks[last], toks[:last] + toks[last + 1 :]
-    for end in range(len(toks), 0, -1):  # the suffix first, then further left
-        k = next((k for k in range(min(4, end), 0, -1) if " ".join(toks[end - k : end]) in nouns), 0)
+    rest = [t for j, t in enumerate(toks) if not used[j]] or ([] if color else toks)
+    worded = [i for i, t in enumerate(rest) if any(c.isalpha() for c in t)]
+    noun, mods = GENERIC_NOUN, list(rest)
+    if worded:
+        last = worded[-1]
+        noun, mods = rest[last], rest[:last] + rest[last + 1 :]
+    for end in range(len(rest), 0, -1):  # the suffix first, then further left
+        k = next((k for k in range(min(4, end), 0, -1) if " ".join(rest[end - k : end]) in vocab), 0)
         if k:
-            noun, mods = " ".join(toks[end - k : end]), toks[: end - k] + toks[end:]
+            # words after the material noun name the object it is on ("copper kettle"), not the material:
+            # only numbers and finish words there are modifiers ("oak 2x4", "canvas ... frosted finish")
+            after = [t for t in rest[end:] if not t.isalpha() or finish_lookup(t) is not None]
+            noun, mods = " ".join(rest[end - k : end]), rest[: end - k] + after
             break
-    if not mods and noun not in nouns and parts.noun == "paint":
-        noun = "paint"  # colour/finish-only prompts ("shiny red") describe paint
+    else:
+        if worded and finish_lookup(noun) is not None:  # "shiny red", "polished": a finish, not a noun
+            noun, mods = GENERIC_NOUN, list(rest)
     fins: list[Finish] = []
     for m in mods:
         f = finish_lookup(m)
         if f is not None and f not in fins:
             fins.append(f)
-    return noun, mods, fins, parts.color
+    return PromptParts(tuple(toks), color, tuple(fins), noun, tuple(mods))
 
 
 MEMO_MAX = 100_000
@@ -183,6 +175,8 @@ class KnowledgePredictor:
         self.encoder = encoder
         self.db = db or open_db(self.encoder, chroma_url=chroma_url)
         self.entries = tuple(entries) if entries is not None else knowledge.index_entries()
+        #: the material nouns this predictor may recognise in a prompt: its entries' names and aliases
+        self.nouns = frozenset(n for e in self.entries for n in (e.name, *e.aliases))
         self.finish_lookup = finish_lookup
         self._memo: dict[str, MaterialPrediction] = {}
 
@@ -210,7 +204,7 @@ class RetrievalPredictor(KnowledgePredictor):
         self._knowledge(encoder or default_encoder(), chroma_url, db, entries, finish_lookup)
 
     def _predict(self, clean: list[str]) -> list[MaterialPrediction]:
-        parts = [split_prompt(p, self.finish_lookup) for p in clean]
+        parts = [parse_prompt(p, self.finish_lookup, self.nouns) for p in clean]
         if not parts:
             return []
         hits = self.db.query("materials", self.encoder.encode([p.noun for p in parts]), k=3)

@@ -281,12 +281,14 @@ def train_features(
 
     entries = {e.name: e for e in knowledge.index_entries()}
     params = {n: e.params for n, e in entries.items()}
-    forms = [(f, n) for n in split.train_nouns for f in (n, *entries[n].aliases)]
+    banned = split.words_heldout()
+    forms = [(f, n) for n in split.train_nouns for f in dataset.noun_forms(entries[n], banned)]
     lookup = split.train_forms.get
-    parsed = [parse_prompt(p, lookup) for p in prompts]
-    words = sorted({m for _, mods, _, _ in parsed for m in mods})
+    vocab = frozenset(f for f, _ in forms)  # the training vocabulary only: the parse eval and inference use
+    parsed = [parse_prompt(p, lookup, vocab) for p in prompts]
+    words = sorted({m for pp in parsed for m in pp.modifiers})
     z_forms = embed_cached(encoder, [f for f, _ in forms], False)
-    z_nouns = embed_cached(encoder, [noun for noun, _, _, _ in parsed], False)
+    z_nouns = embed_cached(encoder, [pp.noun for pp in parsed], False)
     z_words = dict(zip(words, embed_cached(encoder, words, False), strict=True)) if words else {}
     z_prompt = embed_cached(encoder, list(prompts), False)
     sims = z_nouns @ z_forms.T
@@ -294,7 +296,8 @@ def train_features(
     base = np.zeros((len(prompts), len(LEARNED_FIELDS)), np.float32)
     best = np.zeros(len(prompts), np.float32)
     z_mods = np.zeros((len(prompts), encoder.dim), np.float32)
-    for i, (_noun, mods, fins, _) in enumerate(parsed):
+    for i, pp in enumerate(parsed):
+        mods, fins = pp.modifiers, list(pp.finishes)
         row = sims[i].copy()
         if own_nouns[i] and rng.random() < cfg.loo:
             row[owner == own_nouns[i]] = -2.0
@@ -455,6 +458,18 @@ def train(
     return export(model, cfg_run, out_dir, encoder, prompts + mined, seed, scale, history, time.perf_counter() - t0)
 
 
+#: The modules whose code decides a training run's data and weights (hashed into config.json as code_hash).
+TRAINING_CODE = ("dataset.py", "train.py", "learned.py", "predictors.py", "render.py", "finishes.py", "params.py")
+
+
+def code_hash() -> str:
+    """Identity of the training code: sha256 of :data:`TRAINING_CODE`'s source, 16 hex digits."""
+    h = hashlib.sha256()
+    for name in TRAINING_CODE:
+        h.update(name.encode() + b"\0" + (Path(__file__).parent / name).read_bytes())
+    return h.hexdigest()[:16]
+
+
 def export(
     model: Autoencoder,
     cfg: TrainConfig,
@@ -491,8 +506,15 @@ def export(
         "scale": scale,
         "data_hash": dataset.data_hash(prompts),
         "n_prompts": len(prompts),
-        "heldout_nouns": list(split.heldout_nouns),
-        "heldout_adjectives": sorted(split.heldout_forms) + sorted(dataset.ALWAYS_HELDOUT),
+        "split": {
+            "salt": split.salt,
+            "validation_nouns": list(split.validation_nouns),
+            "test_nouns": list(split.test_nouns),
+            "validation_adjectives": sorted(split.validation_forms),
+            "test_adjectives": sorted(split.test_forms),
+        },
+        "knowledge_hash": dataset.data_hash([]),
+        "code_hash": code_hash(),
         "versions": {"usd_text2mat": __version__, "torch": torch.__version__.split("+")[0], "numpy": np.__version__},
         "train_seconds": round(seconds, 1),
         "history": history[-5:],
@@ -500,4 +522,6 @@ def export(
     with locked(f"model-{hashlib.sha256(str(out.resolve()).encode()).hexdigest()[:8]}"):
         atomic_write_bytes(out / "model.safetensors", st_save(dict(sorted(tensors.items()))))
         atomic_write_bytes(out / "config.json", (json.dumps(meta, indent=2, sort_keys=True) + "\n").encode())
+        manifest = json.dumps(dataset.split_manifest(split), indent=1, sort_keys=True) + "\n"
+        atomic_write_bytes(out / "split.json", manifest.encode())
     return LearnedModel.load(out)

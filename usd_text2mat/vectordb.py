@@ -51,9 +51,12 @@ class Hit:
     metadata: dict[str, Any]
 
 
-def _documents(
-    entries: Sequence[knowledge.MaterialEntry] | None = None,
+def documents(
+    entries: Sequence[knowledge.MaterialEntry] | None = None, exclude: frozenset[str] = frozenset()
 ) -> dict[str, tuple[list[str], list[dict[str, Any]]]]:
+    """The documents of each collection: every entry's name and aliases, IOR and transparency by name, the
+    IOR table, the colour names. With ``entries`` (evaluation): only theirs, and no IOR-table name that is
+    another knowledge noun or holds a word of ``exclude``."""
     docs: dict[str, tuple[list[str], list[dict[str, Any]]]] = {c: ([], []) for c in COLLECTIONS}
     subset = entries is not None
     for i, e in enumerate(knowledge.index_entries() if entries is None else entries):
@@ -66,7 +69,7 @@ def _documents(
         docs["transparency"][1].append({"transmission": e.params.transmission_weight})
     names = {e.name for e in entries} if entries is not None else set()
     for name, ior in knowledge.ior_table().items():
-        if subset and name in knowledge.noun_names() and name not in names:
+        if subset and (name in knowledge.noun_names() and name not in names or set(name.split()) & exclude):
             continue  # a held-out material must not leak in through the IOR table
         docs["ior"][0].append(name)
         docs["ior"][1].append({"ior": ior})
@@ -159,7 +162,7 @@ class CachedKnowledgeDB(KnowledgeDB):
         batched row about 0.2 ms). Only for the embedded store, whose contents are fixed by its tag."""
         if self._disk is None or self._disk.get_many([_VOCAB_MARK]):
             return
-        texts = list(dict.fromkeys(_documents()["materials"][0]))
+        texts = list(dict.fromkeys(documents()["materials"][0]))
         emb = np.asarray(self.encoder.encode(texts), np.float32)
         try:
             for collection, k in VOCAB_QUERIES:
@@ -222,8 +225,9 @@ def _fill(
     encoder: TextEncoder,
     progress: bool,
     entries: Sequence[knowledge.MaterialEntry] | None = None,
+    exclude: frozenset[str] = frozenset(),
 ) -> None:
-    docs = _documents(entries)
+    docs = documents(entries, exclude)
     for name in COLLECTIONS:
         full = f"{prefix}{name}"
         try:
@@ -425,15 +429,19 @@ def _connect(
     raise AssertionError("unreachable")
 
 
-def memory_db(encoder: TextEncoder, entries: Sequence[knowledge.MaterialEntry]) -> KnowledgeDB:
-    """An in-memory Chroma database holding only ``entries`` (evaluation on held-out materials).
+def memory_db(
+    encoder: TextEncoder, entries: Sequence[knowledge.MaterialEntry], exclude: frozenset[str] = frozenset()
+) -> KnowledgeDB:
+    """An in-memory Chroma database holding only ``entries`` (evaluation on held-out materials); IOR-table
+    names holding a word of ``exclude`` are left out too (see :func:`documents`).
 
     Metadata ``entry`` then indexes ``entries``, not :func:`knowledge.index_entries`.
     """
     chromadb = _chroma()
     client = chromadb.EphemeralClient(settings=_settings())
-    prefix = "mem-" + hashlib.sha256("|".join(e.name for e in entries).encode()).hexdigest()[:10] + "-"
-    _fill(client, prefix, encoder, False, entries)
+    key = "|".join(f"{e.name}:{','.join(e.aliases)}" for e in entries) + "|" + ",".join(sorted(exclude))
+    prefix = "mem-" + hashlib.sha256(key.encode()).hexdigest()[:10] + "-"
+    _fill(client, prefix, encoder, False, entries, exclude)
     return KnowledgeDB(client, prefix, encoder)
 
 

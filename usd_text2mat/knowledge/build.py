@@ -80,13 +80,31 @@ def floats(s: str) -> list[float]:
     return [float(x) for x in s.replace(",", " ").split()]
 
 
+#: Abbreviations that are other words too ("pet", "abs") or too short to name a plastic on their own.
+AMBIGUOUS = frozenset({"pet", "pp", "pc", "pur", "abs", "pe", "ps"})
+
+
 def pb_noun(name: str) -> tuple[str, list[str]]:
     """'Juice (Apple)' -> ('apple juice', ['juice']); 'Plastic (PVC)' -> ('pvc plastic', ['pvc'])."""
     if "(" in name:
         head, qual = name.split("(", 1)
         head, qual = head.strip().lower(), qual.rstrip(")").strip().lower()
-        return f"{qual} {head}", [qual] if head in {"plastic"} else []
+        return f"{qual} {head}", [qual] if head in {"plastic"} and qual not in AMBIGUOUS else []
     return name.lower(), []
+
+
+#: physicallybased.info tags that are names a person uses for that material (synonyms, spelling variants, trade
+#: names). Every other tag is a category or a use ("audio", "acoustics", "sss", "coat", "gem", "grey") or another
+#: material ("clay" on terracotta, "rubber" on tire, "ice" on snow), and never becomes an alias; ambiguous
+#: abbreviations ("pet", "pp", "pc", "pur") neither.
+NAME_TAGS = frozenset(
+    {
+        "plexi", "pmma", "polymethyl methacrylate", "aluminium", "corrugated fiberboard", "caesium", "chrome",
+        "styrofoam", "tarmac", "bitumen", "petrol", "polycarbonate", "nacre", "polyethylene terephthalate",
+        "crude oil", "vitreous china", "polypropylene", "polyurethane", "polyvinyl chloride", "pvc", "tyre",
+        "epidermis", "bk7", "middle gray",
+    }
+)  # fmt: skip
 
 
 def physicallybased(root: Path) -> list[dict[str, Any]]:
@@ -109,7 +127,7 @@ def physicallybased(root: Path) -> list[dict[str, Any]]:
             p["coat_weight"] = 1.0
             p["coat_roughness"] = 0.02
         noun, aliases = pb_noun(m["name"])
-        aliases += [t.lower() for t in m.get("tags", []) if t.lower() not in {"mirror", "metal", "liquid"}]
+        aliases += [t.lower() for t in m.get("tags", []) if t.lower() in NAME_TAGS]
         rows.append(
             {
                 "name": noun,

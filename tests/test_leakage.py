@@ -1,0 +1,79 @@
+"""Leakage audit: no validation or test word - nor its singular, plural or alias - reaches training prompts,
+training targets, the knowledge store evaluation queries, or any vocabulary the evaluated predictors consult.
+Each check is shown to fail when one leak is injected."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import pytest
+
+from usd_text2mat import dataset, knowledge
+from usd_text2mat.evaluate import knowledge_vocabulary
+from usd_text2mat.vectordb import documents
+
+
+@pytest.fixture(scope="module")
+def split() -> dataset.WordSplit:
+    return dataset.word_split()
+
+
+def _audit(
+    split: dataset.WordSplit, samples: list[dataset.Sample], mined: list[str], entries: list[knowledge.MaterialEntry]
+) -> list[str]:  # noqa: E501
+    """Every place a held-out word was found (empty when clean)."""
+    found = [f"prompt {p!r}" for p in dataset.leaks(split, [s.prompt for s in samples] + mined)]
+    held = set(split.heldout_nouns)
+    found += [f"target from {s.noun!r} ({s.prompt!r})" for s in samples if s.noun in held]
+    banned = split.words_heldout()
+    docs = documents(entries, exclude=banned)
+    for collection, (texts, _) in docs.items():
+        if collection != "colors":  # colour names are not material knowledge ("gold", "silver" stay colours)
+            found += [f"store {collection}: {t!r}" for t in dataset.leaks(split, texts)]
+    vocab = sorted({n for e in entries for n in (e.name, *e.aliases)})
+    found += [f"vocabulary {w!r}" for w in dataset.leaks(split, vocab)]
+    found += [f"finish form {w!r}" for w in split.train_forms if w in banned]
+    return found
+
+
+def test_no_heldout_word_reaches_training_or_the_evaluated_knowledge(split: dataset.WordSplit) -> None:
+    samples = dataset.composed_samples(8000, seed=0, split=split)
+    mined = list(dataset.mined_prompts(split))
+    entries, _ = knowledge_vocabulary(split)
+    assert _audit(split, samples, mined, entries) == []
+
+
+@pytest.mark.parametrize("where", ["prompt", "plural", "alias", "target", "store", "vocabulary"])
+def test_the_audit_catches_an_injected_leak(split: dataset.WordSplit, where: str) -> None:
+    test_noun = split.test_nouns[0]
+    entries, _ = knowledge_vocabulary(split)
+    samples = dataset.composed_samples(200, seed=0, split=split)
+    mined: list[str] = []
+    full = {e.name: e for e in knowledge.index_entries()}
+    if where == "prompt":
+        samples.append(dataset.Sample(f"polished {test_noun}", None, entries[0].name))
+    elif where == "plural":
+        mined.append(f"old {dataset.variants(test_noun) - {test_noun}}".split("{")[0] + test_noun + "s")
+    elif where == "alias":  # a training noun carrying a held-out word as an alias (snow -> 'ice' before)
+        entries[0] = replace(entries[0], aliases=(*entries[0].aliases, test_noun))
+    elif where == "target":
+        samples.append(dataset.Sample("shiny thing", full[test_noun].params, test_noun))
+    elif where == "store":
+        entries.append(full[test_noun])
+    else:
+        entries[1] = replace(entries[1], name=f"{test_noun} blend")
+    assert _audit(split, samples, mined, entries) != []
+
+
+def test_shipped_models_record_this_split_and_knowledge(split: dataset.WordSplit) -> None:
+    import json
+    from pathlib import Path
+
+    root = Path(dataset.__file__).parent / "models"
+    manifest = dataset.split_manifest(split)
+    for name in ("default", "paper"):
+        shipped = json.loads((root / name / "split.json").read_text())
+        assert shipped == manifest, f"models/{name}/split.json is stale: retrain with usd-text2mat train"
+        cfg = json.loads((root / name / "config.json").read_text())
+        assert cfg["knowledge_hash"] == dataset.data_hash([])
+        assert cfg["split"]["test_nouns"] == list(split.test_nouns)
