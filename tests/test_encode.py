@@ -102,16 +102,3 @@ def test_cached_graph_is_rebuilt_when_damaged_and_old_versions_removed(
     assert graph.stat().st_size > 10_000_000
 
 
-def test_huge_page_collapse_keeps_contents() -> None:
-    import platform
-
-    from usd_text2mat.encode import collapse_to_huge_pages
-
-    a = np.random.default_rng(0).random(3 << 20).astype(np.float32)  # 12 MiB
-    ref = a.copy()
-    done = collapse_to_huge_pages([(a.ctypes.data, a.ctypes.data + a.nbytes)])
-    assert np.array_equal(a, ref) and done % (2 << 20) == 0
-    thp = Path("/sys/kernel/mm/transparent_hugepage/enabled")
-    release = tuple(int(x) for x in platform.release().split(".")[:2] if x.isdigit())
-    if thp.is_file() and "[never]" not in thp.read_text() and release >= (6, 1):
-        assert done >= 4 << 20  # the kernel supports MADV_COLLAPSE here: the aligned middle was collapsed

@@ -288,45 +288,6 @@ def _onnx_graph(w: dict[str, Any], heads: int, layers: int, eps: float) -> bytes
     return bytes(model.SerializeToString())
 
 
-_HUGE = 2 << 20  # a transparent huge page on x86-64 / arm64 Linux
-
-
-def _anon_regions() -> set[tuple[int, int]]:
-    """This process's anonymous read-write mappings and brk heap (Linux ``/proc/self/maps``; else empty)."""
-    out: set[tuple[int, int]] = set()
-    try:
-        with open("/proc/self/maps") as fh:
-            for line in fh:
-                parts = line.split()
-                if "rw" in parts[1] and (len(parts) < 6 or parts[5] == "[heap]"):
-                    lo, hi = (int(x, 16) for x in parts[0].split("-"))
-                    out.add((lo, hi))
-    except (OSError, ValueError, IndexError):
-        return set()
-    return out
-
-
-def collapse_to_huge_pages(regions: Sequence[tuple[int, int]]) -> int:
-    """Back ``regions`` with transparent huge pages now (``madvise(MADV_COLLAPSE)``, Linux >= 6.1); bytes done.
-
-    One short prompt streams the encoder's 42 MB of weights from memory; with 2 MiB pages instead of 4 KiB
-    ones that is 3.8 -> 3.5 ms here (docs/benchmarks.md). Contents are unchanged; where the kernel or its
-    THP setting does not allow it, nothing happens (0)."""
-    import ctypes
-
-    try:
-        madvise = ctypes.CDLL(None, use_errno=True).madvise
-    except (OSError, AttributeError):
-        return 0
-    madvise.argtypes = [ctypes.c_void_p, ctypes.c_size_t, ctypes.c_int]
-    done = 0
-    for lo, hi in regions:
-        a, b = (lo + _HUGE - 1) & ~(_HUGE - 1), hi & ~(_HUGE - 1)
-        if b - a >= _HUGE and madvise(a, b - a, 25) == 0:  # 25: MADV_COLLAPSE
-            done += b - a
-    return done
-
-
 class OnnxMiniLMEncoder(_MiniLM):
     """The same MiniLM forward pass run by onnxruntime (faster than NumPy on small batches).
 
@@ -356,8 +317,6 @@ class OnnxMiniLMEncoder(_MiniLM):
         opts = ort.SessionOptions()
         opts.intra_op_num_threads = max(1, min(os.cpu_count() or 1, 4))
         opts.log_severity_level = 3
-        huge = os.environ.get("USD_TEXT2MAT_HUGEPAGES", "1") != "0"
-        before = _anon_regions() if huge else set()
         with locked(onnx_path.name):
             if not onnx_path.is_file():
                 build()
@@ -366,15 +325,8 @@ class OnnxMiniLMEncoder(_MiniLM):
             except Exception:  # noqa: BLE001 - a damaged cached graph: rebuild it once
                 build()
                 self._sess = ort.InferenceSession(str(onnx_path), opts, providers=["CPUExecutionProvider"])
-        # Where the session put its weights: mappings that appeared or grew while it loaded.
-        self._weights_at = sorted(_anon_regions() - before) if huge else []
-        self._runs = 0
 
     def _forward(self, ids: npt.NDArray[np.int64], mask: npt.NDArray[np.float32]) -> Array:
-        self._runs += 1
-        if self._runs == 2 and self._weights_at:  # a process that embeds more than once: huge pages pay off
-            regions, self._weights_at = self._weights_at, []
-            threading.Thread(target=collapse_to_huge_pages, args=(regions,), name="huge-pages", daemon=True).start()
         feed = {"input_ids": ids, "position_ids": np.arange(ids.shape[1], dtype=np.int64), "mask": mask}
         return np.asarray(self._sess.run(["embedding"], feed)[0], np.float32)
 
