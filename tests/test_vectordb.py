@@ -108,63 +108,33 @@ def _all_hits(db: object, enc: object) -> dict[str, list[list[tuple[str, float, 
     }
 
 
-def test_built_store_is_read_through_the_engine_with_the_public_clients_answers(
-    monkeypatch: pytest.MonkeyPatch,
-) -> None:
-    """A built store is queried through Chroma's Rust engine (no chromadb import); same hits as the client."""
-    from usd_text2mat.vectordb import _EngineClient, open_db
+def test_store_answers_are_stable_across_rounds_and_reopens() -> None:
+    """The embedded store is read through chromadb's public PersistentClient; reopening gives the same hits."""
+    from usd_text2mat.vectordb import open_db
 
     enc = default_encoder()
-    open_db(enc).connected()  # built (or found) in the user cache
-    monkeypatch.setenv("USD_TEXT2MAT_EMBED_CACHE", "0")
-    fast = open_db(enc)
-    assert isinstance(fast.connected().client, _EngineClient)
-    monkeypatch.setenv("USD_TEXT2MAT_CHROMA_ENGINE", "0")
-    slow = open_db(enc)
-    assert not isinstance(slow.connected().client, _EngineClient)
-    a, b = _all_hits(fast.connected(), enc), _all_hits(slow.connected(), enc)
-    assert a == b
-    for _ in range(3):  # indexes stay loadable across rounds (a too-small engine cache failed on round two)
-        assert _all_hits(fast.connected(), enc) == a
+    first = open_db(enc).connected()
+    a = _all_hits(first, enc)
+    for _ in range(3):
+        assert _all_hits(open_db(enc).connected(), enc) == a
     assert a["materials"][0][0][0] == "brass" and a["colors"][3][0][0] == "dark red"
+    assert type(first.client).__module__.startswith("chromadb")
 
 
-@pytest.mark.parametrize(("noun", "engine"), [("plastic", False), ("zorbanite", True)])
-def test_cold_new_prompt_does_not_import_chromadb(noun: str, engine: bool) -> None:
-    """The CLI's cold path for a new prompt: encoder, plus Chroma's engine only when the noun is new
-    (a known noun's lookups are cached); never chromadb's Python API (~1 s to import)."""
+@pytest.mark.parametrize(("noun", "new"), [("plastic", False), ("zorbanite", True)])
+def test_cold_prompt_opens_the_store_only_for_a_new_noun(noun: str, new: bool) -> None:
+    """The CLI's cold path: a known noun's lookups come from the persisted query cache (chromadb is never
+    imported, about 1 s); a noun the knowledge base lacks opens the store through chromadb's client."""
     default_encoder().encode(["probe"])
-    main(["predict", "dull plastic"])  # the store exists
+    main(["predict", "dull plastic"])  # the store and its vocabulary pre-query exist
     code = (
         "import sys; from usd_text2mat.cli import main; "
-        + f"rc = main(['predict', 'dull teal {noun}{time.time_ns() if engine else ''} x{time.time_ns()}']); "
-        + "print(rc, 'chromadb' in sys.modules, 'chromadb_rust_bindings' in sys.modules)"
+        + f"rc = main(['predict', 'dull teal {noun}{time.time_ns() if new else ''} x{time.time_ns()}']); "
+        + "print(rc, 'chromadb' in sys.modules)"
     )
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=dict(os.environ))
     assert r.returncode == 0, r.stderr[-2000:]
-    assert r.stdout.splitlines()[-1] == f"0 False {engine}", r.stdout[-500:]
-
-
-def test_engine_failure_mid_session_falls_back_to_the_public_client(monkeypatch: pytest.MonkeyPatch) -> None:
-    import numpy as np
-
-    from usd_text2mat import vectordb
-
-    enc = default_encoder()
-    db = vectordb.open_db(enc)
-    assert isinstance(db.connected().client, vectordb._EngineClient)
-
-    def broken(*args: object, **kwargs: object) -> None:
-        raise vectordb.EngineError("Internal error: Nothing found on disk")
-
-    monkeypatch.setattr(vectordb._EngineCollection, "query", broken)
-    z = np.random.default_rng(time.time_ns()).standard_normal((1, enc.dim)).astype(np.float32)  # misses every cache
-    z /= np.linalg.norm(z)
-    with pytest.warns(UserWarning, match="using the chromadb client"):
-        hits = db.query("ior", z, k=3)[0]
-    assert not isinstance(db.connected().client, vectordb._EngineClient)
-    monkeypatch.setenv("USD_TEXT2MAT_CHROMA_ENGINE", "0")
-    assert hits == vectordb.open_db(enc).connected().query("ior", z, k=3)[0]
+    assert r.stdout.splitlines()[-1] == f"0 {new}", r.stdout[-500:]
 
 
 def test_known_nouns_are_answered_without_a_live_query(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:

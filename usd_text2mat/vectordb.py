@@ -130,12 +130,12 @@ class CachedKnowledgeDB(KnowledgeDB):
     to it, keyed by the store's content tag, the collection, ``k`` and the exact query embedding; so a prompt
     seen before is answered without opening the store (the CLI's cold start). The first query of any
     embedding goes to Chroma, except for the knowledge base's own nouns, pre-queried in batches when the
-    embedded store is first opened (:data:`VOCAB_QUERIES`). A built embedded store is opened through Chroma's
-    Rust engine (:class:`_EngineClient`); if an engine query fails, the public client takes over.
+    embedded store is first opened (:data:`VOCAB_QUERIES`), and persisted with the rest. Only chromadb's public
+    clients are used (``PersistentClient``, ``HttpClient``, ``EphemeralClient``).
     """
 
-    def __init__(self, connect: Callable[[bool], KnowledgeDB], encoder: TextEncoder, cache_file: Path | None) -> None:
-        """``connect(engine)`` opens the database; ``engine=False`` must not use the Rust engine read path."""
+    def __init__(self, connect: Callable[[], KnowledgeDB], encoder: TextEncoder, cache_file: Path | None) -> None:
+        """``connect()`` opens the database."""
         self._connect = connect
         self._db: KnowledgeDB | None = None
         self.encoder = encoder
@@ -151,7 +151,7 @@ class CachedKnowledgeDB(KnowledgeDB):
     def connected(self) -> KnowledgeDB:
         with self._lock:
             if self._db is None:
-                self._db = self._connect(True)
+                self._db = self._connect()
                 self._prequery_vocabulary(self._db)
             return self._db
 
@@ -164,14 +164,10 @@ class CachedKnowledgeDB(KnowledgeDB):
             return
         texts = list(dict.fromkeys(documents()["materials"][0]))
         emb = np.asarray(self.encoder.encode(texts), np.float32)
-        try:
-            for collection, k in VOCAB_QUERIES:
-                got = db.query(collection, emb, k)
-                items = [(self._key(collection, k, row), _dump(hs)) for row, hs in zip(emb, got, strict=True)]
-                self._disk.put_many(items)
-        except EngineError as e:  # an optimisation only: the first real query falls back to the client
-            log.debug("vocabulary pre-query skipped: %s", e)
-            return
+        for collection, k in VOCAB_QUERIES:
+            got = db.query(collection, emb, k)
+            items = [(self._key(collection, k, row), _dump(hs)) for row, hs in zip(emb, got, strict=True)]
+            self._disk.put_many(items)
         self._disk.put_many([(_VOCAB_MARK, "1")])
 
     @staticmethod
@@ -204,14 +200,7 @@ class CachedKnowledgeDB(KnowledgeDB):
             for i in todo:
                 first.setdefault(keys[i], i)
             rows = list(first.values())
-            db = self.connected()
-            try:
-                got = db.query(collection, emb[rows], k)
-            except EngineError as e:  # the engine read path failed mid-way: the public client answers
-                warnings.warn(f"Chroma engine query failed ({e}); using the chromadb client", stacklevel=2)
-                with self._lock:
-                    self._db = db = self._connect(False)
-                got = db.query(collection, emb[rows], k)
+            got = self.connected().query(collection, emb[rows], k)
             new = {keys[i]: hits for i, hits in zip(rows, got, strict=True)}
             self._mem.update(new)
             if self._disk is not None:
@@ -260,7 +249,7 @@ def _encode_with_progress(encoder: TextEncoder, texts: list[str], desc: str, pro
 
 
 def _chroma() -> Any:
-    os.environ.setdefault("ANONYMIZED_TELEMETRY", "False")
+    # Telemetry is off through each client's Settings (anonymized_telemetry=False); no environment writes.
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         import chromadb
@@ -279,71 +268,6 @@ def _probe(db: KnowledgeDB) -> None:
     probe = np.zeros((1, db.encoder.dim), np.float32)
     probe[0, 0] = 1.0
     db.query("materials", probe, k=1)
-
-
-_TENANT, _DATABASE = "default_tenant", "default_database"
-
-
-class EngineError(Exception):
-    """A query through the Rust engine read path failed (the caller falls back to the chromadb client)."""
-
-
-class _EngineCollection:
-    """One collection of the embedded store, queried through Chroma's Rust engine (see :class:`_EngineClient`)."""
-
-    def __init__(self, bindings: Any, name: str) -> None:
-        self._b = bindings
-        self._id = str(bindings.get_collection(name, _TENANT, _DATABASE).id)
-
-    def query(self, query_embeddings: Array, n_results: int, include: list[str]) -> dict[str, Any]:
-        try:
-            r = self._b.query(
-                self._id, None, list(query_embeddings), n_results, None, None, include, _TENANT, _DATABASE
-            )
-        except Exception as e:  # noqa: BLE001 - the engine raises its own error types
-            raise EngineError(f"{type(e).__name__}: {e}") from e
-        return {"documents": r.documents, "distances": r.distances, "metadatas": r.metadatas}
-
-
-class _EngineClient:
-    """Read-only access to a built embedded store through ``chromadb_rust_bindings`` - the engine that
-    ``chromadb.PersistentClient`` itself drives, on the same files - without importing chromadb's Python
-    API (about 1 s; the engine imports in about 20 ms). Used only to query a store that is already built;
-    building, repairing and the server path go through the public client."""
-
-    def __init__(self, root: Path) -> None:
-        import chromadb_rust_bindings as rb
-
-        sqlite = rb.SqliteDBConfig(
-            hash_type=rb.MigrationHash.MD5, migration_mode=rb.MigrationMode.Validate, url=str(root / "chroma.sqlite3")
-        )
-        # chromadb sizes this cache as RLIMIT_NOFILE // 5; below ~150 this engine version fails to reload an
-        # evicted index ("Nothing found on disk"), so never go under 1000 (we hold four small indexes).
-        try:
-            import resource
-
-            size = max(1000, resource.getrlimit(resource.RLIMIT_NOFILE)[0] // 5)
-        except (ImportError, ValueError, OSError):
-            size = 1000
-        self._b = rb.Bindings(allow_reset=False, sqlite_db_config=sqlite, persist_path=str(root), hnsw_cache_size=size)
-
-    def get_collection(self, name: str) -> _EngineCollection:
-        return _EngineCollection(self._b, name)
-
-
-def _open_engine(root: Path, encoder: TextEncoder) -> KnowledgeDB | None:
-    """The built store at ``root`` through the engine, or None (then the public client takes over).
-
-    ``USD_TEXT2MAT_CHROMA_ENGINE=0`` always uses the public client."""
-    if os.environ.get("USD_TEXT2MAT_CHROMA_ENGINE", "1") == "0":
-        return None
-    try:
-        db = KnowledgeDB(_EngineClient(root), "", encoder)
-        _probe(db)
-        return db
-    except Exception as e:  # noqa: BLE001 - another chromadb version, a damaged store: the slow path decides
-        log.debug("Chroma engine read path unavailable for %s: %s", root, e)
-        return None
 
 
 def open_db(encoder: TextEncoder, chroma_url: str | None = None, progress: bool | None = None) -> KnowledgeDB:
@@ -367,15 +291,13 @@ def open_db(encoder: TextEncoder, chroma_url: str | None = None, progress: bool 
         u = urlparse(chroma_url)
         if u.scheme not in {"http", "https"} or not u.hostname:
             raise InputError(f"--chroma-url: expected http://HOST:PORT, got {chroma_url!r}")
-        return CachedKnowledgeDB(lambda engine: _connect(encoder, chroma_url, progress, tag), encoder, None)
+        return CachedKnowledgeDB(lambda: _connect(encoder, chroma_url, progress, tag), encoder, None)
     return CachedKnowledgeDB(
-        lambda engine: _connect(encoder, None, progress, tag, engine), encoder, cache_dir() / f"queries-{tag}.sqlite"
+        lambda: _connect(encoder, None, progress, tag), encoder, cache_dir() / f"queries-{tag}.sqlite"
     )
 
 
-def _connect(
-    encoder: TextEncoder, chroma_url: str | None, progress: bool, tag: str, engine: bool = True
-) -> KnowledgeDB:
+def _connect(encoder: TextEncoder, chroma_url: str | None, progress: bool, tag: str) -> KnowledgeDB:
     if chroma_url:
         chromadb = _chroma()
         settings = _settings()
@@ -400,10 +322,6 @@ def _connect(
     root = cache_dir() / f"chroma-{tag}"
     manifest = root / "usd_text2mat.json"
     with locked(f"chroma-{tag}"):
-        if engine and manifest.is_file():
-            fast = _open_engine(root, encoder)
-            if fast is not None:
-                return fast
         chromadb = _chroma()
         settings = _settings()
         for attempt in (1, 2):
