@@ -187,6 +187,22 @@ def test_teapot_lid_is_a_part(capsys: pytest.CaptureFixture[str], teapot_copy: P
 
 
 @pytest.mark.assets
+def test_teapot_whole_object_and_its_parts_in_one_sentence(
+    capsys: pytest.CaptureFixture[str], teapot_copy: Path
+) -> None:
+    out = teapot_copy.parent / "t.looks.usda"
+    text = "The teapot is glossy cobalt blue porcelain, and its lid and handle are polished gold."
+    code = main(["apply", str(teapot_copy), "--text", text, "-o", str(out), "--json", "--predictor", "retrieval"])
+    stdout, err = capsys.readouterr()
+    assert code == 0, err
+    assert json.loads(stdout)["validation_errors"] == []
+    stage = Usd.Stage.Open(str(out))
+    looks = {p: bound(stage, f"/Teapot/Geometry/{p}") for p in ("Body", "Spout", "Lid", "Handle")}
+    assert looks == {"Body": "/Teapot/Looks/Glossy_Cobalt_Blue_Porcelain", "Spout": "/Teapot/Looks/Glossy_Cobalt_Blue_Porcelain",
+                     "Lid": "/Teapot/Looks/Polished_Gold", "Handle": "/Teapot/Looks/Polished_Gold"}  # fmt: skip
+
+
+@pytest.mark.assets
 def test_carkit_tractor_main_surface_and_wheels(capsys: pytest.CaptureFixture[str], carkit_copy: Path) -> None:
     src = Usd.Stage.Open(str(carkit_copy))
     out = carkit_copy.parent / "c.looks.usda"

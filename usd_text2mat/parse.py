@@ -319,9 +319,13 @@ def _tokens(sentence: str, offset: int) -> list[_Tok]:
             t.tag = "VBZ" if t.low in COPULAS else "IN"
         elif t.low.isalpha() and not tag.startswith(("NN", "JJ")) and _unseen(t.low):
             t.tag = "NN"  # a word the tagger never saw is most likely a noun: "the bench is purpleheart"
-    for a, b, c in zip(out, out[1:], out[2:], strict=False):
-        if a.tag in ("DT", "PRP$") and b.tag.startswith("JJ") and (c.low in COPULAS or c.tag == "MD"):
-            b.tag = "NN"  # "the tabletop is ...": a subject's last word is a noun
+    for i, (a, b, c) in enumerate(zip(out, out[1:], out[2:], strict=False)):
+        ends = c.low in COPULAS or c.tag == "MD" or c.low in {"and", "or", ","}
+        if a.tag in ("DT", "PRP$") and b.tag.startswith("JJ") and ends and not _known(b):
+            b.tag = "NN"  # "the tabletop is ...", "its lid and ...": a subject's last word is a noun
+        elif a.low in {"and", "or", ","} and b.tag.startswith("JJ") and (c.low in COPULAS or c.tag == "MD"):
+            if i > 0 and out[i - 1].tag.startswith("NN") and not _known(b):
+                b.tag = "NN"  # "... lid and handle are ...": the coordinated subject's second noun
     return out
 
 
