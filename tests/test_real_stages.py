@@ -198,8 +198,8 @@ def test_teapot_whole_object_and_its_parts_in_one_sentence(
     assert json.loads(stdout)["validation_errors"] == []
     stage = Usd.Stage.Open(str(out))
     looks = {p: bound(stage, f"/Teapot/Geometry/{p}") for p in ("Body", "Spout", "Lid", "Handle")}
-    assert looks == {"Body": "/Teapot/Looks/Glossy_Cobalt_Blue_Porcelain", "Spout": "/Teapot/Looks/Glossy_Cobalt_Blue_Porcelain",
-                     "Lid": "/Teapot/Looks/Polished_Gold", "Handle": "/Teapot/Looks/Polished_Gold"}  # fmt: skip
+    blue, gold = "/Teapot/Looks/Glossy_Cobalt_Blue_Porcelain", "/Teapot/Looks/Polished_Gold"
+    assert looks == {"Body": blue, "Spout": blue, "Lid": gold, "Handle": gold}
 
 
 @pytest.mark.assets
