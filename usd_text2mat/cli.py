@@ -688,13 +688,7 @@ def build_parser() -> argparse.ArgumentParser:
     _common(p, predictor=False)
     p.set_defaults(func=cmd_eval)
 
-    for extra in _EXTRA_COMMANDS:
-        extra(sub)
     return parser
-
-
-#: Later stages register their sub-commands here: ``f(subparsers)``.
-_EXTRA_COMMANDS: list[Callable[[Any], None]] = []
 
 
 #: Commands that compose USD stages (their USD warnings go through :func:`_usd_warnings`).

@@ -104,22 +104,23 @@ def assign(
     return result
 
 
-def candidates(prompt: str, k: int, db: Any = None) -> list[str]:
-    """The prompt and up to ``k - 1`` alternatives: the same words with the next-nearest material nouns
-    (``db``: an open knowledge database to reuse).
+def candidates(prompt: str, k: int, predictor: str | None = None) -> list[str]:
+    """The prompt and up to ``k - 1`` alternatives: the same words with the next-nearest material nouns, looked
+    up with the chosen predictor's own encoder, knowledge database and vocabulary.
 
     "worn oak" -> ["worn oak", "worn <2nd nearest wood>", ...] - ranked by Chroma similarity to the noun.
     """
-    from .encode import default_encoder
-    from .predictors import parse_prompt
-    from .vectordb import open_db
+    from .predictors import get_predictor, parse_prompt
 
     text = " ".join(prompt.split())
     if k <= 1:
         return [text]
-    noun = parse_prompt(text).noun
-    enc = default_encoder()
-    hits = (db or open_db(enc)).query("materials", enc.encode([noun]), k=4 * k)[0]
+    pred = get_predictor(predictor)
+    enc, db = getattr(pred, "encoder", None), getattr(pred, "db", None)
+    if enc is None or db is None:
+        raise InputError(f"--variants: predictor {pred.name!r} has no knowledge database to draw candidates from")
+    noun = parse_prompt(text, nouns=getattr(pred, "nouns", None)).noun
+    hits = db.query("materials", enc.encode([noun]), k=4 * k)[0]
     out = [text]
     low = text.lower()
     seen = {noun}
@@ -153,14 +154,11 @@ def add_lookdev_variants(
     from pxr import Sdf
 
     from .author import looks_scope
-    from .encode import default_encoder
     from .names import look_name, unique_name
-    from .vectordb import open_db
 
     if not 1 <= k <= 16:
         raise InputError(f"--variants {k}: expected a number of looks between 1 and 16")
-    db = open_db(default_encoder())  # one connection for every prompt's candidates
-    by_prompt: dict[str, list[str]] = {p: candidates(p, k, db) for p in result.predictions}
+    by_prompt: dict[str, list[str]] = {p: candidates(p, k, predictor) for p in result.predictions}
     extra = list(dict.fromkeys(c for cs in by_prompt.values() for c in cs if c not in result.predictions))
     base = Sdf.Path(str(scope)) if scope is not None else looks_scope(stage)
     if extra:
