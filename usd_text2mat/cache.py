@@ -1,9 +1,15 @@
-"""Where the tool keeps rebuildable state (Chroma database, embedding cache), and a cross-process lock."""
+"""Where the tool keeps rebuildable state (Chroma database, embedding and query caches, ONNX graph), and a
+cross-process lock.
+
+Location: ``$USD_TEXT2MAT_CACHE``, else ``$XDG_CACHE_HOME/usd_text2mat``, else ``~/.cache/usd_text2mat``.
+Locks are ``filelock`` locks (Linux, macOS, Windows). The SQLite tables use SQLite's default rollback journal,
+not WAL (WAL needs shared memory, which network home folders do not provide), and hold at most
+:data:`MAX_ROWS` rows each: the oldest are dropped first.
+"""
 
 from __future__ import annotations
 
 import contextlib
-import fcntl
 import os
 import threading
 import warnings
@@ -26,20 +32,22 @@ def cache_dir() -> Path:
     return base
 
 
+#: Rows kept per cache table (embeddings are ~1.5 KB each as JSON; query results ~0.5 KB).
+MAX_ROWS = 200_000
+
+
 @contextlib.contextmanager
 def locked(name: str) -> Iterator[None]:
-    """Hold an exclusive advisory lock ``<cache>/<name>.lock`` (blocks other processes, not threads)."""
-    path = cache_dir() / f"{name}.lock"
-    with open(path, "a+") as fh:
-        fcntl.flock(fh, fcntl.LOCK_EX)
-        try:
-            yield
-        finally:
-            fcntl.flock(fh, fcntl.LOCK_UN)
+    """Hold an exclusive lock ``<cache>/<name>.lock`` across processes (``filelock``: any OS)."""
+    from filelock import FileLock
+
+    with FileLock(str(cache_dir() / f"{name}.lock")):
+        yield
 
 
 class SqliteCache:
-    """A rebuildable key -> value table in one SQLite file (WAL; safe across threads and processes).
+    """A rebuildable key -> value table in one SQLite file (safe across threads and processes), at most
+    :data:`MAX_ROWS` rows (the oldest go first).
 
     Opened on first use. A corrupt file is replaced once, with a warning; if that fails too, or the file
     breaks later, the cache turns itself off for the process (lookups miss, stores do nothing).
@@ -51,6 +59,7 @@ class SqliteCache:
         self._what = what
         self._conn: Any = None
         self._lock = threading.Lock()
+        self.max_rows = MAX_ROWS
 
     def _connection(self) -> Any:
         if self.path is None or self._conn is not None:
@@ -61,7 +70,7 @@ class SqliteCache:
         for attempt in (1, 2):
             try:
                 conn = sqlite3.connect(str(self.path), timeout=30, check_same_thread=False)
-                conn.execute("PRAGMA journal_mode=WAL")
+                conn.execute("PRAGMA journal_mode=DELETE")  # also turns a WAL file of an earlier version back
                 conn.execute("PRAGMA synchronous=NORMAL")  # a rebuildable cache: no fsync per commit
                 conn.execute(f"CREATE TABLE IF NOT EXISTS {table} ({key} TEXT PRIMARY KEY, {value} NOT NULL)")
                 conn.execute(f"SELECT count(*) FROM {table} LIMIT 1").fetchone()
@@ -108,5 +117,11 @@ class SqliteCache:
             try:
                 with conn:
                     conn.executemany(f"INSERT OR REPLACE INTO {table} ({key}, {value}) VALUES (?, ?)", items)
+                    (n,) = conn.execute(f"SELECT count(*) FROM {table}").fetchone()
+                    if n > self.max_rows:
+                        conn.execute(
+                            f"DELETE FROM {table} WHERE rowid IN (SELECT rowid FROM {table} ORDER BY rowid LIMIT ?)",
+                            (n - self.max_rows,),
+                        )
             except sqlite3.DatabaseError:
                 self.path, self._conn = None, None
