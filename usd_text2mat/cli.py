@@ -167,22 +167,17 @@ def cmd_material(args: argparse.Namespace) -> int:
 
 
 def cmd_assign(args: argparse.Namespace) -> int:
-    from .layers import check_output_path, open_stage, override_stage, save_layer
+    from .layers import check_output_path, open_override_stage, save_layer
     from .pipeline import assign
     from .predictors import DEFAULT_PREDICTOR
-    from .validate import real_errors, validate_stage
 
     pairs = parse_assign_items(args.assign)
-    src = open_stage(args.stage)
-    out = check_output_path(args.output, [src.path])
+    opened = open_override_stage(args.stage)  # the input composed once, as in apply
+    out = check_output_path(args.output, [opened.source_path])
     mdl_dir, mdl_rel = mdl_dir_arg(args.mdl_dir, out)
-    for w in src.warnings:
+    for w in opened.warnings:
         _warn(w)
-
-    def baseline() -> list[Any]:
-        return real_errors(validate_stage(src.stage))
-
-    stage, layer = override_stage(src)
+    stage, layer = opened.stage, opened.layer
     res = assign(
         stage,
         pairs,
@@ -195,7 +190,7 @@ def cmd_assign(args: argparse.Namespace) -> int:
     )
     modules = write_mdl_modules(mdl_dir, res.predictions, res.materials, args.overwrite) if mdl_dir else []
     save_layer(layer, out, provenance(args.predictor or DEFAULT_PREDICTOR, list(res.predictions)))
-    problems = _check_written(out, baseline)
+    problems = new_errors(stage, opened.validate_input)
     for problem in problems:
         _warn(f"validation: {problem}")
     if args.json:
@@ -207,7 +202,7 @@ def cmd_assign(args: argparse.Namespace) -> int:
                 ],
                 "bindings": [asdict(b) for b in res.bindings],
                 "mdl_modules": modules,
-                "warnings": src.warnings,
+                "warnings": opened.warnings,
                 "validation_errors": problems,
             }
         )

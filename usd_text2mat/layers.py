@@ -128,16 +128,7 @@ def open_override_stage(path: str | os.PathLike[str], load_payloads: bool = True
     """Open ``path`` for a non-destructive edit: an in-memory root layer that sublayers it and carries its
     ``defaultPrim``, ``upAxis`` and ``metersPerUnit``. The input is composed once, by this stage."""
     p, src_layer = _open_layer(path)
-    layer = Sdf.Layer.CreateAnonymous(".usda")
-    UsdUtils.CopyLayerMetadata(src_layer, layer, skipSublayers=True, bakeUnauthoredFallbacks=False)
-    root = layer.pseudoRoot
-    if src_layer.HasDefaultPrim():
-        layer.defaultPrim = src_layer.defaultPrim
-    if not root.HasInfo(UsdGeom.Tokens.upAxis):
-        root.SetInfo(UsdGeom.Tokens.upAxis, UsdGeom.GetFallbackUpAxis())  # USD's fallback, written down
-    if not root.HasInfo(UsdGeom.Tokens.metersPerUnit):
-        root.SetInfo(UsdGeom.Tokens.metersPerUnit, 0.01)  # USD's fallback (centimetres), written down
-    layer.subLayerPaths.append(str(p))
+    layer = _edit_layer(src_layer, p)
     try:
         stage = Usd.Stage.Open(layer, Usd.Stage.LoadAll if load_payloads else Usd.Stage.LoadNone)
     except Tf.ErrorException as e:
@@ -155,21 +146,26 @@ def _first_line(e: BaseException) -> str:
 
 def override_stage(source: OpenedStage) -> tuple[Usd.Stage, Sdf.Layer]:
     """A stage whose root layer (in memory) sublayers ``source`` and holds every new opinion."""
-    src_layer = source.stage.GetRootLayer()
-    layer = Sdf.Layer.CreateAnonymous(".usda")
-    UsdUtils.CopyLayerMetadata(src_layer, layer, skipSublayers=True, bakeUnauthoredFallbacks=False)
-    # Stage metadata is read from the root layer only: author the values the input resolves to.
-    src = source.stage
-    layer.defaultPrim = src.GetDefaultPrim().GetName() if src.GetDefaultPrim() else layer.defaultPrim
-    root = layer.pseudoRoot
-    if not root.HasInfo(UsdGeom.Tokens.upAxis):
-        root.SetInfo(UsdGeom.Tokens.upAxis, UsdGeom.GetStageUpAxis(src))
-    if not root.HasInfo(UsdGeom.Tokens.metersPerUnit):
-        root.SetInfo(UsdGeom.Tokens.metersPerUnit, UsdGeom.GetStageMetersPerUnit(src))
-    layer.subLayerPaths.append(str(source.path))
+    layer = _edit_layer(source.stage.GetRootLayer(), source.path)
     stage = Usd.Stage.Open(layer, Usd.Stage.LoadAll)
     stage.SetEditTarget(Usd.EditTarget(layer))
     return stage, layer
+
+
+def _edit_layer(src_layer: Sdf.Layer, path: Path) -> Sdf.Layer:
+    """An anonymous root layer that sublayers ``path`` and carries its ``defaultPrim``, ``upAxis`` and
+    ``metersPerUnit`` (stage metadata is read from the root layer only, so the resolved values are authored)."""
+    layer = Sdf.Layer.CreateAnonymous(".usda")
+    UsdUtils.CopyLayerMetadata(src_layer, layer, skipSublayers=True, bakeUnauthoredFallbacks=False)
+    if src_layer.HasDefaultPrim():
+        layer.defaultPrim = src_layer.defaultPrim
+    root = layer.pseudoRoot
+    if not root.HasInfo(UsdGeom.Tokens.upAxis):
+        root.SetInfo(UsdGeom.Tokens.upAxis, UsdGeom.GetFallbackUpAxis())  # USD's fallback, written down
+    if not root.HasInfo(UsdGeom.Tokens.metersPerUnit):
+        root.SetInfo(UsdGeom.Tokens.metersPerUnit, 0.01)  # USD's fallback (centimetres), written down
+    layer.subLayerPaths.append(str(path))
+    return layer
 
 
 def new_stage(
