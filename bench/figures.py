@@ -59,8 +59,8 @@ def interpolation(out: Path) -> None:
 
 
 def swatches(out: Path) -> None:
-    from usd_text2mat.predictors import predict
     from usd_text2mat.preview import render_swatches
+    from usd_text2mat.registry import predict
 
     prompts = ["polished brass", "dull plastic", "frosted glass", "worn oak", "lustrous copper", "red velvet",
                "brushed steel", "glossy white porcelain", "waxy candle", "green lacquered wood", "rusty iron",

@@ -109,7 +109,7 @@ def gemm_peak() -> float:
 
 
 def prompt_latency(repeat: int) -> list[Row]:
-    from usd_text2mat.predictors import get_predictor
+    from usd_text2mat.registry import get_predictor
 
     rows: list[Row] = []
     paper = 0.005

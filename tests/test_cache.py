@@ -2,8 +2,14 @@
 
 from __future__ import annotations
 
+import json
+import os
 import sqlite3
+import subprocess
+import sys
 from pathlib import Path
+
+import pytest
 
 from usd_text2mat.cache import SqliteCache, locked
 
@@ -34,3 +40,39 @@ def test_lock_is_released_after_use(tmp_path: Path, monkeypatch) -> None:  # typ
         pass
     with locked("x"):  # released: a second holder gets it
         assert (tmp_path / "x.lock").exists()
+
+
+def test_unwritable_cache_folder_warns_once_and_keeps_state_in_memory(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    from usd_text2mat import cache
+
+    blocker = tmp_path / "not-a-folder"
+    blocker.write_text("a file where the cache folder would go")
+    monkeypatch.setenv("USD_TEXT2MAT_CACHE", str(blocker / "usd_text2mat"))
+    cache._check_writable.cache_clear()
+    with pytest.warns(UserWarning, match="not writable.*in memory") as seen:
+        assert cache.writable_cache_dir() is None
+        assert cache.writable_cache_dir() is None
+    assert len(seen) == 1
+    with locked("x"), locked("y"):  # in-process locks, nothing on disk
+        pass
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["not-a-folder"]
+    cache._check_writable.cache_clear()
+
+
+@pytest.mark.slow
+def test_cli_predicts_with_a_read_only_cache_and_writes_nothing(tmp_path: Path) -> None:
+    """A render node whose home is read-only: the first run builds everything in memory, says so once."""
+    blocker = tmp_path / "home-file"
+    blocker.write_text("x")
+    env = {**os.environ, "USD_TEXT2MAT_CACHE": str(blocker / "cache")}
+    exe = Path(sys.executable).with_name("usd-text2mat")
+    r = subprocess.run(
+        [str(exe), "predict", "polished brass", "--json"], env=env, capture_output=True, text=True, timeout=300
+    )
+    assert r.returncode == 0, r.stderr
+    assert json.loads(r.stdout)[0]["params"]["base_metalness"] > 0.9
+    assert r.stderr.count("not writable") == 1 and r.stderr.startswith("Warning: cache folder"), r.stderr
+    assert "UserWarning" not in r.stderr and "Traceback" not in r.stderr
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["home-file"]

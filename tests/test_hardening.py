@@ -343,7 +343,7 @@ def test_racing_for_a_fresh_cache_does_not_corrupt_it(tmp_path: Path) -> None:
 
 
 def test_threads_share_one_predictor() -> None:
-    from usd_text2mat.predictors import predict
+    from usd_text2mat.registry import predict
 
     results: list[list[MaterialPrediction]] = []
 

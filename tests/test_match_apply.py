@@ -252,7 +252,7 @@ def test_variants_out_of_range(capsys: pytest.CaptureFixture[str], tmp_path: Pat
 
 def test_variant_candidates_use_the_chosen_predictors_knowledge() -> None:
     from usd_text2mat.pipeline import candidates
-    from usd_text2mat.predictors import get_predictor
+    from usd_text2mat.registry import get_predictor
 
     got = candidates("worn oak", 3, "retrieval")
     assert got[0] == "worn oak" and len(got) == 3 and all(c.startswith("worn ") for c in got)

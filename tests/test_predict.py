@@ -4,7 +4,8 @@ import pytest
 
 from usd_text2mat import knowledge
 from usd_text2mat.errors import InputError
-from usd_text2mat.predictors import parse_prompt, predict
+from usd_text2mat.predictors import parse_prompt
+from usd_text2mat.registry import predict
 
 
 def one(prompt: str):  # type: ignore[no-untyped-def]

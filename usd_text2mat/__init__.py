@@ -51,7 +51,7 @@ __all__ = [
 _LAZY = {
     "MaterialParams": "params",
     "MaterialPrediction": "params",
-    "predict": "predictors",
+    "predict": "registry",
     "define_look": "author",
     "bind_material": "author",
     "Binding": "author",
@@ -70,7 +70,7 @@ if TYPE_CHECKING:
     from .errors import Text2MatError
     from .params import MaterialParams, MaterialPrediction
     from .pipeline import assign, author_looks
-    from .predictors import predict
+    from .registry import predict
     from .validate import validate_stage
 
 

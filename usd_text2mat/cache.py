@@ -2,6 +2,8 @@
 cross-process lock.
 
 Location: ``$USD_TEXT2MAT_CACHE``, else ``$XDG_CACHE_HOME/usd_text2mat``, else ``~/.cache/usd_text2mat``.
+When that folder cannot be created or written (a read-only home, a locked-down render node), everything is
+kept in memory for the process instead, with one warning: :func:`writable_cache_dir` is then ``None``.
 Locks are ``filelock`` locks (Linux, macOS, Windows). The SQLite tables use SQLite's default rollback journal,
 not WAL (WAL needs shared memory, which network home folders do not provide), and hold at most
 :data:`MAX_ROWS` rows each: the oldest are dropped first.
@@ -10,38 +12,70 @@ not WAL (WAL needs shared memory, which network home folders do not provide), an
 from __future__ import annotations
 
 import contextlib
+import functools
 import os
+import tempfile
 import threading
 import warnings
 from collections.abc import Iterator, Sequence
 from pathlib import Path
 from typing import Any
 
-__all__ = ["SqliteCache", "cache_dir", "locked"]
+__all__ = ["SqliteCache", "cache_dir", "locked", "writable_cache_dir"]
 
 
 def cache_dir() -> Path:
-    """``$USD_TEXT2MAT_CACHE``, else ``$XDG_CACHE_HOME/usd_text2mat``, else ``~/.cache/usd_text2mat``."""
+    """``$USD_TEXT2MAT_CACHE``, else ``$XDG_CACHE_HOME/usd_text2mat``, else ``~/.cache/usd_text2mat``
+    (not created: see :func:`writable_cache_dir`)."""
     env = os.environ.get("USD_TEXT2MAT_CACHE")
     if env:
-        base = Path(env)
-    else:
-        xdg = os.environ.get("XDG_CACHE_HOME")
-        base = (Path(xdg) if xdg else Path.home() / ".cache") / "usd_text2mat"
-    base.mkdir(parents=True, exist_ok=True)
-    return base
+        return Path(env)
+    xdg = os.environ.get("XDG_CACHE_HOME")
+    return (Path(xdg) if xdg else Path.home() / ".cache") / "usd_text2mat"
+
+
+def writable_cache_dir() -> Path | None:
+    """The cache folder, created if needed, or ``None`` (one warning per folder and process) when it cannot be
+    created or written: callers then keep their state in memory."""
+    return _check_writable(cache_dir())
+
+
+@functools.lru_cache(maxsize=16)
+def _check_writable(base: Path) -> Path | None:
+    try:
+        base.mkdir(parents=True, exist_ok=True)
+        fd, probe = tempfile.mkstemp(prefix=".write-test-", dir=base)
+        os.close(fd)
+        os.unlink(probe)
+        return base
+    except OSError as e:
+        warnings.warn(
+            f"cache folder {base} is not writable ({e.strerror or e}); keeping caches in memory for this process"
+            + " (set USD_TEXT2MAT_CACHE to a writable folder to keep them between runs)",
+            stacklevel=3,
+        )
+        return None
 
 
 #: Rows kept per cache table (embeddings are ~1.5 KB each as JSON; query results ~0.5 KB).
 MAX_ROWS = 200_000
 
 
+_MEMORY_LOCKS: dict[str, threading.Lock] = {}
+
+
 @contextlib.contextmanager
 def locked(name: str) -> Iterator[None]:
-    """Hold an exclusive lock ``<cache>/<name>.lock`` across processes (``filelock``: any OS)."""
+    """Hold an exclusive lock ``<cache>/<name>.lock`` across processes (``filelock``: any OS); a lock within
+    this process only when the cache folder is not writable (nothing is shared on disk then)."""
+    base = writable_cache_dir()
+    if base is None:
+        with _MEMORY_LOCKS.setdefault(name, threading.Lock()):
+            yield
+        return
     from filelock import FileLock
 
-    with FileLock(str(cache_dir() / f"{name}.lock")):
+    with FileLock(str(base / f"{name}.lock")):
         yield
 
 

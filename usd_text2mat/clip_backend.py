@@ -16,9 +16,11 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 
-from .encode import Array
 from .errors import EncoderError
+
+Array = npt.NDArray[np.float32]
 
 __all__ = ["ClipEncoder"]
 

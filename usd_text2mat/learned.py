@@ -46,6 +46,48 @@ LOOKUP_K = 4
 F32 = npt.NDArray[np.float32]
 
 
+@dataclass(frozen=True)
+class FeatureLayout:
+    """Columns of a ``features`` model's input row, in order: the prompt embedding, the mean modifier
+    embedding (``text_dim`` each), the retrieved base (the 8 learned values) and its best similarity.
+    :func:`features` writes rows in this layout; :meth:`LearnedModel.latent` and training read them by name."""
+
+    text_dim: int
+
+    @property
+    def prompt(self) -> slice:
+        return slice(0, self.text_dim)
+
+    @property
+    def modifiers(self) -> slice:
+        return slice(self.text_dim, 2 * self.text_dim)
+
+    @property
+    def embeddings(self) -> slice:
+        """Both embeddings (where training adds noise)."""
+        return slice(0, 2 * self.text_dim)
+
+    @property
+    def base(self) -> slice:
+        return slice(2 * self.text_dim, 2 * self.text_dim + len(LEARNED_FIELDS))
+
+    @property
+    def similarity(self) -> int:
+        return 2 * self.text_dim + len(LEARNED_FIELDS)
+
+    @property
+    def width(self) -> int:
+        return self.similarity + 1
+
+
+def softmax_weights(similarities: Sequence[float]) -> list[float]:
+    """Weights softmax(similarity / :data:`LOOKUP_TEMPERATURE`), summing to 1 (every looked-up blend)."""
+    m = max(similarities)
+    ex = [math.exp((s - m) / LOOKUP_TEMPERATURE) for s in similarities]
+    total = sum(ex)
+    return [x / total for x in ex]
+
+
 def model_path(name: str) -> Path:
     """Folder of a shipped model (``default``, ``paper``) or a user path."""
     p = Path(name)
@@ -117,8 +159,7 @@ class LearnedModel:
             if i < last:
                 x = np.maximum(x, 0.0)
         if self.config.get("residual"):
-            d = int(self.config["text_dim"])
-            base = np.clip(inp[:, 2 * d : 2 * d + 8], 0.02, 0.98)
+            base = np.clip(inp[:, FeatureLayout(int(self.config["text_dim"])).base], 0.02, 0.98)
             x = x + np.log(base / (1 - base))
         return (1.0 / (1.0 + np.exp(-x))).astype(np.float32)
 
@@ -143,20 +184,21 @@ def blended_base(
         if sim > best.get(name, -9.0):
             best[name] = sim
     top = sorted(best.items(), key=lambda x: -x[1])[: max(1, k)]
-    m = top[0][1]
-    w = [math.exp((s - m) / LOOKUP_TEMPERATURE) for _, s in top]
-    total = sum(w)
     out = [0.0] * len(LEARNED_FIELDS)
-    for (name, _), wi in zip(top, w, strict=True):
+    for (name, _), wi in zip(top, softmax_weights([s for _, s in top]), strict=True):
         p0 = apply_finishes(params[name], list(fins))
         for j, f in enumerate(LEARNED_FIELDS):
-            out[j] += wi / total * float(getattr(p0, f))
-    return out, m
+            out[j] += wi * float(getattr(p0, f))
+    return out, top[0][1]
 
 
 def features(z_prompt: F32, z_mods: F32, base: F32, sim: F32) -> F32:
-    """The default model's input: prompt embedding, mean modifier embedding, retrieved base (8), similarity."""
-    return np.concatenate([z_prompt, z_mods, base, sim[:, None]], 1).astype(np.float32)
+    """The default model's input rows, in :class:`FeatureLayout` order."""
+    layout = FeatureLayout(z_prompt.shape[1])
+    out = np.empty((len(z_prompt), layout.width), np.float32)
+    out[:, layout.prompt], out[:, layout.modifiers] = z_prompt, z_mods
+    out[:, layout.base], out[:, layout.similarity] = base, sim
+    return out
 
 
 def _check_config(cfg: Any, where: Path) -> None:
@@ -183,7 +225,7 @@ def _check_config(cfg: Any, where: Path) -> None:
         )
     if cfg.get("residual") and cfg.get("input") != "features":
         raise InputError(f"{where}: residual models add to the retrieved base, so they need input 'features'")
-    if cfg.get("input") == "features" and dims[0] != 2 * int(cfg.get("text_dim", 0)) + 9:
+    if cfg.get("input") == "features" and dims[0] != FeatureLayout(int(cfg.get("text_dim", 0))).width:
         raise InputError(f"{where}: a features model needs encoder_dims[0] == 2 * text_dim + 9")
     if not isinstance(cfg.get("text_encoder"), str):
         raise InputError(f"{where}: text_encoder missing; expected the encoder identity string")
@@ -210,13 +252,6 @@ def _prefetch_if_new(encoder: TextEncoder, db: KnowledgeDB, nouns: list[str]) ->
     prefetch = getattr(db, "prefetch", None)
     if missing is not None and prefetch is not None and missing(nouns):
         prefetch()
-
-
-def _weights(hits: Sequence[Hit]) -> list[float]:
-    m = max(h.similarity for h in hits)
-    ex = [math.exp((h.similarity - m) / LOOKUP_TEMPERATURE) for h in hits]
-    s = sum(ex)
-    return [x / s for x in ex]
 
 
 def _only(fins: Sequence[Finish], fields: set[str]) -> list[Finish]:
@@ -296,7 +331,7 @@ class LearnedPredictor(KnowledgePredictor):
         out = []
         for i, (prompt, pp) in enumerate(zip(clean, parsed, strict=True)):
             noun, fins, color_word = pp.noun, list(pp.finishes), pp.color
-            wm, wt, wi = _weights(mats[i]), _weights(trans[i]), _weights(iors[i])
+            wm, wt, wi = (softmax_weights([h.similarity for h in hits[i]]) for hits in (mats, trans, iors))
             if color_word:
                 color = cols[color_word]
                 color_src: dict[str, Any] = {"color_word": color_word}

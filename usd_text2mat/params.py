@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import json
 import math
-from dataclasses import dataclass, field, fields, replace
+from dataclasses import dataclass, field, fields
 from typing import Any
 
 from .errors import InputError, ParameterRangeError
@@ -136,10 +136,6 @@ class MaterialParams:
         values["base_color"] = tuple(bc)
         return cls(**values)
 
-    def learned_vector(self) -> list[float]:
-        """The 8 learned values in latent order."""
-        return [float(getattr(self, n)) for n in LEARNED_FIELDS]
-
 
 _FIELD_NAMES: tuple[str, ...] = tuple(f.name for f in fields(MaterialParams))
 
@@ -172,6 +168,3 @@ class MaterialPrediction:
             )
         except KeyError as e:
             raise InputError(f"material prediction JSON: missing key {e.args[0]!r}") from e
-
-    def replace_params(self, params: MaterialParams) -> MaterialPrediction:
-        return replace(self, params=params)

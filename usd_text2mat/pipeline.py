@@ -13,7 +13,7 @@ from .errors import InputError
 from .match import MatchReport, Unmatched
 from .params import MaterialPrediction
 from .parse import ObjectMention, ParsedSentence
-from .predictors import predict
+from .registry import predict
 
 __all__ = ["ApplyResult", "AssignResult", "add_lookdev_variants", "apply_text", "assign", "author_looks", "candidates"]
 
@@ -110,7 +110,8 @@ def candidates(prompt: str, k: int, predictor: str | None = None) -> list[str]:
 
     "worn oak" -> ["worn oak", "worn <2nd nearest wood>", ...] - ranked by Chroma similarity to the noun.
     """
-    from .predictors import get_predictor, parse_prompt
+    from .predictors import parse_prompt
+    from .registry import get_predictor
 
     text = " ".join(prompt.split())
     if k <= 1:

@@ -1,4 +1,5 @@
-"""Prompt -> :class:`MaterialPrediction`. Predictors are selected by name (``--predictor``).
+"""Prompt -> :class:`MaterialPrediction` by retrieval, and the prompt parser every predictor shares (the registry
+of predictors by name is :mod:`.registry`).
 
 :func:`parse_prompt` is the one prompt parser: training, retrieval, the learned model and evaluation all use it.
 
@@ -10,7 +11,6 @@ result (:mod:`usd_text2mat.finishes`).
 from __future__ import annotations
 
 import re
-import threading
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, Protocol
@@ -25,7 +25,7 @@ from .params import MaterialPrediction
 if TYPE_CHECKING:
     from .vectordb import KnowledgeDB
 
-__all__ = ["PREDICTORS", "Predictor", "PromptParts", "RetrievalPredictor", "get_predictor", "parse_prompt", "predict"]
+__all__ = ["KnowledgePredictor", "Predictor", "PromptParts", "RetrievalPredictor", "check_prompt", "parse_prompt"]
 
 MAX_PROMPT_CHARS = 1000
 _TOKEN = re.compile(r"[^\W_]+(?:[-'][^\W_]+)*")  # Unicode words: "زجاج" and "naïve" are words too
@@ -236,55 +236,3 @@ class RetrievalPredictor(KnowledgePredictor):
                 desc.append("finishes " + ", ".join(f.word for f in part.finishes))
             out.append(MaterialPrediction(prompt, look_name(prompt), params, "retrieval: " + "; ".join(desc), explain))
         return out
-
-
-def _learned(model: str) -> Callable[..., Predictor]:
-    def make(**kwargs: Any) -> Predictor:
-        from .learned import LearnedPredictor
-
-        return LearnedPredictor(model, **kwargs)
-
-    return make
-
-
-#: Predictor names for ``--predictor``: ``learned`` (our training config), ``paper`` (the paper's
-#: configuration) and ``retrieval``; ``learned:DIR`` loads a model folder written by ``usd-text2mat train``.
-PREDICTORS: dict[str, Callable[..., Predictor]] = {
-    "retrieval": RetrievalPredictor,
-    "learned": _learned("default"),
-    "paper": _learned("paper"),
-}
-DEFAULT_PREDICTOR = "learned"
-_CACHE: dict[tuple[str, str | None], Predictor] = {}
-_LOCK = threading.Lock()
-
-
-def get_predictor(name: str | None = None, chroma_url: str | None = None) -> Predictor:
-    """The named predictor, built once per process."""
-    name = name or DEFAULT_PREDICTOR
-    if name.startswith("learned:"):
-        key = (name, chroma_url)
-        with _LOCK:
-            if key not in _CACHE:
-                _CACHE[key] = _learned(name.partition(":")[2])(chroma_url=chroma_url)
-            return _CACHE[key]
-    if name not in PREDICTORS:
-        raise InputError(f"unknown predictor {name!r}; expected one of {sorted(PREDICTORS)}")
-    key = (name, chroma_url)
-    with _LOCK:
-        if key not in _CACHE:
-            _CACHE[key] = PREDICTORS[name](chroma_url=chroma_url)
-        return _CACHE[key]
-
-
-def predict(
-    prompts: Sequence[str] | str, predictor: str | None = None, chroma_url: str | None = None
-) -> list[MaterialPrediction]:
-    """Predict one material per prompt.
-
-    >>> [p.name for p in predict(["polished brass"])]
-    ['Polished_Brass']
-    """
-    if isinstance(prompts, str):
-        prompts = [prompts]
-    return get_predictor(predictor, chroma_url).predict(list(prompts))

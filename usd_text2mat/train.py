@@ -30,10 +30,10 @@ import torch
 from torch import nn
 
 from . import __version__, dataset
-from .cache import cache_dir, locked
-from .encode import TextEncoder, get_encoder
+from .cache import locked, writable_cache_dir
+from .encode import TextEncoder, encode_in_batches, get_encoder
 from .errors import InputError
-from .learned import FORMAT, FORMAT_VERSION, LearnedModel
+from .learned import FORMAT, FORMAT_VERSION, FeatureLayout, LearnedModel
 from .params import LEARNED_FIELDS, MaterialParams
 from .render import params_tensor, render
 
@@ -134,8 +134,7 @@ class Autoencoder(nn.Module):
             if i < len(self.enc) - 1:
                 x = torch.relu(x)
         if self.residual:
-            d = self.text_dim
-            x = x + torch.logit(z[:, 2 * d : 2 * d + 8].clamp(0.02, 0.98))
+            x = x + torch.logit(z[:, FeatureLayout(self.text_dim).base].clamp(0.02, 0.98))
         return torch.sigmoid(x)
 
     def decode(self, m: torch.Tensor) -> torch.Tensor:
@@ -150,25 +149,23 @@ def embed_cached(encoder: TextEncoder, prompts: Sequence[str], progress: bool = 
     """Embeddings of ``prompts``, cached on disk by encoder identity, backend and prompt list.
 
     The embedding cache of :class:`~usd_text2mat.encode.CachedEncoder` is bypassed: its rows may come from
-    either MiniLM backend (they agree to ~1e-7, not bit for bit), and training must be reproducible.
+    an earlier graph version (they agree to ~1e-7, not bit for bit), and training must be reproducible.
     """
     encoder = getattr(encoder, "inner", encoder)
-    h = hashlib.sha256(f"{encoder.name}|{type(encoder).__name__}".encode())
+    runtime = getattr(encoder, "runtime", type(encoder).__name__)
+    h = hashlib.sha256(f"{encoder.name}|{runtime}".encode())
     for p in prompts:
         h.update(p.encode() + b"\n")
-    path = cache_dir() / f"train-emb-{h.hexdigest()[:16]}.npy"
+    base = writable_cache_dir()
+    if base is None:
+        return encode_in_batches(encoder, prompts, "embedding prompts", progress)
+    path = base / f"train-emb-{h.hexdigest()[:16]}.npy"
     with locked(path.name):
         if path.is_file():
             arr = np.load(path, allow_pickle=False)
             if arr.shape == (len(prompts), encoder.dim):
                 return arr
-        from tqdm import tqdm
-
-        parts = []
-        step = 256
-        for s in tqdm(range(0, len(prompts), step), desc="embedding prompts", unit="batch", disable=not progress):
-            parts.append(encoder.encode(list(prompts[s : s + step])))
-        arr = np.concatenate(parts).astype(np.float32)
+        arr = encode_in_batches(encoder, prompts, "embedding prompts", progress)
         tmp = path.with_suffix(".tmp.npy")
         np.save(tmp, arr, allow_pickle=False)
         tmp.replace(path)
@@ -358,8 +355,7 @@ def train(
     torch.manual_seed(seed)
     random.seed(seed)
     np.random.seed(seed)
-    # The NumPy MiniLM by default: deterministic embeddings whichever runtime is installed.
-    encoder = encoder or get_encoder("minilm-numpy")
+    encoder = encoder or get_encoder("minilm")
     split = dataset.word_split()
     samples = dataset.composed_samples(cfg_run.composed, seed=seed, split=split)
     mined = list(dataset.mined_prompts(split))
@@ -375,7 +371,7 @@ def train(
         rng = np.random.default_rng(seed)
         x_sup = torch.from_numpy(train_features(encoder, prompts, [s.noun for s in samples], split, cfg_run, rng))
         x_uns = torch.from_numpy(train_features(encoder, mined, [""] * len(mined), split, replace(cfg_run, loo=0), rng))
-        want = 2 * d + 9
+        want = FeatureLayout(d).width
     else:
         x_sup, x_uns, want = z_sup, z_uns, d
     if cfg_run.encoder_dims[0] != want:
@@ -412,8 +408,8 @@ def train(
         if not cfg_run.embed_noise:
             return x
         x = x.clone()
-        n_emb = 2 * d if cfg_run.input == "features" else d
-        x[:, :n_emb] += cfg_run.embed_noise * torch.randn((len(x), n_emb), generator=g)
+        cols = FeatureLayout(d).embeddings if cfg_run.input == "features" else slice(0, d)
+        x[:, cols] += cfg_run.embed_noise * torch.randn((len(x), cols.stop - cols.start), generator=g)
         return x
 
     bar = _bar(total, f"training ({cfg_run.name})", progress)

@@ -31,8 +31,8 @@ from urllib.parse import urlparse
 import numpy as np
 
 from . import knowledge
-from .cache import SqliteCache, cache_dir, locked
-from .encode import Array, TextEncoder
+from .cache import SqliteCache, locked, writable_cache_dir
+from .encode import Array, TextEncoder, encode_in_batches
 from .errors import InputError, Text2MatError
 
 __all__ = ["Hit", "KnowledgeDB", "memory_db", "open_db"]
@@ -225,7 +225,7 @@ def _fill(
             pass
         col = client.create_collection(full, embedding_function=None, configuration={"hnsw": {"space": "cosine"}})
         texts, metas = docs[name]
-        embs = _encode_with_progress(encoder, texts, f"embedding {name}", progress)
+        embs = encode_in_batches(encoder, texts, f"embedding {name}", progress)
         step = 2000
         for s in range(0, len(texts), step):
             col.add(
@@ -234,18 +234,6 @@ def _fill(
                 documents=texts[s : s + step],
                 metadatas=metas[s : s + step],
             )
-
-
-def _encode_with_progress(encoder: TextEncoder, texts: list[str], desc: str, progress: bool) -> Array:
-    if not progress:
-        return encoder.encode(texts)
-    from tqdm import tqdm
-
-    parts = []
-    step = 256
-    for s in tqdm(range(0, len(texts), step), desc=desc, unit="batch", leave=False):
-        parts.append(encoder.encode(texts[s : s + step]))
-    return np.concatenate(parts) if parts else np.zeros((0, encoder.dim), np.float32)
 
 
 def _chroma() -> Any:
@@ -292,8 +280,9 @@ def open_db(encoder: TextEncoder, chroma_url: str | None = None, progress: bool 
         if u.scheme not in {"http", "https"} or not u.hostname:
             raise InputError(f"--chroma-url: expected http://HOST:PORT, got {chroma_url!r}")
         return CachedKnowledgeDB(lambda: _connect(encoder, chroma_url, progress, tag), encoder, None)
+    base = writable_cache_dir()
     return CachedKnowledgeDB(
-        lambda: _connect(encoder, None, progress, tag), encoder, cache_dir() / f"queries-{tag}.sqlite"
+        lambda: _connect(encoder, None, progress, tag), encoder, base / f"queries-{tag}.sqlite" if base else None
     )
 
 
@@ -319,7 +308,10 @@ def _connect(encoder: TextEncoder, chroma_url: str | None, progress: bool, tag: 
         except Exception as e:  # noqa: BLE001 - network / server errors of many kinds
             raise InputError(f"Chroma server at {chroma_url}: {type(e).__name__}: {e}") from e
 
-    root = cache_dir() / f"chroma-{tag}"
+    base = writable_cache_dir()
+    if base is None:  # (warned): the whole knowledge base in an in-memory store, built for this process
+        return memory_db(encoder, None, progress=progress)
+    root = base / f"chroma-{tag}"
     manifest = root / "usd_text2mat.json"
     with locked(f"chroma-{tag}"):
         chromadb = _chroma()
@@ -348,18 +340,24 @@ def _connect(encoder: TextEncoder, chroma_url: str | None, progress: bool, tag: 
 
 
 def memory_db(
-    encoder: TextEncoder, entries: Sequence[knowledge.MaterialEntry], exclude: frozenset[str] = frozenset()
+    encoder: TextEncoder,
+    entries: Sequence[knowledge.MaterialEntry] | None,
+    exclude: frozenset[str] = frozenset(),
+    progress: bool = False,
 ) -> KnowledgeDB:
     """An in-memory Chroma database holding only ``entries`` (evaluation on held-out materials); IOR-table
     names holding a word of ``exclude`` are left out too (see :func:`documents`).
 
-    Metadata ``entry`` then indexes ``entries``, not :func:`knowledge.index_entries`.
+    Metadata ``entry`` then indexes ``entries``, not :func:`knowledge.index_entries`. ``entries=None``: the
+    whole knowledge base, as the persistent store holds it (used when the cache folder is not writable).
     """
     chromadb = _chroma()
     client = chromadb.EphemeralClient(settings=_settings())
-    key = "|".join(f"{e.name}:{','.join(e.aliases)}" for e in entries) + "|" + ",".join(sorted(exclude))
+    listed = entries if entries is not None else knowledge.index_entries()
+    key = "|".join(f"{e.name}:{','.join(e.aliases)}" for e in listed) + "|" + ",".join(sorted(exclude))
+    key += "|all" if entries is None else ""
     prefix = "mem-" + hashlib.sha256(key.encode()).hexdigest()[:10] + "-"
-    _fill(client, prefix, encoder, False, entries, exclude)
+    _fill(client, prefix, encoder, progress, entries, exclude)
     return KnowledgeDB(client, prefix, encoder)
 
 

@@ -1,0 +1,139 @@
+"""Rules the package's source must keep (issue 15): public APIs of dependencies only, no process-wide tricks,
+no import cycles between our modules (function-level imports included)."""
+
+from __future__ import annotations
+
+import ast
+from pathlib import Path
+
+PKG = Path(__file__).resolve().parent.parent / "usd_text2mat"
+SOURCES = sorted(p for p in PKG.rglob("*.py"))
+
+
+def _module(path: Path) -> str:
+    rel = path.relative_to(PKG.parent).with_suffix("")
+    parts = list(rel.parts)
+    if parts[-1] == "__init__":
+        parts.pop()
+    return ".".join(parts)
+
+
+def _imports(path: Path) -> list[tuple[str, int]]:
+    """Absolute names of every module ``path`` imports (anywhere in the file), with line numbers."""
+    tree = ast.parse(path.read_text(encoding="utf-8"))
+    here = _module(path).split(".")
+    package = here if path.name == "__init__.py" else here[:-1]
+    out: list[tuple[str, int]] = []
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            out += [(a.name, node.lineno) for a in node.names]
+        elif isinstance(node, ast.ImportFrom):
+            base = node.module or ""
+            if node.level:
+                root = package[: len(package) - node.level + 1]
+                base = ".".join([*root, base] if base else root)
+            out.append((base, node.lineno))
+            out += [(f"{base}.{a.name}", node.lineno) for a in node.names]
+    return out
+
+
+def test_no_private_modules_of_dependencies_are_imported() -> None:
+    bad = []
+    for path in SOURCES:
+        for name, line in _imports(path):
+            if name.startswith("usd_text2mat"):
+                continue
+            if any(part.startswith("_") and not part.startswith("__") for part in name.split(".")):
+                bad.append(f"{path.relative_to(PKG.parent)}:{line}: {name}")
+    assert not bad, bad
+
+
+#: The command-line entry point owns its process; it alone may set environment defaults (PYOPENGL_PLATFORM).
+ENTRY_POINTS = {PKG / "cli.py"}
+
+
+def test_no_process_wide_tricks_in_library_code() -> None:
+    """No ctypes, no writes to sys.modules or os.environ, no umask, no signal handlers, no stdout swaps."""
+    bad = []
+    for path in SOURCES:
+        tree = ast.parse(path.read_text(encoding="utf-8"))
+        where = path.relative_to(PKG.parent)
+        for name, line in _imports(path):
+            if name.split(".")[0] in {"ctypes", "signal"}:
+                bad.append(f"{where}:{line}: imports {name}")
+        for node in ast.walk(tree):
+            if isinstance(node, ast.Attribute) and isinstance(node.value, ast.Name):
+                dotted = f"{node.value.id}.{node.attr}"
+                if dotted == "os.umask":
+                    bad.append(f"{where}:{node.lineno}: os.umask")
+                if dotted in {"sys.stdout", "sys.stderr"} and isinstance(node.ctx, ast.Store):
+                    bad.append(f"{where}:{node.lineno}: assigns {dotted}")
+            if isinstance(node, ast.Subscript | ast.Attribute) and isinstance(node.ctx, ast.Store | ast.Del):
+                target = node.value
+                if isinstance(target, ast.Attribute) and isinstance(target.value, ast.Name):
+                    if f"{target.value.id}.{target.attr}" == "sys.modules":
+                        bad.append(f"{where}:{node.lineno}: writes sys.modules")
+            if isinstance(node, ast.Call) and isinstance(node.func, ast.Attribute):
+                f = node.func
+                if isinstance(f.value, ast.Attribute) and isinstance(f.value.value, ast.Name):
+                    dotted = f"{f.value.value.id}.{f.value.attr}.{f.attr}"
+                    if dotted.startswith("sys.modules.") and f.attr in {"pop", "update", "setdefault", "clear"}:
+                        bad.append(f"{where}:{node.lineno}: {dotted}")
+                env_write = f.attr in {"update", "setdefault", "pop"}
+                if isinstance(f.value, ast.Attribute) and f.value.attr == "environ" and env_write:
+                    bad.append(f"{where}:{node.lineno}: writes os.environ")
+            if isinstance(node, ast.Subscript) and isinstance(node.ctx, ast.Store):
+                v = node.value
+                if isinstance(v, ast.Attribute) and v.attr == "environ":
+                    bad.append(f"{where}:{node.lineno}: writes os.environ")
+    allowed = {f"{p.relative_to(PKG.parent)}" for p in ENTRY_POINTS}
+    bad = [b for b in bad if not (b.endswith("writes os.environ") and b.split(":")[0] in allowed)]
+    assert not bad, bad
+
+
+def _graph() -> dict[str, set[str]]:
+    ours = {_module(p) for p in SOURCES}
+    graph: dict[str, set[str]] = {}
+    for path in SOURCES:
+        mod = _module(path)
+        deps = set()
+        for name, _ in _imports(path):
+            while name and name not in ours:
+                name = name.rpartition(".")[0]
+            # a package's __init__ re-exporting lazily is not a dependency of its submodules
+            if name and name != mod and name != "usd_text2mat":
+                deps.add(name)
+        graph[mod] = deps
+    return graph
+
+
+def _cycles(graph: dict[str, set[str]]) -> list[list[str]]:
+    found: list[list[str]] = []
+    state: dict[str, int] = {}
+    stack: list[str] = []
+
+    def visit(n: str) -> None:
+        state[n] = 1
+        stack.append(n)
+        for m in sorted(graph.get(n, ())):
+            if state.get(m) == 1:
+                found.append([*stack[stack.index(m) :], m])
+            elif m not in state:
+                visit(m)
+        stack.pop()
+        state[n] = 2
+
+    for n in sorted(graph):
+        if n not in state:
+            visit(n)
+    return found
+
+
+def test_cycle_finder_finds_a_cycle() -> None:
+    assert _cycles({"a": {"b"}, "b": {"c"}, "c": {"a"}}) == [["a", "b", "c", "a"]]
+    assert _cycles({"a": {"b"}, "b": set()}) == []
+
+
+def test_no_import_cycles_between_our_modules() -> None:
+    cycles = _cycles(_graph())
+    assert not cycles, [" -> ".join(c) for c in cycles]
