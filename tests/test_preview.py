@@ -124,15 +124,18 @@ def test_point_instancer_is_expanded() -> None:
 
 
 def test_authored_normals_are_used() -> None:
-    """A faceted cylinder with smooth (faceVarying) normals shades continuously; without them it shows facets."""
+    """A faceted cylinder with smooth (faceVarying) normals shades continuously; a polygonal one (subdivision
+    scheme none) without them shows facets; a subdivision surface (USD's default scheme) without normals is
+    shaded smooth, as its limit surface would be."""
     import trimesh
     from pxr import UsdGeom, Vt
 
     m = trimesh.creation.cylinder(radius=1.0, height=2.0, sections=8)
 
-    def stage_with(normals: bool):  # type: ignore[no-untyped-def]
+    def stage_with(normals: bool, scheme: str = "none"):  # type: ignore[no-untyped-def]
         stage, _ = new_stage()
         mesh = UsdGeom.Mesh.Define(stage, "/World/Can")
+        mesh.CreateSubdivisionSchemeAttr(scheme)
         mesh.CreatePointsAttr(Vt.Vec3fArray.FromNumpy(np.asarray(m.vertices, np.float32)))
         mesh.CreateFaceVertexCountsAttr(Vt.IntArray([3] * len(m.faces)))
         mesh.CreateFaceVertexIndicesAttr(Vt.IntArray(np.asarray(m.faces).ravel().tolist()))
@@ -155,6 +158,8 @@ def test_authored_normals_are_used() -> None:
         return float((g[inside[:, 1:]] > 6).sum())
 
     assert jumps(smooth) < 0.5 * jumps(flat), (jumps(smooth), jumps(flat))
+    subdiv = render_stage(stage_with(False, "catmullClark"), 200, 150).color.astype(float)
+    assert jumps(subdiv) < 0.5 * jumps(flat), (jumps(subdiv), jumps(flat))
 
 
 def test_framing_is_unit_independent() -> None:
@@ -168,3 +173,25 @@ def test_framing_is_unit_independent() -> None:
         cube_mesh(stage, "/World/Box", size=size)
         images.append(render_stage(stage, 160, 120).color.astype(float))
     assert np.abs(images[0] - images[1]).mean() < 1.0
+
+
+def test_stage_camera_is_the_default_view() -> None:
+    """A stage with a camera is seen through it (render settings' camera first); 'frame' frames the stage."""
+    from pxr import Gf, UsdGeom, UsdRender
+
+    stage, _ = new_stage()
+    UsdGeom.Cube.Define(stage, "/World/Box")
+    for name, z in (("Wide", 12.0), ("Close", 4.0)):
+        cam = UsdGeom.Camera.Define(stage, f"/World/{name}")
+        cam.AddTranslateOp().Set(Gf.Vec3d(0, -z, 0))
+        cam.AddRotateXOp().Set(90.0)
+    first = render_stage(stage, 160, 120)
+    assert first.camera == "/World/Wide"
+    settings = UsdRender.Settings.Define(stage, "/Render/Settings")
+    settings.CreateCameraRel().SetTargets(["/World/Close"])
+    stage.SetMetadata("renderSettingsPrimPath", "/Render/Settings")
+    close = render_stage(stage, 160, 120)
+    framed = render_stage(stage, 160, 120, camera="frame")
+    assert close.camera == "/World/Close" and framed.camera is None
+    covered = [float(_coverage(r.color.astype(float)).mean()) for r in (first, close)]
+    assert covered[1] > 2 * covered[0], covered  # the close camera sees the box larger

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import math
 import os
+import threading
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -24,6 +25,9 @@ from .errors import InputError, PreviewError
 __all__ = ["GL_PACKAGES", "PreviewResult", "gl_available", "render_stage", "render_to_png", "render_swatches"]
 
 GL_PACKAGES = "libegl1 libegl-mesa0 libgl1-mesa-dri"
+#: One GL context at a time per process: PyOpenGL keeps the current context per thread, and the service
+#: renders from worker threads.
+_GL_LOCK = threading.Lock()
 
 
 @dataclass
@@ -31,6 +35,8 @@ class PreviewResult:
     color: np.ndarray  # (H, W, 3) uint8, sRGB
     triangles: int
     meshes: int
+    #: the camera rendered from (a prim path), or None when the view was framed automatically
+    camera: str | None = None
 
 
 @dataclass
@@ -42,12 +48,21 @@ class _Look:
 
 
 def _pyrender() -> Any:
-    os.environ.setdefault("PYOPENGL_PLATFORM", "egl")
+    # PyOpenGL picks its platform from $PYOPENGL_PLATFORM when first imported. The CLI sets "egl" (headless);
+    # a library must not change the host's environment, so API users without a display set it themselves.
     try:
         import pyrender
     except Exception as e:  # noqa: BLE001 - missing libEGL surfaces as several exception types
-        raise PreviewError(f"pyrender/OpenGL could not load ({e}); install the Debian packages {GL_PACKAGES}") from e
+        raise PreviewError(
+            f"pyrender/OpenGL could not load ({e}); install the Debian packages {GL_PACKAGES}{_platform_hint()}"
+        ) from e
     return pyrender
+
+
+def _platform_hint() -> str:
+    if os.environ.get("PYOPENGL_PLATFORM"):
+        return ""
+    return "; without a display, set PYOPENGL_PLATFORM=egl before the first preview"
 
 
 def _offscreen(pr: Any, width: int, height: int) -> Any:
@@ -57,6 +72,7 @@ def _offscreen(pr: Any, width: int, height: int) -> Any:
     except Exception as e:  # noqa: BLE001 - EGL failures surface as several exception types
         raise PreviewError(
             f"no EGL/OpenGL context ({type(e).__name__}: {e}); install the Debian packages {GL_PACKAGES}"
+            + _platform_hint()
         ) from e
 
 
@@ -164,6 +180,43 @@ def _mesh_normals(mesh: Any, tris: np.ndarray, face: np.ndarray, corners: np.nda
     return n[pick]
 
 
+def _smooth_normals(points: np.ndarray, tris: np.ndarray) -> np.ndarray:
+    """Area-weighted vertex normals, per triangle corner ``(T, 3, 3)``: how a subdivision surface's control
+    cage is shaded smooth (the limit surface's normals, approximately; silhouettes keep the cage's polygons)."""
+    p = points[tris]
+    fn = np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0])  # length = 2 x area: the weighting
+    vn = np.zeros_like(points)
+    for k in range(3):
+        np.add.at(vn, tris[:, k], fn)
+    vn /= np.maximum(np.linalg.norm(vn, axis=1, keepdims=True), 1e-12)
+    return vn[tris]
+
+
+#: Lowest roughness a metal is drawn with. Without an environment map a mirror-like metal only shows pinpoint
+#: highlights of the directional rig and reads as flat tinted grey; broader highlights show its colour.
+METAL_PREVIEW_ROUGHNESS = 0.3
+
+
+def _preview_roughness(look: _Look) -> float:
+    floor = 0.04 + (METAL_PREVIEW_ROUGHNESS - 0.04) * float(np.clip(look.metallic, 0.0, 1.0))
+    return float(max(floor, look.roughness))
+
+
+def stage_camera(stage: Any) -> str | None:
+    """The camera a stage asks to be seen through: its render settings' camera, else its first camera."""
+    from pxr import Usd, UsdGeom, UsdRender
+
+    settings = UsdRender.Settings.GetStageRenderSettings(stage)
+    if settings:
+        targets = settings.GetCameraRel().GetForwardedTargets()
+        if targets and stage.GetPrimAtPath(targets[0]).IsA(UsdGeom.Camera):
+            return str(targets[0])
+    for prim in stage.Traverse(Usd.TraverseInstanceProxies()):
+        if prim.IsA(UsdGeom.Camera):
+            return str(prim.GetPath())
+    return None
+
+
 def _gprim_mesh(prim: Any) -> tuple[np.ndarray, np.ndarray] | None:
     import trimesh
     from pxr import UsdGeom
@@ -221,7 +274,10 @@ def _gprim_geometry(prim: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.n
         points = np.asarray(pts, np.float64)
         if not len(tris) or tris.max() >= len(points):
             return None
-        return points, tris, face_of, _mesh_normals(mesh, tris, face_of, corners)
+        normals = _mesh_normals(mesh, tris, face_of, corners)
+        if normals is None and mesh.GetSubdivisionSchemeAttr().Get() != UsdGeom.Tokens.none:
+            normals = _smooth_normals(points, tris)  # a subdivision surface (USD's default): smooth, not faceted
+        return points, tris, face_of, normals
     g = _gprim_mesh(prim)
     if g is None:
         return None
@@ -360,7 +416,11 @@ def _look_at(eye: np.ndarray, target: np.ndarray, up: np.ndarray) -> np.ndarray:
 def render_stage(
     stage: Any, width: int = 1024, height: int = 768, purpose: str = "", camera: str | None = None
 ) -> PreviewResult:
-    """Render a composed ``Usd.Stage``; returns the sRGB image and what was drawn."""
+    """Render a composed ``Usd.Stage``; returns the sRGB image and what was drawn.
+
+    ``camera``: a camera prim path, ``"frame"`` to frame the whole stage from outside, or ``None`` for the
+    stage's own camera (:func:`stage_camera`) when it has one, else framing.
+    """
     from pxr import UsdGeom
 
     pr = _pyrender()
@@ -369,7 +429,10 @@ def render_stage(
         raise InputError("the stage has no renderable geometry (no visible Mesh or gprim)")
     zup = UsdGeom.GetStageUpAxis(stage) == UsdGeom.Tokens.z
     fix = np.array([[1, 0, 0], [0, 0, 1], [0, -1, 0]], np.float64) if zup else np.eye(3)  # Z-up -> Y-up
-    scene = pr.Scene(bg_color=[0.92, 0.92, 0.94, 1.0], ambient_light=[0.25, 0.25, 0.27])
+    # pyrender has no environment lighting; its ambient term adds base_color x ambient, which for a uniform grey
+    # sky is what a metal reflects (F0 x L) and what a diffuse surface scatters (albedo x L): the baked
+    # environment term. The directional rig below adds the highlights that show roughness.
+    scene = pr.Scene(bg_color=[0.92, 0.92, 0.94, 1.0], ambient_light=[0.42, 0.42, 0.44])
     lo, hi = np.full(3, np.inf), np.full(3, -np.inf)
     tri_count = 0
     for b in batches:
@@ -379,7 +442,7 @@ def render_stage(
         mat = pr.MetallicRoughnessMaterial(
             baseColorFactor=[*b.look.color, alpha],
             metallicFactor=float(b.look.metallic),
-            roughnessFactor=float(max(0.04, b.look.roughness)),
+            roughnessFactor=_preview_roughness(b.look),
             alphaMode="BLEND" if alpha < 0.999 else "OPAQUE",
             doubleSided=True,
         )
@@ -389,6 +452,10 @@ def render_stage(
     center, radius = (lo + hi) / 2, float(np.linalg.norm(hi - lo) / 2) or 1.0
     yfov = math.radians(40)
     cam_pose = None
+    if camera is None:
+        camera = stage_camera(stage)
+    if camera == "frame":
+        camera = None
     if camera:
         cam_prim = stage.GetPrimAtPath(camera)
         if not cam_prim or not cam_prim.IsA(UsdGeom.Camera):
@@ -407,7 +474,8 @@ def render_stage(
         pr.PerspectiveCamera(yfov=yfov, aspectRatio=width / height, znear=radius * 0.01, zfar=radius * 20),
         pose=cam_pose,
     )
-    for d, intensity in (((0.5, 0.8, 0.6), 3.0), ((-0.7, 0.3, 0.4), 1.2), ((0.0, 0.4, -1.0), 1.5)):
+    rig = (((0.5, 0.8, 0.6), 2.6), ((-0.7, 0.3, 0.4), 1.0), ((0.0, 0.4, -1.0), 1.3), ((0.2, 1.0, -0.1), 0.8))
+    for d, intensity in rig:
         v = np.asarray(d, np.float64)
         scene.add(
             pr.DirectionalLight(color=np.ones(3), intensity=intensity),
@@ -415,12 +483,13 @@ def render_stage(
                 center + v * radius, center, np.array([0.0, 1.0, 0.0]) if abs(v[1]) < 0.99 else np.array([0, 0, 1.0])
             ),
         )
-    r = _offscreen(pr, width, height)
-    try:
-        color, _ = r.render(scene)
-    finally:
-        r.delete()
-    return PreviewResult(np.ascontiguousarray(color[:, :, :3]), tri_count, len(batches))
+    with _GL_LOCK:
+        r = _offscreen(pr, width, height)
+        try:
+            color, _ = r.render(scene)
+        finally:
+            r.delete()
+    return PreviewResult(np.ascontiguousarray(color[:, :, :3]), tri_count, len(batches), camera)
 
 
 def render_to_png(
@@ -440,7 +509,7 @@ def render_to_png(
     res = render_stage(open_stage(stage_path).stage, width, height, purpose, camera)
     img = res.color
     if before is not None:
-        left = render_stage(open_stage(before).stage, width, height, purpose, camera).color
+        left = render_stage(open_stage(before).stage, width, height, purpose, res.camera or "frame").color
         img = np.concatenate([left, np.full((height, 8, 3), 255, np.uint8), img], axis=1)
     import io
 
@@ -470,35 +539,45 @@ def _gl_tiles(predictions: list[Any], cell: int) -> list[np.ndarray]:
     sphere = trimesh.creation.icosphere(subdivisions=4, radius=1.0)
     pos = np.asarray(sphere.vertices[sphere.faces].reshape(-1, 3), np.float32)
     nrm = np.asarray(sphere.vertex_normals[sphere.faces].reshape(-1, 3), np.float32)
-    r = _offscreen(pr, cell, cell)
-    tiles = []
-    try:
-        for p in predictions:
-            q = p.params
-            alpha = max(0.15, 1.0 - 0.85 * q.transmission_weight)
-            mat = pr.MetallicRoughnessMaterial(
-                baseColorFactor=[*q.base_color, alpha],
-                metallicFactor=q.base_metalness,
-                roughnessFactor=max(0.04, q.specular_roughness),
-                alphaMode="BLEND" if alpha < 0.999 else "OPAQUE",
-            )
-            scene = pr.Scene(bg_color=[0.35, 0.35, 0.37, 1.0], ambient_light=[0.2, 0.2, 0.2])
-            scene.add(pr.Mesh([pr.Primitive(positions=pos, normals=nrm, mode=4, material=mat)]))
-            scene.add(
-                pr.PerspectiveCamera(yfov=math.radians(30)),
-                pose=_look_at(np.array([0, 0, 4.2]), np.zeros(3), np.array([0, 1.0, 0])),
-            )
-            for d, i in (((1, 1, 1), 3.0), ((-1, 0.3, 0.5), 1.0), ((0, 0.5, -1), 2.0)):
-                v = np.asarray(d, np.float64)
-                scene.add(
-                    pr.DirectionalLight(color=np.ones(3), intensity=i),
-                    pose=_look_at(v * 3, np.zeros(3), np.array([0, 1.0, 0])),
+    with _GL_LOCK:
+        r = _offscreen(pr, cell, cell)
+        tiles = []
+        try:
+            for p in predictions:
+                q = p.params
+                alpha = max(0.15, 1.0 - 0.85 * q.transmission_weight)
+                mat = pr.MetallicRoughnessMaterial(
+                    baseColorFactor=[*q.base_color, alpha],
+                    metallicFactor=q.base_metalness,
+                    roughnessFactor=max(0.04, q.specular_roughness),
+                    alphaMode="BLEND" if alpha < 0.999 else "OPAQUE",
                 )
-            color, _ = r.render(scene)
-            tiles.append(color[:, :, :3].copy())
-    finally:
-        r.delete()
+                scene = pr.Scene(bg_color=[0.35, 0.35, 0.37, 1.0], ambient_light=[0.2, 0.2, 0.2])
+                scene.add(pr.Mesh([pr.Primitive(positions=pos, normals=nrm, mode=4, material=mat)]))
+                scene.add(
+                    pr.PerspectiveCamera(yfov=math.radians(30)),
+                    pose=_look_at(np.array([0, 0, 4.2]), np.zeros(3), np.array([0, 1.0, 0])),
+                )
+                for d, i in (((1, 1, 1), 3.0), ((-1, 0.3, 0.5), 1.0), ((0, 0.5, -1), 2.0)):
+                    v = np.asarray(d, np.float64)
+                    scene.add(
+                        pr.DirectionalLight(color=np.ones(3), intensity=i),
+                        pose=_look_at(v * 3, np.zeros(3), np.array([0, 1.0, 0])),
+                    )
+                color, _ = r.render(scene)
+                tiles.append(color[:, :, :3].copy())
+        finally:
+            r.delete()
     return tiles
+
+
+def swatch_tiles(predictions: list[Any], cell: int, renderer: str = "auto") -> list[np.ndarray]:
+    """One ``(cell, cell, 3)`` sRGB material ball per prediction (see :func:`render_swatches`)."""
+    if swatch_renderer(renderer) == "ball":
+        from .render import render_params
+
+        return list(render_params([p.params for p in predictions], cell))
+    return _gl_tiles(predictions, cell)
 
 
 def render_swatches(
@@ -516,12 +595,7 @@ def render_swatches(
     from .layers import atomic_write_bytes
 
     used = swatch_renderer(renderer)
-    if used == "ball":
-        from .render import render_params
-
-        tiles = list(render_params([p.params for p in predictions], cell))
-    else:
-        tiles = _gl_tiles(predictions, cell)
+    tiles = swatch_tiles(predictions, cell, used)
     rows = math.ceil(len(tiles) / columns)
     label_h = 34
     sheet = Image.new("RGB", (columns * cell, rows * (cell + label_h)), (30, 30, 32))
