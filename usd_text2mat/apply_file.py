@@ -23,10 +23,13 @@ MAX_TEXT_BYTES = 2 * 1024 * 1024
 
 @dataclass(frozen=True)
 class ApplyOptions:
-    """One ``apply`` run. Paths as the user gave them; ``text`` already read (see :func:`read_text_file`)."""
+    """One ``apply`` run. Paths as the user gave them; ``text`` already read (see :func:`read_text_file`).
+
+    ``output=None`` writes no layer: the result carries its text (``layer_text``), as if written beside the
+    stage as ``<stage>.looks.usda`` (the service's apply without an output)."""
 
     stage: str
-    output: str
+    output: str | None
     text: str
     extra: tuple[tuple[str, str], ...] = ()
     report: str | None = None
@@ -43,12 +46,19 @@ class ApplyOptions:
     override: str = "main"
     looks: str | None = None
     load: str = "all"
+    #: write the HTML review report here (:mod:`usd_text2mat.report`); ``html_inline``: return its text too
+    html: str | None = None
+    html_inline: bool = False
 
 
 @dataclass
 class ApplyFileResult:
     doc: dict[str, Any]
     warnings: list[str] = field(default_factory=list)
+    #: the looks layer as ``.usda`` text (``None`` for a dry run or a binary output)
+    layer_text: str | None = None
+    #: the HTML report's text when ``html_inline`` was asked
+    html: str | None = None
 
 
 def parse_assign_items(items: Sequence[str]) -> list[tuple[str, str]]:
@@ -137,9 +147,9 @@ def new_errors(stage: Any, baseline: Callable[[], list[Any]] | None) -> list[str
 
 def apply_file(opts: ApplyOptions) -> ApplyFileResult:
     """Run ``apply`` on files. Raises :class:`~usd_text2mat.errors.Text2MatError` subclasses on bad input."""
-    from .layers import atomic_write_bytes, check_output_path, open_override_stage, save_layer
+    from .layers import atomic_write_bytes, check_output_path, layer_text, open_override_stage, save_layer
     from .pipeline import apply_text
-    from .predictors import DEFAULT_PREDICTOR
+    from .registry import DEFAULT_PREDICTOR
 
     if opts.variants and not 2 <= opts.variants <= 16:
         raise InputError(f"--variants {opts.variants}: expected a number of candidate looks between 2 and 16")
@@ -149,9 +159,11 @@ def apply_file(opts: ApplyOptions) -> ApplyFileResult:
         raise InputError("text is empty; expected a scene description such as 'worn oak cabinets and copper pots'")
     opened = open_override_stage(opts.stage, load_payloads=opts.load == "all")
     src = opened.source_path
-    out = check_output_path(opts.output, [src])
+    write = opts.output is not None and not opts.dry_run
+    out = check_output_path(opts.output, [src]) if opts.output is not None else src.with_suffix(".looks.usda")
     report_path = check_output_path(opts.report, [src, out], exts={".json"}) if opts.report else None
     preview_path = check_output_path(opts.preview, [src, out], exts={".png"}) if opts.preview else None
+    html_path = check_output_path(opts.html, [src, out], exts={".html", ".htm"}) if opts.html else None
     mdl_dir, mdl_rel = mdl_dir_arg(opts.mdl_dir, out)
     warnings = list(opened.warnings)
     try:
@@ -178,30 +190,61 @@ def apply_file(opts: ApplyOptions) -> ApplyFileResult:
     doc.update(
         {
             "stage": str(src),
-            "output": None if opts.dry_run else str(out),
+            "output": str(out) if write else None,
             "warnings": warnings,
             "composition_errors": opened.composition_errors,
         }
     )
+    text = None
     if not opts.dry_run:
         modules = (
             write_mdl_modules(mdl_dir, res.assigned.predictions, res.assigned.materials, opts.overwrite)
-            if mdl_dir
+            if mdl_dir and write
             else []
         )
-        save_layer(
-            opened.layer, out, provenance(opts.predictor or DEFAULT_PREDICTOR, list(res.assigned.predictions))
-        )
+        prov = provenance(opts.predictor or DEFAULT_PREDICTOR, list(res.assigned.predictions))
+        if not write or out.suffix.lower() == ".usda":
+            text = layer_text(opened.layer, out, prov)
+        if write and text is not None:
+            atomic_write_bytes(out, text.encode("utf-8"))
+        elif write:
+            save_layer(opened.layer, out, prov)  # .usd / .usdc: binary
         doc["validation_errors"] = new_errors(opened.stage, opened.validate_input)
         doc["mdl_modules"] = modules
         warnings += [f"validation: {p}" for p in doc["validation_errors"]]
-        if preview_path is not None:
+        if preview_path is not None and write:
             from .preview import render_to_png
 
             w, h = opts.size
-            render_to_png(out, preview_path, width=w, height=h, before=src if opts.before_after else None)
+            shot = render_to_png(out, preview_path, width=w, height=h, before=src if opts.before_after else None)
             doc["preview"] = str(preview_path)
+            doc["preview_camera"] = shot.camera  # None: framed automatically
     warnings += res.notes
+    html = None
+    if html_path is not None or opts.html_inline:
+        html = _html_report(doc, opened, preview_path if write else None, opts.dry_run)
+        if html_path is not None:
+            atomic_write_bytes(html_path, html.encode("utf-8"))
+            doc["html"] = str(html_path)
     if report_path is not None:
         atomic_write_bytes(report_path, (json.dumps(doc, indent=2, sort_keys=True) + "\n").encode())
-    return ApplyFileResult(doc, warnings)
+    return ApplyFileResult(doc, warnings, text, html if opts.html_inline else None)
+
+
+def _html_report(doc: dict[str, Any], opened: Any, preview_png: Path | None, dry_run: bool) -> str:
+    """The report page: the --preview image when one was written, else a before/after render of the stage
+    in memory (no file is read again but the input, for "before")."""
+    from pxr import Usd
+
+    from .report import report_html, report_images
+
+    if preview_png is not None and preview_png.is_file():
+        images = report_images(doc)
+        images.preview = preview_png.read_bytes()
+    elif dry_run:
+        images = report_images(doc)
+        images.notes.append("no preview: a dry run authors nothing")
+    else:
+        before = Usd.Stage.Open(str(opened.source_path), Usd.Stage.LoadAll)
+        images = report_images(doc, before=before, after=opened.stage)
+    return report_html(doc, images)

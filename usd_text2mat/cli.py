@@ -9,6 +9,7 @@ from __future__ import annotations
 import argparse
 import contextlib
 import json
+import os
 import re
 import sys
 import traceback
@@ -42,6 +43,26 @@ _WARNED: list[str] = []
 def _warn(msg: str) -> None:
     _WARNED.append(msg)
     sys.stderr.write(f"Warning: {msg}\n")
+
+
+@contextlib.contextmanager
+def _python_warnings(debug: bool) -> Iterator[None]:
+    """Python warnings (ours: an unwritable cache folder, a rebuilt corrupt cache) as one ``Warning:`` line
+    each, without the source line; with ``--debug`` as Python prints them."""
+    import warnings
+
+    if debug:
+        yield
+        return
+    with warnings.catch_warnings():
+
+        def show(message: Any, category: Any, filename: str, lineno: int, file: Any = None, line: Any = None) -> None:
+            text = " ".join(str(message).split())
+            if text not in _WARNED:
+                _warn(text)
+
+        warnings.showwarning = show
+        yield
 
 
 _VALIDATOR_PATH_NOISE = re.compile(r"^Ill-formed SdfPath <[^>]*\.[A-Za-z0-9]+> at character \d+")
@@ -107,7 +128,7 @@ def _params_table(preds: Sequence[Any]) -> str:
 
 # --------------------------------------------------------------------------------------------- commands
 def cmd_predict(args: argparse.Namespace) -> int:
-    from .predictors import predict
+    from .registry import predict
 
     preds = predict(args.prompts, predictor=args.predictor, chroma_url=args.chroma_url)
     if args.json:
@@ -138,7 +159,7 @@ def _check_written(out: Path, baseline: Callable[[], list[Any]] | None = None) -
 def cmd_material(args: argparse.Namespace) -> int:
     from .layers import check_output_path, new_stage, save_layer
     from .pipeline import author_looks
-    from .predictors import DEFAULT_PREDICTOR, predict
+    from .registry import DEFAULT_PREDICTOR, predict
 
     out = check_output_path(args.output)
     mdl_dir, mdl_rel = mdl_dir_arg(args.mdl_dir, out)
@@ -169,7 +190,7 @@ def cmd_material(args: argparse.Namespace) -> int:
 def cmd_assign(args: argparse.Namespace) -> int:
     from .layers import check_output_path, open_override_stage, save_layer
     from .pipeline import assign
-    from .predictors import DEFAULT_PREDICTOR
+    from .registry import DEFAULT_PREDICTOR
 
     pairs = parse_assign_items(args.assign)
     opened = open_override_stage(args.stage)  # the input composed once, as in apply
@@ -269,6 +290,7 @@ def cmd_apply(args: argparse.Namespace) -> int:
         override=args.override,
         looks=args.looks,
         load=args.load,
+        html=args.html,
     )
     res = apply_file(opts)
     for w in res.warnings:
@@ -324,7 +346,8 @@ def _print_apply(doc: dict[str, Any], dry_run: bool) -> None:
     for prim, names in doc.get("variants", {}).items():
         print(f"lookdev variants on {prim}: {', '.join(names)} (selected: {names[0]})")
     if not dry_run:
-        print(f"wrote {doc['output']}" + (f" and {doc['preview']}" if doc.get("preview") else ""))
+        seen = f"camera {doc['preview_camera']}" if doc.get("preview_camera") else "framed automatically"
+        print(f"wrote {doc['output']}" + (f" and {doc['preview']} ({seen})" if doc.get("preview") else ""))
 
 
 def cmd_preview(args: argparse.Namespace) -> int:
@@ -337,16 +360,17 @@ def cmd_preview(args: argparse.Namespace) -> int:
     purpose = {"all": "", "full": "full", "preview": "preview"}[args.purpose]
     res = render_to_png(stage, png, w, h, purpose=purpose, camera=args.camera)
     if args.json:
-        _emit_json({"output": str(png), "triangles": res.triangles, "batches": res.meshes})
+        _emit_json({"output": str(png), "triangles": res.triangles, "batches": res.meshes, "camera": res.camera})
     else:
-        print(f"wrote {png} ({res.triangles:,} triangles)")
+        seen = f"camera {res.camera}" if res.camera else "framed automatically (the stage has no camera)"
+        print(f"wrote {png} ({res.triangles:,} triangles; {seen})")
     return 0
 
 
 def cmd_swatch(args: argparse.Namespace) -> int:
     from .layers import check_output_path
-    from .predictors import predict
     from .preview import render_swatches
+    from .registry import predict
 
     png = check_output_path(args.output, exts={".png"})
     preds = predict(args.prompts, predictor=args.predictor, chroma_url=args.chroma_url)
@@ -597,6 +621,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--preview", metavar="OUT.png", help="render the result to a PNG (needs EGL)")
     p.add_argument("--before-after", action="store_true", help="with --preview: unshaded and shaded side by side")
     p.add_argument("--size", default="1024x768", metavar="WxH", help="preview size (default 1024x768)")
+    p.add_argument(
+        "--html",
+        metavar="REPORT.html",
+        help="write a self-contained HTML review page (before/after preview, bindings with swatches, unmatched "
+        + "mentions and reasons; opens offline)",
+    )
     _authoring(p)
     _common(p)
     p.set_defaults(func=cmd_apply)
@@ -609,7 +639,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("stage", metavar="STAGE")
     p.add_argument("-o", "--output", required=True, metavar="OUT.png")
     p.add_argument("--size", default="1024x768", metavar="WxH", help="image size (default 1024x768)")
-    p.add_argument("--camera", metavar="PRIM", help="a UsdGeom.Camera to render from (default: auto-frame)")
+    p.add_argument(
+        "--camera",
+        metavar="PRIM|frame",
+        help="a UsdGeom.Camera to render from, or 'frame' to frame the whole stage (default: the stage's render "
+        + "settings camera or first camera, else frame)",
+    )
     p.add_argument("--purpose", choices=["all", "full", "preview"], default="all", help="material purpose")
     _common(p, predictor=False)
     p.set_defaults(func=cmd_preview)
@@ -627,6 +662,28 @@ def build_parser() -> argparse.ArgumentParser:
     )
     _common(p)
     p.set_defaults(func=cmd_swatch)
+
+    p = sub.add_parser(
+        "serve",
+        help="run a local HTTP material service (FastAPI) for DCC and engine plug-ins",
+        description="Serve /v1/health, /v1/predict, /v1/looks and /v1/apply as JSON (OpenAPI at /docs). "
+        + "Loopback only unless a token is set; stages and outputs only inside --root folders. "
+        + "Plug-ins call it with usd_text2mat.client (standard library only). See docs/serve.md.",
+    )
+    p.add_argument("--host", default="127.0.0.1", help="address to listen on (default 127.0.0.1)")
+    p.add_argument("--port", type=int, default=8765, help="port (default 8765; 0 picks a free one)")
+    p.add_argument(
+        "--root", action="append", metavar="DIR", help="folder stages and outputs may be in (repeatable)"
+    )
+    p.add_argument(
+        "--token", help="require 'Authorization: Bearer TOKEN' (env USD_TEXT2MAT_TOKEN); needed off loopback"
+    )
+    p.add_argument("--workers", type=int, default=2, help="requests computed at once (default 2)")
+    p.add_argument("--queue", type=int, default=16, help="requests that may wait; more get 503 (default 16)")
+    p.add_argument("--timeout", type=float, default=120.0, help="seconds per request before 504 (default 120)")
+    p.add_argument("--predictor", default=None, help="default predictor: learned (default), paper, retrieval")
+    _common(p, predictor=False)
+    p.set_defaults(func=cmd_serve)
 
     p = sub.add_parser("finishes", help="list the finish adjectives and what each does")
     p.add_argument("--markdown", action="store_true", help="print a Markdown table")
@@ -686,12 +743,46 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def cmd_serve(args: argparse.Namespace) -> int:
+    from .serve import TOKEN_ENV, ServeConfig, run
+
+    cfg = ServeConfig(
+        host=args.host,
+        port=args.port,
+        roots=tuple(Path(r) for r in args.root or ()),
+        token=args.token or os.environ.get(TOKEN_ENV) or None,
+        workers=args.workers,
+        queue=args.queue,
+        timeout_s=args.timeout,
+        predictor=args.predictor,
+    ).check()
+
+    def ready(url: str) -> None:
+        roots = ", ".join(str(r) for r in cfg.roots) or "none (/v1/apply is refused)"
+        if args.json:  # one line, so a launcher can read it and go on
+            line = {"url": url, "docs": f"{url}/docs", "roots": [str(r) for r in cfg.roots]}
+            sys.stdout.write(json.dumps(line) + "\n")
+        else:
+            print(f"serving on {url} (API docs at {url}/docs; roots: {roots}); Ctrl-C stops")
+        sys.stdout.flush()
+
+    try:
+        run(cfg, ready)
+    except KeyboardInterrupt:  # Ctrl-C is how a service stops: uvicorn finished its requests and closed
+        pass
+    sys.stderr.write("stopped\n")
+    return 0
+
+
 #: Commands that compose USD stages (their USD warnings go through :func:`_usd_warnings`).
 _STAGE_COMMANDS: set[Handler] = {cmd_material, cmd_assign, cmd_validate, cmd_apply, cmd_preview}
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     _WARNED.clear()  # per run: batch workers call main() once per job
+    # The command-line process is ours: previews render headless through EGL unless the user chose otherwise.
+    # (Library code never writes the environment; API users set this themselves, see README.)
+    os.environ.setdefault("PYOPENGL_PLATFORM", "egl")
     parser = build_parser()
     try:
         args = parser.parse_args(argv)
@@ -701,10 +792,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         parser.print_help(sys.stderr)
         return 2
     try:
-        if args.func in _STAGE_COMMANDS:
-            with _usd_warnings():
-                return int(args.func(args))
-        return int(args.func(args))
+        with _python_warnings(bool(getattr(args, "debug", False))):
+            if args.func in _STAGE_COMMANDS:
+                with _usd_warnings():
+                    return int(args.func(args))
+            return int(args.func(args))
     except Text2MatError as e:
         if args.debug:
             traceback.print_exc()

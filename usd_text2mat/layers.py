@@ -273,11 +273,7 @@ def _vt(value: Any) -> Any:
     return value
 
 
-def save_layer(layer: Sdf.Layer, out: Path, provenance: dict[str, Any] | None = None) -> None:
-    """Write ``layer`` to ``out`` atomically; absolute sublayer paths become relative to ``out``.
-
-    ``layer`` itself is left unchanged (a copy is written), so a stage built on it keeps composing.
-    """
+def _copy_for(layer: Sdf.Layer, out: Path, provenance: dict[str, Any] | None) -> Sdf.Layer:
     copy = Sdf.Layer.CreateAnonymous(out.suffix or ".usda")
     copy.TransferContent(layer)
     copy.subLayerPaths = [_relative(s, out.parent) for s in layer.subLayerPaths]
@@ -285,6 +281,20 @@ def save_layer(layer: Sdf.Layer, out: Path, provenance: dict[str, Any] | None = 
         data = dict(copy.customLayerData)
         data["usd_text2mat"] = _vt(provenance)
         copy.customLayerData = data
+    return copy
+
+
+def layer_text(layer: Sdf.Layer, out: Path, provenance: dict[str, Any] | None = None) -> str:
+    """The ``.usda`` text :func:`save_layer` would write at ``out`` (sublayer paths relative to it)."""
+    return str(_copy_for(layer, out.with_suffix(".usda"), provenance).ExportToString())
+
+
+def save_layer(layer: Sdf.Layer, out: Path, provenance: dict[str, Any] | None = None) -> None:
+    """Write ``layer`` to ``out`` atomically; absolute sublayer paths become relative to ``out``.
+
+    ``layer`` itself is left unchanged (a copy is written), so a stage built on it keeps composing.
+    """
+    copy = _copy_for(layer, out, provenance)
     if out.suffix.lower() == ".usda":
         atomic_write_bytes(out, copy.ExportToString().encode("utf-8"))
         return

@@ -1,0 +1,158 @@
+"""The HTML review report: self-contained, escaped, and working in a real browser (headless Chromium)."""
+
+from __future__ import annotations
+
+import re
+import shutil
+import subprocess
+from html.parser import HTMLParser
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+
+from usd_text2mat.apply_file import ApplyOptions, apply_file
+from usd_text2mat.report import ReportImages, report_html
+
+from .conftest import ROOT
+
+KITCHEN = ROOT / "samples" / "kitchen"
+
+
+def chromium() -> str:
+    exe = shutil.which("chromium") or shutil.which("chromium-browser") or shutil.which("google-chrome")
+    if exe is None:
+        pytest.skip("no headless browser: install Debian's 'chromium' package (make test does, as root)")
+    return exe
+
+
+def browse(page: Path, *args: str, fragment: str = "") -> subprocess.CompletedProcess[str]:
+    cmd = [chromium(), "--headless", "--no-sandbox", "--disable-gpu", "--no-first-run"]
+    return subprocess.run([*cmd, *args, page.as_uri() + fragment], capture_output=True, text=True, timeout=120)
+
+
+class Rows(HTMLParser):
+    """Rows of ``#bindings``' body: (hidden, text)."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.rows: list[list[Any]] = []
+        self.shown = ""
+        self._in_table = self._in_body = self._in_shown = False
+
+    def handle_starttag(self, tag: str, attrs: list[tuple[str, str | None]]) -> None:
+        a = dict(attrs)
+        if tag == "table" and a.get("id") == "bindings":
+            self._in_table = True
+        elif self._in_table and tag == "tbody":
+            self._in_body = True
+        elif self._in_body and tag == "tr":
+            self.rows.append(["hidden" in a, ""])
+        elif tag == "span" and a.get("id") == "shown":
+            self._in_shown = True
+
+    def handle_endtag(self, tag: str) -> None:
+        if tag == "table":
+            self._in_table = self._in_body = False
+        if tag == "span":
+            self._in_shown = False
+
+    def handle_data(self, data: str) -> None:
+        if self._in_body and self.rows:
+            self.rows[-1][1] += data
+        if self._in_shown:
+            self.shown += data
+
+
+@pytest.fixture(scope="module")
+def kitchen_report(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, dict[str, Any]]:
+    out = tmp_path_factory.mktemp("report")
+    text = (KITCHEN / "description.txt").read_text()
+    opts = ApplyOptions(str(KITCHEN / "kitchen.usda"), str(out / "k.looks.usda"), text, html=str(out / "k.html"))
+    res = apply_file(opts)
+    return out / "k.html", res.doc
+
+
+def test_report_lists_every_binding_and_unmatched_mention(kitchen_report: tuple[Path, dict[str, Any]]) -> None:
+    page, doc = kitchen_report
+    html = page.read_text()
+    rows = Rows()
+    rows.feed(html)
+    assert len(rows.rows) == len(doc["bindings"]) > 5
+    for b in doc["bindings"]:
+        assert b["prim"] in html and b["why"].replace("'", "&#x27;") in html
+    for u in doc["unmatched"]:
+        assert u["reason"].replace("'", "&#x27;") in html
+    assert doc["html"] == str(page)
+
+
+def test_report_is_self_contained(kitchen_report: tuple[Path, dict[str, Any]]) -> None:
+    html = kitchen_report[0].read_text()
+    assert not re.search(r"""(src|href)\s*=\s*["']?(https?:)?//""", html)  # no CDN, no remote image
+    assert "<link" not in html
+    imgs = re.findall(r'src="data:image/png;base64,', html)
+    assert len(imgs) >= 2  # swatches (and the preview where GL renders)
+
+
+def test_report_escapes_what_users_wrote() -> None:
+    evil = "</script><script>alert(1)</script><img src=x onerror=alert(2)>"
+    doc = {
+        "stage": evil,
+        "bindings": [
+            {"prim": "/World/A", "mention": evil, "prompt": evil, "material": "/World/Looks/X", "why": evil, "score": 1}
+        ],
+        "unmatched": [{"sentence": 0, "text": evil, "reason": evil}],
+        "materials": [],
+    }
+    html = report_html(doc, ReportImages())
+
+    class Tags(HTMLParser):
+        def __init__(self) -> None:
+            super().__init__()
+            self.tags: list[tuple[str, dict[str, str | None]]] = []
+            self.text = ""
+
+        def handle_starttag(self, tag: str, attrs: list[tuple[str, str | None]]) -> None:
+            self.tags.append((tag, dict(attrs)))
+
+        def handle_data(self, data: str) -> None:
+            self.text += data
+
+    t = Tags()
+    t.feed(html)
+    assert [tag for tag, _ in t.tags].count("script") == 2  # the JSON data island and the page script
+    assert not any("onerror" in attrs for _, attrs in t.tags) and not any(tag == "img" for tag, _ in t.tags)
+    assert evil in t.text  # shown as text
+
+
+def test_report_filters_in_a_real_browser(kitchen_report: tuple[Path, dict[str, Any]]) -> None:
+    page, doc = kitchen_report
+    r = browse(page, "--dump-dom", fragment="#filter=oak")
+    assert r.returncode == 0, r.stderr[-2000:]
+    rows = Rows()
+    rows.feed(r.stdout)
+    assert len(rows.rows) == len(doc["bindings"])
+    shown = [text for hidden, text in rows.rows if not hidden]
+    want = [b for b in doc["bindings"] if "oak" in " ".join(str(v) for v in b.values()).lower()]
+    assert 0 < len(shown) < len(rows.rows)
+    assert all("oak" in t.lower() for t in shown)
+    assert rows.shown == f"{len(shown)} of {len(doc['bindings'])} shown"
+    assert len(shown) >= len([b for b in want if "oak" in b["prompt"]])
+    plain = browse(page, "--dump-dom")
+    every = Rows()
+    every.feed(plain.stdout)
+    assert not any(hidden for hidden, _ in every.rows) and every.shown.startswith(f"{len(doc['bindings'])} of")
+
+
+def test_report_renders_in_a_real_browser(kitchen_report: tuple[Path, dict[str, Any]], tmp_path: Path) -> None:
+    from PIL import Image
+
+    page, _ = kitchen_report
+    shot = tmp_path / "shot.png"
+    r = browse(page, f"--screenshot={shot}", "--window-size=1280,1400", "--hide-scrollbars")
+    assert r.returncode == 0 and shot.is_file(), r.stderr[-2000:]
+    img = np.asarray(Image.open(shot).convert("RGB"), np.float32)
+    assert img.shape[:2] == (1400, 1280)
+    assert img.std() > 20  # not a blank page
+    assert len(np.unique((img[::8, ::8] // 16).reshape(-1, 3), axis=0)) > 40  # text, table, images

@@ -1,0 +1,312 @@
+"""``usd-text2mat serve``: the real server (uvicorn on a free loopback port) driven by the stdlib client."""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import threading
+import time
+import urllib.error
+import urllib.request
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+from usd_text2mat.client import Client, ServiceError, ServiceUnavailable
+
+from .conftest import ROOT, tree_digest
+
+EXE = Path(sys.executable).with_name("usd-text2mat")
+KITCHEN = ROOT / "samples" / "kitchen"
+TEXT = "The cabinets are worn oak and the fridge is brushed steel."
+
+
+class Server:
+    def __init__(self, *args: str) -> None:
+        self.proc = subprocess.Popen(
+            [str(EXE), "serve", "--port", "0", "--json", *args],
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+            env={**os.environ, "PYOPENGL_PLATFORM": "egl"},
+        )
+        assert self.proc.stdout is not None
+        line = self.proc.stdout.readline()
+        if not line:
+            raise RuntimeError(f"server did not start: {self.proc.stderr.read() if self.proc.stderr else ''}")
+        self.url = json.loads(line)["url"]
+
+    def stop(self) -> tuple[int, str]:
+        self.proc.send_signal(signal.SIGINT)
+        _, err = self.proc.communicate(timeout=30)
+        return self.proc.returncode, err
+
+
+@pytest.fixture(scope="module")
+def root(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    base = tmp_path_factory.mktemp("serve")
+    r = base / "root"
+    shutil.copytree(KITCHEN, r / "kitchen")
+    outside = base / "outside"
+    shutil.copytree(KITCHEN, outside)
+    (r / "escape.usda").symlink_to(outside / "kitchen.usda")  # a file symlink leading out
+    (r / "elsewhere").symlink_to(outside, target_is_directory=True)  # a folder symlink leading out
+    (r / "out").mkdir()
+    return r
+
+
+@pytest.fixture(scope="module")
+def server(root: Path) -> Iterator[Server]:
+    s = Server("--root", str(root))
+    yield s
+    rc, err = s.stop()
+    assert rc == 0 and "Traceback" not in err, err
+
+
+@pytest.fixture()
+def client(server: Server) -> Client:
+    return Client(server.url, timeout=120)
+
+
+def raw(url: str, body: bytes, headers: dict[str, str] | None = None) -> tuple[int, dict[str, Any]]:
+    hdrs = {"Content-Type": "application/json", **(headers or {})}
+    req = urllib.request.Request(url, data=body, method="POST", headers=hdrs)
+    try:
+        with urllib.request.urlopen(req, timeout=60) as r:
+            return r.status, json.loads(r.read())
+    except urllib.error.HTTPError as e:
+        return e.code, json.loads(e.read())
+
+
+def flat(params: dict[str, Any]) -> dict[str, float]:
+    out = {k: float(v) for k, v in params.items() if k != "base_color"}
+    out.update({f"base_color{i}": float(c) for i, c in enumerate(params["base_color"])})
+    return out
+
+
+def test_health(client: Client, root: Path) -> None:
+    h = client.health()
+    assert h["status"] == "ok" and h["predictor"] == "learned" and h["model"] == "default"
+    assert h["roots"] == [str(root.resolve())] and h["text_encoder"].startswith("minilm-l6-v2:")
+    assert any("mtlx" in c for c in h["render_contexts"]) and any("mdl" in c for c in h["render_contexts"])
+
+
+def test_predict_answers_what_the_api_answers(client: Client) -> None:
+    from usd_text2mat import predict
+
+    prompts = ["polished brass", "weathered teal oak", "matte black rubber"]
+    got = client.predict(prompts)
+    want = [p.to_json_dict() for p in predict(prompts)]
+    assert [g["prompt"] for g in got] == prompts
+    for g, w in zip(got, want, strict=True):
+        assert g["name"] == w["name"] and g["source"] == w["source"]
+        assert flat(g["params"]) == pytest.approx(flat(w["params"]), abs=1e-6)
+    explained = client.predict("polished brass", explain=True)[0]
+    assert explained["explain"] and "brass" in json.dumps(explained["explain"])
+    assert "explain" not in got[0]
+
+
+def test_looks_layer_is_a_usd_layer_with_every_render_context(client: Client) -> None:
+    from pxr import Sdf, Usd, UsdShade
+
+    res = client.looks(["worn oak", "brushed steel"], mdl="OmniPBR")
+    layer = Sdf.Layer.CreateAnonymous(".usda")
+    assert layer.ImportFromString(res["layer"])
+    stage = Usd.Stage.Open(layer)
+    paths = [m["path"] for m in res["materials"]]
+    assert len(paths) == 2
+    for p in paths:
+        mat = UsdShade.Material(stage.GetPrimAtPath(p))
+        assert mat, p
+        for ctx in ("", "mdl", "mtlx"):
+            assert mat.GetSurfaceOutput(ctx).HasConnectedSource(), (p, ctx)
+
+
+def test_apply_returns_the_layer_and_writes_only_the_output(client: Client, root: Path) -> None:
+    before = tree_digest(root / "kitchen")
+    res = client.apply("kitchen/kitchen.usda", TEXT)
+    assert res["report"]["output"] is None and "Worn_Oak" in res["layer"]
+    assert {b["mention"] for b in res["report"]["bindings"]} >= {"cabinets", "fridge"}
+    assert tree_digest(root / "kitchen") == before and not list((root / "out").iterdir())
+    res = client.apply(str(root / "kitchen" / "kitchen.usda"), TEXT, output="out/kitchen.looks.usda", html=True)
+    written = root / "out" / "kitchen.looks.usda"
+    assert res["report"]["output"] == str(written) and written.read_text() == res["layer"]
+    assert "../kitchen/kitchen.usda" in res["layer"]  # the sublayer path stays relative to the output
+    assert res["html"].startswith("<!doctype html>") and "Worn_Oak" in res["html"]
+    assert tree_digest(root / "kitchen") == before
+    dry = client.apply("kitchen/kitchen.usda", TEXT, dry_run=True)
+    assert dry["layer"] is None and dry["report"]["bindings"]
+
+
+@pytest.mark.parametrize(
+    ("stage", "output", "status"),
+    [
+        ("../outside/kitchen.usda", None, 403),
+        ("kitchen/../../outside/kitchen.usda", None, 403),
+        ("/etc/hostname", None, 403),
+        ("escape.usda", None, 403),  # a symlink inside the root to a file outside
+        ("elsewhere/kitchen.usda", None, 403),  # a folder symlink leading out
+        ("file:///etc/hostname", None, 403),
+        ("https://example.com/x.usda", None, 403),
+        ("kitchen/missing.usda", None, 404),
+        ("kitchen/kitchen.usda", "/tmp/looks.usda", 403),
+        ("kitchen/kitchen.usda", "../looks.usda", 403),
+        ("kitchen/kitchen.usda", "elsewhere/looks.usda", 403),
+        ("kitchen/kitchen.usda", "kitchen/kitchen.usda", 409),  # never the input
+        ("kitchen/kitchen.usda", "nofolder/looks.usda", 404),
+    ],
+)
+def test_paths_stay_inside_the_roots(client: Client, root: Path, stage: str, output: str | None, status: int) -> None:
+    before = tree_digest(root.parent)
+    with pytest.raises(ServiceError) as e:
+        client.apply(stage, TEXT, output=output)
+    assert e.value.status == status, e.value
+    assert e.value.message and e.value.code
+    assert tree_digest(root.parent) == before
+
+
+def test_bad_requests_get_structured_errors(server: Server) -> None:
+    url = server.url + "/v1/predict"
+    cases: list[tuple[bytes, int, str]] = [
+        (b"{not json", 400, "bad_json"),
+        (json.dumps({"prompts": "polished brass"}).encode(), 422, "invalid_request"),
+        (json.dumps({"prompts": [1, 2]}).encode(), 422, "invalid_request"),
+        (json.dumps({"prompts": ["oak"], "colour": "red"}).encode(), 422, "invalid_request"),
+        (json.dumps({"prompts": []}).encode(), 422, "invalid_request"),
+        (json.dumps({"prompts": ["x" * 1001]}).encode(), 422, "prompt_too_long"),
+        (json.dumps({"prompts": ["oak"] * 513}).encode(), 413, "too_many_prompts"),
+        (json.dumps({"prompts": ["   "]}).encode(), 422, "input"),
+        (b"[1, 2, 3]", 422, "invalid_request"),
+    ]
+    for body, status, code in cases:
+        got_status, got = raw(url, body)
+        assert (got_status, got["error"]["code"]) == (status, code), (body[:40], got)
+        assert got["error"]["message"]
+    status, got = raw(server.url + "/v1/nothing", b"{}")
+    assert status == 404 and got["error"]["code"] == "not_found"
+
+
+def test_oversize_bodies_are_refused(server: Server) -> None:
+    big = json.dumps({"prompts": ["oak " * 100] * 20000}).encode()  # ~8 MB
+    status, got = raw(server.url + "/v1/predict", big)
+    assert status == 413 and got["error"]["code"] == "body_too_large"
+
+    def chunks() -> Iterator[bytes]:  # no Content-Length: counted as it arrives
+        yield b'{"prompts": ['
+        for _ in range(6000):
+            yield b'"' + b"oak " * 250 + b'",'
+        yield b'"oak"]}'
+
+    req = urllib.request.Request(server.url + "/v1/predict", data=chunks(), method="POST")
+    req.add_header("Content-Type", "application/json")
+    req.add_header("Transfer-Encoding", "chunked")
+    with pytest.raises(urllib.error.HTTPError) as e:
+        urllib.request.urlopen(req, timeout=60)
+    assert e.value.code == 413 and json.loads(e.value.read())["error"]["code"] == "body_too_large"
+
+
+def test_concurrent_clients_each_get_their_own_answers(client: Client) -> None:
+    prompts = [f"{f} {c} {n}" for f, c, n in zip(["polished", "rough", "brushed", "worn"] * 2,
+               ["red", "teal", "ivory", "amber", "olive", "navy", "rust", "grey"],
+               ["oak", "steel", "marble", "brass", "leather", "glass", "copper", "walnut"], strict=True)]  # fmt: skip
+    alone = {p: client.predict(p)[0] for p in prompts}
+    results: dict[int, list[dict[str, Any]]] = {}
+
+    def worker(i: int) -> None:
+        mine = prompts[i:] + prompts[:i]
+        results[i] = client.predict(mine)
+
+    threads = [threading.Thread(target=worker, args=(i,)) for i in range(8)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join(120)
+    assert len(results) == 8
+    for i, got in results.items():
+        assert [g["prompt"] for g in got] == prompts[i:] + prompts[:i]
+        for g in got:
+            assert flat(g["params"]) == pytest.approx(flat(alone[g["prompt"]]["params"]), abs=1e-6)
+
+
+def test_token_is_required_off_loopback_and_checked_on_every_request(root: Path) -> None:
+    r = subprocess.run(
+        [str(EXE), "serve", "--host", "0.0.0.0", "--port", "0"], capture_output=True, text=True, timeout=60
+    )
+    assert r.returncode == 4 and "token is required" in r.stderr and "Traceback" not in r.stderr
+    s = Server("--host", "0.0.0.0", "--token", "s3cret", "--root", str(root))
+    try:
+        url = s.url.replace("0.0.0.0", "127.0.0.1")
+        for token in (None, "wrong"):
+            with pytest.raises(ServiceError) as e:
+                Client(url, token=token or "").health()
+            assert e.value.status == 401 and e.value.code == "unauthorized"
+        status, got = raw(url + "/v1/predict", b'{"prompts": ["oak"]}')
+        assert status == 401
+        assert Client(url, token="s3cret").predict(["oak"])[0]["name"] == "Oak"
+    finally:
+        rc, err = s.stop()
+    assert rc == 0, err
+
+
+def test_full_queue_answers_503_and_slow_requests_504(root: Path) -> None:
+    s = Server("--root", str(root), "--workers", "1", "--queue", "0", "--timeout", "0.3")
+    try:
+        c = Client(s.url)
+        errors: list[ServiceError] = []
+
+        def slow() -> None:
+            try:
+                c.apply("kitchen/kitchen.usda", TEXT, html=True)  # seconds of work: renders
+            except ServiceError as e:
+                errors.append(e)
+
+        t = threading.Thread(target=slow)
+        t.start()
+        time.sleep(0.15)
+        with pytest.raises(ServiceError) as busy:
+            c.predict(["a prompt never seen before 7781"])
+        t.join(60)
+        assert busy.value.status == 503 and busy.value.code == "busy"
+        assert [e.status for e in errors] == [504]
+        deadline = time.time() + 60
+        while True:  # the timed-out work still holds the only slot until it finishes
+            try:
+                assert c.predict(["oak"])[0]["name"] == "Oak"
+                break
+            except ServiceError as e:
+                assert e.status == 503 and time.time() < deadline
+                time.sleep(0.2)
+    finally:
+        rc, err = s.stop()
+    assert rc == 0, err
+
+
+def test_client_needs_only_the_standard_library(server: Server, tmp_path: Path) -> None:
+    """As inside a DCC's Python: no site-packages at all, only the two files of the package it imports."""
+    pkg = tmp_path / "usd_text2mat"
+    pkg.mkdir()
+    for name in ("__init__.py", "client.py"):
+        shutil.copy(ROOT / "usd_text2mat" / name, pkg / name)
+    code = "\n".join(
+        [
+            f"import sys; sys.path.insert(0, {str(tmp_path)!r})",
+            "from usd_text2mat.client import Client",
+            f"c = Client({server.url!r})",
+            "print(c.predict(['polished brass'])[0]['name'], c.health()['status'])",
+            "assert not {'numpy', 'pxr', 'fastapi', 'pydantic'} & set(sys.modules), sorted(sys.modules)",
+        ]
+    )
+    r = subprocess.run([sys.executable, "-I", "-S", "-c", code], capture_output=True, text=True, timeout=60)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.split() == ["Polished_Brass", "ok"]
+
+
+def test_unreachable_service_is_a_clear_error() -> None:
+    with pytest.raises(ServiceUnavailable, match="no answer from http://127.0.0.1:9"):
+        Client("http://127.0.0.1:9", timeout=5).health()

@@ -1,0 +1,429 @@
+"""``usd-text2mat serve``: a local HTTP material service (FastAPI + uvicorn) for DCC and engine plug-ins.
+
+Versioned JSON endpoints with the shapes of the CLI's ``--json`` (``docs/serve.md``)::
+
+    GET  /v1/health   -> status, version, predictor, model, render contexts, roots
+    POST /v1/predict  {"prompts": [...], "predictor"?, "explain"?}            -> {"predictions": [...]}
+    POST /v1/looks    {"prompts": [...], "mdl"?, "predictor"?}                -> {"layer": usda, "materials": [...]}
+    POST /v1/apply    {"stage", "text", "dry_run"?, "override"?, "variants"?, "output"?, "html"?}
+                      -> {"report": {...}, "layer": usda | null, "html": str | null}
+
+Errors are ``{"error": {"code", "message", "details"}}``. Safety (:class:`ServeConfig`): loopback unless a
+token is set; stage and output paths confined to the roots (:func:`confine`); body, prompt-count and
+prompt-length limits; a bounded work queue (503 when full) and a per-request time limit (504).
+
+:func:`create_app` builds the ASGI app (embed it in your own server if you like); :func:`run` serves it
+with uvicorn and is what the CLI calls (uvicorn handles Ctrl-C / SIGTERM in that process).
+"""
+
+from __future__ import annotations
+
+import asyncio
+import contextlib
+import hmac
+import ipaddress
+import os
+import socket
+import threading
+from collections.abc import AsyncIterator, Callable, Sequence
+from concurrent.futures import Future, ThreadPoolExecutor
+from dataclasses import dataclass, replace
+from pathlib import Path
+from typing import Any, Literal
+
+from pydantic import BaseModel, ConfigDict, Field
+
+from .errors import InputError, InputNotFoundError, OutputError, PrimNotFoundError, Text2MatError
+
+__all__ = ["ServeConfig", "ServiceError", "confine", "create_app", "run"]
+
+API = "/v1"
+TOKEN_ENV = "USD_TEXT2MAT_TOKEN"
+
+
+@dataclass(frozen=True)
+class ServeConfig:
+    """What the service may do and how much it accepts."""
+
+    host: str = "127.0.0.1"
+    port: int = 8765
+    #: folders a request may name stages and outputs in (resolved; none: /v1/apply is refused)
+    roots: tuple[Path, ...] = ()
+    token: str | None = None
+    #: requests computed at once (threads sharing one predictor), and how many more may wait
+    workers: int = 2
+    queue: int = 16
+    timeout_s: float = 120.0
+    max_body_bytes: int = 4 * 1024 * 1024
+    max_prompts: int = 512
+    predictor: str | None = None
+
+    def check(self) -> ServeConfig:
+        """This config with resolved roots, or an :class:`InputError` saying what is wrong."""
+        if not is_loopback(self.host) and not self.token:
+            raise InputError(
+                f"--host {self.host!r} is not a loopback address: other machines could call the service, so a"
+                + f" token is required (--token or ${TOKEN_ENV}); expected 127.0.0.1/localhost/::1 or a token"
+            )
+        if not 1 <= self.workers <= 64 or not 0 <= self.queue <= 4096:
+            raise InputError(f"--workers {self.workers} / queue {self.queue}: expected 1-64 workers, 0-4096 waiting")
+        if not 0 < self.timeout_s <= 3600:
+            raise InputError(f"--timeout {self.timeout_s}: expected seconds in (0, 3600]")
+        roots = []
+        for r in self.roots:
+            p = Path(r).expanduser()
+            if not p.is_dir():
+                raise InputNotFoundError(f"--root {str(r)!r}: no such folder")
+            roots.append(p.resolve())
+        return replace(self, roots=tuple(roots))
+
+
+def is_loopback(host: str) -> bool:
+    if host == "localhost":
+        return True
+    try:
+        return ipaddress.ip_address(host).is_loopback
+    except ValueError:
+        return False
+
+
+class ServiceError(Exception):
+    """An error answered as ``{"error": {"code", "message", "details"}}`` with an HTTP status."""
+
+    def __init__(self, status: int, code: str, message: str, details: Any = None) -> None:
+        super().__init__(message)
+        self.status, self.code, self.message, self.details = status, code, message, details
+
+
+def confine(path: str, roots: Sequence[Path], what: str, must_exist: bool = True) -> Path:
+    """``path`` (relative to the first root, or absolute) resolved, symlinks followed, inside one of ``roots``.
+
+    Refused (403): URLs, ``..`` components, anything that resolves outside every root. ``must_exist=False`` is
+    for outputs: the folder must exist inside a root and the file, if present, must not be a symlink.
+    """
+    if not roots:
+        raise ServiceError(403, "no_roots", f"{what}: the service was started without --root; it reads no files")
+    if not isinstance(path, str) or not path.strip():
+        raise ServiceError(422, "invalid_request", f"{what}: expected a path inside a root, got {path!r}")
+    if "://" in path or path.startswith(("file:", "http:", "https:")):
+        raise ServiceError(403, "path_outside_roots", f"{what} {path!r}: URLs are not accepted; expected a path")
+    raw = Path(path)
+    if ".." in raw.parts:
+        raise ServiceError(403, "path_outside_roots", f"{what} {path!r}: '..' is not accepted")
+    candidate = raw if raw.is_absolute() else roots[0] / raw
+    try:
+        resolved = candidate.resolve(strict=must_exist) if must_exist else candidate.parent.resolve(strict=True)
+    except (FileNotFoundError, NotADirectoryError) as e:
+        raise ServiceError(404, "not_found", f"{what} {path!r}: no such file") from e
+    except (OSError, RuntimeError) as e:  # symlink loops
+        raise ServiceError(403, "path_outside_roots", f"{what} {path!r}: cannot be resolved ({e})") from e
+    if not must_exist:
+        if candidate.is_symlink():
+            raise ServiceError(403, "path_outside_roots", f"{what} {path!r} is a symlink; expected a plain file")
+        resolved = resolved / candidate.name
+    if not any(resolved == r or resolved.is_relative_to(r) for r in roots):
+        raise ServiceError(403, "path_outside_roots", f"{what} {path!r} is outside the service's roots")
+    return resolved
+
+
+def _status(e: Text2MatError) -> tuple[int, str]:
+    if isinstance(e, InputNotFoundError):
+        return 404, "not_found"
+    if isinstance(e, PrimNotFoundError):
+        return 404, "prim_not_found"
+    if isinstance(e, OutputError):
+        return 409, "output_refused"
+    return 422, type(e).__name__.removesuffix("Error").lower() or "invalid"
+
+
+class _Work:
+    """A bounded pool: ``workers`` threads, ``queue`` more requests waiting, 503 beyond that."""
+
+    def __init__(self, workers: int, queue: int) -> None:
+        self._pool = ThreadPoolExecutor(max_workers=workers, thread_name_prefix="usd_text2mat-serve")
+        self._slots = threading.BoundedSemaphore(workers + queue)
+
+    async def run(self, fn: Callable[[], Any], timeout_s: float) -> Any:
+        if not self._slots.acquire(blocking=False):
+            raise ServiceError(503, "busy", "the service's work queue is full; retry shortly")
+        try:
+            fut: Future[Any] = self._pool.submit(fn)
+        except RuntimeError as e:  # shutting down
+            self._slots.release()
+            raise ServiceError(503, "shutting_down", "the service is shutting down") from e
+        fut.add_done_callback(lambda _f: self._slots.release())  # a timed-out request keeps its slot until done
+        try:
+            return await asyncio.wait_for(asyncio.wrap_future(fut), timeout_s)
+        except TimeoutError as e:
+            raise ServiceError(504, "timeout", f"the request took longer than {timeout_s:g} s") from e
+
+    def close(self) -> None:
+        self._pool.shutdown(wait=True, cancel_futures=True)
+
+
+class _Body(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+
+class PredictRequest(_Body):
+    prompts: list[str] = Field(min_length=1, description="material descriptions, e.g. 'polished brass'")
+    predictor: str | None = Field(None, description="learned (default), paper, retrieval or learned:DIR")
+    explain: bool = False
+
+class LooksRequest(_Body):
+    prompts: list[str] = Field(min_length=1)
+    mdl: Literal["OmniSurface", "OmniPBR"] = "OmniSurface"
+    predictor: str | None = None
+
+class ApplyRequest(_Body):
+    stage: str = Field(description="a stage file inside a --root (relative to the first root, or absolute)")
+    text: str = Field(min_length=1, max_length=2 * 1024 * 1024)
+    dry_run: bool = False
+    override: Literal["main", "all"] = "main"
+    variants: int = Field(0, ge=0, le=16)
+    output: str | None = Field(None, description="write the layer here (inside a root); else only returned")
+    predictor: str | None = None
+    html: bool = Field(False, description="also return the HTML review report")
+
+
+def _error_response(status: int, code: str, message: str, details: Any = None) -> Any:
+    from starlette.responses import JSONResponse
+
+    return JSONResponse({"error": {"code": code, "message": message, "details": details}}, status_code=status)
+
+
+async def _drain(receive: Any) -> None:
+    while True:
+        message = await receive()
+        if message.get("type") != "http.request" or not message.get("more_body"):
+            return
+
+
+class _Guard:
+    """ASGI middleware: the token on every request, and the body limit (the declared length, or the bytes of a
+    chunked upload counted as they arrive). An oversize body is read (up to 16x the limit) before the 413, so
+    a client still sending reads the answer instead of a reset connection."""
+
+    def __init__(self, app: Any, token: str | None, limit: int) -> None:
+        self.app, self.token, self.limit = app, token, limit
+
+    async def __call__(self, scope: Any, receive: Any, send: Any) -> None:
+        if scope["type"] != "http":
+            await self.app(scope, receive, send)
+            return
+        headers = {k.lower(): v for k, v in scope.get("headers", [])}
+        if self.token:
+            got = headers.get(b"authorization", b"")
+            if not hmac.compare_digest(got, f"Bearer {self.token}".encode()):
+                msg = "missing or wrong token; send the header 'Authorization: Bearer <token>'"
+                await _error_response(401, "unauthorized", msg)(scope, receive, send)
+                return
+        length = headers.get(b"content-length")
+        if length is not None and (not length.isdigit() or int(length) > self.limit):
+            if length.isdigit() and int(length) <= 16 * self.limit:
+                await _drain(receive)  # read it first: a client still sending would see a reset, not the 413
+            msg = f"request body of {length.decode(errors='replace')} bytes; at most {self.limit:,}"
+            await _error_response(413, "body_too_large", msg, {"limit": self.limit})(scope, receive, send)
+            return
+        if length is not None or scope.get("method") != "POST":
+            await self.app(scope, receive, send)
+            return
+        # No declared length (a chunked upload): read it here, bounded, then hand it on whole.
+        body, more = b"", True
+        while more:
+            message = await receive()
+            if message.get("type") != "http.request":
+                return  # the client went away
+            body += message.get("body", b"")
+            more = bool(message.get("more_body"))
+            if len(body) > self.limit:
+                if more:
+                    await _drain(receive)
+                msg = f"request body over {self.limit:,} bytes"
+                await _error_response(413, "body_too_large", msg, {"limit": self.limit})(scope, receive, send)
+                return
+        sent = False
+
+        async def replay() -> Any:
+            nonlocal sent
+            if sent:
+                return await receive()  # (waits for the disconnect, as the server's own receive does)
+            sent = True
+            return {"type": "http.request", "body": body, "more_body": False}
+
+        await self.app(scope, replay, send)
+
+
+def create_app(config: ServeConfig) -> Any:
+    """The FastAPI application for ``config`` (checked with :meth:`ServeConfig.check` first)."""
+    from fastapi import FastAPI, Request
+    from fastapi.exceptions import RequestValidationError
+    from starlette.exceptions import HTTPException
+
+    from . import __version__
+    from .predictors import MAX_PROMPT_CHARS
+
+    cfg = config.check()
+    work = _Work(cfg.workers, cfg.queue)
+
+    error = _error_response
+
+    @contextlib.asynccontextmanager
+    async def lifespan(_: Any) -> AsyncIterator[None]:
+        yield
+        work.close()
+
+    app = FastAPI(
+        title="usd_text2mat",
+        version=__version__,
+        description="Plain-language material descriptions -> UsdShade materials (docs/serve.md).",
+        lifespan=lifespan,
+    )
+    app.add_middleware(_Guard, token=cfg.token, limit=cfg.max_body_bytes)
+
+    @app.exception_handler(ServiceError)
+    async def service_error(_: Request, e: ServiceError) -> Any:
+        return error(e.status, e.code, e.message, e.details)
+
+    @app.exception_handler(RequestValidationError)
+    async def invalid(_: Request, e: RequestValidationError) -> Any:
+        errs = [{"loc": list(x.get("loc", ())), "msg": x.get("msg", ""), "type": x.get("type", "")} for x in e.errors()]
+        if any(x["type"] == "json_invalid" for x in errs):
+            return error(400, "bad_json", "the request body is not valid JSON", errs)
+        first = errs[0] if errs else {"loc": [], "msg": "invalid"}
+        where = ".".join(str(p) for p in first["loc"][1:]) or "body"
+        return error(422, "invalid_request", f"{where}: {first['msg']}", errs)
+
+    @app.exception_handler(HTTPException)
+    async def http_error(_: Request, e: HTTPException) -> Any:
+        return error(e.status_code, "not_found" if e.status_code == 404 else "http_error", str(e.detail))
+
+    @app.exception_handler(Text2MatError)
+    async def tool_error(_: Request, e: Text2MatError) -> Any:
+        status, code = _status(e)
+        return error(status, code, str(e))
+
+    def check_prompts(prompts: list[str]) -> None:
+        if len(prompts) > cfg.max_prompts:
+            msg = f"{len(prompts)} prompts; at most {cfg.max_prompts} per request"
+            raise ServiceError(413, "too_many_prompts", msg)
+        for i, p in enumerate(prompts):
+            if len(p) > MAX_PROMPT_CHARS:
+                raise ServiceError(
+                    422, "prompt_too_long", f"prompts[{i}] is {len(p)} characters; at most {MAX_PROMPT_CHARS}"
+                )
+
+    @app.get(f"{API}/health")
+    async def health() -> dict[str, Any]:
+        """Status, version, the default predictor and model, and the render contexts looks carry."""
+        from .registry import DEFAULT_PREDICTOR, get_predictor
+
+        name = cfg.predictor or DEFAULT_PREDICTOR
+        pred = get_predictor(name)
+        model = getattr(pred, "model", None)
+        return {
+            "status": "ok",
+            "version": __version__,
+            "predictor": name,
+            "model": str(model.config.get("name")) if model is not None else None,
+            "text_encoder": getattr(getattr(pred, "encoder", None), "name", None),
+            "render_contexts": ["universal (UsdPreviewSurface)", "mdl (OmniSurface/OmniPBR)", "mtlx (OpenPBR)"],
+            "roots": [str(r) for r in cfg.roots],
+            "workers": cfg.workers,
+        }
+
+    @app.post(f"{API}/predict")
+    async def predict(req: PredictRequest) -> dict[str, Any]:
+        """One material per prompt, as ``usd-text2mat predict --json`` (``explain`` adds the lookups)."""
+        from .registry import predict as run_predict
+
+        check_prompts(req.prompts)
+
+        def job() -> list[dict[str, Any]]:
+            preds = run_predict(req.prompts, predictor=req.predictor or cfg.predictor)
+            return [dict(p.to_json_dict(), explain=p.explain) if req.explain else p.to_json_dict() for p in preds]
+
+        return {"predictions": await work.run(job, cfg.timeout_s)}
+
+    @app.post(f"{API}/looks")
+    async def looks(req: LooksRequest) -> dict[str, Any]:
+        """A looks layer (``.usda`` text) with one Material per prompt, as ``usd-text2mat material``."""
+        check_prompts(req.prompts)
+
+        def job() -> dict[str, Any]:
+            from .apply_file import provenance
+            from .layers import layer_text, new_stage
+            from .pipeline import author_looks
+            from .registry import DEFAULT_PREDICTOR
+            from .registry import predict as run_predict
+
+            name = req.predictor or cfg.predictor
+            preds = run_predict(req.prompts, predictor=name)
+            stage, layer = new_stage()
+            mats = author_looks(stage, preds, mdl=req.mdl)
+            prov = provenance(name or DEFAULT_PREDICTOR, [p.prompt for p in preds])
+            text = layer_text(layer, Path("looks.usda"), prov)
+            rows = [dict(p.to_json_dict(), path=str(mats[p.prompt].GetPath())) for p in preds]
+            return {"layer": text, "materials": rows}
+
+        return dict(await work.run(job, cfg.timeout_s))
+
+    @app.post(f"{API}/apply")
+    async def apply(req: ApplyRequest) -> dict[str, Any]:
+        """``usd-text2mat apply`` on a stage inside a root: the report, the layer text, optionally the HTML
+        report; writes only to ``output`` (inside a root)."""
+        stage = confine(req.stage, cfg.roots, "stage")
+        output = confine(req.output, cfg.roots, "output", must_exist=False) if req.output else None
+
+        def job() -> dict[str, Any]:
+            from .apply_file import ApplyOptions, apply_file
+
+            res = apply_file(
+                ApplyOptions(
+                    stage=str(stage),
+                    output=str(output) if output else None,
+                    text=req.text,
+                    predictor=req.predictor or cfg.predictor,
+                    dry_run=req.dry_run,
+                    variants=req.variants,
+                    override=req.override,
+                    html_inline=req.html,
+                )
+            )
+            return {"report": res.doc, "layer": res.layer_text, "html": res.html, "warnings": res.warnings}
+
+        return dict(await work.run(job, cfg.timeout_s))
+
+    return app
+
+
+def bind(host: str, port: int) -> socket.socket:
+    """A listening socket (``port=0``: a free port), so the caller knows the address before serving."""
+    family = socket.AF_INET6 if ":" in host else socket.AF_INET
+    sock = socket.socket(family, socket.SOCK_STREAM)
+    sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+    try:
+        sock.bind((host, port))
+    except OSError as e:
+        sock.close()
+        raise InputError(f"cannot listen on {host}:{port}: {e.strerror or e}") from e
+    sock.listen(128)
+    return sock
+
+
+def run(config: ServeConfig, ready: Callable[[str], None] | None = None) -> None:
+    """Serve until interrupted. ``ready(url)`` is called once the socket listens (the CLI prints it)."""
+    import uvicorn
+
+    cfg = config.check()
+    app = create_app(cfg)
+    from .registry import get_predictor
+
+    get_predictor(cfg.predictor).predict(["oak"])  # load the model and store before the first request
+    sock = bind(cfg.host, cfg.port)
+    host, port = sock.getsockname()[:2]
+    url = f"http://{'[' + host + ']' if ':' in host else host}:{port}"
+    level = os.environ.get("USD_TEXT2MAT_LOG", "warning")
+    server = uvicorn.Server(uvicorn.Config(app, log_level=level, access_log=False))
+    if ready is not None:
+        ready(url)
+    server.run(sockets=[sock])
