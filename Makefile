@@ -5,7 +5,7 @@ BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 export PYOPENGL_PLATFORM ?= egl
 
-.PHONY: demo test lint setup gl-deps bench clean
+.PHONY: demo test lint setup gl-deps browser-deps bench clean
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PY) -m venv $(VENV)
@@ -28,13 +28,24 @@ gl-deps:
 	  echo "warning: could not install the EGL packages; GL tests will be skipped"; \
 	else echo "note: EGL packages (libegl1 libegl-mesa0 libgl1-mesa-dri) missing; GL tests will be skipped"; fi
 
+# Headless Chromium for the HTML report's browser tests (Debian's chromium), installed when running as root.
+browser-deps:
+	@if command -v chromium >/dev/null 2>&1; then :; \
+	elif [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null; then \
+	  echo "installing chromium (headless browser tests)"; \
+	  (apt-get install -y -qq chromium >/dev/null 2>&1 || \
+	   (apt-get update -qq >/dev/null && apt-get install -y -qq chromium >/dev/null)) || \
+	  echo "warning: could not install chromium; browser tests will be skipped"; \
+	else echo "note: chromium missing; browser tests will be skipped"; fi
+
 demo: $(STAMP) gl-deps
 	mkdir -p out
 	$(BIN)/usd-text2mat apply samples/kitchen/kitchen.usda --text-file samples/kitchen/description.txt \
-	    -o out/kitchen.looks.usda --report out/kitchen.report.json --preview out/kitchen.png --before-after
-	@echo "demo outputs in out/: kitchen.looks.usda, kitchen.report.json, kitchen.png"
+	    -o out/kitchen.looks.usda --report out/kitchen.report.json --preview out/kitchen.png --before-after \
+	    --html out/kitchen.report.html
+	@echo "demo outputs in out/: kitchen.looks.usda, kitchen.report.json, kitchen.png, kitchen.report.html"
 
-test: $(STAMP) gl-deps
+test: $(STAMP) gl-deps browser-deps
 	$(BIN)/python -m pytest -q
 	$(BIN)/ruff check usd_text2mat tests samples bench
 	$(BIN)/mypy

@@ -1,6 +1,7 @@
-"""Regenerate the documentation figures: latent interpolation strip and the swatch sheet.
+"""Regenerate the documentation figures: latent interpolation strip, swatch sheet, the kitchen sample's
+before/after preview and a screenshot of its HTML review report (headless Chromium).
 
-.venv/bin/python bench/figures.py          # writes docs/img/latent_interpolation.png, docs/img/swatches.png
+.venv/bin/python bench/figures.py    # writes docs/img/{latent_interpolation,swatches,kitchen_before_after,report}.png
 """
 
 from __future__ import annotations
@@ -68,8 +69,45 @@ def swatches(out: Path) -> None:
     render_swatches(predict(prompts), out, cell=192, columns=6, renderer="ball")
 
 
+def kitchen(before_after: Path, report_png: Path) -> None:
+    """``make demo``'s apply (before/after preview and HTML report), and a browser screenshot of the report."""
+    import shutil
+    import subprocess
+    import tempfile
+
+    from usd_text2mat.apply_file import ApplyOptions, apply_file
+
+    sample = ROOT / "samples" / "kitchen"
+    with tempfile.TemporaryDirectory() as tmp:
+        t = Path(tmp)
+        apply_file(
+            ApplyOptions(
+                stage=str(sample / "kitchen.usda"),
+                output=str(t / "kitchen.looks.usda"),
+                text=(sample / "description.txt").read_text(),
+                preview=str(before_after),
+                before_after=True,
+                html=str(t / "report.html"),
+            )
+        )
+        exe = shutil.which("chromium") or shutil.which("chromium-browser")
+        if exe is None:
+            print("no chromium: report screenshot not regenerated")
+            return
+        subprocess.run(
+            [exe, "--headless", "--no-sandbox", "--disable-gpu", "--hide-scrollbars", f"--screenshot={report_png}",
+             "--window-size=1280,1500", (t / "report.html").as_uri()],
+            check=True, capture_output=True,
+        )  # fmt: skip
+
+
 if __name__ == "__main__":
+    import os
+
+    os.environ.setdefault("PYOPENGL_PLATFORM", "egl")  # (a script: its process is its own)
     img = ROOT / "docs" / "img"
     interpolation(img / "latent_interpolation.png")
     swatches(img / "swatches.png")
-    print(f"wrote {img / 'latent_interpolation.png'} and {img / 'swatches.png'}")
+    kitchen(img / "kitchen_before_after.png", img / "report.png")
+    names = ("latent_interpolation.png", "swatches.png", "kitchen_before_after.png", "report.png")
+    print("wrote " + ", ".join(str(img / n) for n in names))

@@ -158,6 +158,19 @@ def prompt_latency(repeat: int) -> list[Row]:
     return rows
 
 
+def latency_spread(runs: int) -> list[Row]:
+    """The warm-API new-prompt latency, one process per run (bench/latency_spread.py): rows of run medians."""
+    sys.path.insert(0, str(ROOT / "bench"))
+    from latency_spread import spread
+
+    paper = 0.005
+    rows: list[Row] = []
+    for mode, xs in spread(runs):
+        target = "<= 5 ms in every run" if mode == "default" else "-"
+        rows.append((f"warm API, new prompt, run medians: {mode}", xs, "s", paper, target))
+    return rows
+
+
 def apply_scale(sizes: list[int], repeat: int) -> list[Row]:
     from synthetic import paragraph, write_stage
 
@@ -239,7 +252,7 @@ def machine() -> str:
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--quick", action="store_true", help="fewer repeats, skip the 100k-mesh stage")
-    ap.add_argument("--only", nargs="*", default=[], help="sections: cold latency apply preview training")
+    ap.add_argument("--only", nargs="*", default=[], help="sections: cold latency spread apply preview training")
     ap.add_argument("--write", metavar="MD", help="also write the table (with machine and date) to this file")
     a = ap.parse_args()
     sys.path.insert(0, str(Path(__file__).parent))
@@ -247,6 +260,7 @@ def main() -> int:
     sections = {
         "cold": lambda: cold_start(r),
         "latency": lambda: prompt_latency(r),
+        "spread": lambda: latency_spread(6 if not a.quick else 3),
         "apply": lambda: apply_scale([1000, 10000] if a.quick else [1000, 10000, 100000], 1 if a.quick else 3),
         "preview": lambda: preview(r),
         "training": lambda: training(r),

@@ -1,5 +1,6 @@
 """Bounded load test of ``usd-text2mat serve`` on loopback: ``/v1/predict`` latency for new and cached prompts
-at 1 and 4 concurrent clients, and cached requests per second. Starts the service, measures, stops it.
+at 1 and 4 concurrent clients, cached requests per second, and (after the service stopped) the text encoder's
+cost per prompt at batch sizes 1, 4 and 16. Starts the service, measures, stops it.
 
     .venv/bin/python bench/serve_load.py            # ~1 minute; prints a Markdown table
     .venv/bin/python bench/serve_load.py --json
@@ -78,6 +79,25 @@ def throughput(client: Client, prompt: str, clients: int, seconds: float) -> flo
     return sum(done) / (time.perf_counter() - t0)
 
 
+def encoder_batches(sizes: tuple[int, ...] = (1, 4, 16), n: int = 160) -> dict[int, float]:
+    """The text encoder alone (in this process): median seconds per prompt at each batch size."""
+    from usd_text2mat.encode import MiniLMEncoder, default_encoder
+
+    enc = MiniLMEncoder()
+    enc.encode(["warm up"])
+    prompts = fresh_prompts(default_encoder(), n * len(sizes), 99)
+    out = {}
+    for k, b in enumerate(sizes):
+        mine = prompts[k * n : (k + 1) * n]
+        per = []
+        for i in range(0, n, b):
+            t = time.perf_counter()
+            enc.encode(mine[i : i + b])
+            per.append((time.perf_counter() - t) / b)
+        out[b] = statistics.median(per)
+    return out
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--n", type=int, default=200, help="new prompts per configuration (default 200)")
@@ -124,8 +144,9 @@ def main() -> int:
         }
         for kind, c, lat in rows
     ]
+    batches = encoder_batches()  # after the service stopped: the cores are the encoder's alone
     if args.json:
-        print(json.dumps({"latency": out, "cached_requests_per_s": rps}, indent=2))
+        print(json.dumps({"latency": out, "cached_requests_per_s": rps, "encoder_s_per_prompt": batches}, indent=2))
         return 0
     print("| prompts | clients | requests | p50 ms | p99 ms |\n|---|---|---|---|---|")
     for r in out:
@@ -133,6 +154,7 @@ def main() -> int:
     print()
     for c, v in rps.items():
         print(f"cached requests/s with {c} client(s): {v:.0f}")
+    print("encoder alone, per prompt: " + ", ".join(f"batch {b}: {1000 * v:.2f} ms" for b, v in batches.items()))
     return 0
 
 

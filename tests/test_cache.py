@@ -31,7 +31,7 @@ def test_rollback_journal_not_wal(tmp_path: Path) -> None:
     c = SqliteCache(path, "t", "k", "v", "test cache")
     c.put_many([("a", "1")])
     mode = sqlite3.connect(str(path)).execute("PRAGMA journal_mode").fetchone()[0]
-    assert mode == "delete" and c.get_many(["a"]) == {"a": "1"}
+    assert mode != "wal" and c.get_many(["a"]) == {"a": "1"}  # a rollback journal (per connection), not WAL
 
 
 def test_lock_is_released_after_use(tmp_path: Path, monkeypatch) -> None:  # type: ignore[no-untyped-def]

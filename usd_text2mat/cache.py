@@ -4,7 +4,7 @@ cross-process lock.
 Location: ``$USD_TEXT2MAT_CACHE``, else ``$XDG_CACHE_HOME/usd_text2mat``, else ``~/.cache/usd_text2mat``.
 When that folder cannot be created or written (a read-only home, a locked-down render node), everything is
 kept in memory for the process instead, with one warning: :func:`writable_cache_dir` is then ``None``.
-Locks are ``filelock`` locks (Linux, macOS, Windows). The SQLite tables use SQLite's default rollback journal,
+Locks are ``filelock`` locks (Linux, macOS, Windows). The SQLite tables use a rollback journal (``PERSIST``),
 not WAL (WAL needs shared memory, which network home folders do not provide), and hold at most
 :data:`MAX_ROWS` rows each: the oldest are dropped first.
 """
@@ -104,8 +104,11 @@ class SqliteCache:
         for attempt in (1, 2):
             try:
                 conn = sqlite3.connect(str(self.path), timeout=30, check_same_thread=False)
-                conn.execute("PRAGMA journal_mode=DELETE")  # also turns a WAL file of an earlier version back
-                conn.execute("PRAGMA synchronous=NORMAL")  # a rebuildable cache: no fsync per commit
+                # A rollback journal kept between commits (no file created and deleted per store; turns a WAL
+                # file of an earlier version back), and no fsync: a rebuildable cache that replaces itself
+                # when damaged (each fsync cost ~0.9 ms per new prompt here).
+                conn.execute("PRAGMA journal_mode=PERSIST")
+                conn.execute("PRAGMA synchronous=OFF")
                 conn.execute(f"CREATE TABLE IF NOT EXISTS {table} ({key} TEXT PRIMARY KEY, {value} NOT NULL)")
                 conn.execute(f"SELECT count(*) FROM {table} LIMIT 1").fetchone()
                 self._conn = conn

@@ -166,7 +166,11 @@ class MiniLMEncoder:
     #: what computes the vectors (training keys its embedding cache by it)
     runtime = f"onnxruntime-graph-v{GRAPH_VERSION}"
 
-    def __init__(self, path: Path | None = None, max_length: int = 256) -> None:
+    def __init__(
+        self, path: Path | None = None, max_length: int = 256, spinning: bool = False, threads: int | None = None
+    ) -> None:
+        """``spinning``: let onnxruntime's worker threads spin between runs (off by default: see below);
+        ``threads``: onnxruntime's intra-op threads (default: the CPU count, at most 4)."""
         path = path or model_dir()
         if not (path / "model.safetensors").is_file() or not (path / "tokenizer.json").is_file():
             raise EncoderError(f"MiniLM model folder {path} lacks model.safetensors or tokenizer.json")
@@ -181,10 +185,10 @@ class MiniLMEncoder:
         self.name = minilm_identity(path)
         self._lock = threading.Lock()
         opts = ort.SessionOptions()
-        opts.intra_op_num_threads = max(1, min(os.cpu_count() or 1, 4))
+        opts.intra_op_num_threads = threads or max(1, min(os.cpu_count() or 1, 4))
         # Worker threads sleep between runs instead of spinning: a short prompt is ~1 ms of work, and spinning
         # threads compete with the caller's own threads for two cores (see docs/benchmarks.md).
-        opts.add_session_config_entry("session.intra_op.allow_spinning", "0")
+        opts.add_session_config_entry("session.intra_op.allow_spinning", "1" if spinning else "0")
         opts.log_severity_level = 3
 
         def session(graph: Path) -> Any:
@@ -269,9 +273,10 @@ class CachedEncoder:
         persist: bool | None = None,
         name: str | None = None,
         dim: int | None = None,
+        runtime: str | None = None,
     ) -> None:
-        """``inner`` is an encoder, or a factory called on the first cache miss (then give ``name`` and ``dim``):
-        a prompt seen before is answered without loading the model at all."""
+        """``inner`` is an encoder, or a factory called on the first cache miss (then give ``name``, ``dim`` and
+        ``runtime``): a prompt seen before is answered without loading the model at all."""
         if isinstance(inner, type) or (callable(inner) and not hasattr(inner, "encode")):
             if name is None or dim is None:
                 raise ValueError("a lazy CachedEncoder needs the encoder's name and dim")
@@ -280,9 +285,12 @@ class CachedEncoder:
         else:
             self._factory, self._inner = None, inner  # type: ignore[assignment]
             name, dim = inner.name, inner.dim  # type: ignore[union-attr]
+            runtime = getattr(inner, "runtime", runtime)
             if hasattr(inner, "encode_images"):  # CLIP: the image tower passes through uncached
                 self.encode_images = inner.encode_images
         self.name, self.dim = str(name), int(dim)  # type: ignore[arg-type]
+        #: what computes the vectors: with ``name``, it keys the persisted embeddings (and Chroma's query cache)
+        self.runtime = runtime or ""
         self._mem: dict[str, Array] = {}
         self._lock = threading.Lock()
         if persist is None:
@@ -293,7 +301,7 @@ class CachedEncoder:
 
             base = writable_cache_dir()
             if base is not None:
-                safe = "".join(c if c.isalnum() else "-" for c in self.name)
+                safe = "".join(c if c.isalnum() else "-" for c in f"{self.name}-{self.runtime}".rstrip("-"))
                 path = base / f"embeddings-{safe}.sqlite"
                 self._disk = SqliteCache(path, "emb", "text", "vec", "embedding cache")
 
@@ -303,7 +311,7 @@ class CachedEncoder:
         if self._inner is None:
             assert self._factory is not None
             self._inner = self._factory()
-            if self._inner.name != self.name:
+            if self._inner.name != self.name or getattr(self._inner, "runtime", self.runtime) != self.runtime:
                 raise EncoderError(f"encoder identity changed while loading: {self.name} -> {self._inner.name}")
         return self._inner
 
@@ -362,7 +370,9 @@ def get_encoder(spec: str | None = None) -> TextEncoder:
     with _DEFAULT_LOCK:
         if spec not in _BY_SPEC:
             if spec == "minilm":
-                _BY_SPEC[spec] = CachedEncoder(MiniLMEncoder, name=minilm_identity(), dim=MiniLMEncoder.dim)
+                _BY_SPEC[spec] = CachedEncoder(
+                    MiniLMEncoder, name=minilm_identity(), dim=MiniLMEncoder.dim, runtime=MiniLMEncoder.runtime
+                )
             elif spec.startswith("clip:") and spec[5:]:
                 from .clip_backend import ClipEncoder
 

@@ -136,18 +136,87 @@ def _status(e: Text2MatError) -> tuple[int, str]:
     return 422, type(e).__name__.removesuffix("Error").lower() or "invalid"
 
 
-class _Work:
-    """A bounded pool: ``workers`` threads, ``queue`` more requests waiting, 503 beyond that."""
+class _Batcher:
+    """One thread that answers every ``/v1/predict``: requests that arrive while it computes are merged into
+    one ``predict`` call (one encoder batch), so concurrent clients share the encoder instead of competing
+    for the two cores with one onnxruntime run each."""
 
-    def __init__(self, workers: int, queue: int) -> None:
+    def __init__(self, predict: Callable[[list[str], str | None], list[Any]]) -> None:
+        self._predict = predict
+        self._queue: list[tuple[list[str], str | None, Future[Any]]] = []
+        self._cv = threading.Condition()
+        self._closed = False
+        self._thread = threading.Thread(target=self._loop, name="usd_text2mat-predict", daemon=True)
+        self._thread.start()
+
+    def submit(self, prompts: list[str], predictor: str | None) -> Future[Any]:
+        fut: Future[Any] = Future()
+        with self._cv:
+            if self._closed:
+                raise RuntimeError("closed")
+            self._queue.append((prompts, predictor, fut))
+            self._cv.notify()
+        return fut
+
+    def _loop(self) -> None:
+        while True:
+            with self._cv:
+                while not self._queue and not self._closed:
+                    self._cv.wait()
+                if self._closed and not self._queue:
+                    return
+                batch, self._queue = self._queue, []
+            by_predictor: dict[str | None, list[tuple[list[str], Future[Any]]]] = {}
+            for prompts, name, fut in batch:
+                if fut.set_running_or_notify_cancel():
+                    by_predictor.setdefault(name, []).append((prompts, fut))
+            for name, items in by_predictor.items():
+                self._answer(name, items)
+
+    def _answer(self, name: str | None, items: list[tuple[list[str], Future[Any]]]) -> None:
+        everything = list(dict.fromkeys(p for prompts, _ in items for p in prompts))
+        try:
+            answers = {p.prompt: p for p in self._predict(everything, name)} if len(items) > 1 else None
+        except Exception:  # noqa: BLE001 - one bad request must not fail the others: answer each alone
+            answers = None
+        for prompts, fut in items:
+            try:
+                if answers is not None:
+                    from .predictors import check_prompt
+
+                    fut.set_result([answers[check_prompt(p)] for p in prompts])
+                else:
+                    fut.set_result(self._predict(prompts, name))
+            except Exception as e:  # noqa: BLE001 - handed to the waiting request
+                fut.set_exception(e)
+
+    def close(self) -> None:
+        with self._cv:
+            self._closed = True
+            self._cv.notify()
+        self._thread.join(timeout=30)
+
+
+class _Work:
+    """A bounded pool: ``workers`` threads (+ the predict batcher), ``queue`` more requests waiting, 503 beyond
+    that; a per-request time limit (504)."""
+
+    def __init__(self, workers: int, queue: int, predict: Callable[[list[str], str | None], list[Any]]) -> None:
         self._pool = ThreadPoolExecutor(max_workers=workers, thread_name_prefix="usd_text2mat-serve")
         self._slots = threading.BoundedSemaphore(workers + queue)
+        self.batcher = _Batcher(predict)
 
     async def run(self, fn: Callable[[], Any], timeout_s: float) -> Any:
+        return await self._wait(lambda: self._pool.submit(fn), timeout_s)
+
+    async def predict(self, prompts: list[str], predictor: str | None, timeout_s: float) -> Any:
+        return await self._wait(lambda: self.batcher.submit(prompts, predictor), timeout_s)
+
+    async def _wait(self, start: Callable[[], Future[Any]], timeout_s: float) -> Any:
         if not self._slots.acquire(blocking=False):
             raise ServiceError(503, "busy", "the service's work queue is full; retry shortly")
         try:
-            fut: Future[Any] = self._pool.submit(fn)
+            fut = start()
         except RuntimeError as e:  # shutting down
             self._slots.release()
             raise ServiceError(503, "shutting_down", "the service is shutting down") from e
@@ -158,6 +227,7 @@ class _Work:
             raise ServiceError(504, "timeout", f"the request took longer than {timeout_s:g} s") from e
 
     def close(self) -> None:
+        self.batcher.close()
         self._pool.shutdown(wait=True, cancel_futures=True)
 
 
@@ -263,7 +333,13 @@ def create_app(config: ServeConfig) -> Any:
     from .predictors import MAX_PROMPT_CHARS
 
     cfg = config.check()
-    work = _Work(cfg.workers, cfg.queue)
+
+    def run_predict(prompts: list[str], predictor: str | None) -> list[Any]:
+        from .registry import predict as registry_predict
+
+        return registry_predict(prompts, predictor=predictor or cfg.predictor)
+
+    work = _Work(cfg.workers, cfg.queue, run_predict)
 
     error = _error_response
 
@@ -334,15 +410,10 @@ def create_app(config: ServeConfig) -> Any:
     @app.post(f"{API}/predict")
     async def predict(req: PredictRequest) -> dict[str, Any]:
         """One material per prompt, as ``usd-text2mat predict --json`` (``explain`` adds the lookups)."""
-        from .registry import predict as run_predict
-
         check_prompts(req.prompts)
-
-        def job() -> list[dict[str, Any]]:
-            preds = run_predict(req.prompts, predictor=req.predictor or cfg.predictor)
-            return [dict(p.to_json_dict(), explain=p.explain) if req.explain else p.to_json_dict() for p in preds]
-
-        return {"predictions": await work.run(job, cfg.timeout_s)}
+        preds = await work.predict(req.prompts, req.predictor, cfg.timeout_s)
+        rows = [dict(p.to_json_dict(), explain=p.explain) if req.explain else p.to_json_dict() for p in preds]
+        return {"predictions": rows}
 
     @app.post(f"{API}/looks")
     async def looks(req: LooksRequest) -> dict[str, Any]:

@@ -273,7 +273,9 @@ def open_db(encoder: TextEncoder, chroma_url: str | None = None, progress: bool 
         import sys
 
         progress = sys.stderr.isatty()
-    tag = content_hash(encoder.name)
+    # (the runtime too: the query cache is keyed by exact embedding bytes, which differ in the last bits
+    # between graph versions)
+    tag = content_hash(f"{encoder.name}|{getattr(encoder, 'runtime', '')}")
     chroma_url = chroma_url or os.environ.get("USD_TEXT2MAT_CHROMA_URL") or None
     if chroma_url:
         u = urlparse(chroma_url)
