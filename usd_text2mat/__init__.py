@@ -13,6 +13,7 @@ The public API, by pipeline stage (heavy modules load on first use, so ``import 
     apply_text(stage, "the fridge is brushed steel ...") -> ApplyResult
     # checking
     validate_stage(stage) -> list[Finding]
+    check_physics(stage) -> list[PhysicsFinding]   # physically implausible values, with ranges and sources
 
 No submodule shares a name with an exported function, so every name stays what it is on repeated access.
     # errors
@@ -44,6 +45,8 @@ __all__ = [
     # checking
     "validate_stage",
     "Finding",
+    "check_physics",
+    "PhysicsFinding",
     # errors
     "Text2MatError",
 ]
@@ -62,6 +65,8 @@ _LAZY = {
     "ApplyResult": "pipeline",
     "validate_stage": "validate",
     "Finding": "validate",
+    "check_physics": "physics",
+    "PhysicsFinding": "physics",
     "Text2MatError": "errors",
 }
 
@@ -69,6 +74,7 @@ if TYPE_CHECKING:
     from .author import bind_material, define_look
     from .errors import Text2MatError
     from .params import MaterialParams, MaterialPrediction
+    from .physics import PhysicsFinding, check_physics
     from .pipeline import assign, author_looks
     from .registry import predict
     from .validate import validate_stage

@@ -212,6 +212,15 @@ def apply_file(opts: ApplyOptions) -> ApplyFileResult:
         doc["validation_errors"] = new_errors(opened.stage, opened.validate_input)
         doc["mdl_modules"] = modules
         warnings += [f"validation: {p}" for p in doc["validation_errors"]]
+        doc["physics"] = physics_of_looks(opened.stage, [str(m.GetPath()) for m in res.assigned.materials.values()])
+        implausible = [f for f in doc["physics"] if f["severity"] == "implausible"]
+        if implausible:
+            looks = sorted({f["material"].rsplit("/", 1)[-1] for f in implausible})
+            more = f" and {len(looks) - 4} more" if len(looks) > 4 else ""
+            warnings.append(
+                f"physics: {len(implausible)} implausible value(s) in the new looks ({', '.join(looks[:4])}{more});"
+                + " usd-text2mat validate --physics OUT shows each with its expected range and source"
+            )
         if preview_path is not None and write:
             from .preview import render_to_png
 
@@ -229,6 +238,14 @@ def apply_file(opts: ApplyOptions) -> ApplyFileResult:
     if report_path is not None:
         atomic_write_bytes(report_path, (json.dumps(doc, indent=2, sort_keys=True) + "\n").encode())
     return ApplyFileResult(doc, warnings, text, html if opts.html_inline else None)
+
+
+def physics_of_looks(stage: Any, materials: Sequence[str]) -> list[dict[str, Any]]:
+    """:func:`usd_text2mat.physics.check_physics` findings of the looks this run authored (not the input's)."""
+    from .physics import check_physics
+
+    mine = set(materials)
+    return [f.to_json_dict() for f in check_physics(stage) if f.material in mine]
 
 
 def _html_report(doc: dict[str, Any], opened: Any, preview_png: Path | None, dry_run: bool) -> str:

@@ -163,9 +163,21 @@ def cmd_material(args: argparse.Namespace) -> int:
 
     out = check_output_path(args.output)
     mdl_dir, mdl_rel = mdl_dir_arg(args.mdl_dir, out)
+    mtlx_dir = None
+    if args.mtlx:
+        from .layers import check_output_dir
+        from .mtlx import available
+
+        mtlx_dir = check_output_dir(args.mtlx)
+        available()
     preds = predict(args.prompts, predictor=args.predictor, chroma_url=args.chroma_url)
     stage, layer = new_stage()
     materials = author_looks(stage, preds, mdl=args.mdl, mdl_module_dir=mdl_rel)
+    documents = []
+    if mtlx_dir is not None:
+        from .mtlx import write_mtlx
+
+        documents = [str(p) for p in write_mtlx(materials, mtlx_dir, args.overwrite)]
     modules = write_mdl_modules(mdl_dir, {p.prompt: p for p in preds}, materials, args.overwrite) if mdl_dir else []
     save_layer(layer, out, provenance(args.predictor or DEFAULT_PREDICTOR, [p.prompt for p in preds]))
     problems = _check_written(out)
@@ -177,13 +189,16 @@ def cmd_material(args: argparse.Namespace) -> int:
                 "output": str(out),
                 "materials": [dict(p.to_json_dict(), path=str(materials[p.prompt].GetPath())) for p in preds],
                 "mdl_modules": modules,
+                "mtlx_documents": documents,
                 "validation_errors": problems,
             }
         )
     else:
         for p in preds:
             print(f"{materials[p.prompt].GetPath()}  <- {p.prompt!r}  [{p.source}]")
-        print(f"wrote {out}" + (f" and {len(modules)} MDL modules in {mdl_dir}" if modules else ""))
+        extra = [f"{len(modules)} MDL modules in {mdl_dir}"] if modules else []
+        extra += [f"{len(documents)} MaterialX documents in {mtlx_dir}"] if documents else []
+        print(f"wrote {out}" + (" and " + ", ".join(extra) if extra else ""))
     return 0
 
 
@@ -242,15 +257,22 @@ def cmd_validate(args: argparse.Namespace) -> int:
     src = open_stage(args.stage)
     findings = validate_stage(src.stage)
     real = [f for f in findings if not f.ignored and (f.level == "error" or args.strict)]
+    physics = []
+    if args.physics:
+        from .physics import check_physics
+
+        physics = check_physics(src.stage)
+    bad_physics = [f for f in physics if f.severity == "implausible" or args.strict]
     if args.json:
-        _emit_json(
-            {
-                "stage": str(src.path),
-                "ok": not real,
-                "findings": [f.to_json_dict() for f in findings],
-                "composition_warnings": src.warnings,
-            }
-        )
+        doc: dict[str, Any] = {
+            "stage": str(src.path),
+            "ok": not real and not bad_physics,
+            "findings": [f.to_json_dict() for f in findings],
+            "composition_warnings": src.warnings,
+        }
+        if args.physics:
+            doc["physics"] = [f.to_json_dict() for f in physics]
+        _emit_json(doc)
     else:
         for w in src.warnings:
             _warn(w)
@@ -258,9 +280,15 @@ def cmd_validate(args: argparse.Namespace) -> int:
             tag = f"ignored ({f.ignored})" if f.ignored else f.level
             sites = ", ".join(f.sites[:3])
             print(f"[{tag}] {f.rule}: {f.message}" + (f"  @ {sites}" if sites else ""))
+        for pf in physics:
+            where = f"{pf.shader}.inputs:{pf.input} = {pf.value}"
+            print(f"[{pf.severity}] physics {pf.rule}: {where}: {pf.message}; expected {pf.expected} ({pf.source})")
         ignored = sum(1 for f in findings if f.ignored)
         print(f"{len(real)} problem(s), {ignored} known usd-core false positive(s) ignored")
-    if real:
+        if args.physics:
+            n_check = sum(1 for f in physics if f.severity == "check")
+            print(f"physics: {len(physics) - n_check} implausible value(s), {n_check} to check")
+    if real or bad_physics:
         from .errors import ValidationFailedError
 
         return ValidationFailedError.exit_code
@@ -546,6 +574,11 @@ def build_parser() -> argparse.ArgumentParser:
         description="Write a new stage holding one UsdShade Material per PROMPT under /World/Looks.",
     )
     p.add_argument("prompts", nargs="+", metavar="PROMPT")
+    p.add_argument(
+        "--mtlx",
+        metavar="DIR",
+        help="also write each look's OpenPBR shader as DIR/<Look>.mtlx (validated by MaterialX; needs materialx)",
+    )
     _authoring(p)
     _common(p)
     p.set_defaults(func=cmd_material)
@@ -581,7 +614,13 @@ def build_parser() -> argparse.ArgumentParser:
         description="Validate STAGE with UsdValidation; exit 8 when it has real errors.",
     )
     p.add_argument("stage", metavar="STAGE")
-    p.add_argument("--strict", action="store_true", help="treat warnings as problems")
+    p.add_argument("--strict", action="store_true", help="treat warnings (and physics 'check' findings) as problems")
+    p.add_argument(
+        "--physics",
+        action="store_true",
+        help="also lint every UsdPreviewSurface / OpenPBR material for physically implausible values (albedo, "
+        + "metal F0, IOR, transmission, subsurface units...), each with the expected range and its source",
+    )
     _common(p, predictor=False)
     p.set_defaults(func=cmd_validate)
 

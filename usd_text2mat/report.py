@@ -188,6 +188,12 @@ def report_html(doc: Mapping[str, Any], images: ReportImages | None = None, titl
         for k in doc.get("kept_parts", [])
     ]
     findings = list(doc.get("validation_errors", [])) + list(doc.get("warnings", []))
+    findings += [
+        f"physics [{f['severity']}] {f['rule']}: {f['material']} {f['input']} = {f['value']}: {f['message']}"
+        + f" (expected {f['expected']}; {f['source']})"
+        for f in doc.get("physics", [])
+        if isinstance(f, dict)
+    ]
 
     def bullet(items: Sequence[Any], empty: str) -> str:
         if not items:

@@ -149,7 +149,7 @@ def write_set(root: Path, file_name: str, instanced: bool) -> None:
     Usd.ModelAPI(top.GetPrim()).SetKind(Kind.Tokens.assembly)
     for path, asset, (x, y, z) in LAYOUT:
         full = Sdf.Path("/Kitchen_set").AppendPath(path)
-        for anc in reversed(full.GetParentPath().GetPrefixes()):
+        for anc in full.GetParentPath().GetPrefixes():  # shallow first: Define would make typeless ancestors
             if not stage.GetPrimAtPath(anc):
                 g = UsdGeom.Xform.Define(stage, anc).GetPrim()
                 Usd.ModelAPI(g).SetKind(Kind.Tokens.group)

@@ -1,0 +1,137 @@
+"""The physical-plausibility linter (``validate --physics``): each rule on its own, on stages, on the CLI."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+from pxr import Gf, Sdf, UsdGeom, UsdShade
+
+from usd_text2mat.cli import main
+from usd_text2mat.layers import new_stage
+from usd_text2mat.physics import RULES, SurfaceValues, check_physics, check_surface
+
+
+def rules(v: SurfaceValues, mpu: float = 1.0) -> set[str]:
+    return {f.rule for f in check_surface(v, mpu)}
+
+
+PLAUSIBLE = [
+    SurfaceValues(base_color=(0.18, 0.18, 0.18), specular_roughness=0.4),  # grey plastic
+    SurfaceValues(base_color=(0.955, 0.638, 0.538), base_metalness=1.0, specular_roughness=0.1),  # copper
+    SurfaceValues(base_color=(0.944, 0.776, 0.373), base_metalness=1.0, specular_roughness=0.2),  # gold
+    SurfaceValues(base_color=(0.53, 0.51, 0.49), base_metalness=1.0, specular_roughness=0.5),  # iron
+    SurfaceValues(transmission_weight=1.0, transmission_color=(0.9, 0.95, 0.9), specular_roughness=0.0),  # glass
+    SurfaceValues(base_color=(0.02, 0.02, 0.02), specular_roughness=0.6),  # charcoal
+    SurfaceValues(base_color=(0.83, 0.83, 0.8), specular_roughness=0.8),  # paper
+    SurfaceValues(base_color=(0.6, 0.1, 0.08), specular_roughness=0.3, coat_weight=1.0, coat_ior=1.5),  # red paint
+    SurfaceValues(base_color=(0.8, 0.5, 0.4), subsurface_weight=1.0, subsurface_radius=0.2),  # skin in cm (mpu .01)
+]
+
+
+@pytest.mark.parametrize("v", PLAUSIBLE)
+def test_real_materials_pass(v: SurfaceValues) -> None:
+    assert rules(v, 0.01 if v.subsurface_weight else 1.0) == set()
+
+
+@pytest.mark.parametrize(
+    ("v", "rule"),
+    [
+        (SurfaceValues(base_color=(1.0, 1.0, 1.0)), "albedo-range"),  # "white plastic" as a display colour
+        (SurfaceValues(base_color=(0.0, 0.0, 0.0)), "albedo-range"),  # "black rubber"
+        (SurfaceValues(base_color=(1.0, 0.0, 0.0)), "surface-gamut"),  # "red car paint"
+        (SurfaceValues(base_color=(0.0, 0.0, 0.0), base_metalness=1.0), "metal-dark-f0"),  # "black cast iron"
+        (SurfaceValues(base_color=(1.0, 0.53, 0.6), base_metalness=1.0), "metal-f0-colour"),  # "pink gold"
+        (SurfaceValues(base_color=(0.3, 0.5, 0.9), base_metalness=1.0), "metal-f0-colour"),  # a blue "metal"
+        (SurfaceValues(specular_ior=4.0), "dielectric-ior"),
+        (SurfaceValues(specular_ior=0.8), "dielectric-ior"),
+        (SurfaceValues(specular_roughness=0.0), "smooth-dielectric"),
+        (SurfaceValues(base_color=(0.9, 0.9, 0.9), base_metalness=1.0, transmission_weight=1.0), "transmissive-metal"),
+        (SurfaceValues(transmission_weight=1.0, transmission_color=(0.0, 0.0, 0.0)), "black-transmission"),
+        (SurfaceValues(subsurface_weight=1.0, subsurface_radius=1.0), "subsurface-radius"),  # 1 m at mpu 1
+        (SurfaceValues(coat_weight=1.0, coat_ior=2.5), "coat-ior"),
+        (SurfaceValues(emission_luminance=-1.0), "negative-emission"),
+        (SurfaceValues(base_metalness=1.5, base_color=(0.9, 0.9, 0.9)), "value-range"),
+        (SurfaceValues(base_color=(1.2, 0.5, 0.5)), "value-range"),
+    ],
+)
+def test_each_rule_fires_with_value_range_and_source(v: SurfaceValues, rule: str) -> None:
+    found = [f for f in check_surface(v, 1.0, "/M", "/M/S") if f.rule == rule]
+    assert found, check_surface(v)
+    f = found[0]
+    assert f.expected == RULES[rule].expected and f.source == RULES[rule].source and f.source
+    assert f.material == "/M" and f.shader == "/M/S" and f.message and f.value is not None
+
+
+def test_subsurface_radius_honours_meters_per_unit() -> None:
+    skin = SurfaceValues(subsurface_weight=1.0, subsurface_radius=0.3)
+    assert "subsurface-radius" not in rules(skin, 0.01)  # 3 mm in a centimetre scene
+    assert "subsurface-radius" in rules(skin, 1.0)  # 30 cm in a metre scene: the wrong unit
+
+
+def _stage_with_shaders() -> tuple[object, Path | None]:
+    stage, _ = new_stage(meters_per_unit=1.0)
+    looks = {}
+    for name in ("Good", "White", "TexturedBlack"):
+        mat = UsdShade.Material.Define(stage, f"/World/Looks/{name}")
+        prev = UsdShade.Shader.Define(stage, f"/World/Looks/{name}/Preview")
+        prev.CreateIdAttr("UsdPreviewSurface")
+        pbr = UsdShade.Shader.Define(stage, f"/World/Looks/{name}/OpenPBR")
+        pbr.CreateIdAttr("ND_open_pbr_surface_surfaceshader")
+        mat.CreateSurfaceOutput().ConnectToSource(prev.ConnectableAPI(), "surface")
+        mat.CreateSurfaceOutput("mtlx").ConnectToSource(pbr.ConnectableAPI(), "out")
+        looks[name] = (prev, pbr)
+    c3 = Sdf.ValueTypeNames.Color3f
+    prev, pbr = looks["Good"]
+    prev.CreateInput("diffuseColor", c3).Set(Gf.Vec3f(0.4, 0.3, 0.2))
+    pbr.CreateInput("base_color", c3).Set(Gf.Vec3f(0.4, 0.3, 0.2))
+    prev, pbr = looks["White"]
+    prev.CreateInput("diffuseColor", c3).Set(Gf.Vec3f(1, 1, 1))
+    pbr.CreateInput("base_color", c3).Set(Gf.Vec3f(1, 1, 1))
+    prev, pbr = looks["TexturedBlack"]  # black, but from a texture: a network, not judged
+    tex = UsdShade.Shader.Define(stage, "/World/Looks/TexturedBlack/Tex")
+    tex.CreateIdAttr("UsdUVTexture")
+    prev.CreateInput("diffuseColor", c3).ConnectToSource(tex.ConnectableAPI(), "rgb")
+    pbr.CreateInput("base_color", c3).ConnectToSource(tex.ConnectableAPI(), "rgb")
+    UsdGeom.Mesh.Define(stage, "/World/Box")
+    return stage, None
+
+
+def test_check_physics_reads_both_shader_kinds_and_skips_connections() -> None:
+    stage, _ = _stage_with_shaders()
+    found = check_physics(stage)
+    where = {(f.shader, f.rule) for f in found}
+    assert where == {
+        ("/World/Looks/White/Preview", "albedo-range"),
+        ("/World/Looks/White/OpenPBR", "albedo-range"),
+        # the unauthored OpenPBR defaults are judged too: specular_roughness 0.3, base_color 0.8 - plausible;
+        # UsdPreviewSurface's fallback diffuseColor 0.18 - plausible
+    }, found
+
+
+def test_cli_validate_physics(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    stage, _ = _stage_with_shaders()
+    path = tmp_path / "s.usda"
+    stage.GetRootLayer().Export(str(path))  # type: ignore[attr-defined]
+    assert main(["validate", str(path)]) == 0  # without --physics only UsdValidation judges
+    capsys.readouterr()
+    assert main(["validate", str(path), "--physics", "--json"]) == 8
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["ok"] is False and {f["rule"] for f in doc["physics"]} == {"albedo-range"}
+    assert all(f["expected"] == "0.015-0.95" and "charcoal" in f["source"] for f in doc["physics"])
+    assert main(["validate", str(path), "--physics"]) == 8
+    out = capsys.readouterr().out
+    assert "physics: 2 implausible value(s), 0 to check" in out and "White/OpenPBR.inputs:base_color" in out
+
+
+@pytest.mark.assets
+def test_third_party_openpbr_materials(shared_assets: Path) -> None:
+    """StandardShaderBall's own materials (usd-wg): nothing implausible; its neutral OpenPBR material has
+    specular_roughness 0 on an opaque dielectric, which the linter asks to check."""
+    from pxr import Usd
+
+    stage = Usd.Stage.Open(str(shared_assets / "StandardShaderBall" / "standard_shader_ball_scene.usda"))
+    found = check_physics(stage)
+    assert not [f for f in found if f.severity == "implausible"], found
+    assert {f.rule for f in found} <= {"smooth-dielectric"}

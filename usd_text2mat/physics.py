@@ -1,0 +1,478 @@
+"""Physical plausibility of UsdShade materials: ``usd-text2mat validate --physics`` and :func:`check_physics`.
+
+Works on any stage, ours or not: every ``UsdPreviewSurface`` and OpenPBR (``ND_open_pbr_surface_surfaceshader``)
+shader under a Material is read (authored constant inputs, else the schema's fallback; connected inputs are
+textures or networks and are not judged). Each rule says what it checks, the range a real material falls in, and
+where that range comes from (:data:`RULES`). Findings are ``implausible`` (no real material has it) or ``check``
+(real materials can have it, but rarely; worth a look).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator, Mapping
+from dataclasses import asdict, dataclass, field
+from typing import Any
+
+__all__ = ["RULES", "PhysicsFinding", "SurfaceValues", "check_physics", "check_surface", "surface_values"]
+
+
+@dataclass(frozen=True)
+class Rule:
+    name: str
+    severity: str  # "implausible" | "check"
+    what: str
+    expected: str
+    source: str
+
+
+RULES: dict[str, Rule] = {
+    r.name: r
+    for r in (
+        Rule(
+            "value-range",
+            "implausible",
+            "a weight, colour channel or roughness outside [0, 1]",
+            "0-1",
+            "OpenPBR 1.1 / UsdPreviewSurface 2.5 input ranges",
+        ),
+        Rule(
+            "albedo-range",
+            "implausible",
+            "the luminance of an opaque dielectric's base colour (base_weight x base_color)",
+            "0.015-0.95",
+            "physicallybased.info: charcoal 0.02 and tyre rubber 0.023 to cream 0.90 and toothpaste 0.94 (lab"
+            + " targets such as Spectralon 0.99 and Musou black 0.006 are outside on purpose)",
+        ),
+        Rule(
+            "surface-gamut",
+            "check",
+            "an opaque dielectric's base colour outside Pointer's gamut of real surface colours (for lightness L*"
+            + " 15-90, the range Pointer's samples cover)",
+            "inside Pointer's gamut",
+            "Pointer (1980), 'The gamut of real surface colours', via colour-science",
+        ),
+        Rule(
+            "metal-dark-f0",
+            "implausible",
+            "the luminance of a metal's base colour (its F0)",
+            ">= 0.30",
+            "physicallybased.info metals from measured optical constants: silicon 0.37, titanium 0.41, iron 0.52"
+            + " ... silver 0.99. A black metal is an oxide, paint or coating: a dark dielectric or a coat over metal",
+        ),
+        Rule(
+            "metal-f0-colour",
+            "implausible",
+            "a metal's F0 colour (CIELAB a*, b*) away from every measured metal and their mixtures (alloys)",
+            "within 8 units of the hull of measured metals' a*b*",
+            "physicallybased.info metals from measured optical constants (copper a*b* 11.8/13.1, gold -0.9/41.1,"
+            + " silicon 0.5/-6.3 ...); pinks, greens and blues are coatings or anodising, not bare metal",
+        ),
+        Rule(
+            "dielectric-ior",
+            "implausible",
+            "the IOR of a dielectric (specular or coat)",
+            "1.0-3.0",
+            "Hecht, Optics (ior.tsv: vacuum 1.0 ... diamond 2.42); rutile ~2.9 is about the highest common solid",
+        ),
+        Rule(
+            "smooth-dielectric",
+            "check",
+            "roughness below 0.01 on an opaque dielectric without a coat",
+            ">= 0.01 unless glazed, lacquered, polished or wet",
+            "physicallybased.info gives 0 only for glazed, polished or liquid surfaces (porcelain, marble, milk)",
+        ),
+        Rule(
+            "transmissive-metal",
+            "implausible",
+            "transmission on a metal",
+            "transmission_weight 0 where base_metalness >= 0.5",
+            "metals absorb within nanometres (their extinction coefficient k ~ 3-7, physicallybased.info)",
+        ),
+        Rule(
+            "black-transmission",
+            "implausible",
+            "a transmissive material whose transmission colour transmits nothing",
+            "luminance of transmission_color >= 0.01",
+            "OpenPBR 1.1: transmission_color is the tint at transmission_depth; black absorbs all light",
+        ),
+        Rule(
+            "subsurface-radius",
+            "check",
+            "the subsurface mean free path in metres (subsurface_radius x metersPerUnit)",
+            "0.0001-0.1 m",
+            "Jensen et al. 2001 measured mean free paths: skin 1-4 mm, marble ~2-9 mm, whole milk ~2-5 mm",
+        ),
+        Rule(
+            "coat-ior",
+            "implausible",
+            "the IOR of a clear coat",
+            "1.3-2.0",
+            "lacquers, varnishes and clear coats: 1.4-1.6 (Hecht; polyurethane 1.5)",
+        ),
+        Rule(
+            "negative-emission",
+            "implausible",
+            "negative emission",
+            ">= 0",
+            "radiance is non-negative",
+        ),
+    )
+}
+
+
+@dataclass(frozen=True)
+class SurfaceValues:
+    """What the rules read, whichever shader it came from (OpenPBR names)."""
+
+    base_color: tuple[float, float, float] = (0.8, 0.8, 0.8)
+    base_weight: float = 1.0
+    base_metalness: float = 0.0
+    specular_roughness: float = 0.3
+    specular_ior: float = 1.5
+    transmission_weight: float = 0.0
+    transmission_color: tuple[float, float, float] = (1.0, 1.0, 1.0)
+    subsurface_weight: float = 0.0
+    subsurface_radius: float = 1.0
+    coat_weight: float = 0.0
+    coat_ior: float = 1.6
+    emission_luminance: float = 0.0
+    geometry_opacity: float = 1.0
+    #: which inputs the shader authored (others are the schema's fallbacks)
+    authored: frozenset[str] = frozenset()
+    #: inputs driven by a connection (textures, networks): not judged
+    connected: frozenset[str] = frozenset()
+
+
+@dataclass(frozen=True)
+class PhysicsFinding:
+    """One rule a shader breaks: where, the value, what was expected, and the source of that range."""
+
+    rule: str
+    severity: str
+    material: str
+    shader: str
+    input: str
+    value: Any
+    expected: str
+    message: str
+    source: str
+
+    def to_json_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+
+def _lum(c: tuple[float, float, float]) -> float:
+    return 0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2]
+
+
+def _colour() -> Any:
+    try:
+        import warnings
+
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # colour-science's notes about optional packages
+            import colour
+    except ImportError:
+        return None
+    return colour
+
+
+def _lab(rgb: tuple[float, float, float]) -> tuple[float, float, float] | None:
+    colour = _colour()
+    if colour is None:
+        return None
+    import numpy as np
+
+    xyz = colour.RGB_to_XYZ(np.asarray(rgb, float), colour.RGB_COLOURSPACES["sRGB"], apply_cctf_decoding=False)
+    lab = colour.XYZ_to_Lab(xyz, colour.CCS_ILLUMINANTS["CIE 1931 2 Degree Standard Observer"]["D65"])
+    return float(lab[0]), float(lab[1]), float(lab[2])
+
+
+def _metal_hull() -> list[tuple[float, float]]:
+    """Convex hull (counter-clockwise) of the a*b* of the packaged measured metals (physicallybased.info rows)."""
+    global _HULL
+    if _HULL is None:
+        from . import knowledge
+
+        pts = []
+        for e in knowledge.index_entries():
+            measured = e.source.startswith("physicallybased.info") and "anodized" not in e.name
+            if measured and e.params.base_metalness >= 0.9:
+                lab = _lab(e.params.base_color)
+                if lab is not None:
+                    pts.append((lab[1], lab[2]))
+        _HULL = _convex_hull(pts)
+    return _HULL
+
+
+_HULL: list[tuple[float, float]] | None = None
+
+
+def _convex_hull(points: list[tuple[float, float]]) -> list[tuple[float, float]]:
+    pts = sorted(set(points))
+    if len(pts) <= 2:
+        return pts
+
+    def cross(o: tuple[float, float], a: tuple[float, float], b: tuple[float, float]) -> float:
+        return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+
+    lower: list[tuple[float, float]] = []
+    for p in pts:
+        while len(lower) >= 2 and cross(lower[-2], lower[-1], p) <= 0:
+            lower.pop()
+        lower.append(p)
+    upper: list[tuple[float, float]] = []
+    for p in reversed(pts):
+        while len(upper) >= 2 and cross(upper[-2], upper[-1], p) <= 0:
+            upper.pop()
+        upper.append(p)
+    return lower[:-1] + upper[:-1]
+
+
+def _hull_distance(p: tuple[float, float], hull: list[tuple[float, float]]) -> float:
+    """0 inside the polygon, else the distance to its nearest edge."""
+    import math
+
+    edges = list(zip(hull, hull[1:] + hull[:1], strict=True))
+    left = [(b[0] - a[0]) * (p[1] - a[1]) - (b[1] - a[1]) * (p[0] - a[0]) for a, b in edges]
+    inside = len(hull) >= 3 and all(x >= 0 for x in left)
+    if inside:
+        return 0.0
+    best = math.inf
+    for a, b in edges:
+        dx, dy = b[0] - a[0], b[1] - a[1]
+        span = dx * dx + dy * dy
+        t = 0.0 if span == 0 else max(0.0, min(1.0, ((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / span))
+        best = min(best, math.hypot(p[0] - a[0] - t * dx, p[1] - a[1] - t * dy))
+    return best
+
+
+def _pointer_applies(rgb: tuple[float, float, float]) -> bool:
+    """Pointer's 4089 samples cover lightness L* 15-90: outside that band the gamut says nothing."""
+    lab = _lab(rgb)
+    return lab is not None and 15.0 <= lab[0] <= 90.0
+
+
+def _in_pointer_gamut(rgb: tuple[float, float, float]) -> bool | None:
+    """Whether linear Rec.709 ``rgb`` is inside Pointer's gamut (None when colour-science is not installed)."""
+    colour = _colour()
+    if colour is None:
+        return None
+    import numpy as np
+
+    xyz = colour.RGB_to_XYZ(np.asarray(rgb, float), colour.RGB_COLOURSPACES["sRGB"], apply_cctf_decoding=False)
+    return bool(colour.is_within_pointer_gamut(xyz))
+
+
+@dataclass
+class _Out:
+    material: str
+    shader: str
+    found: list[PhysicsFinding] = field(default_factory=list)
+
+    def add(self, rule: str, inp: str, value: Any, message: str) -> None:
+        r = RULES[rule]
+        v = [round(float(x), 4) for x in value] if isinstance(value, tuple | list) else value
+        if isinstance(v, float):
+            v = round(v, 4)
+        found = PhysicsFinding(rule, r.severity, self.material, self.shader, inp, v, r.expected, message, r.source)
+        self.found.append(found)
+
+
+def check_surface(
+    v: SurfaceValues, meters_per_unit: float = 1.0, material: str = "", shader: str = ""
+) -> list[PhysicsFinding]:
+    """The rules of :data:`RULES` applied to one surface's values."""
+    out = _Out(material, shader)
+    skip = v.connected
+    unit = {
+        "base_weight": v.base_weight,
+        "base_metalness": v.base_metalness,
+        "specular_roughness": v.specular_roughness,
+        "transmission_weight": v.transmission_weight,
+        "subsurface_weight": v.subsurface_weight,
+        "coat_weight": v.coat_weight,
+        "geometry_opacity": v.geometry_opacity,
+    }
+    for name, x in unit.items():
+        if name not in skip and not 0.0 <= x <= 1.0:
+            out.add("value-range", name, x, f"{name} = {x:.4g} is outside [0, 1]")
+    for name, c in (("base_color", v.base_color), ("transmission_color", v.transmission_color)):
+        if name not in skip and any(not 0.0 <= x <= 1.0 for x in c):
+            out.add("value-range", name, c, f"{name} {tuple(round(x, 3) for x in c)} has a channel outside [0, 1]")
+    metal = v.base_metalness >= 0.5
+    transmissive = v.transmission_weight >= 0.5 or v.geometry_opacity < 0.5
+    albedo = tuple(v.base_weight * x for x in v.base_color)
+    if "base_color" not in skip:
+        y = _lum(albedo)  # type: ignore[arg-type]
+        if metal and _lum(v.base_color) < 0.30:
+            out.add(
+                "metal-dark-f0",
+                "base_color",
+                v.base_color,
+                f"a metal (base_metalness {v.base_metalness:.2f}) with F0 luminance {_lum(v.base_color):.3f}: it"
+                + " reflects almost nothing; a dark metal look is an oxide, paint or coat (a dark dielectric)",
+            )
+        elif metal:
+            lab = _lab(v.base_color)
+            if lab is not None:
+                d = _hull_distance((lab[1], lab[2]), _metal_hull())
+                if d > 8.0:
+                    out.add(
+                        "metal-f0-colour",
+                        "base_color",
+                        v.base_color,
+                        f"a metal whose F0 (a* {lab[1]:.1f}, b* {lab[2]:.1f}) is {d:.1f} units from every measured"
+                        + " metal and alloy mix",
+                    )
+        if not metal and not transmissive and v.subsurface_weight < 0.5:
+            if not 0.015 <= y <= 0.95:
+                out.add(
+                    "albedo-range",
+                    "base_color",
+                    albedo,
+                    f"an opaque dielectric with albedo luminance {y:.3f}: "
+                    + ("darker than charcoal" if y < 0.015 else "brighter than fresh snow or toothpaste"),
+                )
+            elif _pointer_applies(albedo) and _in_pointer_gamut(albedo) is False:  # type: ignore[arg-type]
+                out.add(
+                    "surface-gamut",
+                    "base_color",
+                    albedo,
+                    "more saturated than any real surface colour of that lightness (a display colour, not an albedo)",
+                )
+    if not metal and "specular_ior" not in skip and not 1.0 <= v.specular_ior <= 3.0:
+        out.add("dielectric-ior", "specular_ior", v.specular_ior, f"specular_ior {v.specular_ior:.3g} for a dielectric")
+    if v.coat_weight > 0.05 and "coat_ior" not in skip and not 1.3 <= v.coat_ior <= 2.0:
+        out.add("coat-ior", "coat_ior", v.coat_ior, f"coat_ior {v.coat_ior:.3g}")
+    if (
+        not metal
+        and not transmissive
+        and v.coat_weight < 0.5
+        and "specular_roughness" not in skip
+        and v.specular_roughness < 0.01
+    ):
+        out.add(
+            "smooth-dielectric",
+            "specular_roughness",
+            v.specular_roughness,
+            f"specular_roughness {v.specular_roughness:.3g}: a perfect mirror finish on an opaque dielectric",
+        )
+    if metal and v.transmission_weight >= 0.5 and "transmission_weight" not in skip:
+        out.add("transmissive-metal", "transmission_weight", v.transmission_weight, "a metal that transmits light")
+    if v.transmission_weight >= 0.5 and "transmission_color" not in skip and _lum(v.transmission_color) < 0.01:
+        out.add(
+            "black-transmission",
+            "transmission_color",
+            v.transmission_color,
+            "transmissive but its transmission colour absorbs everything",
+        )
+    if v.subsurface_weight > 0.05 and "subsurface_radius" not in skip:
+        metres = v.subsurface_radius * meters_per_unit
+        if not 1e-4 <= metres <= 0.1:
+            out.add(
+                "subsurface-radius",
+                "subsurface_radius",
+                v.subsurface_radius,
+                f"subsurface_radius {v.subsurface_radius:.4g} scene units = {metres:.4g} m at metersPerUnit"
+                + f" {meters_per_unit:g}: set it in scene units (skin ~0.001-0.004 m)",
+            )
+    if v.emission_luminance < 0 and "emission_luminance" not in skip:
+        out.add("negative-emission", "emission_luminance", v.emission_luminance, "negative emission")
+    return out.found
+
+
+def surface_values(params: Any) -> SurfaceValues:
+    """The values a look's OpenPBR shader gets from :class:`~usd_text2mat.params.MaterialParams` (as authored by
+    :mod:`usd_text2mat.author`: the transmission colour is the base colour)."""
+    return SurfaceValues(
+        base_color=tuple(float(x) for x in params.base_color),  # type: ignore[arg-type]
+        base_metalness=float(params.base_metalness),
+        specular_roughness=float(params.specular_roughness),
+        specular_ior=float(params.specular_ior),
+        transmission_weight=float(params.transmission_weight),
+        transmission_color=tuple(float(x) for x in params.base_color),  # type: ignore[arg-type]
+        subsurface_weight=float(params.subsurface_weight),
+        coat_weight=float(params.coat_weight),
+    )
+
+
+_OPENPBR = "ND_open_pbr_surface_surfaceshader"
+_PREVIEW = "UsdPreviewSurface"
+#: UsdPreviewSurface input -> OpenPBR field (the documented correspondence, docs/parameters.md)
+_PREVIEW_NAMES = {
+    "diffuseColor": "base_color",
+    "metallic": "base_metalness",
+    "roughness": "specular_roughness",
+    "ior": "specular_ior",
+    "opacity": "geometry_opacity",
+    "clearcoat": "coat_weight",
+}
+_PREVIEW_FALLBACK = {"diffuseColor": (0.18, 0.18, 0.18), "metallic": 0.0, "roughness": 0.5, "ior": 1.5}
+
+
+def _shader_values(shader: Any) -> SurfaceValues | None:
+    """A shader's values (authored constants, else the schema's fallbacks), or None for other shader types."""
+    sid = shader.GetIdAttr().Get() if shader.GetIdAttr() else None
+    if sid not in (_OPENPBR, _PREVIEW):
+        return None
+    values: dict[str, Any] = {}
+    authored, connected = set(), set()
+    if sid == _PREVIEW:
+        values.update({_PREVIEW_NAMES[k]: v for k, v in _PREVIEW_FALLBACK.items()})
+        values["coat_ior"] = 1.5
+    for inp in shader.GetInputs():
+        name = inp.GetBaseName()
+        field_name = _PREVIEW_NAMES.get(name) if sid == _PREVIEW else name
+        if field_name is None or field_name not in SurfaceValues.__dataclass_fields__:
+            continue
+        if inp.HasConnectedSource():
+            connected.add(field_name)
+            continue
+        value = inp.Get()
+        if value is None:
+            continue
+        authored.add(field_name)
+        if field_name in ("base_color", "transmission_color"):
+            values[field_name] = (float(value[0]), float(value[1]), float(value[2]))
+        else:
+            values[field_name] = float(value)
+    return SurfaceValues(**values, authored=frozenset(authored), connected=frozenset(connected))
+
+
+def _surface_shaders(material: Any) -> Iterator[Any]:
+    from pxr import Usd, UsdShade
+
+    for prim in Usd.PrimRange(material.GetPrim()):
+        if prim.IsA(UsdShade.Shader):
+            yield UsdShade.Shader(prim)
+
+
+def check_physics(stage: Any, meters_per_unit: float | None = None) -> list[PhysicsFinding]:
+    """Every finding of :data:`RULES` on every UsdPreviewSurface and OpenPBR shader of ``stage``'s Materials
+    (instance proxies included). ``meters_per_unit`` defaults to the stage's."""
+    from pxr import Usd, UsdGeom, UsdShade
+
+    mpu = meters_per_unit if meters_per_unit is not None else UsdGeom.GetStageMetersPerUnit(stage)
+    found: list[PhysicsFinding] = []
+    seen: set[str] = set()
+    for prim in stage.Traverse(Usd.TraverseInstanceProxies()):
+        if not prim.IsA(UsdShade.Material):
+            continue
+        for shader in _surface_shaders(UsdShade.Material(prim)):
+            path = str(shader.GetPath())
+            if path in seen:
+                continue
+            seen.add(path)
+            values = _shader_values(shader)
+            if values is not None:
+                found += check_surface(values, mpu, str(prim.GetPath()), path)
+    return found
+
+
+def summary(found: list[PhysicsFinding]) -> Mapping[str, int]:
+    """Findings per severity."""
+    out = {"implausible": 0, "check": 0}
+    for f in found:
+        out[f.severity] = out.get(f.severity, 0) + 1
+    return out
