@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from usd_text2mat import dataset, knowledge
 from usd_text2mat.finishes import apply_finishes
+from usd_text2mat.physical import plausible
 
 
 def test_split_is_deterministic_and_three_way_disjoint() -> None:
@@ -40,7 +41,8 @@ def test_composed_targets_follow_the_finish_rules() -> None:
             for w in s.finishes:
                 if split.train_forms[w] not in fins:
                     fins.append(split.train_forms[w])
-            assert s.params == apply_finishes(entries[s.noun].params, fins), s.prompt
+            # the finish rules, then the physical limits (usd_text2mat/physical.py) every predictor applies
+            assert s.params == plausible(apply_finishes(entries[s.noun].params, fins)), s.prompt
 
 
 def test_eval_sets_use_their_part_only() -> None:

@@ -1,5 +1,7 @@
 from __future__ import annotations
 
+import pytest
+
 from usd_text2mat import knowledge
 from usd_text2mat.finishes import FINISHES, apply_finishes, finish_for
 from usd_text2mat.params import MaterialParams
@@ -49,10 +51,46 @@ def test_colors_have_xkcd_css4_nbs_and_are_linear() -> None:
     src = knowledge.color_sources()
     assert len(cols) > 1000
     assert {"XKCD colour survey", "CSS Color Module 4 named colours", "NBS-ISCC colour names"} <= set(src.values())
-    r, g, b = cols["red"]
-    assert (r, g, b) == (1.0, 0.0, 0.0)
-    # sRGB 0.5 grey (#808080) is 0.216 in linear light
-    assert abs(cols["gray"][0] - 0.2159) < 1e-3
+    shown = knowledge.display_colors()
+    # sRGB 0.5 grey (#808080) is 0.216 in linear light (CSS alone names "gray")
+    assert abs(shown["gray"][0] - 0.2159) < 1e-3 and src["gray"] == "CSS Color Module 4 named colours"
+    # a name several lists give is their consensus: "red" is the median of four lists, not CSS's (1, 0, 0)
+    assert src["red"].startswith("consensus of 4 lists") and shown["red"][0] < 1.0
+
+
+def test_colour_names_are_surface_reflectances() -> None:
+    """White is no 1.0 and black no 0.0: every colour name maps into real surfaces' albedo range."""
+    from usd_text2mat.physics import SurfaceValues, check_surface
+
+    cols = knowledge.colors()
+    lum = {n: 0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2] for n, c in cols.items()}
+    assert 0.85 <= lum["white"] <= 0.90 and 0.029 <= lum["black"] <= 0.031
+    assert min(lum.values()) >= 0.029 and max(lum.values()) <= 0.901
+    bad = [n for n, c in cols.items() if check_surface(SurfaceValues(base_color=c, specular_roughness=0.4))]
+    assert not bad, bad[:10]
+
+
+def test_metal_tints_stay_on_measured_metal_colours() -> None:
+    from usd_text2mat.physics import SurfaceValues, check_surface
+
+    tints = knowledge.metal_tints()
+    assert "black" not in tints and "navy" not in tints  # dark colours cannot tint a bare metal
+    assert {"pink", "gold", "white", "ivory"} <= set(tints)
+    bad = [n for n, c in tints.items() if check_surface(SurfaceValues(base_color=c, base_metalness=1.0))]
+    assert not bad, bad[:10]
+
+
+def test_pale_blue_is_the_lists_consensus_not_xkcd_cyan() -> None:
+    colour = pytest.importorskip("colour")
+    import numpy as np
+
+    def hue(rgb: tuple[float, float, float]) -> float:
+        xyz = colour.RGB_to_XYZ(np.asarray(rgb), colour.RGB_COLOURSPACES["sRGB"], apply_cctf_decoding=False)
+        lab = colour.XYZ_to_Lab(xyz)
+        return float(np.degrees(np.arctan2(lab[2], lab[1])) % 360)
+
+    xkcd_cyan = (0.630, 0.991, 0.991)  # #d0fefe, XKCD's "pale blue": hue ~196 in CIELAB
+    assert hue(knowledge.display_colors()["pale blue"]) > hue(xkcd_cyan) + 20
 
 
 def test_ior_table() -> None:

@@ -40,6 +40,8 @@ def test_real_materials_pass(v: SurfaceValues) -> None:
     [
         (SurfaceValues(base_color=(1.0, 1.0, 1.0)), "albedo-range"),  # "white plastic" as a display colour
         (SurfaceValues(base_color=(0.0, 0.0, 0.0)), "albedo-range"),  # "black rubber"
+        (SurfaceValues(base_color=(0.006, 0.006, 0.006)), "albedo-everyday"),  # Musou black: real, but check it
+        (SurfaceValues(base_color=(0.97, 0.97, 0.97)), "albedo-everyday"),
         (SurfaceValues(base_color=(1.0, 0.0, 0.0)), "surface-gamut"),  # "red car paint"
         (SurfaceValues(base_color=(0.0, 0.0, 0.0), base_metalness=1.0), "metal-dark-f0"),  # "black cast iron"
         (SurfaceValues(base_color=(1.0, 0.53, 0.6), base_metalness=1.0), "metal-f0-colour"),  # "pink gold"
@@ -119,7 +121,7 @@ def test_cli_validate_physics(tmp_path: Path, capsys: pytest.CaptureFixture[str]
     assert main(["validate", str(path), "--physics", "--json"]) == 8
     doc = json.loads(capsys.readouterr().out)
     assert doc["ok"] is False and {f["rule"] for f in doc["physics"]} == {"albedo-range"}
-    assert all(f["expected"] == "0.015-0.95" and "charcoal" in f["source"] for f in doc["physics"])
+    assert all(f["expected"] == "0.005-0.99" and "Spectralon" in f["source"] for f in doc["physics"])
     assert main(["validate", str(path), "--physics"]) == 8
     out = capsys.readouterr().out
     assert "physics: 2 implausible value(s), 0 to check" in out and "White/OpenPBR.inputs:base_color" in out

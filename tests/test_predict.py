@@ -55,7 +55,8 @@ def test_aliases_are_names_not_tags() -> None:
 
 def test_colour_word_sets_base_color() -> None:
     red = one("red ceramic")
-    assert red.params.base_color[0] > 0.8 and red.params.base_color[1] < 0.1
+    r, g, b = red.params.base_color
+    assert r > 0.5 and r > 8 * max(g, b) and r < 1.0  # red, as a surface reflects it (no 1.0 channel)
 
 
 def test_adjective_directions_on_one_noun() -> None:

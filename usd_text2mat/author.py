@@ -112,9 +112,16 @@ def _omni_pbr_inputs(p: MaterialParams) -> dict[str, tuple[Any, Any]]:
     return d
 
 
-def _openpbr_inputs(p: MaterialParams) -> dict[str, tuple[Any, Any]]:
+#: Subsurface mean free path authored on every look, in metres (converted to scene units with the stage's
+#: metersPerUnit): the middle of measured skin, marble and milk (1-9 mm; Jensen et al. 2001). OpenPBR's own
+#: default is 1 scene unit - a metre in a metre scene.
+SUBSURFACE_RADIUS_M = 0.003
+
+
+def _openpbr_inputs(p: MaterialParams, meters_per_unit: float = 1.0) -> dict[str, tuple[Any, Any]]:
     col = _color(p.base_color)
     return {
+        "subsurface_radius": (F, SUBSURFACE_RADIUS_M / meters_per_unit),
         "base_color": (C3, col),
         "base_metalness": (F, p.base_metalness),
         "specular_weight": (F, p.specular_weight),
@@ -228,7 +235,7 @@ def define_look(
 
     ox = UsdShade.Shader.Define(stage, mat_path.AppendChild("OpenPBR"))
     ox.CreateIdAttr("ND_open_pbr_surface_surfaceshader")
-    _set_inputs(ox, _openpbr_inputs(p))
+    _set_inputs(ox, _openpbr_inputs(p, UsdGeom.GetStageMetersPerUnit(stage)))
     mat.CreateSurfaceOutput("mtlx").ConnectToSource(ox.ConnectableAPI().CreateOutput("out", Sdf.ValueTypeNames.Token))
 
     mat.GetPrim().SetCustomDataByKey(

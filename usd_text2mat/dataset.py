@@ -24,8 +24,9 @@ from dataclasses import dataclass
 from functools import cache
 
 from . import knowledge
-from .finishes import FINISHES, Finish, apply_finishes
+from .finishes import FINISHES, Finish
 from .params import MaterialParams
+from .physical import compose
 
 __all__ = [
     "SPLITS",
@@ -190,10 +191,7 @@ def noun_forms(entry: knowledge.MaterialEntry, banned: frozenset[str]) -> list[s
 
 
 def _target(entry: knowledge.MaterialEntry, color: str | None, fins: Sequence[Finish]) -> MaterialParams:
-    p = entry.params
-    if color:
-        p = p.with_(base_color=knowledge.colors()[color])
-    return apply_finishes(p, list(fins))
+    return compose(entry.params, color, fins)
 
 
 def _compose(

@@ -31,6 +31,7 @@ from .errors import InputError
 from .finishes import Finish, apply_finishes, finish_for
 from .names import look_name
 from .params import LEARNED_FIELDS, MaterialParams, MaterialPrediction
+from .physical import COATING_ROUGHNESS, colour_of, keep_tint, plausible
 from .predictors import FinishLookup, KnowledgePredictor, PromptParts, check_prompt, parse_prompt
 
 if TYPE_CHECKING:
@@ -327,14 +328,17 @@ class LearnedPredictor(KnowledgePredictor):
         latent = self.model.latent(inputs)
         trans = self.db.query("transparency", z_noun, k=LOOKUP_K)
         iors = self.db.query("ior", z_noun, k=LOOKUP_K)
-        cols = knowledge.colors()
         out = []
         for i, (prompt, pp) in enumerate(zip(clean, parsed, strict=True)):
             noun, fins, color_word = pp.noun, list(pp.finishes), pp.color
             wm, wt, wi = (softmax_weights([h.similarity for h in hits[i]]) for hits in (mats, trans, iors))
+            metal_latent = float(latent[i][LEARNED_FIELDS.index("base_metalness")]) >= 0.5
+            coated = False
             if color_word:
-                color = cols[color_word]
-                color_src: dict[str, Any] = {"color_word": color_word}
+                color, stays_metal = colour_of(color_word, metal_latent)
+                coated = metal_latent and not stays_metal  # a dark colour word on a metal: oxide / paint
+                how = "metal tint" if stays_metal else "reflectance"
+                color_src: dict[str, Any] = {"color_word": color_word, "as": how}
             else:
                 rgb = np.zeros(3)
                 for h, w in zip(mats[i], wm, strict=True):
@@ -349,9 +353,16 @@ class LearnedPredictor(KnowledgePredictor):
             ior = sum(w * float(h.metadata["ior"]) for h, w in zip(iors[i], wi, strict=True))
             values: dict[str, Any] = {f: float(v) for f, v in zip(LEARNED_FIELDS, latent[i], strict=True)}
             values.update(base_color=color, transmission_weight=t, specular_ior=ior)
+            if coated:
+                rough = max(values["specular_roughness"], COATING_ROUGHNESS)
+                values.update(base_metalness=0.0, specular_roughness=rough)
+                color_src["as"] = "coating (a dark colour cannot tint a bare metal)"
             params = MaterialParams.clamped(**values)
             looked_up = _only(fins, {"base_color", "transmission_weight"})
             params = apply_finishes(params, looked_up)
+            if color_word and metal_latent and not coated:
+                params = keep_tint(params, color)
+            params = plausible(params)
             explain: dict[str, Any] = {
                 "model": str(self.model.config.get("name")),
                 "learned": {f: round(float(v), 4) for f, v in zip(LEARNED_FIELDS, latent[i], strict=True)},

@@ -39,9 +39,16 @@ RULES: dict[str, Rule] = {
             "albedo-range",
             "implausible",
             "the luminance of an opaque dielectric's base colour (base_weight x base_color)",
+            "0.005-0.99",
+            "physicallybased.info's extremes: Musou black 0.006 and Spectralon 0.99 (laboratory materials); a"
+            + " display black (0, 0, 0) or white (1, 1, 1) is no surface",
+        ),
+        Rule(
+            "albedo-everyday",
+            "check",
+            "the luminance of an opaque dielectric's base colour, against everyday materials",
             "0.015-0.95",
-            "physicallybased.info: charcoal 0.02 and tyre rubber 0.023 to cream 0.90 and toothpaste 0.94 (lab"
-            + " targets such as Spectralon 0.99 and Musou black 0.006 are outside on purpose)",
+            "physicallybased.info: charcoal 0.02 and tyre rubber 0.023 to cream 0.90 and toothpaste 0.94",
         ),
         Rule(
             "surface-gamut",
@@ -326,9 +333,17 @@ def check_surface(
                         + " metal and alloy mix",
                     )
         if not metal and not transmissive and v.subsurface_weight < 0.5:
-            if not 0.015 <= y <= 0.95:
+            if not 0.005 <= y <= 0.99:
                 out.add(
                     "albedo-range",
+                    "base_color",
+                    albedo,
+                    f"an opaque dielectric with albedo luminance {y:.3f}: "
+                    + ("darker than the blackest measured paint" if y < 0.005 else "brighter than Spectralon"),
+                )
+            elif not 0.015 <= y <= 0.95:
+                out.add(
+                    "albedo-everyday",
                     "base_color",
                     albedo,
                     f"an opaque dielectric with albedo luminance {y:.3f}: "
@@ -382,10 +397,14 @@ def check_surface(
     return out.found
 
 
-def surface_values(params: Any) -> SurfaceValues:
+def surface_values(params: Any, meters_per_unit: float = 1.0) -> SurfaceValues:
     """The values a look's OpenPBR shader gets from :class:`~usd_text2mat.params.MaterialParams` (as authored by
-    :mod:`usd_text2mat.author`: the transmission colour is the base colour)."""
+    :mod:`usd_text2mat.author`: the transmission colour is the base colour, the subsurface radius the authored
+    mean free path in scene units)."""
+    from .author import SUBSURFACE_RADIUS_M
+
     return SurfaceValues(
+        subsurface_radius=SUBSURFACE_RADIUS_M / meters_per_unit,
         base_color=tuple(float(x) for x in params.base_color),  # type: ignore[arg-type]
         base_metalness=float(params.base_metalness),
         specular_roughness=float(params.specular_roughness),

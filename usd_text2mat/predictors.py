@@ -18,9 +18,10 @@ from typing import TYPE_CHECKING, Any, Protocol
 from . import knowledge
 from .encode import TextEncoder, default_encoder
 from .errors import InputError
-from .finishes import Finish, apply_finishes, finish_for
+from .finishes import Finish, finish_for
 from .names import look_name
 from .params import MaterialPrediction
+from .physical import compose
 
 if TYPE_CHECKING:
     from .vectordb import KnowledgeDB
@@ -209,14 +210,10 @@ class RetrievalPredictor(KnowledgePredictor):
             return []
         hits = self.db.query("materials", self.encoder.encode([p.noun for p in parts]), k=3)
         entries = self.entries
-        cols = knowledge.colors()
         out = []
         for prompt, part, h in zip(clean, parts, hits, strict=True):
             entry = entries[int(h[0].metadata["entry"])]
-            params = entry.params
-            if part.color:
-                params = params.with_(base_color=cols[part.color])
-            params = apply_finishes(params, list(part.finishes))
+            params = compose(entry.params, part.color, part.finishes)
             explain: dict[str, Any] = {
                 "noun_query": part.noun,
                 "material": {

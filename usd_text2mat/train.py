@@ -455,7 +455,16 @@ def train(
 
 
 #: The modules whose code decides a training run's data and weights (hashed into config.json as code_hash).
-TRAINING_CODE = ("dataset.py", "train.py", "learned.py", "predictors.py", "render.py", "finishes.py", "params.py")
+TRAINING_CODE = (
+    "dataset.py",
+    "train.py",
+    "learned.py",
+    "predictors.py",
+    "render.py",
+    "finishes.py",
+    "params.py",
+    "physical.py",
+)
 
 
 def code_hash() -> str:

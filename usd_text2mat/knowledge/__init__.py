@@ -86,11 +86,37 @@ def material_nouns() -> frozenset[str]:
 
 @cache
 def colors() -> dict[str, tuple[float, float, float]]:
-    """Colour name (lower case, single-spaced) -> linear Rec.709 RGB."""
-    out: dict[str, tuple[float, float, float]] = {}
+    """Colour name (lower case, single-spaced) -> the linear Rec.709 reflectance of a surface of that colour
+    (albedo within real surfaces' range and Pointer's gamut; ``knowledge/build.py: reflectance``)."""
+    return {name: rgb for name, (rgb, _, _) in _color_table().items()}
+
+
+@cache
+def display_colors() -> dict[str, tuple[float, float, float]]:
+    """Colour name -> the named colour itself as the lists give it (linear Rec.709; a screen colour)."""
+    return {name: shown for name, (_, shown, _) in _color_table().items()}
+
+
+@cache
+def metal_tints() -> dict[str, tuple[float, float, float]]:
+    """Colour name -> the F0 that colour word gives a bare metal (only names light enough to tint one)."""
+    return {name: tint for name, (_, _, tint) in _color_table().items() if tint is not None}
+
+
+Rgb = tuple[float, float, float]
+
+
+@cache
+def _color_table() -> dict[str, tuple[Rgb, Rgb, Rgb | None]]:
+    out: dict[str, tuple[Rgb, Rgb, Rgb | None]] = {}
     with data_path("colors.tsv").open(encoding="utf-8", newline="") as fh:
         for rec in csv.DictReader(fh, delimiter="\t"):
-            out[rec["name"]] = (float(rec["r"]), float(rec["g"]), float(rec["b"]))
+
+            def rgb(prefix: str, rec: dict[str, str] = rec) -> Rgb:
+                return (float(rec[prefix + "r"]), float(rec[prefix + "g"]), float(rec[prefix + "b"]))
+
+            tint = rgb("metal_") if rec["metal_r"] else None
+            out[rec["name"]] = (rgb(""), rgb("display_"), tint)
     return out
 
 

@@ -294,17 +294,147 @@ COLOR_LISTS = [  # (file, source label, licence); earlier lists win on a name cl
 ]
 
 
-def colors(root: Path) -> list[list[str]]:
-    seen: dict[str, list[str]] = {}
+#: Albedo luminance a colour name is mapped into (physicallybased.info: charcoal 0.02 ... toothpaste 0.94;
+#: the linter's range is 0.015-0.95, so mapped colours keep a margin).
+ALBEDO_RANGE = (0.03, 0.90)
+#: F0 lightness (CIELAB L*) of measured metals (physicallybased.info: silicon 67 ... silver 99).
+METAL_L_RANGE = (68.0, 97.0)
+#: A colour word darker than this (L* of its reflectance) cannot tint a bare metal: it is an oxide, a paint or
+#: a coating over it (the look becomes a dark dielectric).
+METAL_TINT_MIN_L = 50.0
+
+
+def _colour_science() -> Any:
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # colour-science's notes about optional packages
+        import colour
+
+    return colour
+
+
+def _to_lab(colour: Any, rgb: Any) -> Any:
+    import numpy as np
+
+    xyz = colour.RGB_to_XYZ(np.asarray(rgb, float), colour.RGB_COLOURSPACES["sRGB"], apply_cctf_decoding=False)
+    return colour.XYZ_to_Lab(xyz, colour.CCS_ILLUMINANTS["CIE 1931 2 Degree Standard Observer"]["D65"])
+
+
+def _to_rgb(colour: Any, lab: Any) -> Any:
+    import numpy as np
+
+    white = colour.CCS_ILLUMINANTS["CIE 1931 2 Degree Standard Observer"]["D65"]
+    xyz = colour.Lab_to_XYZ(np.asarray(lab, float), white)
+    return colour.XYZ_to_RGB(xyz, colour.RGB_COLOURSPACES["sRGB"], apply_cctf_encoding=False)
+
+
+def reflectance(colour: Any, lab: Any) -> Any:
+    """A colour name's display colour (CIELAB) -> a plausible surface reflectance (linear Rec.709).
+
+    Lightness: the display luminance is mapped linearly into :data:`ALBEDO_RANGE` (white paper and snow are
+    ~0.85, charcoal 0.02; a display white of 1.0 is no surface). Chroma: reduced at constant hue and lightness
+    until the colour lies in Pointer's gamut of real surface colours (for L* 15-90, the range Pointer's samples
+    cover; above 90 the limit at 90 is used). Channels are then kept inside [0, 1].
+    """
+    import numpy as np
+
+    lo, hi = ALBEDO_RANGE
+    y = float(colour.Lab_to_XYZ(np.asarray(lab, float))[1])
+    y2 = lo + (hi - lo) * min(max(y, 0.0), 1.0)
+    light = 116.0 * (y2 ** (1.0 / 3.0) if y2 > 216 / 24389 else (24389 / 27 * y2 + 16) / 116) - 16.0
+    a, b = float(lab[1]), float(lab[2])
+
+    def fits(scale: float) -> bool:
+        cand = np.array([light, a * scale, b * scale])
+        rgb = _to_rgb(colour, cand)
+        if (rgb < 0).any() or (rgb > 1).any():
+            return False
+        if light < 15.0:
+            return True
+        probe = cand if light <= 90.0 else np.array([90.0, a * scale, b * scale])
+        return bool(colour.is_within_pointer_gamut(colour.Lab_to_XYZ(probe)))
+
+    lo_s, hi_s = 0.0, 1.0
+    if not fits(1.0):
+        for _ in range(30):
+            mid = (lo_s + hi_s) / 2
+            lo_s, hi_s = (mid, hi_s) if fits(mid) else (lo_s, mid)
+        scale = 0.95 * lo_s  # a margin inside the boundary (the table keeps 5 decimals)
+    else:
+        scale = 1.0
+    rgb = _to_rgb(colour, np.array([light, a * scale, b * scale]))
+    return np.clip(rgb, 0.0, 1.0)
+
+
+def metal_tint(colour: Any, lab: Any, hull: list[tuple[float, float]]) -> Any | None:
+    """The F0 a colour word gives a bare metal: its hue and chroma projected onto the hull of measured metals'
+    a*b* (alloys mix their components' colours), lightness in :data:`METAL_L_RANGE`. None for dark colours."""
+    import numpy as np
+
+    from ..physics import _hull_distance
+
+    if float(lab[0]) < METAL_TINT_MIN_L:
+        return None
+    p = (float(lab[1]), float(lab[2]))
+    if _hull_distance(p, hull) > 0:
+        # the nearest point on the hull's boundary
+        best, best_d = p, float("inf")
+        for (ax, ay), (bx, by) in zip(hull, hull[1:] + hull[:1], strict=True):
+            dx, dy = bx - ax, by - ay
+            span = dx * dx + dy * dy
+            t = 0.0 if span == 0 else max(0.0, min(1.0, ((p[0] - ax) * dx + (p[1] - ay) * dy) / span))
+            q = (ax + t * dx, ay + t * dy)
+            d = (q[0] - p[0]) ** 2 + (q[1] - p[1]) ** 2
+            if d < best_d:
+                best, best_d = q, d
+        p = best
+    light = min(max(float(lab[0]), METAL_L_RANGE[0]), METAL_L_RANGE[1])
+    return np.clip(_to_rgb(colour, np.array([light, p[0], p[1]])), 0.0, 1.0)
+
+
+def _metal_hull_of(colour: Any, mats: list[dict[str, Any]]) -> list[tuple[float, float]]:
+    from ..physics import _convex_hull
+
+    pts = []
+    for m in mats:
+        measured = str(m.get("source", "")).startswith("physicallybased.info") and "anodized" not in m["name"]
+        if measured and float(m["params"]["base_metalness"]) >= 0.9:
+            lab = _to_lab(colour, m["params"]["base_color"])
+            pts.append((float(lab[1]), float(lab[2])))
+    return _convex_hull(pts)
+
+
+def colors(root: Path, mats: list[dict[str, Any]]) -> list[list[str]]:
+    """Every colour name once: the consensus of the lists that name it (the per-channel median in CIELAB, so
+    one list's outlier does not decide; of two lists, their mean: XKCD's cyan "pale blue" #d0fefe and MLMC's
+    #86bee2 meet between), mapped to a plausible surface reflectance and to a metal tint."""
+    import numpy as np
+
+    colour = _colour_science()
+    found: dict[str, list[tuple[str, Any]]] = {}
     for fname, label, _lic in COLOR_LISTS:
         with open(root / "colors" / fname, newline="") as fh:
             for rec in csv.DictReader(fh, delimiter="\t"):
                 name = " ".join(rec["name"].lower().replace("'", "").split())
-                if not name or name in seen:
-                    continue
-                r, g, b = hex_to_linear(rec["hex"])
-                seen[name] = [name, f"{r:.5f}", f"{g:.5f}", f"{b:.5f}", label]
-    return list(seen.values())
+                if name:
+                    found.setdefault(name, []).append((label, _to_lab(colour, hex_to_linear(rec["hex"]))))
+    hull = _metal_hull_of(colour, mats)
+    rows = []
+    for name, votes in found.items():
+        labs = np.stack([lab for _, lab in votes])
+        lab = np.median(labs, axis=0)  # (of two lists: their mean)
+        refl = reflectance(colour, lab)
+        tint = metal_tint(colour, lab, hull)
+        shown = np.clip(_to_rgb(colour, lab), 0.0, 1.0)
+        labels = sorted({label for label, _ in votes}, key=[c[1] for c in COLOR_LISTS].index)
+        source = labels[0] if len(votes) == 1 else f"consensus of {len(votes)} lists: " + ", ".join(labels)
+        rows.append(
+            [name, *(f"{x:.5f}" for x in refl), *(f"{x:.5f}" for x in shown)]
+            + ([f"{x:.5f}" for x in tint] if tint is not None else ["", "", ""])
+            + [source]
+        )
+    return rows
 
 
 #: Concreteness screen for mined prompts (Lancaster norms, 0-5): the noun must be strongly perceptual and the
@@ -367,8 +497,10 @@ def main(argv: list[str]) -> int:
     (OUT / "materials.json").write_text(json.dumps(mats, indent=1, sort_keys=True) + "\n")
     with open(OUT / "colors.tsv", "w", newline="") as fh:
         w = csv.writer(fh, delimiter="\t", lineterminator="\n")
-        w.writerow(["name", "r", "g", "b", "source"])
-        w.writerows(colors(root))
+        # r g b: the surface reflectance; display_*: the named colour itself; metal_*: the F0 it gives a metal
+        head = ["name", "r", "g", "b", "display_r", "display_g", "display_b", "metal_r", "metal_g", "metal_b"]
+        w.writerow([*head, "source"])
+        w.writerows(colors(root, mats))
     shutil.copy(root / "ior/mitsuba3_ior_table.tsv", OUT / "ior.tsv")
     # NLTK tagger (zipped, as nltk.data expects) + sentence splitter, used by the paragraph parser.
     nl = OUT / "nltk_data"

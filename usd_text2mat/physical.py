@@ -1,0 +1,96 @@
+"""Colour words and physical limits applied to every predicted look (retrieval, the learned model, and the
+training targets alike), so what a predictor returns is a material, not a display colour.
+
+* A colour word on a dielectric gives its **reflectance** (``knowledge.colors()``: the colour name mapped into
+  the albedo range of real surfaces and into Pointer's gamut at build time, ``knowledge/build.py``).
+* A colour word on a metal gives a **metal tint** (the colour's hue projected onto the hull of measured metals'
+  F0 colours, at metal lightness: "pink gold" is a rose alloy, not a saturated pink). A dark colour word cannot
+  tint a bare metal - "black cast iron", "dark bronze" - it is an oxide, a paint or a coating: the look becomes a
+  dark dielectric with at least moderate roughness.
+* :func:`plausible` keeps the rest in range: metals transmit nothing and have F0 luminance >= 0.30 (else they are
+  oxides: dielectric), opaque dielectrics keep albedo luminance in 0.03-0.90, a transmissive medium transmits
+  something (luminance >= 0.02). Ranges and sources: :mod:`usd_text2mat.physics`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+from . import knowledge
+from .finishes import Finish, apply_finishes
+from .params import MaterialParams
+
+__all__ = ["ALBEDO", "MIN_METAL_F0", "colour_of", "compose", "keep_tint", "plausible"]
+
+#: Opaque dielectric albedo luminance kept (the build maps colour names into the same range).
+ALBEDO = (0.03, 0.90)
+#: Metal F0 luminance below which a "metal" is an oxide or coating (physicallybased.info: silicon 0.37).
+MIN_METAL_F0 = 0.30
+#: Roughness at least of an oxide / paint / coating that a dark colour word puts on a metal.
+COATING_ROUGHNESS = 0.3
+#: Transmission colour luminance at least (a very dark bottle glass still transmits).
+MIN_TRANSMITTANCE = 0.02
+
+
+def _lum(c: Sequence[float]) -> float:
+    return 0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2]
+
+
+def _scale_to(c: Sequence[float], lum: float) -> tuple[float, float, float]:
+    y = _lum(c)
+    if y <= 0:
+        return (lum, lum, lum)
+    k = min(lum / y, 1.0 / max(c))  # never past 1 in a channel: the chromaticity stays
+    r, g, b = (x * k for x in c)
+    return (r, g, b)
+
+
+def colour_of(word: str, metal: bool) -> tuple[tuple[float, float, float], bool]:
+    """The base colour a colour word gives, and whether the material stays a metal."""
+    if metal:
+        tint = knowledge.metal_tints().get(word)
+        if tint is not None:
+            return tint, True
+    return knowledge.colors()[word], False
+
+
+def compose(base: MaterialParams, color: str | None, finishes: Sequence[Finish]) -> MaterialParams:
+    """A knowledge entry's parameters with a colour word and finish adjectives, physically kept."""
+    p = base
+    if color:
+        metal = apply_finishes(base, list(finishes)).base_metalness >= 0.5  # e.g. "anodized" makes a metal
+        rgb, stays_metal = colour_of(color, metal)
+        p = p.with_(base_color=rgb)
+        if metal and not stays_metal:
+            p = p.with_(base_metalness=0.0, specular_roughness=max(p.specular_roughness, COATING_ROUGHNESS))
+            return plausible(apply_finishes(p, list(finishes)).with_(base_metalness=0.0))
+        if stays_metal:
+            return plausible(keep_tint(apply_finishes(p, list(finishes)), rgb))
+    return plausible(apply_finishes(p, list(finishes)))
+
+
+def keep_tint(p: MaterialParams, tint: Sequence[float]) -> MaterialParams:
+    """Finishes may brighten or darken a metal's F0, not move it off the alloy colours: ``tint``'s chromaticity
+    at ``p``'s luminance (no-op for a dielectric)."""
+    if p.base_metalness < 0.5:
+        return p
+    return p.with_(base_color=_scale_to(tint, _lum(p.base_color)))
+
+
+def plausible(p: MaterialParams) -> MaterialParams:
+    """``p`` with the physical limits of the module doc applied (a no-op for plausible values)."""
+    if p.base_metalness >= 0.5:
+        if _lum(p.base_color) < MIN_METAL_F0:  # a black "metal": an oxide or coating, i.e. a dark dielectric
+            return plausible(
+                p.with_(base_metalness=0.0, specular_roughness=max(p.specular_roughness, COATING_ROUGHNESS))
+            )
+        return p.with_(transmission_weight=0.0) if p.transmission_weight > 0 else p
+    y = _lum(p.base_color)
+    if p.transmission_weight >= 0.5:
+        return p.with_(base_color=_scale_to(p.base_color, MIN_TRANSMITTANCE)) if y < MIN_TRANSMITTANCE else p
+    lo, hi = ALBEDO
+    if y < lo:
+        return p.with_(base_color=_scale_to(p.base_color, lo))
+    if y > hi:
+        return p.with_(base_color=_scale_to(p.base_color, hi))
+    return p
