@@ -137,3 +137,11 @@ def test_third_party_openpbr_materials(shared_assets: Path) -> None:
     found = check_physics(stage)
     assert not [f for f in found if f.severity == "implausible"], found
     assert {f.rule for f in found} <= {"smooth-dielectric"}
+
+
+def test_check_physics_on_named_materials_only() -> None:
+    """What apply uses on its own looks: only the Materials named (no traversal of a large stage)."""
+    stage, _ = _stage_with_shaders()
+    assert check_physics(stage, materials=["/World/Looks/Good"]) == []
+    only_white = check_physics(stage, materials=["/World/Looks/White", "/World/Box", "/World/Missing"])
+    assert {f.material for f in only_white} == {"/World/Looks/White"} and len(only_white) == 2

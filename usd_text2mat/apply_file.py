@@ -244,8 +244,7 @@ def physics_of_looks(stage: Any, materials: Sequence[str]) -> list[dict[str, Any
     """:func:`usd_text2mat.physics.check_physics` findings of the looks this run authored (not the input's)."""
     from .physics import check_physics
 
-    mine = set(materials)
-    return [f.to_json_dict() for f in check_physics(stage) if f.material in mine]
+    return [f.to_json_dict() for f in check_physics(stage, materials=materials)]
 
 
 def _html_report(doc: dict[str, Any], opened: Any, preview_png: Path | None, dry_run: bool) -> str:

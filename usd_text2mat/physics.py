@@ -9,7 +9,7 @@ where that range comes from (:data:`RULES`). Findings are ``implausible`` (no re
 
 from __future__ import annotations
 
-from collections.abc import Iterator, Mapping
+from collections.abc import Iterable, Iterator, Mapping
 from dataclasses import asdict, dataclass, field
 from typing import Any
 
@@ -467,17 +467,22 @@ def _surface_shaders(material: Any) -> Iterator[Any]:
             yield UsdShade.Shader(prim)
 
 
-def check_physics(stage: Any, meters_per_unit: float | None = None) -> list[PhysicsFinding]:
+def check_physics(
+    stage: Any, meters_per_unit: float | None = None, materials: Iterable[str] | None = None
+) -> list[PhysicsFinding]:
     """Every finding of :data:`RULES` on every UsdPreviewSurface and OpenPBR shader of ``stage``'s Materials
-    (instance proxies included). ``meters_per_unit`` defaults to the stage's."""
+    (instance proxies included), or of the Materials at ``materials`` only. ``meters_per_unit`` defaults to the
+    stage's."""
     from pxr import Usd, UsdGeom, UsdShade
 
     mpu = meters_per_unit if meters_per_unit is not None else UsdGeom.GetStageMetersPerUnit(stage)
+    if materials is None:
+        prims = (p for p in stage.Traverse(Usd.TraverseInstanceProxies()) if p.IsA(UsdShade.Material))
+    else:
+        prims = (p for p in (stage.GetPrimAtPath(m) for m in materials) if p and p.IsA(UsdShade.Material))
     found: list[PhysicsFinding] = []
     seen: set[str] = set()
-    for prim in stage.Traverse(Usd.TraverseInstanceProxies()):
-        if not prim.IsA(UsdShade.Material):
-            continue
+    for prim in prims:
         for shader in _surface_shaders(UsdShade.Material(prim)):
             path = str(shader.GetPath())
             if path in seen:
