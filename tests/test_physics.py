@@ -145,3 +145,16 @@ def test_check_physics_on_named_materials_only() -> None:
     assert check_physics(stage, materials=["/World/Looks/Good"]) == []
     only_white = check_physics(stage, materials=["/World/Looks/White", "/World/Box", "/World/Missing"])
     assert {f.material for f in only_white} == {"/World/Looks/White"} and len(only_white) == 2
+
+
+def test_pointer_gamut_volume_agrees_with_colour_science() -> None:
+    """The once-built triangulation answers as colour-science's own (per-call) is_within_pointer_gamut."""
+    colour = pytest.importorskip("colour")
+    import numpy as np
+
+    from usd_text2mat.physics import _in_pointer_gamut
+
+    rng = np.random.default_rng(0)
+    for rgb in rng.random((200, 3)):
+        xyz = colour.RGB_to_XYZ(rgb, colour.RGB_COLOURSPACES["sRGB"], apply_cctf_decoding=False)
+        assert _in_pointer_gamut(tuple(rgb)) == bool(colour.is_within_pointer_gamut(xyz)), rgb

@@ -268,7 +268,22 @@ def _in_pointer_gamut(rgb: tuple[float, float, float]) -> bool | None:
     import numpy as np
 
     xyz = colour.RGB_to_XYZ(np.asarray(rgb, float), colour.RGB_COLOURSPACES["sRGB"], apply_cctf_decoding=False)
-    return bool(colour.is_within_pointer_gamut(xyz))
+    return bool(_pointer_volume(colour).find_simplex(xyz) >= 0)
+
+
+_POINTER: Any = None
+
+
+def _pointer_volume(colour: Any) -> Any:
+    """Pointer's gamut as a triangulated volume, built once (what ``colour.is_within_pointer_gamut`` does per
+    call, ~18 ms each, from the same public data)."""
+    global _POINTER
+    if _POINTER is None:
+        from scipy.spatial import Delaunay
+
+        lab = colour.LCHab_to_Lab(colour.models.DATA_POINTER_GAMUT_VOLUME)
+        _POINTER = Delaunay(colour.Lab_to_XYZ(lab, colour.models.CCS_ILLUMINANT_POINTER_GAMUT))
+    return _POINTER
 
 
 @dataclass
