@@ -128,6 +128,19 @@ def test_looks_layer_is_a_usd_layer_with_every_render_context(client: Client) ->
             assert mat.GetSurfaceOutput(ctx).HasConnectedSource(), (p, ctx)
 
 
+def test_looks_can_carry_materialx_documents(client: Client) -> None:
+    mx = pytest.importorskip("MaterialX")
+    from usd_text2mat.mtlx import validate_document
+
+    res = client.looks(["polished brass", "frosted glass"], mtlx=True)
+    assert sorted(res["mtlx"]) == ["Frosted_Glass", "Polished_Brass"]
+    for text in res["mtlx"].values():
+        doc = mx.createDocument()
+        mx.readFromXmlString(doc, text)
+        assert validate_document(doc) == [] and doc.getMaterialNodes()
+    assert "mtlx" not in client.looks(["polished brass"])
+
+
 def test_apply_returns_the_layer_and_writes_only_the_output(client: Client, root: Path) -> None:
     before = tree_digest(root / "kitchen")
     res = client.apply("kitchen/kitchen.usda", TEXT)

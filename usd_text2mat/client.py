@@ -63,11 +63,14 @@ class Client:
             body["explain"] = True
         return list(self._call("POST", "/v1/predict", body)["predictions"])
 
-    def looks(self, prompts: Sequence[str] | str, mdl: str | None = None) -> dict[str, Any]:
-        """A looks layer: ``{"layer": <.usda text>, "materials": [...]}``."""
+    def looks(self, prompts: Sequence[str] | str, mdl: str | None = None, mtlx: bool = False) -> dict[str, Any]:
+        """A looks layer: ``{"layer": <.usda text>, "materials": [...]}``; ``mtlx``: also ``"mtlx"``, each look
+        as a MaterialX document (XML text)."""
         body: dict[str, Any] = {"prompts": [prompts] if isinstance(prompts, str) else list(prompts)}
         if mdl:
             body["mdl"] = mdl
+        if mtlx:
+            body["mtlx"] = True
         return dict(self._call("POST", "/v1/looks", body))
 
     def apply(

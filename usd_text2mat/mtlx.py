@@ -11,7 +11,7 @@ from typing import Any
 
 from .errors import InputError
 
-__all__ = ["OPENPBR_NODEDEF", "available", "material_document", "validate_document", "write_mtlx"]
+__all__ = ["OPENPBR_NODEDEF", "available", "document_xml", "material_document", "validate_document", "write_mtlx"]
 
 OPENPBR_NODEDEF = "ND_open_pbr_surface_surfaceshader"
 #: Sdf value type -> MaterialX type
@@ -95,6 +95,11 @@ def validate_document(doc: Any) -> list[str]:
             if nd is None or nd.getName() != OPENPBR_NODEDEF:
                 problems.append(f"{node.getName()}: resolves to {nd.getName() if nd else 'no nodedef'}")
     return problems
+
+
+def document_xml(doc: Any) -> str:
+    """A MaterialX document as the XML text of a ``.mtlx`` file."""
+    return str(_mx().writeToXmlString(doc))
 
 
 def write_mtlx(materials: dict[str, Any], folder: Path, overwrite: bool = False) -> list[Path]:

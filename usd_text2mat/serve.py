@@ -4,7 +4,8 @@ Versioned JSON endpoints with the shapes of the CLI's ``--json`` (``docs/serve.m
 
     GET  /v1/health   -> status, version, predictor, model, render contexts, roots
     POST /v1/predict  {"prompts": [...], "predictor"?, "explain"?}            -> {"predictions": [...]}
-    POST /v1/looks    {"prompts": [...], "mdl"?, "predictor"?}                -> {"layer": usda, "materials": [...]}
+    POST /v1/looks    {"prompts": [...], "mdl"?, "predictor"?, "mtlx"?}       -> {"layer": usda, "materials": [...],
+                                                                                  "mtlx"?: {look: MaterialX XML}}
     POST /v1/apply    {"stage", "text", "dry_run"?, "override"?, "variants"?, "output"?, "html"?}
                       -> {"report": {...}, "layer": usda | null, "html": str | null}
 
@@ -243,6 +244,7 @@ class LooksRequest(_Body):
     prompts: list[str] = Field(min_length=1)
     mdl: Literal["OmniSurface", "OmniPBR"] = "OmniSurface"
     predictor: str | None = None
+    mtlx: bool = Field(False, description="also return each look as a MaterialX document (validated)")
 
 class ApplyRequest(_Body):
     stage: str = Field(description="a stage file inside a --root (relative to the first root, or absolute)")
@@ -434,7 +436,10 @@ def create_app(config: ServeConfig) -> Any:
             prov = provenance(name or DEFAULT_PREDICTOR, [p.prompt for p in preds])
             text = layer_text(layer, Path("looks.usda"), prov)
             rows = [dict(p.to_json_dict(), path=str(mats[p.prompt].GetPath())) for p in preds]
-            return {"layer": text, "materials": rows}
+            out: dict[str, Any] = {"layer": text, "materials": rows}
+            if req.mtlx:
+                out["mtlx"] = mtlx_documents(mats)
+            return out
 
         return dict(await work.run(job, cfg.timeout_s))
 
@@ -465,6 +470,21 @@ def create_app(config: ServeConfig) -> Any:
         return dict(await work.run(job, cfg.timeout_s))
 
     return app
+
+
+def mtlx_documents(materials: dict[str, Any]) -> dict[str, str]:
+    """Look name -> its MaterialX document (XML), each validated by MaterialX first."""
+    from .errors import OutputError
+    from .mtlx import document_xml, material_document, validate_document
+
+    out = {}
+    for mat in materials.values():
+        doc = material_document(mat)
+        problems = validate_document(doc)
+        if problems:
+            raise OutputError(f"MaterialX document for {mat.GetPath().name} is invalid: {'; '.join(problems[:3])}")
+        out[mat.GetPath().name] = document_xml(doc)
+    return out
 
 
 def bind(host: str, port: int) -> socket.socket:
