@@ -11,7 +11,14 @@ from typing import Any
 
 from .errors import InputError
 
-__all__ = ["OPENPBR_NODEDEF", "available", "document_xml", "material_document", "validate_document", "write_mtlx"]
+__all__ = [
+    "OPENPBR_NODEDEF",
+    "available",
+    "material_document",
+    "validate_document",
+    "validated_documents",
+    "write_mtlx",
+]
 
 OPENPBR_NODEDEF = "ND_open_pbr_surface_surfaceshader"
 #: Sdf value type -> MaterialX type
@@ -97,28 +104,35 @@ def validate_document(doc: Any) -> list[str]:
     return problems
 
 
-def document_xml(doc: Any) -> str:
-    """A MaterialX document as the XML text of a ``.mtlx`` file."""
-    return str(_mx().writeToXmlString(doc))
-
-
-def write_mtlx(materials: dict[str, Any], folder: Path, overwrite: bool = False) -> list[Path]:
-    """One ``<Look>.mtlx`` per material in ``folder`` (checked for clashes before any is written); each
-    document is validated first and an invalid one is an error, not a file."""
+def validated_documents(materials: dict[str, Any]) -> dict[str, str]:
+    """Look name -> the ``.mtlx`` XML of its OpenPBR shader; every document is validated first and an invalid
+    one is an :class:`~usd_text2mat.errors.OutputError`, not text."""
     from .errors import OutputError
-    from .layers import atomic_write_bytes
 
     mx = _mx()
-    docs = {m.GetPath().name: material_document(m) for m in materials.values()}
-    for name, doc in docs.items():
+    out = {}
+    for mat in materials.values():
+        name = mat.GetPath().name
+        doc = material_document(mat)
         problems = validate_document(doc)
         if problems:
             raise OutputError(f"MaterialX document for {name} is invalid: {'; '.join(problems[:3])}")
+        out[name] = str(mx.writeToXmlString(doc))
+    return out
+
+
+def write_mtlx(materials: dict[str, Any], folder: Path, overwrite: bool = False) -> list[Path]:
+    """One ``<Look>.mtlx`` per material in ``folder`` (:func:`validated_documents`; clashes checked before any
+    file is written)."""
+    from .errors import OutputError
+    from .layers import atomic_write_bytes
+
+    docs = validated_documents(materials)
     paths = {name: folder / f"{name}.mtlx" for name in docs}
     clash = sorted(p.name for p in paths.values() if p.exists())
     if clash and not overwrite:
         raise OutputError(f"--mtlx {str(folder)!r} already holds {', '.join(clash[:3])}; pass --overwrite to replace")
     folder.mkdir(parents=True, exist_ok=True)
-    for name, doc in docs.items():
-        atomic_write_bytes(paths[name], mx.writeToXmlString(doc).encode("utf-8"))
+    for name, text in docs.items():
+        atomic_write_bytes(paths[name], text.encode("utf-8"))
     return list(paths.values())

@@ -13,7 +13,21 @@ from collections.abc import Iterable, Iterator, Mapping
 from dataclasses import asdict, dataclass, field
 from typing import Any
 
-__all__ = ["RULES", "PhysicsFinding", "SurfaceValues", "check_physics", "check_surface", "surface_values"]
+__all__ = [
+    "RULES",
+    "PhysicsFinding",
+    "SurfaceValues",
+    "check_physics",
+    "check_surface",
+    "colour_science",
+    "convex_hull",
+    "from_lab",
+    "metal_hull",
+    "nearest_on_hull",
+    "surface_values",
+    "to_lab",
+    "within_pointer_gamut",
+]
 
 
 @dataclass(frozen=True)
@@ -172,7 +186,8 @@ def _lum(c: tuple[float, float, float]) -> float:
     return 0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2]
 
 
-def _colour() -> Any:
+def colour_science() -> Any:
+    """The colour-science module, or None when it is not installed (the colour rules are then skipped)."""
     try:
         import warnings
 
@@ -184,38 +199,59 @@ def _colour() -> Any:
     return colour
 
 
-def _lab(rgb: tuple[float, float, float]) -> tuple[float, float, float] | None:
-    colour = _colour()
-    if colour is None:
-        return None
+def to_lab(rgb: Any) -> Any:
+    """Linear Rec.709 -> CIELAB (D65), as a NumPy array (needs colour-science)."""
     import numpy as np
 
+    colour = colour_science()
     xyz = colour.RGB_to_XYZ(np.asarray(rgb, float), colour.RGB_COLOURSPACES["sRGB"], apply_cctf_decoding=False)
-    lab = colour.XYZ_to_Lab(xyz, colour.CCS_ILLUMINANTS["CIE 1931 2 Degree Standard Observer"]["D65"])
+    return colour.XYZ_to_Lab(xyz, colour.CCS_ILLUMINANTS["CIE 1931 2 Degree Standard Observer"]["D65"])
+
+
+def from_lab(lab: Any) -> Any:
+    """CIELAB (D65) -> linear Rec.709, unclipped (needs colour-science)."""
+    import numpy as np
+
+    colour = colour_science()
+    white = colour.CCS_ILLUMINANTS["CIE 1931 2 Degree Standard Observer"]["D65"]
+    xyz = colour.Lab_to_XYZ(np.asarray(lab, float), white)
+    return colour.XYZ_to_RGB(xyz, colour.RGB_COLOURSPACES["sRGB"], apply_cctf_encoding=False)
+
+
+def _lab(rgb: tuple[float, float, float]) -> tuple[float, float, float] | None:
+    if colour_science() is None:
+        return None
+    lab = to_lab(rgb)
     return float(lab[0]), float(lab[1]), float(lab[2])
 
 
+def metal_hull(rows: Iterable[tuple[str, str, float, Any]]) -> list[tuple[float, float]]:
+    """Convex hull (counter-clockwise) of the a*b* of the measured metals among ``(name, source, metalness,
+    base_color)`` rows: physicallybased.info rows, anodised ones excluded (their colour is a dyed oxide)."""
+    pts = []
+    for name, source, metalness, rgb in rows:
+        if source.startswith("physicallybased.info") and "anodized" not in name and metalness >= 0.9:
+            lab = to_lab(rgb)
+            pts.append((float(lab[1]), float(lab[2])))
+    return convex_hull(pts)
+
+
 def _metal_hull() -> list[tuple[float, float]]:
-    """Convex hull (counter-clockwise) of the a*b* of the packaged measured metals (physicallybased.info rows)."""
+    """:func:`metal_hull` of the packaged knowledge, built once."""
     global _HULL
     if _HULL is None:
         from . import knowledge
 
-        pts = []
-        for e in knowledge.index_entries():
-            measured = e.source.startswith("physicallybased.info") and "anodized" not in e.name
-            if measured and e.params.base_metalness >= 0.9:
-                lab = _lab(e.params.base_color)
-                if lab is not None:
-                    pts.append((lab[1], lab[2]))
-        _HULL = _convex_hull(pts)
+        entries = knowledge.index_entries()
+        _HULL = metal_hull((e.name, e.source, e.params.base_metalness, e.params.base_color) for e in entries)
     return _HULL
 
 
 _HULL: list[tuple[float, float]] | None = None
 
 
-def _convex_hull(points: list[tuple[float, float]]) -> list[tuple[float, float]]:
+def convex_hull(points: list[tuple[float, float]]) -> list[tuple[float, float]]:
+    """Andrew's monotone chain: the hull's vertices, counter-clockwise."""
     pts = sorted(set(points))
     if len(pts) <= 2:
         return pts
@@ -236,22 +272,30 @@ def _convex_hull(points: list[tuple[float, float]]) -> list[tuple[float, float]]
     return lower[:-1] + upper[:-1]
 
 
-def _hull_distance(p: tuple[float, float], hull: list[tuple[float, float]]) -> float:
-    """0 inside the polygon, else the distance to its nearest edge."""
+def nearest_on_hull(p: tuple[float, float], hull: list[tuple[float, float]]) -> tuple[tuple[float, float], float]:
+    """``p`` itself and 0 when it lies inside the polygon, else the nearest point of its boundary and the
+    distance to it."""
     import math
 
     edges = list(zip(hull, hull[1:] + hull[:1], strict=True))
     left = [(b[0] - a[0]) * (p[1] - a[1]) - (b[1] - a[1]) * (p[0] - a[0]) for a, b in edges]
-    inside = len(hull) >= 3 and all(x >= 0 for x in left)
-    if inside:
-        return 0.0
-    best = math.inf
+    if len(hull) >= 3 and all(x >= 0 for x in left):
+        return p, 0.0
+    best, best_d = p, math.inf
     for a, b in edges:
         dx, dy = b[0] - a[0], b[1] - a[1]
         span = dx * dx + dy * dy
         t = 0.0 if span == 0 else max(0.0, min(1.0, ((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / span))
-        best = min(best, math.hypot(p[0] - a[0] - t * dx, p[1] - a[1] - t * dy))
-    return best
+        q = (a[0] + t * dx, a[1] + t * dy)
+        d = math.hypot(p[0] - q[0], p[1] - q[1])
+        if d < best_d:
+            best, best_d = q, d
+    return best, best_d
+
+
+def _hull_distance(p: tuple[float, float], hull: list[tuple[float, float]]) -> float:
+    """0 inside the polygon, else the distance to its nearest edge."""
+    return nearest_on_hull(p, hull)[1]
 
 
 def _pointer_applies(rgb: tuple[float, float, float]) -> bool:
@@ -262,13 +306,18 @@ def _pointer_applies(rgb: tuple[float, float, float]) -> bool:
 
 def _in_pointer_gamut(rgb: tuple[float, float, float]) -> bool | None:
     """Whether linear Rec.709 ``rgb`` is inside Pointer's gamut (None when colour-science is not installed)."""
-    colour = _colour()
+    colour = colour_science()
     if colour is None:
         return None
     import numpy as np
 
     xyz = colour.RGB_to_XYZ(np.asarray(rgb, float), colour.RGB_COLOURSPACES["sRGB"], apply_cctf_decoding=False)
-    return bool(_pointer_volume(colour).find_simplex(xyz) >= 0)
+    return within_pointer_gamut(xyz)
+
+
+def within_pointer_gamut(xyz: Any) -> bool:
+    """Whether CIE XYZ ``xyz`` is inside Pointer's gamut (needs colour-science)."""
+    return bool(_pointer_volume(colour_science()).find_simplex(xyz) >= 0)
 
 
 _POINTER: Any = None

@@ -180,11 +180,11 @@ class _Batcher:
             answers = {p.prompt: p for p in self._predict(everything, name)} if len(items) > 1 else None
         except Exception:  # noqa: BLE001 - one bad request must not fail the others: answer each alone
             answers = None
+        from .predictors import check_prompt
+
         for prompts, fut in items:
             try:
                 if answers is not None:
-                    from .predictors import check_prompt
-
                     fut.set_result([answers[check_prompt(p)] for p in prompts])
                 else:
                     fut.set_result(self._predict(prompts, name))
@@ -438,7 +438,9 @@ def create_app(config: ServeConfig) -> Any:
             rows = [dict(p.to_json_dict(), path=str(mats[p.prompt].GetPath())) for p in preds]
             out: dict[str, Any] = {"layer": text, "materials": rows}
             if req.mtlx:
-                out["mtlx"] = mtlx_documents(mats)
+                from .mtlx import validated_documents
+
+                out["mtlx"] = validated_documents(mats)
             return out
 
         return dict(await work.run(job, cfg.timeout_s))
@@ -470,21 +472,6 @@ def create_app(config: ServeConfig) -> Any:
         return dict(await work.run(job, cfg.timeout_s))
 
     return app
-
-
-def mtlx_documents(materials: dict[str, Any]) -> dict[str, str]:
-    """Look name -> its MaterialX document (XML), each validated by MaterialX first."""
-    from .errors import OutputError
-    from .mtlx import document_xml, material_document, validate_document
-
-    out = {}
-    for mat in materials.values():
-        doc = material_document(mat)
-        problems = validate_document(doc)
-        if problems:
-            raise OutputError(f"MaterialX document for {mat.GetPath().name} is invalid: {'; '.join(problems[:3])}")
-        out[mat.GetPath().name] = document_xml(doc)
-    return out
 
 
 def bind(host: str, port: int) -> socket.socket:

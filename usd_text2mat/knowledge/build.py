@@ -20,6 +20,8 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from ..physics import colour_science, from_lab, metal_hull, nearest_on_hull, to_lab, within_pointer_gamut
+
 OUT = Path(__file__).resolve().parent / "data"
 CURATED = Path(__file__).resolve().parent / "curated_materials.tsv"
 
@@ -304,31 +306,6 @@ METAL_L_RANGE = (68.0, 97.0)
 METAL_TINT_MIN_L = 50.0
 
 
-def _colour_science() -> Any:
-    import warnings
-
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")  # colour-science's notes about optional packages
-        import colour
-
-    return colour
-
-
-def _to_lab(colour: Any, rgb: Any) -> Any:
-    import numpy as np
-
-    xyz = colour.RGB_to_XYZ(np.asarray(rgb, float), colour.RGB_COLOURSPACES["sRGB"], apply_cctf_decoding=False)
-    return colour.XYZ_to_Lab(xyz, colour.CCS_ILLUMINANTS["CIE 1931 2 Degree Standard Observer"]["D65"])
-
-
-def _to_rgb(colour: Any, lab: Any) -> Any:
-    import numpy as np
-
-    white = colour.CCS_ILLUMINANTS["CIE 1931 2 Degree Standard Observer"]["D65"]
-    xyz = colour.Lab_to_XYZ(np.asarray(lab, float), white)
-    return colour.XYZ_to_RGB(xyz, colour.RGB_COLOURSPACES["sRGB"], apply_cctf_encoding=False)
-
-
 def reflectance(colour: Any, lab: Any) -> Any:
     """A colour name's display colour (CIELAB) -> a plausible surface reflectance (linear Rec.709).
 
@@ -347,13 +324,13 @@ def reflectance(colour: Any, lab: Any) -> Any:
 
     def fits(scale: float) -> bool:
         cand = np.array([light, a * scale, b * scale])
-        rgb = _to_rgb(colour, cand)
+        rgb = from_lab(cand)
         if (rgb < 0).any() or (rgb > 1).any():
             return False
         if light < 15.0:
             return True
         probe = cand if light <= 90.0 else np.array([90.0, a * scale, b * scale])
-        return bool(colour.is_within_pointer_gamut(colour.Lab_to_XYZ(probe)))
+        return within_pointer_gamut(colour.Lab_to_XYZ(probe))
 
     lo_s, hi_s = 0.0, 1.0
     if not fits(1.0):
@@ -363,46 +340,20 @@ def reflectance(colour: Any, lab: Any) -> Any:
         scale = 0.95 * lo_s  # a margin inside the boundary (the table keeps 5 decimals)
     else:
         scale = 1.0
-    rgb = _to_rgb(colour, np.array([light, a * scale, b * scale]))
+    rgb = from_lab(np.array([light, a * scale, b * scale]))
     return np.clip(rgb, 0.0, 1.0)
 
 
-def metal_tint(colour: Any, lab: Any, hull: list[tuple[float, float]]) -> Any | None:
+def metal_tint(lab: Any, hull: list[tuple[float, float]]) -> Any | None:
     """The F0 a colour word gives a bare metal: its hue and chroma projected onto the hull of measured metals'
     a*b* (alloys mix their components' colours), lightness in :data:`METAL_L_RANGE`. None for dark colours."""
     import numpy as np
 
-    from ..physics import _hull_distance
-
     if float(lab[0]) < METAL_TINT_MIN_L:
         return None
-    p = (float(lab[1]), float(lab[2]))
-    if _hull_distance(p, hull) > 0:
-        # the nearest point on the hull's boundary
-        best, best_d = p, float("inf")
-        for (ax, ay), (bx, by) in zip(hull, hull[1:] + hull[:1], strict=True):
-            dx, dy = bx - ax, by - ay
-            span = dx * dx + dy * dy
-            t = 0.0 if span == 0 else max(0.0, min(1.0, ((p[0] - ax) * dx + (p[1] - ay) * dy) / span))
-            q = (ax + t * dx, ay + t * dy)
-            d = (q[0] - p[0]) ** 2 + (q[1] - p[1]) ** 2
-            if d < best_d:
-                best, best_d = q, d
-        p = best
+    p, _ = nearest_on_hull((float(lab[1]), float(lab[2])), hull)
     light = min(max(float(lab[0]), METAL_L_RANGE[0]), METAL_L_RANGE[1])
-    return np.clip(_to_rgb(colour, np.array([light, p[0], p[1]])), 0.0, 1.0)
-
-
-def _metal_hull_of(colour: Any, mats: list[dict[str, Any]]) -> list[tuple[float, float]]:
-    from ..physics import _convex_hull
-
-    pts = []
-    for m in mats:
-        measured = str(m.get("source", "")).startswith("physicallybased.info") and "anodized" not in m["name"]
-        if measured and float(m["params"]["base_metalness"]) >= 0.9:
-            lab = _to_lab(colour, m["params"]["base_color"])
-            pts.append((float(lab[1]), float(lab[2])))
-    return _convex_hull(pts)
+    return np.clip(from_lab(np.array([light, p[0], p[1]])), 0.0, 1.0)
 
 
 def colors(root: Path, mats: list[dict[str, Any]]) -> list[list[str]]:
@@ -411,22 +362,25 @@ def colors(root: Path, mats: list[dict[str, Any]]) -> list[list[str]]:
     #86bee2 meet between), mapped to a plausible surface reflectance and to a metal tint."""
     import numpy as np
 
-    colour = _colour_science()
+    colour = colour_science()
     found: dict[str, list[tuple[str, Any]]] = {}
     for fname, label, _lic in COLOR_LISTS:
         with open(root / "colors" / fname, newline="") as fh:
             for rec in csv.DictReader(fh, delimiter="\t"):
                 name = " ".join(rec["name"].lower().replace("'", "").split())
                 if name:
-                    found.setdefault(name, []).append((label, _to_lab(colour, hex_to_linear(rec["hex"]))))
-    hull = _metal_hull_of(colour, mats)
+                    found.setdefault(name, []).append((label, to_lab(hex_to_linear(rec["hex"]))))
+    hull = metal_hull(
+        (m["name"], str(m.get("source", "")), float(m["params"]["base_metalness"]), m["params"]["base_color"])
+        for m in mats
+    )
     rows = []
     for name, votes in found.items():
         labs = np.stack([lab for _, lab in votes])
         lab = np.median(labs, axis=0)  # (of two lists: their mean)
         refl = reflectance(colour, lab)
-        tint = metal_tint(colour, lab, hull)
-        shown = np.clip(_to_rgb(colour, lab), 0.0, 1.0)
+        tint = metal_tint(lab, hull)
+        shown = np.clip(from_lab(lab), 0.0, 1.0)
         labels = sorted({label for label, _ in votes}, key=[c[1] for c in COLOR_LISTS].index)
         source = labels[0] if len(votes) == 1 else f"consensus of {len(votes)} lists: " + ", ".join(labels)
         rows.append(
