@@ -1,6 +1,6 @@
 """Where a warm new prompt's time goes: cProfile of 100 new realistic prompts through the learned predictor.
 
-    .venv/bin/python bench/profile_prompt.py        # the 20 most expensive calls, cumulative
+.venv/bin/python bench/profile_prompt.py        # the 20 most expensive calls, cumulative
 """
 
 from __future__ import annotations

@@ -378,9 +378,7 @@ def get_encoder(spec: str | None = None) -> TextEncoder:
 
                 _BY_SPEC[spec] = CachedEncoder(ClipEncoder(spec[5:]))
             else:
-                raise EncoderError(
-                    f"text encoder {spec!r}: expected 'minilm' or 'clip:/path/to/clip-folder'"
-                )
+                raise EncoderError(f"text encoder {spec!r}: expected 'minilm' or 'clip:/path/to/clip-folder'")
         return _BY_SPEC[spec]
 
 

@@ -97,7 +97,9 @@ _ASSET = re.compile(r"@([^@]+)@")
 def summarise_composition_errors(errors: Sequence[str]) -> tuple[list[str], list[str]]:
     """(one warning line per cause, every error in full). References to ``.mtlx`` files are one cause:
     usd-core has no MaterialX file-format plug-in, and the looks authored here do not need them."""
-    mtlx = [e for e in errors if any(a.split(":SDF_FORMAT_ARGS")[0].lower().endswith(".mtlx") for a in _ASSET.findall(e))]  # noqa: E501
+    mtlx = [
+        e for e in errors if any(a.split(":SDF_FORMAT_ARGS")[0].lower().endswith(".mtlx") for a in _ASSET.findall(e))
+    ]  # noqa: E501
     lines = [f"composition error: {e}" for e in errors if e not in mtlx]
     if mtlx:
         lines.append(

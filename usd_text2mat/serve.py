@@ -235,16 +235,19 @@ class _Work:
 class _Body(BaseModel):
     model_config = ConfigDict(extra="forbid")
 
+
 class PredictRequest(_Body):
     prompts: list[str] = Field(min_length=1, description="material descriptions, e.g. 'polished brass'")
     predictor: str | None = Field(None, description="learned (default), paper, retrieval or learned:DIR")
     explain: bool = False
+
 
 class LooksRequest(_Body):
     prompts: list[str] = Field(min_length=1)
     mdl: Literal["OmniSurface", "OmniPBR"] = "OmniSurface"
     predictor: str | None = None
     mtlx: bool = Field(False, description="also return each look as a MaterialX document (validated)")
+
 
 class ApplyRequest(_Body):
     stage: str = Field(description="a stage file inside a --root (relative to the first root, or absolute)")
