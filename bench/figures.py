@@ -65,7 +65,11 @@ def swatches(out: Path) -> None:
 
     prompts = ["polished brass", "dull plastic", "frosted glass", "worn oak", "lustrous copper", "red velvet",
                "brushed steel", "glossy white porcelain", "waxy candle", "green lacquered wood", "rusty iron",
-               "sun-bleached driftwood"]  # fmt: skip
+               "sun-bleached driftwood",
+               # the OpenPBR lobes (issue 14): tinted media, scatter, coat, emission, thin film, patina
+               "green bottle glass", "maple syrup", "skin", "red car paint", "neon sign", "glowing embers",
+               "soap bubble", "oil slick", "iridescent plastic", "red anodized aluminum", "verdigris",
+               "red wine"]  # fmt: skip
     render_swatches(predict(prompts), out, cell=192, columns=6, renderer="ball")
 
 

@@ -40,7 +40,8 @@ def test_look_has_three_render_contexts_with_expected_values() -> None:
         assert src.GetPath().name == shader_name, ctx
     p = "/World/Looks/Clear_Glass"
     assert attr(stage, f"{p}/PreviewSurface.info:id") == "UsdPreviewSurface"
-    assert abs(attr(stage, f"{p}/PreviewSurface.inputs:opacity") - 0.05) < 1e-6  # type: ignore[operator]
+    # opacity keeps half of the light the (0.8 grey) tint absorbs: 1 - 0.95 + 0.95 * 0.5 * 0.2
+    assert abs(attr(stage, f"{p}/PreviewSurface.inputs:opacity") - 0.145) < 1e-6  # type: ignore[operator]
     assert attr(stage, f"{p}/OpenPBR.info:id") == "ND_open_pbr_surface_surfaceshader"
     assert abs(attr(stage, f"{p}/OpenPBR.inputs:transmission_weight") - 0.95) < 1e-6  # type: ignore[operator]
     assert abs(attr(stage, f"{p}/OpenPBR.inputs:specular_ior") - 1.52) < 1e-6  # type: ignore[operator]
@@ -117,4 +118,58 @@ def test_geomsubset_bindings_are_respected() -> None:
     assert bound(stage, "/World/Box/Rest") == str(third.GetPath())
     assert bound(stage, "/World/Box/Top") == str(new.GetPath())
     assert rest.GetPrim().IsValid()
+    assert not real_errors(validate_stage(stage))
+
+
+def test_lobes_reach_every_context_in_scene_units() -> None:
+    """A tinted, scattering, coated, glowing, filmed, thin-walled look: each lobe lands on the OpenPBR input of
+    its name, the OmniSurface input it maps to and, where UsdPreviewSurface has one, its approximation; lengths
+    follow metersPerUnit (a centimetre stage)."""
+    stage, _ = new_stage()
+    UsdGeom.SetStageMetersPerUnit(stage, 0.01)
+    params = MaterialParams(
+        base_color=(0.5, 0.4, 0.3),
+        transmission_weight=1.0,
+        transmission_color=(0.8, 0.4, 0.05),
+        transmission_depth=0.01,
+        subsurface_weight=0.5,
+        subsurface_color=(0.7, 0.4, 0.3),
+        subsurface_radius=0.004,
+        coat_weight=1.0,
+        coat_color=(0.9, 0.2, 0.2),
+        coat_ior=1.6,
+        thin_film_weight=1.0,
+        thin_film_thickness=0.4,
+        emission_luminance=250.0,
+        emission_color=(1.0, 0.5, 0.1),
+        geometry_thin_walled=True,
+    )
+    mat = define_look(stage, MaterialPrediction("amber", "Amber", params, "test"))
+    p = str(mat.GetPath())
+
+    def near(name: str, want: object) -> None:
+        got = attr(stage, f"{p}/{name}")
+        if isinstance(want, tuple):
+            assert all(abs(a - b) < 1e-5 for a, b in zip(got, want, strict=True)), (name, got)  # type: ignore[arg-type]
+        else:
+            assert abs(got - want) < 1e-4, (name, got)  # type: ignore[operator]
+
+    near("OpenPBR.inputs:transmission_color", (0.8, 0.4, 0.05))
+    near("OpenPBR.inputs:transmission_depth", 1.0)  # 0.01 m = 1 cm
+    near("OpenPBR.inputs:subsurface_color", (0.7, 0.4, 0.3))
+    near("OpenPBR.inputs:subsurface_radius", 0.4)  # 4 mm in centimetres
+    near("OpenPBR.inputs:coat_color", (0.9, 0.2, 0.2))
+    near("OpenPBR.inputs:coat_ior", 1.6)
+    near("OpenPBR.inputs:thin_film_thickness", 0.4)  # micrometres, as OpenPBR
+    near("OpenPBR.inputs:emission_luminance", 250.0)
+    assert attr(stage, f"{p}/OpenPBR.inputs:geometry_thin_walled") is True
+    near("MDLShader.inputs:specular_transmission_color", (0.8, 0.4, 0.05))
+    near("MDLShader.inputs:subsurface_transmission_color", (0.7, 0.4, 0.3))
+    near("MDLShader.inputs:subsurface_scale", 0.4)
+    near("MDLShader.inputs:thin_film_thickness", 400.0)  # nanometres, as OmniSurface
+    near("MDLShader.inputs:emission_intensity", 250.0 * 3.14159265)  # lux mode: exitance = pi L
+    assert attr(stage, f"{p}/MDLShader.inputs:thin_walled") is True
+    near("PreviewSurface.inputs:diffuseColor", (0.8, 0.4, 0.05))  # a transmissive look shows its tint
+    near("PreviewSurface.inputs:emissiveColor", (2.5, 1.25, 0.25))  # 250 nits / 100-nit SDR white
+    assert material_params(mat) == params  # the lobes survive customData
     assert not real_errors(validate_stage(stage))

@@ -7,6 +7,7 @@ import pytest
 from pxr import Usd, UsdShade
 
 from usd_text2mat.cli import main
+from usd_text2mat.params import LOBE_FIELDS, PARAM_FIELDS
 
 from .conftest import tree_digest
 from .helpers import bound, instanced_stage
@@ -30,7 +31,8 @@ def test_predict_json(capsys: pytest.CaptureFixture[str]) -> None:
     assert code == 0
     data = json.loads(out)
     assert [d["prompt"] for d in data] == ["polished brass", "dull plastic"]
-    assert set(data[0]) == {"prompt", "name", "params", "source"} and len(data[0]["params"]) == 11
+    assert set(data[0]) == {"prompt", "name", "params", "source"}
+    assert set(data[0]["params"]) == set(PARAM_FIELDS) | set(LOBE_FIELDS)  # the paper's 11 and the lobes
 
 
 def test_material_done_when(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:

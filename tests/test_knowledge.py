@@ -139,3 +139,24 @@ def test_finish_directions() -> None:
     assert apply_finishes(base, [finish_for("brushed")]).specular_roughness_anisotropy > 0.7  # type: ignore[list-item]
     assert apply_finishes(base, [finish_for("lacquered")]).coat_weight == 1.0  # type: ignore[list-item]
     assert finish_for("oxidized") is finish_for("oxidised")
+
+
+def test_lobes_from_physicallybased_and_curated_sources() -> None:
+    """physicallybased.info's radii (cm), transmission depths (mm) and film thicknesses (nm) land in metres and
+    micrometres; a dyed anodised metal keeps its measured F0 under a coloured coat; blackbody emission follows
+    Planck's law (the pre-1979 candela: 60 cd/cm^2 at 2042 K)."""
+    from usd_text2mat.knowledge.build import blackbody
+
+    by = {(e.name, e.source): e.params for e in knowledge.material_entries()}
+    skin = by[("skin i", "physicallybased.info: Skin I")]
+    assert abs(skin.subsurface_radius - 0.00482) < 1e-9 and skin.subsurface_radius_scale[0] == 1.0
+    wine = by[("red wine", "physicallybased.info: Wine (Red)")]
+    assert wine.transmission_color == (0.31, 0.081, 0.053) and abs(wine.transmission_depth - 0.001) < 1e-9
+    bubble = by[("soap bubble", "physicallybased.info: Soap Bubble")]
+    assert bubble.thin_film_weight == 1.0 and abs(bubble.thin_film_thickness - 0.5) < 1e-9
+    red = by[("anodized red aluminum", "physicallybased.info: Aluminum (Anodized Red)")]
+    assert red.base_metalness == 1.0 and min(red.base_color) > 0.9 and red.coat_weight == 1.0
+    assert red.coat_color[0] > 10 * red.coat_color[1]
+    assert abs(blackbody(2042.0)["emission_luminance"] - 6.0e5) < 0.02 * 6.0e5
+    lava = {e.name: e.params for e in knowledge.index_entries()}["lava"]
+    assert lava.emission_luminance > 1000 and lava.emission_color[0] == 1.0 > lava.emission_color[1]

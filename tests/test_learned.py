@@ -152,17 +152,7 @@ def test_latent_interpolation_is_smooth(encoder, name: str) -> None:  # type: ig
 
 @pytest.mark.parametrize(
     "name",
-    [
-        pytest.param(
-            "default",
-            marks=pytest.mark.xfail(
-                strict=True,
-                reason="known regression of the issue-14 retrain: subsurface_weight reverses by 0.05 along"
-                + " 'glossy red lacquer' -> 'red velvet' (docs/learned_model.md, Latent smoothness)",
-            ),
-        ),
-        "paper",
-    ],
+    ["default", "paper"],
 )
 def test_latent_interpolation_is_monotonic(encoder, name: str) -> None:  # type: ignore[no-untyped-def]
     """... and one way: a value the two prompts disagree on never reverses by more than 0.02 per step."""

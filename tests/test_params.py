@@ -7,15 +7,51 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from usd_text2mat.errors import InputError, ParameterRangeError
-from usd_text2mat.params import LEARNED_FIELDS, PARAM_FIELDS, MaterialParams, MaterialPrediction
+from usd_text2mat.params import LEARNED_FIELDS, LOBE_FIELDS, PARAM_FIELDS, MaterialParams, MaterialPrediction
 
 unit = st.floats(0.0, 1.0, allow_nan=False)
 
 
-def test_defaults_are_valid_and_have_eleven_fields() -> None:
+def test_defaults_are_valid_and_have_eleven_fields_plus_lobes() -> None:
     p = MaterialParams()
-    assert set(p.to_dict()) == set(PARAM_FIELDS)
+    assert set(p.to_dict()) == set(PARAM_FIELDS) | set(LOBE_FIELDS)
     assert len(PARAM_FIELDS) == 11 and len(LEARNED_FIELDS) == 8
+    assert p.lobes() == {}  # the defaults change nothing: a look without lobes is the paper's look
+
+
+def test_paper_json_without_lobes_still_loads() -> None:
+    d = {k: v for k, v in MaterialParams(base_color=(0.2, 0.4, 0.1)).to_dict().items() if k in PARAM_FIELDS}
+    p = MaterialParams.from_dict(d)
+    assert p.resolved_transmission_color == (0.2, 0.4, 0.1)  # tints follow the base colour unless given
+    assert p.resolved_subsurface_color == p.resolved_fuzz_color == (0.2, 0.4, 0.1)
+
+
+@pytest.mark.parametrize(
+    ("field", "value", "lo", "hi"),
+    [
+        ("coat_ior", 0.9, 1.0, 3.0),
+        ("thin_film_thickness", 7.0, 0.0, 5.0),
+        ("emission_luminance", -1.0, 0.0, 1e9),
+        ("subsurface_radius", 2.0, 0.0, 1.0),
+        ("thin_film_weight", 1.5, 0.0, 1.0),
+    ],
+)
+def test_lobe_ranges(field: str, value: float, lo: float, hi: float) -> None:
+    with pytest.raises(ParameterRangeError) as e:
+        MaterialParams(**{field: value})
+    assert e.value.field == field and f"[{lo}, {hi}]" in str(e.value)
+
+
+def test_lobe_colours_checked_and_round_trip() -> None:
+    with pytest.raises(ParameterRangeError, match=r"transmission_color\[0\]"):
+        MaterialParams(transmission_color=(1.5, 0.2, 0.1))
+    with pytest.raises(InputError, match="geometry_thin_walled"):
+        MaterialParams(geometry_thin_walled=1)  # type: ignore[arg-type]
+    p = MaterialParams(transmission_color=(0.8, 0.5, 0.1), emission_luminance=250.0, geometry_thin_walled=True)
+    assert MaterialParams.from_dict(json.loads(json.dumps(p.to_dict()))) == p
+    assert p.lobes() == {"transmission_color": [0.8, 0.5, 0.1], "emission_luminance": 250.0,
+                         "geometry_thin_walled": True}  # fmt: skip
+    assert p.with_(coat_ior=9.0).coat_ior == 3.0  # computed values clamp to the field's range
 
 
 @pytest.mark.parametrize(

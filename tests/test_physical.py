@@ -76,3 +76,58 @@ def test_grid_sample_has_no_implausible_look(predictor: str) -> None:
     prompts = sorted({f"{rng.choice(adjs)} {rng.choice(cols)} {rng.choice(nouns)}" for _ in range(600)})
     bad = [(p.prompt, implausible(p.params)) for p in predict(prompts, predictor=predictor) if implausible(p.params)]
     assert not bad, bad[:10]
+
+
+@pytest.mark.parametrize("predictor", PREDICTORS)
+def test_lobes_of_everyday_materials(predictor: str) -> None:
+    """Tinted media carry their own tint, skin scatters red furthest, glowing things emit, soap films interfere,
+    patinas are green minerals, an anodised colour tints a coat over the bare metal."""
+    got = {p.prompt: p.params for p in predict(
+        ["maple syrup", "red wine", "skin", "neon sign", "glowing embers", "soap bubble", "oxidized copper roof",
+         "verdigris", "red anodized aluminum"], predictor=predictor)}  # fmt: skip
+    syrup = got["maple syrup"]
+    assert syrup.transmission_weight >= 0.5
+    r, g, b = syrup.resolved_transmission_color
+    assert r > g > b and lum((r, g, b)) > 0.3  # a clear amber liquid, not an opaque near-black
+    wine = got["red wine"].resolved_transmission_color
+    assert wine[0] > 3 * wine[1]
+    skin = got["skin"]
+    assert skin.subsurface_weight >= 0.5 and skin.subsurface_radius_scale[0] == 1.0
+    assert (
+        skin.subsurface_radius_scale[2] < skin.subsurface_radius_scale[1] < 1.0
+        and 1e-3 <= skin.subsurface_radius <= 1e-2
+    )
+    for glowing in ("neon sign", "glowing embers"):
+        e = got[glowing]
+        assert e.emission_luminance > 10 and e.emission_color[0] >= max(e.emission_color[1:]), glowing
+    bubble = got["soap bubble"]
+    assert bubble.thin_film_weight >= 0.5 and 0.1 <= bubble.thin_film_thickness <= 1.0 and bubble.geometry_thin_walled
+    for patina in ("oxidized copper roof", "verdigris"):
+        p = got[patina]
+        assert p.base_metalness < 0.5 and p.base_color[1] > p.base_color[0] and p.specular_roughness >= 0.4, patina
+    anodized = got["red anodized aluminum"]
+    if predictor == "retrieval" or anodized.base_metalness >= 0.5:
+        assert anodized.base_metalness >= 0.5 and lum(anodized.base_color) > 0.5  # bare aluminium under the dye
+        assert anodized.coat_weight >= 0.5 and anodized.coat_color[0] > 4 * anodized.coat_color[1]
+    for prompt, p in got.items():
+        assert implausible(p) == [], (prompt, p)
+
+
+def test_colour_words_give_way_to_material_names_and_finishes() -> None:
+    from usd_text2mat.predictors import parse_prompt
+
+    assert (parse_prompt("olive oil").color, parse_prompt("olive oil").noun) == (None, "olive oil")
+    assert (parse_prompt("red wine").color, parse_prompt("red wine").noun) == (None, "red wine")
+    assert parse_prompt("copper patina").noun == "verdigris" or parse_prompt("copper patina").color is None
+    dark = parse_prompt("dark skin")  # "dark" and "pale" are colour names too, but here they are finishes
+    assert dark.color is None and [f.word for f in dark.finishes] == ["dark"]
+    assert parse_prompt("pale blue ceramic").color == "pale blue"
+    assert parse_prompt("gold paint").color == "gold"
+
+
+def test_a_colour_word_names_the_body_colour_of_a_medium() -> None:
+    glass = MaterialParams(transmission_weight=1.0, base_color=(0.9, 0.9, 0.9), transmission_color=(0.2, 0.5, 0.2))
+    red = compose(glass, "red", [])
+    assert red.transmission_color is None and red.resolved_transmission_color == red.base_color
+    dim = plausible(glass.with_(transmission_color=(0.001, 0.002, 0.001)))
+    assert lum(dim.resolved_transmission_color) >= 0.02  # a medium transmits something

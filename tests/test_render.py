@@ -7,7 +7,7 @@ import pytest
 torch = pytest.importorskip("torch")
 
 from usd_text2mat.params import LEARNED_FIELDS, MaterialParams  # noqa: E402
-from usd_text2mat.render import PARAM_ORDER, params_tensor, render, render_params  # noqa: E402
+from usd_text2mat.render import PARAM_ORDER, lobes_tensor, params_tensor, render, render_params  # noqa: E402
 
 #: For each learned value: a base material in which that value matters (e.g. anisotropy needs a glossy
 #: metal, coat roughness needs a coat), and the two settings compared.
@@ -74,3 +74,46 @@ def test_transmission_shows_the_backdrop_and_metal_differs_from_matte() -> None:
         [MaterialParams(base_metalness=1.0, specular_roughness=0.05), MaterialParams(specular_roughness=0.9)], 64
     )
     assert metal.max() - metal.min() > matte.max() - matte.min()  # a sharp highlight vs a soft shading ramp
+
+
+def test_without_lobes_the_training_render_is_unchanged() -> None:
+    """Training renders (no lobes tensor) and swatches of a look whose lobes are at their defaults and whose
+    tints follow the base colour agree away from the two places the lobe path differs by design (the
+    transmission tint and the sheen colour), so what the model trained on is what swatches show."""
+    p = [MaterialParams(base_color=(0.6, 0.3, 0.2), specular_roughness=0.4, coat_weight=0.5)]
+    a = render(params_tensor(p), 48)
+    b = render(params_tensor(p), 48, lobes_tensor(p))
+    assert torch.allclose(a, b, atol=1e-6)
+
+
+@pytest.mark.parametrize(
+    ("name", "base", "changed"),
+    [
+        ("transmission_color", MaterialParams(transmission_weight=1.0, base_color=(0.9, 0.9, 0.9)),
+         {"transmission_color": (0.9, 0.45, 0.05)}),
+        ("subsurface_color", MaterialParams(subsurface_weight=1.0, base_color=(0.8, 0.8, 0.8)),
+         {"subsurface_color": (0.8, 0.3, 0.2)}),
+        ("coat_color", MaterialParams(coat_weight=1.0, base_metalness=1.0, base_color=(0.9, 0.9, 0.9)),
+         {"coat_color": (0.8, 0.05, 0.05)}),
+        ("fuzz_color", MaterialParams(fuzz_weight=1.0, base_color=(0.3, 0.3, 0.3)), {"fuzz_color": (0.9, 0.2, 0.6)}),
+        ("thin_film", MaterialParams(specular_roughness=0.05, base_color=(0.03, 0.03, 0.03)),
+         {"thin_film_weight": 1.0, "thin_film_thickness": 0.4}),
+        ("emission", MaterialParams(base_color=(0.05, 0.05, 0.05)),
+         {"emission_luminance": 300.0, "emission_color": (1.0, 0.2, 0.02)}),
+    ],
+)  # fmt: skip
+def test_each_lobe_changes_the_swatch(name: str, base: MaterialParams, changed: dict[str, object]) -> None:
+    a, b = render_params([base, base.with_(**changed)], 48).astype(float) / 255.0
+    assert abs(a - b).mean() > VISIBLE, name
+
+
+def test_emission_glows_in_its_colour_and_tint_colours_the_glass() -> None:
+    dark = MaterialParams(base_color=(0.05, 0.05, 0.05), specular_roughness=0.8)
+    ember = dark.with_(emission_luminance=400.0, emission_color=(1.0, 0.1, 0.0))
+    a, b = render_params([dark, ember], 48).astype(float)
+    centre = (slice(20, 28), slice(20, 28))
+    assert b[centre][..., 0].mean() > a[centre][..., 0].mean() + 60  # red rises
+    assert b[centre][..., 0].mean() > b[centre][..., 2].mean() + 60  # in its own colour
+    amber = MaterialParams(transmission_weight=1.0, specular_roughness=0.0, transmission_color=(0.9, 0.5, 0.05))
+    img = render_params([amber], 48)[0].astype(float)
+    assert img[centre][..., 0].mean() > img[centre][..., 2].mean() + 40  # seen through amber, the backdrop is amber

@@ -85,8 +85,13 @@ def raw(url: str, body: bytes, headers: dict[str, str] | None = None) -> tuple[i
 
 
 def flat(params: dict[str, Any]) -> dict[str, float]:
-    out = {k: float(v) for k, v in params.items() if k != "base_color"}
-    out.update({f"base_color{i}": float(c) for i, c in enumerate(params["base_color"])})
+    """Every value as a float (colours per channel; a colour that follows base_color as -1)."""
+    out: dict[str, float] = {}
+    for k, v in params.items():
+        if isinstance(v, list):
+            out.update({f"{k}{i}": float(c) for i, c in enumerate(v)})
+        else:
+            out[k] = -1.0 if v is None else float(v)
     return out
 
 

@@ -12,6 +12,7 @@ The canonical parameters and prompt are kept on the Material as ``customData["us
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 from enum import StrEnum
@@ -21,7 +22,7 @@ from pxr import Gf, Sdf, Usd, UsdGeom, UsdShade
 
 from .errors import AuthoringError, InputError, PrimNotFoundError
 from .names import look_name, unique_name
-from .params import MaterialParams, MaterialPrediction
+from .params import PARAM_FIELDS, MaterialParams, MaterialPrediction
 
 __all__ = [
     "Binding",
@@ -35,6 +36,7 @@ __all__ = [
     "define_look",
     "looks_scope",
     "material_params",
+    "openpbr_values",
 ]
 
 LOOKS = "Looks"
@@ -65,23 +67,46 @@ def _color(c: tuple[float, float, float]) -> Gf.Vec3f:
 F, C3, B = Sdf.ValueTypeNames.Float, Sdf.ValueTypeNames.Color3f, Sdf.ValueTypeNames.Bool
 
 
+#: UsdPreviewSurface's emissiveColor has no unit: emission_luminance / this gives it, so SDR reference white
+#: (100 nits, ITU-R BT.2035) is 1.0.
+PREVIEW_WHITE_NITS = 100.0
+
+
+def _lum(c: tuple[float, float, float]) -> float:
+    return 0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2]
+
+
+def _emitted(p: MaterialParams, per_nit: float) -> Gf.Vec3f:
+    e = p.emission_luminance * per_nit
+    return _color(tuple(c * e for c in p.emission_color))  # type: ignore[arg-type]
+
+
 def _preview_inputs(p: MaterialParams) -> dict[str, tuple[Any, Any]]:
+    """UsdPreviewSurface approximations (docs/parameters.md): a transmissive look shows its tint as diffuseColor
+    and keeps as opacity half of the light its tint absorbs (a rasteriser's stand-in for absorption); emission as
+    emissiveColor in SDR-white units; no subsurface, fuzz, thin film or coat colour."""
+    t = p.transmission_weight
+    tint = p.resolved_transmission_color
+    absorbed = 1.0 - sum(tint) / 3.0
     return {
-        "diffuseColor": (C3, _color(p.base_color)),
+        "diffuseColor": (C3, _color(tint if t >= 0.5 else p.base_color)),
         "metallic": (F, p.base_metalness),
         "roughness": (F, p.specular_roughness),
         "clearcoat": (F, p.coat_weight),
         "clearcoatRoughness": (F, p.coat_roughness),
         "ior": (F, p.specular_ior),
-        "opacity": (F, 1.0 - p.transmission_weight),
+        "opacity": (F, 1.0 - t + t * 0.5 * absorbed),
+        "emissiveColor": (C3, _emitted(p, 1.0 / PREVIEW_WHITE_NITS)),
     }
 
 
-def _omni_surface_inputs(p: MaterialParams) -> dict[str, tuple[Any, Any]]:
-    col = _color(p.base_color)
-    return {
+def _omni_surface_inputs(p: MaterialParams, meters_per_unit: float = 1.0) -> dict[str, tuple[Any, Any]]:
+    """OmniSurface (Autodesk Standard Surface names): subsurface colour as its transmission colour, the radius
+    scale as its scattering colour, the radius as its scale; fuzz as retro-reflection (OmniSurface has no sheen);
+    emission in its default lux mode (a Lambertian emitter of luminance L has exitance pi L)."""
+    d: dict[str, tuple[Any, Any]] = {
         "diffuse_reflection_weight": (F, 1.0),
-        "diffuse_reflection_color": (C3, col),
+        "diffuse_reflection_color": (C3, _color(p.base_color)),
         "metalness": (F, p.base_metalness),
         "specular_reflection_weight": (F, p.specular_weight),
         "specular_reflection_roughness": (F, p.specular_roughness),
@@ -89,17 +114,33 @@ def _omni_surface_inputs(p: MaterialParams) -> dict[str, tuple[Any, Any]]:
         "specular_reflection_anisotropy": (F, p.specular_roughness_anisotropy),
         "coat_weight": (F, p.coat_weight),
         "coat_roughness": (F, p.coat_roughness),
+        "coat_color": (C3, _color(p.coat_color)),
+        "coat_ior": (F, p.coat_ior),
         "specular_retro_reflection_weight": (F, p.fuzz_weight),
+        "specular_retro_reflection_color": (C3, _color(p.resolved_fuzz_color)),
+        "specular_retro_reflection_roughness": (F, p.fuzz_roughness),
         "enable_diffuse_transmission": (B, p.subsurface_weight > 0.0),
         "subsurface_weight": (F, p.subsurface_weight),
-        "subsurface_scattering_color": (C3, col),
+        "subsurface_transmission_color": (C3, _color(p.resolved_subsurface_color)),
+        "subsurface_scattering_color": (C3, _color(p.subsurface_radius_scale)),
+        "subsurface_scale": (F, p.subsurface_radius / meters_per_unit),
         "enable_specular_transmission": (B, p.transmission_weight > 0.0),
         "specular_transmission_weight": (F, p.transmission_weight),
-        "specular_transmission_color": (C3, col),
+        "specular_transmission_color": (C3, _color(p.resolved_transmission_color)),
+        "specular_transmission_scattering_depth": (F, p.transmission_depth / meters_per_unit),
+        "enable_thin_film": (B, p.thin_film_weight > 0.0),
+        "thin_film_thickness": (F, p.thin_film_thickness * 1000.0),  # nanometres
+        "thin_film_ior": (F, p.thin_film_ior),
+        "emission_weight": (F, 1.0 if p.emission_luminance > 0 else 0.0),
+        "emission_color": (C3, _color(p.emission_color)),
+        "emission_intensity": (F, math.pi * p.emission_luminance),
+        "thin_walled": (B, p.geometry_thin_walled),
     }
+    return d
 
 
 def _omni_pbr_inputs(p: MaterialParams) -> dict[str, tuple[Any, Any]]:
+    """OmniPBR has no IOR, coat, transmission, subsurface or thin film: base, roughness, opacity, emission."""
     d: dict[str, tuple[Any, Any]] = {
         "diffuse_color_constant": (C3, _color(p.base_color)),
         "metallic_constant": (F, p.base_metalness),
@@ -109,33 +150,61 @@ def _omni_pbr_inputs(p: MaterialParams) -> dict[str, tuple[Any, Any]]:
     if p.transmission_weight > 0.0:
         d["enable_opacity"] = (B, True)
         d["opacity_constant"] = (F, 1.0 - p.transmission_weight)
+    if p.emission_luminance > 0.0:
+        d["enable_emission"] = (B, True)
+        d["emissive_color"] = (C3, _color(p.emission_color))
+        d["emissive_intensity"] = (F, p.emission_luminance)
     return d
 
 
-#: Subsurface mean free path authored on every look, in metres (converted to scene units with the stage's
-#: metersPerUnit): the middle of measured skin, marble and milk (1-9 mm; Jensen et al. 2001). OpenPBR's own
-#: default is 1 scene unit - a metre in a metre scene.
-SUBSURFACE_RADIUS_M = 0.003
+#: The default subsurface mean free path, in metres (``MaterialParams.subsurface_radius``; authored in scene
+#: units with the stage's metersPerUnit): the middle of measured skin, marble and milk (1-9 mm; Jensen et al.
+#: 2001). OpenPBR's own default is 1 scene unit - a metre in a metre scene.
+SUBSURFACE_RADIUS_M = MaterialParams().subsurface_radius
+
+
+def openpbr_values(p: MaterialParams, meters_per_unit: float = 1.0) -> dict[str, Any]:
+    """The OpenPBR inputs a look gets (input name -> value; lengths in scene units)."""
+    return {
+        "base_color": p.base_color,
+        "base_metalness": p.base_metalness,
+        "specular_weight": p.specular_weight,
+        "specular_roughness": p.specular_roughness,
+        "specular_roughness_anisotropy": p.specular_roughness_anisotropy,
+        "specular_ior": p.specular_ior,
+        "coat_weight": p.coat_weight,
+        "coat_roughness": p.coat_roughness,
+        "coat_color": p.coat_color,
+        "coat_ior": p.coat_ior,
+        "fuzz_weight": p.fuzz_weight,
+        "fuzz_color": p.resolved_fuzz_color,
+        "fuzz_roughness": p.fuzz_roughness,
+        "subsurface_weight": p.subsurface_weight,
+        "subsurface_color": p.resolved_subsurface_color,
+        "subsurface_radius": p.subsurface_radius / meters_per_unit,
+        "subsurface_radius_scale": p.subsurface_radius_scale,
+        "transmission_weight": p.transmission_weight,
+        "transmission_color": p.resolved_transmission_color,
+        "transmission_depth": p.transmission_depth / meters_per_unit,
+        "thin_film_weight": p.thin_film_weight,
+        "thin_film_thickness": p.thin_film_thickness,
+        "thin_film_ior": p.thin_film_ior,
+        "emission_luminance": p.emission_luminance,
+        "emission_color": p.emission_color,
+        "geometry_thin_walled": p.geometry_thin_walled,
+    }
 
 
 def _openpbr_inputs(p: MaterialParams, meters_per_unit: float = 1.0) -> dict[str, tuple[Any, Any]]:
-    col = _color(p.base_color)
-    return {
-        "subsurface_radius": (F, SUBSURFACE_RADIUS_M / meters_per_unit),
-        "base_color": (C3, col),
-        "base_metalness": (F, p.base_metalness),
-        "specular_weight": (F, p.specular_weight),
-        "specular_roughness": (F, p.specular_roughness),
-        "specular_roughness_anisotropy": (F, p.specular_roughness_anisotropy),
-        "specular_ior": (F, p.specular_ior),
-        "coat_weight": (F, p.coat_weight),
-        "coat_roughness": (F, p.coat_roughness),
-        "fuzz_weight": (F, p.fuzz_weight),
-        "subsurface_weight": (F, p.subsurface_weight),
-        "subsurface_color": (C3, col),
-        "transmission_weight": (F, p.transmission_weight),
-        "transmission_color": (C3, col),
-    }
+    out: dict[str, tuple[Any, Any]] = {}
+    for name, v in openpbr_values(p, meters_per_unit).items():
+        if isinstance(v, bool):
+            out[name] = (B, v)
+        elif isinstance(v, tuple):
+            out[name] = (C3, _color(v))
+        else:
+            out[name] = (F, v)
+    return out
 
 
 def _set_inputs(shader: UsdShade.Shader, inputs: dict[str, tuple[Any, Any]]) -> None:
@@ -228,7 +297,8 @@ def define_look(
     else:
         md.SetSourceAsset(Sdf.AssetPath(f"{mdl.value}.mdl"), "mdl")
         md.SetSourceAssetSubIdentifier(mdl.value, "mdl")
-        _set_inputs(md, _omni_surface_inputs(p) if mdl is MdlShader.OMNI_SURFACE else _omni_pbr_inputs(p))
+        mpu = UsdGeom.GetStageMetersPerUnit(stage)
+        _set_inputs(md, _omni_surface_inputs(p, mpu) if mdl is MdlShader.OMNI_SURFACE else _omni_pbr_inputs(p))
     md_out = md.ConnectableAPI().CreateOutput("out", Sdf.ValueTypeNames.Token)
     for out in (mat.CreateSurfaceOutput("mdl"), mat.CreateDisplacementOutput("mdl"), mat.CreateVolumeOutput("mdl")):
         out.ConnectToSource(md_out)
@@ -245,9 +315,10 @@ def define_look(
 
 
 def _vt_params(p: MaterialParams) -> dict[str, Any]:
-    d = p.to_dict()
-    d["base_color"] = Gf.Vec3d(*d["base_color"])
-    return d
+    """customData form: colours as Vec3d, lobes only where they differ from their defaults (None is no VtValue)."""
+    d = {k: v for k, v in p.to_dict().items() if k in PARAM_FIELDS}
+    d.update(p.lobes())
+    return {k: Gf.Vec3d(*v) if isinstance(v, list) else v for k, v in d.items()}
 
 
 def material_params(material: UsdShade.Material) -> MaterialParams | None:
@@ -255,8 +326,7 @@ def material_params(material: UsdShade.Material) -> MaterialParams | None:
     data = material.GetPrim().GetCustomDataByKey(CUSTOM_KEY)
     if not isinstance(data, dict) or "params" not in data:
         return None
-    d = dict(data["params"])
-    d["base_color"] = list(d["base_color"])
+    d = {k: list(v) if isinstance(v, Gf.Vec3d | Gf.Vec3f) else v for k, v in dict(data["params"]).items()}
     try:
         return MaterialParams.from_dict(d)
     except InputError:

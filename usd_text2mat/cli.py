@@ -123,7 +123,18 @@ def _params_table(preds: Sequence[Any]) -> str:
         d = p.params.to_dict()
         rgb = "(" + ", ".join(f"{c:.2f}" for c in d["base_color"]) + ")"
         lines.append(f"{p.prompt:<{w}}  {rgb:<20} " + " ".join(f"{d[k]:5.2f}" for _, k in cols))
+        lobes = p.params.lobes()
+        if lobes:
+            lines.append(f"{'':<{w}}  + " + ", ".join(f"{k} {_short(v)}" for k, v in lobes.items()))
     return "\n".join(lines)
+
+
+def _short(v: Any) -> str:
+    if isinstance(v, list):
+        return "(" + ", ".join(f"{c:.2f}" for c in v) + ")"
+    if isinstance(v, bool):
+        return "on" if v else "off"
+    return f"{v:.4g}"
 
 
 # --------------------------------------------------------------------------------------------- commands
@@ -711,9 +722,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--host", default="127.0.0.1", help="address to listen on (default 127.0.0.1)")
     p.add_argument("--port", type=int, default=8765, help="port (default 8765; 0 picks a free one)")
-    p.add_argument(
-        "--root", action="append", metavar="DIR", help="folder stages and outputs may be in (repeatable)"
-    )
+    p.add_argument("--root", action="append", metavar="DIR", help="folder stages and outputs may be in (repeatable)")
     p.add_argument(
         "--token", help="require 'Authorization: Bearer TOKEN' (env USD_TEXT2MAT_TOKEN); needed off loopback"
     )

@@ -126,8 +126,35 @@ def set_metrics(pred: Sequence[MaterialParams], target: Sequence[MaterialParams]
         linear_to_lab(np.array([p.base_color for p in pred])), linear_to_lab(np.array([t.base_color for t in target]))
     )
     out["color_ciede2000"] = round(float(np.mean(de)), 3)
+    out["color_ciede2000_by_value"] = colour_errors(pred, target)
     err = _render_error(pred, target)
     out["render_l1"] = None if err is None else round(err, 4)
+    return out
+
+
+#: Colour values scored, each on the targets where that colour shows: (value, the lobe weight that must be >= 0.5).
+COLOUR_VALUES: tuple[tuple[str, str | None], ...] = (
+    ("base_color", None),
+    ("transmission_color", "transmission_weight"),
+    ("subsurface_color", "subsurface_weight"),
+    ("coat_color", "coat_weight"),
+    ("fuzz_color", "fuzz_weight"),
+)
+
+
+def colour_errors(pred: Sequence[MaterialParams], target: Sequence[MaterialParams]) -> dict[str, dict[str, Any]]:
+    """Mean CIEDE2000 of each colour value (resolved: a tint that follows base_color is base_color) over the
+    target prompts where that colour shows, with their count (``dE00`` None where no target shows it)."""
+    out: dict[str, dict[str, Any]] = {}
+    for name, weight in COLOUR_VALUES:
+        rows = [(p, t) for p, t in zip(pred, target, strict=True) if weight is None or getattr(t, weight) >= 0.5]
+        if not rows:
+            out[name] = {"n": 0, "dE00": None}
+            continue
+        attr = name if name in ("base_color", "coat_color") else f"resolved_{name}"
+        a = linear_to_lab(np.array([getattr(p, attr) for p, _ in rows]))
+        b = linear_to_lab(np.array([getattr(t, attr) for _, t in rows]))
+        out[name] = {"n": len(rows), "dE00": round(float(np.mean(ciede2000(a, b))), 3)}
     return out
 
 
@@ -257,4 +284,10 @@ def per_value_table(report: dict[str, Any], set_name: str = "all") -> str:
     for f in REPORTED_FIELDS:
         row = [report["predictors"][n][set_name]["mae"][f] for n in names]
         lines.append(f"| {f} | " + " | ".join(f"{v:.3f}" for v in row) + " |")
+    for f, _ in COLOUR_VALUES:
+        cells = []
+        for n in names:
+            c = report["predictors"][n][set_name].get("color_ciede2000_by_value", {}).get(f, {})
+            cells.append("-" if c.get("dE00") is None else f"{c['dE00']:.2f} (n {c['n']})")
+        lines.append(f"| {f} (dE00) | " + " | ".join(cells) + " |")
     return "\n".join(lines)

@@ -1,10 +1,14 @@
 """Finish adjectives: each a documented, physically motivated edit of :class:`MaterialParams`.
 
 An edit is a tuple of operations applied in order. Scalar operations act on one field:
-``("set", v)``, ``("mul", f)``, ``("add", d)`` and ``("toward", target, amount)`` (linear blend
-``x + (target - x) * amount``). Colour operations act on ``base_color``: ``("scale", f)`` multiplies
+``("set", v)``, ``("mul", f)``, ``("add", d)``, ``("at_least", v)`` and ``("toward", target, amount)``
+(linear blend ``x + (target - x) * amount``). Colour operations act on ``base_color``: ``("scale", f)`` multiplies
 linear RGB, ``("toward_rgb", (r, g, b), amount)`` blends toward a colour, ``("desaturate", amount)``
-blends toward the colour's own luminance. Results are clamped to each field's range.
+blends toward the colour's own luminance; a colour edit of ``base_color`` also edits the body colours a look
+gives separately (``transmission_color``, ``subsurface_color``, ``fuzz_color``), and ``("from_base",)`` sets a
+colour field to the base colour at full brightness (a glow of the body's hue). A finish with ``oxide`` turns a
+copper-alloy metal into its patina (verdigris: a rough green dielectric), as weathering and oxidation do.
+Results are clamped to each field's range.
 ``docs/finishes.md`` is generated from :data:`FINISHES` by ``usd-text2mat finishes --markdown``.
 """
 
@@ -13,7 +17,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
-from .params import MaterialParams
+from .params import COLOR_FIELDS, RANGES, MaterialParams
 
 __all__ = ["FINISHES", "Finish", "apply_finishes", "finish_for"]
 
@@ -26,11 +30,14 @@ class Finish:
     edits: dict[str, tuple[Op, ...]]
     why: str
     synonyms: tuple[str, ...] = ()
+    oxide: bool = False  # a copper-alloy metal becomes its patina (see module doc)
 
 
-def _f(word: str, why: str, synonyms: tuple[str, ...] = (), **edits: Op | tuple[Op, ...]) -> Finish:
+def _f(
+    word: str, why: str, synonyms: tuple[str, ...] = (), oxide: bool = False, **edits: Op | tuple[Op, ...]
+) -> Finish:
     norm = {k: (v if isinstance(v[0], tuple) else (v,)) for k, v in edits.items()}
-    return Finish(word, norm, why, synonyms)  # type: ignore[arg-type]
+    return Finish(word, norm, why, synonyms, oxide)  # type: ignore[arg-type]
 
 
 R, M, S, A = "specular_roughness", "base_metalness", "specular_weight", "specular_roughness_anisotropy"
@@ -123,6 +130,7 @@ FINISHES: tuple[Finish, ...] = (
         "weathered",
         "sun and rain bleach, grey and roughen",
         ("aged", "old", "faded"),
+        True,
         specular_roughness=("toward", 1.0, 0.45),
         base_color=(("desaturate", 0.4), ("toward_rgb", (0.35, 0.35, 0.33), 0.25)),
         coat_weight=("mul", 0.2),
@@ -192,8 +200,9 @@ FINISHES: tuple[Finish, ...] = (
     ),
     _f(
         "oxidised",
-        "an oxide layer darkens and dulls metal",
+        "an oxide layer darkens and dulls metal; copper alloys turn to green verdigris",
         ("oxidized", "tarnished", "patinated", "patinaed"),
+        True,
         specular_roughness=("toward", 0.75, 0.5),
         base_color=(("scale", 0.6), ("desaturate", 0.3)),
         base_metalness=("mul", 0.7),
@@ -256,10 +265,14 @@ FINISHES: tuple[Finish, ...] = (
     ),
     _f(
         "anodized",
-        "an oxide layer coloured by dye: metal under a thin clear film",
+        "an oxide layer coloured by dye: metal under a thin transparent film (a colour word tints the film;"
+        + " anodic alumina's IOR ~1.65, Hecht)",
         ("anodised",),
         base_metalness=("toward", 1.0, 0.8),
         specular_roughness=("toward", 0.3, 0.5),
+        coat_weight=("set", 1.0),
+        coat_roughness=("set", 0.05),
+        coat_ior=("set", 1.65),
     ),
     _f(
         "chrome-plated",
@@ -340,12 +353,23 @@ FINISHES: tuple[Finish, ...] = (
     _f("muted", "a greyer body colour", ("dusky", "greyish", "grayish"), base_color=("desaturate", 0.5)),
     _f(
         "pearlescent",
-        "a layered, slightly translucent glossy sheen",
+        "a layered, slightly translucent glossy sheen with interference colours (nacre: physicallybased.info"
+        + " Pearl, a 0.4 um film of IOR 2)",
         ("pearly", "iridescent"),
         coat_weight=("toward", 1.0, 0.7),
         coat_roughness=("set", 0.1),
         subsurface_weight=("toward", 0.4, 0.5),
         fuzz_weight=("toward", 0.2, 0.5),
+        thin_film_weight=("toward", 1.0, 0.8),
+        thin_film_thickness=("set", 0.4),
+        thin_film_ior=("set", 2.0),
+    ),
+    _f(
+        "glowing",
+        "emits light of the body's hue; 100 nits is SDR reference white (ITU-R BT.2035 / BT.709 grading)",
+        ("luminous", "incandescent", "emissive"),
+        emission_luminance=("at_least", 100.0),
+        emission_color=("from_base",),
     ),
     _f(
         "coated",
@@ -386,6 +410,8 @@ def _lum(c: tuple[float, float, float]) -> float:
 
 def _apply_color(c: tuple[float, float, float], op: Op) -> tuple[float, float, float]:
     kind = op[0]
+    if kind == "from_base":
+        raise ValueError("from_base is applied by apply_finishes")
     if kind == "scale":
         return (c[0] * op[1], c[1] * op[1], c[2] * op[1])
     if kind == "toward_rgb":
@@ -407,7 +433,30 @@ def _apply_scalar(x: float, op: Op) -> float:
         return x + op[1]
     if kind == "toward":
         return x + (op[1] - x) * op[2]
-    raise ValueError(f"unknown op {kind!r}; expected set, mul, add or toward")
+    if kind == "at_least":
+        return max(x, float(op[1]))
+    raise ValueError(f"unknown op {kind!r}; expected set, mul, add, toward or at_least")
+
+
+#: Body colours a base-colour edit also changes when a look gives them separately.
+BODY_COLORS = ("transmission_color", "subsurface_color", "fuzz_color")
+#: Verdigris, the patina of copper alloys: Werner's Nomenclature "Verdigris Green" as a reflectance (colors.tsv),
+#: a rough mineral layer (basic copper carbonates and sulfates).
+VERDIGRIS = (0.11196, 0.39649, 0.22738)
+PATINA_ROUGHNESS = 0.7
+
+
+def copper_alloy(values: dict[str, Any]) -> bool:
+    """A bare metal whose F0 is copper-red to bronze (red well above blue, not gold's yellow)."""
+    r, g, b = values["base_color"]
+    return values["base_metalness"] >= 0.5 and r - b >= 0.25 and g - b <= 0.3 and r > g
+
+
+def _clamp_field(name: str, v: Any) -> Any:
+    if name in COLOR_FIELDS:
+        return None if v is None else tuple(min(1.0, max(0.0, x)) for x in v)
+    lo, hi = RANGES.get(name, (0.0, 1.0))
+    return min(hi, max(lo, v))
 
 
 def apply_finishes(params: MaterialParams, finishes: list[Finish]) -> MaterialParams:
@@ -416,14 +465,25 @@ def apply_finishes(params: MaterialParams, finishes: list[Finish]) -> MaterialPa
         return params  # immutable: nothing to copy
     values = params.to_dict()
     for fin in finishes:
+        if fin.oxide and copper_alloy(values):
+            values.update(base_color=VERDIGRIS, base_metalness=0.0, coat_weight=0.0)
+            values["specular_roughness"] = max(values["specular_roughness"], PATINA_ROUGHNESS)
+            continue
         for field_name, ops in fin.edits.items():
             for op in ops:
-                if field_name == "base_color":
+                if op[0] == "from_base":
+                    c = tuple(values["base_color"])
+                    top = max(c) or 1.0
+                    values[field_name] = tuple(x / top for x in c)
+                elif field_name == "base_color":
                     values[field_name] = _apply_color(tuple(values[field_name]), op)  # type: ignore[arg-type]
+                    for body in BODY_COLORS:
+                        if values[body] is not None:
+                            values[body] = _clamp_field(body, _apply_color(tuple(values[body]), op))  # type: ignore[arg-type]
+                elif field_name in COLOR_FIELDS:
+                    cur = values[field_name] if values[field_name] is not None else values["base_color"]
+                    values[field_name] = _apply_color(tuple(cur), op)  # type: ignore[arg-type]
                 else:
                     values[field_name] = _apply_scalar(values[field_name], op)
-            if field_name == "base_color":
-                values[field_name] = tuple(min(1.0, max(0.0, v)) for v in values[field_name])
-            else:
-                values[field_name] = min(1.0 if field_name != "specular_ior" else 3.0, max(0.0, values[field_name]))
+            values[field_name] = _clamp_field(field_name, values[field_name])
     return MaterialParams.clamped(**values)

@@ -7,7 +7,11 @@ in the paper, each a similarity-weighted sum of the ``k`` nearest text -> value 
 * ``base_color``: a colour word in the prompt (exact colour-table match), else the nearest materials'
   colours; colour finishes ("dark", "bleached") then edit it;
 * ``transmission_weight``: the ``transparency`` collection; transmission finishes edit it;
-* ``specular_ior``: the ``ior`` collection.
+* ``specular_ior``: the ``ior`` collection;
+* the OpenPBR lobes beyond those (:data:`~usd_text2mat.params.LOBE_FIELDS`: a medium's tint, scatter colour
+  and radius, coat colour, thin film, emission...): the nearest material's, edited by the finishes. A colour
+  word names the body colour, so the nearest material's own tint, scatter and fuzz colours give way to it; an
+  oxidising finish on a copper alloy gives its verdigris patina.
 
 A model is a folder with ``model.safetensors`` (weights only, never pickle) and ``config.json``
 (architecture, encoder identity, training data hash, versions), validated on load.
@@ -28,10 +32,10 @@ import numpy.typing as npt
 from . import knowledge
 from .encode import TextEncoder, default_encoder
 from .errors import InputError
-from .finishes import Finish, apply_finishes, finish_for
+from .finishes import PATINA_ROUGHNESS, VERDIGRIS, Finish, apply_finishes, copper_alloy, finish_for
 from .names import look_name
-from .params import LEARNED_FIELDS, MaterialParams, MaterialPrediction
-from .physical import COATING_ROUGHNESS, colour_of, keep_tint, plausible
+from .params import LEARNED_FIELDS, LOBE_FIELDS, MaterialParams, MaterialPrediction
+from .physical import ANODIZED_F0, COATED, COATING_ROUGHNESS, colour_of, keep_tint, plausible
 from .predictors import FinishLookup, KnowledgePredictor, PromptParts, check_prompt, parse_prompt
 
 if TYPE_CHECKING:
@@ -260,7 +264,7 @@ def _only(fins: Sequence[Finish], fields: set[str]) -> list[Finish]:
     for f in fins:
         edits = {k: v for k, v in f.edits.items() if k in fields}
         if edits:
-            out.append(Finish(f.word, edits, f.why, f.synonyms))
+            out.append(Finish(f.word, edits, f.why, f.synonyms, f.oxide))
     return out
 
 
@@ -333,7 +337,7 @@ class LearnedPredictor(KnowledgePredictor):
             noun, fins, color_word = pp.noun, list(pp.finishes), pp.color
             wm, wt, wi = (softmax_weights([h.similarity for h in hits[i]]) for hits in (mats, trans, iors))
             metal_latent = float(latent[i][LEARNED_FIELDS.index("base_metalness")]) >= 0.5
-            coated = False
+            coated = coat_tinted = False
             if color_word:
                 color, stays_metal = colour_of(color_word, metal_latent)
                 coated = metal_latent and not stays_metal  # a dark colour word on a metal: oxide / paint
@@ -353,14 +357,35 @@ class LearnedPredictor(KnowledgePredictor):
             ior = sum(w * float(h.metadata["ior"]) for h, w in zip(iors[i], wi, strict=True))
             values: dict[str, Any] = {f: float(v) for f, v in zip(LEARNED_FIELDS, latent[i], strict=True)}
             values.update(base_color=color, transmission_weight=t, specular_ior=ior)
-            if coated:
+            top = self.entries[int(mats[i][0].metadata["entry"])]
+            lobes = top.params.lobes()
+            if color_word:  # the word names the body colour: the material's own tints give way
+                for body in ("transmission_color", "subsurface_color", "fuzz_color"):
+                    lobes.pop(body, None)
+            values.update(lobes)
+            patina = any(f.oxide for f in fins) and copper_alloy(top.params.to_dict()) and not color_word
+            if patina:  # an oxidised copper alloy is its verdigris (finishes.VERDIGRIS)
+                rough = max(values["specular_roughness"], PATINA_ROUGHNESS)
+                values.update(base_color=VERDIGRIS, base_metalness=0.0, specular_roughness=rough, coat_weight=0.0)
+                color_src = {"patina": "verdigris (an oxidising finish on a copper alloy)"}
+            if coated and values["coat_weight"] >= COATED:  # a dyed anodic layer or tinted lacquer
+                top_color = np.zeros(3)
+                for h, w in zip(mats[i], wm, strict=True):
+                    top_color += w * np.asarray(self.entries[int(h.metadata["entry"])].params.base_color)
+                f0 = tuple(float(c) for c in top_color) if top.params.base_metalness >= 0.5 else ANODIZED_F0
+                values.update(coat_color=color, base_color=f0)
+                color_src["as"] = "coat tint (a colour no metal has, over a coated metal)"
+                coated, coat_tinted = False, True
+            elif coated:
                 rough = max(values["specular_roughness"], COATING_ROUGHNESS)
                 values.update(base_metalness=0.0, specular_roughness=rough)
                 color_src["as"] = "coating (a dark colour cannot tint a bare metal)"
             params = MaterialParams.clamped(**values)
-            looked_up = _only(fins, {"base_color", "transmission_weight"})
+            looked_up = _only(
+                [f for f in fins if not (patina and f.oxide)], {"base_color", "transmission_weight", *LOBE_FIELDS}
+            )
             params = apply_finishes(params, looked_up)
-            if color_word and metal_latent and not coated:
+            if color_word and metal_latent and not coated and not coat_tinted:
                 params = keep_tint(params, color)
             params = plausible(params)
             explain: dict[str, Any] = {
@@ -376,9 +401,10 @@ class LearnedPredictor(KnowledgePredictor):
                     {"matched": h.document, "value": h.metadata["ior"], "weight": round(w, 4)}
                     for h, w in zip(iors[i], wi, strict=True)
                 ],
+                "lobes": {"from": mats[i][0].document, "values": params.lobes()},
                 "finish_edits_on_looked_up_values": [f.word for f in looked_up],
             }
-            top = mats[i][0].document
-            src = f"{self.name}: latent from the prompt embedding; colour/transmission/IOR near {top!r}"
+            near = mats[i][0].document
+            src = f"{self.name}: latent from the prompt embedding; colour/transmission/IOR/lobes near {near!r}"
             out.append(MaterialPrediction(prompt, look_name(prompt), params, src, explain))
         return out

@@ -6,10 +6,13 @@ training targets alike), so what a predictor returns is a material, not a displa
 * A colour word on a metal gives a **metal tint** (the colour's hue projected onto the hull of measured metals'
   F0 colours, at metal lightness: "pink gold" is a rose alloy, not a saturated pink). A dark colour word cannot
   tint a bare metal - "black cast iron", "dark bronze" - it is an oxide, a paint or a coating: the look becomes a
-  dark dielectric with at least moderate roughness.
+  dark dielectric with at least moderate roughness - unless the look has a coat (anodising, a tinted lacquer):
+  then the colour tints the coat (``coat_color``) and the metal keeps its F0 ("red anodized aluminium").
+* A colour word names the body's colour: a medium's tint, its scatter and its fuzz follow it (the entry's own
+  ``transmission_color``/``subsurface_color``/``fuzz_color`` give way to the word).
 * :func:`plausible` keeps the rest in range: metals transmit nothing and have F0 luminance >= 0.30 (else they are
   oxides: dielectric), opaque dielectrics keep albedo luminance in 0.03-0.90, a transmissive medium transmits
-  something (luminance >= 0.02). Ranges and sources: :mod:`usd_text2mat.physics`.
+  something (transmission colour luminance >= 0.02). Ranges and sources: :mod:`usd_text2mat.physics`.
 """
 
 from __future__ import annotations
@@ -20,7 +23,7 @@ from . import knowledge
 from .finishes import Finish, apply_finishes
 from .params import MaterialParams
 
-__all__ = ["ALBEDO", "MIN_METAL_F0", "colour_of", "compose", "keep_tint", "plausible"]
+__all__ = ["ALBEDO", "COATED", "MIN_METAL_F0", "colour_of", "compose", "keep_tint", "plausible"]
 
 #: Opaque dielectric albedo luminance kept (the build maps colour names into the same range).
 ALBEDO = (0.03, 0.90)
@@ -28,6 +31,11 @@ ALBEDO = (0.03, 0.90)
 MIN_METAL_F0 = 0.30
 #: Roughness at least of an oxide / paint / coating that a dark colour word puts on a metal.
 COATING_ROUGHNESS = 0.3
+#: F0 of a material that only its finish makes a metal under a coloured coat: physicallybased.info Aluminum
+#: (what anodised parts are made of).
+ANODIZED_F0 = (0.916, 0.923, 0.924)
+#: Coat weight from which a colour no metal has tints the coat over the metal instead of painting it.
+COATED = 0.5
 #: Transmission colour luminance at least (a very dark bottle glass still transmits).
 MIN_TRANSMITTANCE = 0.02
 
@@ -58,9 +66,15 @@ def compose(base: MaterialParams, color: str | None, finishes: Sequence[Finish])
     """A knowledge entry's parameters with a colour word and finish adjectives, physically kept."""
     p = base
     if color:
-        metal = apply_finishes(base, list(finishes)).base_metalness >= 0.5  # e.g. "anodized" makes a metal
+        finished = apply_finishes(base, list(finishes))
+        metal = finished.base_metalness >= 0.5  # e.g. "anodized" makes a metal
         rgb, stays_metal = colour_of(color, metal)
-        p = p.with_(base_color=rgb)
+        if metal and not stays_metal and finished.coat_weight >= COATED:
+            # a dyed anodic layer or tinted lacquer over the metal; a material made a metal by its finish
+            # ("anodized lemon") is anodised aluminium
+            f0 = finished.base_color if base.base_metalness >= 0.5 else ANODIZED_F0
+            return plausible(finished.with_(coat_color=rgb, base_color=f0))
+        p = p.with_(base_color=rgb, transmission_color=None, subsurface_color=None, fuzz_color=None)
         if metal and not stays_metal:
             p = p.with_(base_metalness=0.0, specular_roughness=max(p.specular_roughness, COATING_ROUGHNESS))
             return plausible(apply_finishes(p, list(finishes)).with_(base_metalness=0.0))
@@ -70,11 +84,12 @@ def compose(base: MaterialParams, color: str | None, finishes: Sequence[Finish])
 
 
 def keep_tint(p: MaterialParams, tint: Sequence[float]) -> MaterialParams:
-    """Finishes may brighten or darken a metal's F0, not move it off the alloy colours: ``tint``'s chromaticity
-    at ``p``'s luminance (no-op for a dielectric)."""
+    """Finishes may darken a metal's F0, not move it off the alloy colours nor brighten it past the tint (a
+    brighter F0 of the same chromaticity has more CIELAB chroma than any alloy): ``tint``'s chromaticity at
+    ``p``'s luminance, at most the tint's (no-op for a dielectric)."""
     if p.base_metalness < 0.5:
         return p
-    return p.with_(base_color=_scale_to(tint, _lum(p.base_color)))
+    return p.with_(base_color=_scale_to(tint, min(_lum(p.base_color), _lum(tint))))
 
 
 def plausible(p: MaterialParams) -> MaterialParams:
@@ -87,7 +102,12 @@ def plausible(p: MaterialParams) -> MaterialParams:
         return p.with_(transmission_weight=0.0) if p.transmission_weight > 0 else p
     y = _lum(p.base_color)
     if p.transmission_weight >= 0.5:
-        return p.with_(base_color=_scale_to(p.base_color, MIN_TRANSMITTANCE)) if y < MIN_TRANSMITTANCE else p
+        tint = p.resolved_transmission_color
+        if _lum(tint) >= MIN_TRANSMITTANCE:
+            return p
+        if p.transmission_color is None:
+            return p.with_(base_color=_scale_to(tint, MIN_TRANSMITTANCE))
+        return p.with_(transmission_color=_scale_to(tint, MIN_TRANSMITTANCE))
     lo, hi = ALBEDO
     if y < lo:
         return p.with_(base_color=_scale_to(p.base_color, lo))

@@ -133,9 +133,25 @@ RULES: dict[str, Rule] = {
         Rule(
             "negative-emission",
             "implausible",
-            "negative emission",
+            "negative emission (luminance or a colour channel)",
             ">= 0",
             "radiance is non-negative",
+        ),
+        Rule(
+            "emission-luminance",
+            "check",
+            "the emitted luminance of a surface",
+            "<= 1e5 nits",
+            "OpenPBR examples: LCD 200 nits, light bulb 10,000 nits; a 1400 K blackbody (lava) ~2,400 nits;"
+            + " filaments (~1e7) and the sun (1.6e9) are light sources, not materials",
+        ),
+        Rule(
+            "thin-film-thickness",
+            "check",
+            "the thickness of an interference (thin) film",
+            "0.05-2 um",
+            "physicallybased.info: Soap Bubble 10-1000 nm, Titanium (Anodized) 20-300 nm, Pearl 200-700 nm;"
+            + " OpenPBR 1.1 gives thin_film_thickness in micrometres",
         ),
     )
 }
@@ -156,7 +172,13 @@ class SurfaceValues:
     subsurface_radius: float = 1.0
     coat_weight: float = 0.0
     coat_ior: float = 1.6
+    coat_color: tuple[float, float, float] = (1.0, 1.0, 1.0)
+    subsurface_color: tuple[float, float, float] = (0.8, 0.8, 0.8)
+    fuzz_color: tuple[float, float, float] = (1.0, 1.0, 1.0)
+    thin_film_weight: float = 0.0
+    thin_film_thickness: float = 0.5
     emission_luminance: float = 0.0
+    emission_color: tuple[float, float, float] = (1.0, 1.0, 1.0)
     geometry_opacity: float = 1.0
     #: which inputs the shader authored (others are the schema's fallbacks)
     authored: frozenset[str] = frozenset()
@@ -363,12 +385,19 @@ def check_surface(
         "transmission_weight": v.transmission_weight,
         "subsurface_weight": v.subsurface_weight,
         "coat_weight": v.coat_weight,
+        "thin_film_weight": v.thin_film_weight,
         "geometry_opacity": v.geometry_opacity,
     }
     for name, x in unit.items():
         if name not in skip and not 0.0 <= x <= 1.0:
             out.add("value-range", name, x, f"{name} = {x:.4g} is outside [0, 1]")
-    for name, c in (("base_color", v.base_color), ("transmission_color", v.transmission_color)):
+    for name, c in (
+        ("base_color", v.base_color),
+        ("transmission_color", v.transmission_color),
+        ("subsurface_color", v.subsurface_color),
+        ("coat_color", v.coat_color),
+        ("fuzz_color", v.fuzz_color),
+    ):
         if name not in skip and any(not 0.0 <= x <= 1.0 for x in c):
             out.add("value-range", name, c, f"{name} {tuple(round(x, 3) for x in c)} has a channel outside [0, 1]")
     metal = v.base_metalness >= 0.5
@@ -458,26 +487,34 @@ def check_surface(
             )
     if v.emission_luminance < 0 and "emission_luminance" not in skip:
         out.add("negative-emission", "emission_luminance", v.emission_luminance, "negative emission")
+    if "emission_color" not in skip and any(c < 0 for c in v.emission_color):
+        out.add("negative-emission", "emission_color", v.emission_color, "a negative emission colour channel")
+    if v.emission_luminance > 1e5 and "emission_luminance" not in skip:
+        out.add(
+            "emission-luminance",
+            "emission_luminance",
+            v.emission_luminance,
+            f"emission_luminance {v.emission_luminance:.4g} nits: brighter than a candle flame or a light bulb's"
+            + " glass; a lamp filament or the sun",
+        )
+    if v.thin_film_weight > 0.05 and "thin_film_thickness" not in skip and not 0.05 <= v.thin_film_thickness <= 2.0:
+        out.add(
+            "thin-film-thickness",
+            "thin_film_thickness",
+            v.thin_film_thickness,
+            f"thin_film_thickness {v.thin_film_thickness:.4g} um: interference colours need films of ~0.05-2 um",
+        )
     return out.found
 
 
 def surface_values(params: Any, meters_per_unit: float = 1.0) -> SurfaceValues:
-    """The values a look's OpenPBR shader gets from :class:`~usd_text2mat.params.MaterialParams` (as authored by
-    :mod:`usd_text2mat.author`: the transmission colour is the base colour, the subsurface radius the authored
-    mean free path in scene units)."""
-    from .author import SUBSURFACE_RADIUS_M
+    """The values a look's OpenPBR shader gets from :class:`~usd_text2mat.params.MaterialParams`, exactly as
+    :func:`usd_text2mat.author.openpbr_values` authors them (lengths in scene units)."""
+    from .author import openpbr_values
 
-    return SurfaceValues(
-        subsurface_radius=SUBSURFACE_RADIUS_M / meters_per_unit,
-        base_color=tuple(float(x) for x in params.base_color),  # type: ignore[arg-type]
-        base_metalness=float(params.base_metalness),
-        specular_roughness=float(params.specular_roughness),
-        specular_ior=float(params.specular_ior),
-        transmission_weight=float(params.transmission_weight),
-        transmission_color=tuple(float(x) for x in params.base_color),  # type: ignore[arg-type]
-        subsurface_weight=float(params.subsurface_weight),
-        coat_weight=float(params.coat_weight),
-    )
+    fields = SurfaceValues.__dataclass_fields__
+    values = {k: v for k, v in openpbr_values(params, meters_per_unit).items() if k in fields}
+    return SurfaceValues(**values)
 
 
 _OPENPBR = "ND_open_pbr_surface_surfaceshader"
@@ -490,6 +527,7 @@ _PREVIEW_NAMES = {
     "ior": "specular_ior",
     "opacity": "geometry_opacity",
     "clearcoat": "coat_weight",
+    "emissiveColor": "emission_color",
 }
 _PREVIEW_FALLBACK = {"diffuseColor": (0.18, 0.18, 0.18), "metallic": 0.0, "roughness": 0.5, "ior": 1.5}
 
@@ -516,7 +554,8 @@ def _shader_values(shader: Any) -> SurfaceValues | None:
         if value is None:
             continue
         authored.add(field_name)
-        if field_name in ("base_color", "transmission_color"):
+        if field_name in ("base_color", "transmission_color", "subsurface_color", "coat_color", "fuzz_color",
+                          "emission_color"):  # fmt: skip
             values[field_name] = (float(value[0]), float(value[1]), float(value[2]))
         else:
             values[field_name] = float(value)

@@ -92,9 +92,10 @@ def parse_prompt(
     ``nouns`` is the material-noun vocabulary the caller may use (default: the whole knowledge base's names and
     aliases; evaluation passes the training vocabulary only), ``finish_lookup`` the finish words it may use.
 
-    * colour: the longest colour-table phrase, unless it is a material noun in head position ("lustrous
-      copper", "orange") or before an object word ("copper kettle"); before another material ("gold paint") it
-      names a colour;
+    * colour: the longest colour-table phrase that is not a lone finish word ("dark", "pale"), unless it is a
+      material noun in head position ("lustrous
+      copper", "orange") or before an object word ("copper kettle"), or begins a material name ("olive oil",
+      "copper patina") or is inside one ("red wine"); before another material ("gold paint") it names a colour;
     * noun: the longest known material-noun suffix ("cast iron"), else the rightmost known material noun
       anywhere ("copper kettle", "glass 108"), else the last word with a letter in it; colour- or finish-only
       prompts ("shiny red") describe paint;
@@ -114,6 +115,10 @@ def parse_prompt(
             if phrase in cols and not any(used[i : i + n]):
                 if phrase in vocab and not any(t in vocab for t in toks[i + n :]):
                     continue
+                if n == 1 and finish_lookup(phrase) is not None:
+                    continue  # "dark", "pale", "light": a finish on the material, not the colour of that name
+                if _in_material_name(toks, i, i + n, vocab):
+                    continue  # part of a material name ("olive oil", "copper patina", "red wine"), not a colour
                 color = phrase
                 for j in range(i, i + n):
                     used[j] = True
@@ -141,6 +146,15 @@ def parse_prompt(
         if f is not None and f not in fins:
             fins.append(f)
     return PromptParts(tuple(toks), color, tuple(fins), noun, tuple(mods))
+
+
+def _in_material_name(toks: Sequence[str], start: int, end: int, vocab: frozenset[str]) -> bool:
+    """Whether ``toks[start:end]`` lies inside a longer material name of up to 4 words."""
+    for a in range(max(0, start - 3), start + 1):
+        for b in range(end, min(len(toks), a + 4) + 1):
+            if b - a > end - start and " ".join(toks[a:b]) in vocab:
+                return True
+    return False
 
 
 MEMO_MAX = 100_000
@@ -225,6 +239,7 @@ class RetrievalPredictor(KnowledgePredictor):
                 "alternatives": [{"matched": x.document, "similarity": round(x.similarity, 4)} for x in h[1:]],
                 "color": {"name": part.color, "source": knowledge.color_sources()[part.color]} if part.color else None,
                 "finishes": [f.word for f in part.finishes],
+                "lobes": params.lobes(),
             }
             desc = [f"material {entry.name!r} (sim {h[0].similarity:.2f}, {entry.source})"]
             if part.color:

@@ -45,6 +45,20 @@ class _Look:
     metallic: float
     roughness: float
     alpha: float
+    emissive: tuple[float, float, float] = (0.0, 0.0, 0.0)
+
+
+def _params_look(p: Any) -> _Look:
+    """A look's GL stand-in: a transmissive medium shows its tint; emission in SDR-white units, capped at 1."""
+    glow = min(1.0, p.emission_luminance / 100.0)
+    color = p.resolved_transmission_color if p.transmission_weight >= 0.5 else p.base_color
+    return _Look(
+        color,
+        p.base_metalness,
+        p.specular_roughness,
+        max(0.15, 1.0 - 0.85 * p.transmission_weight),
+        (p.emission_color[0] * glow, p.emission_color[1] * glow, p.emission_color[2] * glow),
+    )
 
 
 def _pyrender() -> Any:
@@ -94,9 +108,7 @@ def _look_from_material(mat: Any) -> _Look | None:
 
     p = material_params(mat)
     if p is not None:
-        return _Look(
-            p.base_color, p.base_metalness, p.specular_roughness, max(0.15, 1.0 - 0.85 * p.transmission_weight)
-        )
+        return _params_look(p)
     src = mat.ComputeSurfaceSource("")[0]
     if not src:
         return None
@@ -108,11 +120,13 @@ def _look_from_material(mat: Any) -> _Look | None:
         return default if v is None else v
 
     c = val("diffuseColor", (0.18, 0.18, 0.18))
+    e = val("emissiveColor", (0.0, 0.0, 0.0))
     return _Look(
         (float(c[0]), float(c[1]), float(c[2])),
         float(val("metallic", 0.0)),
         float(val("roughness", 0.5)),
         float(val("opacity", 1.0)),
+        (min(1.0, float(e[0])), min(1.0, float(e[1])), min(1.0, float(e[2]))),
     )
 
 
@@ -444,6 +458,7 @@ def render_stage(
             metallicFactor=float(b.look.metallic),
             roughnessFactor=_preview_roughness(b.look),
             alphaMode="BLEND" if alpha < 0.999 else "OPAQUE",
+            emissiveFactor=list(b.look.emissive),
             doubleSided=True,
         )
         nrm = _flat_normals(pos) if b.normals is None else (b.normals @ fix.T).astype(np.float32)
@@ -544,13 +559,14 @@ def _gl_tiles(predictions: list[Any], cell: int) -> list[np.ndarray]:
         tiles = []
         try:
             for p in predictions:
-                q = p.params
-                alpha = max(0.15, 1.0 - 0.85 * q.transmission_weight)
+                q = _params_look(p.params)
+                alpha = q.alpha
                 mat = pr.MetallicRoughnessMaterial(
-                    baseColorFactor=[*q.base_color, alpha],
-                    metallicFactor=q.base_metalness,
-                    roughnessFactor=max(0.04, q.specular_roughness),
+                    baseColorFactor=[*q.color, alpha],
+                    metallicFactor=q.metallic,
+                    roughnessFactor=max(0.04, q.roughness),
                     alphaMode="BLEND" if alpha < 0.999 else "OPAQUE",
+                    emissiveFactor=list(q.emissive),
                 )
                 scene = pr.Scene(bg_color=[0.35, 0.35, 0.37, 1.0], ambient_light=[0.2, 0.2, 0.2])
                 scene.add(pr.Mesh([pr.Primitive(positions=pos, normals=nrm, mode=4, material=mat)]))

@@ -19,6 +19,12 @@ approximation chosen so that every one of the 8 learned values changes the pictu
 * transmission: the backdrop seen through the ball, refracted by ``specular_ior``, tinted by
   ``base_color`` and blurred by roughness.
 
+With ``lobes`` (a ``(B, 19)`` tensor in :data:`LOBE_ORDER`, :func:`lobes_tensor`; swatches and previews pass it,
+training does not), the ball also shows the OpenPBR lobes: transmission through ``transmission_color``, scatter
+in ``subsurface_color``, a coat tinted by ``coat_color``, fuzz in ``fuzz_color``, thin-film interference (a
+two-beam approximation: the film's round-trip phase per RGB wavelength 650/550/450 nm), and emission
+(``emission_luminance`` in units of 100-nit SDR white, added before the tone curve).
+
 Input: a ``(B, 11)`` tensor in :data:`PARAM_ORDER` (the 8 learned values, then RGB, transmission, IOR).
 Output: ``(B, 3, H, W)`` display-referred (sRGB-encoded) values in [0, 1].
 """
@@ -35,10 +41,25 @@ import torch
 
 from .params import LEARNED_FIELDS, MaterialParams
 
-__all__ = ["PARAM_ORDER", "params_tensor", "render", "render_params"]
+__all__ = ["LOBE_ORDER", "PARAM_ORDER", "lobes_tensor", "params_tensor", "render", "render_params"]
 
 #: Column order of the renderer's parameter tensor.
 PARAM_ORDER: tuple[str, ...] = LEARNED_FIELDS + ("base_r", "base_g", "base_b", "transmission_weight", "specular_ior")
+
+#: Column order of the optional lobe tensor.
+LOBE_ORDER: tuple[str, ...] = (
+    *(f"transmission_{c}" for c in "rgb"),
+    *(f"subsurface_{c}" for c in "rgb"),
+    *(f"coat_{c}" for c in "rgb"),
+    *(f"fuzz_{c}" for c in "rgb"),
+    *(f"emission_{c}" for c in "rgb"),  # emission_color x emission_luminance / 100 nits
+    "thin_film_weight",
+    "thin_film_thickness",
+    "thin_film_ior",
+    "fuzz_roughness",
+)
+_WHITE_NITS = 100.0
+_WAVELENGTHS_UM = (0.65, 0.55, 0.45)
 
 _KEY = (-0.45, 0.55, 0.70)  # upper left, in front
 _RIM = (0.75, 0.25, -0.60)  # behind right
@@ -53,6 +74,27 @@ def params_tensor(params: Sequence[MaterialParams]) -> torch.Tensor:
         d = p.to_dict()
         rows.append(
             [d[f] for f in LEARNED_FIELDS] + list(d["base_color"]) + [d["transmission_weight"], d["specular_ior"]]
+        )
+    return torch.tensor(rows, dtype=torch.float32)
+
+
+def lobes_tensor(params: Sequence[MaterialParams]) -> torch.Tensor:
+    """The lobes of canonical parameters in :data:`LOBE_ORDER` (colours resolved against ``base_color``)."""
+    rows = []
+    for p in params:
+        glow = p.emission_luminance / _WHITE_NITS
+        rows.append(
+            [
+                *p.resolved_transmission_color,
+                *p.resolved_subsurface_color,
+                *p.coat_color,
+                *p.resolved_fuzz_color,
+                *(c * glow for c in p.emission_color),
+                p.thin_film_weight,
+                p.thin_film_thickness,
+                p.thin_film_ior,
+                p.fuzz_roughness,
+            ]
         )
     return torch.tensor(rows, dtype=torch.float32)
 
@@ -149,12 +191,13 @@ def _sg_reflect(r: torch.Tensor, alpha: torch.Tensor) -> torch.Tensor:
     return _BOX_I * (lam / _BOX_SHARP) * torch.exp(lam * ((r * d).sum(-1) - 1.0))
 
 
-def render(p: torch.Tensor, size: int | tuple[int, int] = 64) -> torch.Tensor:
+def render(p: torch.Tensor, size: int | tuple[int, int] = 64, lobes: torch.Tensor | None = None) -> torch.Tensor:
     """Render a batch of material balls.
 
     Args:
         p: ``(B, 11)`` parameters in :data:`PARAM_ORDER` (learned values in [0, 1], IOR in [1, 3]).
         size: image side, or ``(height, width)``.
+        lobes: optional ``(B, 19)`` lobe values in :data:`LOBE_ORDER` (module doc); None renders as before.
 
     Returns:
         ``(B, 3, H, W)`` sRGB-encoded images in [0, 1], differentiable with respect to ``p``.
@@ -206,7 +249,8 @@ def render(p: torch.Tensor, size: int | tuple[int, int] = 64) -> torch.Tensor:
     # Diffuse: Lambert, with subsurface wrapping light past the terminator and saturating the albedo.
     wrap = 0.6 * sss
     nl_wrap = torch.clamp((nl_key + wrap) / (1 + wrap), min=0.0)
-    albedo = base * (1 - sss[..., None]) + torch.sqrt(base + 1e-6) * base * sss[..., None] * 1.15
+    scatter = base if lobes is None else lobes[:, None, 3:6]
+    albedo = base * (1 - sss[..., None]) + torch.sqrt(scatter + 1e-6) * scatter * sss[..., None] * 1.15
     irr = sky_n * (1 + 0.5 * sss[..., None]) + (_KEY_I * nl_wrap)[..., None]
     diffuse = albedo * irr / math.pi * 1.6 * (1 - metal[..., None]) * (1 - trans[..., None])
 
@@ -216,12 +260,21 @@ def render(p: torch.Tensor, size: int | tuple[int, int] = 64) -> torch.Tensor:
     v = g["y"][None] * (1 - bend) - n[:, 1][None] * bend
     seen = 0.5 + (_checker(u, v) - 0.5) * (1 - rough) ** 2  # (B, P)
     f_nv = f0 + (1 - f0) * (1 - nv[..., None]) ** 5
-    transmitted = seen[..., None] * torch.sqrt(base + 1e-6) * (1 - f_nv) * trans[..., None] * (1 - metal[..., None])
+    tint = torch.sqrt(base + 1e-6) if lobes is None else lobes[:, None, 0:3]
+    transmitted = seen[..., None] * tint * (1 - f_nv) * trans[..., None] * (1 - metal[..., None])
 
     # Fuzz: a sheen at grazing angles over the base.
     grazing = (1 - nv) ** 2.5
     sheen = fuzz * (0.25 + 1.1 * grazing) * (0.6 + 0.4 * torch.clamp(nl_key, min=0.0))  # (B, P)
-    base_rgb = (diffuse + specular + transmitted) * (1 - 0.45 * fuzz[..., None]) + sheen[..., None] * 0.8
+    sheen_rgb = 0.8 if lobes is None else lobes[:, None, 9:12]
+    if lobes is not None:  # thin film: two-beam interference of the film's round trip, per RGB wavelength
+        film_w, film_d, film_n = lobes[:, 15:16], lobes[:, 16:17], lobes[:, 17:18]
+        cos_t = torch.sqrt(torch.clamp(1 - (1 - nv**2) / film_n**2, min=1e-4))  # (B, P)
+        lam = torch.tensor(_WAVELENGTHS_UM)
+        phase = 4 * math.pi * (film_n * film_d * cos_t)[..., None] / lam  # (B, P, 3)
+        fringe = 1.0 + 0.9 * torch.cos(phase + math.pi)  # 0.1 ... 1.9 around the bare reflectance
+        specular = specular * (1 - film_w[..., None] + film_w[..., None] * fringe * 1.6)
+    base_rgb = (diffuse + specular + transmitted) * (1 - 0.45 * fuzz[..., None]) + sheen[..., None] * sheen_rgb
 
     # Coat: clear lacquer; darkens/saturates the base and adds its own highlight.
     coat_alpha = torch.clamp(coat_r * coat_r, min=2e-3)
@@ -231,7 +284,11 @@ def render(p: torch.Tensor, size: int | tuple[int, int] = 64) -> torch.Tensor:
     )
     coat_spec = coat_env + (punctual(_KEY, _KEY_I, coat_alpha, coat_alpha) * 0.05)[..., None]
     under = base_rgb * (1 - 0.04 - 0.3 * (1 - nv[..., None]) ** 3) * (base_rgb / (base_rgb + 0.35) + 0.45)
+    if lobes is not None:
+        under = under * lobes[:, None, 6:9]  # the coat tints what lies below it
     hdr = base_rgb * (1 - coat[..., None]) + (under + coat_spec) * coat[..., None]
+    if lobes is not None:
+        hdr = hdr + lobes[:, None, 12:15]  # emission, in SDR-white units
 
     ldr = 1.0 - torch.exp(-1.1 * torch.clamp(hdr, min=0.0))  # soft tone curve
     srgb = torch.clamp(ldr, 1e-6, 1.0) ** (1 / 2.2)
@@ -245,5 +302,5 @@ def render(p: torch.Tensor, size: int | tuple[int, int] = 64) -> torch.Tensor:
 def render_params(params: Sequence[MaterialParams], size: int = 128) -> np.ndarray:
     """Render canonical parameters to ``(B, H, W, 3)`` uint8 images (no gradients)."""
     with torch.no_grad():
-        img = render(params_tensor(params), size)
+        img = render(params_tensor(params), size, lobes_tensor(params))
     return (img.permute(0, 2, 3, 1).numpy() * 255.0 + 0.5).astype(np.uint8)

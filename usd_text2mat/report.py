@@ -211,7 +211,7 @@ def report_html(doc: Mapping[str, Any], images: ReportImages | None = None, titl
         [
             f'<span id="n-bindings">{len(rows)} bindings</span><span>{len(mats)} looks</span>',
             f'<span id="n-unmatched">{len(unmatched)} unmatched</span>',
-            f'<span>{len(doc.get("conflicts", []))} conflicts</span>',
+            f"<span>{len(doc.get('conflicts', []))} conflicts</span>",
         ]
     )
     # (no "<", ">" or "&" in the data island: nothing in it can close or open a tag)

@@ -17,6 +17,7 @@ import json
 import re
 import shutil
 import sys
+import warnings
 from pathlib import Path
 from typing import Any
 
@@ -24,6 +25,7 @@ from ..physics import colour_science, from_lab, metal_hull, nearest_on_hull, to_
 
 OUT = Path(__file__).resolve().parent / "data"
 CURATED = Path(__file__).resolve().parent / "curated_materials.tsv"
+CURATED_LOBES = Path(__file__).resolve().parent / "curated_lobes.tsv"
 
 # ACEScg (AP1, D60) -> linear Rec.709 (D65, Bradford); the OpenPBR examples are authored in ACEScg.
 AP1_TO_REC709 = (
@@ -65,6 +67,21 @@ def acescg_to_rec709(rgb: list[float]) -> list[float]:
     return [round(clamp(sum(m * c for m, c in zip(row, rgb, strict=True))), 5) for row in AP1_TO_REC709]
 
 
+#: Lobe fields a source row may give (OpenPBR names; lengths in metres, film thickness in micrometres).
+LOBE_COLORS = ("transmission_color", "subsurface_color", "subsurface_radius_scale", "coat_color", "fuzz_color",
+               "emission_color")  # fmt: skip
+LOBE_SCALARS = {
+    "transmission_depth": (0.0, 100.0),
+    "subsurface_radius": (0.0, 1.0),
+    "coat_ior": (1.0, 3.0),
+    "fuzz_roughness": (0.0, 1.0),
+    "thin_film_weight": (0.0, 1.0),
+    "thin_film_thickness": (0.0, 5.0),
+    "thin_film_ior": (1.0, 3.0),
+    "emission_luminance": (0.0, 1e9),
+}
+
+
 def finish_params(p: dict[str, Any]) -> dict[str, Any]:
     out = dict(DEFAULTS)
     out.update({k: v for k, v in p.items() if v is not None})
@@ -75,7 +92,28 @@ def finish_params(p: dict[str, Any]) -> dict[str, Any]:
             out[k] = round(clamp(out[k], 1.0, 3.0), 4)
         else:
             out[k] = round(clamp(out[k]), 4)
+    for k in LOBE_COLORS:
+        if out.get(k) is not None:
+            out[k] = [round(clamp(c), 5) for c in out[k]]
+    for k, (lo, hi) in LOBE_SCALARS.items():
+        if k in out:
+            out[k] = round(clamp(float(out[k]), lo, hi), 6)
+    if "geometry_thin_walled" in out:
+        out["geometry_thin_walled"] = bool(out["geometry_thin_walled"])
     return out
+
+
+def radius(rgb: list[float], metres_per_value: float) -> dict[str, Any]:
+    """A per-channel mean free path as OpenPBR's radius (the largest channel, metres) and scale."""
+    top = max(rgb)
+    return {"subsurface_radius": top * metres_per_value, "subsurface_radius_scale": [c / top for c in rgb]}
+
+
+#: physicallybased.info gives no units. subsurfaceRadius reads as centimetres: its skin values (0.367, 0.137,
+#: 0.068) are Christensen & Burley's (2015) 3.67/1.37/0.68 mm diffuse mean free paths. transmissionDepth reads as
+#: millimetres: water's 100 then gives its measured red absorption (~0.35 /m: 0.97 left after 0.1 m) and red
+#: wine's 1 a dark red at 1 mm, where centimetres would make both near black. thinFilmThickness is nanometres.
+PB_RADIUS_M, PB_DEPTH_M = 0.01, 0.001
 
 
 def floats(s: str) -> list[float]:
@@ -124,10 +162,28 @@ def physicallybased(root: Path) -> list[dict[str, Any]]:
             p["specular_ior"] = m["ior"][0] if isinstance(m["ior"], list) else m["ior"]
         if m.get("subsurfaceRadius"):
             p["subsurface_weight"] = 0.8
+            p.update(radius(m["subsurfaceRadius"], PB_RADIUS_M))
+        if color and p["transmission_weight"] > 0.5:
+            p["transmission_color"] = color  # the colour a transmissive medium gives is its tint
+            if m.get("transmissionDepth"):
+                p["transmission_depth"] = float(m["transmissionDepth"]) * PB_DEPTH_M
+        if m.get("thinFilmThickness"):
+            nm = m["thinFilmThickness"]
+            nm = nm[2] if len(nm) > 2 else sum(nm) / len(nm)  # [min, max, typical] or [min, max]
+            p.update(thin_film_weight=1.0, thin_film_thickness=nm / 1000.0, thin_film_ior=m.get("thinFilmIor", 1.4))
+            if "bubble" in m["name"].lower():
+                p["geometry_thin_walled"] = True
         cats = [c.lower() for c in m.get("category", [])]
         if "car paint" in m["name"].lower():
             p["coat_weight"] = 1.0
             p["coat_roughness"] = 0.02
+        if "anodized" in m["name"].lower() and p["base_metalness"] >= 0.9 and "thinFilmThickness" not in m:
+            # a dyed anodic oxide is a transparent coloured layer over the bare metal: the metal keeps its F0
+            # (physicallybased.info's specular colour), the dye tints the coat
+            f82 = next(s for s in m["specularColor"] if "F82" in s["format"])["color"]
+            bare = next(c["color"] for c in f82 if c["colorSpace"] == "srgb-linear")
+            p.update(coat_weight=1.0, coat_roughness=0.05, coat_ior=1.65, coat_color=color)
+            p["base_color"] = [min(1.0, c) for c in bare]
         noun, aliases = pb_noun(m["name"])
         aliases += [t.lower() for t in m.get("tags", []) if t.lower() in NAME_TAGS]
         rows.append(
@@ -202,8 +258,21 @@ def openpbr_examples(root: Path) -> list[dict[str, Any]]:
         if col:
             p["base_color"] = acescg_to_rec709(floats(col))
         name = m["material"].replace("_", " ").lower()
-        if "emission_luminance" in prm or "light bulb" in name or "lcd" in name or name == "default":
+        if name == "default":
             continue
+        for k in LOBE_COLORS:
+            if k in prm and k != "subsurface_radius_scale":
+                p[k] = acescg_to_rec709(floats(prm[k]))
+        if "subsurface_radius_scale" in prm:  # physicallybased.info's radii, same units (see PB_RADIUS_M)
+            p.update(radius(floats(prm["subsurface_radius_scale"]), PB_RADIUS_M))
+        if "transmission_depth" in prm:
+            p["transmission_depth"] = float(prm["transmission_depth"]) * PB_DEPTH_M
+        for k in ("coat_ior", "fuzz_roughness", "thin_film_weight", "thin_film_thickness", "thin_film_ior",
+                  "emission_luminance"):  # fmt: skip
+            if k in prm:
+                p[k] = float(prm[k])
+        if prm.get("geometry_thin_walled") == "true":
+            p["geometry_thin_walled"] = True
         rows.append(
             {
                 "name": name,
@@ -283,6 +352,52 @@ def curated() -> list[dict[str, Any]]:
                 "priority": 1,
             }
         )
+    return rows
+
+
+def blackbody(kelvin: float) -> dict[str, Any]:
+    """Emission of a blackbody at ``kelvin`` (Planck's law, CIE 1924 photopic V): luminance in nits and its
+    linear Rec.709 colour (largest channel 1). Check: 2042 K gives 5.98e5 cd/m^2, the old candela's 60 cd/cm^2."""
+    import numpy as np
+
+    colour = colour_science()
+    shape = colour.SpectralShape(360, 830, 1)
+    sd = colour.sd_blackbody(kelvin, shape)  # W / (sr m^2 nm)
+    v = colour.colorimetry.SDS_LEFS_PHOTOPIC["CIE 1924 Photopic Standard Observer"].copy().align(shape)
+    nits = 683.0 * float(np.sum(sd.values * v.values))
+    with warnings.catch_warnings():  # colour-science notes that it trims the spectrum to the CMFs' 360-780 nm
+        warnings.simplefilter("ignore")
+        xyz = colour.sd_to_XYZ(sd, method="Integration")
+    rgb = np.clip(colour.XYZ_to_RGB(xyz, colour.RGB_COLOURSPACES["ITU-R BT.709"]), 0.0, None)
+    rgb = rgb / rgb.max()
+    return {"emission_luminance": round(nits, 3), "emission_color": [round(float(c), 5) for c in rgb]}
+
+
+def curated_lobes(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    """Apply ``curated_lobes.tsv`` (name, field, value, source): lobe values for the rows of that name from any
+    source, each with the published figure it comes from (recorded in the row's ``source``)."""
+    lines = [ln for ln in CURATED_LOBES.read_text().splitlines() if ln and not ln.startswith("#")]
+    by_name: dict[str, list[dict[str, str]]] = {}
+    for rec in csv.DictReader(lines, delimiter="\t"):
+        by_name.setdefault(rec["name"], []).append(rec)
+    known = {r["name"] for r in rows}
+    missing = sorted(set(by_name) - known)
+    if missing:
+        raise SystemExit(f"curated_lobes.tsv names no material row: {missing}")
+    for r in rows:
+        for rec in by_name.get(r["name"], []):
+            field, value = rec["field"], rec["value"]
+            if field == "emission_blackbody":
+                r["params"].update(blackbody(float(value)))
+            elif field in LOBE_COLORS:
+                r["params"][field] = hex_to_linear(value) if value.startswith("#") else floats(value)
+            elif field == "geometry_thin_walled":
+                r["params"][field] = value == "true"
+            else:
+                r["params"][field] = float(value)
+            r["params"] = finish_params(r["params"])
+            if rec["source"] not in r["source"]:
+                r["source"] += f"; {field}: {rec['source']}"
     return rows
 
 
@@ -447,7 +562,7 @@ def main(argv: list[str]) -> int:
         return 2
     root = Path(argv[0])
     OUT.mkdir(parents=True, exist_ok=True)
-    mats = physicallybased(root) + openpbr_examples(root) + materialx_presets(root) + curated()
+    mats = curated_lobes(physicallybased(root) + openpbr_examples(root) + materialx_presets(root) + curated())
     (OUT / "materials.json").write_text(json.dumps(mats, indent=1, sort_keys=True) + "\n")
     with open(OUT / "colors.tsv", "w", newline="") as fh:
         w = csv.writer(fh, delimiter="\t", lineterminator="\n")
