@@ -92,13 +92,17 @@ def test_untrusted_model_files_are_rejected(tmp_path: Path) -> None:
         model_path(str(tmp_path / "absent"))
 
 
+SHIPPED_SEEDS = {"default": 2, "paper": 2}
+
+
 @pytest.mark.parametrize("name", SHIPPED)
 def test_shipped_models_load_and_match_the_encoder(name: str, encoder) -> None:  # type: ignore[no-untyped-def]
     from usd_text2mat.train import code_hash
 
     m = LearnedModel.load(model_path(name))
     assert m.encoder_name == encoder.name
-    assert m.config["data_hash"] and m.config["scale"] == 1.0 and m.config["seed"] == 0
+    # the seed chosen on validation among seeds 0-2 (docs/learned_model.md, "The issue-14 retrain")
+    assert m.config["data_hash"] and m.config["scale"] == 1.0 and m.config["seed"] == SHIPPED_SEEDS[name]
     # trained by this code: a change to the training modules needs `usd-text2mat train` for both shipped models
     assert m.config["code_hash"] == code_hash(), "training code changed since the shipped models were trained"
 

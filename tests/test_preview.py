@@ -195,3 +195,21 @@ def test_stage_camera_is_the_default_view() -> None:
     assert close.camera == "/World/Close" and framed.camera is None
     covered = [float(_coverage(r.color.astype(float)).mean()) for r in (first, close)]
     assert covered[1] > 2 * covered[0], covered  # the close camera sees the box larger
+
+
+def test_ball_swatch_of_an_emitter_keeps_its_hue() -> None:
+    """A 1000-nit neon would clip to white through the renderer's tone curve; the swatch lays the glow over the
+    ball in its own hue, and a look without emission is the renderer's image unchanged."""
+    pytest.importorskip("torch")
+    from usd_text2mat.params import MaterialParams, MaterialPrediction
+    from usd_text2mat.preview import swatch_tiles
+    from usd_text2mat.render import render_params
+
+    neon = MaterialParams(base_color=(0.9, 0.9, 0.9), emission_luminance=1000.0, emission_color=(1.0, 0.15, 0.03))
+    brass = MaterialParams(base_metalness=1.0, base_color=(0.91, 0.78, 0.42), specular_roughness=0.2)
+    tiles = swatch_tiles(
+        [MaterialPrediction(n, n, p, "test") for n, p in (("neon", neon), ("brass", brass))], 48, "ball"
+    )
+    r, g, b = tiles[0][20:28, 20:28].reshape(-1, 3).mean(0)
+    assert r > 200 and r > g + 80 and g > b  # red-orange, not white
+    assert abs(tiles[1].astype(int) - render_params([brass], 48)[0].astype(int)).max() <= 1

@@ -156,3 +156,13 @@ def test_report_renders_in_a_real_browser(kitchen_report: tuple[Path, dict[str, 
     assert img.shape[:2] == (1400, 1280)
     assert img.std() > 20  # not a blank page
     assert len(np.unique((img[::8, ::8] // 16).reshape(-1, 3), axis=0)) > 40  # text, table, images
+
+
+def test_a_bindings_key_values_name_its_lobes() -> None:
+    from usd_text2mat.params import MaterialParams
+    from usd_text2mat.report import _key_values
+
+    syrup = MaterialParams(transmission_weight=1.0, transmission_color=(0.86, 0.55, 0.15)).to_dict()
+    neon = MaterialParams(emission_luminance=1000.0, emission_color=(1.0, 0.15, 0.03)).to_dict()
+    assert "tint (0.86, 0.55, 0.15)" in _key_values(syrup) and "trans 1.00" in _key_values(syrup)
+    assert "glow 1000 nits" in _key_values(neon) and "tint" not in _key_values(neon)

@@ -142,19 +142,37 @@ COLOUR_VALUES: tuple[tuple[str, str | None], ...] = (
 )
 
 
+#: What a look authored before the lobes existed had for each colour value: the base colour (tints, scatter and
+#: fuzz were copies of it) or OpenPBR's default (a white coat).
+_BEFORE_LOBES = {
+    "transmission_color": None,
+    "subsurface_color": None,
+    "fuzz_color": None,
+    "coat_color": (1.0, 1.0, 1.0),
+}
+
+
 def colour_errors(pred: Sequence[MaterialParams], target: Sequence[MaterialParams]) -> dict[str, dict[str, Any]]:
     """Mean CIEDE2000 of each colour value (resolved: a tint that follows base_color is base_color) over the
-    target prompts where that colour shows, with their count (``dE00`` None where no target shows it)."""
+    target prompts where that colour shows, with their count (``dE00`` None where no target shows it), and
+    ``dE00_before_lobes``: the same predictions with every tint a copy of the base colour and a white coat, as
+    looks were authored before the lobes existed."""
     out: dict[str, dict[str, Any]] = {}
     for name, weight in COLOUR_VALUES:
         rows = [(p, t) for p, t in zip(pred, target, strict=True) if weight is None or getattr(t, weight) >= 0.5]
         if not rows:
-            out[name] = {"n": 0, "dE00": None}
+            out[name] = {"n": 0, "dE00": None, "dE00_before_lobes": None}
             continue
         attr = name if name in ("base_color", "coat_color") else f"resolved_{name}"
-        a = linear_to_lab(np.array([getattr(p, attr) for p, _ in rows]))
         b = linear_to_lab(np.array([getattr(t, attr) for _, t in rows]))
-        out[name] = {"n": len(rows), "dE00": round(float(np.mean(ciede2000(a, b))), 3)}
+        got = {}
+        for key, preds in (
+            ("dE00", [p for p, _ in rows]),
+            ("dE00_before_lobes", [p.with_(**_BEFORE_LOBES) for p, _ in rows]),
+        ):
+            a = linear_to_lab(np.array([getattr(p, attr) for p in preds]))
+            got[key] = round(float(np.mean(ciede2000(a, b))), 3)
+        out[name] = {"n": len(rows), **got}
     return out
 
 
@@ -288,6 +306,11 @@ def per_value_table(report: dict[str, Any], set_name: str = "all") -> str:
         cells = []
         for n in names:
             c = report["predictors"][n][set_name].get("color_ciede2000_by_value", {}).get(f, {})
-            cells.append("-" if c.get("dE00") is None else f"{c['dE00']:.2f} (n {c['n']})")
+            if c.get("dE00") is None:
+                cells.append("-")
+            elif f == "base_color":
+                cells.append(f"{c['dE00']:.2f} (n {c['n']})")
+            else:
+                cells.append(f"{c['dE00']:.2f} (before lobes {c['dE00_before_lobes']:.2f}; n {c['n']})")
         lines.append(f"| {f} (dE00) | " + " | ".join(cells) + " |")
     return "\n".join(lines)

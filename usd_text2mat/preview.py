@@ -590,10 +590,31 @@ def _gl_tiles(predictions: list[Any], cell: int) -> list[np.ndarray]:
 def swatch_tiles(predictions: list[Any], cell: int, renderer: str = "auto") -> list[np.ndarray]:
     """One ``(cell, cell, 3)`` sRGB material ball per prediction (see :func:`render_swatches`)."""
     if swatch_renderer(renderer) == "ball":
-        from .render import render_params
-
-        return list(render_params([p.params for p in predictions], cell))
+        return _ball_tiles([p.params for p in predictions], cell)
     return _gl_tiles(predictions, cell)
+
+
+def _ball_tiles(params: list[Any], cell: int) -> list[np.ndarray]:
+    """Ball-renderer swatches with emission laid over the lit ball in its own hue (a bright neon reads red-orange
+    instead of clipping to white through the renderer's tone curve, which the trained renders keep)."""
+    import torch
+
+    from .render import _geometry, lobes_tensor, params_tensor, render
+
+    lobes = lobes_tensor(params)
+    glow = lobes[:, 12:15].clone()
+    lobes[:, 12:15] = 0.0
+    with torch.no_grad():
+        img = render(params_tensor(params), cell, lobes)  # (B, 3, H, W), sRGB-encoded
+    lin = img.reshape(len(params), 3, -1) ** 2.2
+    idx = _geometry(cell, cell)["idx"]
+    peak = torch.clamp(glow.amax(-1, keepdim=True), min=1e-6)  # (B, 1)
+    cover = (1.0 - torch.exp(-0.8 * peak))[:, :, None]  # (B, 1, 1)
+    hue = (glow / peak)[:, :, None]  # (B, 3, 1)
+    lin[:, :, idx] = lin[:, :, idx] * (1 - cover) + hue * cover
+    out = torch.clamp(lin, 0.0, 1.0) ** (1 / 2.2)
+    rgb = out.reshape(len(params), 3, cell, cell).permute(0, 2, 3, 1).numpy()
+    return list((rgb * 255.0 + 0.5).astype(np.uint8))
 
 
 def render_swatches(

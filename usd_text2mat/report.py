@@ -98,6 +98,12 @@ def _key_values(params: Mapping[str, Any]) -> str:
     for key, label in (("coat_weight", "coat"), ("transmission_weight", "trans"), ("subsurface_weight", "sss")):
         if float(params.get(key, 0)) >= 0.05:
             bits.append(f"{label} {float(params[key]):.2f}")
+    if params.get("transmission_color") and float(params.get("transmission_weight", 0)) >= 0.5:
+        bits.append(f"tint ({', '.join(f'{float(c):.2f}' for c in params['transmission_color'])})")
+    if float(params.get("emission_luminance", 0)) > 0:
+        bits.append(f"glow {float(params['emission_luminance']):.4g} nits")
+    if float(params.get("thin_film_weight", 0)) >= 0.05:
+        bits.append(f"thin film {float(params.get('thin_film_thickness', 0.5)):.2f} um")
     return ", ".join(bits)
 
 
