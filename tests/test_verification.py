@@ -20,6 +20,8 @@ from .conftest import ROOT
 PROMPTS = [
     "polished brass", "frosted glass", "red velvet", "worn oak", "brushed steel", "glossy car paint",
     "waxy candle", "black rubber", "gold leaf", "wet asphalt", "porcelain", "copper patina",
+    # every lobe: tinted media, scatter radius, dyed coat, emission, thin film, thin walls
+    "maple syrup", "skin", "red anodized aluminum", "neon sign", "soap bubble", "oil slick", "green leaf",
 ]  # fmt: skip
 
 
