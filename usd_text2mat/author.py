@@ -72,10 +72,6 @@ F, C3, B = Sdf.ValueTypeNames.Float, Sdf.ValueTypeNames.Color3f, Sdf.ValueTypeNa
 PREVIEW_WHITE_NITS = 100.0
 
 
-def _lum(c: tuple[float, float, float]) -> float:
-    return 0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2]
-
-
 def _emitted(p: MaterialParams, per_nit: float) -> Gf.Vec3f:
     e = p.emission_luminance * per_nit
     return _color(tuple(c * e for c in p.emission_color))  # type: ignore[arg-type]
@@ -155,12 +151,6 @@ def _omni_pbr_inputs(p: MaterialParams) -> dict[str, tuple[Any, Any]]:
         d["emissive_color"] = (C3, _color(p.emission_color))
         d["emissive_intensity"] = (F, p.emission_luminance)
     return d
-
-
-#: The default subsurface mean free path, in metres (``MaterialParams.subsurface_radius``; authored in scene
-#: units with the stage's metersPerUnit): the middle of measured skin, marble and milk (1-9 mm; Jensen et al.
-#: 2001). OpenPBR's own default is 1 scene unit - a metre in a metre scene.
-SUBSURFACE_RADIUS_M = MaterialParams().subsurface_radius
 
 
 def openpbr_values(p: MaterialParams, meters_per_unit: float = 1.0) -> dict[str, Any]:

@@ -341,14 +341,6 @@ def cmd_apply(args: argparse.Namespace) -> int:
     return 0
 
 
-def _render_preview(stage_path: Path, png: Path, args: argparse.Namespace, before: Path | None) -> str:
-    from .preview import render_to_png
-
-    w, h = _size(args.size)
-    render_to_png(stage_path, png, width=w, height=h, before=before)
-    return str(png)
-
-
 def _size(text: str) -> tuple[int, int]:
     try:
         w, h = (int(x) for x in text.lower().split("x"))
