@@ -213,3 +213,30 @@ def test_ball_swatch_of_an_emitter_keeps_its_hue() -> None:
     r, g, b = tiles[0][20:28, 20:28].reshape(-1, 3).mean(0)
     assert r > 200 and r > g + 80 and g > b  # red-orange, not white
     assert abs(tiles[1].astype(int) - render_params([brass], 48)[0].astype(int)).max() <= 1
+
+
+def test_gl_swatch_shows_a_medium_s_tint_and_a_glow() -> None:
+    """The GL stand-in: a transmissive look is drawn in its transmission colour, emission as pyrender's emissive
+    factor (capped at SDR white)."""
+    from usd_text2mat.params import MaterialParams, MaterialPrediction
+    from usd_text2mat.preview import swatch_tiles
+
+    clear = MaterialParams(transmission_weight=1.0, base_color=(0.9, 0.9, 0.9))
+    looks = {
+        "syrup": clear.with_(transmission_color=(0.86, 0.55, 0.1)),
+        "glass": clear,
+        "dark": MaterialParams(base_color=(0.05, 0.05, 0.05), specular_roughness=0.8),
+        "neon": MaterialParams(base_color=(0.05, 0.05, 0.05), specular_roughness=0.8, emission_luminance=1000.0,
+                               emission_color=(1.0, 0.15, 0.03)),
+    }  # fmt: skip
+    drawn = swatch_tiles([MaterialPrediction(k, k, p, "t") for k, p in looks.items()], 64, "gl")
+    tiles = dict(zip(looks, drawn, strict=True))
+    centre = (slice(28, 36), slice(28, 36))
+
+    def mean(name: str) -> np.ndarray:
+        return tiles[name][centre].reshape(-1, 3).mean(0)
+
+    syrup, glass = mean("syrup"), mean("glass")
+    assert syrup[0] - syrup[2] > glass[0] - glass[2] + 20  # amber, where clear glass is grey
+    neon, dark = mean("neon"), mean("dark")
+    assert neon[0] > dark[0] + 100 and neon[0] > neon[2] + 100

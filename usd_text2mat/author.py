@@ -37,6 +37,7 @@ __all__ = [
     "looks_scope",
     "material_params",
     "openpbr_values",
+    "preview_opacity",
 ]
 
 LOOKS = "Looks"
@@ -77,21 +78,27 @@ def _emitted(p: MaterialParams, per_nit: float) -> Gf.Vec3f:
     return _color(tuple(c * e for c in p.emission_color))  # type: ignore[arg-type]
 
 
+def preview_opacity(p: MaterialParams) -> float:
+    """A rasteriser's opacity for a look: 1 - transmission, plus half of the light a tinted medium absorbs
+    (``1 - T + T * (1 - mean(transmission_color)) / 2``; clear glass 1 - T, amber syrup about 0.25)."""
+    t = p.transmission_weight
+    absorbed = 1.0 - sum(p.resolved_transmission_color) / 3.0
+    return 1.0 - t + t * 0.5 * absorbed
+
+
 def _preview_inputs(p: MaterialParams) -> dict[str, tuple[Any, Any]]:
     """UsdPreviewSurface approximations (docs/parameters.md): a transmissive look shows its tint as diffuseColor
     and keeps as opacity half of the light its tint absorbs (a rasteriser's stand-in for absorption); emission as
     emissiveColor in SDR-white units; no subsurface, fuzz, thin film or coat colour."""
     t = p.transmission_weight
-    tint = p.resolved_transmission_color
-    absorbed = 1.0 - sum(tint) / 3.0
     return {
-        "diffuseColor": (C3, _color(tint if t >= 0.5 else p.base_color)),
+        "diffuseColor": (C3, _color(p.resolved_transmission_color if t >= 0.5 else p.base_color)),
         "metallic": (F, p.base_metalness),
         "roughness": (F, p.specular_roughness),
         "clearcoat": (F, p.coat_weight),
         "clearcoatRoughness": (F, p.coat_roughness),
         "ior": (F, p.specular_ior),
-        "opacity": (F, 1.0 - t + t * 0.5 * absorbed),
+        "opacity": (F, preview_opacity(p)),
         "emissiveColor": (C3, _emitted(p, 1.0 / PREVIEW_WHITE_NITS)),
     }
 

@@ -49,14 +49,17 @@ class _Look:
 
 
 def _params_look(p: Any) -> _Look:
-    """A look's GL stand-in: a transmissive medium shows its tint; emission in SDR-white units, capped at 1."""
+    """A look's GL stand-in: a transmissive medium shows its tint with the UsdPreviewSurface opacity
+    (:func:`usd_text2mat.author.preview_opacity`, at least 0.15); emission in SDR-white units, capped at 1."""
+    from .author import preview_opacity
+
     glow = min(1.0, p.emission_luminance / 100.0)
     color = p.resolved_transmission_color if p.transmission_weight >= 0.5 else p.base_color
     return _Look(
         color,
         p.base_metalness,
         p.specular_roughness,
-        max(0.15, 1.0 - 0.85 * p.transmission_weight),
+        max(0.15, preview_opacity(p)),  # a clear medium stays visible
         (p.emission_color[0] * glow, p.emission_color[1] * glow, p.emission_color[2] * glow),
     )
 
