@@ -6,7 +6,7 @@ Stages (``usd-text2mat train`` runs them all, seeded, with progress bars):
 2. **Image encoder** (our offline stand-in for CLIP's image tower): a small CNN trained so that
    ``E_I(render(m))`` lands on the text embedding of ``m``'s prompt (cosine regression + in-batch InfoNCE).
 3. **Annotate random materials** (the paper's semi-supervised data): random parameter vectors are rendered,
-   embedded by ``E_I`` and labelled with their nearest training prompt from a Chroma collection.
+   embedded by ``E_I`` and labelled with their nearest training prompt (exact cosine search).
 4. **Semi-supervised** autoencoder training on composed pairs + annotated renders:
    ``L1(m_hat, m) + L1(z_hat, z_T) + L1(E_I(R(m_hat)), E_I(R(m))) + (1 - cos(E_I(R(m_hat)), z_T))``.
 5. **Unsupervised** fine-tuning on mined prompts: ``L1(z_hat, z_T) + (1 - cos(E_I(R(m_hat)), z_T))``.
@@ -232,29 +232,19 @@ def random_materials(n: int, seed: int) -> torch.Tensor:
 def annotate(
     enc: ImageEncoder, params: torch.Tensor, prompts: Sequence[str], z: np.ndarray, progress: bool
 ) -> list[int]:
-    """Label each render with its nearest training prompt through a Chroma collection of prompt embeddings."""
-    from .vectordb import _chroma
+    """Label each render with its nearest training prompt (exact cosine over every prompt embedding).
 
-    chromadb = _chroma()
-    from chromadb.config import Settings
-
-    client = chromadb.EphemeralClient(settings=Settings(anonymized_telemetry=False, allow_reset=True))
-    name = "prompts-" + hashlib.sha256(str(len(prompts)).encode() + z[:4].tobytes()).hexdigest()[:10]
-    try:
-        client.delete_collection(name)
-    except Exception:  # noqa: BLE001 - absent collection
-        pass
-    col = client.create_collection(name, embedding_function=None, configuration={"hnsw": {"space": "cosine"}})
-    for s in range(0, len(prompts), 2000):
-        col.add(
-            ids=[str(i) for i in range(s, min(s + 2000, len(prompts)))],
-            embeddings=z[s : s + 2000],
-            documents=list(prompts[s : s + 2000]),
-        )
+    Exact on purpose: an approximate index (Chroma's HNSW, used here before) is built with several threads and
+    returned different labels run to run (``bench/hnsw_determinism.py``), which made training irreproducible.
+    """
     with torch.no_grad():
         e = torch.cat([enc(render(params[s : s + 256], IMG)) for s in range(0, len(params), 256)]).numpy()
-    res = col.query(query_embeddings=e, n_results=1, include=[])
-    return [int(ids[0]) for ids in res["ids"]]
+    zn = z / np.maximum(np.linalg.norm(z, axis=1, keepdims=True), 1e-12)
+    en = e / np.maximum(np.linalg.norm(e, axis=1, keepdims=True), 1e-12)
+    labels: list[int] = []
+    for s in range(0, len(en), 1024):
+        labels.extend(int(i) for i in np.argmax(en[s : s + 1024] @ zn.T, axis=1))  # first index on a tie
+    return labels
 
 
 def train_features(
