@@ -1,5 +1,5 @@
-"""Is a Chroma nearest-neighbour query the same in every process? (It is what ``train.annotate`` uses to label
-each random render with its nearest training prompt.)
+"""Is a Chroma nearest-neighbour query the same in every process? (``train.annotate`` used one to label each random
+render with its nearest training prompt, which made full-scale training irreproducible; it now searches exactly.)
 
     for i in 1 2 3; do .venv/bin/python bench/hnsw_determinism.py; done
 
