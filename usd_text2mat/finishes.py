@@ -452,6 +452,12 @@ def copper_alloy(values: dict[str, Any]) -> bool:
     return values["base_metalness"] >= 0.5 and r - b >= 0.25 and g - b <= 0.3 and r > g
 
 
+def patinate(values: dict[str, Any]) -> None:
+    """Turn the material in ``values`` (a :meth:`MaterialParams.to_dict`) into its verdigris patina, in place."""
+    values.update(base_color=VERDIGRIS, base_metalness=0.0, coat_weight=0.0)
+    values["specular_roughness"] = max(values["specular_roughness"], PATINA_ROUGHNESS)
+
+
 def _clamp_field(name: str, v: Any) -> Any:
     if name in COLOR_FIELDS:
         return None if v is None else tuple(min(1.0, max(0.0, x)) for x in v)
@@ -466,8 +472,7 @@ def apply_finishes(params: MaterialParams, finishes: list[Finish]) -> MaterialPa
     values = params.to_dict()
     for fin in finishes:
         if fin.oxide and copper_alloy(values):
-            values.update(base_color=VERDIGRIS, base_metalness=0.0, coat_weight=0.0)
-            values["specular_roughness"] = max(values["specular_roughness"], PATINA_ROUGHNESS)
+            patinate(values)
             continue
         for field_name, ops in fin.edits.items():
             for op in ops:

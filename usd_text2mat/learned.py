@@ -32,7 +32,7 @@ import numpy.typing as npt
 from . import knowledge
 from .encode import TextEncoder, default_encoder
 from .errors import InputError
-from .finishes import PATINA_ROUGHNESS, VERDIGRIS, Finish, apply_finishes, copper_alloy, finish_for
+from .finishes import Finish, apply_finishes, copper_alloy, finish_for, patinate
 from .names import look_name
 from .params import LEARNED_FIELDS, LOBE_FIELDS, MaterialParams, MaterialPrediction
 from .physical import ANODIZED_F0, COATED, COATING_ROUGHNESS, colour_of, keep_tint, plausible
@@ -325,6 +325,13 @@ class LearnedPredictor(KnowledgePredictor):
         )
         return parsed, features(z_prompt, z_mods.astype(np.float32), base, sim), z_noun, mats
 
+    def _nearest_colour(self, hits: Sequence[Hit], weights: Sequence[float]) -> tuple[float, float, float]:
+        """The similarity-weighted sum of the nearest materials' base colours."""
+        rgb = np.zeros(3)
+        for h, w in zip(hits, weights, strict=True):
+            rgb += w * np.asarray(self.entries[int(h.metadata["entry"])].params.base_color)
+        return (float(rgb[0]), float(rgb[1]), float(rgb[2]))
+
     def _predict(self, clean: list[str]) -> list[MaterialPrediction]:
         if not clean:
             return []
@@ -344,10 +351,7 @@ class LearnedPredictor(KnowledgePredictor):
                 how = "metal tint" if stays_metal else "reflectance"
                 color_src: dict[str, Any] = {"color_word": color_word, "as": how}
             else:
-                rgb = np.zeros(3)
-                for h, w in zip(mats[i], wm, strict=True):
-                    rgb += w * np.asarray(self.entries[int(h.metadata["entry"])].params.base_color)
-                color = (float(rgb[0]), float(rgb[1]), float(rgb[2]))
+                color = self._nearest_colour(mats[i], wm)
                 color_src = {
                     "nearest": [
                         {"matched": h.document, "weight": round(w, 4)} for h, w in zip(mats[i], wm, strict=True)
@@ -364,15 +368,11 @@ class LearnedPredictor(KnowledgePredictor):
                     lobes.pop(body, None)
             values.update(lobes)
             patina = any(f.oxide for f in fins) and copper_alloy(top.params.to_dict()) and not color_word
-            if patina:  # an oxidised copper alloy is its verdigris (finishes.VERDIGRIS)
-                rough = max(values["specular_roughness"], PATINA_ROUGHNESS)
-                values.update(base_color=VERDIGRIS, base_metalness=0.0, specular_roughness=rough, coat_weight=0.0)
+            if patina:  # an oxidised copper alloy is its verdigris (finishes.patinate)
+                patinate(values)
                 color_src = {"patina": "verdigris (an oxidising finish on a copper alloy)"}
             if coated and values["coat_weight"] >= COATED:  # a dyed anodic layer or tinted lacquer
-                top_color = np.zeros(3)
-                for h, w in zip(mats[i], wm, strict=True):
-                    top_color += w * np.asarray(self.entries[int(h.metadata["entry"])].params.base_color)
-                f0 = tuple(float(c) for c in top_color) if top.params.base_metalness >= 0.5 else ANODIZED_F0
+                f0 = self._nearest_colour(mats[i], wm) if top.params.base_metalness >= 0.5 else ANODIZED_F0
                 values.update(coat_color=color, base_color=f0)
                 color_src["as"] = "coat tint (a colour no metal has, over a coated metal)"
                 coated, coat_tinted = False, True

@@ -51,9 +51,9 @@ class _Look:
 def _params_look(p: Any) -> _Look:
     """A look's GL stand-in: a transmissive medium shows its tint with the UsdPreviewSurface opacity
     (:func:`usd_text2mat.author.preview_opacity`, at least 0.15); emission in SDR-white units, capped at 1."""
-    from .author import preview_opacity
+    from .author import PREVIEW_WHITE_NITS, preview_opacity
 
-    glow = min(1.0, p.emission_luminance / 100.0)
+    glow = min(1.0, p.emission_luminance / PREVIEW_WHITE_NITS)
     color = p.resolved_transmission_color if p.transmission_weight >= 0.5 else p.base_color
     return _Look(
         color,
@@ -602,11 +602,12 @@ def _ball_tiles(params: list[Any], cell: int) -> list[np.ndarray]:
     instead of clipping to white through the renderer's tone curve, which the trained renders keep)."""
     import torch
 
-    from .render import _geometry, lobes_tensor, params_tensor, render
+    from .render import LOBE_ORDER, _geometry, lobes_tensor, params_tensor, render
 
     lobes = lobes_tensor(params)
-    glow = lobes[:, 12:15].clone()
-    lobes[:, 12:15] = 0.0
+    emission = [LOBE_ORDER.index(f"emission_{c}") for c in "rgb"]
+    glow = lobes[:, emission].clone()
+    lobes[:, emission] = 0.0
     with torch.no_grad():
         img = render(params_tensor(params), cell, lobes)  # (B, 3, H, W), sRGB-encoded
     lin = img.reshape(len(params), 3, -1) ** 2.2

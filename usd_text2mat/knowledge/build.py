@@ -385,7 +385,8 @@ def curated_lobes(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
     if missing:
         raise SystemExit(f"curated_lobes.tsv names no material row: {missing}")
     for r in rows:
-        for rec in by_name.get(r["name"], []):
+        recs = by_name.get(r["name"], [])
+        for rec in recs:
             field, value = rec["field"], rec["value"]
             if field == "emission_blackbody":
                 r["params"].update(blackbody(float(value)))
@@ -395,9 +396,10 @@ def curated_lobes(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
                 r["params"][field] = value == "true"
             else:
                 r["params"][field] = float(value)
-            r["params"] = finish_params(r["params"])
             if rec["source"] not in r["source"]:
                 r["source"] += f"; {field}: {rec['source']}"
+        if recs:
+            r["params"] = finish_params(r["params"])
     return rows
 
 
