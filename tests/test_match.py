@@ -54,6 +54,9 @@ def test_name_words_and_heads() -> None:
     assert name_words("pCube1") == ("cube",) and name_words("Mesh_012") == () and name_words("geo_hi") == ()
     assert name_words("Tyre_FL") == ("tyre",)  # position codes are not words
     assert name_head(name_words("wheelWideAsset")) == "wheel" and name_head(name_words("CupCBlue_1")) == "cup"
+    # after a position word the next word is the noun, though "light" is also a finish and a colour word
+    assert name_head(name_words("_4_frontLightMax")) == "light" and name_head(name_words("_5_backLightMax")) == "light"
+    assert name_head(name_words("FrontDoor")) == "door" and name_head(name_words("CounterTop")) == "top"
 
 
 def test_plate_does_not_bind_plane_and_is_reported_as_near_miss_or_absent() -> None:

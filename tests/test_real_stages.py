@@ -222,3 +222,26 @@ def test_carkit_tractor_main_surface_and_wheels(capsys: pytest.CaptureFixture[st
     wheels = [r for r in doc["bindings"] if "wheel" in r["prim"]]
     assert len(wheels) == 4 and all(r["prompt"] == "black rubber" for r in wheels)
     assert new_errors(src, stage) == []
+
+
+@pytest.mark.assets
+def test_carkit_sedan_front_lights_and_windows(capsys: pytest.CaptureFixture[str], carkit_copy: Path) -> None:
+    """Written the way a user describes a car: "the front lights" are the sedan's frontLight mesh only - not the
+    back lights, not the grey-light trim of the body and the wheels (a material name, "light grey")."""
+    sedan = carkit_copy.parent / "sedan" / "asset" / "sedanFullAsset.usda"
+    src = Usd.Stage.Open(str(sedan))
+    out = sedan.parent / "s.looks.usda"
+    text = (
+        "The sedan is metallic blue car paint. Its windows are green bottle glass, the front lights are glowing"
+        + " warm glass and the wheels are black rubber."
+    )
+    code = main(["apply", str(sedan), "--text", text, "-o", str(out), "--json", "--predictor", "retrieval"])
+    stdout, err = capsys.readouterr()
+    assert code == 0, err
+    lights = [r["prim"].rsplit("/", 1)[-1] for r in json.loads(stdout)["bindings"] if r["mention"] == "front lights"]
+    assert lights == ["_4_frontLightMax"]
+    stage = Usd.Stage.Open(str(out))
+    assert bound(stage, "/sedanAsset/Sedan/geo/_4_frontLightMax") == "/sedanAsset/Looks/Glowing_Warm_Glass"
+    assert bound(stage, "/sedanAsset/Sedan/geo/_5_backLightMax").endswith("/backLightMaterial")
+    assert bound(stage, "/sedanAsset/Sedan/geo/_8_windowMax") == "/sedanAsset/Looks/Green_Bottle_Glass"
+    assert new_errors(src, stage) == []

@@ -91,13 +91,24 @@ def name_words(name: str) -> tuple[str, ...]:
     return tuple(words)
 
 
+#: Words that place a part ("frontLight", "backLight", "topCoat"): after one, the next word is the noun even when
+#: it is also a colour, finish or adjective ("light").
+POSITION_WORDS = frozenset(
+    "front back rear side top bottom left right upper lower inner outer centre center middle".split()
+)
+
+
 def name_head(words: Sequence[str]) -> str:
-    """The head word of a prim name: the last word that is not a colour, finish or adjective."""
+    """The head word of a prim name: the last word that is not a colour, finish or adjective - unless a position
+    word comes before it ("frontLight" is a light, "greyLight" a grey-light material)."""
     from . import knowledge
     from .finishes import finish_for
 
     cols = knowledge.colors()
-    for w in reversed(words):
+    for i in range(len(words) - 1, -1, -1):
+        w = words[i]
+        if i > 0 and words[i - 1] in POSITION_WORDS:
+            return w
         if w not in cols and finish_for(w) is None and not _adjective(w):
             return w
     return words[-1]
