@@ -46,7 +46,7 @@ def main() -> int:
     examples: dict[str, list[str]] = collections.defaultdict(list)
     for p in predict(prompts, predictor=a.predictor):
         sev = set()
-        for f in check_surface(surface_values(p.params)):
+        for f in check_surface(surface_values(p.params), 1.0, p.name):
             counts[(f.severity, f.rule)] += 1
             sev.add(f.severity)
             if len(examples[f.rule]) < 4:

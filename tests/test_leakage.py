@@ -77,3 +77,19 @@ def test_shipped_models_record_this_split_and_knowledge(split: dataset.WordSplit
         cfg = json.loads((root / name / "config.json").read_text())
         assert cfg["knowledge_hash"] == dataset.data_hash([])
         assert cfg["split"]["test_nouns"] == list(split.test_nouns)
+
+
+def test_the_restricted_lexicon_names_no_heldout_word_or_material(split: dataset.WordSplit) -> None:
+    """The lexicon a held-out evaluation reads with (evaluate.py) leads to training materials only, through names
+    that hold no held-out word; the check fails when one leak is injected."""
+    from usd_text2mat.lexicon import Lexicon, LexiconEntry, lexicon
+
+    banned = split.words_heldout()
+    lex = lexicon().restricted(split.train_nouns, banned)
+    assert lex.entries and all(e.material in split.train_nouns for e in lex.entries.values())
+    assert dataset.leaks(split, sorted(lex.entries)) == []
+    held = split.validation_nouns[0]
+    injected = LexiconEntry(f"fancy {held}", held, None, "material", None, "dielectric", "test")
+    leaky = Lexicon({**lex.entries, injected.name: injected})
+    assert dataset.leaks(split, sorted(leaky.entries)) != []
+    assert f"fancy {held}" not in leaky.restricted(split.train_nouns, banned).entries

@@ -21,8 +21,9 @@ def lum(c: tuple[float, float, float]) -> float:
     return 0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2]
 
 
-def implausible(p: MaterialParams) -> list[str]:
-    return [f.rule for f in check_surface(surface_values(p)) if f.severity == "implausible"]
+def implausible(p: MaterialParams, look: str = "") -> list[str]:
+    """Implausible findings on ``p`` as a look named ``look`` (the linter reads a high-index medium's name)."""
+    return [f.rule for f in check_surface(surface_values(p), 1.0, look) if f.severity == "implausible"]
 
 
 @pytest.mark.parametrize("predictor", PREDICTORS)
@@ -74,7 +75,8 @@ def test_grid_sample_has_no_implausible_look(predictor: str) -> None:
     cols = [c for c in knowledge.colors() if " " not in c]
     nouns = sorted({e.name for e in knowledge.index_entries()})
     prompts = sorted({f"{rng.choice(adjs)} {rng.choice(cols)} {rng.choice(nouns)}" for _ in range(600)})
-    bad = [(p.prompt, implausible(p.params)) for p in predict(prompts, predictor=predictor) if implausible(p.params)]
+    preds = predict(prompts, predictor=predictor)
+    bad = [(p.prompt, implausible(p.params, p.name)) for p in preds if implausible(p.params, p.name)]
     assert not bad, bad[:10]
 
 

@@ -158,3 +158,16 @@ def test_pointer_gamut_volume_agrees_with_colour_science() -> None:
     for rgb in rng.random((200, 3)):
         xyz = colour.RGB_to_XYZ(rgb, colour.RGB_COLOURSPACES["sRGB"], apply_cctf_decoding=False)
         assert _in_pointer_gamut(tuple(rgb)) == bool(colour.is_within_pointer_gamut(xyz)), rgb
+
+
+def test_a_dielectric_with_a_metals_ior_is_flagged_unless_its_name_is_high_index() -> None:
+    """Issue 21: IOR > 2.0 on a non-metal is a metal's IOR left behind, unless the look names a high-index medium;
+    a metal with a dielectric's F0 (0.04) is flagged too."""
+
+    enamel = SurfaceValues(specular_ior=2.9, base_color=(0.5, 0.1, 0.1))
+    assert [f.rule for f in check_surface(enamel, 1.0, "/World/Looks/Glossy_Red_Enamel")] == ["dielectric-metal-ior"]
+    for name in ("/World/Looks/Cubic_Zirconia_Ring", "/World/Looks/diamond", "/World/Looks/RutileCrystal"):
+        assert check_surface(enamel, 1.0, name) == [], name
+    assert check_surface(SurfaceValues(specular_ior=1.9), 1.0, "/World/Looks/Flint_Glass") == []
+    metal = SurfaceValues(base_metalness=1.0, base_color=(0.04, 0.04, 0.04))
+    assert [f.rule for f in check_surface(metal, 1.0, "/World/Looks/M")] == ["metal-dark-f0"]

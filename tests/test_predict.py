@@ -86,10 +86,10 @@ def test_unicode_and_emoji_do_not_crash() -> None:
     [
         ("lustrous copper", "copper", ["lustrous"]),  # an unknown adjective stays a modifier
         ("brushed stainless steel", "stainless steel", ["brushed"]),  # the longest known suffix
-        ("oak 2x4", "oak", ["2x4"]),  # a known noun left of a number
-        ("frosted glass 108", "frosted glass", ["108"]),
+        ("oak 2x4", "oak", []),  # a known noun left of a number: sizes and grades are neutral
+        ("frosted glass 108", "frosted glass", []),
         ("polished zorbanite", "zorbanite", ["polished"]),  # unknown noun: the last word
-        ("polished zorbanite 7", "zorbanite", ["polished", "7"]),  # ... with a letter in it
+        ("polished zorbanite 7", "zorbanite", ["polished"]),  # ... with a letter in it
         ("copper kettle", "copper", []),  # the object a material is on is no modifier of the material
         ("worn leather armchair", "leather", ["worn"]),
         ("canvas with a frosted finish", "canvas", ["frosted"]),  # a finish word after the noun still counts

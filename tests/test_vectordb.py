@@ -98,6 +98,11 @@ def test_corrupt_embedded_store_is_rebuilt_with_a_warning(tmp_path: Path, monkey
     assert hit.document == "brass"
 
 
+def _letters() -> str:
+    """A fresh made-up word (letters only: a token with a digit is a grade or quantity, neutral to the parser)."""
+    return "".join(chr(ord("a") + int(d)) for d in str(time.time_ns()))
+
+
 def _all_hits(db: object, enc: object) -> dict[str, list[list[tuple[str, float, dict[str, object]]]]]:
     from usd_text2mat.vectordb import COLLECTIONS
 
@@ -129,7 +134,7 @@ def test_cold_prompt_opens_the_store_only_for_a_new_noun(noun: str, new: bool) -
     main(["predict", "dull plastic"])  # the store and its vocabulary pre-query exist
     code = (
         "import sys; from usd_text2mat.cli import main; "
-        + f"rc = main(['predict', 'dull teal {noun}{time.time_ns() if new else ''} x{time.time_ns()}']); "
+        + f"rc = main(['predict', 'dull teal {noun}{_letters() if new else ''} x{_letters()}']); "
         + "print(rc, 'chromadb' in sys.modules)"
     )
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=dict(os.environ))
@@ -162,5 +167,5 @@ def test_known_nouns_are_answered_without_a_live_query(tmp_path: Path, monkeypat
     for pred in (RetrievalPredictor(db=db), LearnedPredictor(db=db)):
         pred.predict(["scratched teal brass", "glossy walnut", "frosted glass"])
     assert live == []
-    LearnedPredictor(db=db).predict([f"polished zorbanite{time.time_ns()}"])
+    LearnedPredictor(db=db).predict([f"polished zorbanite{_letters()}"])
     assert sorted(set(live)) == ["ior", "materials", "transparency"]

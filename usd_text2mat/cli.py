@@ -155,7 +155,10 @@ def cmd_predict(args: argparse.Namespace) -> int:
         if args.explain:
             for p in preds:
                 print(f"\n{p.prompt}: {p.source}")
-                print(json.dumps(p.explain, indent=2, sort_keys=True))
+                for w in p.explain.get("reading", []):
+                    print(f"  {w['words']!r:24} {w['role']:10} {w['why']}")
+                rest = {k: v for k, v in p.explain.items() if k != "reading"}
+                print(json.dumps(rest, indent=2, sort_keys=True))
     return 0
 
 
@@ -494,9 +497,11 @@ def cmd_train(args: argparse.Namespace) -> int:
 
 
 def cmd_eval(args: argparse.Namespace) -> int:
+    from . import wording
     from .evaluate import evaluate, per_value_table, summary_table
 
     report = evaluate(models=args.models, part=args.part)
+    report["wording"] = wording.report(models=args.models, part=args.part)
     if args.output:
         from .layers import atomic_write_bytes, check_output_path
 
@@ -511,6 +516,8 @@ def cmd_eval(args: argparse.Namespace) -> int:
         print(summary_table(report))
         print("\nper value, every prompt of the part (MAE):\n")
         print(per_value_table(report))
+        print(f"\nwording set ({args.part} part): identity-flip rate / share of checks held, per modifier class\n")
+        print(wording.table(report["wording"]))
         print(
             "\nMAE = mean absolute error of the 8 learned values; metal AUC = chance a metal ranks above a dielectric"
             + " on predicted metalness (0.5 = chance); dE00 = CIEDE2000. Full numbers: --json."

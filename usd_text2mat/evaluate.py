@@ -8,7 +8,8 @@ it, and ``tests/test_leakage.py`` audits it. Targets are built by the documented
 (:mod:`usd_text2mat.dataset`).
 
 Metrics per evaluation set: per-value MAE, metal/dielectric accuracy and metalness AUC (the chance that a
-metal target gets a higher predicted metalness than a dielectric one; 0.5 is chance), roughness Spearman
+metal target gets a higher predicted metalness than a dielectric one; 0.5 is chance), transmission AUC (the
+same for transmissive targets and predicted transmission weight), roughness Spearman
 correlation, base-colour CIEDE2000, render-space error (mean absolute sRGB difference of 64x64 material-ball
 renders).
 """
@@ -23,6 +24,7 @@ import numpy as np
 
 from . import dataset, knowledge
 from .encode import TextEncoder, default_encoder
+from .lexicon import lexicon
 from .params import LEARNED_FIELDS, MaterialParams
 from .predictors import Predictor, RetrievalPredictor
 
@@ -119,6 +121,9 @@ def set_metrics(pred: Sequence[MaterialParams], target: Sequence[MaterialParams]
         4,
     )
     out["metal_auc"] = _round(auc([p.base_metalness for p in pred], [t.base_metalness > 0.5 for t in target]))
+    out["transmission_auc"] = _round(
+        auc([p.transmission_weight for p in pred], [t.transmission_weight >= 0.5 for t in target])
+    )
     out["roughness_spearman"] = _round(
         spearman([p.specular_roughness for p in pred], [t.specular_roughness for t in target])
     )
@@ -247,11 +252,14 @@ def evaluate(
     measured = {n for n in split.nouns(part) if entries[n].priority == 0}
     sets["heldout_measured"] = [s for s in sets["heldout_nouns"] + sets["heldout_both"] if s.noun in measured]
     sets["all"] = sets["heldout_nouns"] + sets["heldout_adjectives"] + sets["heldout_both"]
+    lex = lexicon().restricted(split.train_nouns, banned)
     predictors: dict[str, Predictor] = {
-        "retrieval": RetrievalPredictor(encoder, db=db, entries=train_entries, finish_lookup=lookup)
+        "retrieval": RetrievalPredictor(encoder, db=db, entries=train_entries, finish_lookup=lookup, lex=lex)
     }
     for m in models:
-        predictors[f"learned:{m}"] = LearnedPredictor(m, encoder, db=db, entries=train_entries, finish_lookup=lookup)
+        predictors[f"learned:{m}"] = LearnedPredictor(
+            m, encoder, db=db, entries=train_entries, finish_lookup=lookup, lex=lex
+        )
     predictors.update(extra or {})
     report: dict[str, Any] = {
         "part": part,
@@ -282,6 +290,7 @@ def summary_table(report: dict[str, Any]) -> str:
         ("measured MAE", lambda r: r.get("heldout_measured", {}).get("mae_learned_mean")),
         ("metal AUC", lambda r: r["heldout_nouns"]["metal_auc"]),
         ("rough. Spearman", lambda r: r["heldout_nouns"]["roughness_spearman"]),
+        ("transm. AUC", lambda r: r["all"].get("transmission_auc")),
         ("colour dE00", lambda r: r["heldout_nouns"]["color_ciede2000"]),
         ("render L1", lambda r: r["heldout_nouns"]["render_l1"]),
     ]

@@ -129,7 +129,7 @@ FINISHES: tuple[Finish, ...] = (
     _f(
         "weathered",
         "sun and rain bleach, grey and roughen",
-        ("aged", "old", "faded"),
+        ("aged", "faded"),
         True,
         specular_roughness=("toward", 1.0, 0.45),
         base_color=(("desaturate", 0.4), ("toward_rgb", (0.35, 0.35, 0.33), 0.25)),
@@ -201,11 +201,19 @@ FINISHES: tuple[Finish, ...] = (
     _f(
         "oxidised",
         "an oxide layer darkens and dulls metal; copper alloys turn to green verdigris",
-        ("oxidized", "tarnished", "patinated", "patinaed"),
+        ("oxidized", "patinated", "patinaed"),
         True,
         specular_roughness=("toward", 0.75, 0.5),
         base_color=(("scale", 0.6), ("desaturate", 0.3)),
         base_metalness=("mul", 0.7),
+    ),
+    _f(
+        "tarnished",
+        "a thin tarnish film (silver sulfide, copper oxide) darkens and dulls a metal that stays a metal; a"
+        + " patina is 'oxidised' or 'weathered'",
+        ("tarnish",),
+        specular_roughness=("toward", 0.6, 0.3),
+        base_color=(("scale", 0.75), ("desaturate", 0.15)),
     ),
     _f(
         "rusty",

@@ -33,10 +33,20 @@ from . import knowledge
 from .encode import TextEncoder, default_encoder
 from .errors import InputError
 from .finishes import Finish, apply_finishes, copper_alloy, finish_for, patinate
+from .lexicon import Lexicon
 from .names import look_name
-from .params import LEARNED_FIELDS, LOBE_FIELDS, MaterialParams, MaterialPrediction
-from .physical import ANODIZED_F0, COATED, COATING_ROUGHNESS, colour_of, keep_tint, plausible
-from .predictors import FinishLookup, KnowledgePredictor, PromptParts, check_prompt, parse_prompt
+from .params import KIND_THRESHOLD, LEARNED_FIELDS, LOBE_FIELDS, MaterialParams, MaterialPrediction
+from .physical import (
+    ANODIZED_F0,
+    COATED,
+    COATING_ROUGHNESS,
+    HIGH_INDEX_IOR,
+    colour_of,
+    dielectric_ior,
+    keep_tint,
+    plausible,
+)
+from .predictors import FinishLookup, KnowledgePredictor, PromptParts, check_prompt
 
 if TYPE_CHECKING:
     from .vectordb import Hit, KnowledgeDB
@@ -268,6 +278,42 @@ def _only(fins: Sequence[Finish], fields: set[str]) -> list[Finish]:
     return out
 
 
+def keep_identity(latent: F32, reference: MaterialParams | None) -> F32:
+    """The learned values with the reference's metalness where the model would flip a named material between
+    metal and dielectric ("14k gold", "scratched steel"): the model refines values within a material's kind, the
+    name decides the kind. No reference (no known name): the model's values as they are."""
+    j = LEARNED_FIELDS.index("base_metalness")
+    if reference is None or (float(latent[j]) >= KIND_THRESHOLD) == reference.is_metal:
+        return latent
+    out = latent.copy()
+    out[j] = reference.base_metalness
+    return out
+
+
+def _keep_kind(
+    p: MaterialParams, reference: MaterialParams | None, nearest: MaterialParams, part: PromptParts
+) -> tuple[MaterialParams, dict[str, Any]]:
+    """The final look with the named material's kind (metal / dielectric / transparent) and a dielectric's IOR
+    (:func:`usd_text2mat.physical.dielectric_ior`); the lexicon's own IOR for a high-index name; and what was
+    kept, for ``explain``."""
+    why: dict[str, Any] = {"named": part.name if part.named else None, "kind": p.kind}
+    if reference is not None:
+        why["kind_of_name"] = reference.kind
+        if p.kind != reference.kind:
+            why["kept"] = f"{p.kind} -> {reference.kind}: the name decides what the material is"
+            p = p.with_(
+                base_metalness=reference.base_metalness,
+                transmission_weight=reference.transmission_weight,
+                specular_ior=reference.specular_ior,
+            )
+        if not p.is_metal and p.specular_ior > HIGH_INDEX_IOR and reference.specular_ior <= HIGH_INDEX_IOR:
+            p = p.with_(specular_ior=reference.specular_ior)
+    p = dielectric_ior(p, nearest)
+    if part.entry is not None and part.entry.ior is not None and not p.is_metal:
+        p = p.with_(specular_ior=part.entry.ior)
+    return plausible(p), why
+
+
 class LearnedPredictor(KnowledgePredictor):
     """8 values from the autoencoder's latent, 3 looked up in Chroma (module doc)."""
 
@@ -279,6 +325,7 @@ class LearnedPredictor(KnowledgePredictor):
         db: KnowledgeDB | None = None,
         entries: Sequence[knowledge.MaterialEntry] | None = None,
         finish_lookup: FinishLookup = finish_for,
+        lex: Lexicon | None = None,
     ) -> None:
         self.model = model if isinstance(model, LearnedModel) else LearnedModel.load(model_path(model))
         self.name = "learned:" + str(self.model.config.get("name", "model"))
@@ -288,7 +335,7 @@ class LearnedPredictor(KnowledgePredictor):
                 f"model {self.model.path} was trained with text encoder {self.model.encoder_name!r}, "
                 + f"but the current one is {encoder.name!r}; retrain with 'usd-text2mat train'"
             )
-        self._knowledge(encoder, chroma_url, db, entries, finish_lookup)
+        self._knowledge(encoder, chroma_url, db, entries, finish_lookup, lex)
         self._params = {e.name: e.params for e in self.entries}
 
     def model_inputs(self, prompts: Sequence[str]) -> F32:
@@ -298,10 +345,10 @@ class LearnedPredictor(KnowledgePredictor):
     def _lookup(self, clean: list[str]) -> tuple[list[PromptParts], F32, F32, list[list[Hit]]]:
         """Parse, embed (prompt, noun, modifier words) and fetch the nearest materials: the parsed prompts,
         the model inputs, the noun embeddings and the material hits."""
-        parsed = [parse_prompt(p, self.finish_lookup, self.nouns) for p in clean]
+        parsed = [self.parse(p) for p in clean]
         words = sorted({m for pp in parsed for m in pp.modifiers})
         nouns = [pp.noun for pp in parsed]
-        texts = clean + nouns + words
+        texts = [pp.text for pp in parsed] + nouns + words
         _prefetch_if_new(self.encoder, self.db, nouns)
         z = self.encoder.encode(texts)
         n = len(clean)
@@ -343,7 +390,9 @@ class LearnedPredictor(KnowledgePredictor):
         for i, (prompt, pp) in enumerate(zip(clean, parsed, strict=True)):
             noun, fins, color_word = pp.noun, list(pp.finishes), pp.color
             wm, wt, wi = (softmax_weights([h.similarity for h in hits[i]]) for hits in (mats, trans, iors))
-            metal_latent = float(latent[i][LEARNED_FIELDS.index("base_metalness")]) >= 0.5
+            reference = self.reference(pp)
+            guarded = keep_identity(latent[i], reference)
+            metal_latent = float(guarded[LEARNED_FIELDS.index("base_metalness")]) >= KIND_THRESHOLD
             coated = coat_tinted = False
             if color_word:
                 color, stays_metal = colour_of(color_word, metal_latent)
@@ -359,7 +408,7 @@ class LearnedPredictor(KnowledgePredictor):
                 }
             t = sum(w * float(h.metadata["transmission"]) for h, w in zip(trans[i], wt, strict=True))
             ior = sum(w * float(h.metadata["ior"]) for h, w in zip(iors[i], wi, strict=True))
-            values: dict[str, Any] = {f: float(v) for f, v in zip(LEARNED_FIELDS, latent[i], strict=True)}
+            values: dict[str, Any] = {f: float(v) for f, v in zip(LEARNED_FIELDS, guarded, strict=True)}
             values.update(base_color=color, transmission_weight=t, specular_ior=ior)
             top = self.entries[int(mats[i][0].metadata["entry"])]
             lobes = top.params.lobes()
@@ -388,7 +437,10 @@ class LearnedPredictor(KnowledgePredictor):
             if color_word and metal_latent and not coated and not coat_tinted:
                 params = keep_tint(params, color)
             params = plausible(params)
+            params, kept = _keep_kind(params, reference, top.params, pp)
             explain: dict[str, Any] = {
+                "reading": [w.to_json_dict() for w in pp.reading],
+                "identity": kept,
                 "model": str(self.model.config.get("name")),
                 "learned": {f: round(float(v), 4) for f, v in zip(LEARNED_FIELDS, latent[i], strict=True)},
                 "noun_query": noun,

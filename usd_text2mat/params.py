@@ -62,6 +62,8 @@ LOBE_FIELDS: tuple[str, ...] = (
 
 IOR_RANGE = (1.0, 3.0)
 #: Ranges of the non-unit scalars: (low, high, unit).
+#: A material is a metal from this metalness, and transmissive from this transmission weight.
+KIND_THRESHOLD = 0.5
 RANGES: dict[str, tuple[float, float]] = {
     "specular_ior": IOR_RANGE,
     "coat_ior": IOR_RANGE,
@@ -162,6 +164,21 @@ class MaterialParams:
                     raise InputError(f"geometry_thin_walled: expected true or false, got {value!r}")
             else:
                 _check_unit(name, value, *RANGES.get(name, (0.0, 1.0)))
+
+    @property
+    def is_metal(self) -> bool:
+        """A conductor: ``base_metalness`` at least :data:`KIND_THRESHOLD`."""
+        return self.base_metalness >= KIND_THRESHOLD
+
+    @property
+    def is_clear(self) -> bool:
+        """A transmissive dielectric: not a metal, ``transmission_weight`` at least :data:`KIND_THRESHOLD`."""
+        return not self.is_metal and self.transmission_weight >= KIND_THRESHOLD
+
+    @property
+    def kind(self) -> str:
+        """``metal``, ``transparent`` or ``dielectric`` (opaque): what a material *is* to a shading reference."""
+        return "metal" if self.is_metal else "transparent" if self.is_clear else "dielectric"
 
     @property
     def resolved_transmission_color(self) -> RGB:

@@ -23,7 +23,18 @@ from . import knowledge
 from .finishes import Finish, apply_finishes
 from .params import MaterialParams
 
-__all__ = ["ALBEDO", "COATED", "MIN_METAL_F0", "colour_of", "compose", "keep_tint", "plausible"]
+__all__ = [
+    "ALBEDO",
+    "COATED",
+    "DIELECTRIC_IOR",
+    "HIGH_INDEX_IOR",
+    "MIN_METAL_F0",
+    "colour_of",
+    "compose",
+    "dielectric_ior",
+    "keep_tint",
+    "plausible",
+]
 
 #: Opaque dielectric albedo luminance kept (the build maps colour names into the same range).
 ALBEDO = (0.03, 0.90)
@@ -38,6 +49,11 @@ ANODIZED_F0 = (0.916, 0.923, 0.924)
 COATED = 0.5
 #: Transmission colour luminance at least (a very dark bottle glass still transmits).
 MIN_TRANSMITTANCE = 0.02
+#: A dielectric's IOR above this is a metal's or a high-index medium's (diamond 2.42, rutile 2.61; Hecht).
+HIGH_INDEX_IOR = 2.0
+#: The IOR of the dielectric a metal becomes under paint, enamel, lacquer or an oxide (Hecht: glasses and most
+#: polymers 1.45-1.55).
+DIELECTRIC_IOR = 1.5
 
 
 def _lum(c: Sequence[float]) -> float:
@@ -63,7 +79,20 @@ def colour_of(word: str, metal: bool) -> tuple[tuple[float, float, float], bool]
 
 
 def compose(base: MaterialParams, color: str | None, finishes: Sequence[Finish]) -> MaterialParams:
-    """A knowledge entry's parameters with a colour word and finish adjectives, physically kept."""
+    """A knowledge entry's parameters with a colour word and finish adjectives, physically kept; a metal that
+    becomes a dielectric (rust, enamel, paint, an oxide) takes a dielectric's IOR (:func:`dielectric_ior`)."""
+    return dielectric_ior(_compose(base, color, finishes), base)
+
+
+def dielectric_ior(p: MaterialParams, base: MaterialParams) -> MaterialParams:
+    """``p`` with :data:`DIELECTRIC_IOR` when it is a dielectric made from a metal ``base``: a metal's IOR on a
+    dielectric is no medium's ("enamelled cast iron" is enamel, IOR ~1.5, not iron's 2.9)."""
+    if base.is_metal and not p.is_metal and p.specular_ior != DIELECTRIC_IOR:
+        return p.with_(specular_ior=DIELECTRIC_IOR)
+    return p
+
+
+def _compose(base: MaterialParams, color: str | None, finishes: Sequence[Finish]) -> MaterialParams:
     p = base
     if color:
         finished = apply_finishes(base, list(finishes))

@@ -9,8 +9,10 @@ where that range comes from (:data:`RULES`). Findings are ``implausible`` (no re
 
 from __future__ import annotations
 
+import re
 from collections.abc import Iterable, Iterator, Mapping
 from dataclasses import asdict, dataclass, field
+from functools import cache
 from typing import Any
 
 __all__ = [
@@ -94,6 +96,15 @@ RULES: dict[str, Rule] = {
             "the IOR of a dielectric (specular or coat)",
             "1.0-3.0",
             "Hecht, Optics (ior.tsv: vacuum 1.0 ... diamond 2.42); rutile ~2.9 is about the highest common solid",
+        ),
+        Rule(
+            "dielectric-metal-ior",
+            "implausible",
+            "the specular IOR of a dielectric above 2.0 - a metal's IOR left on a paint, enamel or oxide - unless"
+            + " the material's name is a high-index medium",
+            "<= 2.0, or a high-index medium by name (diamond 2.42, rutile 2.61, moissanite 2.65, cubic zirconia 2.17)",
+            "Hecht, Optics: glasses 1.45-1.9, polymers 1.3-1.7, water 1.33; above 2.0 only high-index crystals"
+            + " (knowledge base and lexicon rows with their own IOR)",
         ),
         Rule(
             "smooth-dielectric",
@@ -270,6 +281,30 @@ def _metal_hull() -> list[tuple[float, float]]:
 
 
 _HULL: list[tuple[float, float]] | None = None
+#: A dielectric IOR above this is a high-index medium's or a mistake (the same figure as physical.HIGH_INDEX_IOR).
+HIGH_INDEX_IOR = 2.0
+
+
+@cache
+def high_index_names() -> frozenset[str]:
+    """Names of dielectrics whose IOR exceeds :data:`HIGH_INDEX_IOR`: knowledge-base rows and lexicon names
+    (with their own IOR, or taking such a row's values)."""
+    from . import knowledge
+    from .lexicon import lexicon
+
+    kb = {e.name for e in knowledge.index_entries() if e.params.specular_ior > HIGH_INDEX_IOR and not e.params.is_metal}
+    names = set(kb) | {a for e in knowledge.index_entries() if e.name in kb for a in e.aliases}
+    for name, entry in lexicon().entries.items():
+        if (entry.ior is not None and entry.ior > HIGH_INDEX_IOR) or (entry.ior is None and entry.material in kb):
+            names.add(name)
+    return frozenset(names)
+
+
+def _high_index(material: str) -> bool:
+    """Whether a material prim's name (``/World/Looks/Cubic_Zirconia_Ring``) names a high-index medium."""
+    leaf = re.sub(r"([a-z])([A-Z])", r"\1 \2", material.rsplit("/", 1)[-1])
+    words = " " + " ".join(re.findall(r"[a-z0-9]+", leaf.lower())) + " "
+    return any(f" {n} " in words for n in high_index_names())
 
 
 def convex_hull(points: list[tuple[float, float]]) -> list[tuple[float, float]]:
@@ -451,6 +486,14 @@ def check_surface(
                 )
     if not metal and "specular_ior" not in skip and not 1.0 <= v.specular_ior <= 3.0:
         out.add("dielectric-ior", "specular_ior", v.specular_ior, f"specular_ior {v.specular_ior:.3g} for a dielectric")
+    elif not metal and "specular_ior" not in skip and v.specular_ior > HIGH_INDEX_IOR and not _high_index(material):
+        out.add(
+            "dielectric-metal-ior",
+            "specular_ior",
+            v.specular_ior,
+            f"specular_ior {v.specular_ior:.3g} on a dielectric whose name is no high-index medium: a metal's IOR"
+            + " left behind when the look became a paint, enamel or oxide?",
+        )
     if v.coat_weight > 0.05 and "coat_ior" not in skip and not 1.3 <= v.coat_ior <= 2.0:
         out.add("coat-ior", "coat_ior", v.coat_ior, f"coat_ior {v.coat_ior:.3g}")
     if (

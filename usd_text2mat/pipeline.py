@@ -120,7 +120,8 @@ def candidates(prompt: str, k: int, predictor: str | None = None) -> list[str]:
     enc, db = getattr(pred, "encoder", None), getattr(pred, "db", None)
     if enc is None or db is None:
         raise InputError(f"--variants: predictor {pred.name!r} has no knowledge database to draw candidates from")
-    noun = parse_prompt(text, nouns=getattr(pred, "nouns", None)).noun
+    parse = getattr(pred, "parse", None)
+    noun = (parse(text) if parse is not None else parse_prompt(text, nouns=getattr(pred, "nouns", None))).noun
     hits = db.query("materials", enc.encode([noun]), k=4 * k)[0]
     out = [text]
     low = text.lower()

@@ -19,14 +19,23 @@ from . import knowledge
 from .encode import TextEncoder, default_encoder
 from .errors import InputError
 from .finishes import Finish, finish_for
+from .lexicon import CONDITIONS, FORMS, Lexicon, LexiconEntry, lexicon, neutral_words
 from .names import look_name
-from .params import MaterialPrediction
+from .params import MaterialParams, MaterialPrediction
 from .physical import compose
 
 if TYPE_CHECKING:
     from .vectordb import KnowledgeDB
 
-__all__ = ["KnowledgePredictor", "Predictor", "PromptParts", "RetrievalPredictor", "check_prompt", "parse_prompt"]
+__all__ = [
+    "KnowledgePredictor",
+    "Predictor",
+    "PromptParts",
+    "RetrievalPredictor",
+    "WordReading",
+    "check_prompt",
+    "parse_prompt",
+]
 
 MAX_PROMPT_CHARS = 1000
 _TOKEN = re.compile(r"[^\W_]+(?:[-'][^\W_]+)*")  # Unicode words: "زجاج" and "naïve" are words too
@@ -47,12 +56,31 @@ class Predictor(Protocol):
 
 
 @dataclass(frozen=True, slots=True)
+class WordReading:
+    """How one word (or phrase) of a prompt was read: ``role`` is ``material``, ``colour``, ``pigment``,
+    ``finish``, ``condition``, ``form``, ``modifier`` (an adjective the finish table lacks: the learned model
+    reads it), ``object`` (what the material is on), ``neutral`` (never changes the material) or ``function``;
+    ``why`` says what it did and where that comes from."""
+
+    words: str
+    role: str
+    why: str
+
+    def to_json_dict(self) -> dict[str, str]:
+        return {"words": self.words, "role": self.role, "why": self.why}
+
+
+@dataclass(frozen=True, slots=True)
 class PromptParts:
     """A parsed prompt - the one parse that training, retrieval, the learned model and eval share.
 
-    ``noun`` is the material noun phrase to look up; ``modifiers`` the other words (finish adjectives and
-    unknown adjectives such as "lustrous"); ``finishes`` the known finishes among them; ``color`` a colour
-    phrase of the colour table or None.
+    ``noun`` is the knowledge-base material to look up (a lexicon name resolves to its material: "zebrawood" ->
+    "wood"); ``name`` the material name as written; ``named`` whether it is a known name (the knowledge base's or
+    the lexicon's) rather than a guess at the last word; ``entry`` the lexicon row when the name came from it.
+    ``modifiers`` are the words that modify it (finish adjectives and unknown adjectives such as "lustrous");
+    ``finishes`` the known finishes among them; ``color`` a colour word of the colour table or None (written, or
+    implied by the name: "pink gold"). ``text`` is what the learned model embeds: the prompt without its neutral
+    words ("14k gold" -> "14k" dropped). ``reading`` is every word's role, for ``--explain``.
     """
 
     tokens: tuple[str, ...]
@@ -60,6 +88,11 @@ class PromptParts:
     finishes: tuple[Finish, ...]
     noun: str
     modifiers: tuple[str, ...] = ()
+    name: str = ""
+    named: bool = False
+    entry: LexiconEntry | None = None
+    text: str = ""
+    reading: tuple[WordReading, ...] = ()
 
 
 def tokens(prompt: str) -> list[str]:
@@ -85,47 +118,80 @@ FinishLookup = Callable[[str], Finish | None]
 
 
 def parse_prompt(
-    prompt: str, finish_lookup: FinishLookup = finish_for, nouns: frozenset[str] | None = None
+    prompt: str,
+    finish_lookup: FinishLookup = finish_for,
+    nouns: frozenset[str] | None = None,
+    lex: Lexicon | None = None,
 ) -> PromptParts:
-    """Colour phrase, finishes, noun and modifiers of a prompt.
+    """A prompt read identity first: neutral words dropped, the material's name read as a unit (longest known
+    name wins), then the leftover words as colour, finishes, conditions, forms and other modifiers.
 
-    ``nouns`` is the material-noun vocabulary the caller may use (default: the whole knowledge base's names and
-    aliases; evaluation passes the training vocabulary only), ``finish_lookup`` the finish words it may use.
+    ``nouns`` is the knowledge-base vocabulary the caller may use (default: every name and alias; evaluation
+    passes the training vocabulary only) and ``lex`` the lexicon (default: the packaged one, restricted to
+    ``nouns``' materials when ``nouns`` is given); ``finish_lookup`` the finish words it may use.
 
-    * colour: the longest colour-table phrase that is not a lone finish word ("dark", "pale"), unless it is a
-      material noun in head position ("lustrous
-      copper", "orange") or before an object word ("copper kettle"), or begins a material name ("olive oil",
-      "copper patina") or is inside one ("red wine"); before another material ("gold paint") it names a colour;
-    * noun: the longest known material-noun suffix ("cast iron"), else the rightmost known material noun
-      anywhere ("copper kettle", "glass 108"), else the last word with a letter in it; colour- or finish-only
-      prompts ("shiny red") describe paint;
-    * modifiers: the other words, except object words after the material noun ("kettle" in "copper kettle"):
-      only numbers and finish words there count; finishes: the known finishes among the modifiers.
+    * neutral: grades, alloy numbers, sizes, brands, quantities, containers and articles
+      (:func:`usd_text2mat.lexicon.neutral_words`) never change what the material is;
+    * colour: the longest colour-table or pigment phrase that is not a lone finish word ("dark", "pale"), unless
+      it is a material noun in head position ("lustrous copper", "orange") or before an object word ("copper
+      kettle"), or lies inside a longer material name ("pink gold", "silver fir", "olive oil", "red wine");
+      before another material ("gold paint") it names a colour;
+    * material: the longest known name ending the prompt ("cast iron"), else the rightmost known name anywhere
+      ("copper kettle", "glass 108"), else the last word with a letter in it; colour- or finish-only prompts
+      ("shiny red") describe paint. "X-plated Y" shows X. A lexicon name takes its material's values and
+      the colour it implies;
+    * modifiers: the other words, except forms ("leaf", "veneer") and object words after the material noun
+      ("kettle" in "copper kettle"): only finish words there count; finishes: the known finishes among them.
     """
-    vocab = knowledge.material_nouns() if nouns is None else nouns
-    toks = [t for t in tokens(prompt) if t not in STOPWORDS] or tokens(prompt)
+    kb_vocab = knowledge.material_nouns() if nouns is None else nouns
+    if lex is None:
+        lex = lexicon() if nouns is None else lexicon().restricted(nouns)
+    vocab = kb_vocab | lex.names
+    pigments = lex.pigments
+    raw = tokens(prompt)
+    reading: list[WordReading] = []
+    protected = {
+        j
+        for n in (4, 3, 2)
+        for i in range(len(raw) - n + 1)
+        if " ".join(raw[i : i + n]) in vocab
+        for j in range(i, i + n)
+    }
+    neutral = neutral_words(raw, protected)
+    for i, why in sorted(neutral.items()):
+        reading.append(WordReading(raw[i], "neutral", why))
+    kept = [t for i, t in enumerate(raw) if i not in neutral] or raw
+    text = " ".join(kept) if neutral and len(kept) < len(raw) else prompt
+    toks = [t for t in kept if t not in STOPWORDS] or kept
+    toks, plated = _plating(toks, vocab, finish_lookup, reading)
     cols = knowledge.colors()
     color: str | None = None
     used = [False] * len(toks)
     for n in (4, 3, 2, 1):
         if color:
             break
-        for i in range(len(toks) - n + 1):
+        # a plain colour word before a material name used as a colour ("copper blue paint" is blue)
+        for i in sorted(range(len(toks) - n + 1), key=lambda i: " ".join(toks[i : i + n]) in vocab):
             phrase = " ".join(toks[i : i + n])
-            if phrase in cols and not any(used[i : i + n]):
+            if (phrase in cols or phrase in pigments) and not any(used[i : i + n]):
                 if phrase in vocab and not any(t in vocab for t in toks[i + n :]):
                     continue
                 if n == 1 and finish_lookup(phrase) is not None:
                     continue  # "dark", "pale", "light": a finish on the material, not the colour of that name
                 if _in_material_name(toks, i, i + n, vocab):
-                    continue  # part of a material name ("olive oil", "copper patina", "red wine"), not a colour
-                color = phrase
+                    continue  # part of a material name ("pink gold", "olive oil", "red wine"), not a colour
+                if phrase in pigments and phrase not in cols:
+                    color = pigments[phrase].color
+                    reading.append(WordReading(phrase, "pigment", f"colour {color!r} ({pigments[phrase].source})"))
+                else:
+                    color = phrase
+                    reading.append(WordReading(phrase, "colour", f"colour table: {knowledge.color_sources()[phrase]}"))
                 for j in range(i, i + n):
                     used[j] = True
                 break
     rest = [t for j, t in enumerate(toks) if not used[j]] or ([] if color else toks)
     worded = [i for i, t in enumerate(rest) if any(c.isalpha() for c in t)]
-    noun, mods = GENERIC_NOUN, list(rest)
+    noun, mods, after, named = GENERIC_NOUN, list(rest), [], False
     if worded:
         last = worded[-1]
         noun, mods = rest[last], rest[:last] + rest[last + 1 :]
@@ -133,19 +199,85 @@ def parse_prompt(
         k = next((k for k in range(min(4, end), 0, -1) if " ".join(rest[end - k : end]) in vocab), 0)
         if k:
             # words after the material noun name the object it is on ("copper kettle"), not the material:
-            # only numbers and finish words there are modifiers ("oak 2x4", "canvas ... frosted finish")
-            after = [t for t in rest[end:] if not t.isalpha() or finish_lookup(t) is not None]
-            noun, mods = " ".join(rest[end - k : end]), rest[: end - k] + after
+            # only finish words there are modifiers ("canvas ... frosted finish")
+            after = rest[end:]
+            noun, named = " ".join(rest[end - k : end]), True
+            mods = rest[: end - k] + [t for t in after if finish_lookup(t) is not None]
             break
     else:
         if worded and finish_lookup(noun) is not None:  # "shiny red", "polished": a finish, not a noun
             noun, mods = GENERIC_NOUN, list(rest)
+    if color is None:  # a colour word left beside a longer name ("pink gold leaf": leaf of pink gold)
+        left = [m for m in mods if m in cols and finish_lookup(m) is None and m not in vocab]
+        if left:
+            color = left[0]
+            mods = [m for m in mods if m != color]
+            reading.append(WordReading(color, "colour", f"colour table: {knowledge.color_sources()[color]}"))
+    name, entry = noun, None
+    if noun not in kb_vocab and noun in lex.entries:
+        entry = lex.entries[noun]
+        noun = entry.material
+        if entry.color and color is None:
+            color = entry.color
+    if named or noun == GENERIC_NOUN:
+        why = f"lexicon: {entry.source} -> values of {noun!r}" if entry else "knowledge-base material name"
+        if noun == GENERIC_NOUN and not named:
+            why = "no material named: colour and finish words describe paint"
+        reading.append(WordReading(name, "material", why))
+    else:
+        reading.append(WordReading(name, "material", "not a known name: the nearest knowledge-base material"))
+    if entry and entry.color and color == entry.color:
+        reading.append(WordReading(name, "colour", f"colour {color!r} implied by the name"))
+    for t in after:
+        if t in FORMS:
+            reading.append(WordReading(t, "form", "the form it comes in: does not change the look"))
+        elif finish_lookup(t) is None:
+            reading.append(WordReading(t, "object", "after the material: names the object it is on"))
+    for t in plated:
+        reading.append(WordReading(t, "object", "under the plating: not visible"))
     fins: list[Finish] = []
+    kept_mods: list[str] = []
     for m in mods:
         f = finish_lookup(m)
-        if f is not None and f not in fins:
-            fins.append(f)
-    return PromptParts(tuple(toks), color, tuple(fins), noun, tuple(mods))
+        if f is not None:
+            if f not in fins:
+                fins.append(f)
+            kept_mods.append(m)
+            role = "condition" if m in CONDITIONS else "finish"
+            reading.append(WordReading(m, role, f"finish {f.word!r}: {f.why}"))
+        elif m in FORMS:
+            reading.append(WordReading(m, "form", "the form it comes in: does not change the look"))
+        elif m in CONDITIONS:
+            reading.append(WordReading(m, "condition", "no documented edit for this condition: ignored"))
+        else:
+            kept_mods.append(m)
+            reading.append(WordReading(m, "modifier", "not in the finish table: the learned model reads it"))
+    return PromptParts(
+        tuple(toks), color, tuple(fins), noun, tuple(kept_mods), name, named, entry, text, tuple(reading)
+    )
+
+
+def _plating(
+    toks: list[str], vocab: frozenset[str], finish_lookup: FinishLookup, reading: list[WordReading]
+) -> tuple[list[str], list[str]]:
+    """"gold-plated brass" / "gold plated brass": the plating metal is what shows; the words naming the
+    material under it are dropped (returned second). A plating the finish table knows ("chrome-plated") stays a
+    finish."""
+    out: list[str] = []
+    for t in toks:
+        m = re.fullmatch(r"([^\W\d_]+)-plated", t)
+        if m and finish_lookup(t) is None and m.group(1) in vocab:
+            out += [m.group(1), "plated"]
+        else:
+            out.append(t)
+    if "plated" not in out:
+        return out, []
+    j = out.index("plated")
+    if j == 0 or out[j - 1] not in vocab:
+        return out, []
+    under = [t for t in out[j + 1 :] if t in vocab]
+    reading.append(WordReading("plated", "form", f"plated with {out[j - 1]!r}: the plating is what shows"))
+    return [t for t in out[:j]] + [t for t in out[j + 1 :] if t not in vocab], under
 
 
 def _in_material_name(toks: Sequence[str], start: int, end: int, vocab: frozenset[str]) -> bool:
@@ -155,6 +287,15 @@ def _in_material_name(toks: Sequence[str], start: int, end: int, vocab: frozense
             if b - a > end - start and " ".join(toks[a:b]) in vocab:
                 return True
     return False
+
+
+def named_values(base: MaterialParams, part: PromptParts) -> MaterialParams:
+    """A material's values with a prompt's colour and finishes (:func:`usd_text2mat.physical.compose`) and the
+    IOR of the name when the lexicon gives one ("rutile", "moissanite")."""
+    params = compose(base, part.color, part.finishes)
+    if part.entry is not None and part.entry.ior is not None and not params.is_metal:
+        params = params.with_(specular_ior=part.entry.ior)
+    return params
 
 
 MEMO_MAX = 100_000
@@ -184,6 +325,7 @@ class KnowledgePredictor:
         db: KnowledgeDB | None,
         entries: Sequence[knowledge.MaterialEntry] | None,
         finish_lookup: FinishLookup,
+        lex: Lexicon | None = None,
     ) -> None:
         from .vectordb import open_db
 
@@ -192,11 +334,26 @@ class KnowledgePredictor:
         self.entries = tuple(entries) if entries is not None else knowledge.index_entries()
         #: the material nouns this predictor may recognise in a prompt: its entries' names and aliases
         self.nouns = frozenset(n for e in self.entries for n in (e.name, *e.aliases))
+        #: the lexicon names it may read, each leading to one of its entries
+        self.lexicon = lex if lex is not None else lexicon().restricted(e.name for e in self.entries)
         self.finish_lookup = finish_lookup
+        self._by_name = {n: e for e in self.entries for n in (e.name, *e.aliases)}
         self._memo: dict[str, MaterialPrediction] = {}
 
     def predict(self, prompts: Sequence[str]) -> list[MaterialPrediction]:
         return memoized(self._memo, [check_prompt(p) for p in prompts], self._predict)
+
+    def parse(self, prompt: str) -> PromptParts:
+        """``prompt`` read with this predictor's vocabulary, lexicon and finishes."""
+        return parse_prompt(prompt, self.finish_lookup, self.nouns, self.lexicon)
+
+    def reference(self, part: PromptParts) -> MaterialParams | None:
+        """What the documented rules make of a prompt that names a known material: the material's values with
+        the colour and finishes applied (retrieval's answer; the identity the learned model must keep). None
+        when the prompt names no known material."""
+        if not part.named or part.noun not in self._by_name:
+            return None
+        return named_values(self._by_name[part.noun].params, part)
 
     def _predict(self, clean: list[str]) -> list[MaterialPrediction]:
         raise NotImplementedError
@@ -214,12 +371,13 @@ class RetrievalPredictor(KnowledgePredictor):
         db: KnowledgeDB | None = None,
         entries: Sequence[knowledge.MaterialEntry] | None = None,
         finish_lookup: FinishLookup = finish_for,
+        lex: Lexicon | None = None,
     ) -> None:
-        """``db``/``entries``/``finish_lookup`` restrict the knowledge (evaluation on held-out words)."""
-        self._knowledge(encoder or default_encoder(), chroma_url, db, entries, finish_lookup)
+        """``db``/``entries``/``finish_lookup``/``lex`` restrict the knowledge (evaluation on held-out words)."""
+        self._knowledge(encoder or default_encoder(), chroma_url, db, entries, finish_lookup, lex)
 
     def _predict(self, clean: list[str]) -> list[MaterialPrediction]:
-        parts = [parse_prompt(p, self.finish_lookup, self.nouns) for p in clean]
+        parts = [self.parse(p) for p in clean]
         if not parts:
             return []
         hits = self.db.query("materials", self.encoder.encode([p.noun for p in parts]), k=3)
@@ -227,8 +385,9 @@ class RetrievalPredictor(KnowledgePredictor):
         out = []
         for prompt, part, h in zip(clean, parts, hits, strict=True):
             entry = entries[int(h[0].metadata["entry"])]
-            params = compose(entry.params, part.color, part.finishes)
+            params = named_values(entry.params, part)
             explain: dict[str, Any] = {
+                "reading": [w.to_json_dict() for w in part.reading],
                 "noun_query": part.noun,
                 "material": {
                     "name": entry.name,

@@ -264,6 +264,7 @@ def train_features(
     """
     from . import knowledge
     from .learned import blended_base, features
+    from .lexicon import lexicon
     from .predictors import parse_prompt
 
     entries = {e.name: e for e in knowledge.index_entries()}
@@ -272,12 +273,13 @@ def train_features(
     forms = [(f, n) for n in split.train_nouns for f in dataset.noun_forms(entries[n], banned)]
     lookup = split.train_forms.get
     vocab = frozenset(f for f, _ in forms)  # the training vocabulary only: the parse eval and inference use
-    parsed = [parse_prompt(p, lookup, vocab) for p in prompts]
+    lex = lexicon().restricted(split.train_nouns, banned)
+    parsed = [parse_prompt(p, lookup, vocab, lex) for p in prompts]
     words = sorted({m for pp in parsed for m in pp.modifiers})
     z_forms = embed_cached(encoder, [f for f, _ in forms], False)
     z_nouns = embed_cached(encoder, [pp.noun for pp in parsed], False)
     z_words = dict(zip(words, embed_cached(encoder, words, False), strict=True)) if words else {}
-    z_prompt = embed_cached(encoder, list(prompts), False)
+    z_prompt = embed_cached(encoder, [pp.text for pp in parsed], False)
     sims = z_nouns @ z_forms.T
     owner = np.array([n for _, n in forms])
     base = np.zeros((len(prompts), len(LEARNED_FIELDS)), np.float32)
@@ -454,6 +456,7 @@ TRAINING_CODE = (
     "finishes.py",
     "params.py",
     "physical.py",
+    "lexicon.py",
 )
 
 
