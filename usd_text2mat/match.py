@@ -73,10 +73,9 @@ def _english() -> frozenset[str]:
 
 @cache
 def _adjective(word: str) -> bool:
-    from .parse import _nltk
+    from .tagger import tagger
 
-    _, tagger = _nltk()
-    return str(tagger.tagdict.get(word, "")).startswith(("JJ", "RB"))  # type: ignore[attr-defined]
+    return tagger().tagdict.get(word, "").startswith(("JJ", "RB"))
 
 
 @cache

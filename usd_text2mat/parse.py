@@ -1,7 +1,8 @@
 """Scene paragraph -> ``ParsedText``: which objects are described with which material, sentence by sentence.
 
-NLTK does sentence splitting (Punkt) and part-of-speech tagging (averaged perceptron), both vendored under
-``knowledge/data/nltk_data`` (``nltk.download`` is never called). On the tagged tokens a small grammar
+Sentences are split by Punkt and words tagged by NLTK's averaged-perceptron tagger, its weights vendored under
+``knowledge/data/nltk_data`` (``nltk.download`` is never called) and run by :mod:`usd_text2mat.tagger`, which
+imports neither ``nltk`` nor ``scipy``. On the tagged tokens a small grammar
 chunks noun phrases and then reads the *role* each phrase plays, so a material is recognised by the
 sentence's structure, not by membership in our noun table:
 
@@ -32,6 +33,7 @@ from functools import cache
 
 from . import knowledge
 from .finishes import finish_for
+from .tagger import sentence_spans, tagger
 
 __all__ = ["MIN_VISUAL", "ObjectMention", "ParsedSentence", "ParsedText", "parse", "parse_text", "singular"]
 
@@ -188,29 +190,6 @@ class _NP:
 
 
 @cache
-def _nltk() -> tuple[object, object]:
-    import json
-    import zipfile
-
-    import nltk
-    from nltk.tag.perceptron import PerceptronTagger
-    from nltk.tokenize import PunktTokenizer
-
-    root = str(knowledge.data_path("nltk_data"))
-    if root not in nltk.data.path:
-        nltk.data.path.insert(0, root)
-    # Our own packaged tagger: read its three JSON files directly (nltk's guarded loader walks every value
-    # of the 5.7 MB weights file for non-finite numbers, about half a second we need not spend).
-    tagger = PerceptronTagger(load=False)
-    name = "averaged_perceptron_tagger_eng"
-    with zipfile.ZipFile(knowledge.data_path(f"nltk_data/taggers/{name}.zip").open("rb")) as z:
-        tagger.decode_json_params(
-            json.loads(z.read(f"{name}/{name}.{part}.json")) for part in ("weights", "tagdict", "classes")
-        )
-    return PunktTokenizer("english"), tagger
-
-
-@cache
 def _visual() -> dict[str, float]:
     with knowledge.data_path("perceptual_norms.tsv").open(encoding="utf-8", newline="") as fh:
         return {r["word"]: float(r["visual"]) for r in csv.DictReader(fh, delimiter="\t")}
@@ -262,15 +241,13 @@ def _known(t: _Tok, strong_only: bool = False) -> bool:
 
 def _unseen(low: str) -> bool:
     """Whether the tagger never saw ``low`` in training: a rare word, likely a noun (a trade or wood name)."""
-    _, tagger = _nltk()
-    return low not in tagger.tagdict and f"i word {low}" not in tagger.model.weights  # type: ignore[attr-defined]
+    return not tagger().knows(low)
 
 
 @cache
 def _verb_form(low: str) -> bool:
     """Whether the tagger reads ``low`` as a verb after a pronoun ("it hangs"): "sits", not "countertops"."""
-    _, tagger = _nltk()
-    return bool(tagger.tag(["it", low])[1][1] == "VBZ")  # type: ignore[attr-defined]
+    return tagger().tag(["it", low])[1][1] == "VBZ"
 
 
 def _concrete(word: str) -> bool:
@@ -280,7 +257,6 @@ def _concrete(word: str) -> bool:
 
 
 def _tokens(sentence: str, offset: int) -> list[_Tok]:
-    _, tagger = _nltk()
     raw: list[_Tok] = []
     for m in _WORD_RE.finditer(sentence.replace("\u2019", "'")):
         s, e, text = m.start() + offset, m.end() + offset, m.group()
@@ -307,7 +283,7 @@ def _tokens(sentence: str, offset: int) -> list[_Tok]:
         else:
             out.append(raw[i])
             i += 1
-    tags = tagger.tag([t.text for t in out]) if out else []  # type: ignore[attr-defined]
+    tags = tagger().tag([t.text for t in out]) if out else []
     for t, (_, tag) in zip(out, tags, strict=True):
         t.tag = tag
         if t.merged:
@@ -637,10 +613,9 @@ def parse_text(text: str) -> ParsedText:
         from .errors import InputError
 
         raise InputError(f"text is {len(text):,} characters; expected at most {MAX_CHARS:,}")
-    splitter, _ = _nltk()
     sentences: list[ParsedSentence] = []
     for c0, c1 in _chunks(text):
-        for s, e in splitter.span_tokenize(text[c0:c1]):  # type: ignore[attr-defined]
+        for s, e in sentence_spans(text[c0:c1]):
             si = len(sentences)
             chunk = text[c0 + s : c0 + e]
             for part_s, part_e in _clauses(chunk):
