@@ -122,3 +122,20 @@ def test_a_known_name_with_a_number_is_not_neutral() -> None:
 def test_neutral_words_do_not_reach_the_model() -> None:
     assert parse_prompt("a sheet of 14k gold").text == "gold"
     assert parse_prompt("polished brass").text == "polished brass"  # unchanged when nothing is neutral
+
+
+def test_rules_first_where_the_rules_read_every_word() -> None:
+    """The default model answers what the rules cannot read (an unknown adjective, an unseen noun); a prompt
+    the rules read completely takes their values; the paper configuration always runs its network."""
+    learned, paper, rules = (get_predictor(n) for n in ("learned", "paper", "retrieval"))
+    known, unknown = "polished brass", "lustrous zorbanite"
+    assert learned.predict([known])[0].explain["values_from"].startswith("rules")
+    assert learned.predict([known])[0].params.specular_roughness == rules.predict([known])[0].params.specular_roughness
+    assert learned.predict([unknown])[0].explain["values_from"] == "the learned model"
+    assert learned.predict(["lustrous copper"])[0].explain["values_from"] == "the learned model"
+    assert paper.predict([known])[0].explain["values_from"] == "the learned model"
+
+
+def test_object_words_do_not_reach_the_model() -> None:
+    assert parse_prompt("a 3 mm velvet panel").text == "velvet"
+    assert parse_prompt("worn leather armchair").text == "worn leather"

@@ -23,6 +23,7 @@ from typing import Any
 import numpy as np
 
 from . import dataset, knowledge
+from .colorimetry import linear_to_lab
 from .encode import TextEncoder, default_encoder
 from .lexicon import lexicon
 from .params import LEARNED_FIELDS, MaterialParams
@@ -31,14 +32,6 @@ from .predictors import Predictor, RetrievalPredictor
 __all__ = ["auc", "ciede2000", "evaluate", "knowledge_vocabulary", "linear_to_lab", "spearman"]
 
 REPORTED_FIELDS = LEARNED_FIELDS + ("transmission_weight", "specular_ior")
-
-
-def linear_to_lab(rgb: np.ndarray) -> np.ndarray:
-    """Linear Rec.709 RGB ``(n, 3)`` -> CIE L*a*b* (D65)."""
-    m = np.array([[0.4124, 0.3576, 0.1805], [0.2126, 0.7152, 0.0722], [0.0193, 0.1192, 0.9505]])
-    xyz = np.asarray(rgb, float) @ m.T / np.array([0.95047, 1.0, 1.08883])
-    f = np.where(xyz > (6 / 29) ** 3, np.cbrt(xyz), xyz / (3 * (6 / 29) ** 2) + 4 / 29)
-    return np.stack([116 * f[:, 1] - 16, 500 * (f[:, 0] - f[:, 1]), 200 * (f[:, 1] - f[:, 2])], 1)
 
 
 def ciede2000(lab1: np.ndarray, lab2: np.ndarray) -> np.ndarray:

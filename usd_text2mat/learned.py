@@ -13,6 +13,14 @@ in the paper, each a similarity-weighted sum of the ``k`` nearest text -> value 
   word names the body colour, so the nearest material's own tint, scatter and fuzz colours give way to it; an
   oxidising finish on a copper alloy gives its verdigris patina.
 
+Identity first (``docs/lexicon.md``): when a prompt names a known material, the documented rules' answer for it
+(:meth:`~usd_text2mat.predictors.KnowledgePredictor.reference`) decides the kind - metal, dielectric or
+transparent - and the model refines values within it (:func:`keep_identity`). When the rules read *every* word
+of such a prompt (a known name with known colours and finishes: the very prompts the model is trained to
+reproduce from those rules), the rules' 8 values are used as they are (``rules_first``, on for every model but
+the ``paper`` configuration, which runs the paper's method unaided); the model answers what the rules cannot
+read - unseen nouns, adjectives the finish table lacks. ``explain["values_from"]`` says which.
+
 A model is a folder with ``model.safetensors`` (weights only, never pickle) and ``config.json``
 (architecture, encoder identity, training data hash, versions), validated on load.
 """
@@ -278,6 +286,17 @@ def _only(fins: Sequence[Finish], fields: set[str]) -> list[Finish]:
     return out
 
 
+def read_by_rules(part: PromptParts, finish_lookup: FinishLookup) -> bool:
+    """Whether the documented rules read every word of a prompt that names a known material: no adjective the
+    finish table lacks (colours, finishes, forms, neutral and object words are all rules' words)."""
+    return part.named and all(finish_lookup(m) is not None for m in part.modifiers)
+
+
+def rule_values(reference: MaterialParams) -> F32:
+    """The 8 learned values of the rules' answer (the values the model is trained to reproduce for such prompts)."""
+    return np.array([float(getattr(reference, f)) for f in LEARNED_FIELDS], np.float32)
+
+
 def keep_identity(latent: F32, reference: MaterialParams | None) -> F32:
     """The learned values with the reference's metalness where the model would flip a named material between
     metal and dielectric ("14k gold", "scratched steel"): the model refines values within a material's kind, the
@@ -326,9 +345,13 @@ class LearnedPredictor(KnowledgePredictor):
         entries: Sequence[knowledge.MaterialEntry] | None = None,
         finish_lookup: FinishLookup = finish_for,
         lex: Lexicon | None = None,
+        rules_first: bool | None = None,
     ) -> None:
+        """``rules_first``: a prompt the documented rules read completely takes their values (module doc);
+        default: on, except for the ``paper`` configuration, which runs the paper's method unaided."""
         self.model = model if isinstance(model, LearnedModel) else LearnedModel.load(model_path(model))
         self.name = "learned:" + str(self.model.config.get("name", "model"))
+        self.rules_first = self.model.config.get("name") != "paper" if rules_first is None else rules_first
         encoder = encoder or default_encoder()
         if encoder.name != self.model.encoder_name:
             raise InputError(
@@ -391,7 +414,8 @@ class LearnedPredictor(KnowledgePredictor):
             noun, fins, color_word = pp.noun, list(pp.finishes), pp.color
             wm, wt, wi = (softmax_weights([h.similarity for h in hits[i]]) for hits in (mats, trans, iors))
             reference = self.reference(pp)
-            guarded = keep_identity(latent[i], reference)
+            ruled = self.rules_first and reference is not None and read_by_rules(pp, self.finish_lookup)
+            guarded = rule_values(reference) if ruled and reference else keep_identity(latent[i], reference)
             metal_latent = float(guarded[LEARNED_FIELDS.index("base_metalness")]) >= KIND_THRESHOLD
             coated = coat_tinted = False
             if color_word:
@@ -441,6 +465,7 @@ class LearnedPredictor(KnowledgePredictor):
             explain: dict[str, Any] = {
                 "reading": [w.to_json_dict() for w in pp.reading],
                 "identity": kept,
+                "values_from": "rules (every word of the prompt is known)" if ruled else "the learned model",
                 "model": str(self.model.config.get("name")),
                 "learned": {f: round(float(v), 4) for f, v in zip(LEARNED_FIELDS, latent[i], strict=True)},
                 "noun_query": noun,

@@ -15,6 +15,8 @@ from dataclasses import asdict, dataclass, field
 from functools import cache
 from typing import Any
 
+from .colorimetry import in_pointer_gamut, linear_to_lab
+
 __all__ = [
     "RULES",
     "PhysicsFinding",
@@ -220,7 +222,7 @@ def _lum(c: tuple[float, float, float]) -> float:
 
 
 def colour_science() -> Any:
-    """The colour-science module, or None when it is not installed (the colour rules are then skipped)."""
+    """The colour-science module, or None when it is not installed (used by the knowledge build only)."""
     try:
         import warnings
 
@@ -233,12 +235,8 @@ def colour_science() -> Any:
 
 
 def to_lab(rgb: Any) -> Any:
-    """Linear Rec.709 -> CIELAB (D65), as a NumPy array (needs colour-science)."""
-    import numpy as np
-
-    colour = colour_science()
-    xyz = colour.RGB_to_XYZ(np.asarray(rgb, float), colour.RGB_COLOURSPACES["sRGB"], apply_cctf_decoding=False)
-    return colour.XYZ_to_Lab(xyz, colour.CCS_ILLUMINANTS["CIE 1931 2 Degree Standard Observer"]["D65"])
+    """Linear Rec.709 -> CIELAB (D65), as a NumPy array (:func:`usd_text2mat.colorimetry.linear_to_lab`)."""
+    return linear_to_lab(rgb)
 
 
 def from_lab(lab: Any) -> Any:
@@ -251,10 +249,8 @@ def from_lab(lab: Any) -> Any:
     return colour.XYZ_to_RGB(xyz, colour.RGB_COLOURSPACES["sRGB"], apply_cctf_encoding=False)
 
 
-def _lab(rgb: tuple[float, float, float]) -> tuple[float, float, float] | None:
-    if colour_science() is None:
-        return None
-    lab = to_lab(rgb)
+def _lab(rgb: tuple[float, float, float]) -> tuple[float, float, float]:
+    lab = linear_to_lab(rgb)
     return float(lab[0]), float(lab[1]), float(lab[2])
 
 
@@ -357,19 +353,12 @@ def _hull_distance(p: tuple[float, float], hull: list[tuple[float, float]]) -> f
 
 def _pointer_applies(rgb: tuple[float, float, float]) -> bool:
     """Pointer's 4089 samples cover lightness L* 15-90: outside that band the gamut says nothing."""
-    lab = _lab(rgb)
-    return lab is not None and 15.0 <= lab[0] <= 90.0
+    return 15.0 <= _lab(rgb)[0] <= 90.0
 
 
-def _in_pointer_gamut(rgb: tuple[float, float, float]) -> bool | None:
-    """Whether linear Rec.709 ``rgb`` is inside Pointer's gamut (None when colour-science is not installed)."""
-    colour = colour_science()
-    if colour is None:
-        return None
-    import numpy as np
-
-    xyz = colour.RGB_to_XYZ(np.asarray(rgb, float), colour.RGB_COLOURSPACES["sRGB"], apply_cctf_decoding=False)
-    return within_pointer_gamut(xyz)
+def _in_pointer_gamut(rgb: tuple[float, float, float]) -> bool:
+    """Whether linear Rec.709 ``rgb`` is inside Pointer's gamut (:func:`usd_text2mat.colorimetry.in_pointer_gamut`)."""
+    return in_pointer_gamut(rgb)
 
 
 def within_pointer_gamut(xyz: Any) -> bool:
@@ -450,16 +439,15 @@ def check_surface(
             )
         elif metal:
             lab = _lab(v.base_color)
-            if lab is not None:
-                d = _hull_distance((lab[1], lab[2]), _metal_hull())
-                if d > 8.0:
-                    out.add(
-                        "metal-f0-colour",
-                        "base_color",
-                        v.base_color,
-                        f"a metal whose F0 (a* {lab[1]:.1f}, b* {lab[2]:.1f}) is {d:.1f} units from every measured"
-                        + " metal and alloy mix",
-                    )
+            d = _hull_distance((lab[1], lab[2]), _metal_hull())
+            if d > 8.0:
+                out.add(
+                    "metal-f0-colour",
+                    "base_color",
+                    v.base_color,
+                    f"a metal whose F0 (a* {lab[1]:.1f}, b* {lab[2]:.1f}) is {d:.1f} units from every measured"
+                    + " metal and alloy mix",
+                )
         if not metal and not transmissive and v.subsurface_weight < 0.5:
             if not 0.005 <= y <= 0.99:
                 out.add(
@@ -477,7 +465,7 @@ def check_surface(
                     f"an opaque dielectric with albedo luminance {y:.3f}: "
                     + ("darker than charcoal" if y < 0.015 else "brighter than fresh snow or toothpaste"),
                 )
-            elif _pointer_applies(albedo) and _in_pointer_gamut(albedo) is False:  # type: ignore[arg-type]
+            elif _pointer_applies(albedo) and not _in_pointer_gamut(albedo):  # type: ignore[arg-type]
                 out.add(
                     "surface-gamut",
                     "base_color",

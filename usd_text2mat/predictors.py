@@ -80,7 +80,8 @@ class PromptParts:
     ``modifiers`` are the words that modify it (finish adjectives and unknown adjectives such as "lustrous");
     ``finishes`` the known finishes among them; ``color`` a colour word of the colour table or None (written, or
     implied by the name: "pink gold"). ``text`` is what the learned model embeds: the prompt without its neutral
-    words ("14k gold" -> "14k" dropped). ``reading`` is every word's role, for ``--explain``.
+    words and the object it is on ("a 14k gold ring" -> "gold"). ``reading`` is every word's role, for
+    ``--explain``.
     """
 
     tokens: tuple[str, ...]
@@ -161,7 +162,6 @@ def parse_prompt(
     for i, why in sorted(neutral.items()):
         reading.append(WordReading(raw[i], "neutral", why))
     kept = [t for i, t in enumerate(raw) if i not in neutral] or raw
-    text = " ".join(kept) if neutral and len(kept) < len(raw) else prompt
     toks = [t for t in kept if t not in STOPWORDS] or kept
     toks, plated = _plating(toks, vocab, finish_lookup, reading)
     cols = knowledge.colors()
@@ -252,6 +252,11 @@ def parse_prompt(
         else:
             kept_mods.append(m)
             reading.append(WordReading(m, "modifier", "not in the finish table: the learned model reads it"))
+    # what the learned model embeds: the prompt without its neutral words and without the object the material is
+    # on ("a 3 mm velvet panel" -> "velvet"); the prompt itself when it has neither
+    dropped = {t for t in after if finish_lookup(t) is None}
+    words = [t for t in kept if t not in dropped]
+    text = " ".join(words) if len(words) < len(raw) else prompt
     return PromptParts(
         tuple(toks), color, tuple(fins), noun, tuple(kept_mods), name, named, entry, text, tuple(reading)
     )
@@ -337,7 +342,12 @@ class KnowledgePredictor:
         #: the lexicon names it may read, each leading to one of its entries
         self.lexicon = lex if lex is not None else lexicon().restricted(e.name for e in self.entries)
         self.finish_lookup = finish_lookup
-        self._by_name = {n: e for e in self.entries for n in (e.name, *e.aliases)}
+        # a name is its own entry's; an alias held by several entries ("aluminium": aluminum and anodized red
+        # aluminum) is the first one's in name order
+        self._by_name = {e.name: e for e in self.entries}
+        for e in self.entries:
+            for a in e.aliases:
+                self._by_name.setdefault(a, e)
         self._memo: dict[str, MaterialPrediction] = {}
 
     def predict(self, prompts: Sequence[str]) -> list[MaterialPrediction]:

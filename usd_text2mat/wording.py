@@ -35,8 +35,8 @@ from typing import Any
 import numpy as np
 
 from . import knowledge
+from .colorimetry import linear_to_lab
 from .encode import default_encoder
-from .evaluate import linear_to_lab
 from .params import MaterialParams
 from .predictors import Predictor
 

@@ -558,6 +558,22 @@ def mine_prompts(root: Path, nouns: set[str]) -> list[list[str]]:
     return [[p, str(c), sources[p]] for p, c in sorted(counts.items())]
 
 
+def pointer_gamut(out: Path) -> None:
+    """Pointer's gamut (colour-science's copy of Pointer 1980: 576 LCh points under illuminant C) as the facets
+    of its convex hull in CIE XYZ - the volume ``physics`` triangulated per process before - so the run-time
+    check (``usd_text2mat.colorimetry.in_pointer_gamut``) needs neither colour-science nor scipy."""
+    from scipy.spatial import ConvexHull
+
+    colour = colour_science()
+    lab = colour.LCHab_to_Lab(colour.models.DATA_POINTER_GAMUT_VOLUME)
+    hull = ConvexHull(colour.Lab_to_XYZ(lab, colour.models.CCS_ILLUMINANT_POINTER_GAMUT))
+    with open(out, "w", newline="") as fh:
+        fh.write("# Pointer (1980) gamut: facets n.xyz + offset <= 0 of its convex hull in XYZ (colour-science data)\n")
+        w = csv.writer(fh, delimiter="\t", lineterminator="\n")
+        w.writerow(["nx", "ny", "nz", "offset"])
+        w.writerows([f"{v:.12g}" for v in eq] for eq in hull.equations)
+
+
 def main(argv: list[str]) -> int:
     if len(argv) != 1:
         print(__doc__, file=sys.stderr)
@@ -573,6 +589,7 @@ def main(argv: list[str]) -> int:
         w.writerow([*head, "source"])
         w.writerows(colors(root, mats))
     shutil.copy(root / "ior/mitsuba3_ior_table.tsv", OUT / "ior.tsv")
+    pointer_gamut(OUT / "pointer_gamut.tsv")
     # NLTK tagger (zipped, as nltk.data expects) + sentence splitter, used by the paragraph parser.
     nl = OUT / "nltk_data"
     if nl.exists():

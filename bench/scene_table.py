@@ -1,0 +1,129 @@
+"""Score a scene-paragraph table: mention precision and recall of `apply` on real usd-wg assets (issue 22).
+
+    .venv/bin/python bench/scene_table.py tests/data/scene_dev.tsv          # development rows (any time)
+    .venv/bin/python bench/scene_table.py tests/data/scene_holdout.tsv      # held out: once, at the end of the work
+
+Each table row is a mention a user means: the asset (under ../shared/usd_assets), a paragraph id, the paragraph,
+the object as written and the prims that must take that look (``|``-separated fnmatch patterns on prim paths;
+``-``: it must bind nothing). Every paragraph is applied once to a fresh in-memory edit of its asset (nothing is
+written) with the retrieval predictor; the prims a mention's look was bound on are compared with the patterns.
+
+* a *produced* mention is every distinct mention that bound something; it is correct when it is a row of the
+  table, binds at least one prim, and every prim it bound matches that row's patterns;
+* an *expected* mention is every row; it is recalled when its produced mention is correct and every pattern
+  matched a bound prim ("-" rows: recalled when nothing was bound for it).
+
+Precision = correct produced / produced, recall = recalled / expected; every miss is listed with its reason.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import fnmatch
+import sys
+from collections import defaultdict
+from dataclasses import dataclass
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+ASSETS = ROOT.parent / "shared" / "usd_assets"
+
+
+@dataclass(frozen=True)
+class Row:
+    asset: str
+    pid: str
+    paragraph: str
+    obj: str
+    expected: tuple[str, ...]  # () = must bind nothing
+
+
+def read(path: Path) -> list[Row]:
+    with path.open(encoding="utf-8", newline="") as fh:
+        lines = [ln for ln in fh if not ln.startswith("#")]
+    return [
+        Row(r["asset"], r["id"], r["paragraph"], r["object"].lower(), () if r["expected"] == "-" else tuple(r["expected"].split("|")))
+        for r in csv.DictReader(lines, delimiter="\t")
+    ]  # fmt: skip
+
+
+def bound_by_mention(asset: Path, paragraph: str) -> dict[str, set[str]]:
+    """Mention object -> the prims its look was bound on, for one paragraph applied in memory."""
+    from pxr import Usd
+
+    from usd_text2mat import apply_text
+    from usd_text2mat.errors import NoMaterialPhraseError
+
+    stage = Usd.Stage.Open(str(asset))
+    stage.SetEditTarget(stage.GetSessionLayer())
+    try:
+        res = apply_text(stage, paragraph, predictor="retrieval")
+    except NoMaterialPhraseError:
+        return {}
+    out: dict[str, set[str]] = defaultdict(set)
+    for row in res.rows:
+        if row["mention"] is not None and row["material"]:
+            out[str(row["mention"]).lower()].add(str(row["bound_on"] or row["prim"]))
+    return out
+
+
+def _same(produced: str, written: str) -> bool:
+    return produced == written or produced.endswith(" " + written) or written.endswith(" " + produced)
+
+
+def score(rows: list[Row]) -> tuple[float, float, list[str]]:
+    by_paragraph: dict[tuple[str, str], list[Row]] = defaultdict(list)
+    for r in rows:
+        by_paragraph[(r.asset, r.pid)].append(r)
+    produced = correct = recalled = 0
+    misses: list[str] = []
+    for (asset, pid), group in sorted(by_paragraph.items()):
+        bound = bound_by_mention(ASSETS / asset, group[0].paragraph)
+        for mention, prims in sorted(bound.items()):
+            produced += 1
+            row = next((r for r in group if _same(mention, r.obj)), None)
+            if row is None:
+                misses.append(f"{pid} extra mention {mention!r} bound {sorted(prims)[:3]}")
+                continue
+            wrong = [p for p in prims if not any(fnmatch.fnmatchcase(p, pat) for pat in row.expected)]
+            if wrong or not row.expected:
+                misses.append(f"{pid} {mention!r} bound outside {row.expected or 'nothing'}: {sorted(wrong)[:3]}")
+            else:
+                correct += 1
+        for r in group:
+            got = next((p for m, p in bound.items() if _same(m, r.obj)), set())
+            if not r.expected:
+                recalled += not got
+                continue
+            unmet = [pat for pat in r.expected if not any(fnmatch.fnmatchcase(p, pat) for p in got)]
+            wrong = [p for p in got if not any(fnmatch.fnmatchcase(p, pat) for pat in r.expected)]
+            if got and not unmet and not wrong:
+                recalled += 1
+            elif not got:
+                misses.append(f"{r.pid} {r.obj!r}: bound nothing (expected {r.expected})")
+            elif unmet:
+                misses.append(f"{r.pid} {r.obj!r}: nothing bound on {unmet}")
+    precision = correct / produced if produced else 0.0
+    return precision, recalled / len(rows) if rows else 0.0, misses
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("table", type=Path)
+    a = ap.parse_args()
+    if not ASSETS.is_dir():
+        print(f"needs {ASSETS} (the usd-wg assets)")
+        return 2
+    rows = read(a.table)
+    precision, recall, misses = score(rows)
+    print(f"{a.table}: {len(rows)} mentions in {len({(r.asset, r.pid) for r in rows})} paragraphs")
+    print(f"mention precision {precision:.3f}, recall {recall:.3f}")
+    for m in misses:
+        print("  miss:", m)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
