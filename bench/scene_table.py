@@ -6,7 +6,8 @@
 Each table row is a mention a user means: the asset (under ../shared/usd_assets), a paragraph id, the paragraph,
 the object as written and the prims that must take that look (``|``-separated fnmatch patterns on prim paths;
 ``-``: it must bind nothing). Every paragraph is applied once to a fresh in-memory edit of its asset (nothing is
-written) with the retrieval predictor; the prims a mention's look was bound on are compared with the patterns.
+written) with the retrieval predictor; the geometry a mention's look reaches (the bound gprim or subset, or the
+gprims below a bound group) is compared with the patterns.
 
 * a *produced* mention is every distinct mention that bound something; it is correct when it is a row of the
   table, binds at least one prim, and every prim it bound matches that row's patterns;
@@ -43,10 +44,11 @@ class Row:
 def read(path: Path) -> list[Row]:
     with path.open(encoding="utf-8", newline="") as fh:
         lines = [ln for ln in fh if not ln.startswith("#")]
-    return [
-        Row(r["asset"], r["id"], r["paragraph"], r["object"].lower(), () if r["expected"] == "-" else tuple(r["expected"].split("|")))
-        for r in csv.DictReader(lines, delimiter="\t")
-    ]  # fmt: skip
+    out = []
+    for r in csv.DictReader(lines, delimiter="\t"):
+        expected = () if r["expected"] == "-" else tuple(r["expected"].split("|"))
+        out.append(Row(r["asset"], r["id"], r["paragraph"], r["object"].lower(), expected))
+    return out
 
 
 def bound_by_mention(asset: Path, paragraph: str) -> dict[str, set[str]]:
@@ -65,8 +67,27 @@ def bound_by_mention(asset: Path, paragraph: str) -> dict[str, set[str]]:
     out: dict[str, set[str]] = defaultdict(set)
     for row in res.rows:
         if row["mention"] is not None and row["material"]:
-            out[str(row["mention"]).lower()].add(str(row["bound_on"] or row["prim"]))
+            out[str(row["mention"]).lower()] |= covered(stage, str(row["bound_on"] or row["prim"]))
     return out
+
+
+def covered(stage: object, path: str) -> set[str]:
+    """The geometry a binding on ``path`` reaches: the prim itself when it is a gprim or subset, else every gprim
+    and subset below it (a look bound on a group reaches its meshes)."""
+    from pxr import Usd, UsdGeom
+
+    prim = stage.GetPrimAtPath(path)  # type: ignore[attr-defined]
+    if not prim:
+        return {path}
+    if prim.IsA(UsdGeom.Gprim) or prim.IsA(UsdGeom.Subset):
+        return {path}
+    found = {
+        str(p.GetPath())
+        for p in Usd.PrimRange(prim, Usd.TraverseInstanceProxies())
+        if p.IsA(UsdGeom.Subset)
+        or (p.IsA(UsdGeom.Gprim) and not UsdGeom.Subset.GetAllGeomSubsets(UsdGeom.Imageable(p)))
+    }
+    return found or {path}
 
 
 def _same(produced: str, written: str) -> bool:

@@ -4,13 +4,13 @@ import json
 from pathlib import Path
 
 import pytest
-from pxr import Usd, UsdShade
+from pxr import Usd, UsdGeom, UsdShade
 
 from usd_text2mat.cli import main
 from usd_text2mat.params import LOBE_FIELDS, PARAM_FIELDS
 
 from .conftest import tree_digest
-from .helpers import bound, instanced_stage
+from .helpers import bound, cube_mesh, instanced_stage
 
 
 def run(capsys: pytest.CaptureFixture[str], *argv: str) -> tuple[int, str, str]:
@@ -264,3 +264,20 @@ def test_apply_summary_lists_what_bound_nothing(capsys: pytest.CaptureFixture[st
     assert code == 0, err
     assert "unmatched: 'benches' ('teak'): no prim named like 'benches'" in out
     assert "no binding: sentence 3 'It feels warm.'" in out
+
+
+def test_exit_7_report_lists_every_unmatched_reason(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
+    """Issue 22: when nothing binds (exit 7) the report's unmatched still holds each sentence and mention with its
+    reason, as docs/errors.md promises, and the one-line error names the first."""
+    stage = Usd.Stage.CreateNew(str(tmp_path / "s.usda"))
+    UsdGeom.Xform.Define(stage, "/World")
+    cube_mesh(stage, "/World/Lamp")
+    stage.GetRootLayer().Save()
+    report = tmp_path / "r.json"
+    text = "The buns are dark roasted seeds. The giraffes are velvet."
+    code, _, err = run(capsys, "apply", str(tmp_path / "s.usda"), "--text", text, "-o", str(tmp_path / "o.usda"),
+                       "--report", str(report), "--predictor", "retrieval")  # fmt: skip
+    assert code == 7 and "first:" in err
+    rows = json.loads(report.read_text())["unmatched"]
+    assert [r.get("mention") for r in rows] == [None, "giraffes"] and all(r["reason"] for r in rows)
+    assert not (tmp_path / "o.usda").exists()

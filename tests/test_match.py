@@ -124,3 +124,21 @@ def test_component_wins_over_its_own_mesh() -> None:
     Usd.ModelAPI(stage.GetPrimAtPath("/World/Chair_1")).SetKind(Kind.Tokens.component)
     assert _matched(stage, "The chair is oak.") == ["/World/Chair_1"]
     assert _matched(stage, "The chair cushion is red velvet.") == ["/World/Chair_1/Geom/Cushion"]
+
+
+def test_prim_heads_as_a_td_reads_them() -> None:
+    """Issue 22: in Kind_Qualifier names the kind is the head - a lone side word, a No/With segment, or a variant
+    whose last word the siblings share; "Table_Top" keeps its part."""
+    from usd_text2mat.match import prim_head
+
+    pyramids = ["Pyramid_NoCreases", "Pyramid_EdgeCreases", "Pyramid_CornerCreases"]
+    assert [prim_head(n, pyramids) for n in pyramids] == ["pyramid"] * 3
+    assert prim_head("Chair_Left") == "chair" and prim_head("Cup_WithLid") == "cup"
+    assert prim_head("Table_Top", ["Table_Top", "Table_Leg"]) == "top"
+    assert prim_head("_4_frontLightMax") == "light" and prim_head("KitchenTable_1") == "table"
+
+
+def test_pyramids_bind_their_groups() -> None:
+    stage = _stage("/World/Pyramid_NoCreases/geo/shape", "/World/Pyramid_EdgeCreases/geo/shape")
+    assert _matched(stage, "The pyramids are matte plaster.") == ["/World/Pyramid_EdgeCreases", "/World/Pyramid_NoCreases"]
+    assert _matched(stage, "The pyramid without creases is marble.") == ["/World/Pyramid_NoCreases"]

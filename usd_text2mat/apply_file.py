@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from .errors import InputError, OutputError, Text2MatError
+from .errors import InputError, NoMaterialPhraseError, OutputError, Text2MatError
 
 __all__ = ["ApplyFileResult", "ApplyOptions", "apply_file", "mdl_dir_arg", "parse_assign_items", "read_text_file"]
 
@@ -182,7 +182,8 @@ def apply_file(opts: ApplyOptions) -> ApplyFileResult:
         )
     except Text2MatError as e:
         if report_path is not None and e.exit_code == 7:
-            failed: dict[str, Any] = {"bindings": [], "unmatched": [], "error": str(e)}
+            unmatched = e.unmatched if isinstance(e, NoMaterialPhraseError) else []
+            failed: dict[str, Any] = {"bindings": [], "unmatched": unmatched, "error": str(e)}
             failed["composition_errors"] = opened.composition_errors
             atomic_write_bytes(report_path, json.dumps(failed, indent=2).encode())
         raise

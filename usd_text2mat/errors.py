@@ -6,6 +6,9 @@ The library raises these and never calls ``sys.exit``; ``cli.py`` prints ``Error
 
 from __future__ import annotations
 
+from collections.abc import Mapping, Sequence
+from typing import Any
+
 __all__ = [
     "EXIT_CODES",
     "AuthoringError",
@@ -62,9 +65,14 @@ class OutputError(Text2MatError):
 
 
 class NoMaterialPhraseError(Text2MatError):
-    """A paragraph held no material phrase that could be bound. Exit code 7."""
+    """A paragraph held no material phrase that could be bound. Exit code 7. ``unmatched`` holds the report's
+    rows for every sentence and mention that bound nothing, each with its reason (the JSON the report writes)."""
 
     exit_code = 7
+
+    def __init__(self, message: str, unmatched: Sequence[Mapping[str, Any]] = ()) -> None:
+        super().__init__(message)
+        self.unmatched = [dict(u) for u in unmatched]
 
 
 class ValidationFailedError(Text2MatError):

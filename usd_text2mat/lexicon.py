@@ -18,8 +18,8 @@ from __future__ import annotations
 import csv
 import re
 from collections.abc import Iterable, Sequence
-from dataclasses import dataclass
-from functools import cache
+from dataclasses import dataclass, field
+from functools import cache, cached_property
 
 from . import knowledge
 
@@ -103,15 +103,23 @@ class Lexicon:
     """Every name, alias and spelling variant -> its :class:`LexiconEntry`."""
 
     entries: dict[str, LexiconEntry]
+    _merged: dict[frozenset[str], frozenset[str]] = field(default_factory=dict, compare=False, repr=False)
 
-    @property
+    @cached_property
     def names(self) -> frozenset[str]:
         """The material names (pigments are colour names, not materials)."""
         return frozenset(n for n, e in self.entries.items() if e.role == "material")
 
-    @property
+    @cached_property
     def pigments(self) -> dict[str, LexiconEntry]:
         return {n: e for n, e in self.entries.items() if e.role == "pigment"}
+
+    def vocabulary(self, nouns: frozenset[str]) -> frozenset[str]:
+        """``nouns`` and this lexicon's material names, merged once per vocabulary (the parser's hot path)."""
+        got = self._merged.get(nouns)
+        if got is None:
+            got = self._merged[nouns] = nouns | self.names
+        return got
 
     def restricted(self, materials: Iterable[str], banned: Iterable[str] = ()) -> Lexicon:
         """Only names whose material is in ``materials`` and that hold none of the ``banned`` words (held-out

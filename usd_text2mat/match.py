@@ -113,6 +113,43 @@ def name_head(words: Sequence[str]) -> str:
     return words[-1]
 
 
+#: A name segment beginning with one of these qualifies the kind before it ("Pyramid_NoCreases", "Cup_WithLid").
+QUALIFIER_STARTS = frozenset({"no", "non", "with", "without", "w"})
+#: Lone position words that say which one, not what ("Chair_Left"); "top" and "bottom" often name a part
+#: ("Table_Top"), so they are not among them.
+SIDE_WORDS = frozenset("left right front back rear upper lower inner outer".split())
+
+
+def prim_head(name: str, siblings: Sequence[str] = ()) -> str:
+    """The head word of a prim name as a TD reads it. In ``Kind_Qualifier`` names the kind before the underscore
+    is the head when every later segment is a qualifier: a lone position word ("Chair_Left"), a segment that
+    begins "No"/"With"/"Without" ("Pyramid_NoCreases"), or a variant whose last word its siblings share
+    ("Pyramid_EdgeCreases" beside "Pyramid_CornerCreases"). Otherwise :func:`name_head` of its words."""
+    segs = [x for x in name.split("_") if x]
+    words = name_words(name)
+    if len(segs) >= 2 and segs[0].isalpha():
+        kind = name_words(segs[0])
+        if len(kind) == 1 and all(_qualifier(seg, segs[0], siblings) for seg in segs[1:]):
+            return kind[0]
+    return name_head(words) if words else ""
+
+
+def _qualifier(seg: str, kind: str, siblings: Sequence[str]) -> bool:
+    words = [w.lower() for w in _SPLIT.findall(seg)]
+    if not words:
+        return True
+    if (len(words) == 1 and words[0] in SIDE_WORDS) or words[0] in QUALIFIER_STARTS:
+        return True
+    last = words[-1]
+    for sib in siblings:
+        parts = [x for x in sib.split("_") if x]
+        if len(parts) >= 2 and parts[0] == kind and parts[1] != seg:
+            other = [w.lower() for w in _SPLIT.findall(parts[1])]
+            if other and other[-1] == last:
+                return True
+    return False
+
+
 def _one_edit(a: str, b: str) -> bool:
     """``a`` and ``b`` differ by one insertion, deletion, substitution or swap of neighbours."""
     if a == b or abs(len(a) - len(b)) > 1:
@@ -240,7 +277,8 @@ def _index(stage: Usd.Stage) -> list[_Cand]:
             continue
         kind = Usd.ModelAPI(p).GetKind()
         comp = bool(kind) and Kind.Registry.IsA(kind, Kind.Tokens.component)
-        out.append(_Cand(p, path, words, name_head(words), ctx, comp))
+        siblings = [c.GetName() for c in p.GetParent().GetChildren()] if "_" in p.GetName() else []
+        out.append(_Cand(p, path, words, prim_head(p.GetName(), siblings), ctx, comp))
     return out
 
 

@@ -131,6 +131,7 @@ class ObjectMention:
     def qualifiers(self) -> tuple[str, ...]:
         """Words of the object phrase other than the head (hyphenated words split, no stop words)."""
         words = [w for part in self.object.replace("'s", " ").split() for w in part.split("-")]
+        words = ["no" if w == "without" else w for w in words]  # "without creases" ~ a prim's "NoCreases"
         out = [singular(w) for w in words if w and w not in DETERMINERS and w not in _LINK_WORDS]
         if out and out[-1] == self.head:
             out.pop()
@@ -139,7 +140,7 @@ class ObjectMention:
         return tuple(out)
 
 
-_LINK_WORDS = {"on", "in", "of", "at", "by", "near", "under", "above", "over", "for", "from", "with", "and"}
+_LINK_WORDS = {"on", "in", "of", "at", "by", "near", "under", "above", "over", "for", "from", "with", "without", "and"}
 
 
 @dataclass(frozen=True, slots=True)
@@ -508,7 +509,8 @@ def _mentions(toks: list[_Tok], sent: int) -> tuple[list[ObjectMention], str]:
         subject_of = {g: nps[g].words for g in group}
         j = last.end
         # "the lamp on the desk is brass": a prepositional phrase qualifies the subject
-        if len(group) == 1 and j < len(toks) and toks[j].low in _LINK_WORDS - {"and", "with"}:
+        # ("the pyramid without creases is marble": with / without too, when a copula follows the phrase)
+        if len(group) == 1 and j < len(toks) and toks[j].low in _LINK_WORDS - {"and"}:
             nxt = nps_at.get(j + 1)
             if nxt is not None and nxt.end < len(toks) and toks[nxt.end].low in COPULAS:
                 subject_of = {gi: nps[gi].words + toks[j : nxt.end]}

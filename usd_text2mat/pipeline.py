@@ -295,7 +295,9 @@ def apply_text(
     pairs = [(mt.prim, mt.mention.prompt) for mt in report.matches] + list(extra)
     if not pairs:
         why = "no object/material phrase was found" if not result.mentions else "no mention matched a prim"
-        raise NoMaterialPhraseError(f"nothing to bind: {why} (mentions: {len(result.mentions)})")
+        rows = [_unmatched_row(u) for u in report.unmatched]
+        first = f"; first: {rows[0].get('mention') or rows[0].get('text')!r}: {rows[0]['reason']}" if rows else ""
+        raise NoMaterialPhraseError(f"nothing to bind: {why} (mentions: {len(result.mentions)}){first}", rows)
     if not dry_run:
         scope = looks_scope(stage, looks)
         if note := looks_scope_note(scope):

@@ -147,7 +147,7 @@ def parse_prompt(
     kb_vocab = knowledge.material_nouns() if nouns is None else nouns
     if lex is None:
         lex = lexicon() if nouns is None else lexicon().restricted(nouns)
-    vocab = kb_vocab | lex.names
+    vocab = lex.vocabulary(kb_vocab)
     pigments = lex.pigments
     raw = tokens(prompt)
     reading: list[WordReading] = []
@@ -265,7 +265,7 @@ def parse_prompt(
 def _plating(
     toks: list[str], vocab: frozenset[str], finish_lookup: FinishLookup, reading: list[WordReading]
 ) -> tuple[list[str], list[str]]:
-    """"gold-plated brass" / "gold plated brass": the plating metal is what shows; the words naming the
+    """ "gold-plated brass" / "gold plated brass": the plating metal is what shows; the words naming the
     material under it are dropped (returned second). A plating the finish table knows ("chrome-plated") stays a
     finish."""
     out: list[str] = []
@@ -304,6 +304,9 @@ def named_values(base: MaterialParams, part: PromptParts) -> MaterialParams:
 
 
 MEMO_MAX = 100_000
+#: Rule answers kept per predictor (keyed by material, colour, finishes): a new prompt about a known material
+#: and known words costs a dict lookup.
+REFERENCES_MAX = 20_000
 
 
 def memoized(
@@ -349,6 +352,7 @@ class KnowledgePredictor:
             for a in e.aliases:
                 self._by_name.setdefault(a, e)
         self._memo: dict[str, MaterialPrediction] = {}
+        self._references: dict[tuple[Any, ...], MaterialParams] = {}
 
     def predict(self, prompts: Sequence[str]) -> list[MaterialPrediction]:
         return memoized(self._memo, [check_prompt(p) for p in prompts], self._predict)
@@ -363,7 +367,13 @@ class KnowledgePredictor:
         when the prompt names no known material."""
         if not part.named or part.noun not in self._by_name:
             return None
-        return named_values(self._by_name[part.noun].params, part)
+        key = (part.noun, part.color, tuple(f.word for f in part.finishes), part.entry.ior if part.entry else None)
+        got = self._references.get(key)
+        if got is None:
+            got = self._references[key] = named_values(self._by_name[part.noun].params, part)
+            if len(self._references) > REFERENCES_MAX:
+                self._references.clear()
+        return got
 
     def _predict(self, clean: list[str]) -> list[MaterialPrediction]:
         raise NotImplementedError
