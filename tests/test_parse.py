@@ -108,3 +108,27 @@ def test_garbage_text_yields_nothing(text: str) -> None:
 def test_large_text_complete() -> None:
     big = "A worn oak table. " * 5000  # ~90 kB
     assert len(parse(big)) == 5000
+
+
+@pytest.mark.parametrize(
+    ("text", "expected"),
+    [
+        ("The buns are dark roasted seeds.", [("buns", "dark roasted seeds")]),
+        (
+            "The wafers are golden toasted grains, and the mugs are white enamel.",
+            [("wafers", "golden toasted grains"), ("mugs", "white enamel")],
+        ),
+        ("The crackers are golden baked dough.", [("crackers", "golden baked dough")]),  # "golden" is no metal
+        ("The table is oak, and the lamp's surface is brushed brass.", [("table", "oak"), ("lamp", "brushed brass")]),
+        (
+            "Paint the box walls off-white, and make the back wall bright red.",
+            [("box walls", "painted off-white"), ("back wall", "bright red")],
+        ),
+        ("The cups, and the plates are white porcelain.", [("cups", "white porcelain"), ("plates", "white porcelain")]),
+        ("The walls are covered in posters.", []),
+    ],
+)
+def test_no_lost_clause(text: str, expected: list[tuple[str, str]]) -> None:
+    """Issue 22: every clause joined by ", and" keeps its subject and predicate; imperatives with compound
+    colours; "X's surface is Y"; a plural described by colour or finish words is a material."""
+    assert [(m.object, m.prompt) for m in parse(text)] == expected

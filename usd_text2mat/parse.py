@@ -73,7 +73,7 @@ COLOUR_WORDS = {
     "vermilion", "umber", "sienna", "sepia", "ebony", "pearl", "rose", "blush", "fuchsia", "lime",
 }  # fmt: skip
 MATERIAL_ADJ = {
-    "wooden": "wood", "woolen": "wool", "woollen": "wool", "golden": "gold", "silken": "silk",
+    "wooden": "wood", "woolen": "wool", "woollen": "wool", "silken": "silk",
     "leathern": "leather", "earthen": "earthenware", "stony": "stone", "brazen": "brass", "glassy": "glass",
     "oaken": "oak", "marbled": "marble", "metal": "metal", "plastic": "plastic", "ceramic": "ceramic",
 }  # fmt: skip
@@ -296,6 +296,10 @@ def _tokens(sentence: str, offset: int) -> list[_Tok]:
             t.tag = "VBZ" if t.low in COPULAS else "IN"
         elif t.low.isalpha() and not tag.startswith(("NN", "JJ")) and _unseen(t.low):
             t.tag = "NN"  # a word the tagger never saw is most likely a noun: "the bench is purpleheart"
+    if out and out[0].low in IMPERATIVES:  # "paint the box walls off-white": "walls" is no verb there
+        for a, b, c in zip(out, out[1:], out[2:], strict=False):
+            if a.tag == "DT" and b.tag.startswith("NN") and c.tag == "VBZ" and c.low.endswith("s"):
+                c.tag = "NNS"
     for i, (a, b, c) in enumerate(zip(out, out[1:], out[2:], strict=False)):
         ends = c.low in COPULAS or c.tag == "MD" or c.low in {"and", "or", ","}
         if a.tag in ("DT", "PRP$") and b.tag.startswith("JJ") and ends and not _known(b):
@@ -460,8 +464,16 @@ def _adjectives(toks: list[_Tok], i: int) -> tuple[list[_Tok], int] | None:
     return (toks[i:j], j) if j > i else None
 
 
+#: Weak finish words that still describe a surface's tone before a plural ("dark roasted seeds").
+_TONE_WORDS = frozenset({"dark", "light", "bright", "deep"})
+
+
 def _count_plural(np: _NP) -> bool:
+    """A bare plural count noun ("covered in posters") - unless a colour or finish word describes it as a
+    material ("dark roasted seeds", "golden toasted grains")."""
     head = np.words[-1]
+    if any(_known(w, strong_only=True) or w.low in _TONE_WORDS for w in np.words[:-1]):
+        return False
     return head.tag == "NNS" and not _known(head) and head.low != singular(head.low)
 
 
@@ -475,6 +487,13 @@ def _with_finish(toks: list[_Tok], j: int) -> list[str]:
             words.append(toks[k].low)
         k += 1
     return words if words and k < len(toks) and toks[k].low in FINISH_NOUNS else []
+
+
+def _owner(words: list[_Tok]) -> list[_Tok]:
+    """"the lamp's surface", "the table's finish": the object is the owner, the finish noun says nothing more."""
+    if len(words) >= 3 and words[-1].low in FINISH_NOUNS and words[-2].low == "'s":
+        return words[:-2]
+    return words
 
 
 def _object_ok(words: Sequence[_Tok], any_tag: bool = False) -> bool:
@@ -506,7 +525,7 @@ def _mentions(toks: list[_Tok], sent: int) -> tuple[list[ObjectMention], str]:
         ):  # fmt: skip
             group.append(group[-1] + 1)
         last = nps[group[-1]]
-        subject_of = {g: nps[g].words for g in group}
+        subject_of = {g: _owner(nps[g].words) for g in group}
         j = last.end
         # "the lamp on the desk is brass": a prepositional phrase qualifies the subject
         # ("the pyramid without creases is marble": with / without too, when a copula follows the phrase)
@@ -637,14 +656,31 @@ def parse_text(text: str) -> ParsedText:
 
 
 def _clauses(sentence: str) -> list[tuple[int, int]]:
-    """Split at semicolons and blank lines: each part is read on its own (a single line break is not a break:
-    descriptions wrap)."""
+    """Split at semicolons and blank lines, and at ", and" / ", but" / ", while" between two clauses that each
+    have their own verb ("The table is oak, and the lamp's surface is brass"; "Paint the walls off-white, and
+    make the back wall red"): each part is read on its own (a single line break is not a break: descriptions
+    wrap; "the cups, and the plates are white" is one clause: its first part has no verb)."""
+    cuts = [(m.start(), m.end()) for m in re.finditer(r";|\n\s*\n", sentence)]
+    for m in _COORDINATION.finditer(sentence):
+        left = sentence[max([0, *(e for _, e in cuts if e <= m.start())]) : m.start()]
+        right = sentence[m.end() :]
+        if _has_verb(left) and _has_verb(right.split(",")[0]):
+            cuts.append((m.start(), m.end()))
     out, start = [], 0
-    for m in re.finditer(r";|\n\s*\n", sentence):
-        out.append((start, m.start()))
-        start = m.end()
+    for a, b in sorted(cuts):
+        out.append((start, a))
+        start = b
     out.append((start, len(sentence)))
     return out
+
+
+_COORDINATION = re.compile(r",\s*(?:and|but|while|whereas)\s+", re.IGNORECASE)
+_CLAUSE_VERBS = COPULAS | MATERIAL_VERBS | IMPERATIVES | {"'s"}
+
+
+def _has_verb(text: str) -> bool:
+    words = re.findall(r"[a-z']+", text.lower().replace("\u2019", "'"))
+    return any(w in _CLAUSE_VERBS for w in words)
 
 
 def parse(text: str) -> list[ObjectMention]:
