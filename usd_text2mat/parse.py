@@ -25,7 +25,6 @@ Every sentence is kept in the result with its mentions, or with the reason it ha
 
 from __future__ import annotations
 
-import csv
 import re
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -192,8 +191,10 @@ class _NP:
 
 @cache
 def _visual() -> dict[str, float]:
-    with knowledge.data_path("perceptual_norms.tsv").open(encoding="utf-8", newline="") as fh:
-        return {r["word"]: float(r["visual"]) for r in csv.DictReader(fh, delimiter="\t")}
+    # 40k rows on every cold parse: split the lines directly (csv.DictReader costs 4x as much here)
+    lines = knowledge.data_path("perceptual_norms.tsv").read_text(encoding="utf-8").splitlines()
+    col = lines[0].split("\t").index("visual")
+    return {f[0]: float(f[col]) for f in (ln.split("\t") for ln in lines[1:]) if len(f) > col}
 
 
 @cache

@@ -109,14 +109,16 @@ Rgb = tuple[float, float, float]
 @cache
 def _color_table() -> dict[str, tuple[Rgb, Rgb, Rgb | None]]:
     out: dict[str, tuple[Rgb, Rgb, Rgb | None]] = {}
-    with data_path("colors.tsv").open(encoding="utf-8", newline="") as fh:
-        for rec in csv.DictReader(fh, delimiter="\t"):
+    lines = data_path("colors.tsv").read_text(encoding="utf-8").splitlines()
+    col = {name: i for i, name in enumerate(lines[0].split("\t"))}  # split directly: on every cold start
 
-            def rgb(prefix: str, rec: dict[str, str] = rec) -> Rgb:
-                return (float(rec[prefix + "r"]), float(rec[prefix + "g"]), float(rec[prefix + "b"]))
+    def rgb(f: list[str], prefix: str) -> Rgb:
+        return (float(f[col[prefix + "r"]]), float(f[col[prefix + "g"]]), float(f[col[prefix + "b"]]))
 
-            tint = rgb("metal_") if rec["metal_r"] else None
-            out[rec["name"]] = (rgb(""), rgb("display_"), tint)
+    for line in lines[1:]:
+        f = line.split("\t")
+        tint = rgb(f, "metal_") if f[col["metal_r"]] else None
+        out[f[col["name"]]] = (rgb(f, ""), rgb(f, "display_"), tint)
     return out
 
 
