@@ -274,7 +274,7 @@ def test_exit_7_report_lists_every_unmatched_reason(capsys: pytest.CaptureFixtur
     cube_mesh(stage, "/World/Lamp")
     stage.GetRootLayer().Save()
     report = tmp_path / "r.json"
-    text = "The buns are dark roasted seeds. The giraffes are velvet."
+    text = "The room is quiet. The giraffes are velvet."
     code, _, err = run(capsys, "apply", str(tmp_path / "s.usda"), "--text", text, "-o", str(tmp_path / "o.usda"),
                        "--report", str(report), "--predictor", "retrieval")  # fmt: skip
     assert code == 7 and "first:" in err

@@ -142,3 +142,15 @@ def test_pyramids_bind_their_groups() -> None:
     stage = _stage("/World/Pyramid_NoCreases/geo/shape", "/World/Pyramid_EdgeCreases/geo/shape")
     assert _matched(stage, "The pyramids are matte plaster.") == ["/World/Pyramid_EdgeCreases", "/World/Pyramid_NoCreases"]
     assert _matched(stage, "The pyramid without creases is marble.") == ["/World/Pyramid_NoCreases"]
+
+
+def test_a_qualifier_every_candidate_shares_carries_no_information() -> None:
+    """Issue 22: in Pixar's Kitchen Set every prim sits under Kitchen_set; "the kitchen table" is KitchenTable_1
+    (its own name says kitchen), not FoldingTable_1 as well."""
+    stage = _stage(
+        "/Kitchen_set/Props_grp/North_grp/KitchenTable_1/Geom/Table",
+        "/Kitchen_set/Props_grp/West_grp/FoldingTable_1/Geom/Table",
+        "/Kitchen_set/Props_grp/North_grp/Chair_1/Geom/Chair",
+    )
+    got = _matched(stage, "The kitchen table is worn oak.")
+    assert got and all("KitchenTable_1" in p for p in got), got

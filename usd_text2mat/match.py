@@ -337,12 +337,15 @@ def _best_tier(
 ) -> tuple[Tier, WhyNot]:
     quals = set(m.qualifiers)
     scored: list[tuple[float, float, _Cand, str]] = []  # (score with qualifiers, head score, cand, why)
-    for head, group in by_head.items():
-        s, rule = head_score(m.head, head, cos.get((m.head, head), 0.0))
-        if s < NEAR_THRESHOLD:
-            continue
+    heads = [(head, group, *head_score(m.head, head, cos.get((m.head, head), 0.0))) for head, group in by_head.items()]
+    heads = [h for h in heads if h[2] >= NEAR_THRESHOLD]
+    # a qualifier every candidate's ancestors share ("kitchen" when everything sits under Kitchen_set) says
+    # nothing about which one is meant: it counts only in a candidate's own name, or where not all share it
+    contexts = [c.context for _, group, _, _ in heads for c in group]
+    shared = frozenset.intersection(*contexts) if len(contexts) > 1 else frozenset()
+    for head, group, s, rule in heads:
         for c in group:
-            found = sorted(q for q in quals if q in c.context)
+            found = sorted(q for q in quals if q in c.words or (q in c.context and q not in shared))
             total = s + QUALIFIER_BONUS * len(found)
             why = f"head {m.head!r}~{head!r} {s:.2f} ({rule})" + (f" +{found}" if found else "")
             scored.append((total, s, c, why))
