@@ -140,7 +140,8 @@ def test_prim_heads_as_a_td_reads_them() -> None:
 
 def test_pyramids_bind_their_groups() -> None:
     stage = _stage("/World/Pyramid_NoCreases/geo/shape", "/World/Pyramid_EdgeCreases/geo/shape")
-    assert _matched(stage, "The pyramids are matte plaster.") == ["/World/Pyramid_EdgeCreases", "/World/Pyramid_NoCreases"]
+    both = ["/World/Pyramid_EdgeCreases", "/World/Pyramid_NoCreases"]
+    assert _matched(stage, "The pyramids are matte plaster.") == both
     assert _matched(stage, "The pyramid without creases is marble.") == ["/World/Pyramid_NoCreases"]
 
 
