@@ -155,3 +155,15 @@ def test_a_qualifier_every_candidate_shares_carries_no_information() -> None:
     )
     got = _matched(stage, "The kitchen table is worn oak.")
     assert got and all("KitchenTable_1" in p for p in got), got
+
+
+def test_look_names_are_no_parts_and_lamps_have_sides() -> None:
+    """Issue 22: Car-Kit-style meshes named by their look (`_9_greyLightMax`) are no lights; "tail lights" are the
+    back lights and "headlights" the front lights."""
+    from usd_text2mat.match import look_name, name_words
+
+    assert look_name(name_words("_9_greyLightMax")) and look_name(name_words("Material_003"))
+    assert not look_name(name_words("_4_frontLightMax")) and not look_name(name_words("wheelNormal"))
+    stage = _stage("/Car/geo/_4_frontLightMax", "/Car/geo/_5_backLightMax", "/Car/geo/_9_greyLightMax")
+    assert _matched(stage, "The tail lights are red glass.") == ["/Car/geo/_5_backLightMax"]
+    assert _matched(stage, "The headlights are clear glass.") == ["/Car/geo/_4_frontLightMax"]

@@ -120,13 +120,57 @@ QUALIFIER_STARTS = frozenset({"no", "non", "with", "without", "w"})
 SIDE_WORDS = frozenset("left right front back rear upper lower inner outer".split())
 
 
+#: Words of shader and material names that say nothing about a part ("Material_003", "lambert2SG", "blinn1").
+LOOK_TAGS = frozenset("material materials mtl lambert blinn phong sg standard surface shader default look medium".split())
+#: Position words a mention writes and the ones prim names use for the same side ("tail lights" are the back lights).
+POSITION_SYNONYMS = {
+    "head": ("front",),
+    "front": ("head",),
+    "tail": ("back", "rear"),
+    "rear": ("back", "tail"),
+    "back": ("rear", "tail"),
+    "brake": ("back", "rear", "tail"),
+}
+#: Compound part words that are a position and a lamp ("headlights" ~ frontLight, "taillights" ~ backLight).
+_LAMP_COMPOUND = re.compile(r"^(head|tail|rear|back|brake|front)(light|lamp)$")
+
+
+def look_name(words: Sequence[str]) -> bool:
+    """Whether a prim name's words only describe a look - colours, finishes, lightness, shader tags
+    (`_7_redMax`, `_9_greyLightMax`, `Material_003`, `lambert2SG`): such a name has no part word, so no part
+    mention matches it ("the tail lights" never bind a grey-light trim)."""
+    from . import knowledge
+    from .finishes import finish_for
+
+    cols = knowledge.colors()
+    if not words or any(w in POSITION_WORDS for w in words):
+        return False
+    return all(w in cols or finish_for(w) is not None or w in LOOK_TAGS for w in words)
+
+
+def mention_terms(head: str, qualifiers: Sequence[str]) -> tuple[str, frozenset[str]]:
+    """The head a mention matches prim heads with, and its qualifiers with position synonyms: "headlights" ->
+    ("light", {"head", "front"}), "tail lights" -> ("light", {"tail", "back", "rear"})."""
+    quals = set(qualifiers)
+    m = _LAMP_COMPOUND.match(head)
+    if m:
+        head = "light"
+        quals.add(m.group(1))
+    for q in list(quals):
+        quals.update(POSITION_SYNONYMS.get(q, ()))
+    return head, frozenset(quals)
+
+
 def prim_head(name: str, siblings: Sequence[str] = ()) -> str:
     """The head word of a prim name as a TD reads it. In ``Kind_Qualifier`` names the kind before the underscore
     is the head when every later segment is a qualifier: a lone position word ("Chair_Left"), a segment that
     begins "No"/"With"/"Without" ("Pyramid_NoCreases"), or a variant whose last word its siblings share
-    ("Pyramid_EdgeCreases" beside "Pyramid_CornerCreases"). Otherwise :func:`name_head` of its words."""
+    ("Pyramid_EdgeCreases" beside "Pyramid_CornerCreases"). A :func:`look_name` has no head (""). Otherwise
+    :func:`name_head` of its words."""
     segs = [x for x in name.split("_") if x]
     words = name_words(name)
+    if look_name(words):
+        return ""
     if len(segs) >= 2 and segs[0].isalpha():
         kind = name_words(segs[0])
         if len(kind) == 1 and all(_qualifier(seg, segs[0], siblings) for seg in segs[1:]):
@@ -292,8 +336,9 @@ def match_mentions(
     cands = _index(stage)
     by_head: dict[str, list[_Cand]] = {}
     for c in cands:
-        by_head.setdefault(c.head, []).append(c)
-    mention_heads = sorted({m.head for m in mentions})
+        if c.head:  # a name that only describes a look names no part
+            by_head.setdefault(c.head, []).append(c)
+    mention_heads = sorted({mention_terms(m.head, m.qualifiers)[0] for m in mentions})
     cos = _cosines(mention_heads, sorted(by_head), encoder)
     report = MatchReport()
     claimed: dict[str, Match] = {}
@@ -335,9 +380,9 @@ WhyNot = tuple[str, tuple[tuple[str, float], ...]]
 def _best_tier(
     m: ObjectMention, by_head: dict[str, list[_Cand]], cos: dict[tuple[str, str], float], threshold: float
 ) -> tuple[Tier, WhyNot]:
-    quals = set(m.qualifiers)
+    mhead, quals = mention_terms(m.head, m.qualifiers)
     scored: list[tuple[float, float, _Cand, str]] = []  # (score with qualifiers, head score, cand, why)
-    heads = [(head, group, *head_score(m.head, head, cos.get((m.head, head), 0.0))) for head, group in by_head.items()]
+    heads = [(head, group, *head_score(mhead, head, cos.get((mhead, head), 0.0))) for head, group in by_head.items()]
     heads = [h for h in heads if h[2] >= NEAR_THRESHOLD]
     # a qualifier every candidate's ancestors share ("kitchen" when everything sits under Kitchen_set) says
     # nothing about which one is meant: it counts only in a candidate's own name, or where not all share it
@@ -347,7 +392,7 @@ def _best_tier(
         for c in group:
             found = sorted(q for q in quals if q in c.words or (q in c.context and q not in shared))
             total = s + QUALIFIER_BONUS * len(found)
-            why = f"head {m.head!r}~{head!r} {s:.2f} ({rule})" + (f" +{found}" if found else "")
+            why = f"head {mhead!r}~{head!r} {s:.2f} ({rule})" + (f" +{found}" if found else "")
             scored.append((total, s, c, why))
     scored.sort(key=lambda x: (-x[0], x[2].path))
     hits = [x for x in scored if x[1] >= threshold]
