@@ -120,8 +120,11 @@ QUALIFIER_STARTS = frozenset({"no", "non", "with", "without", "w"})
 SIDE_WORDS = frozenset("left right front back rear upper lower inner outer".split())
 
 
-#: Words of shader and material names that say nothing about a part ("Material_003", "lambert2SG", "blinn1").
-LOOK_TAGS = frozenset("material materials mtl lambert blinn phong sg standard surface shader default look medium".split())
+#: Words of shader and material names that say nothing about a part ("Material_003", "lambert2SG", "blinn1"),
+#: and "medium" of a tone ("greyMedium").
+LOOK_TAGS = frozenset(
+    "material materials mtl lambert blinn phong sg standard surface shader default look medium".split()
+)
 #: Position words a mention writes and the ones prim names use for the same side ("tail lights" are the back lights).
 POSITION_SYNONYMS = {
     "head": ("front",),
