@@ -167,3 +167,13 @@ def test_look_names_are_no_parts_and_lamps_have_sides() -> None:
     stage = _stage("/Car/geo/_4_frontLightMax", "/Car/geo/_5_backLightMax", "/Car/geo/_9_greyLightMax")
     assert _matched(stage, "The tail lights are red glass.") == ["/Car/geo/_5_backLightMax"]
     assert _matched(stage, "The headlights are clear glass.") == ["/Car/geo/_4_frontLightMax"]
+
+
+def test_part_words_bind_the_parts_of_their_whole_never_the_whole() -> None:
+    """Issue 22: "tyres" and "rims" are parts of a wheel: with the wheel's parts named by their look (Car Kit), the
+    tyre is the darkest, the rim the lightest; neither binds the whole wheel."""
+    wheels = [f"/Car/wheel{i}/geo/wheelNormal" for i in (1, 2)]
+    stage = _stage(*(f"{w}/_{n}" for w in wheels for n in ("1_greyMediumMax", "2_greyLightMax")))
+    assert _matched(stage, "The tyres are black rubber.") == [f"{w}/_1_greyMediumMax" for w in wheels]
+    assert _matched(stage, "The rims are polished chrome.") == [f"{w}/_2_greyLightMax" for w in wheels]
+    assert _matched(stage, "The wheels are brushed aluminium.") != []

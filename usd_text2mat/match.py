@@ -355,7 +355,13 @@ def match_mentions(
         if m.head in COLLECTIVE:
             tier, why_not = _collective(m, cands)
         else:
-            tier, why_not = _best_tier(m, by_head, cos, threshold)
+            part = PART_OF.get(mention_terms(m.head, m.qualifiers)[0])
+            # a part word never binds its whole ("the rims" are not the wheels)
+            heads = {h: g for h, g in by_head.items() if h != part[0]} if part else by_head
+            tier, why_not = _best_tier(m, heads, cos, threshold)
+            if not tier and part:
+                tier, part_why = _part_of_whole(m, by_head, cands)
+                why_not = (part_why, why_not[1]) if part_why else why_not
         if not tier:
             report.unmatched.append(Unmatched(why_not[0], mention=m, nearest=why_not[1]))
             continue
@@ -425,6 +431,55 @@ def _best_tier(
             why = f"ambiguous: {len(kept)} prims in {len(parents)} groups ({names}); name one: 'the {hint} {m.head}'"
             return [], (why, near)
     return [(x[0], x[2].path, x[3]) for x in kept], ("", ())
+
+
+#: Part words and the whole they belong to, with how a TD tells that part among the whole's look-named parts:
+#: a tyre is a wheel's darkest part (rubber), a rim or hub its lightest (metal). A part word never binds the whole.
+PART_OF = {
+    "tyre": ("wheel", "darkest"),
+    "tire": ("wheel", "darkest"),
+    "rim": ("wheel", "lightest"),
+    "hub": ("wheel", "lightest"),
+    "hubcap": ("wheel", "lightest"),
+}
+_TONE = {"light": 1.6, "pale": 1.6, "bright": 1.4, "medium": 1.0, "mid": 1.0, "dark": 0.5, "deep": 0.5}
+
+
+def _tone(words: Sequence[str]) -> float:
+    """How light a look name reads: its colour word's luminance scaled by its tone words
+    ("greyLight" > "greyMedium")."""
+    from . import knowledge
+
+    cols = knowledge.colors()
+    base = next((cols[w] for w in words if w in cols and w not in _TONE), (0.5, 0.5, 0.5))
+    lum = 0.2126 * base[0] + 0.7152 * base[1] + 0.0722 * base[2]
+    for w in words:
+        lum *= _TONE.get(w, 1.0)
+    return lum
+
+
+def _part_of_whole(m: ObjectMention, by_head: dict[str, list[_Cand]], cands: Sequence[_Cand]) -> tuple[Tier, str]:
+    """ "the tyres" where no prim is named tyre: under each prim named like the whole ("wheel"), the part its
+    look names tell apart (the darkest for a tyre, the lightest for a rim); nothing when a whole has fewer than two
+    look-named parts. The whole itself is never bound for a part word."""
+    head = mention_terms(m.head, m.qualifiers)[0]
+    whole, cue = PART_OF[head]
+    wholes = by_head.get(whole, [])
+    tier: Tier = []
+    picked: set[str] = set()
+    for w in wholes:
+        parts = [c for c in cands if c.path.startswith(w.path + "/") and not c.head]
+        if len(parts) < 2:
+            continue
+        pick = (min if cue == "darkest" else max)(parts, key=lambda c: (_tone(c.words), c.path))
+        if pick.path in picked:  # a wheel group and the wheel mesh inside it name the same part
+            continue
+        picked.add(pick.path)
+        tier.append((0.9, pick.path, f"{head!r}: the {cue} part of {w.path.rsplit('/', 1)[-1]!r} (a {whole})"))
+    if not tier:
+        why = f"part word {head!r}: no {whole} with look-named parts to tell it by" if wholes else ""
+        return [], why
+    return tier, ""
 
 
 def _collective(m: ObjectMention, cands: Sequence[_Cand]) -> tuple[Tier, WhyNot]:
