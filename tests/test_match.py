@@ -129,12 +129,12 @@ def test_component_wins_over_its_own_mesh() -> None:
 def test_prim_heads_as_a_td_reads_them() -> None:
     """Issue 22: in Kind_Qualifier names the kind is the head - a lone side word, a No/With segment, or a variant
     whose last word the siblings share; "Table_Top" keeps its part."""
-    from usd_text2mat.match import prim_head
+    from usd_text2mat.match import prim_head, sibling_variants
 
     pyramids = ["Pyramid_NoCreases", "Pyramid_EdgeCreases", "Pyramid_CornerCreases"]
-    assert [prim_head(n, pyramids) for n in pyramids] == ["pyramid"] * 3
+    assert [prim_head(n, sibling_variants(pyramids)) for n in pyramids] == ["pyramid"] * 3
     assert prim_head("Chair_Left") == "chair" and prim_head("Cup_WithLid") == "cup"
-    assert prim_head("Table_Top", ["Table_Top", "Table_Leg"]) == "top"
+    assert prim_head("Table_Top", sibling_variants(["Table_Top", "Table_Leg"])) == "top"
     assert prim_head("_4_frontLightMax") == "light" and prim_head("KitchenTable_1") == "table"
 
 

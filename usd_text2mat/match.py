@@ -164,37 +164,48 @@ def mention_terms(head: str, qualifiers: Sequence[str]) -> tuple[str, frozenset[
     return head, frozenset(quals)
 
 
-def prim_head(name: str, siblings: Sequence[str] = ()) -> str:
+Variants = dict[str, dict[str, set[str]]]
+
+
+def sibling_variants(names: Sequence[str]) -> Variants:
+    """For sibling prim names ``Kind_Variant``: kind -> last word of the variant -> the variants ending so
+    (``Pyramid_EdgeCreases``, ``Pyramid_CornerCreases`` -> {"Pyramid": {"creases": {"EdgeCreases",
+    "CornerCreases"}}}). Built once per parent."""
+    out: Variants = {}
+    for sib in names:
+        parts = [x for x in sib.split("_") if x]
+        if len(parts) >= 2:
+            words = _SPLIT.findall(parts[1])
+            if words:
+                out.setdefault(parts[0], {}).setdefault(words[-1].lower(), set()).add(parts[1])
+    return out
+
+
+def prim_head(name: str, variants: Variants | None = None) -> str:
     """The head word of a prim name as a TD reads it. In ``Kind_Qualifier`` names the kind before the underscore
-    is the head when every later segment is a qualifier: a lone position word ("Chair_Left"), a segment that
+    is the head when every later segment is a qualifier: a lone side word ("Chair_Left"), a segment that
     begins "No"/"With"/"Without" ("Pyramid_NoCreases"), or a variant whose last word its siblings share
-    ("Pyramid_EdgeCreases" beside "Pyramid_CornerCreases"). A :func:`look_name` has no head (""). Otherwise
-    :func:`name_head` of its words."""
+    ("Pyramid_EdgeCreases" beside "Pyramid_CornerCreases": ``variants`` from :func:`sibling_variants`). A
+    :func:`look_name` has no head (""). Otherwise :func:`name_head` of its words."""
     segs = [x for x in name.split("_") if x]
     words = name_words(name)
     if look_name(words):
         return ""
     if len(segs) >= 2 and segs[0].isalpha():
         kind = name_words(segs[0])
-        if len(kind) == 1 and all(_qualifier(seg, segs[0], siblings) for seg in segs[1:]):
+        shared = (variants or {}).get(segs[0], {})
+        if len(kind) == 1 and all(_qualifier(seg, shared) for seg in segs[1:]):
             return kind[0]
     return name_head(words) if words else ""
 
 
-def _qualifier(seg: str, kind: str, siblings: Sequence[str]) -> bool:
+def _qualifier(seg: str, shared: dict[str, set[str]]) -> bool:
     words = [w.lower() for w in _SPLIT.findall(seg)]
     if not words:
         return True
     if (len(words) == 1 and words[0] in SIDE_WORDS) or words[0] in QUALIFIER_STARTS:
         return True
-    last = words[-1]
-    for sib in siblings:
-        parts = [x for x in sib.split("_") if x]
-        if len(parts) >= 2 and parts[0] == kind and parts[1] != seg:
-            other = [w.lower() for w in _SPLIT.findall(parts[1])]
-            if other and other[-1] == last:
-                return True
-    return False
+    return bool(shared.get(words[-1], set()) - {seg})
 
 
 def _one_edit(a: str, b: str) -> bool:
@@ -314,6 +325,7 @@ def has_descendant(path: str, ordered: Sequence[str]) -> bool:
 def _index(stage: Usd.Stage) -> list[_Cand]:
     out: list[_Cand] = []
     context: dict[str, frozenset[str]] = {}
+    by_parent: dict[str, Variants] = {}
     for p in candidates(stage):
         path = str(p.GetPath())
         words = name_words(p.GetName())
@@ -324,8 +336,12 @@ def _index(stage: Usd.Stage) -> list[_Cand]:
             continue
         kind = Usd.ModelAPI(p).GetKind()
         comp = bool(kind) and Kind.Registry.IsA(kind, Kind.Tokens.component)
-        siblings = [c.GetName() for c in p.GetParent().GetChildren()] if "_" in p.GetName() else []
-        out.append(_Cand(p, path, words, prim_head(p.GetName(), siblings), ctx, comp))
+        variants = None
+        if "_" in p.GetName():
+            if parent not in by_parent:
+                by_parent[parent] = sibling_variants([c.GetName() for c in p.GetParent().GetChildren()])
+            variants = by_parent[parent]
+        out.append(_Cand(p, path, words, prim_head(p.GetName(), variants), ctx, comp))
     return out
 
 
