@@ -438,3 +438,26 @@ def test_usd_warnings_repeat_for_each_run(capfd: pytest.CaptureFixture[str], inp
     for _ in range(2):
         assert main(["preview", stage, "-o", f"{inputs['{in}']}/../p.png"]) == 0
         assert "missing_asset" in capfd.readouterr().err
+
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (["predict", "\udcff oak"], "argument 2 is not valid UTF-8 (byte 0xff"),  # os.fsdecode(b"\xff oak")
+        (["apply", "X", "--text-file", "/dev/zero", "-o", "OUT"], "is not a regular file"),
+        (["serve", "--host", "0.0.0.0", "--token", " ", "--port", "1"], "--token: 1 characters"),
+        (["serve", "--token", "abc", "--port", "1"], "expected at least 8 non-blank characters"),
+    ],
+)
+def test_issue23_cli_inputs_are_one_line_errors(
+    capsys: pytest.CaptureFixture[str], tmp_path: Path, argv: list[str], message: str
+) -> None:
+    """Issue 23: undecodable arguments, device files as --text-file (st_size 0, endless) and blank or short
+    tokens give one Error: line and exit 4, and write nothing."""
+    stage = instanced_stage(tmp_path / "s.usda")
+    argv = [str(stage) if a == "X" else str(tmp_path / "o.usda") if a == "OUT" else a for a in argv]
+    before = tree_digest(tmp_path)
+    assert main(argv) == 4
+    err = capsys.readouterr().err
+    assert err.startswith("Error: ") and message in err and err.count("\n") == 1 and "Traceback" not in err
+    assert tree_digest(tmp_path) == before

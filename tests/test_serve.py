@@ -257,7 +257,7 @@ def test_token_is_required_off_loopback_and_checked_on_every_request(root: Path)
         [str(EXE), "serve", "--host", "0.0.0.0", "--port", "0"], capture_output=True, text=True, timeout=60
     )
     assert r.returncode == 4 and "token is required" in r.stderr and "Traceback" not in r.stderr
-    s = Server("--host", "0.0.0.0", "--token", "s3cret", "--root", str(root))
+    s = Server("--host", "0.0.0.0", "--token", "s3cret-token", "--root", str(root))
     try:
         url = s.url.replace("0.0.0.0", "127.0.0.1")
         for token in (None, "wrong"):
@@ -266,7 +266,7 @@ def test_token_is_required_off_loopback_and_checked_on_every_request(root: Path)
             assert e.value.status == 401 and e.value.code == "unauthorized"
         status, got = raw(url + "/v1/predict", b'{"prompts": ["oak"]}')
         assert status == 401
-        assert Client(url, token="s3cret").predict(["oak"])[0]["name"] == "Oak"
+        assert Client(url, token="s3cret-token").predict(["oak"])[0]["name"] == "Oak"
     finally:
         rc, err = s.stop()
     assert rc == 0, err

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import json
 import os
+import stat
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -76,10 +77,15 @@ def read_text_file(path: str) -> str:
     from .layers import check_input_file
 
     p = check_input_file(path, "text file")
-    if p.stat().st_size > MAX_TEXT_BYTES + 1024:
-        raise InputError(f"text file {path!r} is {p.stat().st_size:,} bytes; expected at most 2 MiB")
+    if not stat.S_ISREG(p.stat().st_mode):  # a device or FIFO reports size 0 and never ends (/dev/zero)
+        raise InputError(f"text file {path!r} is not a regular file; expected a UTF-8 text file")
+    limit = MAX_TEXT_BYTES + 1024
+    with p.open("rb") as fh:
+        data = fh.read(limit + 1)  # never more than the limit, whatever the file claims
+    if len(data) > limit:
+        raise InputError(f"text file {path!r} is over {limit:,} bytes; expected at most 2 MiB")
     try:
-        return p.read_text(encoding="utf-8")
+        return data.decode("utf-8")
     except UnicodeDecodeError as e:
         raise InputError(f"text file {path!r} is not UTF-8 (byte {e.start}: {e.reason})") from e
 

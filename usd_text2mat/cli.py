@@ -831,8 +831,18 @@ def main(argv: Sequence[str] | None = None) -> int:
     # (Library code never writes the environment; API users set this themselves, see README.)
     os.environ.setdefault("PYOPENGL_PLATFORM", "egl")
     parser = build_parser()
+    args_in = list(sys.argv[1:] if argv is None else argv)
+    for i, a in enumerate(args_in):
+        try:
+            a.encode("utf-8")
+        except UnicodeEncodeError as e:  # bytes the locale could not decode arrive as lone surrogates
+            sys.stderr.write(
+                f"Error: argument {i + 1} is not valid UTF-8 (byte 0x{ord(a[e.start]) & 0xFF:02x} at character"
+                + f" {e.start}); expected UTF-8 text\n"
+            )
+            return InputError.exit_code
     try:
-        args = parser.parse_args(argv)
+        args = parser.parse_args(args_in)
     except SystemExit as e:
         return int(e.code or 0)
     if not getattr(args, "func", None):

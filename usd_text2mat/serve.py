@@ -42,6 +42,10 @@ API = "/v1"
 TOKEN_ENV = "USD_TEXT2MAT_TOKEN"
 
 
+#: The shortest token ``serve`` accepts (a blank or one-letter token is no protection off loopback).
+MIN_TOKEN_CHARS = 8
+
+
 @dataclass(frozen=True)
 class ServeConfig:
     """What the service may do and how much it accepts."""
@@ -61,6 +65,12 @@ class ServeConfig:
 
     def check(self) -> ServeConfig:
         """This config with resolved roots, or an :class:`InputError` saying what is wrong."""
+        if self.token is not None and (len(self.token.strip()) < MIN_TOKEN_CHARS or self.token != self.token.strip()):
+            blanks = " with leading or trailing blanks" if self.token != self.token.strip() else ""
+            raise InputError(
+                f"--token: {len(self.token)} characters{blanks}; expected at least {MIN_TOKEN_CHARS} non-blank"
+                + " characters and no leading or trailing space"
+            )
         if not is_loopback(self.host) and not self.token:
             raise InputError(
                 f"--host {self.host!r} is not a loopback address: other machines could call the service, so a"
