@@ -461,3 +461,11 @@ def test_issue23_cli_inputs_are_one_line_errors(
     err = capsys.readouterr().err
     assert err.startswith("Error: ") and message in err and err.count("\n") == 1 and "Traceback" not in err
     assert tree_digest(tmp_path) == before
+
+
+def test_usdc_outputs_have_the_same_permissions_as_usda(tmp_path: Path) -> None:
+    """Issue 23: a .usdc output was mode 0600 (mkstemp) while .usda was 0644; both follow the umask now."""
+    for ext in ("usda", "usdc"):
+        assert main(["material", "oak", "-o", str(tmp_path / f"m.{ext}"), "--predictor", "retrieval"]) == 0
+    modes = {p.suffix: p.stat().st_mode & 0o777 for p in tmp_path.glob("m.*")}
+    assert modes[".usda"] == modes[".usdc"]

@@ -13,7 +13,6 @@ from __future__ import annotations
 import errno
 import os
 import re
-import tempfile
 import uuid
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
@@ -300,8 +299,13 @@ def save_layer(layer: Sdf.Layer, out: Path, provenance: dict[str, Any] | None = 
     if out.suffix.lower() == ".usda":
         atomic_write_bytes(out, copy.ExportToString().encode("utf-8"))
         return
-    fd, tmp = tempfile.mkstemp(prefix=f".{out.name}.", suffix=out.suffix, dir=out.parent)
-    os.close(fd)
+    # created 0o666 (narrowed by the umask, as for .usda) before USD writes into it: mkstemp's 0o600 made .usdc
+    # outputs unreadable to the user's group
+    tmp = str(out.parent / f".{out.name}.{uuid.uuid4().hex}.tmp{out.suffix}")
+    try:
+        os.close(os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_BINARY", 0), 0o666))
+    except OSError as e:
+        raise OutputError(f"could not write {str(out)!r}: {_oserror(e)}") from e
     try:
         if not copy.Export(tmp):
             raise OutputError(f"could not write {str(out)!r}")
