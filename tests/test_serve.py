@@ -328,3 +328,25 @@ def test_client_needs_only_the_standard_library(server: Server, tmp_path: Path) 
 def test_unreachable_service_is_a_clear_error() -> None:
     with pytest.raises(ServiceUnavailable, match="no answer from http://127.0.0.1:9"):
         Client("http://127.0.0.1:9", timeout=5).health()
+
+
+@pytest.mark.parametrize(
+    ("endpoint", "body", "status", "code"),
+    [
+        ("apply", json.dumps({"stage": "kitchen/kitchen\u0000.usda", "text": "The fridge is steel."}).encode(), 422,
+         "invalid_request"),
+        ("predict", b'{"prompts": ["\\ud800 oak"]}', 422, "invalid_request"),
+        ("predict", b'{"prompts": ' + b"[" * 5000 + b"]" * 5000 + b"}", 400, "bad_json"),
+        ("apply", json.dumps({"stage": "bad.usda", "text": "The table is oak."}).encode(), 422, "input"),
+    ],
+)  # fmt: skip
+def test_issue23_hostile_bodies_get_json_errors(
+    server: Server, root: Path, endpoint: str, body: bytes, status: int, code: str
+) -> None:
+    """Issue 23: a NUL byte in a path, a lone surrogate in a prompt, JSON nested past the parser and a .usda with
+    a byte that is not UTF-8 were 500s with plain-text bodies (or 'http_error'); each is the documented JSON error
+    now, and the service keeps answering."""
+    (root / "bad.usda").write_bytes(b'#usda 1.0\ndef Xform "W\xff" {}\n')
+    got, doc = raw(f"{server.url}/v1/{endpoint}", body)
+    assert (got, doc["error"]["code"]) == (status, code), doc
+    assert Client(server.url).health()["status"] == "ok"

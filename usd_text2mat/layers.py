@@ -141,7 +141,10 @@ def open_override_stage(path: str | os.PathLike[str], load_payloads: bool = True
 
 
 def _first_line(e: BaseException) -> str:
-    text = " ".join(str(e).split())
+    try:
+        text = " ".join(str(e).split())
+    except UnicodeDecodeError:  # USD's message quotes the bytes it choked on, and they are not UTF-8
+        return "the file is not valid UTF-8 text (a .usda layer must be UTF-8)"
     return text[:300]
 
 

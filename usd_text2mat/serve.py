@@ -32,7 +32,7 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from .errors import InputError, InputNotFoundError, OutputError, PrimNotFoundError, Text2MatError
 
@@ -245,6 +245,22 @@ class _Work:
 class _Body(BaseModel):
     model_config = ConfigDict(extra="forbid")
 
+    @model_validator(mode="after")
+    def _plain_text(self) -> _Body:
+        """Every string is text a file system and a tokenizer take: no NUL, no lone surrogate ("\\ud800")."""
+        for name, value in self:
+            for i, s in enumerate(value if isinstance(value, list) else [value]):
+                if not isinstance(s, str):
+                    continue
+                where = f"{name}[{i}]" if isinstance(value, list) else name
+                if "\x00" in s:
+                    raise ValueError(f"{where} holds a NUL character; expected plain text")
+                try:
+                    s.encode("utf-8")
+                except UnicodeEncodeError as e:
+                    raise ValueError(f"{where}: a lone surrogate at character {e.start}; expected valid Unicode") from e
+        return self
+
 
 class PredictRequest(_Body):
     prompts: list[str] = Field(min_length=1, description="material descriptions, e.g. 'polished brass'")
@@ -386,7 +402,13 @@ def create_app(config: ServeConfig) -> Any:
 
     @app.exception_handler(HTTPException)
     async def http_error(_: Request, e: HTTPException) -> Any:
+        if e.status_code == 400 and "parsing the body" in str(e.detail):  # e.g. JSON nested past the parser's depth
+            return error(400, "bad_json", "the request body is not valid JSON (or is nested too deeply)")
         return error(e.status_code, "not_found" if e.status_code == 404 else "http_error", str(e.detail))
+
+    @app.exception_handler(Exception)
+    async def internal(_: Request, e: Exception) -> Any:  # the last line of defence: JSON, never a text page
+        return error(500, "internal", f"internal error ({type(e).__name__}); the service keeps serving")
 
     @app.exception_handler(Text2MatError)
     async def tool_error(_: Request, e: Text2MatError) -> Any:
