@@ -76,3 +76,17 @@ def test_cli_predicts_with_a_read_only_cache_and_writes_nothing(tmp_path: Path) 
     assert r.stderr.count("not writable") == 1 and r.stderr.startswith("Warning: cache folder"), r.stderr
     assert "UserWarning" not in r.stderr and "Traceback" not in r.stderr
     assert sorted(p.name for p in tmp_path.iterdir()) == ["home-file"]
+
+
+def test_in_process_caches_are_bounded() -> None:
+    """Issue 23: the embedding and query caches a long-running service fills keep at most MEMORY_ENTRIES
+    entries, least recently used dropped first."""
+    from usd_text2mat.cache import BoundedDict
+
+    d: BoundedDict[str, int] = BoundedDict(3)
+    for i, k in enumerate("abcd"):
+        d[k] = i
+    assert list(d) == ["b", "c", "d"] and "a" not in d
+    assert d["b"] == 1  # used: now the most recent
+    d["e"] = 4
+    assert list(d) == ["d", "b", "e"] and len(d) == 3

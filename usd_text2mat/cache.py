@@ -17,11 +17,12 @@ import os
 import tempfile
 import threading
 import warnings
-from collections.abc import Iterator, Sequence
+from collections import OrderedDict
+from collections.abc import Iterator, MutableMapping, Sequence
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeVar
 
-__all__ = ["SqliteCache", "cache_dir", "locked", "writable_cache_dir"]
+__all__ = ["MEMORY_ENTRIES", "BoundedDict", "SqliteCache", "cache_dir", "locked", "writable_cache_dir"]
 
 
 def cache_dir() -> Path:
@@ -162,3 +163,42 @@ class SqliteCache:
                         )
             except sqlite3.DatabaseError:
                 self.path, self._conn = None, None
+
+
+K = TypeVar("K")
+V = TypeVar("V")
+
+#: Entries each in-process cache keeps (embeddings ~1.5 KB each, query answers ~1 KB): a long-running service
+#: keeps its memory flat, and the persisted SQLite caches hold the rest.
+MEMORY_ENTRIES = 20_000
+
+
+class BoundedDict(MutableMapping[K, V]):
+    """A dict that keeps the ``maxsize`` most recently used entries (least recently used dropped first)."""
+
+    def __init__(self, maxsize: int = MEMORY_ENTRIES) -> None:
+        self.maxsize = maxsize
+        self._d: OrderedDict[K, V] = OrderedDict()
+
+    def __getitem__(self, key: K) -> V:
+        value = self._d[key]
+        self._d.move_to_end(key)
+        return value
+
+    def __setitem__(self, key: K, value: V) -> None:
+        self._d[key] = value
+        self._d.move_to_end(key)
+        while len(self._d) > self.maxsize:
+            self._d.popitem(last=False)
+
+    def __delitem__(self, key: K) -> None:
+        del self._d[key]
+
+    def __contains__(self, key: object) -> bool:
+        return key in self._d
+
+    def __iter__(self) -> Iterator[K]:
+        return iter(self._d)
+
+    def __len__(self) -> int:
+        return len(self._d)

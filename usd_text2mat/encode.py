@@ -23,6 +23,7 @@ from typing import TYPE_CHECKING, Any, Protocol
 import numpy as np
 import numpy.typing as npt
 
+from .cache import BoundedDict
 from .errors import EncoderError
 
 if TYPE_CHECKING:
@@ -291,7 +292,7 @@ class CachedEncoder:
         self.name, self.dim = str(name), int(dim)  # type: ignore[arg-type]
         #: what computes the vectors: with ``name``, it keys the persisted embeddings (and Chroma's query cache)
         self.runtime = runtime or ""
-        self._mem: dict[str, Array] = {}
+        self._mem: BoundedDict[str, Array] = BoundedDict()
         self._lock = threading.Lock()
         if persist is None:
             persist = os.environ.get("USD_TEXT2MAT_EMBED_CACHE", "1") != "0"
@@ -319,34 +320,38 @@ class CachedEncoder:
         """Texts not cached yet (the cached ones are loaded into memory as a side effect)."""
         with self._lock:
             todo = [t for t in dict.fromkeys(str(t) for t in texts) if t not in self._mem]
-            if todo:
-                self._load(todo)
-            return [t for t in todo if t not in self._mem]
+            loaded = self._load(todo) if todo else {}
+            return [t for t in todo if t not in loaded]
 
     def encode(self, texts: Sequence[str]) -> Array:
         """Embeddings of ``texts`` (cached rows are returned without running the model)."""
         texts = [str(t) for t in texts]
         with self._lock:
-            missing = [t for t in dict.fromkeys(texts) if t not in self._mem]
+            # this call's rows are kept here: the bounded memory cache may drop some of a huge batch meanwhile
+            got = {t: self._mem[t] for t in dict.fromkeys(texts) if t in self._mem}
+            missing = [t for t in dict.fromkeys(texts) if t not in got]
             if missing:
-                self._load(missing)
-                todo = [t for t in missing if t not in self._mem]
+                got.update(self._load(missing))
+                todo = [t for t in missing if t not in got]
                 if todo:
                     vecs = self.inner.encode(todo)
                     for t, v in zip(todo, vecs, strict=True):
-                        self._mem[t] = v
+                        self._mem[t] = got[t] = v
                     self._store(todo, vecs)
             if not texts:
                 return np.zeros((0, self.dim), np.float32)
-            return np.stack([self._mem[t] for t in texts])
+            return np.stack([got[t] for t in texts])
 
-    def _load(self, texts: list[str]) -> None:
+    def _load(self, texts: list[str]) -> dict[str, Array]:
+        """Persisted rows of ``texts`` (also kept in memory)."""
+        out: dict[str, Array] = {}
         if self._disk is None:
-            return
+            return out
         for t, blob in self._disk.get_many(texts).items():
             v = np.frombuffer(blob, np.float32)
             if v.shape == (self.dim,):
-                self._mem[t] = v
+                self._mem[t] = out[t] = v
+        return out
 
     def _store(self, texts: list[str], vecs: Array) -> None:
         if self._disk is not None:

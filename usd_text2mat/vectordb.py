@@ -31,7 +31,7 @@ from urllib.parse import urlparse
 import numpy as np
 
 from . import knowledge
-from .cache import SqliteCache, locked, writable_cache_dir
+from .cache import BoundedDict, SqliteCache, locked, writable_cache_dir
 from .encode import Array, TextEncoder, encode_in_batches
 from .errors import InputError, Text2MatError
 
@@ -140,7 +140,7 @@ class CachedKnowledgeDB(KnowledgeDB):
         self._db: KnowledgeDB | None = None
         self.encoder = encoder
         self.prefix = ""
-        self._mem: dict[str, list[Hit]] = {}
+        self._mem: BoundedDict[str, list[Hit]] = BoundedDict()
         self._disk = SqliteCache(cache_file, "q", "key", "hits", "query cache") if cache_file else None
         self._lock = threading.Lock()
 
@@ -190,22 +190,25 @@ class CachedKnowledgeDB(KnowledgeDB):
             raise InputError(f"unknown knowledge collection {collection!r}; expected one of {list(COLLECTIONS)}")
         emb = np.asarray(embeddings, np.float32)
         keys = [self._key(collection, k, row) for row in emb]
-        missing = [key for key in dict.fromkeys(keys) if key not in self._mem]
+        # this call's answers are kept here: the bounded memory cache may drop some of a huge batch meanwhile
+        got = {key: self._mem[key] for key in dict.fromkeys(keys) if key in self._mem}
+        missing = [key for key in dict.fromkeys(keys) if key not in got]
         if missing and self._disk is not None:
             for key, text in self._disk.get_many(missing).items():
-                self._mem[key] = [Hit(d, float(sim), m) for d, sim, m in json.loads(text)]
-        todo = [i for i, key in enumerate(keys) if key not in self._mem]
+                self._mem[key] = got[key] = [Hit(d, float(sim), m) for d, sim, m in json.loads(text)]
+        todo = [i for i, key in enumerate(keys) if key not in got]
         if todo:
             first: dict[str, int] = {}
             for i in todo:
                 first.setdefault(keys[i], i)
             rows = list(first.values())
-            got = self.connected().query(collection, emb[rows], k)
-            new = {keys[i]: hits for i, hits in zip(rows, got, strict=True)}
+            answers = self.connected().query(collection, emb[rows], k)
+            new = {keys[i]: hits for i, hits in zip(rows, answers, strict=True)}
             self._mem.update(new)
+            got.update(new)
             if self._disk is not None:
                 self._disk.put_many([(key, _dump(hs)) for key, hs in new.items()])
-        return [self._mem[key] for key in keys]
+        return [got[key] for key in keys]
 
 
 def _fill(
