@@ -469,3 +469,24 @@ def test_usdc_outputs_have_the_same_permissions_as_usda(tmp_path: Path) -> None:
         assert main(["material", "oak", "-o", str(tmp_path / f"m.{ext}"), "--predictor", "retrieval"]) == 0
     modes = {p.suffix: p.stat().st_mode & 0o777 for p in tmp_path.glob("m.*")}
     assert modes[".usda"] == modes[".usdc"]
+
+
+def test_issue23_an_output_onto_a_composed_input_is_refused(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
+    """Issue 23: `-o` naming an asset the stage references (the kitchen's fridge) replaced it with a layer that
+    sublayers the stage, so the next run composed a cycle; refused now (exit 6) for apply and assign, nothing
+    changes, and the service's /v1/apply goes through the same check (it calls apply_file)."""
+    import shutil
+
+    kit = tmp_path / "kitchen"
+    shutil.copytree(KITCHEN, kit)
+    before = tree_digest(kit)
+    asset = kit / "assets" / "Refridgerator" / "Refridgerator.usda"
+    for argv in (
+        ["apply", str(kit / "kitchen.usda"), "--text", "The fridge is brushed steel.", "-o", str(asset)],
+        ["assign", str(kit / "kitchen.usda"), "--assign", "/Kitchen_set=oak", "-o", str(asset)],
+        ["apply", str(kit / "kitchen.usda"), "--text", "The fridge is steel.", "-o", str(asset.with_name("Refridgerator.geom.usda"))],
+    ):
+        assert main(argv) == 6
+        err = capsys.readouterr().err
+        assert "is the same file as an input" in err and err.count("\n") == 1
+    assert tree_digest(kit) == before

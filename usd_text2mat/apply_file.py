@@ -153,7 +153,14 @@ def new_errors(stage: Any, baseline: Callable[[], list[Any]] | None) -> list[str
 
 def apply_file(opts: ApplyOptions) -> ApplyFileResult:
     """Run ``apply`` on files. Raises :class:`~usd_text2mat.errors.Text2MatError` subclasses on bad input."""
-    from .layers import atomic_write_bytes, check_output_path, layer_text, open_override_stage, save_layer
+    from .layers import (
+        atomic_write_bytes,
+        check_output_path,
+        composed_inputs,
+        layer_text,
+        open_override_stage,
+        save_layer,
+    )
     from .pipeline import apply_text
     from .registry import DEFAULT_PREDICTOR
 
@@ -166,10 +173,11 @@ def apply_file(opts: ApplyOptions) -> ApplyFileResult:
     opened = open_override_stage(opts.stage, load_payloads=opts.load == "all")
     src = opened.source_path
     write = opts.output is not None and not opts.dry_run
-    out = check_output_path(opts.output, [src]) if opts.output is not None else src.with_suffix(".looks.usda")
-    report_path = check_output_path(opts.report, [src, out], exts={".json"}) if opts.report else None
-    preview_path = check_output_path(opts.preview, [src, out], exts={".png"}) if opts.preview else None
-    html_path = check_output_path(opts.html, [src, out], exts={".html", ".htm"}) if opts.html else None
+    inputs = [src, *composed_inputs(src)]
+    out = check_output_path(opts.output, inputs) if opts.output is not None else src.with_suffix(".looks.usda")
+    report_path = check_output_path(opts.report, [*inputs, out], exts={".json"}) if opts.report else None
+    preview_path = check_output_path(opts.preview, [*inputs, out], exts={".png"}) if opts.preview else None
+    html_path = check_output_path(opts.html, [*inputs, out], exts={".html", ".htm"}) if opts.html else None
     mdl_dir, mdl_rel = mdl_dir_arg(opts.mdl_dir, out)
     warnings = list(opened.warnings)
     try:

@@ -217,13 +217,13 @@ def cmd_material(args: argparse.Namespace) -> int:
 
 
 def cmd_assign(args: argparse.Namespace) -> int:
-    from .layers import check_output_path, open_override_stage, save_layer
+    from .layers import check_output_path, composed_inputs, open_override_stage, save_layer
     from .pipeline import assign
     from .registry import DEFAULT_PREDICTOR
 
     pairs = parse_assign_items(args.assign)
     opened = open_override_stage(args.stage)  # the input composed once, as in apply
-    out = check_output_path(args.output, [opened.source_path])
+    out = check_output_path(args.output, [opened.source_path, *composed_inputs(opened.source_path)])
     mdl_dir, mdl_rel = mdl_dir_arg(args.mdl_dir, out)
     for w in opened.warnings:
         _warn(w)

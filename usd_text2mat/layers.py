@@ -185,6 +185,16 @@ def new_stage(
     return stage, layer
 
 
+def composed_inputs(stage_file: Path) -> list[Path]:
+    """Every file ``stage_file`` composes, resolved: its layer stack, references, payloads (loaded or not),
+    clips and the asset files it names (``UsdUtils.ComputeAllDependencies``). An output must be none of them:
+    writing the looks layer over a referenced asset would make the next run compose a cycle."""
+    layers, assets, _ = UsdUtils.ComputeAllDependencies(str(stage_file))
+    out = {Path(layer.realPath).resolve() for layer in layers if layer.realPath}
+    out |= {Path(a).resolve() for a in assets if a}
+    return sorted(out)
+
+
 def check_output_path(out: str | os.PathLike[str], inputs: Iterable[Path] = (), exts: set[str] | None = None) -> Path:
     """Validate an output path before any work: parent is a folder, not an input, right extension."""
     p = Path(out)
@@ -205,7 +215,10 @@ def check_output_path(out: str | os.PathLike[str], inputs: Iterable[Path] = (), 
     resolved = p.resolve()
     for i in inputs:
         if resolved == Path(i).resolve():
-            raise OutputError(f"output {str(out)!r} is the same file as an input; inputs are never overwritten")
+            raise OutputError(
+                f"output {str(out)!r} is the same file as an input (the stage or a file it composes:"
+                + f" {Path(i).name}); inputs are never overwritten - write the looks layer to a new file"
+            )
     return resolved
 
 
