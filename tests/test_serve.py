@@ -350,3 +350,19 @@ def test_issue23_hostile_bodies_get_json_errors(
     got, doc = raw(f"{server.url}/v1/{endpoint}", body)
     assert (got, doc["error"]["code"]) == (status, code), doc
     assert Client(server.url).health()["status"] == "ok"
+
+
+def test_issue23_oversized_headers_are_refused_and_health_answers(server: Server) -> None:
+    """Issue 23: there was no header size limit (a 96 MB header slowed /v1/health to 5 s); past MAX_HEADER_BYTES
+    the request is refused at once and the service keeps answering."""
+    import socket
+    from urllib.parse import urlparse
+
+    from usd_text2mat.serve import MAX_HEADER_BYTES
+
+    u = urlparse(server.url)
+    with socket.create_connection((u.hostname, u.port), timeout=10) as s:
+        s.sendall(b"GET /v1/health HTTP/1.1\r\nHost: x\r\nX-Big: " + b"a" * (3 * MAX_HEADER_BYTES) + b"\r\n\r\n")
+        status = s.recv(64).split(b" ")[1]
+    assert status in (b"400", b"431")
+    assert Client(server.url).health()["status"] == "ok"

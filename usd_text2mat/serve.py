@@ -42,6 +42,11 @@ API = "/v1"
 TOKEN_ENV = "USD_TEXT2MAT_TOKEN"
 
 
+#: HTTP limits: request headers (all of them) at most this many bytes (h11 answers 431 past it), connections and
+#: requests in flight at once (uvicorn answers 503 past it), seconds an idle keep-alive connection stays open.
+MAX_HEADER_BYTES = 64 * 1024
+MAX_CONNECTIONS = 256
+KEEP_ALIVE_S = 5
 #: The shortest token ``serve`` accepts (a blank or one-letter token is no protection off loopback).
 MIN_TOKEN_CHARS = 8
 
@@ -536,7 +541,17 @@ def run(config: ServeConfig, ready: Callable[[str], None] | None = None) -> None
     host, port = sock.getsockname()[:2]
     url = f"http://{'[' + host + ']' if ':' in host else host}:{port}"
     level = os.environ.get("USD_TEXT2MAT_LOG", "warning")
-    server = uvicorn.Server(uvicorn.Config(app, log_level=level, access_log=False))
+    server = uvicorn.Server(
+        uvicorn.Config(
+            app,
+            log_level=level,
+            access_log=False,
+            http="h11",  # the HTTP parser with a header size limit (httptools has none)
+            h11_max_incomplete_event_size=MAX_HEADER_BYTES,
+            limit_concurrency=MAX_CONNECTIONS,
+            timeout_keep_alive=KEEP_ALIVE_S,
+        )
+    )
     if ready is not None:
         ready(url)
     server.run(sockets=[sock])
