@@ -139,3 +139,16 @@ def test_rules_first_where_the_rules_read_every_word() -> None:
 def test_object_words_do_not_reach_the_model() -> None:
     assert parse_prompt("a 3 mm velvet panel").text == "velvet"
     assert parse_prompt("worn leather armchair").text == "worn leather"
+
+
+def test_every_lexicon_name_through_the_cli(capsys: pytest.CaptureFixture[str]) -> None:
+    """The issue's wording: every lexicon name resolves to itself in `predict --explain` (the CLI, --json)."""
+    import json
+
+    from usd_text2mat.cli import main
+
+    names = sorted(lexicon().names)
+    assert main(["predict", *names, "--explain", "--json", "--predictor", "retrieval"]) == 0
+    rows = json.loads(capsys.readouterr().out)
+    read = {r["prompt"]: [w["words"] for w in r["explain"]["reading"] if w["role"] == "material"] for r in rows}
+    assert [n for n in names if read[n] != [n]] == []
