@@ -139,6 +139,8 @@ class ObjectMention:
         return tuple(out)
 
 
+#: Determiners that make a singular mention mean every one ("each spout", "every chair").
+_EVERY = {"each", "every"}
 _LINK_WORDS = {"on", "in", "of", "at", "by", "near", "under", "above", "over", "for", "from", "with", "without", "and"}
 
 
@@ -605,6 +607,8 @@ def _mentions(toks: list[_Tok], sent: int) -> tuple[list[ObjectMention], str]:
     for k, (words, prompt) in sorted(found.items()):
         nouns = [w for w in words if _is_noun(w) and w.low != "'s"] or [words[-1]]
         head = nouns[-1] if not any(w.low in _LINK_WORDS for w in words) else _head_before_link(words)
+        # "each teapot's spout", "every chair": a singular that means all of them
+        every = k < len(nps) and any(t.low in _EVERY for t in nps[k].toks[: len(nps[k].toks) - len(nps[k].words)])
         out.append(
             ObjectMention(
                 _join(words),
@@ -612,7 +616,7 @@ def _mentions(toks: list[_Tok], sent: int) -> tuple[list[ObjectMention], str]:
                 " ".join(prompt.split()),
                 spans.get(k, (words[0].start, words[-1].end)),
                 sent,
-                singular(head.low) != head.low,
+                singular(head.low) != head.low or every,
             )
         )
     if out:

@@ -10,7 +10,7 @@ from pxr import Usd, UsdGeom, UsdShade
 
 from .author import Binding, KeptPart, MdlShader, Override, Purpose, bind_object, define_look
 from .errors import InputError
-from .match import MatchReport, Unmatched
+from .match import Match, MatchReport, Unmatched
 from .params import MaterialPrediction
 from .parse import ObjectMention, ParsedSentence
 from .registry import predict
@@ -291,8 +291,9 @@ def apply_text(
         no_mention + list(report.unmatched),
         key=lambda u: u.mention.sentence if u.mention else (u.sentence.index if u.sentence else 0),
     )
+    kept_matches = _one_look_per_instance(stage, report)
     result.report = report
-    pairs = [(mt.prim, mt.mention.prompt) for mt in report.matches] + list(extra)
+    pairs = [(mt.prim, mt.mention.prompt) for mt in kept_matches] + list(extra)
     if not pairs:
         why = "no object/material phrase was found" if not result.mentions else "no mention matched a prim"
         rows = [_unmatched_row(u) for u in report.unmatched]
@@ -340,6 +341,67 @@ def apply_text(
             }
         )
     return result
+
+
+def _instance_root(prim: Usd.Prim) -> Usd.Prim | None:
+    """The instance a binding on ``prim`` has to go on (itself when it is one), or None outside instances."""
+    while prim and not prim.IsPseudoRoot():
+        if prim.IsInstance():
+            return prim
+        if not prim.IsInstanceProxy():
+            return None
+        prim = prim.GetParent()
+    return None
+
+
+def _one_look_per_instance(stage: Usd.Stage, report: MatchReport) -> list[Match]:
+    """The matches to bind: a look inside an instance can only go on the instance root (instancing is kept), so
+    two mentions with different prompts reaching one instance root would silently make the last one win over
+    the whole instance. The match nearest the root (the whole object; then the earlier mention) keeps it; each
+    other is moved to ``report.unmatched`` with the reason and listed in ``report.conflicts`` - nothing is
+    bound for it, and nothing is de-instanced."""
+    owner: dict[str, Match] = {}
+    lost: dict[int, tuple[Match, Match, str]] = {}
+    for mt in report.matches:
+        root = _instance_root(stage.GetPrimAtPath(mt.prim))
+        if root is None:
+            continue
+        key = str(root.GetPath())
+        first = owner.get(key)
+        if first is None:
+            owner[key] = mt
+            continue
+        if first.mention.prompt == mt.mention.prompt:
+            continue
+        win, lose = (
+            (first, mt)
+            if (first.prim.count("/"), first.mention.span) <= (mt.prim.count("/"), mt.mention.span)
+            else (mt, first)
+        )
+        owner[key] = win
+        lost[id(lose)] = (lose, win, key)
+    if not lost:
+        return list(report.matches)
+    by_mention: dict[int, list[tuple[Match, Match, str]]] = {}
+    for lose, win, key in lost.values():
+        by_mention.setdefault(id(lose.mention), []).append((lose, win, key))
+    for rows in by_mention.values():  # one line per pair of mentions, not per instance (a layout has hundreds)
+        lose, win, key = rows[0]
+        more = f" and {len(rows) - 1} more instance roots" if len(rows) > 1 else ""
+        report.conflicts.append(
+            f"{key}{more}: kept {win.mention.object!r} ({win.mention.prompt!r}) over {lose.mention.object!r}"
+            + f" ({lose.mention.prompt!r}): both would bind the instance root"
+        )
+        report.unmatched.append(
+            Unmatched(
+                f"inside {len(rows)} instance(s) of one prototype: a look for {lose.mention.object!r} would have to go"
+                + f" on the instance roots, where {win.mention.object!r} already puts {win.mention.prompt!r};"
+                + " per-part looks inside instances need opinions on the prototype (not supported yet), so"
+                + " nothing is bound for it and instancing is kept",
+                mention=lose.mention,
+            )
+        )
+    return [mt for mt in report.matches if id(mt) not in lost]
 
 
 def _unloaded_payloads(stage: Usd.Stage) -> int:
