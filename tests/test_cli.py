@@ -281,3 +281,20 @@ def test_exit_7_report_lists_every_unmatched_reason(capsys: pytest.CaptureFixtur
     rows = json.loads(report.read_text())["unmatched"]
     assert [r.get("mention") for r in rows] == [None, "giraffes"] and all(r["reason"] for r in rows)
     assert not (tmp_path / "o.usda").exists()
+
+
+def test_apply_summarises_a_look_bound_on_many_prims(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
+    """Issue 22: a layout's hundreds of prims with one look print as one line with a count (the report keeps
+    every binding); a look on a few prims still lists each."""
+    stage = Usd.Stage.CreateNew(str(tmp_path / "s.usda"))
+    UsdGeom.Xform.Define(stage, "/World")
+    for i in range(40):
+        cube_mesh(stage, f"/World/Chair_{i}")
+    cube_mesh(stage, "/World/Table")
+    stage.GetRootLayer().Save()
+    report = tmp_path / "r.json"
+    code, out, _ = run(capsys, "apply", str(tmp_path / "s.usda"), "--text", "The chairs are oak. The table is walnut.",
+                       "-o", str(tmp_path / "o.usda"), "--report", str(report), "--predictor", "retrieval")  # fmt: skip
+    assert code == 0
+    assert "and 39 more prims  chairs" in out and "/World/Table" in out and len(out.splitlines()) < 10
+    assert len(json.loads(report.read_text())["bindings"]) == 41

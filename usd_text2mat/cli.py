@@ -354,15 +354,29 @@ def _size(text: str) -> tuple[int, int]:
     return w, h
 
 
+#: Prims listed one per line for one look; past this the look is one line with a count (the report has them all).
+MAX_PRIMS_PER_LINE = 12
+
+
 def _print_apply(doc: dict[str, Any], dry_run: bool) -> None:
     rows = doc["bindings"]
-    if rows:
-        wp = max(len(r["prim"]) for r in rows)
-        wm = max(len(str(r["mention"])) for r in rows)
+    # a look bound on many prims (a layout's 494 teapots) is one line with a count; the report lists every prim
+    groups: dict[tuple[str, str, str], list[dict[str, Any]]] = {}
+    for r in rows:
+        groups.setdefault((str(r["mention"]), r["prompt"], str(r["material"])), []).append(r)
+    lines: list[tuple[str, dict[str, Any]]] = []
+    for g in groups.values():
+        if len(g) <= MAX_PRIMS_PER_LINE:
+            lines += [(r["prim"], r) for r in g]
+        else:
+            lines.append((f"{g[0]['prim']} and {len(g) - 1} more prims", g[0]))
+    if lines:
+        wp = max(len(p) for p, _ in lines)
+        wm = max(len(str(r["mention"])) for _, r in lines)
         print(f"{'prim':<{wp}}  {'mention':<{wm}}  {'score':>5}  prompt -> material")
-        for r in rows:
+        for p, r in lines:
             mat = r["material"] or "(dry run)"
-            print(f"{r['prim']:<{wp}}  {str(r['mention']):<{wm}}  {r['score']:5.2f}  {r['prompt']!r} -> {mat}")
+            print(f"{p:<{wp}}  {str(r['mention']):<{wm}}  {r['score']:5.2f}  {r['prompt']!r} -> {mat}")
     for u in doc["unmatched"]:
         if "mention" not in u:
             print(f"no binding: sentence {u['sentence'] + 1} {u['text']!r}: {u['reason']}")
