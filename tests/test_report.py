@@ -166,3 +166,18 @@ def test_a_bindings_key_values_name_its_lobes() -> None:
     neon = MaterialParams(emission_luminance=1000.0, emission_color=(1.0, 0.15, 0.03)).to_dict()
     assert "tint (0.86, 0.55, 0.15)" in _key_values(syrup) and "trans 1.00" in _key_values(syrup)
     assert "glow 1000 nits" in _key_values(neon) and "tint" not in _key_values(neon)
+
+
+def test_a_look_bound_many_times_inlines_its_swatch_once() -> None:
+    """Issue 22: the layout's 494 teapots made an 11 MB report (a swatch per row); each look's swatch is inlined
+    once and later rows point at it (the page script fills them in)."""
+    png = b"\x89PNG\r\n\x1a\n" + b"x" * 4000
+    rows = [
+        {"prim": f"/Scene/teapot{i:03d}", "mention": "teapots", "prompt": "red enamel",
+         "material": "/Scene/Looks/Red_Enamel", "why": "same word", "score": 1.0}
+        for i in range(300)
+    ]  # fmt: skip
+    html = report_html({"bindings": rows, "unmatched": [], "materials": []},
+                       ReportImages(swatches={"/Scene/Looks/Red_Enamel": png}))  # fmt: skip
+    assert html.count("data:image/png;base64,") == 1 and html.count('data-swatch="sw-0"') == 299
+    assert len(html) < 200_000

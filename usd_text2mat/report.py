@@ -129,6 +129,9 @@ th.desc:after{content:" \\25BC"}.path{font-family:ui-monospace,Menlo,monospace;f
 
 _SCRIPT = """
 (function(){
+  document.querySelectorAll('img[data-swatch]').forEach(function(im){
+    var src=document.getElementById(im.dataset.swatch); if(src){im.src=src.src;}
+  });
   var input=document.getElementById('filter'), table=document.getElementById('bindings'),
       count=document.getElementById('shown');
   function apply(){
@@ -165,16 +168,25 @@ def report_html(doc: Mapping[str, Any], images: ReportImages | None = None, titl
     images = images or ReportImages()
     mats = {str(m.get("path")): m for m in doc.get("materials", []) if isinstance(m, dict)}
     rows = []
+    swatch_ids: dict[str, str] = {}  # a look's swatch is inlined once; later rows point at it (a layout has 494)
     for b in doc.get("bindings", []):
         mat = mats.get(str(b.get("material")), {})
         look = str(b.get("material", "")).rsplit("/", 1)[-1]
+        key = str(b.get("material"))
+        if key in swatch_ids:
+            swatch = f'<img class="sw" alt="swatch of {_e(look)}" data-swatch="{swatch_ids[key]}">'
+        else:
+            swatch = _img(images.swatches.get(key), f"swatch of {look}", "sw")
+            if swatch:
+                swatch_ids[key] = f"sw-{len(swatch_ids)}"
+                swatch = swatch.replace("<img ", f'<img id="{swatch_ids[key]}" ', 1)
         rows.append(
             [
                 f'<span class="path">{_e(b.get("prim"))}</span>',
                 _e(b.get("mention")),
                 _e(b.get("prompt")),
                 _e(look),
-                _img(images.swatches.get(str(b.get("material"))), f"swatch of {look}", "sw"),
+                swatch,
                 _e(_key_values(mat.get("params", {}))),
                 f"{_e(b.get('why'))} (score {_e(b.get('score'))})",
             ]
