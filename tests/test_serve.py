@@ -366,3 +366,25 @@ def test_issue23_oversized_headers_are_refused_and_health_answers(server: Server
         status = s.recv(64).split(b" ")[1]
     assert status in (b"400", b"431")
     assert Client(server.url).health()["status"] == "ok"
+
+
+def test_issue23_cached_predicts_do_not_queue_behind_applies(root: Path) -> None:
+    """Issue 23: under load every request shared the queue's slots, so cached predicts got 503s too; a prompt
+    answered before is served from the service's own cache while the only slot is taken by an apply."""
+    s = Server("--root", str(root), "--workers", "1", "--queue", "0", "--timeout", "30")
+    try:
+        c = Client(s.url)
+        assert c.predict(["worn oak"])[0]["name"] == "Worn_Oak"  # now cached
+        done: list[Any] = []
+        t = threading.Thread(target=lambda: done.append(c.apply("kitchen/kitchen.usda", TEXT, html=True)))
+        t.start()
+        time.sleep(0.15)
+        with pytest.raises(ServiceError) as busy:
+            c.predict(["a prompt never seen before 9913"])
+        assert busy.value.status == 503
+        assert c.predict(["worn oak"])[0]["name"] == "Worn_Oak"  # no slot needed
+        t.join(120)
+        assert done
+    finally:
+        rc, err = s.stop()
+    assert rc == 0, err

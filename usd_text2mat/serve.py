@@ -34,6 +34,7 @@ from typing import Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
+from .cache import BoundedDict
 from .errors import InputError, InputNotFoundError, OutputError, PrimNotFoundError, Text2MatError
 
 __all__ = ["ServeConfig", "ServiceError", "confine", "create_app", "run"]
@@ -376,6 +377,7 @@ def create_app(config: ServeConfig) -> Any:
         return registry_predict(prompts, predictor=predictor or cfg.predictor)
 
     work = _Work(cfg.workers, cfg.queue, run_predict)
+    answered: BoundedDict[tuple[str | None, str], Any] = BoundedDict()  # (predictor, prompt) -> prediction
 
     error = _error_response
 
@@ -453,7 +455,14 @@ def create_app(config: ServeConfig) -> Any:
     async def predict(req: PredictRequest) -> dict[str, Any]:
         """One material per prompt, as ``usd-text2mat predict --json`` (``explain`` adds the lookups)."""
         check_prompts(req.prompts)
-        preds = await work.predict(req.prompts, req.predictor, cfg.timeout_s)
+        # answers seen before come straight from the service's own cache: they never queue behind applies
+        name = req.predictor or cfg.predictor
+        keys = [(name, " ".join(p.split())) for p in req.prompts]
+        preds: list[Any] = [answered.get(k) for k in keys]
+        if any(p is None for p in preds):
+            preds = await work.predict(req.prompts, req.predictor, cfg.timeout_s)
+            for k, p in zip(keys, preds, strict=True):
+                answered[k] = p
         rows = [dict(p.to_json_dict(), explain=p.explain) if req.explain else p.to_json_dict() for p in preds]
         return {"predictions": rows}
 
