@@ -388,3 +388,21 @@ def test_issue23_cached_predicts_do_not_queue_behind_applies(root: Path) -> None
     finally:
         rc, err = s.stop()
     assert rc == 0, err
+
+
+def test_issue23_layers_outside_the_roots_and_special_files_are_never_opened(server: Server, root: Path) -> None:
+    """Issue 23: a stage inside the root that sublayers a file outside it got that file's text back in its
+    composition errors, and a FIFO sublayer hung a worker; both are refused (403) before anything is composed,
+    the error names the authored path, not the contents, and the service keeps answering."""
+    secret = root.parent / "outside" / "secret.usda"
+    secret.write_text("password=hunter2\n")
+    (root / "leak.usda").write_text('#usda 1.0\n(\n    subLayers = [@../outside/secret.usda@]\n)\ndef Xform "W" {}\n')
+    fifo = root / "fifo.usda"
+    if not fifo.exists():
+        os.mkfifo(fifo)
+    (root / "hang.usda").write_text('#usda 1.0\n(\n    subLayers = [@./fifo.usda@]\n)\ndef Xform "W" {}\n')
+    for stage, code in (("leak.usda", "path_outside_roots"), ("hang.usda", "not_a_file")):
+        got, doc = raw(f"{server.url}/v1/apply", json.dumps({"stage": stage, "text": "The wall is oak."}).encode())
+        assert (got, doc["error"]["code"]) == (403, code), doc
+        assert "hunter2" not in json.dumps(doc)
+    assert Client(server.url).health()["status"] == "ok"

@@ -25,6 +25,7 @@ import hmac
 import ipaddress
 import os
 import socket
+import stat
 import threading
 from collections.abc import AsyncIterator, Callable, Sequence
 from concurrent.futures import Future, ThreadPoolExecutor
@@ -151,6 +152,57 @@ def _status(e: Text2MatError) -> tuple[int, str]:
     if isinstance(e, OutputError):
         return 409, "output_refused"
     return 422, type(e).__name__.removesuffix("Error").lower() or "invalid"
+
+
+#: Layers one request may compose (the pre-pass stops there) and the largest layer file it opens.
+MAX_LAYERS = 10_000
+MAX_LAYER_BYTES = 512 * 1024 * 1024
+
+
+def confine_composition(stage: Path, roots: Sequence[Path]) -> None:
+    """Before the stage is composed: every layer it composes (sublayers, references, payloads, whatever
+    variant they sit in) must be a regular file inside the roots - a layer outside them is not opened, nor a FIFO
+    or device (which would hang a worker), nor a file over :data:`MAX_LAYER_BYTES`. A pre-pass over each layer's
+    own asset paths (``Sdf.Layer.GetCompositionAssetDependencies``), opening only what passed; errors name the
+    paths as authored and relative to the root, never a file's contents."""
+    from pxr import Sdf, Tf
+
+    def rel(p: Path) -> str:
+        for r in roots:
+            if p == r or p.is_relative_to(r):
+                return str(p.relative_to(r))
+        return p.name
+
+    todo, seen = [stage], set()
+    while todo:
+        path = todo.pop()
+        if path in seen:
+            continue
+        seen.add(path)
+        if len(seen) > MAX_LAYERS:
+            raise ServiceError(413, "too_many_layers", f"the stage composes more than {MAX_LAYERS:,} layers")
+        try:
+            st = path.stat()
+        except OSError as e:
+            raise ServiceError(404, "not_found", f"{rel(path)}: a layer the stage composes is missing") from e
+        if not stat.S_ISREG(st.st_mode):
+            raise ServiceError(403, "not_a_file", f"{rel(path)}: a layer the stage composes is not a regular file")
+        if st.st_size > MAX_LAYER_BYTES:
+            msg = f"{rel(path)} is {st.st_size:,} bytes; at most {MAX_LAYER_BYTES:,}"
+            raise ServiceError(413, "layer_too_large", msg)
+        try:
+            layer = Sdf.Layer.FindOrOpen(str(path))
+        except Tf.ErrorException:
+            layer = None
+        if layer is None:
+            continue  # not USD: composing reports it (a composition error), nothing of it is read here
+        for dep in layer.GetCompositionAssetDependencies():
+            target = Path(layer.ComputeAbsolutePath(dep)).resolve()
+            if not any(target == r or target.is_relative_to(r) for r in roots):
+                raise ServiceError(
+                    403, "path_outside_roots", f"{rel(path)} composes {dep!r}, which is outside the --root folders"
+                )
+            todo.append(target)
 
 
 class _Batcher:
@@ -504,6 +556,7 @@ def create_app(config: ServeConfig) -> Any:
         def job() -> dict[str, Any]:
             from .apply_file import ApplyOptions, apply_file
 
+            confine_composition(stage, cfg.roots)
             res = apply_file(
                 ApplyOptions(
                     stage=str(stage),
