@@ -18,7 +18,7 @@ import numpy as np
 
 from . import knowledge
 
-__all__ = ["SRGB_TO_XYZ", "in_pointer_gamut", "linear_to_lab", "xyz_to_lab"]
+__all__ = ["SRGB_TO_XYZ", "in_pointer_gamut", "linear_to_lab", "luminance", "xyz_to_lab"]
 
 #: Linear Rec.709 / sRGB primaries -> CIE XYZ (D65), IEC 61966-2-1 (the matrix colour-science's sRGB space uses).
 SRGB_TO_XYZ = np.array([[0.4124, 0.3576, 0.1805], [0.2126, 0.7152, 0.0722], [0.0193, 0.1192, 0.9505]])
@@ -38,6 +38,11 @@ def xyz_to_lab(xyz: Any, white_xy: Sequence[float] = D65_XY) -> np.ndarray:
     t = np.asarray(xyz, float) / _white(white_xy)
     f = np.where(t > _EPSILON, np.cbrt(t), (_KAPPA * t + 16) / 116)
     return np.stack([116 * f[..., 1] - 16, 500 * (f[..., 0] - f[..., 1]), 200 * (f[..., 1] - f[..., 2])], -1)
+
+
+def luminance(rgb: Sequence[float]) -> float:
+    """Relative luminance Y of linear Rec.709 ``rgb`` (the middle row of :data:`SRGB_TO_XYZ`)."""
+    return float(0.2126 * rgb[0] + 0.7152 * rgb[1] + 0.0722 * rgb[2])
 
 
 def linear_to_lab(rgb: Any) -> np.ndarray:

@@ -37,6 +37,7 @@ from functools import cache
 import numpy as np
 from pxr import Kind, Usd, UsdGeom, UsdShade
 
+from .colorimetry import luminance
 from .encode import TextEncoder
 from .parse import ObjectMention, ParsedSentence, singular
 
@@ -468,7 +469,7 @@ def _tone(words: Sequence[str]) -> float:
 
     cols = knowledge.colors()
     base = next((cols[w] for w in words if w in cols and w not in _TONE), (0.5, 0.5, 0.5))
-    lum = 0.2126 * base[0] + 0.7152 * base[1] + 0.0722 * base[2]
+    lum = luminance(base)
     for w in words:
         lum *= _TONE.get(w, 1.0)
     return lum

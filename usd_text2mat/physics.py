@@ -16,6 +16,7 @@ from functools import cache
 from typing import Any
 
 from .colorimetry import in_pointer_gamut, linear_to_lab
+from .physical import HIGH_INDEX_IOR
 
 __all__ = [
     "RULES",
@@ -277,8 +278,6 @@ def _metal_hull() -> list[tuple[float, float]]:
 
 
 _HULL: list[tuple[float, float]] | None = None
-#: A dielectric IOR above this is a high-index medium's or a mistake (the same figure as physical.HIGH_INDEX_IOR).
-HIGH_INDEX_IOR = 2.0
 
 
 @cache

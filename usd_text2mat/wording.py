@@ -35,7 +35,7 @@ from typing import Any
 import numpy as np
 
 from . import knowledge
-from .colorimetry import linear_to_lab
+from .colorimetry import linear_to_lab, luminance
 from .encode import default_encoder
 from .params import MaterialParams
 from .predictors import Predictor
@@ -98,10 +98,6 @@ def identity(p: MaterialParams) -> str:
     return p.kind
 
 
-def _lum(c: Sequence[float]) -> float:
-    return 0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2]
-
-
 def _body(p: MaterialParams) -> tuple[float, float, float]:
     return p.resolved_transmission_color if identity(p) == "transparent" else p.base_color
 
@@ -134,14 +130,14 @@ def _check(check: str, p: MaterialParams, bare: MaterialParams | None) -> bool |
         )
     value = {
         "ior": p.specular_ior,
-        "lum": _lum(p.base_color),
+        "lum": luminance(p.base_color),
         "chroma": _lch(p)[0],
         "rough": p.specular_roughness,
     }[name]
     if arg == "bare":
         if bare is None:
             return None
-        ref = {"lum": _lum(bare.base_color), "rough": bare.specular_roughness}[name]
+        ref = {"lum": luminance(bare.base_color), "rough": bare.specular_roughness}[name]
         return value <= ref + TOLERANCE if op == "<=" else value >= ref - TOLERANCE
     limit = float(arg)
     return value <= limit if op == "<=" else value >= limit
