@@ -67,8 +67,22 @@ def bound_by_mention(asset: Path, paragraph: str) -> dict[str, set[str]]:
     out: dict[str, set[str]] = defaultdict(set)
     for row in res.rows:
         if row["mention"] is not None and row["material"]:
-            out[str(row["mention"]).lower()] |= covered(stage, str(row["bound_on"] or row["prim"]))
+            for path in reached(stage, str(row["prim"]), str(row["bound_on"] or row["prim"])):
+                out[str(row["mention"]).lower()] |= covered(stage, path)
     return out
+
+
+def reached(stage: object, prim: str, bound_on: str) -> list[str]:
+    """The prims a binding stands for: itself, or - when it went on a class so that instances take it (the row's
+    prim is in a representative instance) - the same path in every instance that inherits the class."""
+    from usd_text2mat.instancing import class_members, instance_root
+
+    root = instance_root(stage.GetPrimAtPath(prim))  # type: ignore[attr-defined]
+    if root is None or bound_on == prim or prim.startswith(bound_on + "/"):
+        return [bound_on]
+    rel = prim[len(str(root.GetPath())) :]
+    class_root = bound_on[: len(bound_on) - len(rel)] if rel else bound_on
+    return [m + rel for m in class_members(stage, class_root)]  # type: ignore[arg-type]
 
 
 def covered(stage: object, path: str) -> set[str]:

@@ -484,7 +484,14 @@ def test_issue23_an_output_onto_a_composed_input_is_refused(capsys: pytest.Captu
     for argv in (
         ["apply", str(kit / "kitchen.usda"), "--text", "The fridge is brushed steel.", "-o", str(asset)],
         ["assign", str(kit / "kitchen.usda"), "--assign", "/Kitchen_set=oak", "-o", str(asset)],
-        ["apply", str(kit / "kitchen.usda"), "--text", "The fridge is steel.", "-o", str(asset.with_name("Refridgerator.geom.usda"))],
+        [
+            "apply",
+            str(kit / "kitchen.usda"),
+            "--text",
+            "The fridge is steel.",
+            "-o",
+            str(asset.with_name("Refridgerator.geom.usda")),
+        ],
     ):
         assert main(argv) == 6
         err = capsys.readouterr().err

@@ -260,26 +260,3 @@ def test_variant_candidates_use_the_chosen_predictors_knowledge() -> None:
     names = {e.name for e in pred.entries}  # type: ignore[attr-defined]
     assert all(c.removeprefix("worn ") in names for c in got[1:])  # alternatives are that predictor's nouns
     assert candidates("worn oak", 1) == ["worn oak"]
-
-
-def test_two_looks_on_one_instance_root_are_a_reported_conflict(tmp_path: Path) -> None:
-    """Issue 22: "the chairs are oak, their seats are red velvet" on instanced chairs - both looks would have to
-    go on the instance roots and the last silently won. The whole object keeps them; the seats are reported
-    (unmatched with the reason, and a conflict), nothing is bound for them and instancing is kept."""
-    from pxr import Usd
-
-    from usd_text2mat import apply_text
-
-    from .helpers import bound, instanced_stage
-
-    stage = Usd.Stage.Open(str(instanced_stage(tmp_path / "inst.usda")))
-    protos = len(stage.GetPrototypes())
-    res = apply_text(stage, "The chairs are worn oak. Their seats are red velvet.", predictor="retrieval")
-    roots = {"/World/Chair_0", "/World/Chair_1"}
-    assert not [r for r in res.rows if r["mention"] == "seats" and r["bound_on"] in roots]
-    assert {r["bound_on"] for r in res.rows if r["mention"] == "chairs"} == roots
-    assert len(stage.GetPrototypes()) == protos
-    assert all(bound(stage, f"/World/Chair_{i}/Seat").endswith("Worn_Oak") for i in range(2))
-    assert any("seats" in c and "instance root" in c for c in res.report.conflicts)
-    reasons = [u.reason for u in res.report.unmatched if u.mention is not None and u.mention.object == "seats"]
-    assert reasons and "instances" in reasons[0]

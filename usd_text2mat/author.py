@@ -21,6 +21,7 @@ from typing import Any
 from pxr import Gf, Sdf, Usd, UsdGeom, UsdShade
 
 from .errors import AuthoringError, InputError, PrimNotFoundError
+from .instancing import ClassRoute
 from .names import look_name, unique_name
 from .params import PARAM_FIELDS, MaterialParams, MaterialPrediction
 
@@ -342,10 +343,10 @@ class Binding:
     note: str = ""
 
 
-def _family_type(gprim: Usd.Prim) -> None:
-    """Declare the materialBind family ``nonOverlapping`` when it is unset and its subsets really do not overlap
-    (UsdShade requires nonOverlapping or partition for that family)."""
-    api = UsdShade.MaterialBindingAPI(gprim)
+def _family_type(gprim: Usd.Prim, on: Usd.Prim) -> None:
+    """Declare the materialBind family ``nonOverlapping`` (on ``on``: the gprim or its class path) when it is unset
+    and its subsets really do not overlap (UsdShade requires nonOverlapping or partition for that family)."""
+    api = UsdShade.MaterialBindingAPI(on)
     imageable = UsdGeom.Imageable(gprim)
     attr = gprim.GetAttribute(f"subsetFamily:{UsdShade.Tokens.materialBind}:familyType")
     if attr and attr.HasAuthoredValue() and attr.Get() != UsdGeom.Tokens.unrestricted:
@@ -359,14 +360,24 @@ def _family_type(gprim: Usd.Prim) -> None:
         api.SetMaterialBindSubsetsFamilyType(UsdGeom.Tokens.nonOverlapping)
 
 
-def _bind_one(prim: Usd.Prim, mat: UsdShade.Material, purpose: Purpose, strength: str) -> None:
+def _edit_prim(prim: Usd.Prim, route: ClassRoute | None) -> Usd.Prim:
+    """The prim an edit for ``prim`` is authored on: itself, or its path under the route's class."""
+    return prim if route is None else prim.GetStage().OverridePrim(route.target(str(prim.GetPath())))
+
+
+def _bind_one(
+    prim: Usd.Prim, mat: UsdShade.Material, purpose: Purpose, strength: str, route: ClassRoute | None = None
+) -> Usd.Prim:
+    """Bind ``prim`` (read composed; written on it or, with ``route``, on its class path); returns the bound prim."""
+    on = _edit_prim(prim, route)
     if prim.IsA(UsdGeom.Subset):
         family = UsdGeom.Subset(prim).GetFamilyNameAttr()
         if not family.HasAuthoredValue():  # a bound subset must be in the materialBind family (UsdShade rule)
-            UsdGeom.Subset(prim).CreateFamilyNameAttr(UsdShade.Tokens.materialBind)
-            _family_type(prim.GetParent())
-    api = UsdShade.MaterialBindingAPI.Apply(prim)
+            UsdGeom.Subset(on).CreateFamilyNameAttr(UsdShade.Tokens.materialBind)
+            _family_type(prim.GetParent(), _edit_prim(prim.GetParent(), route))
+    api = UsdShade.MaterialBindingAPI.Apply(on)
     api.Bind(mat, bindingStrength=strength, materialPurpose=purpose.token)
+    return on
 
 
 def bind_material(
@@ -375,10 +386,14 @@ def bind_material(
     material: UsdShade.Material,
     purpose: Purpose | str = Purpose.ALL,
     strength: str | None = None,
+    route: ClassRoute | None = None,
 ) -> list[Binding]:
     """Bind ``material`` to the prim at ``prim_path`` (apply ``MaterialBindingAPI``, then bind).
 
     Rules:
+        * With ``route`` (a prim at or inside instances, see :mod:`usd_text2mat.instancing`) the binding is
+          authored on the prim's path under the route's class, so every instance inheriting it takes the look
+          and instancing is kept.
         * A prim inside an instance (an instance proxy) cannot be edited: the binding goes on the enclosing
           instance root with ``strongerThanDescendants``, so every proxy below resolves to it and instancing
           is kept. The record's ``note`` says so.
@@ -400,6 +415,15 @@ def bind_material(
     strong = UsdShade.Tokens.strongerThanDescendants
     strength = strength or weak
     records: list[Binding] = []
+    if route is not None:
+        on = _bind_one(prim, material, purpose, strength, route)
+        records.append(Binding(str(path), str(on.GetPath()), mat_path, purpose.value, strength, route.note))
+        if prim.IsA(UsdGeom.Imageable):
+            for subset in UsdShade.MaterialBindingAPI(prim).GetMaterialBindSubsets():
+                if any(r.GetName().startswith("material:binding") for r in subset.GetPrim().GetRelationships()):
+                    on = _bind_one(subset.GetPrim(), material, purpose, strength, route)
+                    records.append(Binding(str(path), str(on.GetPath()), mat_path, purpose.value, strength, route.note))
+        return records
     if prim.IsInstanceProxy():
         root = prim
         while root and not root.IsInstance():
@@ -538,6 +562,7 @@ def bind_object(
     purpose: Purpose | str = Purpose.ALL,
     override: Override | str = Override.MAIN,
     keep_below: frozenset[str] | Sequence[str] = frozenset(),
+    route: ClassRoute | None = None,
 ) -> ObjectBinding:
     """Give a whole object (a group or model) or a part (a gprim or subset) a look.
 
@@ -547,7 +572,8 @@ def bind_object(
     ``weakerThanDescendants`` (parts without a look take it), the parts of the look covering the most surface
     area are bound directly, and the other parts keep their looks (returned in ``kept``). ``override=all``
     binds the object ``strongerThanDescendants``. Paths in ``keep_below`` (other targets of the same run) are
-    never overridden. Instances cannot be split: a prim in or at an instance binds the instance root.
+    never overridden. Instances cannot be split: without ``route`` a prim in or at an instance binds the
+    instance root; with one, every edit goes on the prim's path under the route's class (same rules inside).
     """
     override = Override(override)
     purpose = Purpose(purpose)
@@ -556,12 +582,12 @@ def bind_object(
         raise PrimNotFoundError(f"prim {prim_path} is not on the stage")
     below = _below(prim_path, keep_below)
     leaf = prim.IsA(UsdGeom.Subset) or (prim.IsA(UsdGeom.Gprim) and _parts(prim) == [prim])
-    if leaf or prim.IsInstanceProxy() or prim.IsInstance():
+    if leaf or (route is None and (prim.IsInstanceProxy() or prim.IsInstance())):
         strength = None if below or prim.IsA(UsdGeom.Subset) else UsdShade.Tokens.strongerThanDescendants
-        return ObjectBinding(bind_material(stage, prim_path, material, purpose, strength), [])
+        return ObjectBinding(bind_material(stage, prim_path, material, purpose, strength, route), [])
     strong, weak = UsdShade.Tokens.strongerThanDescendants, UsdShade.Tokens.weakerThanDescendants
     if override is Override.ALL and not below:
-        return ObjectBinding(bind_material(stage, prim_path, material, purpose, strong), [])
+        return ObjectBinding(bind_material(stage, prim_path, material, purpose, strong, route), [])
     by_look: dict[str, list[Usd.Prim]] = {}
     for part in _parts(prim):
         path = str(part.GetPath())
@@ -570,19 +596,20 @@ def bind_object(
         bound, _ = UsdShade.MaterialBindingAPI(part).ComputeBoundMaterial(purpose.token)
         by_look.setdefault(str(bound.GetPath()) if bound else "", []).append(part)
     if len(by_look) <= 1 and not below:
-        return ObjectBinding(bind_material(stage, prim_path, material, purpose, strong), [])
+        return ObjectBinding(bind_material(stage, prim_path, material, purpose, strong, route), [])
     cache = UsdGeom.XformCache()  # areas only when the parts differ
     looks = {k: [(p, _area(p, cache)) for p in parts] for k, parts in by_look.items()}
-    _bind_one(prim, material, purpose, weak)  # the object itself, without bind_material's subset rule
-    records = [Binding(prim_path, prim_path, str(material.GetPath()), purpose.value, weak, "object: main surface")]
+    on = _bind_one(prim, material, purpose, weak, route)  # the object itself, without bind_material's subset rule
+    note = "object: main surface" + (f"; {route.note}" if route else "")
+    records = [Binding(prim_path, str(on.GetPath()), str(material.GetPath()), purpose.value, weak, note)]
     main = max(looks, key=lambda k: (sum(a for _, a in looks[k]), k == "")) if looks else ""
     kept: list[KeptPart] = []
     for look, parts in sorted(looks.items()):
         for part, area in parts:
             if look and (look == main or override is Override.ALL):
-                if part.IsInstanceProxy():
+                if part.IsInstanceProxy() and route is None:
                     continue  # cannot be edited; the object binding above reaches it only if it has no look
-                records += bind_material(stage, part.GetPath(), material, purpose, weak)
+                records += bind_material(stage, part.GetPath(), material, purpose, weak, route)
             elif look:
                 kept.append(KeptPart(prim_path, str(part.GetPath()), look, round(area, 6)))
     return ObjectBinding(records, kept)

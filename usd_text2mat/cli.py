@@ -367,7 +367,7 @@ def _print_apply(doc: dict[str, Any], dry_run: bool) -> None:
     lines: list[tuple[str, dict[str, Any]]] = []
     for g in groups.values():
         if len(g) <= MAX_PRIMS_PER_LINE:
-            lines += [(r["prim"], r) for r in g]
+            lines += [(r["prim"] + (f" (in {r['instances']} instances)" if r.get("instances") else ""), r) for r in g]
         else:
             lines.append((f"{g[0]['prim']} and {len(g) - 1} more prims", g[0]))
     if lines:
@@ -393,6 +393,17 @@ def _print_apply(doc: dict[str, Any], dry_run: bool) -> None:
         print(f"{doc['repeated_mentions']} repeated mention(s) (same object and material as an earlier one) merged")
     for prim, names in doc.get("variants", {}).items():
         print(f"lookdev variants on {prim}: {', '.join(names)} (selected: {names[0]})")
+    protos = doc.get("prototypes", {})
+    if protos.get("before"):
+        on = {
+            r["bound_on"]
+            for r in rows
+            if r["bound_on"] and r["bound_on"] != r["prim"] and not r["prim"].startswith(r["bound_on"] + "/")
+        }  # a binding away from its prim and its ancestors went on a class the instances inherit
+        classes = sorted(c for c in on if not any(c.startswith(o + "/") for o in on))
+        via = f"; looks inside instances authored on {', '.join(classes)}" if classes else ""
+        kept = "kept" if protos["before"] == protos["after"] or dry_run else "CHANGED"
+        print(f"instancing {kept}: {protos['before']} prototype(s) before, {protos['after']} after{via}")
     if not dry_run:
         seen = f"camera {doc['preview_camera']}" if doc.get("preview_camera") else "framed automatically"
         print(f"wrote {doc['output']}" + (f" and {doc['preview']} ({seen})" if doc.get("preview") else ""))

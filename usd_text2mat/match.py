@@ -290,7 +290,7 @@ def candidates(stage: Usd.Stage) -> list[Usd.Prim]:
             continue
         if prim.IsActive() and _is_light(prim):
             lights.append(prim)
-        if not prim.IsActive() or _skip(prim):
+        if not prim.IsActive() or prim.IsAbstract() or _skip(prim):  # a class is not drawn: its inheritors are
             it.PruneChildren()
             continue
         if prim.IsA(UsdGeom.Gprim) or prim.IsA(UsdGeom.Subset):

@@ -493,7 +493,7 @@ def _with_finish(toks: list[_Tok], j: int) -> list[str]:
 
 
 def _owner(words: list[_Tok]) -> list[_Tok]:
-    """"the lamp's surface", "the table's finish": the object is the owner, the finish noun says nothing more."""
+    """ "the lamp's surface", "the table's finish": the object is the owner, the finish noun says nothing more."""
     if len(words) >= 3 and words[-1].low in FINISH_NOUNS and words[-2].low == "'s":
         return words[:-2]
     return words

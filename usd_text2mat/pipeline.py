@@ -10,7 +10,8 @@ from pxr import Usd, UsdGeom, UsdShade
 
 from .author import Binding, KeptPart, MdlShader, Override, Purpose, bind_object, define_look
 from .errors import InputError
-from .match import Match, MatchReport, Unmatched
+from .instancing import ClassRoute, create_class, plan_instances, prototype_count
+from .match import MatchReport, Unmatched
 from .params import MaterialPrediction
 from .parse import ObjectMention, ParsedSentence
 from .registry import predict
@@ -70,12 +71,15 @@ def assign(
     mdl_module_dir: str | None = None,
     override: Override | str = Override.MAIN,
     looks: str | None = None,
+    routes: Mapping[str, ClassRoute] | None = None,
 ) -> AssignResult:
     """Predict a look per distinct prompt, author it, and bind it to each prim path.
 
     Binding follows :func:`usd_text2mat.author.bind_object`: a part is bound directly; a whole object takes
     the look on its main surface and keeps parts with looks of their own (``override="all"`` restyles
-    every part). ``looks`` is the scope for the materials (default ``/<defaultPrim>/Looks``).
+    every part). ``looks`` is the scope for the materials (default ``/<defaultPrim>/Looks``). ``routes`` maps
+    prim paths inside instances to the class their bindings are authored on
+    (:func:`usd_text2mat.instancing.plan_instances`).
 
     Every prim path is checked before anything is authored, so a bad path leaves the stage untouched.
     """
@@ -98,7 +102,8 @@ def assign(
     targets = sorted({str(p) for p, _ in pairs})  # sorted: bind_object finds targets below a prim by bisection
     for path, prompt in pairs:
         mat = result.materials[" ".join(prompt.split())]
-        done = bind_object(stage, str(path), mat, purpose=purpose, override=override, keep_below=targets)
+        route = routes.get(str(path)) if routes else None
+        done = bind_object(stage, str(path), mat, purpose=purpose, override=override, keep_below=targets, route=route)
         result.bindings.extend(done.bindings)
         result.kept.extend(done.kept)
     return result
@@ -210,6 +215,7 @@ class ApplyResult:
     rows: list[dict[str, Any]] = field(default_factory=list)
     variants: dict[str, list[str]] = field(default_factory=dict)
     notes: list[str] = field(default_factory=list)
+    prototypes: tuple[int, int] = (0, 0)  # instance prototypes on the stage before and after
 
     @property
     def unmatched(self) -> list[dict[str, Any]]:
@@ -227,6 +233,7 @@ class ApplyResult:
             "conflicts": list(self.report.conflicts),
             "repeated_mentions": self.report.repeated,
             "notes": self.notes,
+            "prototypes": {"before": self.prototypes[0], "after": self.prototypes[1]},
             "materials": [
                 dict(p.to_json_dict(), path=str(self.assigned.materials[k].GetPath()))
                 for k, p in self.assigned.predictions.items()
@@ -291,9 +298,10 @@ def apply_text(
         no_mention + list(report.unmatched),
         key=lambda u: u.mention.sentence if u.mention else (u.sentence.index if u.sentence else 0),
     )
-    kept_matches = _one_look_per_instance(stage, report)
+    plan = plan_instances(stage, report)
     result.report = report
-    pairs = [(mt.prim, mt.mention.prompt) for mt in kept_matches] + list(extra)
+    result.prototypes = (prototype_count(stage),) * 2
+    pairs = [(mt.prim, mt.mention.prompt) for mt in plan.matches] + list(extra)
     if not pairs:
         why = "no object/material phrase was found" if not result.mentions else "no mention matched a prim"
         rows = [_unmatched_row(u) for u in report.unmatched]
@@ -303,6 +311,8 @@ def apply_text(
         scope = looks_scope(stage, looks)
         if note := looks_scope_note(scope):
             result.notes.append(note)
+        for route in plan.created:
+            create_class(stage, route)
         result.assigned = assign(
             stage,
             pairs,
@@ -312,13 +322,15 @@ def apply_text(
             mdl_module_dir=mdl_module_dir,
             override=override,
             looks=str(scope),
+            routes=plan.routes,
         )
+        result.prototypes = (result.prototypes[0], prototype_count(stage))
         if variants > 1:
             result.variants = add_lookdev_variants(
                 stage, result.assigned, variants, predictor=predictor, mdl=mdl, mdl_module_dir=mdl_module_dir,
                 scope=scope,
             )  # fmt: skip
-    by_prim = {mt.prim: mt for mt in report.matches}
+    by_prim = {mt.prim: mt for mt in plan.matches}
     bound_on: dict[str, Binding] = {}
     for b in result.assigned.bindings:
         bound_on.setdefault(b.requested, b)
@@ -338,70 +350,10 @@ def apply_text(
                 "bound_on": got.bound_on if got else None,
                 "strength": got.strength if got else None,
                 "why": mt.why if mt else "--assign",
+                "instances": len(plan.routes[prim].members) if prim in plan.routes else None,
             }
         )
     return result
-
-
-def _instance_root(prim: Usd.Prim) -> Usd.Prim | None:
-    """The instance a binding on ``prim`` has to go on (itself when it is one), or None outside instances."""
-    while prim and not prim.IsPseudoRoot():
-        if prim.IsInstance():
-            return prim
-        if not prim.IsInstanceProxy():
-            return None
-        prim = prim.GetParent()
-    return None
-
-
-def _one_look_per_instance(stage: Usd.Stage, report: MatchReport) -> list[Match]:
-    """The matches to bind: a look inside an instance can only go on the instance root (instancing is kept), so
-    two mentions with different prompts reaching one instance root would silently make the last one win over
-    the whole instance. The match nearest the root (the whole object; then the earlier mention) keeps it; each
-    other is moved to ``report.unmatched`` with the reason and listed in ``report.conflicts`` - nothing is
-    bound for it, and nothing is de-instanced."""
-    owner: dict[str, Match] = {}
-    lost: dict[int, tuple[Match, Match, str]] = {}
-    for mt in report.matches:
-        root = _instance_root(stage.GetPrimAtPath(mt.prim))
-        if root is None:
-            continue
-        key = str(root.GetPath())
-        first = owner.get(key)
-        if first is None:
-            owner[key] = mt
-            continue
-        if first.mention.prompt == mt.mention.prompt:
-            continue
-        win, lose = (
-            (first, mt)
-            if (first.prim.count("/"), first.mention.span) <= (mt.prim.count("/"), mt.mention.span)
-            else (mt, first)
-        )
-        owner[key] = win
-        lost[id(lose)] = (lose, win, key)
-    if not lost:
-        return list(report.matches)
-    by_mention: dict[int, list[tuple[Match, Match, str]]] = {}
-    for lose, win, key in lost.values():
-        by_mention.setdefault(id(lose.mention), []).append((lose, win, key))
-    for rows in by_mention.values():  # one line per pair of mentions, not per instance (a layout has hundreds)
-        lose, win, key = rows[0]
-        more = f" and {len(rows) - 1} more instance roots" if len(rows) > 1 else ""
-        report.conflicts.append(
-            f"{key}{more}: kept {win.mention.object!r} ({win.mention.prompt!r}) over {lose.mention.object!r}"
-            + f" ({lose.mention.prompt!r}): both would bind the instance root"
-        )
-        report.unmatched.append(
-            Unmatched(
-                f"inside {len(rows)} instance(s) of one prototype: a look for {lose.mention.object!r} would have to go"
-                + f" on the instance roots, where {win.mention.object!r} already puts {win.mention.prompt!r};"
-                + " per-part looks inside instances need opinions on the prototype (not supported yet), so"
-                + " nothing is bound for it and instancing is kept",
-                mention=lose.mention,
-            )
-        )
-    return [mt for mt in report.matches if id(mt) not in lost]
 
 
 def _unloaded_payloads(stage: Usd.Stage) -> int:
