@@ -6,8 +6,9 @@
 Each table row is a mention a user means: the asset (under ../shared/usd_assets), a paragraph id, the paragraph,
 the object as written and the prims that must take that look (``|``-separated fnmatch patterns on prim paths;
 ``-``: it must bind nothing). Every paragraph is applied once to a fresh in-memory edit of its asset (nothing is
-written) with the retrieval predictor; the geometry a mention's look reaches (the bound gprim or subset, or the
-gprims below a bound group) is compared with the patterns.
+written) with the retrieval predictor; the geometry a mention's look reaches (the gprims and subsets at or below
+where it was bound - in every instance when it went on a class they inherit - whose resolved look is that
+mention's material) is compared with the patterns.
 
 * a *produced* mention is every distinct mention that bound something; it is correct when it is a row of the
   table, binds at least one prim, and every prim it bound matches that row's patterns;
@@ -68,7 +69,7 @@ def bound_by_mention(asset: Path, paragraph: str) -> dict[str, set[str]]:
     for row in res.rows:
         if row["mention"] is not None and row["material"]:
             for path in reached(stage, str(row["prim"]), str(row["bound_on"] or row["prim"])):
-                out[str(row["mention"]).lower()] |= covered(stage, path)
+                out[str(row["mention"]).lower()] |= covered(stage, path, str(row["material"]))
     return out
 
 
@@ -85,23 +86,24 @@ def reached(stage: object, prim: str, bound_on: str) -> list[str]:
     return [m + rel for m in class_members(stage, class_root)]  # type: ignore[arg-type]
 
 
-def covered(stage: object, path: str) -> set[str]:
-    """The geometry a binding on ``path`` reaches: the prim itself when it is a gprim or subset, else every gprim
-    and subset below it (a look bound on a group reaches its meshes)."""
-    from pxr import Usd, UsdGeom
+def covered(stage: object, path: str, material: str) -> set[str]:
+    """The geometry a binding on ``path`` reaches: the gprims and subsets at or below it (a mesh with subsets by
+    its subsets) whose resolved look is now ``material`` - parts a whole-object look leaves with their own looks
+    are not reached."""
+    from pxr import Usd, UsdGeom, UsdShade
 
     prim = stage.GetPrimAtPath(path)  # type: ignore[attr-defined]
     if not prim:
         return {path}
-    if prim.IsA(UsdGeom.Gprim) or prim.IsA(UsdGeom.Subset):
-        return {path}
-    found = {
-        str(p.GetPath())
-        for p in Usd.PrimRange(prim, Usd.TraverseInstanceProxies())
-        if p.IsA(UsdGeom.Subset)
-        or (p.IsA(UsdGeom.Gprim) and not UsdGeom.Subset.GetAllGeomSubsets(UsdGeom.Imageable(p)))
-    }
-    return found or {path}
+    found = set()
+    for p in Usd.PrimRange(prim, Usd.TraverseInstanceProxies()):
+        if p.IsA(UsdGeom.Subset) or (
+            p.IsA(UsdGeom.Gprim) and not UsdGeom.Subset.GetAllGeomSubsets(UsdGeom.Imageable(p))
+        ):
+            mat, _ = UsdShade.MaterialBindingAPI(p).ComputeBoundMaterial()
+            if mat and str(mat.GetPath()) == material:
+                found.add(str(p.GetPath()))
+    return found
 
 
 def _same(produced: str, written: str) -> bool:

@@ -240,3 +240,71 @@ def test_gl_swatch_shows_a_medium_s_tint_and_a_glow() -> None:
     assert syrup[0] - syrup[2] > glass[0] - glass[2] + 20  # amber, where clear glass is grey
     neon, dark = mean("neon"), mean("dark")
     assert neon[0] > dark[0] + 100 and neon[0] > neon[2] + 100
+
+
+def _textured_quad(tmp_path: Path, with_st: bool) -> object:
+    """A 2 m quad facing +Z bound to a UsdPreviewSurface whose diffuseColor reads a left-red / right-blue image."""
+    from pxr import Gf, Sdf, UsdGeom, UsdShade, Vt
+
+    img = np.zeros((8, 8, 3), np.uint8)
+    img[:, :4] = (230, 10, 10)
+    img[:, 4:] = (10, 10, 230)
+    Image.fromarray(img).save(tmp_path / "halves.png")
+    from pxr import Usd
+
+    stage = Usd.Stage.CreateNew(str(tmp_path / "q.usda"))  # a file: the texture path resolves beside it
+    UsdGeom.SetStageUpAxis(stage, "Z")
+    mesh = UsdGeom.Mesh.Define(stage, "/World/Quad")
+    mesh.CreatePointsAttr([Gf.Vec3f(-1, -1, 0), Gf.Vec3f(1, -1, 0), Gf.Vec3f(1, 1, 0), Gf.Vec3f(-1, 1, 0)])
+    mesh.CreateFaceVertexCountsAttr([4])
+    mesh.CreateFaceVertexIndicesAttr([0, 1, 2, 3])
+    mesh.CreateSubdivisionSchemeAttr("none")
+    if with_st:
+        st = UsdGeom.PrimvarsAPI(mesh).CreatePrimvar("st", Sdf.ValueTypeNames.TexCoord2fArray, UsdGeom.Tokens.vertex)
+        st.Set(Vt.Vec2fArray([(0, 0), (1, 0), (1, 1), (0, 1)]))
+    mat = UsdShade.Material.Define(stage, "/World/Looks/Halves")
+    ps = UsdShade.Shader.Define(stage, "/World/Looks/Halves/PS")
+    ps.CreateIdAttr("UsdPreviewSurface")
+    tex = UsdShade.Shader.Define(stage, "/World/Looks/Halves/Tex")
+    tex.CreateIdAttr("UsdUVTexture")
+    tex.CreateInput("file", Sdf.ValueTypeNames.Asset).Set("./halves.png")
+    reader = UsdShade.Shader.Define(stage, "/World/Looks/Halves/St")
+    reader.CreateIdAttr("UsdPrimvarReader_float2")
+    reader.CreateInput("varname", Sdf.ValueTypeNames.String).Set("st")
+    tex.CreateInput("st", Sdf.ValueTypeNames.Float2).ConnectToSource(
+        reader.ConnectableAPI(), "result", UsdShade.AttributeType.Output, Sdf.ValueTypeNames.Float2
+    )
+    ps.CreateInput("diffuseColor", Sdf.ValueTypeNames.Color3f).ConnectToSource(
+        tex.ConnectableAPI(), "rgb", UsdShade.AttributeType.Output, Sdf.ValueTypeNames.Float3
+    )
+    mat.CreateSurfaceOutput().ConnectToSource(ps.ConnectableAPI(), "surface")
+    UsdShade.MaterialBindingAPI.Apply(mesh.GetPrim()).Bind(mat)
+    cam = UsdGeom.Camera.Define(stage, "/World/Cam")
+    cam.AddTranslateOp().Set(Gf.Vec3d(0, 0, 6))
+    return stage
+
+
+def test_the_assets_own_texture_is_drawn_through_its_uvs(tmp_path: Path) -> None:
+    """Issue 22: previews read UsdUVTexture - the quad shows red on its left and blue on its right."""
+    img = render_stage(_textured_quad(tmp_path, with_st=True), 120, 120, camera="/World/Cam").color.astype(float)
+    row = img[60]
+    left, right = row[30:50].mean(0), row[70:90].mean(0)
+    assert left[0] > 2 * left[2] and right[2] > 2 * right[0]
+
+
+def test_a_texture_without_uvs_draws_its_mean_colour(tmp_path: Path) -> None:
+    """Without the primvar the texture's mean (linear) colour is the look: purple, not the 18 % grey fallback."""
+    img = render_stage(_textured_quad(tmp_path, with_st=False), 120, 120, camera="/World/Cam").color.astype(float)
+    r, g, b = img[50:70, 50:70].reshape(-1, 3).mean(0)
+    assert r > 2 * g and b > 2 * g and abs(r - b) < 25
+
+
+@pytest.mark.assets
+def test_carkit_sedan_previews_its_red_body(shared_assets: Path) -> None:
+    """The Car Kit's looks are UsdUVTexture colour swatches: the sedan previews red, not 18 % grey."""
+    from pxr import Usd
+
+    stage = Usd.Stage.Open(str(shared_assets / "USD_Mini_Car_Kit/assets/vehicles/sedan/asset/sedanFullAsset.usda"))
+    img = render_stage(stage, 160, 120).color.astype(float)
+    red = (img[..., 0] > 1.6 * img[..., 1]) & (img[..., 0] > 1.6 * img[..., 2])
+    assert red.mean() > 0.1

@@ -214,11 +214,15 @@ def test_carkit_tractor_main_surface_and_wheels(capsys: pytest.CaptureFixture[st
     stage = Usd.Stage.Open(str(out))
     body = "/vehicleVariant/tractorFullAsset/tractor/geo/tractor"
     looks = {p.GetName(): bound(stage, str(p.GetPath())) for p in stage.GetPrimAtPath(body).GetChildren()}
-    # the main surface is the look covering the most area: grey (146,446 cm^2 of the mesh) over red (112,581)
-    assert looks["_3_greyMediumMax"] == "/vehicleVariant/Looks/Glossy_Green_Paint"
-    assert looks["_2_redMax"].endswith("/redMaterial")  # the other looks stay: red, glass, lights
+    # the main surface is the look covering most of the *visible* surface: the red body, not the larger grey
+    # (146,446 cm^2 of the mesh against red's 112,581) that is mostly the hidden underside
+    assert looks["_2_redMax"] == "/vehicleVariant/Looks/Glossy_Green_Paint"
+    assert looks["_3_greyMediumMax"].endswith("/greyMediumMaterial")  # the other looks stay: grey, glass, lights
     assert looks["_4_windowMax"].endswith("/windowMaterial")
     assert looks["_5_frontLightMax"].endswith("/frontLightMaterial")
+    chosen = next(m for m in doc["main_surfaces"] if m["object"] == body)  # the choice and runner-up are reported
+    assert chosen["look"].endswith("/redMaterial") and chosen["runner_up"].endswith("/greyMediumMaterial")
+    assert chosen["share"] > chosen["runner_up_share"] > 0
     wheels = [r for r in doc["bindings"] if "wheel" in r["prim"]]
     assert len(wheels) == 4 and all(r["prompt"] == "black rubber" for r in wheels)
     assert new_errors(src, stage) == []
@@ -241,6 +245,9 @@ def test_carkit_sedan_front_lights_and_windows(capsys: pytest.CaptureFixture[str
     lights = [r["prim"].rsplit("/", 1)[-1] for r in json.loads(stdout)["bindings"] if r["mention"] == "front lights"]
     assert lights == ["_4_frontLightMax"]
     stage = Usd.Stage.Open(str(out))
+    # the paint goes on the red body everyone sees, not on the larger grey-light trim that is mostly underneath
+    assert bound(stage, "/sedanAsset/Sedan/geo/_7_redMax") == "/sedanAsset/Looks/Metallic_Blue_Car_Paint"
+    assert bound(stage, "/sedanAsset/Sedan/geo/_9_greyLightMax").endswith("/greyLightMaterial")
     assert bound(stage, "/sedanAsset/Sedan/geo/_4_frontLightMax") == "/sedanAsset/Looks/Glowing_Warm_Glass"
     assert bound(stage, "/sedanAsset/Sedan/geo/_5_backLightMax").endswith("/backLightMaterial")
     assert bound(stage, "/sedanAsset/Sedan/geo/_8_windowMax") == "/sedanAsset/Looks/Green_Bottle_Glass"

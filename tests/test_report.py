@@ -181,3 +181,24 @@ def test_a_look_bound_many_times_inlines_its_swatch_once() -> None:
                        ReportImages(swatches={"/Scene/Looks/Red_Enamel": png}))  # fmt: skip
     assert html.count("data:image/png;base64,") == 1 and html.count('data-swatch="sw-0"') == 299
     assert len(html) < 200_000
+
+
+def test_the_main_surface_choice_and_its_runner_up_are_shown() -> None:
+    doc = {
+        "stage": "car.usda",
+        "bindings": [],
+        "unmatched": [],
+        "materials": [],
+        "main_surfaces": [
+            {
+                "object": "/Car",
+                "look": "/Car/mtl/red",
+                "share": 0.55,
+                "runner_up": "/Car/mtl/grey",
+                "runner_up_share": 0.17,
+            }
+        ],
+    }
+    html = report_html(doc, ReportImages())
+    section = html[html.index("<h2>Main surfaces</h2>") : html.index("<h2>Parts kept</h2>")]
+    assert all(x in section for x in ("/Car/mtl/red", "55%", "/Car/mtl/grey", "17%"))

@@ -22,8 +22,10 @@ from pxr import Gf, Sdf, Usd, UsdGeom, UsdShade
 
 from .errors import AuthoringError, InputError, PrimNotFoundError
 from .instancing import ClassRoute
+from .match import name_words
 from .names import look_name, unique_name
 from .params import PARAM_FIELDS, MaterialParams, MaterialPrediction
+from .visibility import visible_shares
 
 __all__ = [
     "Binding",
@@ -477,10 +479,41 @@ class KeptPart:
     area: float
 
 
+@dataclass(frozen=True, slots=True)
+class MainSurface:
+    """Which look of a restyled object's parts was taken for its main surface, and the runner-up: shares of the
+    object's visible surface (:func:`usd_text2mat.visibility.visible_shares`)."""
+
+    object: str
+    look: str
+    share: float
+    runner_up: str
+    runner_up_share: float
+
+
 @dataclass
 class ObjectBinding:
     bindings: list[Binding]
     kept: list[KeptPart]
+    main: MainSurface | None = None
+
+
+#: Words of a child's name that make it the object's own body rather than a sub-part ("geo", "body", "shell").
+BODY_WORDS = frozenset({"body", "shell", "hull", "chassis", "main"})
+
+
+def _body_parts(root: Usd.Prim, parts: Sequence[Usd.Prim]) -> list[Usd.Prim]:
+    """The parts of ``root``'s own body: those under children named like the object itself or only by tags
+    (``/tractor/tractor``, ``/sedanAsset/Sedan``, ``geo``), not under sub-assets with names of their own
+    (``wheel1``). All parts when no child is such a body, or when the object is one gprim."""
+    own = set(name_words(root.GetName()))
+    bodies = []
+    for child in root.GetChildren():
+        words = set(name_words(child.GetName()))
+        if not words or words & own or words & BODY_WORDS:
+            bodies.append(str(child.GetPath()) + "/")
+    inside = [p for p in parts if any(str(p.GetPath()).startswith(b) for b in bodies)]
+    return inside or list(parts)
 
 
 def _area(prim: Usd.Prim, cache: UsdGeom.XformCache) -> float:
@@ -602,7 +635,7 @@ def bind_object(
     on = _bind_one(prim, material, purpose, weak, route)  # the object itself, without bind_material's subset rule
     note = "object: main surface" + (f"; {route.note}" if route else "")
     records = [Binding(prim_path, str(on.GetPath()), str(material.GetPath()), purpose.value, weak, note)]
-    main = max(looks, key=lambda k: (sum(a for _, a in looks[k]), k == "")) if looks else ""
+    main, chosen = _main_look(prim, by_look) if len(by_look) > 1 else (next(iter(by_look), ""), None)
     kept: list[KeptPart] = []
     for look, parts in sorted(looks.items()):
         for part, area in parts:
@@ -612,4 +645,17 @@ def bind_object(
                 records += bind_material(stage, part.GetPath(), material, purpose, weak, route)
             elif look:
                 kept.append(KeptPart(prim_path, str(part.GetPath()), look, round(area, 6)))
-    return ObjectBinding(records, kept)
+    return ObjectBinding(records, kept, chosen)
+
+
+def _main_look(prim: Usd.Prim, by_look: dict[str, list[Usd.Prim]]) -> tuple[str, MainSurface]:
+    """The look covering most of the object's visible surface, among the looks of its own body's parts."""
+    shares = visible_shares(prim.GetStage(), by_look)
+    body = {p.GetPath() for p in _body_parts(prim, [p for ps in by_look.values() for p in ps])}
+    allowed = [k for k, ps in by_look.items() if any(p.GetPath() in body for p in ps)]
+    ranked = sorted(allowed, key=lambda k: (-shares[k], k != "", k))
+    main = ranked[0]
+    runner = ranked[1] if len(ranked) > 1 else ""
+    return main, MainSurface(
+        str(prim.GetPath()), main, round(shares[main], 4), runner, round(shares.get(runner, 0.0), 4) if runner else 0.0
+    )

@@ -387,6 +387,12 @@ def _print_apply(doc: dict[str, Any], dry_run: bool) -> None:
     if kept:
         objs = sorted({k["object"] for k in kept})
         print(f"kept {len(kept)} part(s) with their own looks on {', '.join(objs)} (--override all restyles them)")
+    for m in doc.get("main_surfaces", []):
+        runner = f"; runner-up {m['runner_up'] or '(no look)'} {m['runner_up_share']:.0%}" if m["runner_up"] else ""
+        print(
+            f"main surface of {m['object']}: {m['look'] or '(parts without a look)'}"
+            + f" ({m['share']:.0%} of the visible surface{runner}; name a part to restyle another)"
+        )
     for c in doc.get("conflicts", []):
         print(f"conflict: {c}")
     if doc.get("repeated_mentions"):

@@ -376,6 +376,8 @@ def match_mentions(
             # a part word never binds its whole ("the rims" are not the wheels)
             heads = {h: g for h, g in by_head.items() if h != part[0]} if part else by_head
             tier, why_not = _best_tier(m, heads, cos, threshold)
+            if not why_not[0].startswith("ambiguous"):
+                tier = _by_look_colour(m, tier, cands) or tier
             if not tier and part:
                 tier, part_why = _part_of_whole(m, by_head, cands)
                 why_not = (part_why, why_not[1]) if part_why else why_not
@@ -497,6 +499,39 @@ def _part_of_whole(m: ObjectMention, by_head: dict[str, list[_Cand]], cands: Seq
         why = f"part word {head!r}: no {whole} with look-named parts to tell it by" if wholes else ""
         return [], why
     return tier, ""
+
+
+def _by_look_colour(m: ObjectMention, tier: Tier, cands: Sequence[_Cand]) -> Tier:
+    """ "the blue lights", "the red stripes": a colour word of the mention names the look of parts whose names
+    only describe their look (``_6_blueMax``, ``_3_redMax``). They are what is meant when nothing matched the
+    head, or when the head matched only parts that are not that colour by name and matched none of the mention's
+    qualifiers (the ambulance's ``frontLight`` for "blue lights") - then the parts beside those (same parent).
+    A head matched with its qualifiers ("red tail lights" -> ``backLight``) or a whole object ("the blue van")
+    is kept: empty result."""
+    from . import knowledge
+
+    cols = knowledge.colors()
+    colours = [q for q in m.qualifiers if q in cols]
+    if not colours:
+        return []
+    looks = [c for c in cands if not c.head and any(q in c.words for q in colours)]
+    if not looks:
+        return []
+    if tier:
+        by_path = {c.path: c for c in cands}
+        members = [by_path[p] for _, p, _ in tier]
+        _, quals = mention_terms(m.head, m.qualifiers)
+        if any(not (c.prim.IsA(UsdGeom.Gprim) or c.prim.IsA(UsdGeom.Subset)) for c in members):
+            return []
+        if any(q in c.context for c in members for q in quals):
+            return []
+        parents = {c.path.rsplit("/", 1)[0] for c in members}
+        looks = [c for c in looks if c.path.rsplit("/", 1)[0] in parents]
+    out: Tier = []
+    for c in looks:
+        q = next(q for q in colours if q in c.words)
+        out.append((1.0, c.path, f"colour {q!r} names the look of {c.prim.GetName()!r}"))
+    return out
 
 
 def _collective(m: ObjectMention, cands: Sequence[_Cand]) -> tuple[Tier, WhyNot]:

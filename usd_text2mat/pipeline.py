@@ -8,7 +8,7 @@ from typing import Any
 
 from pxr import Usd, UsdGeom, UsdShade
 
-from .author import Binding, KeptPart, MdlShader, Override, Purpose, bind_object, define_look
+from .author import Binding, KeptPart, MainSurface, MdlShader, Override, Purpose, bind_object, define_look
 from .errors import InputError
 from .instancing import ClassRoute, create_class, plan_instances, prototype_count
 from .match import MatchReport, Unmatched
@@ -30,6 +30,7 @@ class AssignResult:
     materials: dict[str, UsdShade.Material] = field(default_factory=dict)
     bindings: list[Binding] = field(default_factory=list)
     kept: list[KeptPart] = field(default_factory=list)
+    main_surfaces: list[MainSurface] = field(default_factory=list)
 
 
 def author_looks(
@@ -106,6 +107,8 @@ def assign(
         done = bind_object(stage, str(path), mat, purpose=purpose, override=override, keep_below=targets, route=route)
         result.bindings.extend(done.bindings)
         result.kept.extend(done.kept)
+        if done.main is not None:
+            result.main_surfaces.append(done.main)
     return result
 
 
@@ -229,6 +232,16 @@ class ApplyResult:
             "unmatched": self.unmatched,
             "kept_parts": [
                 {"object": k.object, "part": k.part, "material": k.material, "area": k.area} for k in self.assigned.kept
+            ],
+            "main_surfaces": [
+                {
+                    "object": m.object,
+                    "look": m.look,
+                    "share": m.share,
+                    "runner_up": m.runner_up,
+                    "runner_up_share": m.runner_up_share,
+                }
+                for m in self.assigned.main_surfaces
             ],
             "conflicts": list(self.report.conflicts),
             "repeated_mentions": self.report.repeated,

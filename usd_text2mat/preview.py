@@ -11,6 +11,7 @@ scene's bounds unless ``camera`` names a UsdGeom.Camera. Lighting: key, fill and
 
 from __future__ import annotations
 
+import functools
 import math
 import os
 import threading
@@ -21,6 +22,7 @@ from typing import Any
 import numpy as np
 
 from .errors import InputError, PreviewError
+from .geometry import triangulate
 
 __all__ = ["GL_PACKAGES", "PreviewResult", "gl_available", "render_stage", "render_to_png", "render_swatches"]
 
@@ -46,6 +48,91 @@ class _Look:
     roughness: float
     alpha: float
     emissive: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    #: a diffuse texture drawn through the mesh's UVs: (resolved file, primvar name, sRGB decode); ``color`` is its
+    #: mean, used where the mesh has no such primvar
+    texture: tuple[str, str, bool] | None = None
+
+
+#: Longest side texture images are reduced to for a preview (memory and upload time, not fidelity).
+TEXTURE_PIXELS = 512
+
+
+@functools.lru_cache(maxsize=32)
+def _texture_image(path: str, mtime: float) -> np.ndarray | None:
+    """The image at ``path`` as (H, W, 4) float in 0..1, at most :data:`TEXTURE_PIXELS` a side; None when it
+    cannot be read (``mtime`` keys the cache to the file's version)."""
+    from PIL import Image
+
+    try:
+        with Image.open(path) as im:
+            im.draft("RGB", (TEXTURE_PIXELS, TEXTURE_PIXELS))  # JPEG: decode at a reduced size
+            rgba = im.convert("RGBA")
+            rgba.thumbnail((TEXTURE_PIXELS, TEXTURE_PIXELS))
+            return np.asarray(rgba, np.float32) / 255.0
+    except (OSError, ValueError, Image.DecompressionBombError):
+        return None
+
+
+def _srgb_to_linear(c: np.ndarray) -> np.ndarray:
+    return np.where(c <= 0.04045, c / 12.92, ((c + 0.055) / 1.055) ** 2.4)
+
+
+@dataclass(frozen=True)
+class _TextureRead:
+    """What a UsdUVTexture feeding an input gives a preview: the channel mean (scale and bias applied), and for
+    a colour read through UVs, the file, primvar and colour space to draw it with."""
+
+    mean: tuple[float, ...]
+    texture: tuple[str, str, bool] | None
+
+
+def _texture_read(inp: Any) -> _TextureRead | None:
+    """The mean of the UsdUVTexture output connected to a UsdPreviewSurface input, or None when the input is not
+    connected to a readable texture (the caller then uses the input's value or its fallback)."""
+    from pxr import UsdShade
+
+    sources = inp.GetConnectedSources()[0] if inp else []
+    if not sources:
+        return None
+    info = sources[0]
+    tex = UsdShade.Shader(info.source.GetPrim())
+    if tex.GetShaderId() != "UsdUVTexture":
+        return None
+    file_in = tex.GetInput("file")
+    asset = file_in.Get() if file_in else None
+    path = getattr(asset, "resolvedPath", "") or ""
+    if not path or not os.path.isfile(path):
+        return None
+    img = _texture_image(path, os.path.getmtime(path))
+    if img is None:
+        return None
+    space_in = tex.GetInput("sourceColorSpace")
+    space = str(space_in.Get() or "auto") if space_in else "auto"
+    srgb = space == "sRGB" or (space == "auto" and str(info.sourceName) in ("rgb", "rgba"))
+    channels = {"r": [0], "g": [1], "b": [2], "a": [3], "rgb": [0, 1, 2], "rgba": [0, 1, 2, 3]}
+    pick = channels.get(str(info.sourceName), [0, 1, 2])
+    data = img[:, :, pick]
+    if srgb:
+        data = np.concatenate([_srgb_to_linear(data[:, :, :3]), data[:, :, 3:]], 2) if len(pick) > 1 else data
+    mean = data.reshape(-1, len(pick)).mean(0)
+
+    def vec(name: str, default: float) -> np.ndarray:
+        i = tex.GetInput(name)
+        v = i.Get() if i else None
+        return np.asarray(v, np.float64)[pick] if v is not None else np.full(len(pick), default)
+
+    scale, bias = vec("scale", 1.0), vec("bias", 0.0)
+    mean = np.clip(mean * scale + bias, 0.0, None)
+    texture = None
+    st = tex.GetInput("st")
+    st_src = st.GetConnectedSources()[0] if st else []
+    if st_src and len(pick) >= 3 and np.allclose(scale[:3], 1) and np.allclose(bias[:3], 0):
+        reader = UsdShade.Shader(st_src[0].source.GetPrim())
+        name_in = reader.GetInput("varname")
+        name = str(name_in.Get() or "") if name_in else ""
+        if name:
+            texture = (path, name, srgb)
+    return _TextureRead(tuple(float(x) for x in mean), texture)
 
 
 def _params_look(p: Any) -> _Look:
@@ -117,8 +204,16 @@ def _look_from_material(mat: Any) -> _Look | None:
         return None
     sh = UsdShade.Shader(src.GetPrim())
 
+    texture = None
+
     def val(name: str, default: Any) -> Any:
+        nonlocal texture
         i = sh.GetInput(name)
+        read = _texture_read(i)
+        if read is not None:  # the asset's own texture: its mean, and for the colour the image itself
+            if name == "diffuseColor":
+                texture = read.texture
+            return read.mean if len(read.mean) > 1 else read.mean[0]
         v = i.Get() if i else None
         return default if v is None else v
 
@@ -130,6 +225,7 @@ def _look_from_material(mat: Any) -> _Look | None:
         float(val("roughness", 0.5)),
         float(val("opacity", 1.0)),
         (min(1.0, float(e[0])), min(1.0, float(e[1])), min(1.0, float(e[2]))),
+        texture,
     )
 
 
@@ -149,28 +245,6 @@ def _display_look(prim: Any) -> _Look:
         c = v[0]
         return _Look((float(c[0]), float(c[1]), float(c[2])), 0.0, 0.6, 1.0)
     return _Look((0.5, 0.5, 0.5), 0.0, 0.6, 1.0)
-
-
-def _triangulate(counts: np.ndarray, indices: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Fan-triangulate polygons (vectorised).
-
-    Returns triangles ``(T, 3)`` of point indices, the face id of each triangle, and ``(T, 3)`` corner
-    indices into ``faceVertexIndices`` (for face-varying primvars).
-    """
-    counts = np.asarray(counts, np.int64)
-    indices = np.asarray(indices, np.int64)
-    if counts.sum() != len(indices):
-        return np.zeros((0, 3), np.int64), np.zeros(0, np.int64), np.zeros((0, 3), np.int64)
-    starts = np.cumsum(counts) - counts
-    per = np.maximum(counts - 2, 0)
-    face = np.repeat(np.arange(len(counts)), per)
-    if not len(face):
-        return np.zeros((0, 3), np.int64), face, np.zeros((0, 3), np.int64)
-    first = np.repeat(np.cumsum(per) - per, per)
-    k = np.arange(len(face)) - first + 1
-    s0 = starts[face]
-    corners = np.stack([s0, s0 + k, s0 + k + 1], 1)
-    return indices[corners], face, corners
 
 
 def _mesh_normals(mesh: Any, tris: np.ndarray, face: np.ndarray, corners: np.ndarray) -> np.ndarray | None:
@@ -270,14 +344,37 @@ class _Batch:
     positions: np.ndarray  # (3T, 3) world-space triangle soup
     look: _Look
     normals: np.ndarray | None = None  # (3T, 3) world-space, or None for flat shading
+    uvs: np.ndarray | None = None  # (3T, 2) texture coordinates when the look draws its texture
+
+
+def _corner_uvs(prim: Any, name: str, tris: np.ndarray, face_of: np.ndarray, corners: np.ndarray) -> np.ndarray | None:
+    """Per-corner values ``(T, 3, 2)`` of the float2 primvar ``name``, by its interpolation; None when absent."""
+    from pxr import UsdGeom
+
+    pv = UsdGeom.PrimvarsAPI(prim).GetPrimvar(name)
+    vals = pv.ComputeFlattened() if pv and pv.HasValue() else None
+    if vals is None or not len(vals):
+        return None
+    v = np.asarray(vals, np.float64).reshape(len(vals), -1)[:, :2]
+    interp = pv.GetInterpolation()
+    at = {
+        UsdGeom.Tokens.faceVarying: corners,
+        UsdGeom.Tokens.vertex: tris,
+        UsdGeom.Tokens.varying: tris,
+        UsdGeom.Tokens.uniform: np.repeat(face_of[:, None], 3, 1),
+    }.get(interp, np.zeros_like(tris))
+    if len(at) and at.max() >= len(v):
+        return None
+    return v[at]
 
 
 #: Upper bound on PointInstancer instances drawn per instancer (a preview, not a final render).
 MAX_INSTANCES = 100_000
 
 
-def _gprim_geometry(prim: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray | None] | None:
-    """Local points, triangles, face id per triangle and corner normals of a Mesh or implicit gprim."""
+def _gprim_geometry(prim: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray | None, np.ndarray] | None:
+    """Local points, triangles, face id per triangle, corner normals and corner face-vertex indices of a Mesh or
+    implicit gprim."""
     from pxr import UsdGeom
 
     if prim.IsA(UsdGeom.Mesh):
@@ -287,19 +384,19 @@ def _gprim_geometry(prim: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.n
         idx = mesh.GetFaceVertexIndicesAttr().Get()
         if not pts or not counts or not idx:
             return None
-        tris, face_of, corners = _triangulate(np.asarray(counts), np.asarray(idx))
+        tris, face_of, corners = triangulate(np.asarray(counts), np.asarray(idx))
         points = np.asarray(pts, np.float64)
         if not len(tris) or tris.max() >= len(points):
             return None
         normals = _mesh_normals(mesh, tris, face_of, corners)
         if normals is None and mesh.GetSubdivisionSchemeAttr().Get() != UsdGeom.Tokens.none:
             normals = _smooth_normals(points, tris)  # a subdivision surface (USD's default): smooth, not faceted
-        return points, tris, face_of, normals
+        return points, tris, face_of, normals, corners
     g = _gprim_mesh(prim)
     if g is None:
         return None
     points, tris = g
-    return points, tris, np.arange(len(tris)), None
+    return points, tris, np.arange(len(tris)), None, tris
 
 
 def _emit(
@@ -307,7 +404,7 @@ def _emit(
 ) -> None:
     from pxr import UsdGeom, UsdShade
 
-    points, tris, face_of, normals = geo
+    points, tris, face_of, normals, corners = geo
     world = points @ m[:3, :3] + m[3, :3]  # USD matrices are row-vector convention
     wn = None
     if normals is not None:
@@ -325,14 +422,27 @@ def _emit(
                 continue
             sel = np.isin(face_of, np.asarray(ids)) & ~used
             if sel.any():
-                batches.append(
-                    _Batch(world[tris[sel]].reshape(-1, 3), sub_look, None if wn is None else wn[sel].reshape(-1, 3))
-                )
+                batches.append(_batch(prim, world, tris, face_of, corners, wn, sel, sub_look))
                 used |= sel
     if (~used).any():
-        batches.append(
-            _Batch(world[tris[~used]].reshape(-1, 3), look, None if wn is None else wn[~used].reshape(-1, 3))
-        )
+        batches.append(_batch(prim, world, tris, face_of, corners, wn, ~used, look))
+
+
+def _batch(
+    prim: Any,
+    world: np.ndarray,
+    tris: np.ndarray,
+    face_of: np.ndarray,
+    corners: np.ndarray,
+    wn: np.ndarray | None,
+    sel: np.ndarray,
+    look: _Look,
+) -> _Batch:
+    uvs = None
+    if look.texture is not None:
+        got = _corner_uvs(prim, look.texture[1], tris[sel], face_of[sel], corners[sel])
+        uvs = None if got is None else got.reshape(-1, 2)
+    return _Batch(world[tris[sel]].reshape(-1, 3), look, None if wn is None else wn[sel].reshape(-1, 3), uvs)
 
 
 def _drawable(prim: Any) -> bool:
@@ -401,13 +511,15 @@ def _merge(batches: list[_Batch]) -> list[_Batch]:
     """One draw batch per distinct look (thousands of small meshes draw much faster merged)."""
     groups: dict[tuple[Any, ...], list[_Batch]] = {}
     for b in batches:
-        key = (b.look.color, b.look.metallic, b.look.roughness, b.look.alpha, b.normals is None)
+        tex = b.look.texture if b.uvs is not None else None
+        key = (b.look.color, b.look.metallic, b.look.roughness, b.look.alpha, b.normals is None, tex)
         groups.setdefault(key, []).append(b)
     out = []
     for bs in groups.values():
         pos = np.concatenate([b.positions for b in bs])
         nrm = None if bs[0].normals is None else np.concatenate([b.normals for b in bs if b.normals is not None])
-        out.append(_Batch(pos, bs[0].look, nrm))
+        uvs = None if bs[0].uvs is None else np.concatenate([b.uvs for b in bs if b.uvs is not None])
+        out.append(_Batch(pos, bs[0].look, nrm, uvs))
     return out
 
 
@@ -417,6 +529,22 @@ def _flat_normals(pos: np.ndarray) -> np.ndarray:
     n = np.cross(t[:, 1] - t[:, 0], t[:, 2] - t[:, 0])
     n /= np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-12)
     return np.repeat(n, 3, axis=0).astype(np.float32)
+
+
+def _gl_texture(pr: Any, b: _Batch) -> Any:
+    """The batch's diffuse texture as a pyrender texture (8-bit sRGB, as glTF base colour), or None."""
+    if b.look.texture is None or b.uvs is None:
+        return None
+    path = b.look.texture[0]
+    img = _texture_image(path, os.path.getmtime(path)) if os.path.isfile(path) else None
+    if img is None:
+        return None
+    rgb = img[:, :, :3] if b.look.texture[2] else _linear_to_srgb(img[:, :, :3])
+    return pr.Texture(source=(rgb * 255 + 0.5).astype(np.uint8), source_channels="RGB")
+
+
+def _linear_to_srgb(c: np.ndarray) -> np.ndarray:
+    return np.where(c <= 0.0031308, c * 12.92, 1.055 * np.power(np.maximum(c, 0), 1 / 2.4) - 0.055)
 
 
 def _look_at(eye: np.ndarray, target: np.ndarray, up: np.ndarray) -> np.ndarray:
@@ -456,8 +584,10 @@ def render_stage(
         pos = (b.positions @ fix.T).astype(np.float32)
         lo, hi = np.minimum(lo, pos.min(0)), np.maximum(hi, pos.max(0))
         alpha = float(np.clip(b.look.alpha, 0.0, 1.0))
+        image = _gl_texture(pr, b)
         mat = pr.MetallicRoughnessMaterial(
-            baseColorFactor=[*b.look.color, alpha],
+            baseColorFactor=[1.0, 1.0, 1.0, alpha] if image is not None else [*b.look.color, alpha],
+            baseColorTexture=image,
             metallicFactor=float(b.look.metallic),
             roughnessFactor=_preview_roughness(b.look),
             alphaMode="BLEND" if alpha < 0.999 else "OPAQUE",
@@ -465,7 +595,8 @@ def render_stage(
             doubleSided=True,
         )
         nrm = _flat_normals(pos) if b.normals is None else (b.normals @ fix.T).astype(np.float32)
-        scene.add(pr.Mesh([pr.Primitive(positions=pos, normals=nrm, mode=4, material=mat)]))
+        uv = None if image is None or b.uvs is None else np.c_[b.uvs[:, 0], 1.0 - b.uvs[:, 1]].astype(np.float32)
+        scene.add(pr.Mesh([pr.Primitive(positions=pos, normals=nrm, texcoord_0=uv, mode=4, material=mat)]))
         tri_count += len(pos) // 3
     center, radius = (lo + hi) / 2, float(np.linalg.norm(hi - lo) / 2) or 1.0
     yfov = math.radians(40)

@@ -205,6 +205,17 @@ def report_html(doc: Mapping[str, Any], images: ReportImages | None = None, titl
         [_e(k.get("object")), _e(k.get("part")), _e(k.get("material")), _e(k.get("area"))]
         for k in doc.get("kept_parts", [])
     ]
+    mains = [
+        [
+            _e(m.get("object")),
+            _e(m.get("look") or "(no look)"),
+            _e(f"{float(m.get('share', 0)):.0%}"),
+            _e(m.get("runner_up") or "-"),
+            _e(f"{float(m.get('runner_up_share', 0)):.0%}" if m.get("runner_up") else "-"),
+        ]
+        for m in doc.get("main_surfaces", [])
+        if isinstance(m, dict)
+    ]
     findings = list(doc.get("validation_errors", [])) + list(doc.get("warnings", []))
     findings += [
         f"physics [{f['severity']}] {f['rule']}: {f['material']} {f['input']} = {f['value']}: {f['message']}"
@@ -252,6 +263,10 @@ def report_html(doc: Mapping[str, Any], images: ReportImages | None = None, titl
 {_table(["sentence", "mention / text", "prompt", "reason", "nearest prims"], unmatched, "unmatched", "none")}
 <h2>Conflicts</h2>
 {bullet(doc.get("conflicts", []), "none")}
+<h2>Main surfaces</h2>
+<p>A whole object's new look goes on the parts whose look covers most of its visible surface; name a part to
+restyle another.</p>
+{_table(["object", "restyled look", "visible share", "runner-up", "its share"], mains, "mains", "none")}
 <h2>Parts kept</h2>
 {_table(["object", "part", "material", "area"], kept, "kept", "none")}
 <h2>Validation findings and warnings</h2>
