@@ -202,6 +202,38 @@ def apply_scale(sizes: list[int], repeat: int) -> list[Row]:
     return rows
 
 
+def layout_apply(repeat: int) -> list[Row]:
+    """Issue 22's production scale: the intent-vfx teapot layout (494 instances), without and with the HTML
+    report - wall, peak RSS (/usr/bin/time) and terminal lines; needs ../shared/usd_assets."""
+    import shutil
+
+    src = ROOT.parent / "shared" / "usd_assets" / "intent-vfx"
+    gnu_time = Path("/usr/bin/time")
+    if not src.is_dir() or not gnu_time.exists():
+        print(f"[bench] layout: needs {src} and {gnu_time}; skipped", file=sys.stderr)
+        return []
+    tmp = Path(tempfile.mkdtemp(prefix="t2m-layout-"))
+    shutil.copytree(src, tmp / "intent-vfx")
+    stage = tmp / "intent-vfx" / "scenes" / "teapotScene_layout.usd"
+    text = "The teapots are red enamel. Their lids are brushed steel."
+    rows: list[Row] = []
+    for extra in ([], ["--html", str(tmp / "report.html")]):
+        walls, rss, lines = [], [], 0
+        for _ in range(repeat if not extra else 1):
+            cmd = [str(gnu_time), "-f", "%e %M", str(BIN / "usd-text2mat"), "apply", str(stage), "--text", text]
+            done = subprocess.run([*cmd, "-o", str(tmp / "out.usda"), *extra], env=ENV, capture_output=True, text=True)
+            wall, kb = done.stderr.strip().splitlines()[-1].split()
+            walls.append(float(wall))
+            rss.append(int(kb) / 1024)
+            lines = len(done.stdout.splitlines())
+        what = "with --html" if extra else "no report"
+        size = f", report {(tmp / 'report.html').stat().st_size / 1e6:.2f} MB" if extra else ""
+        note = f"s ({statistics.median(rss):.0f} MB peak RSS, {lines} lines{size})"
+        target = "-" if extra else "<= 6 s, <= 600 MB, <= 60 lines"
+        rows.append((f"apply: intent-vfx teapot layout, 494 instances, {what}", walls, note, None, target))
+    return rows
+
+
 def preview(repeat: int) -> list[Row]:
     from synthetic import write_stage
 
@@ -263,7 +295,7 @@ def machine() -> str:
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--quick", action="store_true", help="fewer repeats, skip the 100k-mesh stage")
-    ap.add_argument("--only", nargs="*", default=[], help="sections: cold latency spread apply preview training")
+    ap.add_argument("--only", nargs="*", default=[], help="sections: cold latency spread apply layout preview training")
     ap.add_argument("--write", metavar="MD", help="also write the table (with machine and date) to this file")
     a = ap.parse_args()
     sys.path.insert(0, str(Path(__file__).parent))
@@ -273,6 +305,7 @@ def main() -> int:
         "latency": lambda: prompt_latency(r),
         "spread": lambda: latency_spread(6 if not a.quick else 3),
         "apply": lambda: apply_scale([1000, 10000] if a.quick else [1000, 10000, 100000], 1 if a.quick else 3),
+        "layout": lambda: layout_apply(r),
         "preview": lambda: preview(r),
         "training": lambda: training(r),
     }

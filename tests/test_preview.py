@@ -308,3 +308,18 @@ def test_carkit_sedan_previews_its_red_body(shared_assets: Path) -> None:
     img = render_stage(stage, 160, 120).color.astype(float)
     red = (img[..., 0] > 1.6 * img[..., 1]) & (img[..., 0] > 1.6 * img[..., 2])
     assert red.mean() > 0.1
+
+
+def test_instances_are_drawn_once_per_prototype_and_look(tmp_path: Path) -> None:
+    """Instance proxies and PointInstancer instances are drawn as GL instances of one prototype batch."""
+    from pxr import Usd
+
+    from usd_text2mat.preview import _collect
+
+    from .helpers import instanced_stage
+
+    stage = Usd.Stage.Open(str(instanced_stage(tmp_path / "inst.usda")))
+    shared = [b for b in _collect(stage, "") if b.poses is not None]
+    assert shared and all(len(b.poses) == 2 for b in shared)  # Chair_0 and Chair_1 share each prototype batch
+    img = render_stage(stage, 160, 120).color.astype(float)
+    assert (np.abs(img - np.array([0.92, 0.92, 0.94]) * 255).sum(-1) > 30).mean() > 0.02  # both drawn

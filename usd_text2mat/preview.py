@@ -345,6 +345,9 @@ class _Batch:
     look: _Look
     normals: np.ndarray | None = None  # (3T, 3) world-space, or None for flat shading
     uvs: np.ndarray | None = None  # (3T, 2) texture coordinates when the look draws its texture
+    #: (N, 4, 4) world matrices (USD row-vector convention) of the instances drawing this batch: ``positions`` and
+    #: ``normals`` are then in the prototype's space and the GL draws them once per matrix (instancing kept)
+    poses: np.ndarray | None = None
 
 
 def _corner_uvs(prim: Any, name: str, tris: np.ndarray, face_of: np.ndarray, corners: np.ndarray) -> np.ndarray | None:
@@ -402,8 +405,6 @@ def _gprim_geometry(prim: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.n
 def _emit(
     batches: list[_Batch], prim: Any, geo: tuple[Any, ...], m: np.ndarray, purpose: str, base: _Look | None = None
 ) -> None:
-    from pxr import UsdGeom, UsdShade
-
     points, tris, face_of, normals, corners = geo
     world = points @ m[:3, :3] + m[3, :3]  # USD matrices are row-vector convention
     wn = None
@@ -412,20 +413,34 @@ def _emit(
         wn = normals.reshape(-1, 3) @ inv_t.T
         wn /= np.maximum(np.linalg.norm(wn, axis=1, keepdims=True), 1e-12)
         wn = wn.reshape(-1, 3, 3)
-    look = base or _bound_look(prim, purpose) or _display_look(prim)
+    look, parts = _looks(prim, purpose, base)
     used = np.zeros(len(tris), bool)
+    for ids, sub_look in parts:
+        sel = np.isin(face_of, ids) & ~used
+        if sel.any():
+            batches.append(_batch(prim, world, tris, face_of, corners, wn, sel, sub_look))
+            used |= sel
+    if (~used).any():
+        batches.append(_batch(prim, world, tris, face_of, corners, wn, ~used, look))
+
+
+def _looks(prim: Any, purpose: str, base: _Look | None = None) -> tuple[_Look, list[tuple[np.ndarray, _Look]]]:
+    """A gprim's look and, for a mesh, the face ids and look of each of its bound materialBind subsets."""
+    from pxr import UsdGeom, UsdShade
+
+    look = base or _bound_look(prim, purpose) or _display_look(prim)
+    parts: list[tuple[np.ndarray, _Look]] = []
     if prim.IsA(UsdGeom.Mesh):
         for subset in UsdShade.MaterialBindingAPI(prim).GetMaterialBindSubsets():
             sub_look = _bound_look(subset.GetPrim(), purpose)
             ids = subset.GetIndicesAttr().Get()
-            if sub_look is None or ids is None:
-                continue
-            sel = np.isin(face_of, np.asarray(ids)) & ~used
-            if sel.any():
-                batches.append(_batch(prim, world, tris, face_of, corners, wn, sel, sub_look))
-                used |= sel
-    if (~used).any():
-        batches.append(_batch(prim, world, tris, face_of, corners, wn, ~used, look))
+            if sub_look is not None and ids is not None:
+                parts.append((np.asarray(ids), sub_look))
+    return look, parts
+
+
+def _look_key(look: _Look) -> tuple[Any, ...]:
+    return (look.color, look.metallic, look.roughness, look.alpha, look.emissive, look.texture)
 
 
 def _batch(
@@ -482,8 +497,10 @@ def _expand_instancer(batches: list[_Batch], inst: Any, xc: Any, purpose: str) -
                 continue
             local = np.asarray(xc.GetLocalToWorldTransform(prim), np.float64) @ parent_inv
             look = _bound_look(prim, purpose) or _display_look(prim)
-            for j in which:
-                _emit(batches, prim, geo, local @ mats[j] @ inst_world, purpose, look)
+            once: list[_Batch] = []
+            _emit(once, prim, geo, np.eye(4), purpose, look)  # the prototype once, drawn at every instance
+            poses = local[None] @ mats[which] @ inst_world[None]
+            batches += [_Batch(b.positions, b.look, b.normals, b.uvs, poses) for b in once]
 
 
 def _collect(stage: Any, purpose: str) -> list[_Batch]:
@@ -491,6 +508,9 @@ def _collect(stage: Any, purpose: str) -> list[_Batch]:
 
     xc = UsdGeom.XformCache(Usd.TimeCode.Default())
     batches: list[_Batch] = []
+    # gprims inside instances: their prototype's geometry is read and triangulated once per distinct set of looks,
+    # then drawn at every instance's matrix (a 494-teapot layout is one teapot drawn 494 times)
+    shared: dict[tuple[Any, ...], tuple[list[_Batch], list[np.ndarray]]] = {}
     it = iter(Usd.PrimRange(stage.GetPseudoRoot(), Usd.TraverseInstanceProxies(Usd.PrimDefaultPredicate)))
     for prim in it:
         if prim.IsA(UsdGeom.PointInstancer):
@@ -500,11 +520,29 @@ def _collect(stage: Any, purpose: str) -> list[_Batch]:
             continue
         if not prim.IsA(UsdGeom.Gprim) or not _drawable(prim):
             continue
+        world = np.asarray(xc.GetLocalToWorldTransform(prim), np.float64)
+        if prim.IsInstanceProxy():
+            look, parts = _looks(prim, purpose)
+            key: tuple[Any, ...] = (str(prim.GetPrimInPrototype().GetPath()), _look_key(look))
+            key += tuple((len(ids), int(ids.sum()), _look_key(sub)) for ids, sub in parts)
+            if key not in shared:
+                geo = _gprim_geometry(prim)
+                if geo is None:
+                    continue
+                local: list[_Batch] = []
+                _emit(local, prim, geo, np.eye(4), purpose)
+                shared[key] = (local, [])
+            shared[key][1].append(world)
+            continue
         geo = _gprim_geometry(prim)
         if geo is None:
             continue
-        _emit(batches, prim, geo, np.asarray(xc.GetLocalToWorldTransform(prim), np.float64), purpose)
-    return _merge(batches)
+        _emit(batches, prim, geo, world, purpose)
+    out = _merge([b for b in batches if b.poses is None]) + [b for b in batches if b.poses is not None]
+    for local, mats in shared.values():
+        poses = np.stack(mats)
+        out += [_Batch(b.positions, b.look, b.normals, b.uvs, poses) for b in local]
+    return out
 
 
 def _merge(batches: list[_Batch]) -> list[_Batch]:
@@ -580,9 +618,20 @@ def render_stage(
     scene = pr.Scene(bg_color=[0.92, 0.92, 0.94, 1.0], ambient_light=[0.42, 0.42, 0.44])
     lo, hi = np.full(3, np.inf), np.full(3, -np.inf)
     tri_count = 0
+    fix4 = np.eye(4)
+    fix4[:3, :3] = fix
     for b in batches:
-        pos = (b.positions @ fix.T).astype(np.float32)
-        lo, hi = np.minimum(lo, pos.min(0)), np.maximum(hi, pos.max(0))
+        poses = None
+        if b.poses is None:
+            pos = (b.positions @ fix.T).astype(np.float32)
+            lo, hi = np.minimum(lo, pos.min(0)), np.maximum(hi, pos.max(0))
+        else:  # prototype-space geometry: bounds from its box at every instance
+            pos = b.positions.astype(np.float32)
+            poses = fix4[None] @ np.transpose(b.poses, (0, 2, 1))  # row-vector USD matrices -> GL column poses
+            mn, mx = pos.min(0), pos.max(0)
+            box = np.array([[x, y, z, 1.0] for x in (mn[0], mx[0]) for y in (mn[1], mx[1]) for z in (mn[2], mx[2])])
+            corners = np.einsum("nij,kj->nki", poses, box)[..., :3].reshape(-1, 3)
+            lo, hi = np.minimum(lo, corners.min(0)), np.maximum(hi, corners.max(0))
         alpha = float(np.clip(b.look.alpha, 0.0, 1.0))
         image = _gl_texture(pr, b)
         mat = pr.MetallicRoughnessMaterial(
@@ -594,10 +643,14 @@ def render_stage(
             emissiveFactor=list(b.look.emissive),
             doubleSided=True,
         )
-        nrm = _flat_normals(pos) if b.normals is None else (b.normals @ fix.T).astype(np.float32)
+        if b.normals is None:
+            nrm = _flat_normals(pos)
+        else:
+            nrm = (b.normals if poses is not None else b.normals @ fix.T).astype(np.float32)
         uv = None if image is None or b.uvs is None else np.c_[b.uvs[:, 0], 1.0 - b.uvs[:, 1]].astype(np.float32)
-        scene.add(pr.Mesh([pr.Primitive(positions=pos, normals=nrm, texcoord_0=uv, mode=4, material=mat)]))
-        tri_count += len(pos) // 3
+        prim_gl = pr.Primitive(positions=pos, normals=nrm, texcoord_0=uv, mode=4, material=mat, poses=poses)
+        scene.add(pr.Mesh([prim_gl]))
+        tri_count += len(pos) // 3 * (1 if poses is None else len(poses))
     center, radius = (lo + hi) / 2, float(np.linalg.norm(hi - lo) / 2) or 1.0
     yfov = math.radians(40)
     cam_pose = None
