@@ -9,7 +9,17 @@ from pxr import Usd
 
 from usd_text2mat.encode import default_encoder
 from usd_text2mat.layers import new_stage
-from usd_text2mat.match import BIND_THRESHOLD, NEAR_THRESHOLD, head_score, match_mentions, name_head, name_words
+from usd_text2mat.match import (
+    BIND_THRESHOLD,
+    NEAR_THRESHOLD,
+    PART_OF,
+    head_score,
+    match_mentions,
+    mention_terms,
+    name_head,
+    name_words,
+    prim_head,
+)
 from usd_text2mat.parse import parse
 
 from .helpers import cube_mesh
@@ -28,23 +38,32 @@ def _matched(stage: Usd.Stage, text: str) -> list[str]:
     return sorted(m.prim for m in match_mentions(stage, parse(text), default_encoder()).matches)
 
 
+def _pair_score(enc: object, word: str, name: str) -> float:
+    """How the matcher reads a mention head against a prim name: its head (:func:`prim_head`: a name that only
+    describes a look has none), the mention's own head (:func:`mention_terms`: "headlight" is a light), and a
+    part word never binding its whole (``PART_OF``: "tyre" is not the wheel)."""
+    head = prim_head(name)
+    mhead, _ = mention_terms(word, ())
+    if not head or (mhead in PART_OF and PART_OF[mhead][0] == head):
+        return 0.0
+    v = enc.encode([mhead, head])  # type: ignore[attr-defined]
+    return head_score(mhead, head, float(v[0] @ v[1]))[0]
+
+
 def test_thresholds_separate_name_pairs() -> None:
-    """No non-match reaches BIND_THRESHOLD on the labelled names; at least 95 % of the matches do."""
+    """No non-match reaches BIND_THRESHOLD on the labelled names; at least 95 % of the matches do (the rows
+    include usd-wg Car Kit, pyramid, bolt and teapot-layout names: look names, part words, positions)."""
     rows = [ln.split("\t") for ln in PAIRS.read_text(encoding="utf-8").splitlines() if ln and not ln.startswith("#")]
-    assert len(rows) >= 90
+    assert len(rows) >= 110
     enc = default_encoder()
     tp = fp = fn = 0
+    misses = []
     for word, name, label in rows:
-        words = name_words(name)
-        if not words:
-            s = 0.0
-        else:
-            head = name_head(words)
-            v = enc.encode([word, head])
-            s, _ = head_score(word, head, float(v[0] @ v[1]))
-        hit = s >= BIND_THRESHOLD
+        hit = _pair_score(enc, word, name) >= BIND_THRESHOLD
         tp, fp, fn = tp + (hit and label == "1"), fp + (hit and label == "0"), fn + (not hit and label == "1")
-    assert fp == 0 and tp / (tp + fn) >= 0.95, (tp, fp, fn)
+        if hit != (label == "1"):
+            misses.append((word, name, label))
+    assert fp == 0 and tp / (tp + fn) >= 0.95, (tp, fp, fn, misses)
     assert NEAR_THRESHOLD < BIND_THRESHOLD
 
 
