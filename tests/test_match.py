@@ -196,3 +196,15 @@ def test_part_words_bind_the_parts_of_their_whole_never_the_whole() -> None:
     assert _matched(stage, "The tyres are black rubber.") == [f"{w}/_1_greyMediumMax" for w in wheels]
     assert _matched(stage, "The rims are polished chrome.") == [f"{w}/_2_greyLightMax" for w in wheels]
     assert _matched(stage, "The wheels are brushed aluminium.") != []
+
+
+def test_a_qualifier_names_the_prim_when_the_head_names_none() -> None:
+    """ "the box walls": no prim is a wall, the group named box is; "the back wall": the prim named back."""
+    stage = _stage("/World/box/front", "/World/box/back", "/World/ball")
+    assert _matched(stage, "The box walls are white plaster.") == ["/World/box"]
+    assert _matched(stage, "The back wall is red.") == ["/World/box/back"]
+    assert _matched(_stage("/World/Red"), "The red walls are white plaster.") == []  # a colour is never the head
+
+
+def test_drive_codes_are_name_words() -> None:
+    assert name_words("_4wd") == ("4wd",) and name_words("Truck_4x4_body") == ("truck", "4x4", "body")

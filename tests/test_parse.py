@@ -132,3 +132,60 @@ def test_no_lost_clause(text: str, expected: list[tuple[str, str]]) -> None:
     """Issue 22: every clause joined by ", and" keeps its subject and predicate; imperatives with compound
     colours; "X's surface is Y"; a plural described by colour or finish words is a material."""
     assert [(m.object, m.prompt) for m in parse(text)] == expected
+
+
+@pytest.mark.parametrize(
+    ("text", "expected"),
+    [
+        ("Spout: brushed copper.", [("spout", "brushed copper")]),
+        (
+            "Front lights: clear glass. Rear lights: red glass.",
+            [("front lights", "clear glass"), ("rear lights", "red glass")],
+        ),
+        (
+            "Sedan: candy apple red paint, smoked glass windows, chrome rims.",
+            [("sedan", "candy apple red paint"), ("windows", "smoked glass"), ("rims", "chrome")],
+        ),
+        (
+            "Van: rims brushed aluminium, tires black rubber.",
+            [("rims", "brushed aluminium"), ("tires", "black rubber")],
+        ),
+        (
+            "Rims - polished chrome; tyres - matte black rubber.",
+            [("rims", "polished chrome"), ("tyres", "matte black rubber")],
+        ),
+        (
+            "Van body in pearlescent white paint, back lights in red glass, windows in bottle glass.",
+            [("van body", "pearlescent white paint"), ("back lights", "red glass"), ("windows", "bottle glass")],
+        ),
+        ("Lamp notes: the shade is linen.", [("shade", "linen")]),  # after a label, a clause is a sentence
+    ],
+)
+def test_catalogue_and_note_lines(text: str, expected: list[tuple[str, str]]) -> None:
+    """Catalogue lines without a verb: "Label: material", comma lists of parts and looks, "X in Y"."""
+    assert [(m.object, m.prompt) for m in parse(text)] == expected
+
+
+@pytest.mark.parametrize(
+    ("text", "expected"),
+    [
+        ("Make the tires worn black rubber.", [("tires", "worn black rubber")]),
+        (
+            "Make the body cobalt blue glaze and the lid white enamel.",
+            [("body", "cobalt blue glaze"), ("lid", "white enamel")],
+        ),
+        ("Make the bookshelf walnut and the lamp brass.", [("bookshelf", "walnut"), ("lamp", "brass")]),
+        ("Make the kitchen table walnut.", [("kitchen table", "walnut")]),
+    ],
+)
+def test_imperatives_read_the_object_then_its_whole_look(text: str, expected: list[tuple[str, str]]) -> None:
+    """ "make the tires worn black rubber" is the tires' look, not the object "tires worn black"."""
+    assert [(m.object, m.prompt) for m in parse(text)] == expected
+
+
+def test_a_sentence_with_a_verb_is_not_read_as_a_catalogue() -> None:
+    """The normal reading wins when it finds as much: a colon inside a sentence is not a label."""
+    assert [(m.object, m.prompt) for m in parse("The chairs are oak: the seats are red velvet.")] == [
+        ("chairs", "oak"),
+        ("seats", "red velvet"),
+    ]

@@ -62,7 +62,8 @@ _DROP = {
     "grp", "group", "set", "geo", "geom", "geometry", "mesh", "shape", "xform", "instance", "inst", "lod", "proxy",
     "render", "asset", "root", "model", "obj", "node", "null", "hi", "lo", "high", "low", "max", "mat", "full",
 }  # fmt: skip
-_SPLIT = re.compile(r"[A-Z]+(?=[A-Z][a-z])|[A-Z]?[a-z]+|[A-Z]+|\d+")
+#: Words of a prim name: CamelCase and snake_case parts and numbers; drive codes ("_4wd", "4x4") stay one word.
+_SPLIT = re.compile(r"\d(?:wd|WD|x\d)|[A-Z]+(?=[A-Z][a-z])|[A-Z]?[a-z]+|[A-Z]+|\d+")
 
 
 @cache
@@ -378,6 +379,8 @@ def match_mentions(
             tier, why_not = _best_tier(m, heads, cos, threshold)
             if not why_not[0].startswith("ambiguous"):
                 tier = _by_look_colour(m, tier, cands) or tier
+            if not tier and not part and not why_not[0].startswith("ambiguous"):
+                tier = _qualifier_as_head(m, heads, cos, encoder, threshold)
             if not tier and part:
                 tier, part_why = _part_of_whole(m, by_head, cands)
                 why_not = (part_why, why_not[1]) if part_why else why_not
@@ -499,6 +502,32 @@ def _part_of_whole(m: ObjectMention, by_head: dict[str, list[_Cand]], cands: Seq
         why = f"part word {head!r}: no {whole} with look-named parts to tell it by" if wholes else ""
         return [], why
     return tier, ""
+
+
+def _qualifier_as_head(
+    m: ObjectMention,
+    by_head: dict[str, list[_Cand]],
+    cos: dict[tuple[str, str], float],
+    encoder: TextEncoder | None,
+    threshold: float,
+) -> Tier:
+    """When the head names no prim, the nearest qualifier noun that does: "the box walls" (no prim is a wall) are
+    the box's, "the formula car" is the asset named formula, "the van body" the van (whose main surface is then
+    restyled), "the back wall" the prim named back. Colour words are never tried (they name looks)."""
+    from dataclasses import replace
+
+    from . import knowledge
+
+    cols = knowledge.colors()
+    for q in reversed(m.qualifiers):
+        if q in cols or not q.isalpha() or len(q) < 3:
+            continue
+        alt = replace(m, head=q)
+        extra = {k: v for k, v in _cosines([q], sorted(by_head), encoder).items() if k not in cos}
+        tier, _ = _best_tier(alt, by_head, {**cos, **extra}, threshold)
+        if tier:
+            return [(sc, path, f"head {m.head!r} names no prim; qualifier {q!r}: {why}") for sc, path, why in tier]
+    return []
 
 
 def _by_look_colour(m: ObjectMention, tier: Tier, cands: Sequence[_Cand]) -> Tier:

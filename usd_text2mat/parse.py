@@ -567,9 +567,9 @@ def _mentions(toks: list[_Tok], sent: int) -> tuple[list[ObjectMention], str]:
             # "make the bookshelf walnut", "make the lamp brass and the shade linen": each phrase chunked as
             # one, its last word the material
             for g in group:
-                *obj, mat = nps[g].words
-                if obj and (_is_noun(mat) or _known(mat)) and _object_ok(obj, any_tag=True):
-                    found[g] = (obj, _prompt([mat], "painted" if toks[0].low == "paint" else ""))
+                split = _object_then_material(nps[g].words)
+                if split is not None and _object_ok(split[0], any_tag=True):
+                    found[g] = (split[0], _prompt(split[1], "painted" if toks[0].low == "paint" else ""))
         if pred is not None:
             prompt, end = pred
             finish = _with_finish(toks, end)
@@ -626,6 +626,100 @@ def _mentions(toks: list[_Tok], sent: int) -> tuple[list[ObjectMention], str]:
     return [], "no material phrase"
 
 
+def _material_word(t: _Tok) -> bool:
+    """A word that can only describe the look here: a material, colour or finish, or an adjective or participle."""
+    return _known(t) or t.tag.startswith("JJ") or t.tag in ("VBN", "VBG") or t.low in FINISH_NOUNS
+
+
+def _object_then_material(words: Sequence[_Tok]) -> tuple[list[_Tok], list[_Tok]] | None:
+    """(object, material) of a phrase written object first: "tires worn black rubber", "body cobalt blue glaze",
+    "back wall bright red", "kitchen table walnut" - the shortest object (ending in a noun that is not a known
+    material, or a plural one: "tires") after which every word describes the look and one of them is a
+    material, colour or finish. The tagger's tag of the object's last word is not trusted ("lamp" as JJ)."""
+    for i in range(1, len(words)):
+        obj, mat = list(words[:i]), list(words[i:])
+        end = obj[-1]
+        plural = end.tag == "NNS" and singular(end.low) != end.low
+        if _colour(end) or _finish(end.low) or (_known(end, strong_only=True) and not plural):
+            continue
+        if len(mat) > 1 and end.tag == "NN" and mat[0].tag == "NN" and not (_colour(mat[0]) or _finish(mat[0].low)):
+            continue  # two singular nouns run on: a compound ("candy apple red paint"), not object | material
+        if all(_material_word(t) for t in mat) and any(_known(t, strong_only=True) for t in mat):
+            return obj, mat
+    return None
+
+
+#: Label words of a catalogue line that name no object ("Tractor notes:", "4x4 brief:", "Sedan, showroom spec:").
+LABEL_TAGS = {
+    "note", "notes", "brief", "spec", "specs", "showroom", "look", "looks", "lookdev", "material", "materials",
+    "finish", "finishes", "shading", "palette", "sheet", "callout", "callouts", "breakdown",
+}  # fmt: skip
+_LABEL = re.compile(r"^\s*(?P<label>[^:;.]{1,60}?)\s*(?::|\s[-\u2013\u2014]\s)\s*(?P<rest>\S.*)$", re.S)
+_ITEM_SPLIT = re.compile(r",\s*(?:and\s+)?|\s+and\s+")
+
+
+def _catalogue(piece: str, offset: int, sent: int) -> list[ObjectMention]:
+    """Catalogue and note lines that have no verb: "Spout: brushed copper.", "Van: rims brushed aluminium, tires
+    black rubber.", "Rims - polished chrome", "Van body in pearlescent white paint, back lights in red glass",
+    "olive drab paint on the body". A label before ":" or a spaced dash names the object of an item that is only a
+    material ("Sedan: candy apple red paint, smoked glass windows"); after the label, a clause with its own verb
+    is read as a sentence. Each comma item is "X in Y", "Y on X", object then material, or material then object."""
+    m = _LABEL.match(piece)
+    label: list[_Tok] = []
+    rest, at = piece, 0
+    if m:
+        label = [t for t in _tokens(m.group("label"), offset + m.start("label")) if t.low[:1].isalnum()]
+        label = [t for t in label if t.low not in LABEL_TAGS and t.low not in DETERMINERS]
+        rest, at = m.group("rest"), m.start("rest")
+        if _verb_tagged(_tokens(rest, offset + at)):
+            return _mentions(_tokens(rest, offset + at), sent)[0]
+    elif _verb_tagged(_tokens(piece, offset)):
+        return []
+    out: list[ObjectMention] = []
+    pos = 0
+    for sep in [*_ITEM_SPLIT.finditer(rest), None]:
+        end = sep.start() if sep else len(rest)
+        toks = [t for t in _tokens(rest[pos:end], offset + at + pos) if t.low[:1].isalnum() or t.low == "'s"]
+        toks = [t for t in toks if t.low not in DETERMINERS]
+        pos = sep.end() if sep else len(rest)
+        got = _catalogue_item(toks, label)
+        if got is not None:
+            obj, mat = got
+            nouns = [w for w in obj if _is_noun(w) and w.low != "'s"] or [obj[-1]]
+            head = singular(nouns[-1].low)
+            span = (obj[0].start, obj[-1].end)
+            out.append(ObjectMention(_join(obj), head, _prompt(mat), span, sent, head != nouns[-1].low))
+    return out
+
+
+def _verb_tagged(toks: Sequence[_Tok]) -> bool:
+    """A clause verb the tagger reads as a verb ("paint" in "red paint" is a noun)."""
+    return any(t.low in COPULAS or (t.low in _CLAUSE_VERBS and t.tag.startswith("VB")) for t in toks)
+
+
+def _catalogue_item(toks: list[_Tok], label: list[_Tok]) -> tuple[list[_Tok], list[_Tok]] | None:
+    if not toks:
+        return None
+    strong = [t for t in toks if _known(t, strong_only=True)]
+    for i, t in enumerate(toks):  # "back lights in red glass" / "olive drab matte paint on the body"
+        if t.low in ("in", "on") and 0 < i < len(toks) - 1:
+            left, right = toks[:i], toks[i + 1 :]
+            obj, mat = (left, right) if t.low == "in" else (right, left)
+            if _is_noun(obj[-1]) and any(_known(x, strong_only=True) for x in mat) and _object_ok(obj, any_tag=True):
+                return obj, mat
+    split = _object_then_material(toks)
+    if split is not None and _object_ok(split[0], any_tag=True):
+        return split
+    nps = _noun_phrases(toks)
+    if len(nps) == 1 and nps[0].start == 0 and nps[0].end == len(toks):
+        pre = _split_prenominal(nps[0])
+        if pre is not None and _object_ok(pre[0]):
+            return pre
+    if strong and label and all(_material_word(t) or _is_noun(t) for t in toks) and _object_ok(label, any_tag=True):
+        return label, toks  # an item that is only a look: the label's object takes it
+    return None
+
+
 def _head_before_link(words: Sequence[_Tok]) -> _Tok:
     """The head of "lamp on the desk": the last noun before the first linking preposition."""
     i = next(i for i, w in enumerate(words) if w.low in _LINK_WORDS)
@@ -649,6 +743,10 @@ def parse_text(text: str) -> ParsedText:
                 if not piece.strip():
                     continue
                 mentions, reason = _mentions(_tokens(piece, c0 + s + part_s), si)
+                if not mentions or not _verb_tagged(_tokens(piece, 0)):  # a catalogue line: "Spout: brushed copper."
+                    listed = _catalogue(piece, c0 + s + part_s, si)
+                    if len(listed) > len(mentions):
+                        mentions, reason = listed, ""
                 prev = sentences[-1] if sentences and sentences[-1].index == si else None
                 if prev is not None:  # a second clause of the same sentence (after a ';')
                     merged = prev.mentions + tuple(mentions)
