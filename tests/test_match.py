@@ -203,7 +203,7 @@ def test_a_qualifier_names_the_prim_when_the_head_names_none() -> None:
     stage = _stage("/World/box/front", "/World/box/back", "/World/ball")
     assert _matched(stage, "The box walls are white plaster.") == ["/World/box"]
     assert _matched(stage, "The back wall is red.") == ["/World/box/back"]
-    assert _matched(_stage("/World/Red"), "The red walls are white plaster.") == []  # a colour is never the head
+    assert _matched(_stage("/World/RedBox"), "The red walls are white plaster.") == []  # a colour is never the head
 
 
 def test_drive_codes_are_name_words() -> None:
