@@ -106,8 +106,16 @@ def covered(stage: object, path: str, material: str) -> set[str]:
     return found
 
 
+#: Words after which the rest of a mention qualifies it ("the spouts of the teapots", "the lights on the roof").
+_LINKS = ("of", "on", "in", "at", "for", "from", "with", "without", "near", "under", "above")
+
+
 def _same(produced: str, written: str) -> bool:
-    return produced == written or produced.endswith(" " + written) or written.endswith(" " + produced)
+    """Whether a produced mention is the table row's: the same object, or one with more words before it ("the
+    rear tyres" for "tyres") or a qualifying phrase after it ("the spouts of the teapots" for "spouts")."""
+    if produced == written or produced.endswith(" " + written) or written.endswith(" " + produced):
+        return True
+    return any(produced.startswith(f"{written} {link} ") for link in _LINKS)
 
 
 def score(rows: list[Row]) -> tuple[float, float, list[str]]:
