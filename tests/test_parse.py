@@ -144,11 +144,11 @@ def test_no_lost_clause(text: str, expected: list[tuple[str, str]]) -> None:
         ),
         (
             "Sedan: candy apple red paint, smoked glass windows, chrome rims.",
-            [("sedan", "candy apple red paint"), ("windows", "smoked glass"), ("rims", "chrome")],
+            [("sedan", "candy apple red paint"), ("sedan windows", "smoked glass"), ("sedan rims", "chrome")],
         ),
         (
             "Van: rims brushed aluminium, tires black rubber.",
-            [("rims", "brushed aluminium"), ("tires", "black rubber")],
+            [("van rims", "brushed aluminium"), ("van tires", "black rubber")],
         ),
         (
             "Rims - polished chrome; tyres - matte black rubber.",
@@ -158,7 +158,10 @@ def test_no_lost_clause(text: str, expected: list[tuple[str, str]]) -> None:
             "Van body in pearlescent white paint, back lights in red glass, windows in bottle glass.",
             [("van body", "pearlescent white paint"), ("back lights", "red glass"), ("windows", "bottle glass")],
         ),
-        ("Lamp notes: the shade is linen.", [("shade", "linen")]),  # after a label, a clause is a sentence
+        (
+            "Lamp notes: the shade is linen.",
+            [("lamp shade", "linen")],
+        ),  # after a label: a sentence, the label its owner
     ],
 )
 def test_catalogue_and_note_lines(text: str, expected: list[tuple[str, str]]) -> None:
@@ -189,3 +192,28 @@ def test_a_sentence_with_a_verb_is_not_read_as_a_catalogue() -> None:
         ("chairs", "oak"),
         ("seats", "red velvet"),
     ]
+
+
+@pytest.mark.parametrize(
+    ("text", "expected"),
+    [
+        ("Teapot handles: wrapped rattan.", [("teapot handles", "wrapped rattan")]),  # "wrapped" is the look's
+        (
+            "Paint the ambulance yellow and make its windows frosted glass.",
+            [("ambulance", "painted yellow"), ("windows", "frosted glass")],
+        ),
+        ("Make the lamp brass and paint the door red.", [("lamp", "brass"), ("door", "painted red")]),
+        (
+            "Make the ball brushed copper and the floor grid dark grey concrete.",
+            [("ball", "brushed copper"), ("floor grid", "dark grey concrete")],
+        ),
+        (
+            "The green panels of the 4wd are sand beige matte paint.",
+            [("green panels of the 4wd", "sand beige matte paint")],
+        ),
+        ("The wheels are caked in dry mud.", [("wheels", "dry mud")]),
+    ],
+)
+def test_session8_dev_wordings(text: str, expected: list[tuple[str, str]]) -> None:
+    """Wordings from the spent held-out scene tables (now development data)."""
+    assert [(m.object, m.prompt) for m in parse(text)] == expected

@@ -252,3 +252,23 @@ def test_carkit_sedan_front_lights_and_windows(capsys: pytest.CaptureFixture[str
     assert bound(stage, "/sedanAsset/Sedan/geo/_5_backLightMax").endswith("/backLightMaterial")
     assert bound(stage, "/sedanAsset/Sedan/geo/_8_windowMax") == "/sedanAsset/Looks/Green_Bottle_Glass"
     assert new_errors(src, stage) == []
+
+
+@pytest.mark.assets
+def test_carkit_catalogue_lines_bind_the_parts_people_mean(carkit_copy: Path) -> None:
+    """Catalogue wording on Car Kit vehicles: a tyre is the wheel's darkest *neutral* part (not the formula
+    wheel's red), and a label the look-named parts share ("Ambulance:") does not keep "the blue lights" on the
+    front light."""
+    from usd_text2mat import apply_text
+
+    vehicles = carkit_copy.parent
+    cases = [
+        ("formula", "Race car tyres: soft black rubber.", "_1_greyMediumMax", "tyres"),
+        ("ambulance", "Ambulance: the blue lights are glowing blue glass.", "_6_blueMax", "lights"),
+    ]
+    for name, text, part, word in cases:
+        stage = Usd.Stage.Open(str(vehicles / name / "asset" / f"{name}FullAsset.usda"))
+        stage.SetEditTarget(stage.GetSessionLayer())
+        res = apply_text(stage, text, predictor="retrieval")
+        got = {r["prim"].rsplit("/", 1)[-1] for r in res.rows if word in str(r["mention"])}
+        assert got == {part}, (name, got)

@@ -480,10 +480,19 @@ def _tone(words: Sequence[str]) -> float:
     return lum
 
 
+def _chromatic(words: Sequence[str]) -> bool:
+    """Whether a look name's colour word is a saturated colour (red, blue), not a grey, black, white or metal."""
+    from . import knowledge
+
+    cols = knowledge.colors()
+    rgb = next((cols[w] for w in words if w in cols and w not in _TONE), None)
+    return rgb is not None and max(rgb) - min(rgb) > 0.2
+
+
 def _part_of_whole(m: ObjectMention, by_head: dict[str, list[_Cand]], cands: Sequence[_Cand]) -> tuple[Tier, str]:
     """ "the tyres" where no prim is named tyre: under each prim named like the whole ("wheel"), the part its
-    look names tell apart (the darkest for a tyre, the lightest for a rim); nothing when a whole has fewer than two
-    look-named parts. The whole itself is never bound for a part word."""
+    look names tell apart (the darkest neutral one for a tyre, the lightest for a rim); nothing when a whole has
+    fewer than two look-named parts. The whole itself is never bound for a part word."""
     head = mention_terms(m.head, m.qualifiers)[0]
     whole, cue = PART_OF[head]
     wholes = by_head.get(whole, [])
@@ -493,7 +502,9 @@ def _part_of_whole(m: ObjectMention, by_head: dict[str, list[_Cand]], cands: Seq
         parts = [c for c in cands if c.path.startswith(w.path + "/") and not c.head]
         if len(parts) < 2:
             continue
-        pick = (min if cue == "darkest" else max)(parts, key=lambda c: (_tone(c.words), c.path))
+        # rubber and metal are neutral: a saturated part (the formula wheel's red) is neither the tyre nor the rim
+        neutral = [c for c in parts if not _chromatic(c.words)] or parts
+        pick = (min if cue == "darkest" else max)(neutral, key=lambda c: (_tone(c.words), c.path))
         if pick.path in picked:  # a wheel group and the wheel mesh inside it name the same part
             continue
         picked.add(pick.path)
@@ -552,8 +563,8 @@ def _by_look_colour(m: ObjectMention, tier: Tier, cands: Sequence[_Cand]) -> Tie
         _, quals = mention_terms(m.head, m.qualifiers)
         if any(not (c.prim.IsA(UsdGeom.Gprim) or c.prim.IsA(UsdGeom.Subset)) for c in members):
             return []
-        if any(q in c.context for c in members for q in quals):
-            return []
+        if any(q in c.context and not all(q in lk.context for lk in looks) for c in members for q in quals):
+            return []  # matched with a qualifier that tells it apart (one the look-named parts share does not)
         parents = {c.path.rsplit("/", 1)[0] for c in members}
         looks = [c for c in looks if c.path.rsplit("/", 1)[0] in parents]
     out: Tier = []

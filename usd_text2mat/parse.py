@@ -49,7 +49,8 @@ MATERIAL_VERBS = {
     "molded", "woven", "knitted", "sewn", "blown", "turned", "forged", "covered", "clad", "coated", "upholstered",
     "finished", "done", "wrapped", "lined", "plated", "dipped", "topped", "tiled", "trimmed", "edged", "faced",
     "panelled", "paneled", "surfaced", "dressed", "encased", "cased", "framed", "painted", "lacquered",
-    "varnished", "stained", "glazed", "enamelled", "enameled", "gilded", "dyed", "tinted",
+    "varnished", "stained", "glazed", "enamelled", "enameled", "gilded", "dyed", "tinted", "caked", "crusted",
+    "splattered", "spattered", "dusted", "streaked", "smeared",
 }  # fmt: skip
 #: Of those, the verbs that are part of the look and stay in the prompt ("painted pale blue").
 KEEP_VERBS = {"painted", "lacquered", "varnished", "stained", "glazed", "enamelled", "enameled", "gilded", "dyed"}
@@ -313,8 +314,12 @@ def _tokens(sentence: str, offset: int) -> list[_Tok]:
     return out
 
 
+#: Model codes that name an object ("4wd", "4x4", "f1"): nouns, though tagged as numbers.
+_CODE = re.compile(r"\d+[a-z]+\d*|[a-z]+\d+|\d+x\d+")
+
+
 def _is_noun(t: _Tok) -> bool:
-    return t.tag.startswith("NN") or t.merged or _material_noun(t.low)
+    return t.tag.startswith("NN") or t.merged or _material_noun(t.low) or bool(_CODE.fullmatch(t.low))
 
 
 def _np_word(t: _Tok, nxt: _Tok | None) -> bool:
@@ -328,9 +333,18 @@ def _np_word(t: _Tok, nxt: _Tok | None) -> bool:
     return t.tag == "RB" and nxt is not None and nxt.tag.startswith(("JJ", "NN", "VBN")) and t.low not in _ADVERBS
 
 
+def _imperative_start(toks: Sequence[_Tok]) -> bool:
+    """The clause opens with an imperative: tagged a verb, or followed by a determiner ("... and paint the door
+    red": a lowercase "paint" opening a clause is often tagged a noun)."""
+    first = toks[0]
+    if first.low not in IMPERATIVES:
+        return False
+    return first.tag.startswith("VB") or (len(toks) > 1 and toks[1].low in DETERMINERS)
+
+
 def _noun_phrases(toks: list[_Tok]) -> list[_NP]:
     nps: list[_NP] = []
-    i = 1 if toks and toks[0].low in IMPERATIVES and toks[0].tag.startswith("VB") else 0
+    i = 1 if toks and _imperative_start(toks) else 0
     while i < len(toks):
         j, det = i, False
         while j < len(toks) and (toks[j].tag in ("DT", "PRP$", "PDT") or toks[j].low in DETERMINERS):
@@ -513,12 +527,7 @@ def _mentions(toks: list[_Tok], sent: int) -> tuple[list[ObjectMention], str]:
     found: dict[int, tuple[list[_Tok], str]] = {}  # np index -> (object words, prompt)
     spans: dict[int, tuple[int, int]] = {}  # np index -> the phrase's characters, when wider than the object
     used: set[int] = set()  # noun phrases that are a predicate (their words are the material)
-    starts_imperative = (
-        bool(toks)
-        and toks[0].low in IMPERATIVES
-        and toks[0].tag.startswith("VB")
-        or (bool(toks) and toks[0].low in IMPERATIVES and len(nps) >= 2 and nps[0].start == 1)
-    )
+    starts_imperative = bool(toks) and _imperative_start(toks)
     gi = 0
     while gi < len(nps):
         # a coordination of subjects: "the cups and plates", "the walls and the ceiling"
@@ -557,13 +566,14 @@ def _mentions(toks: list[_Tok], sent: int) -> tuple[list[ObjectMention], str]:
                 np = nps_at.get(j + 1)
                 if np is not None and not np.det and _known(np.words[-1], strong_only=True):
                     pred = (_prompt(np.words), np.end)  # "chairs in red velvet", "a bench of solid oak"
-        if pred is None and starts_imperative and gi == 0 and group[-1] + 1 < len(nps):
+        after_and = gi > 0 and _between(toks, nps[gi - 1], nps[gi]) in (["and"], [","], [",", "and"])
+        if pred is None and starts_imperative and (gi == 0 or after_and) and group[-1] + 1 < len(nps):
             nxt = nps[group[-1] + 1]
             if nxt.start == last.end or _between(toks, last, nxt) in (["out", "of"], ["in"], ["into"]):
                 verb = "painted" if toks[0].low == "paint" else ""
                 if not (nxt.det and _split_prenominal(nxt) is not None):
                     pred = (_prompt(nxt.words, verb), nxt.end)
-        if pred is None and starts_imperative and gi == 0:
+        if pred is None and starts_imperative and (gi == 0 or after_and):
             # "make the bookshelf walnut", "make the lamp brass and the shade linen": each phrase chunked as
             # one, its last word the material
             for g in group:
@@ -636,16 +646,21 @@ def _object_then_material(words: Sequence[_Tok]) -> tuple[list[_Tok], list[_Tok]
     "back wall bright red", "kitchen table walnut" - the shortest object (ending in a noun that is not a known
     material, or a plural one: "tires") after which every word describes the look and one of them is a
     material, colour or finish. The tagger's tag of the object's last word is not trusted ("lamp" as JJ)."""
-    for i in range(1, len(words)):
-        obj, mat = list(words[:i]), list(words[i:])
-        end = obj[-1]
-        plural = end.tag == "NNS" and singular(end.low) != end.low
-        if _colour(end) or _finish(end.low) or (_known(end, strong_only=True) and not plural):
-            continue
-        if len(mat) > 1 and end.tag == "NN" and mat[0].tag == "NN" and not (_colour(mat[0]) or _finish(mat[0].low)):
-            continue  # two singular nouns run on: a compound ("candy apple red paint"), not object | material
-        if all(_material_word(t) for t in mat) and any(_known(t, strong_only=True) for t in mat):
-            return obj, mat
+    for first_known in (True, False):  # a look that starts with a known word first: "floor grid | dark grey"
+        for i in range(1, len(words)):
+            obj, mat = list(words[:i]), list(words[i:])
+            end = obj[-1]
+            plural = end.tag == "NNS" and singular(end.low) != end.low
+            if _colour(end) or _finish(end.low) or (_known(end, strong_only=True) and not plural):
+                continue
+            if end.low in MATERIAL_VERBS or (end.tag in ("VBN", "VBD", "VBG") and not _is_noun(end)):
+                continue  # a participle describes the look: "wrapped rattan" has no object
+            if first_known and not _known(mat[0]):
+                continue
+            if len(mat) > 1 and end.tag == "NN" and mat[0].tag == "NN" and not (_colour(mat[0]) or _finish(mat[0].low)):
+                continue  # two singular nouns run on: a compound ("candy apple red paint"), not object | material
+            if all(_material_word(t) for t in mat) and any(_known(t, strong_only=True) for t in mat):
+                return obj, mat
     return None
 
 
@@ -667,12 +682,14 @@ def _catalogue(piece: str, offset: int, sent: int) -> list[ObjectMention]:
     m = _LABEL.match(piece)
     label: list[_Tok] = []
     rest, at = piece, 0
+    if m and _verb_tagged(_tokens(m.group("label"), 0)):
+        return []  # "The chairs are oak: the seats are velvet" is a sentence, not a label
     if m:
         label = [t for t in _tokens(m.group("label"), offset + m.start("label")) if t.low[:1].isalnum()]
         label = [t for t in label if t.low not in LABEL_TAGS and t.low not in DETERMINERS]
         rest, at = m.group("rest"), m.start("rest")
         if _verb_tagged(_tokens(rest, offset + at)):
-            return _mentions(_tokens(rest, offset + at), sent)[0]
+            return [_owned(x, label) for x in _mentions(_tokens(rest, offset + at), sent)[0]]
     elif _verb_tagged(_tokens(piece, offset)):
         return []
     out: list[ObjectMention] = []
@@ -688,13 +705,30 @@ def _catalogue(piece: str, offset: int, sent: int) -> list[ObjectMention]:
             nouns = [w for w in obj if _is_noun(w) and w.low != "'s"] or [obj[-1]]
             head = singular(nouns[-1].low)
             span = (obj[0].start, obj[-1].end)
-            out.append(ObjectMention(_join(obj), head, _prompt(mat), span, sent, head != nouns[-1].low))
+            mention = ObjectMention(_join(obj), head, _prompt(mat), span, sent, head != nouns[-1].low)
+            out.append(mention if obj is label else _owned(mention, label))
     return out
 
 
+def _owned(m: ObjectMention, label: Sequence[_Tok]) -> ObjectMention:
+    """A mention under a catalogue label names the label's object as its owner: "Ambulance: the body is white"
+    is the ambulance's body (the label's words are qualifiers the matcher looks for)."""
+    words = [t.low for t in label if t.low[:1].isalnum()]
+    if not words or all(w in m.object.split() for w in words):
+        return m
+    return ObjectMention(f"{' '.join(words)} {m.object}", m.head, m.prompt, m.span, m.sentence, m.plural)
+
+
 def _verb_tagged(toks: Sequence[_Tok]) -> bool:
-    """A clause verb the tagger reads as a verb ("paint" in "red paint" is a noun)."""
-    return any(t.low in COPULAS or (t.low in _CLAUSE_VERBS and t.tag.startswith("VB")) for t in toks)
+    """A clause verb the tagger reads as a verb ("paint" in "red paint" is a noun): a copula, an imperative that
+    opens the clause, or a material verb after a subject ("Teapot handles: wrapped rattan" has none)."""
+    words = [t for t in toks if t.low[:1].isalnum()]
+    for i, t in enumerate(words):
+        if t.low in COPULAS or (i == 0 and t.low in IMPERATIVES and t.tag == "VB"):
+            return True
+        if i > 0 and t.low in _CLAUSE_VERBS and t.tag.startswith("VB"):  # after a subject: "chairs painted blue"
+            return True
+    return False
 
 
 def _catalogue_item(toks: list[_Tok], label: list[_Tok]) -> tuple[list[_Tok], list[_Tok]] | None:
@@ -743,9 +777,10 @@ def parse_text(text: str) -> ParsedText:
                 if not piece.strip():
                     continue
                 mentions, reason = _mentions(_tokens(piece, c0 + s + part_s), si)
-                if not mentions or not _verb_tagged(_tokens(piece, 0)):  # a catalogue line: "Spout: brushed copper."
+                labelled = _LABEL.match(piece) is not None
+                if not mentions or labelled or not _verb_tagged(_tokens(piece, 0)):  # "Spout: brushed copper."
                     listed = _catalogue(piece, c0 + s + part_s, si)
-                    if len(listed) > len(mentions):
+                    if len(listed) > len(mentions) or (listed and labelled and len(listed) == len(mentions)):
                         mentions, reason = listed, ""
                 prev = sentences[-1] if sentences and sentences[-1].index == si else None
                 if prev is not None:  # a second clause of the same sentence (after a ';')
@@ -764,6 +799,9 @@ def _clauses(sentence: str) -> list[tuple[int, int]]:
     make the back wall red"): each part is read on its own (a single line break is not a break: descriptions
     wrap; "the cups, and the plates are white" is one clause: its first part has no verb)."""
     cuts = [(m.start(), m.end()) for m in re.finditer(r";|\n\s*\n", sentence)]
+    for m in _AND_IMPERATIVE.finditer(sentence):  # "paint the ambulance yellow and make its windows frosted glass"
+        if _has_verb(sentence[: m.start()]):
+            cuts.append((m.start(), m.end()))
     for m in _COORDINATION.finditer(sentence):
         left = sentence[max([0, *(e for _, e in cuts if e <= m.start())]) : m.start()]
         right = sentence[m.end() :]
@@ -777,6 +815,7 @@ def _clauses(sentence: str) -> list[tuple[int, int]]:
     return out
 
 
+_AND_IMPERATIVE = re.compile(r"\s+and\s+(?=(?:make|paint|colour|color|turn|give|set)\s)", re.IGNORECASE)
 _COORDINATION = re.compile(r",\s*(?:and|but|while|whereas)\s+", re.IGNORECASE)
 _CLAUSE_VERBS = COPULAS | MATERIAL_VERBS | IMPERATIVES | {"'s"}
 
