@@ -70,7 +70,9 @@ def report_images(
 
         try:
             preds = [MaterialPrediction.from_json_dict(m) for m in mats]
-            for m, tile in zip(mats, swatch_tiles(preds, swatch), strict=True):
+            # with a GL preview drawn, the swatches come from the same renderer (and torch is not imported for them)
+            renderer = "gl" if out.preview else "auto"
+            for m, tile in zip(mats, swatch_tiles(preds, swatch, renderer), strict=True):
                 out.swatches[str(m["path"])] = _png(tile)
         except Text2MatError as e:
             out.notes.append(f"no swatches: {e}")
