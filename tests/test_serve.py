@@ -406,3 +406,39 @@ def test_issue23_layers_outside_the_roots_and_special_files_are_never_opened(ser
         assert (got, doc["error"]["code"]) == (403, code), doc
         assert "hunter2" not in json.dumps(doc)
     assert Client(server.url).health()["status"] == "ok"
+
+
+def test_issue23_deep_and_huge_text_layers_are_refused_before_usd_parses_them(server: Server, root: Path) -> None:
+    """Issue 23: 100,000 nested prims segfaulted USD's parser and took the service down; 10,000 took 3.2 GB. A
+    text scan refuses such a layer (413) - here as a sublayer of an innocent stage - and health keeps answering."""
+    n = 100_000
+    (root / "deep.usda").write_text("#usda 1.0\n" + 'def Xform "a"\n{\n' * n + "}\n" * n)
+    (root / "innocent.usda").write_text('#usda 1.0\n(\n    subLayers = [@./deep.usda@]\n)\ndef Xform "W" {}\n')
+    for stage in ("deep.usda", "innocent.usda"):
+        got, doc = raw(f"{server.url}/v1/apply", json.dumps({"stage": stage, "text": "The wall is oak."}).encode())
+        assert (got, doc["error"]["code"]) == (413, "layer_too_deep"), doc
+        assert "deep.usda" in doc["error"]["message"]
+    t = time.perf_counter()
+    assert Client(server.url).health()["status"] == "ok"
+    assert time.perf_counter() - t < 1.0
+
+
+def test_issue23_an_apply_past_its_time_limit_frees_its_worker(root: Path, tmp_path: Path) -> None:
+    """The apply runs in a worker process: past --timeout it is stopped (504), health answers meanwhile, and
+    the next apply gets a fresh worker."""
+    sys.path.insert(0, str(ROOT / "bench"))
+    from synthetic import write_stage
+
+    write_stage(root / "big.usdc", 20_000)
+    s = Server("--root", str(root), "--timeout", "1", "--workers", "1")
+    try:
+        c = Client(s.url)
+        with pytest.raises(ServiceError) as slow:
+            c.apply("big.usdc", "The chairs are oak. The tables are walnut.")
+        assert (slow.value.status, slow.value.code) == (504, "timeout")
+        t = time.perf_counter()
+        assert c.health()["status"] == "ok" and time.perf_counter() - t < 1.0
+        assert c.apply("kitchen/kitchen.usda", TEXT, dry_run=True)["report"]["bindings"]
+    finally:
+        rc, err = s.stop()
+    assert rc == 0 and "Traceback" not in err, err

@@ -24,6 +24,7 @@ import contextlib
 import hmac
 import ipaddress
 import os
+import re
 import socket
 import stat
 import threading
@@ -37,6 +38,7 @@ from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from .cache import BoundedDict
 from .errors import InputError, InputNotFoundError, OutputError, PrimNotFoundError, Text2MatError
+from .workers import ProcessWorkers, WorkerCrashed, WorkerTimedOut
 
 __all__ = ["ServeConfig", "ServiceError", "confine", "create_app", "run"]
 
@@ -159,6 +161,39 @@ MAX_LAYERS = 10_000
 MAX_LAYER_BYTES = 512 * 1024 * 1024
 
 
+#: What a text layer may hold before USD's parser sees it: brace nesting (prims, dictionaries) and prim specs.
+#: (100,000 nested prims crash the parser; 10,000 take gigabytes.) Binary layers are read in the worker process.
+MAX_NESTING = 1_000
+MAX_PRIM_SPECS = 1_000_000
+_USDA_TOKENS = re.compile(
+    rb'"""[\s\S]*?"""|\'\'\'[\s\S]*?\'\'\'|"(?:\\.|[^"\\\n])*"|\'(?:\\.|[^\'\\\n])*\'|#[^\n]*|[{}]|\b(?:def|over|class)\b'
+)
+
+
+def _scan_text_layer(path: Path, shown: str) -> None:
+    """Refuse a ``#usda`` layer nested deeper than :data:`MAX_NESTING` or with more than :data:`MAX_PRIM_SPECS`
+    prim specs, from its text (strings and comments skipped), before USD parses it."""
+    with path.open("rb") as fh:
+        if not fh.read(5) == b"#usda":
+            return
+        data = fh.read()
+    depth = deepest = prims = 0
+    for m in _USDA_TOKENS.finditer(data):
+        tok = m.group()
+        if tok == b"{":
+            depth += 1
+            if depth > deepest:
+                deepest = depth
+                if deepest > MAX_NESTING:
+                    raise ServiceError(413, "layer_too_deep", f"{shown} nests more than {MAX_NESTING:,} levels")
+        elif tok == b"}":
+            depth -= 1
+        elif tok[:1].isalpha():
+            prims += 1
+            if prims > MAX_PRIM_SPECS:
+                raise ServiceError(413, "too_many_prims", f"{shown} holds more than {MAX_PRIM_SPECS:,} prim specs")
+
+
 def confine_composition(stage: Path, roots: Sequence[Path]) -> None:
     """Before the stage is composed: every layer it composes (sublayers, references, payloads, whatever
     variant they sit in) must be a regular file inside the roots - a layer outside them is not opened, nor a FIFO
@@ -190,6 +225,7 @@ def confine_composition(stage: Path, roots: Sequence[Path]) -> None:
         if st.st_size > MAX_LAYER_BYTES:
             msg = f"{rel(path)} is {st.st_size:,} bytes; at most {MAX_LAYER_BYTES:,}"
             raise ServiceError(413, "layer_too_large", msg)
+        _scan_text_layer(path, rel(path))
         try:
             layer = Sdf.Layer.FindOrOpen(str(path))
         except Tf.ErrorException:
@@ -429,6 +465,7 @@ def create_app(config: ServeConfig) -> Any:
         return registry_predict(prompts, predictor=predictor or cfg.predictor)
 
     work = _Work(cfg.workers, cfg.queue, run_predict)
+    procs = ProcessWorkers(cfg.workers, warm=_warm_worker, warm_args=(cfg.predictor,))  # /v1/apply runs in these
     answered: BoundedDict[tuple[str | None, str], Any] = BoundedDict()  # (predictor, prompt) -> prediction
 
     error = _error_response
@@ -437,6 +474,7 @@ def create_app(config: ServeConfig) -> Any:
     async def lifespan(_: Any) -> AsyncIterator[None]:
         yield
         work.close()
+        procs.close()
 
     app = FastAPI(
         title="usd_text2mat",
@@ -554,26 +592,74 @@ def create_app(config: ServeConfig) -> Any:
         output = confine(req.output, cfg.roots, "output", must_exist=False) if req.output else None
 
         def job() -> dict[str, Any]:
-            from .apply_file import ApplyOptions, apply_file
+            from .apply_file import ApplyOptions
 
-            confine_composition(stage, cfg.roots)
-            res = apply_file(
-                ApplyOptions(
-                    stage=str(stage),
-                    output=str(output) if output else None,
-                    text=req.text,
-                    predictor=req.predictor or cfg.predictor,
-                    dry_run=req.dry_run,
-                    variants=req.variants,
-                    override=req.override,
-                    html_inline=req.html,
-                )
+            opts = ApplyOptions(
+                stage=str(stage),
+                output=str(output) if output else None,
+                text=req.text,
+                predictor=req.predictor or cfg.predictor,
+                dry_run=req.dry_run,
+                variants=req.variants,
+                override=req.override,
+                html_inline=req.html,
             )
-            return {"report": res.doc, "layer": res.layer_text, "html": res.html, "warnings": res.warnings}
+            return _in_worker(procs, (str(stage), tuple(str(r) for r in cfg.roots), opts), cfg.timeout_s)
 
-        return dict(await work.run(job, cfg.timeout_s))
+        # the worker stops the job at timeout_s; the margin lets its 504 (and the fresh worker) come first
+        return dict(await work.run(job, cfg.timeout_s + WORKER_MARGIN_S))
 
     return app
+
+
+#: Seconds the request waits past ``timeout_s`` for the worker process to be stopped and replaced.
+WORKER_MARGIN_S = 10.0
+
+
+def _warm_worker(predictor: str | None) -> None:
+    """In a new worker process: load the predictor (model, store) before its first apply."""
+    from .registry import get_predictor
+
+    get_predictor(predictor).predict(["oak"])
+
+
+def _apply_job(stage: str, roots: tuple[str, ...], opts: Any) -> tuple[str, Any]:
+    """One ``/v1/apply`` in a worker process: the composition pre-pass, then ``apply_file``. Returns ("ok",
+    payload) or ("error", (status, code, message, details)) - plain data: only builtins cross the pipe."""
+    from .apply_file import apply_file
+
+    try:
+        confine_composition(Path(stage), [Path(r) for r in roots])
+        res = apply_file(opts)
+    except ServiceError as e:
+        return "error", (e.status, e.code, e.message, e.details)
+    except Text2MatError as e:
+        status, code = _status(e)
+        return "error", (status, code, str(e), None)
+    return "ok", {"report": res.doc, "layer": res.layer_text, "html": res.html, "warnings": res.warnings}
+
+
+def _in_worker(procs: ProcessWorkers, args: tuple[Any, ...], timeout_s: float) -> dict[str, Any]:
+    """Run :func:`_apply_job` in a worker process; its failures as the documented JSON errors."""
+    try:
+        kind, value = procs.run(_apply_job, args, timeout_s)
+    except WorkerTimedOut as e:
+        msg = f"the request took longer than {timeout_s:g} s (its worker was stopped)"
+        raise ServiceError(504, "timeout", msg) from e
+    except WorkerCrashed as e:
+        raise ServiceError(
+            422,
+            "stage_crashed",
+            f"reading the stage stopped its worker process ({e}): USD could not parse or compose it within the"
+            + " worker's resources; the service keeps serving",
+        ) from e
+    if kind != "ok":
+        raise ServiceError(500, "internal", f"internal error ({str(value).split(':')[0]}); the service keeps serving")
+    tag, payload = value
+    if tag == "error":
+        status, code, message, details = payload
+        raise ServiceError(int(status), str(code), str(message), details)
+    return dict(payload)
 
 
 def bind(host: str, port: int) -> socket.socket:

@@ -1,0 +1,208 @@
+"""Issue 23's load and attack measurements against ``usd-text2mat serve`` on loopback. Starts the service,
+measures, stops it; prints a Markdown table (or ``--json``). Nothing here is asserted in tests.
+
+    .venv/bin/python bench/serve_hostile.py                 # ~3 minutes
+    .venv/bin/python bench/serve_hostile.py --prompts 40000 # the issue's RSS plateau run (longer)
+
+* **RSS plateau**: unique new prompts in requests of 50; the server's resident memory (``/proc/PID/status``)
+  after the first 10 % (warm-up) and at the end. Target: <= +100 MB over the warm-up figure.
+* **64 clients**: 64 threads for 20 s, each sending a cached predict, a new predict or a health check in turn;
+  counts of 5xx answers and connection errors, and the cached predicts' p50/p99. Target: no 5xx, p99 <= 50 ms.
+* **half-open connections**: as many sockets as the file-descriptor limit allows (at most 20,000) connect and
+  send an unfinished request line; meanwhile /v1/health is timed. Target: health within 100 ms.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import resource
+import signal
+import socket
+import statistics
+import subprocess
+import sys
+import threading
+import time
+import urllib.error
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(ROOT / "bench"))
+
+from serve_load import pct  # noqa: E402
+
+from usd_text2mat.client import Client, ServiceError, ServiceUnavailable  # noqa: E402
+
+FINISHES = ["matte", "glossy", "brushed", "polished", "worn", "satin", "rough", "hammered", "aged", "frosted"]
+COLOURS = ["red", "blue", "green", "black", "white", "grey", "yellow", "orange", "purple", "brown", "pink", "teal"]
+NOUNS = [
+    "oak", "walnut", "steel", "brass", "copper", "marble", "granite", "glass", "leather", "velvet", "linen", "silk",
+    "plastic", "rubber", "ceramic", "porcelain", "concrete", "slate", "bronze", "silver", "gold", "pine", "maple",
+    "cherry", "birch", "teak", "cork", "felt", "wool", "cotton", "denim", "suede", "jade", "onyx", "pewter", "tin",
+    "zinc", "nickel", "chrome", "aluminium", "terracotta", "sandstone", "limestone", "obsidian", "bamboo", "wicker",
+]  # fmt: skip
+
+
+def unique_prompts(n: int) -> list[str]:
+    """``n`` distinct prompts as people write them: finish + colour + material, then a second material."""
+    out = []
+    for i in range(n):
+        f, c = FINISHES[i % len(FINISHES)], COLOURS[(i // len(FINISHES)) % len(COLOURS)]
+        a = NOUNS[(i // (len(FINISHES) * len(COLOURS))) % len(NOUNS)]
+        b = NOUNS[(i // (len(FINISHES) * len(COLOURS) * len(NOUNS))) % len(NOUNS)]
+        out.append(f"{f} {c} {a}" + (f" with {b} inlay" if i >= len(FINISHES) * len(COLOURS) * len(NOUNS) else ""))
+    return out
+
+
+def rss_mb(pid: int) -> float:
+    for line in Path(f"/proc/{pid}/status").read_text().splitlines():
+        if line.startswith("VmRSS:"):
+            return int(line.split()[1]) / 1024
+    return float("nan")
+
+
+def plateau(url: str, pid: int, n: int) -> dict[str, float]:
+    c = Client(url)
+    prompts = unique_prompts(n)
+    warm = max(1, n // 10)
+    start = rss_mb(pid)
+    after_warm = start
+    for i in range(0, n, 50):
+        c.predict(prompts[i : i + 50])
+        if i < warm <= i + 50:
+            after_warm = rss_mb(pid)
+    end = rss_mb(pid)
+    return {"prompts": n, "rss_start_mb": start, "rss_after_warmup_mb": after_warm, "rss_end_mb": end}
+
+
+def crowd(url: str, clients: int, seconds: float) -> dict[str, float]:
+    cached = "polished brass"
+    Client(url).predict([cached])
+    lat: list[float] = []
+    counts = {"requests": 0, "5xx": 0, "503": 0, "errors": 0}
+    lock = threading.Lock()
+    stop = time.perf_counter() + seconds
+    fresh = iter(unique_prompts(200_000)[100_000:])  # not among the plateau run's
+
+    def worker(i: int) -> None:
+        c = Client(url)
+        k = 0
+        while time.perf_counter() < stop:
+            k += 1
+            try:
+                t = time.perf_counter()
+                if k % 3 == 0:
+                    with lock:
+                        p = next(fresh)
+                    c.predict([p])
+                elif k % 3 == 1:
+                    c.predict([cached])
+                    with lock:
+                        lat.append(time.perf_counter() - t)
+                else:
+                    c.health()
+                with lock:
+                    counts["requests"] += 1
+            except ServiceError as e:
+                with lock:
+                    counts["requests"] += 1
+                    counts["5xx"] += e.status >= 500
+                    counts["503"] += e.status == 503
+            except (ServiceUnavailable, urllib.error.URLError, OSError):
+                with lock:
+                    counts["errors"] += 1
+
+    threads = [threading.Thread(target=worker, args=(i,)) for i in range(clients)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join(seconds + 120)
+    return {
+        **counts,
+        "clients": clients,
+        "seconds": seconds,
+        "cached_p50_ms": 1000 * statistics.median(lat),
+        "cached_p99_ms": 1000 * pct(lat, 0.99),
+    }
+
+
+def half_open(url: str, limit: int) -> dict[str, float]:
+    host, port = url.removeprefix("http://").rsplit(":", 1)
+    soft, hard = resource.getrlimit(resource.RLIMIT_NOFILE)
+    want = min(limit, hard - 100)
+    if soft < want + 100:
+        resource.setrlimit(resource.RLIMIT_NOFILE, (min(hard, want + 100), hard))
+    socks = []
+    for _ in range(want):
+        try:
+            s = socket.create_connection((host.strip("[]"), int(port)), timeout=5)
+            s.sendall(b"GET /v1/health HTTP/1.1\r\nHost: x\r\n")  # never finished
+            socks.append(s)
+        except OSError:
+            break
+    c = Client(url)
+    times = []
+    failures = 0
+    for _ in range(20):
+        t = time.perf_counter()
+        try:
+            c.health()
+            times.append(time.perf_counter() - t)
+        except (ServiceError, ServiceUnavailable, OSError):
+            failures += 1
+    for s in socks:
+        s.close()
+    time.sleep(1)
+    t = time.perf_counter()
+    c.health()
+    after = time.perf_counter() - t
+    return {
+        "connections": len(socks),
+        "health_ok": len(times),
+        "health_failed": failures,
+        "health_p50_ms": 1000 * statistics.median(times) if times else float("nan"),
+        "health_max_ms": 1000 * max(times) if times else float("nan"),
+        "health_after_ms": 1000 * after,
+    }
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--prompts", type=int, default=10_000, help="unique prompts for the RSS plateau (issue: 40000)")
+    ap.add_argument("--clients", type=int, default=64)
+    ap.add_argument("--seconds", type=float, default=20.0)
+    ap.add_argument("--connections", type=int, default=20_000)
+    ap.add_argument("--json", action="store_true")
+    a = ap.parse_args()
+    exe = Path(sys.executable).with_name("usd-text2mat")
+    proc = subprocess.Popen(
+        [str(exe), "serve", "--port", "0", "--json"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
+    )
+    try:
+        assert proc.stdout is not None
+        url = json.loads(proc.stdout.readline())["url"]
+        out = {
+            "plateau": plateau(url, proc.pid, a.prompts),
+            "crowd": crowd(url, a.clients, a.seconds),
+            "half_open": half_open(url, a.connections),
+        }
+    finally:
+        proc.send_signal(signal.SIGINT)
+        try:
+            proc.wait(30)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+    if a.json:
+        print(json.dumps(out, indent=2))
+        return 0
+    print("| measurement | value |\n|---|---|")
+    for section, vals in out.items():
+        for k, v in vals.items():
+            print(f"| {section}: {k} | {v:.1f} |" if isinstance(v, float) else f"| {section}: {k} | {v} |")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
