@@ -497,3 +497,28 @@ def test_issue23_an_output_onto_a_composed_input_is_refused(capsys: pytest.Captu
         err = capsys.readouterr().err
         assert "is the same file as an input" in err and err.count("\n") == 1
     assert tree_digest(kit) == before
+
+
+def test_issue23_an_existing_usd_layer_we_did_not_write_is_never_overwritten(
+    capsys: pytest.CaptureFixture[str], tmp_path: Path
+) -> None:
+    """Issue 23: any other stage could be overwritten by naming it as the output. A USD file at the output path
+    that carries no usd_text2mat provenance is refused (exit 6, unchanged); our own earlier output is replaced."""
+    import shutil
+
+    from usd_text2mat.cli import main
+
+    kit = tmp_path / "kitchen"
+    shutil.copytree(ROOT / "samples" / "kitchen", kit)
+    other = tmp_path / "other_stage.usda"
+    other.write_text('#usda 1.0\ndef Xform "Mine" {}\n')
+    before = other.read_bytes()
+    args = ["apply", str(kit / "kitchen.usda"), "--text", "The fridge is brushed steel."]
+    assert main([*args, "-o", str(other)]) == 6
+    err = capsys.readouterr().err
+    assert "did not write" in err and err.count("Error:") == 1
+    assert other.read_bytes() == before
+    ours = tmp_path / "looks.usda"
+    assert main([*args, "-o", str(ours)]) == 0
+    assert main([*args, "-o", str(ours)]) == 0  # a re-run replaces its own output
+    capsys.readouterr()

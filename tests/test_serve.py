@@ -6,6 +6,7 @@ import json
 import os
 import shutil
 import signal
+import statistics
 import subprocess
 import sys
 import threading
@@ -442,3 +443,68 @@ def test_issue23_an_apply_past_its_time_limit_frees_its_worker(root: Path, tmp_p
     finally:
         rc, err = s.stop()
     assert rc == 0 and "Traceback" not in err, err
+
+
+def test_issue23_unfinished_request_heads_cannot_exhaust_the_service(root: Path) -> None:
+    """Issue 23: 20,000 connections that never finished their headers exhausted file descriptors and every
+    request was reset. The front door gives each connection --header-timeout to send its head (then a JSON 408),
+    checks the token before any body is read, and answers oversized heads with a JSON 431; health keeps answering
+    within 100 ms while 2,000 half-open connections are held."""
+    import resource
+    import socket as socketlib
+
+    soft, hard = resource.getrlimit(resource.RLIMIT_NOFILE)
+    if soft < 2_500:
+        resource.setrlimit(resource.RLIMIT_NOFILE, (min(hard, 4_096), hard))  # this test process's own limit
+    s = Server("--root", str(root), "--header-timeout", "2", "--token", "t" * 16)
+    try:
+        host, port = s.url.removeprefix("http://").rsplit(":", 1)
+        held = []
+        for _ in range(2_000):
+            c = socketlib.create_connection((host, int(port)), timeout=5)
+            c.sendall(b"GET /v1/health HTTP/1.1\r\nHost: x\r\n")  # never finished
+            held.append(c)
+        client = Client(s.url, token="t" * 16)
+        times = []
+        for _ in range(10):
+            t = time.perf_counter()
+            assert client.health()["status"] == "ok"
+            times.append(time.perf_counter() - t)
+        assert statistics.median(times) < 0.1, times
+        held[0].settimeout(10)
+        answer = held[0].recv(4096)
+        assert b" 408 " in answer.split(b"\r\n")[0] and b'"request_timeout"' in answer
+        for c in held:
+            c.close()
+        # the token is checked on the head: a huge declared body is never waited for
+        c = socketlib.create_connection((host, int(port)), timeout=10)
+        c.sendall(b"POST /v1/predict HTTP/1.1\r\nHost: x\r\nContent-Length: 1000000\r\n\r\n")
+        answer = c.recv(4096)
+        c.close()
+        assert b" 401 " in answer.split(b"\r\n")[0] and b'"unauthorized"' in answer
+        big = {"X-Big": "x" * 70_000, "Authorization": "Bearer " + "t" * 16}
+        got, doc = raw(f"{s.url}/v1/predict", b'{"prompts": ["oak"]}', headers=big)
+        assert (got, doc["error"]["code"]) == (431, "headers_too_large")
+    finally:
+        rc, err = s.stop()
+    assert rc == 0 and "Traceback" not in err, err
+
+
+def test_issue23_an_html_report_never_reads_a_texture_outside_the_roots(server: Server, root: Path) -> None:
+    """The HTML report's previews read the stage's UsdUVTexture files: one outside the roots is refused (403),
+    named, never read; without the report the apply goes on."""
+    (root.parent / "outside" / "secret.png").write_bytes(b"\x89PNG not really")
+    (root / "textured.usda").write_text(
+        '#usda 1.0\n(\n    defaultPrim = "W"\n)\ndef Xform "W"\n{\n'
+        + '    def Mesh "Wall"\n    {\n        int[] faceVertexCounts = [3]\n'
+        + "        int[] faceVertexIndices = [0, 1, 2]\n"
+        + "        point3f[] points = [(0, 0, 0), (1, 0, 0), (0, 1, 0)]\n    }\n"
+        + '    def Material "M"\n    {\n        def Shader "T"\n        {\n'
+        + '            uniform token info:id = "UsdUVTexture"\n'
+        + "            asset inputs:file = @../outside/secret.png@\n        }\n    }\n}\n"
+    )
+    body = {"stage": "textured.usda", "text": "The wall is oak.", "html": True}
+    got, doc = raw(f"{server.url}/v1/apply", json.dumps(body).encode())
+    assert (got, doc["error"]["code"]) == (403, "path_outside_roots") and "secret.png" in doc["error"]["message"]
+    got, doc = raw(f"{server.url}/v1/apply", json.dumps({**body, "html": False}).encode())
+    assert got == 200, doc

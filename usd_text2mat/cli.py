@@ -757,8 +757,14 @@ def build_parser() -> argparse.ArgumentParser:
         "--token", help="require 'Authorization: Bearer TOKEN' (env USD_TEXT2MAT_TOKEN); needed off loopback"
     )
     p.add_argument("--workers", type=int, default=2, help="requests computed at once (default 2)")
-    p.add_argument("--queue", type=int, default=16, help="requests that may wait; more get 503 (default 16)")
+    p.add_argument("--queue", type=int, default=64, help="requests that may wait; more get 503 (default 64)")
     p.add_argument("--timeout", type=float, default=120.0, help="seconds per request before 504 (default 120)")
+    p.add_argument(
+        "--header-timeout",
+        type=float,
+        default=10.0,
+        help="seconds a connection has to send its request head before 408 (default 10)",
+    )
     p.add_argument("--predictor", default=None, help="default predictor: learned (default), paper, retrieval")
     _common(p, predictor=False)
     p.set_defaults(func=cmd_serve)
@@ -821,6 +827,17 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _raise_open_files_limit() -> None:
+    """The serve process's soft limit on open files up to its hard limit (a CLI process of our own; the library
+    never changes process limits)."""
+    import resource
+
+    soft, hard = resource.getrlimit(resource.RLIMIT_NOFILE)
+    if hard != resource.RLIM_INFINITY and soft < hard:
+        with contextlib.suppress(ValueError, OSError):
+            resource.setrlimit(resource.RLIMIT_NOFILE, (hard, hard))
+
+
 def cmd_serve(args: argparse.Namespace) -> int:
     from .serve import TOKEN_ENV, ServeConfig, run
 
@@ -832,8 +849,10 @@ def cmd_serve(args: argparse.Namespace) -> int:
         workers=args.workers,
         queue=args.queue,
         timeout_s=args.timeout,
+        header_timeout_s=args.header_timeout,
         predictor=args.predictor,
     ).check()
+    _raise_open_files_limit()  # the service holds a file descriptor per open connection
 
     def ready(url: str) -> None:
         roots = ", ".join(str(r) for r in cfg.roots) or "none (/v1/apply is refused)"

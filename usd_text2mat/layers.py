@@ -219,7 +219,25 @@ def check_output_path(out: str | os.PathLike[str], inputs: Iterable[Path] = (), 
                 f"output {str(out)!r} is the same file as an input (the stage or a file it composes:"
                 + f" {Path(i).name}); inputs are never overwritten - write the looks layer to a new file"
             )
+    if resolved.suffix.lower() in USD_EXTS and os.path.lexists(resolved):
+        if not resolved.is_file():
+            raise OutputError(f"output {str(out)!r} exists and is not a regular file; expected a new or our own file")
+        if not written_by_us(resolved):
+            raise OutputError(
+                f"output {str(out)!r} is an existing USD layer that usd_text2mat did not write; other layers are"
+                + " never overwritten - remove it first or write to a new file"
+            )
     return resolved
+
+
+def written_by_us(path: Path) -> bool:
+    """Whether the USD layer at ``path`` carries our provenance (``customLayerData["usd_text2mat"]``): a layer an
+    earlier run wrote, which a re-run may replace. Unreadable or not USD: False."""
+    try:
+        layer = Sdf.Layer.OpenAsAnonymous(str(path), metadataOnly=True)
+    except Tf.ErrorException:
+        return False
+    return layer is not None and "usd_text2mat" in dict(layer.customLayerData)
 
 
 def check_output_dir(out: str | os.PathLike[str]) -> Path:

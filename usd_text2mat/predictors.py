@@ -303,7 +303,9 @@ def named_values(base: MaterialParams, part: PromptParts) -> MaterialParams:
     return params
 
 
-MEMO_MAX = 100_000
+#: Predictions kept per predictor in memory (cleared when full): small enough that a long-running service fed
+#: ever-new prompts plateaus (issue 23); the persisted caches keep the embeddings and lookups.
+MEMO_MAX = 10_000
 #: Rule answers kept per predictor (keyed by material, colour, finishes): a new prompt about a known material
 #: and known words costs a dict lookup.
 REFERENCES_MAX = 20_000

@@ -27,6 +27,7 @@ import os
 import re
 import socket
 import stat
+import tempfile
 import threading
 from collections.abc import AsyncIterator, Callable, Sequence
 from concurrent.futures import Future, ThreadPoolExecutor
@@ -38,6 +39,7 @@ from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from .cache import BoundedDict
 from .errors import InputError, InputNotFoundError, OutputError, PrimNotFoundError, Text2MatError
+from .front import Front
 from .workers import ProcessWorkers, WorkerCrashed, WorkerTimedOut
 
 __all__ = ["ServeConfig", "ServiceError", "confine", "create_app", "run"]
@@ -66,8 +68,10 @@ class ServeConfig:
     token: str | None = None
     #: requests computed at once (threads sharing one predictor), and how many more may wait
     workers: int = 2
-    queue: int = 16
+    queue: int = 64
     timeout_s: float = 120.0
+    #: seconds a connection has to deliver its request head (``front.HEADER_TIMEOUT_S`` by default)
+    header_timeout_s: float = 10.0
     max_body_bytes: int = 4 * 1024 * 1024
     max_prompts: int = 512
     predictor: str | None = None
@@ -89,6 +93,8 @@ class ServeConfig:
             raise InputError(f"--workers {self.workers} / queue {self.queue}: expected 1-64 workers, 0-4096 waiting")
         if not 0 < self.timeout_s <= 3600:
             raise InputError(f"--timeout {self.timeout_s}: expected seconds in (0, 3600]")
+        if not 0 < self.header_timeout_s <= 600:
+            raise InputError(f"--header-timeout {self.header_timeout_s}: expected seconds in (0, 600]")
         roots = []
         for r in self.roots:
             p = Path(r).expanduser()
@@ -239,6 +245,23 @@ def confine_composition(stage: Path, roots: Sequence[Path]) -> None:
                     403, "path_outside_roots", f"{rel(path)} composes {dep!r}, which is outside the --root folders"
                 )
             todo.append(target)
+
+
+def confine_assets(stage: Path, roots: Sequence[Path]) -> None:
+    """Before an HTML report's previews read the stage's own textures: every asset it names (textures, MDL and
+    MaterialX files; ``UsdUtils.ComputeAllDependencies``) must resolve inside the roots, else 403 naming it."""
+    from pxr import UsdUtils
+
+    _, assets, _ = UsdUtils.ComputeAllDependencies(str(stage))
+    for a in assets:
+        target = Path(a).resolve()
+        if not any(target == r or target.is_relative_to(r) for r in roots):
+            raise ServiceError(
+                403,
+                "path_outside_roots",
+                f"the stage names the asset {target.name!r} outside the --root folders; the HTML report's preview"
+                + " would read it (apply without html, or move the asset inside a root)",
+            )
 
 
 class _Batcher:
@@ -630,6 +653,8 @@ def _apply_job(stage: str, roots: tuple[str, ...], opts: Any) -> tuple[str, Any]
 
     try:
         confine_composition(Path(stage), [Path(r) for r in roots])
+        if opts.html_inline:
+            confine_assets(Path(stage), [Path(r) for r in roots])
         res = apply_file(opts)
     except ServiceError as e:
         return "error", (e.status, e.code, e.message, e.details)
@@ -700,6 +725,17 @@ def run(config: ServeConfig, ready: Callable[[str], None] | None = None) -> None
             timeout_keep_alive=KEEP_ALIVE_S,
         )
     )
-    if ready is not None:
-        ready(url)
-    server.run(sockets=[sock])
+    with tempfile.TemporaryDirectory(prefix="usd_text2mat-serve-") as private:  # mode 0700: ours alone
+        inner = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
+        inner_path = os.path.join(private, "app.sock")
+        inner.bind(inner_path)
+        front = Front(inner_path, cfg.token, MAX_HEADER_BYTES, cfg.max_body_bytes, cfg.header_timeout_s)
+
+        async def serve_both() -> None:
+            outer = await asyncio.start_server(front.handle, sock=sock, limit=MAX_HEADER_BYTES)
+            async with outer:
+                if ready is not None:
+                    ready(url)
+                await server.serve(sockets=[inner])
+
+        asyncio.run(serve_both())

@@ -2,8 +2,9 @@
 
 A worker is a long-lived child process (``spawn``: nothing of the server's threads or sockets is inherited) that
 runs one job at a time - a top-level function and its arguments, both pickled - and sends back what the function
-returns. When the child dies (a segfault in USD's parser on a 100,000-deep file, the kernel's OOM killer) the
-caller gets :class:`WorkerCrashed`; when the job outlives its time limit the child is killed and the caller gets
+returns. A new worker first loads what jobs need (``warm``); that time is not counted against a job's limit.
+When the child dies (a segfault in USD's parser on a 100,000-deep file, the kernel's OOM killer) the caller gets
+:class:`WorkerCrashed`; when the job outlives its time limit the child is killed and the caller gets
 :class:`WorkerTimedOut`. Either way a fresh child takes its place, so the pool keeps its size.
 """
 
@@ -17,6 +18,10 @@ from multiprocessing.connection import Connection
 from typing import Any
 
 __all__ = ["ProcessWorkers", "WorkerCrashed", "WorkerTimedOut"]
+
+
+#: Seconds a new worker may take to start and load (imports, the predictor) before its first job.
+WARM_TIMEOUT_S = 300.0
 
 
 class WorkerCrashed(RuntimeError):
@@ -39,6 +44,7 @@ def _serve(conn: Connection, warm: Callable[..., Any] | None, warm_args: Sequenc
             warm(*warm_args)
         except Exception:  # noqa: BLE001 - a failed warm-up only costs the first job its load time
             pass
+    conn.send(("ready", None))
     while True:
         try:
             fn, args = conn.recv()
@@ -57,8 +63,19 @@ class _Child:
         self.proc = ctx.Process(target=_serve, args=(child, warm, tuple(warm_args)), daemon=True)
         self.proc.start()
         child.close()
+        self.ready = False
 
     def call(self, fn: Callable[..., Any], args: Sequence[Any], timeout_s: float) -> tuple[str, Any]:
+        if not self.ready:  # a new worker loads first; its warm-up is not the job's time
+            if not self.conn.poll(WARM_TIMEOUT_S):
+                self.kill()
+                raise WorkerTimedOut(f"a new worker did not start within {WARM_TIMEOUT_S:g} s")
+            try:
+                self.conn.recv()
+            except (EOFError, OSError):
+                self.proc.join(timeout=5)
+                raise WorkerCrashed(self.proc.exitcode) from None
+            self.ready = True
         self.conn.send((fn, tuple(args)))
         if not self.conn.poll(timeout_s):
             self.kill()

@@ -1,0 +1,159 @@
+"""The service's front door: a connection guard between the network and uvicorn (asyncio streams only).
+
+uvicorn has no deadline for receiving a request (its keep-alive timer restarts on every byte), so connections
+that never finish their headers pile up until file descriptors run out and every request is reset. Here each
+connection must deliver its whole request head within :data:`HEADER_TIMEOUT_S` and at most
+``max_header_bytes``, a declared body within :data:`BODY_TIMEOUT_S`; the token is checked on the head, before
+any body is read; at most :data:`MAX_OPEN` connections are held (past it: 503) and :data:`MAX_IN_FLIGHT`
+requests forwarded at once. A request that passes goes to uvicorn on a private Unix socket with
+``Connection: close``, so every request on the public socket passes the same checks. Every refusal is the
+service's JSON error.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import contextlib
+import hmac
+import json
+import re
+
+__all__ = ["BODY_TIMEOUT_S", "HEADER_TIMEOUT_S", "MAX_IN_FLIGHT", "MAX_OPEN", "Front"]
+
+HEADER_TIMEOUT_S = 10.0
+BODY_TIMEOUT_S = 60.0
+#: Connections held at once (each costs one file descriptor until its head arrives or its deadline passes).
+MAX_OPEN = 16_384
+#: Requests forwarded to the application at once.
+MAX_IN_FLIGHT = 256
+_REASONS = {400: "Bad Request", 401: "Unauthorized", 408: "Request Timeout", 411: "Length Required",
+            413: "Content Too Large", 431: "Request Header Fields Too Large", 503: "Service Unavailable"}  # fmt: skip
+_CONNECTION = re.compile(rb"^(connection|keep-alive):[^\r\n]*\r\n", re.IGNORECASE | re.MULTILINE)
+
+
+def _error(status: int, code: str, message: str) -> bytes:
+    body = json.dumps({"error": {"code": code, "message": message, "details": None}}).encode()
+    head = (
+        f"HTTP/1.1 {status} {_REASONS.get(status, 'Error')}\r\ncontent-type: application/json\r\n"
+        + f"content-length: {len(body)}\r\nconnection: close\r\n\r\n"
+    )
+    return head.encode() + body
+
+
+class Front:
+    """Accept on the public socket; forward good requests to ``upstream`` (a Unix socket path)."""
+
+    def __init__(
+        self,
+        upstream: str,
+        token: str | None,
+        max_header_bytes: int,
+        max_body_bytes: int,
+        header_timeout_s: float = HEADER_TIMEOUT_S,
+    ) -> None:
+        self.upstream, self.token, self.header_timeout_s = upstream, token, header_timeout_s
+        self.max_header_bytes, self.max_body_bytes = max_header_bytes, max_body_bytes
+        self.open = 0
+        self.in_flight = 0
+
+    async def handle(self, reader: asyncio.StreamReader, writer: asyncio.StreamWriter) -> None:
+        self.open += 1
+        try:
+            if self.open > MAX_OPEN:
+                await self._reply(writer, 503, "busy", f"more than {MAX_OPEN:,} connections are open; retry shortly")
+                return
+            await self._one(reader, writer)
+        except (ConnectionError, asyncio.IncompleteReadError):
+            pass
+        finally:
+            self.open -= 1
+            writer.close()
+            with contextlib.suppress(Exception):
+                await writer.wait_closed()
+
+    async def _reply(self, writer: asyncio.StreamWriter, status: int, code: str, message: str) -> None:
+        writer.write(_error(status, code, message))
+        with contextlib.suppress(Exception):
+            await asyncio.wait_for(writer.drain(), 5)
+
+    async def _one(self, reader: asyncio.StreamReader, writer: asyncio.StreamWriter) -> None:
+        try:
+            head = await asyncio.wait_for(reader.readuntil(b"\r\n\r\n"), self.header_timeout_s)
+        except TimeoutError:
+            msg = f"the request head did not arrive within {self.header_timeout_s:g} s"
+            await self._reply(writer, 408, "request_timeout", msg)
+            return
+        except (asyncio.LimitOverrunError, ValueError):
+            msg = f"request line and headers over {self.max_header_bytes:,} bytes"
+            await self._reply(writer, 431, "headers_too_large", msg)
+            return
+        except asyncio.IncompleteReadError:
+            return  # the client went away before finishing its request
+        fields = {}
+        for line in head.split(b"\r\n")[1:]:
+            name, sep, value = line.partition(b":")
+            if sep:
+                fields[name.strip().lower()] = value.strip()
+        if self.token and not hmac.compare_digest(fields.get(b"authorization", b""), f"Bearer {self.token}".encode()):
+            msg = "missing or wrong token; send the header 'Authorization: Bearer <token>'"
+            await self._reply(writer, 401, "unauthorized", msg)
+            return
+        body = b""
+        chunked = b"chunked" in fields.get(b"transfer-encoding", b"").lower()
+        length = fields.get(b"content-length")
+        if length is not None and not chunked:
+            if not length.isdigit():
+                await self._reply(writer, 400, "bad_request", "Content-Length is not a number")
+                return
+            if int(length) > 16 * self.max_body_bytes:  # the application answers 413 up to here, having read it
+                msg = f"request body of {int(length):,} bytes; at most {self.max_body_bytes:,}"
+                await self._reply(writer, 413, "body_too_large", msg)
+                return
+            try:
+                body = await asyncio.wait_for(reader.readexactly(int(length)), BODY_TIMEOUT_S)
+            except TimeoutError:
+                msg = f"the request body did not arrive within {BODY_TIMEOUT_S:g} s"
+                await self._reply(writer, 408, "request_timeout", msg)
+                return
+        if self.in_flight >= MAX_IN_FLIGHT:
+            await self._reply(writer, 503, "busy", f"{MAX_IN_FLIGHT} requests are in progress; retry shortly")
+            return
+        self.in_flight += 1
+        try:
+            up_reader, up_writer = await asyncio.open_unix_connection(self.upstream)
+        except OSError:
+            self.in_flight -= 1
+            await self._reply(writer, 503, "unavailable", "the service is starting or stopping; retry shortly")
+            return
+        try:
+            up_writer.write(_CONNECTION.sub(b"", head[:-2]) + b"connection: close\r\n\r\n" + body)
+            await up_writer.drain()
+            feed = asyncio.ensure_future(self._feed(reader, up_writer)) if chunked else None
+            try:
+                while data := await up_reader.read(65536):
+                    writer.write(data)
+                    await asyncio.wait_for(writer.drain(), BODY_TIMEOUT_S)
+            finally:
+                if feed is not None:
+                    feed.cancel()
+        finally:
+            self.in_flight -= 1
+            up_writer.close()
+
+    async def _feed(self, reader: asyncio.StreamReader, up_writer: asyncio.StreamWriter) -> None:
+        """A chunked request body, forwarded as it arrives; it must end (``0\\r\\n\\r\\n``) within BODY_TIMEOUT_S."""
+        tail = b""
+
+        async def pump() -> None:
+            nonlocal tail
+            while data := await reader.read(65536):
+                up_writer.write(data)
+                await up_writer.drain()
+                tail = (tail + data)[-5:]
+                if tail == b"0\r\n\r\n":
+                    return
+
+        try:
+            await asyncio.wait_for(pump(), BODY_TIMEOUT_S)
+        except (TimeoutError, ConnectionError):
+            up_writer.close()  # the application sees the client gone and stops waiting for the rest
