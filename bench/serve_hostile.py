@@ -5,7 +5,7 @@ measures, stops it; prints a Markdown table (or ``--json``). Nothing here is ass
     .venv/bin/python bench/serve_hostile.py --prompts 40000 # the issue's RSS plateau run (longer)
 
 * **RSS plateau**: unique new prompts in requests of 50; the server's resident memory (``/proc/PID/status``)
-  after the first 10 % (warm-up) and at the end. Target: <= +100 MB over the warm-up figure.
+  every 5,000 prompts. Warm-up is the first half (the bounded caches fill); target: <= +100 MB over the second.
 * **64 clients**: 64 threads for 20 s, each sending a cached predict, a new predict or a health check in turn;
   counts of 5xx answers and connection errors, and the cached predicts' p50/p99. Target: no 5xx, p99 <= 50 ms.
 * **half-open connections**: as many sockets as the file-descriptor limit allows (at most 20,000) connect and
@@ -64,17 +64,18 @@ def rss_mb(pid: int) -> float:
 
 
 def plateau(url: str, pid: int, n: int) -> dict[str, float]:
+    """RSS at the start and after every 5,000 prompts. Warm-up: the first half - the bounded in-memory caches
+    (``cache.MEMORY_ENTRIES`` = 20,000 entries) fill there; the plateau is the growth over the second half."""
     c = Client(url)
     prompts = unique_prompts(n)
-    warm = max(1, n // 10)
-    start = rss_mb(pid)
-    after_warm = start
+    out: dict[str, float] = {"prompts": n, "rss_at_0_mb": rss_mb(pid)}
     for i in range(0, n, 50):
         c.predict(prompts[i : i + 50])
-        if i < warm <= i + 50:
-            after_warm = rss_mb(pid)
-    end = rss_mb(pid)
-    return {"prompts": n, "rss_start_mb": start, "rss_after_warmup_mb": after_warm, "rss_end_mb": end}
+        if (i + 50) % 5_000 == 0:
+            out[f"rss_at_{i + 50}_mb"] = rss_mb(pid)
+    half = f"rss_at_{(n // 2) // 5_000 * 5_000}_mb"
+    out["growth_over_second_half_mb"] = rss_mb(pid) - out.get(half, out["rss_at_0_mb"])
+    return out
 
 
 def crowd(url: str, clients: int, seconds: float) -> dict[str, float]:

@@ -5,8 +5,9 @@ that never finish their headers pile up until file descriptors run out and every
 connection must deliver its whole request head within :data:`HEADER_TIMEOUT_S` and at most
 ``max_header_bytes``, a declared body within :data:`BODY_TIMEOUT_S`; the token is checked on the head, before
 any body is read; at most :data:`MAX_OPEN` connections are held (past it: 503) and :data:`MAX_IN_FLIGHT`
-requests forwarded at once. A request that passes goes to uvicorn on a private Unix socket with
-``Connection: close``, so every request on the public socket passes the same checks. Every refusal is the
+requests forwarded at once. A request that passes goes whole to uvicorn on a private Unix socket over a pool of
+kept-alive connections; the client's connection is closed after its response, so every request on the public
+socket passes the same checks. Every refusal is the
 service's JSON error.
 """
 
@@ -18,7 +19,7 @@ import hmac
 import json
 import re
 
-__all__ = ["BODY_TIMEOUT_S", "HEADER_TIMEOUT_S", "MAX_IN_FLIGHT", "MAX_OPEN", "Front"]
+__all__ = ["BODY_TIMEOUT_S", "HEADER_TIMEOUT_S", "MAX_IN_FLIGHT", "MAX_OPEN", "POOL_SIZE", "Front"]
 
 HEADER_TIMEOUT_S = 10.0
 BODY_TIMEOUT_S = 60.0
@@ -26,9 +27,21 @@ BODY_TIMEOUT_S = 60.0
 MAX_OPEN = 16_384
 #: Requests forwarded to the application at once.
 MAX_IN_FLIGHT = 256
+#: Idle kept-alive connections to the application kept for the next requests.
+POOL_SIZE = 64
 _REASONS = {400: "Bad Request", 401: "Unauthorized", 408: "Request Timeout", 411: "Length Required",
             413: "Content Too Large", 431: "Request Header Fields Too Large", 503: "Service Unavailable"}  # fmt: skip
 _CONNECTION = re.compile(rb"^(connection|keep-alive):[^\r\n]*\r\n", re.IGNORECASE | re.MULTILINE)
+
+
+def _fields(head: bytes) -> dict[bytes, bytes]:
+    """The header fields of a request or response head, names lower-cased."""
+    out = {}
+    for line in head.split(b"\r\n")[1:]:
+        name, sep, value = line.partition(b":")
+        if sep:
+            out[name.strip().lower()] = value.strip()
+    return out
 
 
 def _error(status: int, code: str, message: str) -> bytes:
@@ -55,6 +68,7 @@ class Front:
         self.max_header_bytes, self.max_body_bytes = max_header_bytes, max_body_bytes
         self.open = 0
         self.in_flight = 0
+        self._pool: list[tuple[asyncio.StreamReader, asyncio.StreamWriter]] = []
 
     async def handle(self, reader: asyncio.StreamReader, writer: asyncio.StreamWriter) -> None:
         self.open += 1
@@ -89,11 +103,7 @@ class Front:
             return
         except asyncio.IncompleteReadError:
             return  # the client went away before finishing its request
-        fields = {}
-        for line in head.split(b"\r\n")[1:]:
-            name, sep, value = line.partition(b":")
-            if sep:
-                fields[name.strip().lower()] = value.strip()
+        fields = _fields(head)
         if self.token and not hmac.compare_digest(fields.get(b"authorization", b""), f"Bearer {self.token}".encode()):
             msg = "missing or wrong token; send the header 'Authorization: Bearer <token>'"
             await self._reply(writer, 401, "unauthorized", msg)
@@ -120,24 +130,80 @@ class Front:
             return
         self.in_flight += 1
         try:
-            up_reader, up_writer = await asyncio.open_unix_connection(self.upstream)
+            if chunked:
+                await self._stream(head, reader, writer)
+            else:
+                await self._exchange(_CONNECTION.sub(b"", head[:-2]) + b"\r\n" + body, head, writer)
         except OSError:
-            self.in_flight -= 1
             await self._reply(writer, 503, "unavailable", "the service is starting or stopping; retry shortly")
-            return
+        finally:
+            self.in_flight -= 1
+
+    async def _upstream(self) -> tuple[asyncio.StreamReader, asyncio.StreamWriter, bool]:
+        """An idle kept-alive connection to the application (reused: True), else a new one."""
+        while self._pool:
+            up_reader, up_writer = self._pool.pop()
+            if not up_writer.is_closing() and not up_reader.at_eof():
+                return up_reader, up_writer, True
+            up_writer.close()
+        up_reader, up_writer = await asyncio.open_unix_connection(self.upstream)
+        return up_reader, up_writer, False
+
+    async def _exchange(self, request: bytes, head: bytes, writer: asyncio.StreamWriter) -> None:
+        """One whole request to the application over a pooled connection; its response to the client, which is
+        then closed (every request on the public socket passes the checks above)."""
+        for attempt in (0, 1):
+            up_reader, up_writer, reused = await self._upstream()
+            try:
+                up_writer.write(request)
+                await up_writer.drain()
+                reply = await up_reader.readuntil(b"\r\n\r\n")
+                break
+            except (ConnectionError, asyncio.IncompleteReadError):
+                up_writer.close()
+                if not reused or attempt:  # a kept-alive connection the application had closed: once more
+                    raise ConnectionError("the application closed the connection") from None
+        status = reply.split(b" ", 2)[1] if reply.count(b" ") >= 1 else b""
+        fields = _fields(reply)
+        writer.write(_CONNECTION.sub(b"", reply[:-2]) + b"connection: close\r\n\r\n")
+        reusable = fields.get(b"connection", b"").lower() != b"close"
+        if head.startswith(b"HEAD ") or status in (b"204", b"304") or status.startswith(b"1"):
+            pass  # no body
+        elif (length := fields.get(b"content-length")) is not None and length.isdigit():
+            left = int(length)
+            while left > 0:
+                data = await up_reader.read(min(65536, left))
+                if not data:
+                    reusable = False
+                    break
+                writer.write(data)
+                left -= len(data)
+                await asyncio.wait_for(writer.drain(), BODY_TIMEOUT_S)
+        else:  # no length: the body ends with the connection
+            reusable = False
+            while data := await up_reader.read(65536):
+                writer.write(data)
+                await asyncio.wait_for(writer.drain(), BODY_TIMEOUT_S)
+        await asyncio.wait_for(writer.drain(), BODY_TIMEOUT_S)
+        if reusable and len(self._pool) < POOL_SIZE:
+            self._pool.append((up_reader, up_writer))
+        else:
+            up_writer.close()
+
+    async def _stream(self, head: bytes, reader: asyncio.StreamReader, writer: asyncio.StreamWriter) -> None:
+        """A chunked upload: its own connection, the body forwarded as it arrives, the response until close."""
+        up_reader, up_writer = await asyncio.open_unix_connection(self.upstream)
         try:
-            up_writer.write(_CONNECTION.sub(b"", head[:-2]) + b"connection: close\r\n\r\n" + body)
+            up_writer.write(_CONNECTION.sub(b"", head[:-2]) + b"connection: close\r\n\r\n")
             await up_writer.drain()
-            feed = asyncio.ensure_future(self._feed(reader, up_writer)) if chunked else None
+            feed = asyncio.ensure_future(self._feed(reader, up_writer))
             try:
                 while data := await up_reader.read(65536):
                     writer.write(data)
                     await asyncio.wait_for(writer.drain(), BODY_TIMEOUT_S)
             finally:
-                if feed is not None:
-                    feed.cancel()
+                feed.cancel()
         finally:
-            self.in_flight -= 1
             up_writer.close()
 
     async def _feed(self, reader: asyncio.StreamReader, up_writer: asyncio.StreamWriter) -> None:
