@@ -508,3 +508,25 @@ def test_issue23_an_html_report_never_reads_a_texture_outside_the_roots(server: 
     assert (got, doc["error"]["code"]) == (403, "path_outside_roots") and "secret.png" in doc["error"]["message"]
     got, doc = raw(f"{server.url}/v1/apply", json.dumps({**body, "html": False}).encode())
     assert got == 200, doc
+
+
+def test_issue23_the_front_door_answers_expect_100_continue(server: Server) -> None:
+    """curl sends bodies over 1 KiB with "Expect: 100-continue" and waits for it: the front door answers it
+    at once, and forwards the request without the field (one response, not two)."""
+    import socket as socketlib
+
+    host, port = server.url.removeprefix("http://").rsplit(":", 1)
+    body = json.dumps({"prompts": ["worn oak"] * 200}).encode()
+    c = socketlib.create_connection((host, int(port)), timeout=10)
+    head = f"POST /v1/predict HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\nContent-Length: {len(body)}\r\n"
+    c.sendall((head + "Expect: 100-continue\r\n\r\n").encode())
+    t = time.perf_counter()
+    first = c.recv(64)
+    assert first.startswith(b"HTTP/1.1 100 Continue") and time.perf_counter() - t < 0.5
+    c.sendall(body)
+    answer = b""
+    while chunk := c.recv(65536):
+        answer += chunk
+    c.close()
+    status, _, rest = answer.partition(b"\r\n")
+    assert b" 200 " in status and answer.count(b"HTTP/1.1 ") == 1 and b'"Worn_Oak"' in rest

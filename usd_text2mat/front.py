@@ -31,7 +31,8 @@ MAX_IN_FLIGHT = 256
 POOL_SIZE = 64
 _REASONS = {400: "Bad Request", 401: "Unauthorized", 408: "Request Timeout", 411: "Length Required",
             413: "Content Too Large", 431: "Request Header Fields Too Large", 503: "Service Unavailable"}  # fmt: skip
-_CONNECTION = re.compile(rb"^(connection|keep-alive):[^\r\n]*\r\n", re.IGNORECASE | re.MULTILINE)
+#: Hop-by-hop fields this door answers itself, never forwarded (``Expect``: it sends the 100 Continue).
+_CONNECTION = re.compile(rb"^(connection|keep-alive|expect):[^\r\n]*\r\n", re.IGNORECASE | re.MULTILINE)
 
 
 def _fields(head: bytes) -> dict[bytes, bytes]:
@@ -119,6 +120,8 @@ class Front:
                 msg = f"request body of {int(length):,} bytes; at most {self.max_body_bytes:,}"
                 await self._reply(writer, 413, "body_too_large", msg)
                 return
+            if fields.get(b"expect", b"").lower() == b"100-continue":
+                writer.write(b"HTTP/1.1 100 Continue\r\n\r\n")  # (curl waits a second for it before a body)
             try:
                 body = await asyncio.wait_for(reader.readexactly(int(length)), BODY_TIMEOUT_S)
             except TimeoutError:
@@ -163,6 +166,20 @@ class Front:
                 up_writer.close()
                 if not reused or attempt:  # a kept-alive connection the application had closed: once more
                     raise ConnectionError("the application closed the connection") from None
+        try:
+            reusable = await self._relay(reply, head, up_reader, writer)
+        except BaseException:
+            up_writer.close()  # a client gone mid-response: the application's connection is not reused
+            raise
+        if reusable and len(self._pool) < POOL_SIZE:
+            self._pool.append((up_reader, up_writer))
+        else:
+            up_writer.close()
+
+    async def _relay(
+        self, reply: bytes, head: bytes, up_reader: asyncio.StreamReader, writer: asyncio.StreamWriter
+    ) -> bool:
+        """The application's response (its head already read) to the client; whether its connection can be reused."""
         status = reply.split(b" ", 2)[1] if reply.count(b" ") >= 1 else b""
         fields = _fields(reply)
         writer.write(_CONNECTION.sub(b"", reply[:-2]) + b"connection: close\r\n\r\n")
@@ -185,10 +202,7 @@ class Front:
                 writer.write(data)
                 await asyncio.wait_for(writer.drain(), BODY_TIMEOUT_S)
         await asyncio.wait_for(writer.drain(), BODY_TIMEOUT_S)
-        if reusable and len(self._pool) < POOL_SIZE:
-            self._pool.append((up_reader, up_writer))
-        else:
-            up_writer.close()
+        return reusable
 
     async def _stream(self, head: bytes, reader: asyncio.StreamReader, writer: asyncio.StreamWriter) -> None:
         """A chunked upload: its own connection, the body forwarded as it arrives, the response until close."""

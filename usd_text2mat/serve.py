@@ -39,7 +39,7 @@ from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from .cache import BoundedDict
 from .errors import InputError, InputNotFoundError, OutputError, PrimNotFoundError, Text2MatError
-from .front import Front
+from .front import MAX_IN_FLIGHT, POOL_SIZE, Front
 from .workers import ProcessWorkers, WorkerCrashed, WorkerTimedOut
 
 __all__ = ["ServeConfig", "ServiceError", "confine", "create_app", "run"]
@@ -51,7 +51,7 @@ TOKEN_ENV = "USD_TEXT2MAT_TOKEN"
 #: HTTP limits: request headers (all of them) at most this many bytes (h11 answers 431 past it), connections and
 #: requests in flight at once (uvicorn answers 503 past it), seconds an idle keep-alive connection stays open.
 MAX_HEADER_BYTES = 64 * 1024
-MAX_CONNECTIONS = 256
+MAX_CONNECTIONS = MAX_IN_FLIGHT + POOL_SIZE + 16  # uvicorn's own limit: the front door's connections fit
 KEEP_ALIVE_S = 5
 #: The shortest token ``serve`` accepts (a blank or one-letter token is no protection off loopback).
 MIN_TOKEN_CHARS = 8
