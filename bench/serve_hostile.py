@@ -17,7 +17,6 @@ from __future__ import annotations
 import argparse
 import json
 import resource
-import signal
 import socket
 import statistics
 import subprocess
@@ -31,7 +30,7 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "bench"))
 
-from serve_load import pct  # noqa: E402
+from serve_load import pct, stop  # noqa: E402
 
 from usd_text2mat.client import Client, ServiceError, ServiceUnavailable  # noqa: E402
 
@@ -190,11 +189,7 @@ def main() -> int:
             "half_open": half_open(url, a.connections),
         }
     finally:
-        proc.send_signal(signal.SIGINT)
-        try:
-            proc.wait(30)
-        except subprocess.TimeoutExpired:
-            proc.kill()
+        stop(proc)
     if a.json:
         print(json.dumps(out, indent=2))
         return 0

@@ -33,6 +33,15 @@ from run import fresh_prompts  # noqa: E402
 from usd_text2mat.client import Client  # noqa: E402
 
 
+def stop(proc: subprocess.Popen[str]) -> None:
+    """Stop a started service as Ctrl-C does; kill it if it does not stop within 30 s."""
+    proc.send_signal(signal.SIGINT)
+    try:
+        proc.wait(30)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+
+
 def pct(xs: list[float], q: float) -> float:
     s = sorted(xs)
     return s[min(len(s) - 1, int(round(q * (len(s) - 1))))]
@@ -129,11 +138,7 @@ def main() -> int:
             rows.append(("cached prompt", clients, load(client, cached, clients)))
         rps = {c: throughput(client, "polished brass", c, 3.0) for c in (1, 4)}
     finally:
-        proc.send_signal(signal.SIGINT)
-        try:
-            proc.wait(30)
-        except subprocess.TimeoutExpired:
-            proc.kill()
+        stop(proc)
     out = [
         {
             "prompts": kind,
