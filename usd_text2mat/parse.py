@@ -776,9 +776,10 @@ def parse_text(text: str) -> ParsedText:
                 piece = chunk[part_s:part_e]
                 if not piece.strip():
                     continue
-                mentions, reason = _mentions(_tokens(piece, c0 + s + part_s), si)
+                toks = _tokens(piece, c0 + s + part_s)
+                mentions, reason = _mentions(toks, si)
                 labelled = _LABEL.match(piece) is not None
-                if not mentions or labelled or not _verb_tagged(_tokens(piece, 0)):  # "Spout: brushed copper."
+                if not mentions or labelled or not _verb_tagged(toks):  # a catalogue line: "Spout: brushed copper."
                     listed = _catalogue(piece, c0 + s + part_s, si)
                     if len(listed) > len(mentions) or (listed and labelled and len(listed) == len(mentions)):
                         mentions, reason = listed, ""
