@@ -217,3 +217,22 @@ def test_a_sentence_with_a_verb_is_not_read_as_a_catalogue() -> None:
 def test_session8_dev_wordings(text: str, expected: list[tuple[str, str]]) -> None:
     """Wordings from the spent held-out scene tables (now development data)."""
     assert [(m.object, m.prompt) for m in parse(text)] == expected
+
+
+@pytest.mark.parametrize(
+    ("text", "expected"),
+    [
+        ("Bolts: galvanised steel.", [("bolts", "galvanised steel")]),
+        (
+            "Headlights on the tractor should be glowing warm glass.",
+            [("headlights on the tractor", "glowing warm glass")],
+        ),
+        (
+            "Look dev note for the sedan: make it a deep British racing green with chrome rims.",
+            [("sedan", "deep british racing green"), ("sedan rims", "chrome")],
+        ),
+    ],
+)
+def test_session8_third_table_wordings(text: str, expected: list[tuple[str, str]]) -> None:
+    """Wordings the third held-out scene table missed (scored once; now development data)."""
+    assert [(m.object, m.prompt) for m in parse(text)] == expected

@@ -543,7 +543,8 @@ def _mentions(toks: list[_Tok], sent: int) -> tuple[list[ObjectMention], str]:
         # ("the pyramid without creases is marble": with / without too, when a copula follows the phrase)
         if len(group) == 1 and j < len(toks) and toks[j].low in _LINK_WORDS - {"and"}:
             nxt = nps_at.get(j + 1)
-            if nxt is not None and nxt.end < len(toks) and toks[nxt.end].low in COPULAS:
+            after = toks[nxt.end] if nxt is not None and nxt.end < len(toks) else None
+            if nxt is not None and after is not None and (after.low in COPULAS or after.tag == "MD"):
                 subject_of = {gi: nps[gi].words + toks[j : nxt.end]}
                 used.add(nps.index(nxt))
                 j = nxt.end
@@ -653,8 +654,9 @@ def _object_then_material(words: Sequence[_Tok]) -> tuple[list[_Tok], list[_Tok]
             plural = end.tag == "NNS" and singular(end.low) != end.low
             if _colour(end) or _finish(end.low) or (_known(end, strong_only=True) and not plural):
                 continue
-            if end.low in MATERIAL_VERBS or (end.tag in ("VBN", "VBD", "VBG") and not _is_noun(end)):
-                continue  # a participle describes the look: "wrapped rattan" has no object
+            participle = end.low.endswith("ed") and len(end.low) >= 5 and not _material_noun(end.low)
+            if end.low in MATERIAL_VERBS or participle or (end.tag in ("VBN", "VBD", "VBG") and not _is_noun(end)):
+                continue  # a participle describes the look: "wrapped rattan", "galvanised steel" have no object
             if first_known and not _known(mat[0]):
                 continue
             if len(mat) > 1 and end.tag == "NN" and mat[0].tag == "NN" and not (_colour(mat[0]) or _finish(mat[0].low)):
@@ -682,14 +684,26 @@ def _catalogue(piece: str, offset: int, sent: int) -> list[ObjectMention]:
     m = _LABEL.match(piece)
     label: list[_Tok] = []
     rest, at = piece, 0
-    if m and _verb_tagged(_tokens(m.group("label"), 0)):
+    head = _tokens(m.group("label"), 0) if m else []
+    if head and head[0].low in LABEL_TAGS:
+        head = head[1:]  # "Look dev note for ...": a label word, not the verb "look"
+    if m and (_verb_tagged(head) or any(t.tag == "MD" for t in head)):
         return []  # "The chairs are oak: the seats are velvet" is a sentence, not a label
     if m:
         label = [t for t in _tokens(m.group("label"), offset + m.start("label")) if t.low[:1].isalnum()]
         label = [t for t in label if t.low not in LABEL_TAGS and t.low not in DETERMINERS]
+        links = [i for i, t in enumerate(label) if t.low in _LINK_WORDS]
+        label = label[links[-1] + 1 :] if links else label  # "Look dev note for the sedan": the sedan
         rest, at = m.group("rest"), m.start("rest")
-        if _verb_tagged(_tokens(rest, offset + at)):
-            return [_owned(x, label) for x in _mentions(_tokens(rest, offset + at), sent)[0]]
+        toks = _tokens(rest, offset + at)
+        if _verb_tagged(toks):
+            words = [t for t in toks if t.low[:1].isalnum()]
+            owner = [t for t in label if _is_noun(t)][-1:]
+            if owner and len(words) > 1 and words[0].low in IMPERATIVES and words[1].low in ("it", "them"):
+                # "Look dev note for the sedan: make it green" - the pronoun is the label's object
+                i = toks.index(words[1])
+                toks = [*toks[:i], _Tok("the", "the", "DT", words[1].start, words[1].start), *owner, *toks[i + 1 :]]
+            return [_owned(x, label) for x in _mentions(toks, sent)[0]]
     elif _verb_tagged(_tokens(piece, offset)):
         return []
     out: list[ObjectMention] = []
