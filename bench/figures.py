@@ -66,6 +66,8 @@ def swatches(out: Path) -> None:
     prompts = ["polished brass", "dull plastic", "frosted glass", "worn oak", "lustrous copper", "red velvet",
                "brushed steel", "glossy white porcelain", "waxy candle", "green lacquered wood", "rusty iron",
                "sun-bleached driftwood",
+               # under the studio light (issue 24): metals against dielectrics at a glance
+               "chrome", "polished gold", "white plastic", "clear glass", "black rubber", "polished marble",
                # the OpenPBR lobes (issue 14): tinted media, scatter, coat, emission, thin film, patina
                "green bottle glass", "maple syrup", "skin", "red car paint", "neon sign", "glowing embers",
                "soap bubble", "oil slick", "iridescent plastic", "red anodized aluminum", "verdigris",

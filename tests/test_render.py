@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
 
 torch = pytest.importorskip("torch")
@@ -117,3 +118,19 @@ def test_emission_glows_in_its_colour_and_tint_colours_the_glass() -> None:
     amber = MaterialParams(transmission_weight=1.0, specular_roughness=0.0, transmission_color=(0.9, 0.5, 0.05))
     img = render_params([amber], 48)[0].astype(float)
     assert img[centre][..., 0].mean() > img[centre][..., 2].mean() + 40  # seen through amber, the backdrop is amber
+
+
+def test_the_studio_is_mirrored_by_a_smooth_metal_and_not_by_a_matte_ball() -> None:
+    """Issue 24: under the studio light a chrome ball mirrors the horizon and the checkered floor (strong
+    contrast in its lower half), a matte white ball shows none of it, and gold keeps its hue."""
+    chrome = MaterialParams(base_metalness=1.0, specular_roughness=0.03, base_color=(0.9, 0.9, 0.9))
+    matte = MaterialParams(base_metalness=0.0, specular_roughness=0.9, base_color=(0.9, 0.9, 0.9))
+    gold = MaterialParams(base_metalness=1.0, specular_roughness=0.15, base_color=(1.0, 0.77, 0.34))
+    imgs = render_params([chrome, matte, gold], 96, studio=True).astype(float)
+    lower = imgs[:, 50:70, 30:66].mean(-1)  # inside the ball, where it mirrors the horizon and the floor
+    detail = [float(np.abs(np.diff(x, n=2, axis=1)).mean() + np.abs(np.diff(x, n=2, axis=0)).mean()) for x in lower]
+    assert detail[0] > 4 * detail[1] and detail[0] > 2  # the floor's tiles and edges, mirrored; a matte ball is smooth
+    r, g, b = imgs[2, 20:50, 20:76].reshape(-1, 3).mean(0)
+    assert r > g > b  # gold stays gold
+    sky = render_params([chrome], 96, studio=False)
+    assert not np.array_equal(sky[0], imgs[0].astype(np.uint8))  # the training light is a different one

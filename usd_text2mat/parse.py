@@ -684,10 +684,10 @@ def _catalogue(piece: str, offset: int, sent: int) -> list[ObjectMention]:
     m = _LABEL.match(piece)
     label: list[_Tok] = []
     rest, at = piece, 0
-    head = _tokens(m.group("label"), 0) if m else []
-    if head and head[0].low in LABEL_TAGS:
-        head = head[1:]  # "Look dev note for ...": a label word, not the verb "look"
-    if m and (_verb_tagged(head) or any(t.tag == "MD" for t in head)):
+    said = _tokens(m.group("label"), 0) if m else []
+    if said and said[0].low in LABEL_TAGS:
+        said = said[1:]  # "Look dev note for ...": a label word, not the verb "look"
+    if m and (_verb_tagged(said) or any(t.tag == "MD" for t in said)):
         return []  # "The chairs are oak: the seats are velvet" is a sentence, not a label
     if m:
         label = [t for t in _tokens(m.group("label"), offset + m.start("label")) if t.low[:1].isalnum()]

@@ -793,7 +793,7 @@ def _ball_tiles(params: list[Any], cell: int) -> list[np.ndarray]:
     glow = lobes[:, emission].clone()
     lobes[:, emission] = 0.0
     with torch.no_grad():
-        img = render(params_tensor(params), cell, lobes)  # (B, 3, H, W), sRGB-encoded
+        img = render(params_tensor(params), cell, lobes, studio=True)  # (B, 3, H, W), sRGB-encoded
     lin = img.reshape(len(params), 3, -1) ** 2.2
     idx = _geometry(cell, cell)["idx"]
     peak = torch.clamp(glow.amax(-1, keepdim=True), min=1e-6)  # (B, 1)

@@ -6,7 +6,9 @@ approximation chosen so that every one of the 8 learned values changes the pictu
 
 * geometry: a unit sphere seen orthographically, over a checkerboard backdrop (so transmission shows);
 * lighting: a sky gradient (ambient + prefiltered reflections), a spherical-Gaussian softbox, and a
-  directional key and rim light;
+  directional key and rim light - or, with ``studio=True`` (swatch sheets, the HTML report), a studio: a dark
+  room with a large softbox, a strip light, a sharp horizon and a checkered floor, mirrored by smooth metals
+  (training and evaluation keep the sky: the shipped models were trained under it);
 * specular: GGX microfacet distribution, anisotropic (``specular_roughness_anisotropy`` stretches the
   highlight along the sphere's latitude, OpenPBR's alpha_t/alpha_b mapping), height-correlated Smith
   masking, Schlick Fresnel with F0 from ``specular_ior`` scaled by ``specular_weight`` for dielectrics and
@@ -145,6 +147,40 @@ def _sky(dir_y: torch.Tensor) -> torch.Tensor:
     return horizon + (zenith - horizon) * a + (ground - horizon) * torch.sqrt(g + 1e-6)
 
 
+#: The studio: a dark room, a large softbox above left, a strip light at the right, a horizon and a checkered floor.
+_STUDIO_ROOM, _STUDIO_FLOOR = 0.05, (0.015, 0.10)
+_STRIP = (0.95, 0.10, -0.30)
+_STRIP_I, _STRIP_SHARP = 2.5, 18.0
+_STUDIO_BOX_I, _STUDIO_BOX_SHARP = 5.0, 9.0
+
+
+def _studio(d: torch.Tensor) -> torch.Tensor:
+    """Studio radiance seen along unit directions ``d`` (..., 3), RGB on the last axis: what a mirror shows."""
+    up = d[..., 1:2]
+    box = _STUDIO_BOX_I * torch.exp(_STUDIO_BOX_SHARP * ((d * _unit(_SOFTBOX)).sum(-1, keepdim=True) - 1.0))
+    strip_dir = _unit(_STRIP)
+    # a tall strip: sharp across (horizontal), soft along its height
+    across = (d[..., [0, 2]] * strip_dir[[0, 2]] / strip_dir[[0, 2]].norm()).sum(-1, keepdim=True)
+    strip = _STRIP_I * torch.exp(_STRIP_SHARP * (across - 1.0)) * torch.exp(-4.0 * (up - 0.2) ** 2)
+    below = torch.clamp(-up, min=1e-3)
+    fu, fv = d[..., 0:1] / below, d[..., 2:3] / below  # where the ray meets the floor (one unit down)
+    lo, hi = _STUDIO_FLOOR
+    fade = torch.clamp(4.0 * below, 0, 1)  # the tiles blend to grey towards the horizon (no aliasing there)
+    tiles = lo + (hi - lo) * (0.5 + 0.5 * fade * torch.tanh(6.0 * torch.sin(2.0 * fu) * torch.sin(2.0 * fv)))
+    floor = torch.sigmoid(-40.0 * up)  # the horizon: a sharp edge between room and floor
+    room = _STUDIO_ROOM + 0.04 * torch.clamp(up, 0, 1)
+    radiance = room * (1 - floor) + tiles * floor + box + strip
+    return radiance.expand(*radiance.shape[:-1], 3)
+
+
+def _studio_irradiance(n: torch.Tensor) -> torch.Tensor:
+    """The studio as a rough surface (or a diffuse one) facing ``n`` sees it: broad lobes of the same lights."""
+    box = 0.9 * torch.clamp((n * _unit(_SOFTBOX)).sum(-1, keepdim=True), min=0.0) ** 1.5
+    strip = 0.35 * torch.clamp((n * _unit(_STRIP)).sum(-1, keepdim=True), min=0.0)
+    room = 0.06 + 0.02 * torch.clamp(-n[..., 1:2], 0, 1)
+    return (room + box + strip).expand(*n.shape[:-1], 3)
+
+
 def _env_dfg(f0: torch.Tensor, rough: torch.Tensor, nv: torch.Tensor) -> torch.Tensor:
     """Karis' analytic fit of the split-sum environment BRDF: F0 * A + B."""
     c0 = torch.tensor([-1.0, -0.0275, -0.572, 0.022])
@@ -191,13 +227,18 @@ def _sg_reflect(r: torch.Tensor, alpha: torch.Tensor) -> torch.Tensor:
     return _BOX_I * (lam / _BOX_SHARP) * torch.exp(lam * ((r * d).sum(-1) - 1.0))
 
 
-def render(p: torch.Tensor, size: int | tuple[int, int] = 64, lobes: torch.Tensor | None = None) -> torch.Tensor:
+def render(
+    p: torch.Tensor, size: int | tuple[int, int] = 64, lobes: torch.Tensor | None = None, studio: bool = False
+) -> torch.Tensor:
     """Render a batch of material balls.
 
     Args:
         p: ``(B, 11)`` parameters in :data:`PARAM_ORDER` (learned values in [0, 1], IOR in [1, 3]).
         size: image side, or ``(height, width)``.
         lobes: optional ``(B, 19)`` lobe values in :data:`LOBE_ORDER` (module doc); None renders as before.
+        studio: light the ball in the studio (:func:`_studio`: softbox, strip light, horizon, checkered floor)
+            instead of the sky gradient - metals show their colour and dark reflections; swatches use it,
+            training keeps the sky (the shipped models were trained under it).
 
     Returns:
         ``(B, 3, H, W)`` sRGB-encoded images in [0, 1], differentiable with respect to ``p``.
@@ -223,12 +264,17 @@ def render(p: torch.Tensor, size: int | tuple[int, int] = 64, lobes: torch.Tenso
     ab = torch.clamp((1.0 - aniso) * at, min=2e-3)
     at = torch.clamp(at, min=2e-3)
 
-    sky_n = _sky(n[:, 1])[None]  # (1, P, 3) irradiance-like ambient
-    sky_r = _sky(refl[:, 1])[None]
+    if studio:
+        sky_n = _studio_irradiance(n)[None]
+        sky_r = _studio(refl)[None]
+    else:
+        sky_n = _sky(n[:, 1])[None]  # (1, P, 3) irradiance-like ambient
+        sky_r = _sky(refl[:, 1])[None]
     spec_w_dfg = spec_w[..., None] * (1 - metal[..., None]) + metal[..., None]
     env_dfg = _env_dfg(f0, rough.expand(bsz, n.shape[0]), nv) * spec_w_dfg  # (B, P, 3)
     blur = torch.clamp(rough, 0, 1)[..., None]  # rough reflections see the average sky
-    env_spec = env_dfg * (sky_r * (1 - blur) + sky_n * blur + _sg_reflect(refl[None], alpha)[..., None])
+    box_r = 0.0 if studio else _sg_reflect(refl[None], alpha)[..., None]  # (the studio's softbox is in sky_r)
+    env_spec = env_dfg * (sky_r * (1 - blur) + sky_n * blur + box_r)
 
     def punctual(light: Sequence[float], intensity: float, at_: torch.Tensor, ab_: torch.Tensor) -> torch.Tensor:
         lv = _unit(light)
@@ -279,9 +325,8 @@ def render(p: torch.Tensor, size: int | tuple[int, int] = 64, lobes: torch.Tenso
     # Coat: clear lacquer; darkens/saturates the base and adds its own highlight.
     coat_alpha = torch.clamp(coat_r * coat_r, min=2e-3)
     coat_dfg = _env_dfg(torch.full_like(f0, 0.04), coat_r.expand(bsz, n.shape[0]), nv)
-    coat_env = coat_dfg * (
-        sky_r * (1 - coat_r[..., None]) + sky_n * coat_r[..., None] + _sg_reflect(refl[None], coat_alpha)[..., None]
-    )
+    coat_box = 0.0 if studio else _sg_reflect(refl[None], coat_alpha)[..., None]
+    coat_env = coat_dfg * (sky_r * (1 - coat_r[..., None]) + sky_n * coat_r[..., None] + coat_box)
     coat_spec = coat_env + (punctual(_KEY, _KEY_I, coat_alpha, coat_alpha) * 0.05)[..., None]
     under = base_rgb * (1 - 0.04 - 0.3 * (1 - nv[..., None]) ** 3) * (base_rgb / (base_rgb + 0.35) + 0.45)
     if lobes is not None:
@@ -299,8 +344,8 @@ def render(p: torch.Tensor, size: int | tuple[int, int] = 64, lobes: torch.Tenso
     return img.reshape(bsz, 3, h, w)
 
 
-def render_params(params: Sequence[MaterialParams], size: int = 128) -> np.ndarray:
-    """Render canonical parameters to ``(B, H, W, 3)`` uint8 images (no gradients)."""
+def render_params(params: Sequence[MaterialParams], size: int = 128, studio: bool = True) -> np.ndarray:
+    """Render canonical parameters to ``(B, H, W, 3)`` uint8 images (no gradients; in the studio by default)."""
     with torch.no_grad():
-        img = render(params_tensor(params), size, lobes_tensor(params))
+        img = render(params_tensor(params), size, lobes_tensor(params), studio=studio)
     return (img.permute(0, 2, 3, 1).numpy() * 255.0 + 0.5).astype(np.uint8)
