@@ -19,7 +19,7 @@ import hmac
 import json
 import re
 
-__all__ = ["BODY_TIMEOUT_S", "HEADER_TIMEOUT_S", "MAX_IN_FLIGHT", "MAX_OPEN", "POOL_SIZE", "Front"]
+__all__ = ["BODY_BUDGET", "BODY_TIMEOUT_S", "HEADER_TIMEOUT_S", "MAX_IN_FLIGHT", "MAX_OPEN", "POOL_SIZE", "Front"]
 
 HEADER_TIMEOUT_S = 10.0
 BODY_TIMEOUT_S = 60.0
@@ -29,6 +29,8 @@ MAX_OPEN = 16_384
 MAX_IN_FLIGHT = 256
 #: Idle kept-alive connections to the application kept for the next requests.
 POOL_SIZE = 64
+#: Bytes of request bodies held at once while they arrive (past it: 503), so many slow uploads cannot fill memory.
+BODY_BUDGET = 256 * 1024 * 1024
 _REASONS = {400: "Bad Request", 401: "Unauthorized", 408: "Request Timeout", 411: "Length Required",
             413: "Content Too Large", 431: "Request Header Fields Too Large", 503: "Service Unavailable"}  # fmt: skip
 #: Hop-by-hop fields this door answers itself, never forwarded (``Expect``: it sends the 100 Continue).
@@ -43,6 +45,15 @@ def _fields(head: bytes) -> dict[bytes, bytes]:
         if sep:
             out[name.strip().lower()] = value.strip()
     return out
+
+
+async def _discard(reader: asyncio.StreamReader, n: int) -> None:
+    """Read and drop ``n`` bytes (a body refused for its size)."""
+    while n > 0:
+        data = await reader.read(min(65536, n))
+        if not data:
+            return
+        n -= len(data)
 
 
 def _error(status: int, code: str, message: str) -> bytes:
@@ -69,6 +80,7 @@ class Front:
         self.max_header_bytes, self.max_body_bytes = max_header_bytes, max_body_bytes
         self.open = 0
         self.in_flight = 0
+        self.buffered = 0  # bytes of request bodies being received
         self._pool: list[tuple[asyncio.StreamReader, asyncio.StreamWriter]] = []
 
     async def handle(self, reader: asyncio.StreamReader, writer: asyncio.StreamWriter) -> None:
@@ -116,18 +128,28 @@ class Front:
             if not length.isdigit():
                 await self._reply(writer, 400, "bad_request", "Content-Length is not a number")
                 return
-            if int(length) > 16 * self.max_body_bytes:  # the application answers 413 up to here, having read it
-                msg = f"request body of {int(length):,} bytes; at most {self.max_body_bytes:,}"
+            n = int(length)
+            if n > self.max_body_bytes:
+                if n <= 16 * self.max_body_bytes:  # read and dropped first: a client still sending sees the 413
+                    with contextlib.suppress(TimeoutError, asyncio.IncompleteReadError):
+                        await asyncio.wait_for(_discard(reader, n), BODY_TIMEOUT_S)
+                msg = f"request body of {n:,} bytes; at most {self.max_body_bytes:,}"
                 await self._reply(writer, 413, "body_too_large", msg)
+                return
+            if self.buffered + n > BODY_BUDGET:
+                await self._reply(writer, 503, "busy", "too many request bodies are arriving at once; retry shortly")
                 return
             if fields.get(b"expect", b"").lower() == b"100-continue":
                 writer.write(b"HTTP/1.1 100 Continue\r\n\r\n")  # (curl waits a second for it before a body)
+            self.buffered += n
             try:
-                body = await asyncio.wait_for(reader.readexactly(int(length)), BODY_TIMEOUT_S)
+                body = await asyncio.wait_for(reader.readexactly(n), BODY_TIMEOUT_S)
             except TimeoutError:
                 msg = f"the request body did not arrive within {BODY_TIMEOUT_S:g} s"
                 await self._reply(writer, 408, "request_timeout", msg)
                 return
+            finally:
+                self.buffered -= n
         if self.in_flight >= MAX_IN_FLIGHT:
             await self._reply(writer, 503, "busy", f"{MAX_IN_FLIGHT} requests are in progress; retry shortly")
             return
