@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import shutil
@@ -530,3 +531,35 @@ def test_issue23_the_front_door_answers_expect_100_continue(server: Server) -> N
     c.close()
     status, _, rest = answer.partition(b"\r\n")
     assert b" 200 " in status and answer.count(b"HTTP/1.1 ") == 1 and b'"Worn_Oak"' in rest
+
+
+@pytest.mark.parametrize(
+    "wire",
+    [
+        b"\x00\xff\xfe garbage\r\n\r\n",
+        b"GET / HTTP/9.9\r\n\r\n",
+        b"POST /v1/predict HTTP/1.1\r\nContent-Length: -5\r\n\r\n",
+        b"POST /v1/predict HTTP/1.1\r\nContent-Length: 99999999999999999999\r\n\r\n",
+        b"GET /v1/health HTTP/1.0\r\n\r\n",
+        b"GET /v1/health HTTP/1.1\r\nHost: x\r\n\r\nGET /v1/health HTTP/1.1\r\nHost: x\r\n\r\n",  # pipelined
+        b"GET /v1/health HTTP/1.1\r\nX-\xc3\x28: \xff\r\n\r\n",  # bytes that are not UTF-8 in a header
+    ],
+)
+def test_issue23_malformed_wire_input_never_takes_the_service_down(server: Server, wire: bytes) -> None:
+    """Whatever bytes a client sends, it gets an HTTP answer (or a closed connection) and the service keeps
+    serving; an answer from the front door is the JSON error."""
+    import socket as socketlib
+
+    host, port = server.url.removeprefix("http://").rsplit(":", 1)
+    c = socketlib.create_connection((host, int(port)), timeout=15)
+    c.sendall(wire)
+    answer = b""
+    with contextlib.suppress(TimeoutError, ConnectionError):
+        while chunk := c.recv(65536):
+            answer += chunk
+    c.close()
+    assert not answer or answer.startswith(b"HTTP/1.")
+    if b"Content-Length: -5" in wire or b"99999999999999999999" in wire:  # refused by the front door, as JSON
+        assert answer.split(b"\r\n")[0].split(b" ")[1] in (b"400", b"413") and b'"error"' in answer
+    t = time.perf_counter()
+    assert Client(server.url).health()["status"] == "ok" and time.perf_counter() - t < 1.0
