@@ -21,6 +21,7 @@ from typing import Any
 from pxr import Gf, Sdf, Usd, UsdGeom, UsdShade
 
 from .errors import AuthoringError, InputError, PrimNotFoundError
+from .geometry import triangle_area, world_triangles
 from .instancing import ClassRoute
 from .match import name_words
 from .names import look_name, unique_name
@@ -517,39 +518,17 @@ def _body_parts(root: Usd.Prim, parts: Sequence[Usd.Prim]) -> list[Usd.Prim]:
 
 
 def _area(prim: Usd.Prim, cache: UsdGeom.XformCache) -> float:
-    """World-space surface area of a gprim or GeomSubset (meshes exactly, other gprims by their extent)."""
+    """World-space surface area of a gprim or GeomSubset: meshes exactly (their world triangles), other gprims
+    by their extent box scaled along the axes (the rotation is not applied: the figure kept parts report)."""
     import numpy as np
 
-    subset = UsdGeom.Subset(prim) if prim.IsA(UsdGeom.Subset) else None
-    gprim = prim.GetParent() if subset else prim
-    xf = np.array(cache.GetLocalToWorldTransform(gprim), dtype=np.float64)
-    mesh = UsdGeom.Mesh(gprim)
-    if gprim.IsA(UsdGeom.Mesh):
-        pts = np.asarray(mesh.GetPointsAttr().Get() or [], dtype=np.float64).reshape(-1, 3)
-        counts = np.asarray(mesh.GetFaceVertexCountsAttr().Get() or [], dtype=np.int64)
-        idx = np.asarray(mesh.GetFaceVertexIndicesAttr().Get() or [], dtype=np.int64)
-        if not len(pts) or not len(counts) or counts.sum() != len(idx) or (len(idx) and idx.max() >= len(pts)):
-            return 0.0
-        pts = pts @ xf[:3, :3] + xf[3, :3]
-        starts = np.concatenate([[0], np.cumsum(counts)[:-1]])
-        faces = np.arange(len(counts))
-        if subset is not None:
-            faces = np.asarray(subset.GetIndicesAttr().Get() or [], dtype=np.int64)
-            faces = faces[(faces >= 0) & (faces < len(counts))]
-        total = 0.0
-        for n in np.unique(counts[faces]):  # fan-triangulate faces of n vertices together
-            if n < 3:
-                continue
-            f = faces[counts[faces] == n]
-            corner = idx[starts[f][:, None] + np.arange(n)[None, :]]
-            a = pts[corner[:, 0]]
-            for k in range(1, n - 1):
-                b, c = pts[corner[:, k]], pts[corner[:, k + 1]]
-                total += 0.5 * float(np.linalg.norm(np.cross(b - a, c - a), axis=1).sum())
-        return total
-    ext = UsdGeom.Boundable(gprim).ComputeExtent(Usd.TimeCode.Default()) if gprim.IsA(UsdGeom.Boundable) else None
+    gprim = prim.GetParent() if prim.IsA(UsdGeom.Subset) else prim
+    if gprim.IsA(UsdGeom.Mesh) or not gprim.IsA(UsdGeom.Boundable):
+        return triangle_area(world_triangles(prim, cache))
+    ext = UsdGeom.Boundable(gprim).ComputeExtent(Usd.TimeCode.Default())
     if not ext or len(ext) != 2:
         return 0.0
+    xf = np.array(cache.GetLocalToWorldTransform(gprim), dtype=np.float64)
     d = np.abs(np.array(ext[1]) - np.array(ext[0])) * np.abs(np.diag(xf)[:3])
     return float(2 * (d[0] * d[1] + d[1] * d[2] + d[0] * d[2]))
 

@@ -1,10 +1,11 @@
-"""Mesh geometry shared by the preview renderer and the visibility ID buffer (NumPy only)."""
+"""Mesh geometry shared by the preview renderer, the visibility ID buffer and the binding rules' part areas."""
 
 from __future__ import annotations
 
 import numpy as np
+from pxr import Usd, UsdGeom
 
-__all__ = ["triangulate"]
+__all__ = ["triangle_area", "triangulate", "world_triangles"]
 
 
 def triangulate(counts: np.ndarray, indices: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -27,3 +28,39 @@ def triangulate(counts: np.ndarray, indices: np.ndarray) -> tuple[np.ndarray, np
     s0 = starts[face]
     corners = np.stack([s0, s0 + k, s0 + k + 1], 1)
     return indices[corners], face, corners
+
+
+def world_triangles(prim: Usd.Prim, cache: UsdGeom.XformCache) -> np.ndarray:
+    """World-space triangles ``(T, 3, 3)`` of a gprim or a GeomSubset (implicit gprims: their extent box)."""
+    subset = UsdGeom.Subset(prim) if prim.IsA(UsdGeom.Subset) else None
+    gprim = prim.GetParent() if subset else prim
+    xf = np.asarray(cache.GetLocalToWorldTransform(gprim), np.float64)
+    if gprim.IsA(UsdGeom.Mesh):
+        mesh = UsdGeom.Mesh(gprim)
+        pts = np.asarray(mesh.GetPointsAttr().Get() or [], np.float64).reshape(-1, 3)
+        counts = np.asarray(mesh.GetFaceVertexCountsAttr().Get() or [], np.int64)
+        idx = np.asarray(mesh.GetFaceVertexIndicesAttr().Get() or [], np.int64)
+        if not len(pts) or not len(counts):
+            return np.zeros((0, 3, 3))
+        tris, face, _ = triangulate(counts, idx)
+        if len(tris) and tris.max() >= len(pts):
+            return np.zeros((0, 3, 3))
+        if subset is not None:
+            tris = tris[np.isin(face, np.asarray(subset.GetIndicesAttr().Get() or [], np.int64))]
+        local = pts[tris]
+    elif gprim.IsA(UsdGeom.Boundable):
+        ext = UsdGeom.Boundable(gprim).ComputeExtent(Usd.TimeCode.Default())
+        if not ext or len(ext) != 2:
+            return np.zeros((0, 3, 3))
+        lo, hi = np.asarray(ext[0], np.float64), np.asarray(ext[1], np.float64)
+        c = np.array([[(hi if (i >> k) & 1 else lo)[k] for k in range(3)] for i in range(8)])
+        quads = [(0, 1, 3, 2), (4, 6, 7, 5), (0, 4, 5, 1), (2, 3, 7, 6), (0, 2, 6, 4), (1, 5, 7, 3)]
+        local = np.array([[c[q[0]], c[q[j]], c[q[j + 1]]] for q in quads for j in (1, 2)])
+    else:
+        return np.zeros((0, 3, 3))
+    return local @ xf[:3, :3] + xf[3, :3]
+
+
+def triangle_area(tris: np.ndarray) -> float:
+    """Total area of triangles ``(T, 3, 3)``."""
+    return float(0.5 * np.linalg.norm(np.cross(tris[:, 1] - tris[:, 0], tris[:, 2] - tris[:, 0]), axis=1).sum())

@@ -675,22 +675,22 @@ _LABEL = re.compile(r"^\s*(?P<label>[^:;.]{1,60}?)\s*(?::|\s[-\u2013\u2014]\s)\s
 _ITEM_SPLIT = re.compile(r",\s*(?:and\s+)?|\s+and\s+")
 
 
-def _catalogue(piece: str, offset: int, sent: int) -> list[ObjectMention]:
+def _catalogue(piece: str, offset: int, sent: int, piece_toks: list[_Tok]) -> list[ObjectMention]:
     """Catalogue and note lines that have no verb: "Spout: brushed copper.", "Van: rims brushed aluminium, tires
     black rubber.", "Rims - polished chrome", "Van body in pearlescent white paint, back lights in red glass",
     "olive drab paint on the body". A label before ":" or a spaced dash names the object of an item that is only a
     material ("Sedan: candy apple red paint, smoked glass windows"); after the label, a clause with its own verb
-    is read as a sentence. Each comma item is "X in Y", "Y on X", object then material, or material then object."""
+    is read as a sentence. Each comma item is "X in Y", "Y on X", object then material, or material then object.
+    ``piece_toks``: the piece's tokens, as the sentence reading tagged them."""
     m = _LABEL.match(piece)
     label: list[_Tok] = []
     rest, at = piece, 0
-    said = _tokens(m.group("label"), 0) if m else []
-    if said and said[0].low in LABEL_TAGS:
-        said = said[1:]  # "Look dev note for ...": a label word, not the verb "look"
-    if m and (_verb_tagged(said) or any(t.tag == "MD" for t in said)):
+    said = _tokens(m.group("label"), offset + m.start("label")) if m else []
+    verbs = said[1:] if said and said[0].low in LABEL_TAGS else said  # "Look dev note": a label word, not "look"
+    if m and (_verb_tagged(verbs) or any(t.tag == "MD" for t in verbs)):
         return []  # "The chairs are oak: the seats are velvet" is a sentence, not a label
     if m:
-        label = [t for t in _tokens(m.group("label"), offset + m.start("label")) if t.low[:1].isalnum()]
+        label = [t for t in said if t.low[:1].isalnum()]
         label = [t for t in label if t.low not in LABEL_TAGS and t.low not in DETERMINERS]
         links = [i for i, t in enumerate(label) if t.low in _LINK_WORDS]
         label = label[links[-1] + 1 :] if links else label  # "Look dev note for the sedan": the sedan
@@ -704,7 +704,7 @@ def _catalogue(piece: str, offset: int, sent: int) -> list[ObjectMention]:
                 i = toks.index(words[1])
                 toks = [*toks[:i], _Tok("the", "the", "DT", words[1].start, words[1].start), *owner, *toks[i + 1 :]]
             return [_owned(x, label) for x in _mentions(toks, sent)[0]]
-    elif _verb_tagged(_tokens(piece, offset)):
+    elif _verb_tagged(piece_toks):
         return []
     out: list[ObjectMention] = []
     pos = 0
@@ -794,7 +794,7 @@ def parse_text(text: str) -> ParsedText:
                 mentions, reason = _mentions(toks, si)
                 labelled = _LABEL.match(piece) is not None
                 if not mentions or labelled or not _verb_tagged(toks):  # a catalogue line: "Spout: brushed copper."
-                    listed = _catalogue(piece, c0 + s + part_s, si)
+                    listed = _catalogue(piece, c0 + s + part_s, si, toks)
                     if len(listed) > len(mentions) or (listed and labelled and len(listed) == len(mentions)):
                         mentions, reason = listed, ""
                 prev = sentences[-1] if sentences and sentences[-1].index == si else None

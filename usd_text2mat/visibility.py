@@ -15,7 +15,7 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 from pxr import Usd, UsdGeom
 
-from .geometry import triangulate
+from .geometry import world_triangles
 
 __all__ = ["PER_PIXEL", "SAMPLES", "visible_shares"]
 
@@ -26,37 +26,6 @@ PER_PIXEL = 10
 #: View directions: eight around the object at 30 degrees elevation, and straight down.
 _AZIMUTHS = 8
 _ELEVATION = math.radians(30)
-
-
-def _triangles(prim: Usd.Prim, cache: UsdGeom.XformCache) -> np.ndarray:
-    """World-space triangles ``(T, 3, 3)`` of a gprim or a GeomSubset (implicit gprims: their extent box)."""
-    subset = UsdGeom.Subset(prim) if prim.IsA(UsdGeom.Subset) else None
-    gprim = prim.GetParent() if subset else prim
-    xf = np.asarray(cache.GetLocalToWorldTransform(gprim), np.float64)
-    if gprim.IsA(UsdGeom.Mesh):
-        mesh = UsdGeom.Mesh(gprim)
-        pts = np.asarray(mesh.GetPointsAttr().Get() or [], np.float64).reshape(-1, 3)
-        counts = np.asarray(mesh.GetFaceVertexCountsAttr().Get() or [], np.int64)
-        idx = np.asarray(mesh.GetFaceVertexIndicesAttr().Get() or [], np.int64)
-        if not len(pts) or not len(counts):
-            return np.zeros((0, 3, 3))
-        tris, face, _ = triangulate(counts, idx)
-        if len(tris) and tris.max() >= len(pts):
-            return np.zeros((0, 3, 3))
-        if subset is not None:
-            tris = tris[np.isin(face, np.asarray(subset.GetIndicesAttr().Get() or [], np.int64))]
-        local = pts[tris]
-    elif gprim.IsA(UsdGeom.Boundable):
-        ext = UsdGeom.Boundable(gprim).ComputeExtent(Usd.TimeCode.Default())
-        if not ext or len(ext) != 2:
-            return np.zeros((0, 3, 3))
-        lo, hi = np.asarray(ext[0], np.float64), np.asarray(ext[1], np.float64)
-        c = np.array([[(hi if (i >> k) & 1 else lo)[k] for k in range(3)] for i in range(8)])
-        quads = [(0, 1, 3, 2), (4, 6, 7, 5), (0, 4, 5, 1), (2, 3, 7, 6), (0, 2, 6, 4), (1, 5, 7, 3)]
-        local = np.array([[c[q[0]], c[q[j]], c[q[j + 1]]] for q in quads for j in (1, 2)])
-    else:
-        return np.zeros((0, 3, 3))
-    return local @ xf[:3, :3] + xf[3, :3]
 
 
 def _views(up: np.ndarray) -> list[np.ndarray]:
@@ -77,7 +46,7 @@ def visible_shares(stage: Usd.Stage, groups: Mapping[str, Sequence[Usd.Prim]]) -
     """Share (0..1, summing to 1 when anything is seen) of the visible surface each group of parts covers."""
     cache = UsdGeom.XformCache()
     keys = list(groups)
-    tris_by = [np.concatenate([_triangles(p, cache) for p in groups[k]] or [np.zeros((0, 3, 3))]) for k in keys]
+    tris_by = [np.concatenate([world_triangles(p, cache) for p in groups[k]] or [np.zeros((0, 3, 3))]) for k in keys]
     ids = np.concatenate([np.full(len(t), i) for i, t in enumerate(tris_by)]) if keys else np.zeros(0, np.int64)
     tris = np.concatenate(tris_by) if keys else np.zeros((0, 3, 3))
     area = 0.5 * np.linalg.norm(np.cross(tris[:, 1] - tris[:, 0], tris[:, 2] - tris[:, 0]), axis=1)
