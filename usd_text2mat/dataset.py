@@ -35,6 +35,7 @@ __all__ = [
     "composed_samples",
     "data_hash",
     "eval_samples",
+    "has_banned",
     "leaks",
     "mined_prompts",
     "noun_forms",
@@ -179,7 +180,7 @@ def word_split(salt: str = "split-v2") -> WordSplit:
                 break
     held = WordSplit((), tuple(parts["validation"]), tuple(parts["test"]), {}, forms["validation"], forms["test"])
     banned = held.words_heldout()
-    train_nouns = tuple(sorted(n for n in entries if n not in held.heldout_nouns and not _has_banned(n, banned)))
+    train_nouns = tuple(sorted(n for n in entries if n not in held.heldout_nouns and not has_banned(n, banned)))
     return WordSplit(
         train_nouns, held.validation_nouns, held.test_nouns, forms["train"], forms["validation"], forms["test"], salt
     )
@@ -187,7 +188,7 @@ def word_split(salt: str = "split-v2") -> WordSplit:
 
 def noun_forms(entry: knowledge.MaterialEntry, banned: frozenset[str]) -> list[str]:
     """The entry's name and aliases that hold no banned (held-out) word or phrase."""
-    return [f for f in (entry.name, *entry.aliases) if not _has_banned(f, banned)]
+    return [f for f in (entry.name, *entry.aliases) if not has_banned(f, banned)]
 
 
 def _target(entry: knowledge.MaterialEntry, color: str | None, fins: Sequence[Finish]) -> MaterialParams:
@@ -220,7 +221,7 @@ def composed_samples(n: int, seed: int = 0, split: WordSplit | None = None) -> l
     banned = split.words_heldout()
     entries = _entries()
     rng = random.Random(seed)
-    colors = [c for c in PROMPT_COLORS if not _has_banned(c, banned)]
+    colors = [c for c in PROMPT_COLORS if not has_banned(c, banned)]
     out: dict[str, Sample] = {}
     nouns = list(split.train_nouns)
     # Every noun alone first, then random compositions.
@@ -272,7 +273,8 @@ def eval_samples(split: WordSplit | None = None, part: str = "validation", seed:
     return sets
 
 
-def _has_banned(text: str, banned: frozenset[str]) -> bool:
+def has_banned(text: str, banned: frozenset[str]) -> bool:
+    """Whether ``text`` holds a banned word or phrase (of up to four words; hyphens split words)."""
     words = text.lower().replace("-", " ").split()
     return any(" ".join(words[i : i + n]) in banned for n in range(1, 5) for i in range(len(words) - n + 1))
 
@@ -281,7 +283,7 @@ def leaks(split: WordSplit, texts: Iterable[str]) -> list[str]:
     """The texts that hold a held-out word or phrase (any validation/test noun, alias, adjective form, or the
     singular or plural of one): the leakage audit's check for prompts, store documents and vocabularies."""
     banned = split.words_heldout()
-    return [t for t in texts if _has_banned(t, banned)]
+    return [t for t in texts if has_banned(t, banned)]
 
 
 def split_manifest(split: WordSplit | None = None) -> dict[str, object]:
@@ -304,7 +306,7 @@ def mined_prompts(split: WordSplit | None = None) -> tuple[str, ...]:
     banned = (split or word_split()).words_heldout()
     with knowledge.data_path("mined_prompts.tsv").open(encoding="utf-8", newline="") as fh:
         rows = [r["prompt"] for r in csv.DictReader(fh, delimiter="\t")]
-    return tuple(p for p in rows if not _has_banned(p, banned))
+    return tuple(p for p in rows if not has_banned(p, banned))
 
 
 def data_hash(prompts: Sequence[str]) -> str:

@@ -18,22 +18,20 @@ import os
 import threading
 from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, Protocol
+from typing import Any, Protocol
 
 import numpy as np
 import numpy.typing as npt
 
-from .cache import BoundedDict
+from .cache import BoundedDict, SqliteCache, locked, writable_cache_dir
 from .errors import EncoderError
-
-if TYPE_CHECKING:
-    from .cache import SqliteCache
 
 __all__ = [
     "CachedEncoder",
     "MiniLMEncoder",
     "TextEncoder",
     "default_encoder",
+    "embed_cached",
     "encode_in_batches",
     "export_onnx",
     "get_encoder",
@@ -178,8 +176,6 @@ class MiniLMEncoder:
         import onnxruntime as ort
         from tokenizers import Tokenizer
 
-        from .cache import locked, writable_cache_dir
-
         self._tok = Tokenizer.from_file(str(path / "tokenizer.json"))
         self._tok.enable_truncation(max_length)
         self._tok.no_padding()
@@ -298,8 +294,6 @@ class CachedEncoder:
             persist = os.environ.get("USD_TEXT2MAT_EMBED_CACHE", "1") != "0"
         self._disk: SqliteCache | None = None
         if persist:
-            from .cache import SqliteCache, writable_cache_dir
-
             base = writable_cache_dir()
             if base is not None:
                 safe = "".join(c if c.isalnum() else "-" for c in f"{self.name}-{self.runtime}".rstrip("-"))
@@ -395,3 +389,30 @@ def default_encoder() -> TextEncoder:
         with _DEFAULT_LOCK:
             _DEFAULT = enc
     return _DEFAULT
+
+
+def embed_cached(encoder: TextEncoder, prompts: Sequence[str], progress: bool = True) -> np.ndarray:
+    """Embeddings of ``prompts``, cached on disk by encoder identity, backend and prompt list.
+
+    The embedding cache of :class:`~usd_text2mat.encode.CachedEncoder` is bypassed: its rows may come from
+    an earlier graph version (they agree to ~1e-7, not bit for bit), and training must be reproducible.
+    """
+    encoder = getattr(encoder, "inner", encoder)
+    runtime = getattr(encoder, "runtime", type(encoder).__name__)
+    h = hashlib.sha256(f"{encoder.name}|{runtime}".encode())
+    for p in prompts:
+        h.update(p.encode() + b"\n")
+    base = writable_cache_dir()
+    if base is None:
+        return encode_in_batches(encoder, prompts, "embedding prompts", progress)
+    path = base / f"train-emb-{h.hexdigest()[:16]}.npy"
+    with locked(path.name):
+        if path.is_file():
+            arr = np.load(path, allow_pickle=False)
+            if arr.shape == (len(prompts), encoder.dim):
+                return arr
+        arr = encode_in_batches(encoder, prompts, "embedding prompts", progress)
+        tmp = path.with_suffix(".tmp.npy")
+        np.save(tmp, arr, allow_pickle=False)
+        tmp.replace(path)
+        return arr

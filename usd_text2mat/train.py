@@ -3,13 +3,17 @@
 Stages (``usd-text2mat train`` runs them all, seeded, with progress bars):
 
 1. **Embed** the training prompts with the product's text encoder (cached in the user cache directory).
-2. **Image encoder** (our offline stand-in for CLIP's image tower): a small CNN trained so that
-   ``E_I(render(m))`` lands on the text embedding of ``m``'s prompt (cosine regression + in-batch InfoNCE).
+2. **The eye** (:class:`Eye`, the paper's CLIP image tower): CLIP's own when the text encoder is CLIP; else, for
+   configurations with ``tower=True`` (``paper``), the shipped material tower (``tower.py``: aligned
+   contrastively to MiniLM, renders in the studio light); else (``default``) a small CNN fitted in the run so
+   that ``E_I(render(m))`` lands on the text embedding of ``m``'s prompt (cosine regression + in-batch InfoNCE,
+   renders under the sky).
 3. **Annotate random materials** (the paper's semi-supervised data): random parameter vectors are rendered,
-   embedded by ``E_I`` and labelled with their nearest training prompt (exact cosine search).
+   embedded by the eye and labelled with their nearest training prompt (exact cosine search).
 4. **Semi-supervised** autoencoder training on composed pairs + annotated renders:
-   ``L1(m_hat, m) + L1(z_hat, z_T) + L1(E_I(R(m_hat)), E_I(R(m))) + (1 - cos(E_I(R(m_hat)), z_T))``.
-5. **Unsupervised** fine-tuning on mined prompts: ``L1(z_hat, z_T) + (1 - cos(E_I(R(m_hat)), z_T))``.
+   ``L1(m_hat, m) + L1(z_hat, z_T) + L1(E_I(R(m_hat)), E_I(R(m))) + (1 - cos(E_I(R(m_hat)), E_T(z_T)))``
+   (``E_T``: the eye's text side - the tower's linear head, the identity otherwise).
+5. **Unsupervised** fine-tuning on mined prompts: ``L1(z_hat, z_T) + (1 - cos(E_I(R(m_hat)), E_T(z_T)))``.
 
 :data:`CONFIGS` holds the paper's configuration (``paper``) and ours (``default``); see ``docs/learned_model.md``.
 """
@@ -20,7 +24,7 @@ import hashlib
 import json
 import random
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 from typing import Any
@@ -30,14 +34,16 @@ import torch
 from torch import nn
 
 from . import __version__, dataset
-from .cache import locked, writable_cache_dir
-from .encode import TextEncoder, encode_in_batches, get_encoder
+from .cache import locked
+from .encode import TextEncoder, embed_cached, get_encoder
 from .errors import InputError
 from .learned import FORMAT, FORMAT_VERSION, FeatureLayout, LearnedModel
 from .params import LEARNED_FIELDS, MaterialParams
+from .provenance import code_hash
 from .render import params_tensor, render
+from .tower import load_tower, render_tower, tower_id
 
-__all__ = ["CONFIGS", "Autoencoder", "ImageEncoder", "TrainConfig", "train"]
+__all__ = ["CONFIGS", "Autoencoder", "ImageEncoder", "TrainConfig", "code_hash", "train"]
 
 IMG = 32  # render size used inside the training loop
 
@@ -69,11 +75,13 @@ class TrainConfig:
     loo: float = 0.5  # features: share of samples whose base comes from the nearest *other* noun
     finish_drop: float = 0.5  # features: share of known finishes left out of the base (learned instead)
     base_k: int = 1  # features: nearest nouns blended into the base (learned.blended_base)
+    tower: bool = False  # image terms through the shipped material tower in the studio (else a CNN fit per run)
 
 
 CONFIGS: dict[str, TrainConfig] = {
-    # The paper: MLP autoencoder, ReLU, sigmoid latent, Adam 1e-4, the four loss terms weighted equally.
-    "paper": TrainConfig("paper"),
+    # The paper: MLP autoencoder, ReLU, sigmoid latent, Adam 1e-4, the four loss terms weighted equally; its
+    # image terms see renders in the studio through the contrastively trained material tower (CLIP's role).
+    "paper": TrainConfig("paper", tower=True),
     # Ours: same network and losses; a higher, decaying learning rate, the parameter loss weighted up and
     # input-embedding noise (see docs/learned_model.md for what each change bought on held-out words).
     "default": TrainConfig(
@@ -94,7 +102,7 @@ CONFIGS: dict[str, TrainConfig] = {
 
 
 class ImageEncoder(nn.Module):
-    """Render (3, 32, 32) -> unit text-embedding-space vector."""
+    """Render (3, 32, 32) -> unit text-embedding-space vector (the per-run eye of ``default``)."""
 
     def __init__(self, dim: int = 384) -> None:
         super().__init__()
@@ -113,6 +121,29 @@ class ImageEncoder(nn.Module):
 
     def forward(self, img: torch.Tensor) -> torch.Tensor:
         return nn.functional.normalize(self.net(img * 2.0 - 1.0), dim=-1)
+
+
+@dataclass(frozen=True)
+class Eye:
+    """How training sees a material: parameters -> image embedding, and text embeddings in the same space."""
+
+    see: Callable[[torch.Tensor], torch.Tensor]
+    text: Callable[[torch.Tensor], torch.Tensor]
+    identity: str  # recorded in config.json: "regression", "clip" or "tower:<weights sha256>"
+
+
+def _eye(
+    cfg: TrainConfig, encoder: TextEncoder, p_sup: torch.Tensor, z_sup: torch.Tensor, seed: int, progress: bool
+) -> Eye:
+    """CLIP's image tower when the text encoder has one (the paper), else the material tower or a per-run CNN."""
+    if hasattr(encoder, "encode_images"):
+        images = encoder.encode_images
+        return Eye(lambda p: images(render(p, IMG)), lambda z: z, "clip")
+    if cfg.tower:
+        tower = load_tower()
+        return Eye(lambda p: tower.image(render_tower(p, IMG)), tower.text, f"tower:{tower_id()}")
+    enc = train_image_encoder(p_sup, z_sup, cfg.image_steps, cfg.batch, seed, progress)
+    return Eye(lambda p: enc(render(p, IMG)), lambda z: z, "regression")
 
 
 class Autoencoder(nn.Module):
@@ -143,33 +174,6 @@ class Autoencoder(nn.Module):
             if i < len(self.dec) - 1:
                 m = torch.relu(m)
         return m
-
-
-def embed_cached(encoder: TextEncoder, prompts: Sequence[str], progress: bool = True) -> np.ndarray:
-    """Embeddings of ``prompts``, cached on disk by encoder identity, backend and prompt list.
-
-    The embedding cache of :class:`~usd_text2mat.encode.CachedEncoder` is bypassed: its rows may come from
-    an earlier graph version (they agree to ~1e-7, not bit for bit), and training must be reproducible.
-    """
-    encoder = getattr(encoder, "inner", encoder)
-    runtime = getattr(encoder, "runtime", type(encoder).__name__)
-    h = hashlib.sha256(f"{encoder.name}|{runtime}".encode())
-    for p in prompts:
-        h.update(p.encode() + b"\n")
-    base = writable_cache_dir()
-    if base is None:
-        return encode_in_batches(encoder, prompts, "embedding prompts", progress)
-    path = base / f"train-emb-{h.hexdigest()[:16]}.npy"
-    with locked(path.name):
-        if path.is_file():
-            arr = np.load(path, allow_pickle=False)
-            if arr.shape == (len(prompts), encoder.dim):
-                return arr
-        arr = encode_in_batches(encoder, prompts, "embedding prompts", progress)
-        tmp = path.with_suffix(".tmp.npy")
-        np.save(tmp, arr, allow_pickle=False)
-        tmp.replace(path)
-        return arr
 
 
 def _bar(total: int, desc: str, progress: bool) -> Any:
@@ -229,17 +233,16 @@ def random_materials(n: int, seed: int) -> torch.Tensor:
     return p
 
 
-def annotate(
-    enc: ImageEncoder, params: torch.Tensor, prompts: Sequence[str], z: np.ndarray, progress: bool
-) -> list[int]:
+def annotate(eye: Eye, params: torch.Tensor, z: np.ndarray) -> list[int]:
     """Label each render with its nearest training prompt (exact cosine over every prompt embedding).
 
     Exact on purpose: an approximate index (Chroma's HNSW, used here before) is built with several threads and
     returned different labels run to run (``bench/hnsw_determinism.py``), which made training irreproducible.
     """
     with torch.no_grad():
-        e = torch.cat([enc(render(params[s : s + 256], IMG)) for s in range(0, len(params), 256)]).numpy()
-    zn = z / np.maximum(np.linalg.norm(z, axis=1, keepdims=True), 1e-12)
+        e = torch.cat([eye.see(params[s : s + 256]) for s in range(0, len(params), 256)]).numpy()
+        zn = eye.text(torch.from_numpy(z)).numpy()
+    zn = zn / np.maximum(np.linalg.norm(zn, axis=1, keepdims=True), 1e-12)
     en = e / np.maximum(np.linalg.norm(e, axis=1, keepdims=True), 1e-12)
     labels: list[int] = []
     for s in range(0, len(en), 1024):
@@ -369,18 +372,14 @@ def train(
     if cfg_run.encoder_dims[0] != want:
         cfg_run = replace(cfg_run, encoder_dims=(want, *cfg_run.encoder_dims[1:]))
 
-    enc_img: Any
-    if hasattr(encoder, "encode_images"):  # CLIP: its image tower is the image encoder, as in the paper
-        enc_img = encoder.encode_images
-    else:
-        enc_img = train_image_encoder(p_sup, z_sup, cfg_run.image_steps, cfg_run.batch, seed, progress)
+    eye = _eye(cfg_run, encoder, p_sup, z_sup, seed, progress)
     p_rand = random_materials(cfg_run.random_renders, seed + 1)
-    labels = annotate(enc_img, p_rand, prompts, z_all[: len(prompts)], progress)
+    labels = annotate(eye, p_rand, z_all[: len(prompts)])
     z_rand, x_rand = z_sup[labels], x_sup[labels]
     # E_I is frozen from here on, so the target renders' image embeddings are computed once.
     with torch.no_grad():
-        e_sup = torch.cat([enc_img(render(p_sup[s : s + 512], IMG)) for s in range(0, len(p_sup), 512)])
-        e_rand = torch.cat([enc_img(render(p_rand[s : s + 512], IMG)) for s in range(0, len(p_rand), 512)])
+        e_sup = torch.cat([eye.see(p_sup[s : s + 512]) for s in range(0, len(p_sup), 512)])
+        e_rand = torch.cat([eye.see(p_rand[s : s + 512]) for s in range(0, len(p_rand), 512)])
 
     model = Autoencoder(cfg_run.encoder_dims, text_dim=d, residual=cfg_run.residual)
     opt = torch.optim.Adam(model.parameters(), lr=cfg_run.lr, weight_decay=cfg_run.weight_decay)
@@ -391,8 +390,8 @@ def train(
     zero = torch.zeros(())
 
     def image_terms(m_hat: torch.Tensor, look: torch.Tensor, zt: torch.Tensor, target_img: torch.Tensor | None) -> Any:
-        e_hat = enc_img(render(torch.cat([m_hat, look], 1), IMG))
-        sim = (1 - (e_hat * zt).sum(-1)).mean()
+        e_hat = eye.see(torch.cat([m_hat, look], 1))
+        sim = (1 - (e_hat * eye.text(zt)).sum(-1)).mean()
         img = l1(e_hat, target_img) if target_img is not None else zero
         return img, sim
 
@@ -443,29 +442,8 @@ def train(
             history.append({"step": step, "loss": float(loss.item()), "param_l1": float(loss_p.item())})
             bar.set_postfix(loss=f"{loss.item():.3f}", param=f"{loss_p.item():.3f}")
     bar.close()
-    return export(model, cfg_run, out_dir, encoder, prompts + mined, seed, scale, history, time.perf_counter() - t0)
-
-
-#: The modules whose code decides a training run's data and weights (hashed into config.json as code_hash).
-TRAINING_CODE = (
-    "dataset.py",
-    "train.py",
-    "learned.py",
-    "predictors.py",
-    "render.py",
-    "finishes.py",
-    "params.py",
-    "physical.py",
-    "lexicon.py",
-)
-
-
-def code_hash() -> str:
-    """Identity of the training code: sha256 of :data:`TRAINING_CODE`'s source, 16 hex digits."""
-    h = hashlib.sha256()
-    for name in TRAINING_CODE:
-        h.update(name.encode() + b"\0" + (Path(__file__).parent / name).read_bytes())
-    return h.hexdigest()[:16]
+    seconds = time.perf_counter() - t0
+    return export(model, cfg_run, out_dir, encoder, prompts + mined, seed, scale, history, seconds, eye.identity)
 
 
 def export(
@@ -478,6 +456,7 @@ def export(
     scale: float,
     history: list[dict[str, float]],
     seconds: float,
+    image_encoder: str = "regression",
 ) -> LearnedModel:
     """Write ``model.safetensors`` (weights only) and ``config.json``, each atomically, and reload them."""
     from safetensors.numpy import save as st_save
@@ -499,6 +478,7 @@ def export(
         "residual": cfg.residual,
         "text_dim": encoder.dim,
         "text_encoder": encoder.name,
+        "image_encoder": image_encoder,
         "train_config": {k: (list(v) if isinstance(v, tuple) else v) for k, v in asdict(cfg).items()},
         "seed": seed,
         "scale": scale,
