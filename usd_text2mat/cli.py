@@ -508,13 +508,15 @@ def _need_torch(what: str) -> None:
 
 def cmd_train(args: argparse.Namespace) -> int:
     _need_torch("train")
+    from .encode import get_encoder
     from .layers import check_output_dir
-    from .train import train
 
     out = check_output_dir(args.output)
-    from .encode import get_encoder
-
     encoder = get_encoder(args.encoder) if args.encoder else None
+    if args.config == "tower":
+        return _train_tower(args, out, encoder)
+    from .train import train
+
     model = train(out, config=args.config, seed=args.seed, scale=args.scale, encoder=encoder, progress=not args.json)
     cfg = model.config
     if args.json:
@@ -527,7 +529,27 @@ def cmd_train(args: argparse.Namespace) -> int:
     return 0
 
 
+def _train_tower(args: argparse.Namespace, out: Path, encoder: Any) -> int:
+    from .tower import CONFIG, WEIGHTS, train_tower
+
+    train_tower(out, seed=args.seed, scale=args.scale, encoder=encoder, progress=not args.json)
+    meta = json.loads((out / CONFIG).read_text(encoding="utf-8"))
+    if args.json:
+        _emit_json({"output": str(out), "config": meta})
+    else:
+        v = meta["validation"]
+        print(
+            f"wrote {out}/{WEIGHTS} and {CONFIG} (seed {meta['seed']}, {meta['n_pairs']} pairs, "
+            + f"{meta['train_seconds']} s); validation: zero-shot top-1 {v['top1']:.3f}, top-5 {v['top5']:.3f} "
+            + f"of {v['n_names']} names, metal probe AUC {v['metal_auc']:.3f}, roughness probe Spearman "
+            + f"{v['roughness_spearman']:.3f}"
+        )
+    return 0
+
+
 def cmd_eval(args: argparse.Namespace) -> int:
+    if args.tower:
+        return _eval_tower(args)
     from . import wording
     from .evaluate import evaluate, per_value_table, summary_table
 
@@ -552,6 +574,29 @@ def cmd_eval(args: argparse.Namespace) -> int:
         print(
             "\nMAE = mean absolute error of the 8 learned values; metal AUC = chance a metal ranks above a dielectric"
             + " on predicted metalness (0.5 = chance); dE00 = CIEDE2000. Full numbers: --json."
+        )
+    return 0
+
+
+def _eval_tower(args: argparse.Namespace) -> int:
+    _need_torch("eval --tower")
+    from dataclasses import asdict
+
+    from .tower import load_tower, score_tower
+
+    scores = score_tower(load_tower(None if args.tower == "shipped" else args.tower), args.part)
+    if args.output:
+        from .layers import atomic_write_bytes, check_output_path
+
+        doc = json.dumps(asdict(scores), indent=2, sort_keys=True) + "\n"
+        atomic_write_bytes(check_output_path(args.output, exts={".json"}), doc.encode())
+    if args.json:
+        _emit_json(asdict(scores))
+    else:
+        print(
+            f"material tower, {scores.part} materials ({scores.n_names} names): zero-shot top-1 {scores.top1:.3f}, "
+            + f"top-5 {scores.top5:.3f}; metal probe AUC {scores.metal_auc:.3f}; roughness probe Spearman "
+            + f"{scores.roughness_spearman:.3f}"
         )
     return 0
 
@@ -791,11 +836,17 @@ def build_parser() -> argparse.ArgumentParser:
         "train",
         help="train the learned model from scratch (needs torch)",
         description="Train the text->BRDF autoencoder (semi-supervised, then unsupervised) and write "
-        + "model.safetensors + config.json into OUT_DIR. The shipped 'default' model is "
-        + "'train -o DIR --config default --seed 0'.",
+        + "model.safetensors + config.json into OUT_DIR; or, with --config tower, the material image tower the "
+        + "paper configuration's image terms use (tower.safetensors + tower.json). The shipped models are "
+        + "'train -o DIR --config {default,paper} --seed 2' and 'train -o DIR --config tower --seed 0'.",
     )
     p.add_argument("-o", "--output", required=True, metavar="OUT_DIR", help="folder for the model files")
-    p.add_argument("--config", default="default", choices=["default", "paper"], help="training configuration")
+    p.add_argument(
+        "--config",
+        default="default",
+        choices=["default", "paper", "tower"],
+        help="training configuration: default, paper, or tower (the material image tower)",
+    )
     p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
     p.add_argument("--scale", type=float, default=1.0, help="scale steps and data (0.01 = smoke run)")
     p.add_argument("--encoder", metavar="SPEC", help="text encoder: minilm (default) or clip:DIR (a local CLIP folder)")
@@ -821,6 +872,14 @@ def build_parser() -> argparse.ArgumentParser:
         help="held-out words to score on: validation (every choice is made on it; default) or test (report once)",
     )
     p.add_argument("-o", "--output", metavar="REPORT.json", help="also write the full report")
+    p.add_argument(
+        "--tower",
+        nargs="?",
+        const="shipped",
+        metavar="DIR",
+        help="score the material image tower instead (zero-shot naming of held-out materials, metalness and "
+        + "roughness probes; default: the shipped one)",
+    )
     _common(p, predictor=False)
     p.set_defaults(func=cmd_eval)
 
