@@ -1,6 +1,6 @@
 """Why the paper configuration underperforms: train variants of it and score them on the *validation* words.
 
-    .venv/bin/python bench/ablate_paper.py [--scale 1.0] [--only NAME ...] [-o ablations.json]
+    .venv/bin/python bench/ablate_paper.py [--scale 1.0] [--seed 0] [--only NAME ...] [-o ablations.json]
 
 Each variant changes one thing of ``CONFIGS["paper"]`` (see VARIANTS). The validation metal AUC (chance that a
 metal ranks above a dielectric on predicted metalness; 0.5 is chance), roughness Spearman and the mean absolute
@@ -24,6 +24,7 @@ from usd_text2mat.train import CONFIGS, train
 PAPER = CONFIGS["paper"]
 VARIANTS = {
     "paper": PAPER,
+    "per-run regression CNN under the sky (before the tower)": replace(PAPER, name="paper-regression", tower=False),
     "no image terms": replace(PAPER, name="paper-noimg", image_weight=0.0, sim_weight=0.0),
     "only image terms": replace(PAPER, name="paper-imgonly", param_weight=0.0, text_weight=0.0),
     "lr 2e-3 cosine": replace(PAPER, name="paper-lr", lr=2e-3, lr_schedule="cosine"),
@@ -39,6 +40,7 @@ VARIANTS = {
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--scale", type=float, default=1.0)
+    ap.add_argument("--seed", type=int, default=0, help="training seed of every variant (the shipped models: 2)")
     ap.add_argument("--only", nargs="*", default=[])
     ap.add_argument("-o", "--output")
     a = ap.parse_args()
@@ -50,7 +52,7 @@ def main() -> int:
                 continue
             t0 = time.perf_counter()
             out = Path(tmp) / cfg.name
-            train(out, cfg, seed=0, scale=a.scale, progress=False)
+            train(out, cfg, seed=a.seed, scale=a.scale, progress=False)
             dirs[name] = str(out)
             print(f"[ablate] trained {name!r} in {time.perf_counter() - t0:.0f} s", file=sys.stderr, flush=True)
         report = evaluate(models=list(dirs.values()), part="validation")
