@@ -104,3 +104,20 @@ def test_studio_renders_separate_metal_from_dielectric_of_one_colour(encoder) ->
         z = t.text(torch.from_numpy(np.asarray(encoder.encode(["copper", "salmon paint"])))).numpy()
     s = e @ z.T
     assert s[0, 0] > s[0, 1] and s[1, 1] > s[1, 0]
+
+
+def test_cli_trains_and_scores_a_tower(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    from usd_text2mat.cli import main
+
+    out = tmp_path / "tower"
+    assert main(["train", "--config", "tower", "-o", str(out), "--scale", "0.02", "--seed", "1", "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["output"] == str(out) and doc["config"]["seed"] == 1 and (out / tw.WEIGHTS).is_file()
+    assert main(["eval", "--tower", str(out), "--part", "validation", "--json"]) == 0
+    scores = json.loads(capsys.readouterr().out)
+    assert scores == doc["config"]["validation"]  # the same scores as training recorded, recomputed
+    assert main(["eval", "--tower", "--part", "validation"]) == 0
+    line = capsys.readouterr().out
+    assert "zero-shot top-1" in line and "metal probe AUC 1.000" in line and "57 names" in line
+    assert main(["eval", "--tower", str(tmp_path / "nothing-here")]) != 0
+    assert "expected tower.safetensors" in capsys.readouterr().err
