@@ -75,6 +75,9 @@ class TowerConfig:
     weight_decay: float = 0.01
     temperature: float = 0.07  # initial; learned
     composed: int = 8000
+    text_head: bool = True  # learn the linear head over MiniLM (False: the frozen embedding as it is)
+    extra_pairs: bool = True  # the lexicon's and the colour table's names besides the composed prompts
+    mask_same_params: bool = False  # renders of identical parameters are not each other's negatives either
 
 
 @dataclass(frozen=True)
@@ -176,12 +179,15 @@ def tower_split(split: dataset.WordSplit | None = None) -> TowerSplit:
     return TowerSplit(train, names("validation"), names("test"), banned)
 
 
-def tower_samples(tsplit: TowerSplit, n: int, seed: int) -> list[dataset.Sample]:
-    """The tower's training pairs: composed prompts, lexicon names and colour names, none with a banned word."""
+def tower_samples(tsplit: TowerSplit, n: int, seed: int, extra: bool = True) -> list[dataset.Sample]:
+    """The tower's training pairs: composed prompts and (``extra``) lexicon names and colour names, none with a
+    banned word."""
     entries = {e.name: e for e in knowledge.index_entries()}
     split = replace(dataset.word_split(), train_nouns=tsplit.train_nouns)
     composed = dataset.composed_samples(n, seed=seed, split=split)
     out = [s for s in composed if not dataset.has_banned(s.prompt, tsplit.banned)]
+    if not extra:
+        return out
     colours = knowledge.colors()
     lex = lexicon().restricted(tsplit.train_nouns, tsplit.banned)
     for name, e in sorted(lex.entries.items()):
@@ -226,10 +232,11 @@ def train_tower(
     torch.manual_seed(seed)
     encoder = encoder or get_encoder("minilm")
     tsplit = tower_split()
-    samples = tower_samples(tsplit, run.composed, seed)
+    samples = tower_samples(tsplit, run.composed, seed, run.extra_pairs)
     z = torch.from_numpy(embed_cached(encoder, [s.prompt for s in samples], progress))
     p = params_tensor([s.params for s in samples if s.params is not None])
     tower = MaterialTower(run.width, encoder.dim)
+    tower.text_proj.requires_grad_(run.text_head)
     with torch.no_grad():
         tower.logit_scale.fill_(math.log(1.0 / run.temperature))
     opt = torch.optim.AdamW(tower.parameters(), lr=run.lr, weight_decay=run.weight_decay)
@@ -247,6 +254,8 @@ def train_tower(
             img = _augment(render_tower(p[idx], run.size), g)
         logits = tower.logit_scale.exp().clamp(max=100.0) * tower.image(img) @ tower.text(z[idx]).T
         same = (z[idx] @ z[idx].T) > 0.98  # two draws of one text are not each other's negatives
+        if run.mask_same_params:
+            same = same | (torch.cdist(p[idx], p[idx]) < 1e-6)
         logits = logits.masked_fill(same & ~eye, -1e4)
         loss = 0.5 * (nn.functional.cross_entropy(logits, labels) + nn.functional.cross_entropy(logits.T, labels))
         opt.zero_grad()
