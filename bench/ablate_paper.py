@@ -1,4 +1,5 @@
-"""Why the paper configuration underperforms: train variants of it and score them on the *validation* words.
+"""Why the paper configuration underperforms: train variants of it and score them on the *validation* words
+(and one variant of ``default``: with the material tower).
 
     .venv/bin/python bench/ablate_paper.py [--scale 1.0] [--seed 0] [--only NAME ...] [-o ablations.json]
 
@@ -22,6 +23,7 @@ from usd_text2mat.evaluate import evaluate
 from usd_text2mat.train import CONFIGS, train
 
 PAPER = CONFIGS["paper"]
+DEFAULT = CONFIGS["default"]
 VARIANTS = {
     "paper": PAPER,
     "per-run regression CNN under the sky (before the tower)": replace(PAPER, name="paper-regression", tower=False),
@@ -34,6 +36,8 @@ VARIANTS = {
     "lr 2e-3 + param x4 + 3000 steps": replace(
         PAPER, name="paper-all", lr=2e-3, lr_schedule="cosine", param_weight=4.0, semi_steps=3000, unsup_steps=300
     ),
+    # not a paper variant: whether the material tower helps our configuration (issue 24)
+    "default with the material tower": replace(DEFAULT, name="default-tower", tower=True),
 }
 
 
@@ -60,12 +64,12 @@ def main() -> int:
         for key, res in report["predictors"].items():
             r = res["heldout_nouns"]
             rows.append((by_dir.get(key, key), r["metal_auc"], r["roughness_spearman"], r["mae_learned_mean"],
-                         res["heldout_adjectives"]["mae_learned_mean"]))  # fmt: skip
+                         res["heldout_adjectives"]["mae_learned_mean"], res["all"]["mae_learned_mean"]))  # fmt: skip
     lines = [
-        "| variant (validation) | metal AUC | roughness Spearman | nouns MAE | adjectives MAE |",
-        "|---|---|---|---|---|",
+        "| variant (validation) | metal AUC | roughness Spearman | nouns MAE | adjectives MAE | mean MAE, all |",
+        "|---|---|---|---|---|---|",
     ]
-    lines += [f"| {n} | {m:.3f} | {s:.3f} | {e:.3f} | {j:.3f} |" for n, m, s, e, j in rows]
+    lines += [f"| {n} | {m:.3f} | {s:.3f} | {e:.3f} | {j:.3f} | {a:.4f} |" for n, m, s, e, j, a in rows]
     print("\n".join(lines))
     if a.output:
         Path(a.output).write_text(json.dumps(rows, indent=1) + "\n")
