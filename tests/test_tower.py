@@ -121,3 +121,12 @@ def test_cli_trains_and_scores_a_tower(tmp_path: Path, capsys: pytest.CaptureFix
     assert "zero-shot top-1" in line and "metal probe AUC 1.000" in line and "57 names" in line
     assert main(["eval", "--tower", str(tmp_path / "nothing-here")]) != 0
     assert "expected tower.safetensors" in capsys.readouterr().err
+
+
+def test_shipped_paper_model_was_trained_through_the_shipped_tower() -> None:
+    from usd_text2mat.learned import model_path
+
+    paper = json.loads((model_path("paper") / "config.json").read_text())
+    default = json.loads((model_path("default") / "config.json").read_text())
+    assert paper["image_encoder"] == f"tower:{tw.tower_id()}" and paper["train_config"]["tower"] is True
+    assert default["image_encoder"] == "regression" and default["train_config"]["tower"] is False
