@@ -431,8 +431,8 @@ def test_issue23_an_apply_past_its_time_limit_frees_its_worker(root: Path, tmp_p
     sys.path.insert(0, str(ROOT / "bench"))
     from synthetic import write_stage
 
-    write_stage(root / "big.usdc", 20_000)
-    s = Server("--root", str(root), "--timeout", "1", "--workers", "1")
+    write_stage(root / "big.usdc", 20_000)  # about 8 s to apply here; the kitchen's dry run about 0.05 s
+    s = Server("--root", str(root), "--timeout", "3", "--workers", "1")
     try:
         c = Client(s.url)
         with pytest.raises(ServiceError) as slow:

@@ -640,10 +640,19 @@ WORKER_MARGIN_S = 10.0
 
 
 def _warm_worker(predictor: str | None) -> None:
-    """In a new worker process: load the predictor (model, store) before its first apply."""
+    """In a new worker process, before its first job: load the predictor (model, store) and run one dry-run apply
+    on a two-prim stage, so the parser, pxr and the matcher are loaded and a job's time limit counts its own work
+    (a fresh worker's first apply otherwise spends most of a second importing)."""
+    from .apply_file import ApplyOptions, apply_file
     from .registry import get_predictor
 
     get_predictor(predictor).predict(["oak"])
+    with tempfile.TemporaryDirectory(prefix="usd-text2mat-warm-") as d:
+        stage = Path(d) / "warm.usda"
+        stage.write_text('#usda 1.0\ndef Xform "Room"\n{\n    def Mesh "Wall" {}\n}\n', encoding="utf-8")
+        apply_file(
+            ApplyOptions(stage=str(stage), output=None, text="The wall is oak.", predictor=predictor, dry_run=True)
+        )
 
 
 def _apply_job(stage: str, roots: tuple[str, ...], opts: Any) -> tuple[str, Any]:
