@@ -19,8 +19,26 @@ def test_tables_are_bounded_oldest_first(tmp_path: Path) -> None:
     c.max_rows = 10
     for i in range(25):
         c.put_many([(f"key{i}", str(i))])
+        (n,) = sqlite3.connect(str(tmp_path / "t.sqlite")).execute("SELECT count(*) FROM t").fetchone()
+        assert n <= 10
     got = c.get_many([f"key{i}" for i in range(25)])
-    assert sorted(got, key=lambda k: int(k[3:])) == [f"key{i}" for i in range(15, 25)]
+    # past 10 rows the oldest go until 9 remain: after 25 stores, the newest 9 or 10 are kept
+    assert sorted(got, key=lambda k: int(k[3:])) == [f"key{i}" for i in range(25 - len(got), 25)]
+    assert len(got) in (9, 10)
+
+
+def test_the_bound_counts_rows_other_processes_stored(tmp_path: Path) -> None:
+    """Each connection keeps a running total; when it passes the bound the table is counted, so rows another
+    connection (process) stored meanwhile are pruned too."""
+    a = SqliteCache(tmp_path / "t.sqlite", "t", "k", "v", "test cache")
+    b = SqliteCache(tmp_path / "t.sqlite", "t", "k", "v", "test cache")
+    a.max_rows = b.max_rows = 10
+    for i in range(8):
+        a.put_many([(f"a{i}", "x")])
+        b.put_many([(f"b{i}", "x")])
+    b.put_many([("b-last", "x"), ("b-last2", "x"), ("b-last3", "x")])  # b's total passes 10: it counts 19
+    (n,) = sqlite3.connect(str(tmp_path / "t.sqlite")).execute("SELECT count(*) FROM t").fetchone()
+    assert n == 9 and b.get_many(["b-last3"]) and not a.get_many(["a0"])
 
 
 def test_rollback_journal_not_wal(tmp_path: Path) -> None:

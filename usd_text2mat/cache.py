@@ -82,7 +82,7 @@ def locked(name: str) -> Iterator[None]:
 
 class SqliteCache:
     """A rebuildable key -> value table in one SQLite file (safe across threads and processes), at most
-    :data:`MAX_ROWS` rows (the oldest go first).
+    :data:`MAX_ROWS` rows (past it, the oldest go until 90 % remain).
 
     Opened on first use. A corrupt file is replaced once, with a warning; if that fails too, or the file
     breaks later, the cache turns itself off for the process (lookups miss, stores do nothing).
@@ -95,6 +95,7 @@ class SqliteCache:
         self._conn: Any = None
         self._lock = threading.Lock()
         self.max_rows = MAX_ROWS
+        self._rows: int | None = None  # rows in the table as this connection counts them (see put_many)
 
     def _connection(self) -> Any:
         if self.path is None or self._conn is not None:
@@ -154,13 +155,20 @@ class SqliteCache:
                 return
             try:
                 with conn:
+                    if self._rows is None:
+                        (self._rows,) = conn.execute(f"SELECT count(*) FROM {table}").fetchone()
                     conn.executemany(f"INSERT OR REPLACE INTO {table} ({key}, {value}) VALUES (?, ?)", items)
-                    (n,) = conn.execute(f"SELECT count(*) FROM {table}").fetchone()
-                    if n > self.max_rows:
+                    # Counted only when this connection's running total passes the limit (a count scans the
+                    # table: 1.7 ms of a new prompt's ~9 ms at 80,000 rows), then pruned to 90 % of it.
+                    self._rows += len(items)
+                    if self._rows > self.max_rows:
+                        (n,) = conn.execute(f"SELECT count(*) FROM {table}").fetchone()
+                        keep = self.max_rows - self.max_rows // 10 if n > self.max_rows else n
                         conn.execute(
                             f"DELETE FROM {table} WHERE rowid IN (SELECT rowid FROM {table} ORDER BY rowid LIMIT ?)",
-                            (n - self.max_rows,),
+                            (n - keep,),
                         )
+                        self._rows = keep
             except sqlite3.DatabaseError:
                 self.path, self._conn = None, None
 
