@@ -563,3 +563,25 @@ def test_issue23_malformed_wire_input_never_takes_the_service_down(server: Serve
         assert answer.split(b"\r\n")[0].split(b" ")[1] in (b"400", b"413") and b'"error"' in answer
     t = time.perf_counter()
     assert Client(server.url).health()["status"] == "ok" and time.perf_counter() - t < 1.0
+
+
+def test_the_front_door_process_ends_with_the_service_even_when_killed(root: Path) -> None:
+    """The public socket is served by a front-door process of its own (cached answers do not wait on the
+    application's threads); when the service's process is killed outright, the door stops accepting too, so no
+    orphan keeps the port."""
+    import socket as socketlib
+
+    s = Server("--root", str(root))
+    host, port = s.url.removeprefix("http://").rsplit(":", 1)
+    assert Client(s.url).health()["status"] == "ok"
+    s.proc.kill()
+    s.proc.communicate(timeout=30)
+    deadline = time.monotonic() + 10
+    while time.monotonic() < deadline:
+        try:
+            socketlib.create_connection((host, int(port)), timeout=1).close()
+        except ConnectionRefusedError:
+            break
+        time.sleep(0.1)
+    else:
+        pytest.fail(f"something still accepts on {s.url} 10 s after the service was killed")

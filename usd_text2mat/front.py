@@ -9,6 +9,12 @@ requests forwarded at once. A request that passes goes whole to uvicorn on a pri
 kept-alive connections; the client's connection is closed after its response, so every request on the public
 socket passes the same checks. Every refusal is the
 service's JSON error.
+
+Answers the application marks as repeatable (the response header :data:`STORE_HEADER`, which is removed before
+the client sees it; ``/v1/predict`` sets it) are kept here, keyed by the exact request line and body, and the
+same request is then answered at the door, after the token check, without a trip through uvicorn and the
+application: at most :data:`ANSWERS` answers of at most :data:`ANSWER_MAX_BYTES` each, least recently used
+dropped first.
 """
 
 from __future__ import annotations
@@ -17,9 +23,26 @@ import asyncio
 import contextlib
 import hmac
 import json
+import multiprocessing as mp
 import re
+import socket
+from collections import OrderedDict
+from multiprocessing.connection import Connection
 
-__all__ = ["BODY_BUDGET", "BODY_TIMEOUT_S", "HEADER_TIMEOUT_S", "MAX_IN_FLIGHT", "MAX_OPEN", "POOL_SIZE", "Front"]
+__all__ = [
+    "ANSWERS",
+    "ANSWER_MAX_BYTES",
+    "BODY_BUDGET",
+    "BODY_TIMEOUT_S",
+    "HEADER_TIMEOUT_S",
+    "MAX_IN_FLIGHT",
+    "MAX_OPEN",
+    "POOL_SIZE",
+    "STORE_HEADER",
+    "Answers",
+    "Front",
+    "run_front",
+]
 
 HEADER_TIMEOUT_S = 10.0
 BODY_TIMEOUT_S = 60.0
@@ -33,6 +56,13 @@ POOL_SIZE = 64
 BODY_BUDGET = 256 * 1024 * 1024
 _REASONS = {400: "Bad Request", 401: "Unauthorized", 408: "Request Timeout", 411: "Length Required",
             413: "Content Too Large", 431: "Request Header Fields Too Large", 503: "Service Unavailable"}  # fmt: skip
+#: Answers kept at the door, and the largest kept (a response to a request of a few prompts is ~1 KB): at most
+#: 4,096 x 64 KiB = 256 MiB in the worst case, about 4 MB for one-prompt answers.
+ANSWERS = 4_096
+ANSWER_MAX_BYTES = 64 * 1024
+#: The application's response field that marks an answer as repeatable for the same request (never forwarded).
+STORE_HEADER = b"x-usd-text2mat-answer"
+_STORE = re.compile(rb"^" + STORE_HEADER + rb":[^\r\n]*\r\n", re.IGNORECASE | re.MULTILINE)
 #: Hop-by-hop fields this door answers itself, never forwarded (``Expect``: it sends the 100 Continue).
 _CONNECTION = re.compile(rb"^(connection|keep-alive|expect):[^\r\n]*\r\n", re.IGNORECASE | re.MULTILINE)
 
@@ -65,6 +95,30 @@ def _error(status: int, code: str, message: str) -> bytes:
     return head.encode() + body
 
 
+class Answers:
+    """Whole responses (head and body, ``connection: close``) by request line and body; least recently used
+    dropped first past ``maxsize`` entries."""
+
+    def __init__(self, maxsize: int = ANSWERS) -> None:
+        self.maxsize = maxsize
+        self._d: OrderedDict[tuple[bytes, bytes], bytes] = OrderedDict()
+
+    def get(self, key: tuple[bytes, bytes]) -> bytes | None:
+        answer = self._d.get(key)
+        if answer is not None:
+            self._d.move_to_end(key)
+        return answer
+
+    def put(self, key: tuple[bytes, bytes], answer: bytes) -> None:
+        self._d[key] = answer
+        self._d.move_to_end(key)
+        while len(self._d) > self.maxsize:
+            self._d.popitem(last=False)
+
+    def __len__(self) -> int:
+        return len(self._d)
+
+
 class Front:
     """Accept on the public socket; forward good requests to ``upstream`` (a Unix socket path)."""
 
@@ -82,6 +136,7 @@ class Front:
         self.in_flight = 0
         self.buffered = 0  # bytes of request bodies being received
         self._pool: list[tuple[asyncio.StreamReader, asyncio.StreamWriter]] = []
+        self.answers = Answers()
 
     async def handle(self, reader: asyncio.StreamReader, writer: asyncio.StreamWriter) -> None:
         self.open += 1
@@ -150,6 +205,11 @@ class Front:
                 return
             finally:
                 self.buffered -= n
+        key = (head.split(b"\r\n", 1)[0], body)
+        if not chunked and (answer := self.answers.get(key)) is not None:
+            writer.write(answer)
+            await asyncio.wait_for(writer.drain(), BODY_TIMEOUT_S)
+            return
         if self.in_flight >= MAX_IN_FLIGHT:
             await self._reply(writer, 503, "busy", f"{MAX_IN_FLIGHT} requests are in progress; retry shortly")
             return
@@ -158,7 +218,7 @@ class Front:
             if chunked:
                 await self._stream(head, reader, writer)
             else:
-                await self._exchange(_CONNECTION.sub(b"", head[:-2]) + b"\r\n" + body, head, writer)
+                await self._exchange(_CONNECTION.sub(b"", head[:-2]) + b"\r\n" + body, head, writer, key)
         except OSError:
             await self._reply(writer, 503, "unavailable", "the service is starting or stopping; retry shortly")
         finally:
@@ -174,9 +234,12 @@ class Front:
         up_reader, up_writer = await asyncio.open_unix_connection(self.upstream)
         return up_reader, up_writer, False
 
-    async def _exchange(self, request: bytes, head: bytes, writer: asyncio.StreamWriter) -> None:
+    async def _exchange(
+        self, request: bytes, head: bytes, writer: asyncio.StreamWriter, key: tuple[bytes, bytes]
+    ) -> None:
         """One whole request to the application over a pooled connection; its response to the client, which is
-        then closed (every request on the public socket passes the checks above)."""
+        then closed (every request on the public socket passes the checks above); kept in :attr:`answers` under
+        ``key`` when the application marked it repeatable."""
         for attempt in (0, 1):
             up_reader, up_writer, reused = await self._upstream()
             try:
@@ -189,7 +252,7 @@ class Front:
                 if not reused or attempt:  # a kept-alive connection the application had closed: once more
                     raise ConnectionError("the application closed the connection") from None
         try:
-            reusable = await self._relay(reply, head, up_reader, writer)
+            reusable = await self._relay(reply, head, up_reader, writer, key)
         except BaseException:
             up_writer.close()  # a client gone mid-response: the application's connection is not reused
             raise
@@ -199,16 +262,36 @@ class Front:
             up_writer.close()
 
     async def _relay(
-        self, reply: bytes, head: bytes, up_reader: asyncio.StreamReader, writer: asyncio.StreamWriter
+        self,
+        reply: bytes,
+        head: bytes,
+        up_reader: asyncio.StreamReader,
+        writer: asyncio.StreamWriter,
+        key: tuple[bytes, bytes] | None = None,
     ) -> bool:
-        """The application's response (its head already read) to the client; whether its connection can be reused."""
+        """The application's response (its head already read) to the client; whether its connection can be reused.
+        A whole 200 response marked with :data:`STORE_HEADER` is kept under ``key``."""
         status = reply.split(b" ", 2)[1] if reply.count(b" ") >= 1 else b""
         fields = _fields(reply)
-        writer.write(_CONNECTION.sub(b"", reply[:-2]) + b"connection: close\r\n\r\n")
+        out_head = _STORE.sub(b"", _CONNECTION.sub(b"", reply[:-2])) + b"connection: close\r\n\r\n"
+        writer.write(out_head)
         reusable = fields.get(b"connection", b"").lower() != b"close"
-        if head.startswith(b"HEAD ") or status in (b"204", b"304") or status.startswith(b"1"):
+        length = fields.get(b"content-length")
+        if (
+            key is not None
+            and status == b"200"
+            and not head.startswith(b"HEAD ")
+            and STORE_HEADER in fields
+            and length is not None
+            and length.isdigit()
+            and int(length) <= ANSWER_MAX_BYTES
+        ):
+            body = await up_reader.readexactly(int(length))
+            writer.write(body)
+            self.answers.put(key, out_head + body)
+        elif head.startswith(b"HEAD ") or status in (b"204", b"304") or status.startswith(b"1"):
             pass  # no body
-        elif (length := fields.get(b"content-length")) is not None and length.isdigit():
+        elif length is not None and length.isdigit():
             left = int(length)
             while left > 0:
                 data = await up_reader.read(min(65536, left))
@@ -259,3 +342,39 @@ class Front:
             await asyncio.wait_for(pump(), BODY_TIMEOUT_S)
         except (TimeoutError, ConnectionError):
             up_writer.close()  # the application sees the client gone and stops waiting for the rest
+
+
+def run_front(
+    sock: socket.socket,
+    upstream: str,
+    token: str | None,
+    max_header_bytes: int,
+    max_body_bytes: int,
+    header_timeout_s: float = HEADER_TIMEOUT_S,
+    started: Connection | None = None,
+) -> None:
+    """A front door's process: accept on ``sock`` (listening) and forward to ``upstream`` until the process that
+    started this one ends, even by SIGKILL (no orphan keeps the port), or SIGINT/SIGTERM. ``started`` is sent
+    "accepting" once the door accepts."""
+    front = Front(upstream, token, max_header_bytes, max_body_bytes, header_timeout_s)
+
+    async def main() -> None:
+        loop = asyncio.get_running_loop()
+        done: asyncio.Future[None] = loop.create_future()
+
+        def parent_ended() -> None:
+            if not done.done():
+                done.set_result(None)
+
+        parent = mp.parent_process()
+        if parent is not None:
+            loop.add_reader(parent.sentinel, parent_ended)
+        outer = await asyncio.start_server(front.handle, sock=sock, limit=max_header_bytes)
+        async with outer:
+            if started is not None:
+                started.send("accepting")
+                started.close()
+            await done
+
+    with contextlib.suppress(KeyboardInterrupt):
+        asyncio.run(main())

@@ -23,6 +23,7 @@ import asyncio
 import contextlib
 import hmac
 import ipaddress
+import multiprocessing as mp
 import os
 import re
 import socket
@@ -39,7 +40,7 @@ from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from .cache import BoundedDict
 from .errors import InputError, InputNotFoundError, OutputError, PrimNotFoundError, Text2MatError
-from .front import MAX_IN_FLIGHT, POOL_SIZE, Front
+from .front import MAX_IN_FLIGHT, POOL_SIZE, STORE_HEADER, run_front
 from .workers import ProcessWorkers, WorkerCrashed, WorkerTimedOut
 
 __all__ = ["ServeConfig", "ServiceError", "confine", "create_app", "run"]
@@ -476,6 +477,7 @@ def create_app(config: ServeConfig) -> Any:
     from fastapi import FastAPI, Request
     from fastapi.exceptions import RequestValidationError
     from starlette.exceptions import HTTPException
+    from starlette.responses import JSONResponse
 
     from . import __version__
     from .predictors import MAX_PROMPT_CHARS
@@ -565,7 +567,7 @@ def create_app(config: ServeConfig) -> Any:
         }
 
     @app.post(f"{API}/predict")
-    async def predict(req: PredictRequest) -> dict[str, Any]:
+    async def predict(req: PredictRequest) -> Any:
         """One material per prompt, as ``usd-text2mat predict --json`` (``explain`` adds the lookups)."""
         check_prompts(req.prompts)
         # answers seen before come straight from the service's own cache: they never queue behind applies
@@ -577,7 +579,8 @@ def create_app(config: ServeConfig) -> Any:
             for k, p in zip(keys, preds, strict=True):
                 answered[k] = p
         rows = [dict(p.to_json_dict(), explain=p.explain) if req.explain else p.to_json_dict() for p in preds]
-        return {"predictions": rows}
+        # the same request always gets the same answer (one predictor, loaded once): the front door may keep it
+        return JSONResponse({"predictions": rows}, headers={STORE_HEADER.decode(): "repeatable"})
 
     @app.post(f"{API}/looks")
     async def looks(req: LooksRequest) -> dict[str, Any]:
@@ -738,13 +741,32 @@ def run(config: ServeConfig, ready: Callable[[str], None] | None = None) -> None
         inner = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
         inner_path = os.path.join(private, "app.sock")
         inner.bind(inner_path)
-        front = Front(inner_path, cfg.token, MAX_HEADER_BYTES, cfg.max_body_bytes, cfg.header_timeout_s)
+        inner.listen(MAX_IN_FLIGHT)
+        # The public socket is served by a process of its own: answers kept at the door do not wait for this
+        # process's threads (the encoder, the event loop of the application) under load.
+        ctx = mp.get_context("spawn")
+        started, started_child = ctx.Pipe(duplex=False)
+        door = ctx.Process(
+            target=run_front,
+            args=(sock, inner_path, cfg.token, MAX_HEADER_BYTES, cfg.max_body_bytes, cfg.header_timeout_s),
+            kwargs={"started": started_child},
+            name="usd-text2mat front door",
+            daemon=True,
+        )
+        door.start()
+        started_child.close()
+        sock.close()  # the door's now
+        if not started.poll(60) or started.recv() != "accepting":
+            door.kill()
+            raise OutputError(f"the service's front door did not start on {url} (exit code {door.exitcode})")
 
-        async def serve_both() -> None:
-            outer = await asyncio.start_server(front.handle, sock=sock, limit=MAX_HEADER_BYTES)
-            async with outer:
-                if ready is not None:
-                    ready(url)
-                await server.serve(sockets=[inner])
+        async def serve_app() -> None:
+            if ready is not None:
+                ready(url)
+            await server.serve(sockets=[inner])
 
-        asyncio.run(serve_both())
+        try:
+            asyncio.run(serve_app())
+        finally:
+            door.terminate()
+            door.join(10)

@@ -1,0 +1,103 @@
+"""The front door (``front.py``) on its own: answers the application marks repeatable are kept and served at the
+door, after the token check; nothing else is kept. The upstream here is a small counting HTTP server on a Unix
+socket, so the test can see which requests reached it (the real service is driven in tests/test_serve.py)."""
+
+from __future__ import annotations
+
+import asyncio
+import json
+from pathlib import Path
+
+from usd_text2mat.front import ANSWER_MAX_BYTES, STORE_HEADER, Answers, Front
+
+
+class Upstream:
+    """Answers every request with 200 and a JSON body naming how many requests it has seen; ``mark`` adds the
+    store header; ``status``/``size`` shape the reply."""
+
+    def __init__(self, mark: bool = True, status: int = 200, size: int = 0) -> None:
+        self.seen = 0
+        self.mark, self.status, self.size = mark, status, size
+
+    async def handle(self, reader: asyncio.StreamReader, writer: asyncio.StreamWriter) -> None:
+        while True:
+            try:
+                head = await reader.readuntil(b"\r\n\r\n")
+            except (asyncio.IncompleteReadError, ConnectionError):
+                break
+            for line in head.split(b"\r\n"):
+                if line.lower().startswith(b"content-length:"):
+                    await reader.readexactly(int(line.split(b":", 1)[1]))
+            self.seen += 1
+            body = json.dumps({"seen": self.seen, "pad": "x" * self.size}).encode()
+            mark = STORE_HEADER + b": repeatable\r\n" if self.mark else b""
+            writer.write(
+                b"HTTP/1.1 %d X\r\ncontent-type: application/json\r\ncontent-length: %d\r\n%s\r\n%s"
+                % (self.status, len(body), mark, body)
+            )
+            await writer.drain()
+        writer.close()
+
+
+async def exchange(port: int, body: bytes, token: str | None = None) -> tuple[bytes, bytes]:
+    reader, writer = await asyncio.open_connection("127.0.0.1", port)
+    auth = f"Authorization: Bearer {token}\r\n".encode() if token else b""
+    writer.write(
+        b"POST /v1/predict HTTP/1.1\r\nHost: x\r\n%scontent-type: application/json\r\ncontent-length: %d\r\n\r\n%s"
+        % (auth, len(body), body)
+    )
+    await writer.drain()
+    data = await reader.read()
+    writer.close()
+    head, _, rest = data.partition(b"\r\n\r\n")
+    return head, rest
+
+
+def run_door(tmp_path: Path, upstream: Upstream, requests: list[tuple[bytes, str | None]], token: str | None = None):  # type: ignore[no-untyped-def]
+    async def main() -> list[tuple[bytes, bytes]]:
+        sock = str(tmp_path / "app.sock")
+        app = await asyncio.start_unix_server(upstream.handle, sock)
+        front = Front(sock, token, 65536, 4 * 1024 * 1024)
+        door = await asyncio.start_server(front.handle, "127.0.0.1", 0)
+        port = door.sockets[0].getsockname()[1]
+        out = [await exchange(port, body, tok) for body, tok in requests]
+        door.close()
+        app.close()
+        return out
+
+    return asyncio.run(main())
+
+
+def test_a_marked_answer_is_served_at_the_door_the_second_time(tmp_path: Path) -> None:
+    up = Upstream()
+    body = b'{"prompts": ["polished brass"]}'
+    (h1, b1), (h2, b2), (h3, b3) = run_door(tmp_path, up, [(body, None), (body, None), (b'{"prompts": ["oak"]}', None)])
+    assert up.seen == 2  # the repeat never reached the application; the other body did
+    assert b1 == b2 == b'{"seen": 1, "pad": ""}' and json.loads(b3)["seen"] == 2
+    for h in (h1, h2, h3):
+        assert h.startswith(b"HTTP/1.1 200") and STORE_HEADER not in h.lower() and b"connection: close" in h
+
+
+def test_unmarked_failed_or_large_answers_are_not_kept(tmp_path: Path) -> None:
+    body = b'{"prompts": ["oak"]}'
+    for up in (Upstream(mark=False), Upstream(status=422), Upstream(size=ANSWER_MAX_BYTES)):
+        answers = run_door(tmp_path, up, [(body, None), (body, None)])
+        assert up.seen == 2, (up.mark, up.status, up.size)
+        assert json.loads(answers[1][1])["seen"] == 2
+
+
+def test_the_token_is_checked_before_a_kept_answer_is_served(tmp_path: Path) -> None:
+    up = Upstream()
+    body = b'{"prompts": ["oak"]}'
+    ok, refused = run_door(tmp_path, up, [(body, "t" * 16), (body, None)], token="t" * 16)
+    assert ok[0].startswith(b"HTTP/1.1 200") and refused[0].startswith(b"HTTP/1.1 401") and up.seen == 1
+    assert json.loads(refused[1])["error"]["code"] == "unauthorized"
+
+
+def test_answers_are_bounded_least_recently_used_first() -> None:
+    a = Answers(maxsize=2)
+    a.put((b"r", b"1"), b"one")
+    a.put((b"r", b"2"), b"two")
+    assert a.get((b"r", b"1")) == b"one"  # now the most recently used
+    a.put((b"r", b"3"), b"three")
+    assert len(a) == 2 and a.get((b"r", b"2")) is None and a.get((b"r", b"1")) == b"one"
