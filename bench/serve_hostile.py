@@ -21,16 +21,16 @@ import socket
 import statistics
 import subprocess
 import sys
-import threading
 import time
-import urllib.error
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "bench"))
 
-from serve_load import pct, stop  # noqa: E402
+import loadgen  # noqa: E402
+from loadgen import Request  # noqa: E402
+from serve_load import stop  # noqa: E402
 
 from usd_text2mat.client import Client, ServiceError, ServiceUnavailable  # noqa: E402
 
@@ -78,54 +78,45 @@ def plateau(url: str, pid: int, n: int) -> dict[str, float]:
 
 
 def crowd(url: str, clients: int, seconds: float) -> dict[str, float]:
+    """``clients`` concurrent clients (bench/loadgen.py), each sending a new predict, a cached predict and a health
+    check in turn; the cached predicts' latency percentiles, counts of 5xx and connection errors."""
     cached = "polished brass"
     Client(url).predict([cached])
-    lat: list[float] = []
-    counts = {"requests": 0, "5xx": 0, "503": 0, "errors": 0}
-    lock = threading.Lock()
-    stop = time.perf_counter() + seconds
     fresh = iter(unique_prompts(200_000)[100_000:])  # not among the plateau run's
 
-    def worker(i: int) -> None:
-        c = Client(url)
-        k = 0
-        while time.perf_counter() < stop:
-            k += 1
-            try:
-                t = time.perf_counter()
-                if k % 3 == 0:
-                    with lock:
-                        p = next(fresh)
-                    c.predict([p])
-                elif k % 3 == 1:
-                    c.predict([cached])
-                    with lock:
-                        lat.append(time.perf_counter() - t)
-                else:
-                    c.health()
-                with lock:
-                    counts["requests"] += 1
-            except ServiceError as e:
-                with lock:
-                    counts["requests"] += 1
-                    counts["5xx"] += e.status >= 500
-                    counts["503"] += e.status == 503
-            except (ServiceUnavailable, urllib.error.URLError, OSError):
-                with lock:
-                    counts["errors"] += 1
+    def next_request(i: int, k: int) -> Request:
+        if k % 3 == 0:
+            return Request("new", "POST", "/v1/predict", {"prompts": [next(fresh)]})
+        if k % 3 == 1:
+            return Request("cached", "POST", "/v1/predict", {"prompts": [cached]})
+        return Request("health", "GET", "/v1/health")
 
-    threads = [threading.Thread(target=worker, args=(i,)) for i in range(clients)]
-    for t in threads:
-        t.start()
-    for t in threads:
-        t.join(seconds + 120)
-    return {
-        **counts,
+    return summary(loadgen.crowd(url, clients, seconds, next_request), clients)
+
+
+def summary(t: loadgen.Tally, clients: int) -> dict[str, float]:
+    out: dict[str, float] = {
         "clients": clients,
-        "seconds": seconds,
-        "cached_p50_ms": 1000 * statistics.median(lat),
-        "cached_p99_ms": 1000 * pct(lat, 0.99),
+        "seconds": t.seconds,
+        "requests": t.requests,
+        "requests_per_s": t.requests / t.seconds,
+        "5xx": t.count_5xx(),
+        "503": t.statuses.get(503, 0),
+        "errors": t.errors,
     }
+    for kind, lat in sorted(t.latencies.items()):
+        out[f"{kind}_n"] = len(lat)
+        out[f"{kind}_p50_ms"] = 1000 * statistics.median(lat)
+        out[f"{kind}_p99_ms"] = 1000 * loadgen.pct(lat, 0.99)
+    return out
+
+
+def floor(clients: int, seconds: float) -> dict[str, float]:
+    """The load generator's own floor: the same clients against a server that does no work."""
+    same = Request("cached", "POST", "/v1/predict", {"prompts": ["x"]})
+    with loadgen.null_server() as url:
+        t = loadgen.crowd(url, clients, seconds, lambda i, k: same)
+    return summary(t, clients)
 
 
 def half_open(url: str, limit: int) -> dict[str, float]:
@@ -174,8 +165,10 @@ def main() -> int:
     ap.add_argument("--clients", type=int, default=64)
     ap.add_argument("--seconds", type=float, default=20.0)
     ap.add_argument("--connections", type=int, default=20_000)
+    ap.add_argument("--only", nargs="*", default=[], help="sections: plateau crowd half_open floor (default: all)")
     ap.add_argument("--json", action="store_true")
     a = ap.parse_args()
+    want = set(a.only or ["plateau", "crowd", "half_open", "floor"])
     exe = Path(sys.executable).with_name("usd-text2mat")
     proc = subprocess.Popen(
         [str(exe), "serve", "--port", "0", "--json"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
@@ -183,13 +176,17 @@ def main() -> int:
     try:
         assert proc.stdout is not None
         url = json.loads(proc.stdout.readline())["url"]
-        out = {
-            "plateau": plateau(url, proc.pid, a.prompts),
-            "crowd": crowd(url, a.clients, a.seconds),
-            "half_open": half_open(url, a.connections),
-        }
+        out: dict[str, dict[str, float]] = {}
+        if "plateau" in want:
+            out["plateau"] = plateau(url, proc.pid, a.prompts)
+        if "crowd" in want:
+            out["crowd"] = crowd(url, a.clients, a.seconds)
+        if "half_open" in want:
+            out["half_open"] = half_open(url, a.connections)
     finally:
         stop(proc)
+    if "floor" in want:
+        out["floor"] = floor(a.clients, a.seconds)
     if a.json:
         print(json.dumps(out, indent=2))
         return 0
