@@ -3,9 +3,9 @@ one request per connection (``Connection: close``, as the service answers) and t
 last byte of the response.
 
 Why not the stdlib client in 64 threads: its own cost sets the tail. Against a server that does no work at all
-(:func:`null_server`, on these two cores) 64 urllib threads measured p50 45.6 ms and p99 126 ms, so a p99 target
-of 50 ms could not be seen with it whatever the service did. ``bench/serve_hostile.py --floor`` prints this
-generator's floor against the same do-nothing server in the same run.
+(:func:`null_server`, on these two cores) 64 urllib threads measured p50 43.5 ms and p99 115 ms, and this
+generator p50 24.6 ms and p99 33.4 ms, in one run of ``bench/serve_hostile.py --only floor``: with threads a p99
+target of 50 ms could not be seen whatever the service did.
 """
 
 from __future__ import annotations
@@ -13,11 +13,14 @@ from __future__ import annotations
 import asyncio
 import json
 import multiprocessing as mp
+import threading
 import time
+import urllib.error
+import urllib.request
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
-__all__ = ["Request", "Tally", "crowd", "null_server"]
+__all__ = ["Request", "Tally", "crowd", "null_server", "threaded_crowd"]
 
 
 @dataclass(frozen=True)
@@ -106,6 +109,45 @@ def crowd(
 ) -> Tally:
     """``clients`` concurrent clients for ``seconds``; client ``i``'s ``k``-th request is ``next_request(i, k)``."""
     return asyncio.run(_crowd(url, clients, seconds, next_request, token))
+
+
+def threaded_crowd(url: str, clients: int, seconds: float, next_request: Callable[[int, int], Request]) -> Tally:
+    """The same crowd as :func:`crowd` from ``clients`` threads with the stdlib client (urllib), for comparison."""
+    tally = Tally(seconds)
+    lock = threading.Lock()
+    stop = time.perf_counter() + seconds
+
+    def client(i: int) -> None:
+        k = 0
+        while time.perf_counter() < stop:
+            req = next_request(i, k)
+            k += 1
+            data = None if req.body is None else json.dumps(req.body).encode()
+            r = urllib.request.Request(url + req.path, data=data, method=req.method)
+            if data is not None:
+                r.add_header("Content-Type", "application/json")
+            t = time.perf_counter()
+            try:
+                with urllib.request.urlopen(r, timeout=120) as resp:  # noqa: S310 - a loopback URL
+                    resp.read()
+                    status = resp.status
+            except urllib.error.HTTPError as e:
+                status = e.code
+            except OSError:
+                with lock:
+                    tally.errors += 1
+                continue
+            with lock:
+                tally.statuses[status] = tally.statuses.get(status, 0) + 1
+                if status < 500:
+                    tally.latencies.setdefault(req.kind, []).append(time.perf_counter() - t)
+
+    threads = [threading.Thread(target=client, args=(i,)) for i in range(clients)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    return tally
 
 
 def _null(port_out: mp.SimpleQueue) -> None:  # type: ignore[type-arg]

@@ -8,6 +8,11 @@ measures, stops it; prints a Markdown table (or ``--json``). Nothing here is ass
   every 5,000 prompts. Warm-up is the first half (the bounded caches fill); target: <= +100 MB over the second.
 * **64 clients**: 64 threads for 20 s, each sending a cached predict, a new predict or a health check in turn;
   counts of 5xx answers and connection errors, and the cached predicts' p50/p99. Target: no 5xx, p99 <= 50 ms.
+* **cached only**: the same 64 clients sending only the cached predict; and, when ``wrk`` is installed, the
+  cached predict from ``wrk`` with 64 connections (a client that costs little CPU). Targets: p99 <= 50 ms,
+  >= 1,000 cached requests/s.
+* **floor**: the same 64 clients against a server that does nothing (bench/loadgen.py's ``null_server``), from
+  the asyncio generator ``crowd`` uses and from 64 stdlib-client threads: what the instrument itself costs.
 * **half-open connections**: as many sockets as the file-descriptor limit allows (at most 20,000) connect and
   send an unfinished request line; meanwhile /v1/health is timed. Target: health within 100 ms.
 """
@@ -94,6 +99,52 @@ def crowd(url: str, clients: int, seconds: float) -> dict[str, float]:
     return summary(loadgen.crowd(url, clients, seconds, next_request), clients)
 
 
+def cached_only(url: str, clients: int, seconds: float) -> dict[str, float]:
+    """``clients`` concurrent clients sending only the cached predict (bench/loadgen.py)."""
+    cached = Request("cached", "POST", "/v1/predict", {"prompts": ["polished brass"]})
+    Client(url).predict(["polished brass"])
+    return summary(loadgen.crowd(url, clients, seconds, lambda i, k: cached), clients)
+
+
+def wrk(url: str, clients: int, seconds: float) -> dict[str, float]:
+    """The cached predict from ``wrk`` (a C load generator: ``apt-get install wrk``), one thread and ``clients``
+    connections, when it is installed: the service measured with a client that costs little CPU."""
+    import re
+    import shutil
+    import tempfile
+
+    exe = shutil.which("wrk")
+    if exe is None:
+        return {"installed": 0}
+    Client(url).predict(["polished brass"])
+    with tempfile.NamedTemporaryFile("w", suffix=".lua", delete=False) as f:
+        f.write('wrk.method = "POST"\nwrk.body = \'{"prompts": ["polished brass"]}\'\n')
+        f.write('wrk.headers["Content-Type"] = "application/json"\n')
+    try:
+        cmd = [exe, "-t1", f"-c{clients}", f"-d{int(seconds)}s", "--latency", "-s", f.name, url + "/v1/predict"]
+        text = subprocess.run(cmd, capture_output=True, text=True, check=True).stdout
+    finally:
+        Path(f.name).unlink()
+
+    def ms(label: str) -> float:
+        m = re.search(rf"{label}\s+([\d.]+)(us|ms|s)\b", text)
+        if m is None:
+            return float("nan")
+        return float(m.group(1)) * {"us": 0.001, "ms": 1.0, "s": 1000.0}[m.group(2)]
+
+    rate = re.search(r"Requests/sec:\s+([\d.]+)", text)
+    non2xx = re.search(r"Non-2xx or 3xx responses:\s+(\d+)", text)
+    return {
+        "installed": 1,
+        "connections": clients,
+        "seconds": seconds,
+        "requests_per_s": float(rate.group(1)) if rate else float("nan"),
+        "non_2xx": int(non2xx.group(1)) if non2xx else 0,
+        "p50_ms": ms("50%"),
+        "p99_ms": ms("99%"),
+    }
+
+
 def summary(t: loadgen.Tally, clients: int) -> dict[str, float]:
     out: dict[str, float] = {
         "clients": clients,
@@ -112,11 +163,17 @@ def summary(t: loadgen.Tally, clients: int) -> dict[str, float]:
 
 
 def floor(clients: int, seconds: float) -> dict[str, float]:
-    """The load generator's own floor: the same clients against a server that does no work."""
+    """The load generators' own floors: the same clients against a server that does no work, from bench/loadgen.py
+    (asyncio, what ``crowd`` uses) and from threads with the stdlib client."""
     same = Request("cached", "POST", "/v1/predict", {"prompts": ["x"]})
     with loadgen.null_server() as url:
-        t = loadgen.crowd(url, clients, seconds, lambda i, k: same)
-    return summary(t, clients)
+        asyncio_floor = summary(loadgen.crowd(url, clients, seconds, lambda i, k: same), clients)
+        threads_floor = summary(loadgen.threaded_crowd(url, clients, seconds, lambda i, k: same), clients)
+    keep = ("requests_per_s", "cached_p50_ms", "cached_p99_ms")
+    return {
+        **{f"asyncio_{k}": v for k, v in asyncio_floor.items() if k in keep},
+        **{f"threads_{k}": v for k, v in threads_floor.items() if k in keep},
+    }
 
 
 def half_open(url: str, limit: int) -> dict[str, float]:
@@ -165,10 +222,12 @@ def main() -> int:
     ap.add_argument("--clients", type=int, default=64)
     ap.add_argument("--seconds", type=float, default=20.0)
     ap.add_argument("--connections", type=int, default=20_000)
-    ap.add_argument("--only", nargs="*", default=[], help="sections: plateau crowd half_open floor (default: all)")
+    ap.add_argument(
+        "--only", nargs="*", default=[], help="sections: plateau crowd cached_only wrk half_open floor (default: all)"
+    )
     ap.add_argument("--json", action="store_true")
     a = ap.parse_args()
-    want = set(a.only or ["plateau", "crowd", "half_open", "floor"])
+    want = set(a.only or ["plateau", "crowd", "cached_only", "wrk", "half_open", "floor"])
     exe = Path(sys.executable).with_name("usd-text2mat")
     proc = subprocess.Popen(
         [str(exe), "serve", "--port", "0", "--json"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
@@ -181,6 +240,10 @@ def main() -> int:
             out["plateau"] = plateau(url, proc.pid, a.prompts)
         if "crowd" in want:
             out["crowd"] = crowd(url, a.clients, a.seconds)
+        if "cached_only" in want:
+            out["cached_only"] = cached_only(url, a.clients, a.seconds)
+        if "wrk" in want:
+            out["wrk"] = wrk(url, a.clients, a.seconds)
         if "half_open" in want:
             out["half_open"] = half_open(url, a.connections)
     finally:
