@@ -4,8 +4,9 @@ measures, stops it; prints a Markdown table (or ``--json``). Nothing here is ass
     .venv/bin/python bench/serve_hostile.py                 # ~3 minutes
     .venv/bin/python bench/serve_hostile.py --prompts 40000 # the issue's RSS plateau run (longer)
 
-* **RSS plateau**: unique new prompts in requests of 50; the server's resident memory (``/proc/PID/status``)
-  every 5,000 prompts. Warm-up is the first half (the bounded caches fill); target: <= +100 MB over the second.
+* **RSS plateau**: unique new prompts in requests of 50; the service's resident memory (``/proc/PID/status`` of
+  its process and the processes under it) every 5,000 prompts. Warm-up is the first half (the bounded caches
+  fill); target: <= +100 MB over the second.
 * **64 clients**: 64 threads for 20 s, each sending a cached predict, a new predict or a health check in turn;
   counts of 5xx answers and connection errors, and the cached predicts' p50/p99. Target: no 5xx, p99 <= 50 ms.
 * **cached only**: the same 64 clients sending only the cached predict; and, when ``wrk`` is installed, the
@@ -61,10 +62,16 @@ def unique_prompts(n: int) -> list[str]:
 
 
 def rss_mb(pid: int) -> float:
+    """Resident memory of the service: its process and every process under it (the front door, the apply
+    workers), from ``/proc``."""
+    total = 0.0
     for line in Path(f"/proc/{pid}/status").read_text().splitlines():
         if line.startswith("VmRSS:"):
-            return int(line.split()[1]) / 1024
-    return float("nan")
+            total += int(line.split()[1]) / 1024
+    for task in Path(f"/proc/{pid}/task").iterdir():
+        for child in (task / "children").read_text().split():
+            total += rss_mb(int(child))
+    return total
 
 
 def plateau(url: str, pid: int, n: int) -> dict[str, float]:
