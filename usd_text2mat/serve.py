@@ -645,7 +645,7 @@ WORKER_MARGIN_S = 10.0
 def _warm_worker(predictor: str | None) -> None:
     """In a new worker process, before its first job: load the predictor (model, store) and run one dry-run apply
     on a two-prim stage, so the parser, pxr and the matcher are loaded and a job's time limit counts its own work
-    (a fresh worker's first apply otherwise spends most of a second importing)."""
+    (a fresh worker's first apply otherwise spends most of its time importing)."""
     from .apply_file import ApplyOptions, apply_file
     from .registry import get_predictor
 
