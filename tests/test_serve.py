@@ -585,3 +585,25 @@ def test_the_front_door_process_ends_with_the_service_even_when_killed(root: Pat
         time.sleep(0.1)
     else:
         pytest.fail(f"something still accepts on {s.url} 10 s after the service was killed")
+
+
+def test_ctrl_c_in_a_terminal_stops_every_process_quietly(root: Path) -> None:
+    """A terminal's Ctrl-C sends SIGINT to the whole process group - the service, its front door and its apply
+    workers: the service exits 0 and nothing prints a traceback (the workers used to)."""
+    proc = subprocess.Popen(
+        [str(EXE), "serve", "--port", "0", "--json", "--root", str(root)],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,  # its own process group, as a terminal gives it
+    )
+    assert proc.stdout is not None
+    url = json.loads(proc.stdout.readline())["url"]
+    try:
+        assert Client(url).apply("kitchen/kitchen.usda", TEXT, dry_run=True)["report"]["bindings"]  # workers up
+        os.killpg(proc.pid, signal.SIGINT)
+        _, err = proc.communicate(timeout=60)
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+    assert proc.returncode == 0 and "Traceback" not in err and "KeyboardInterrupt" not in err, err

@@ -10,6 +10,7 @@ When the child dies (a segfault in USD's parser on a 100,000-deep file, the kern
 
 from __future__ import annotations
 
+import contextlib
 import multiprocessing as mp
 import queue
 import threading
@@ -38,6 +39,13 @@ class WorkerTimedOut(RuntimeError):
 
 
 def _serve(conn: Connection, warm: Callable[..., Any] | None, warm_args: Sequence[Any]) -> None:
+    """The child's process: :func:`_loop`, ended quietly by Ctrl-C (a terminal sends SIGINT to the service and
+    its workers alike; the service stops them itself)."""
+    with contextlib.suppress(KeyboardInterrupt):
+        _loop(conn, warm, warm_args)
+
+
+def _loop(conn: Connection, warm: Callable[..., Any] | None, warm_args: Sequence[Any]) -> None:
     """The child's loop: run each (function, arguments) received, send back ("ok", result) or ("raised", text)."""
     if warm is not None:
         try:
