@@ -101,3 +101,13 @@ def test_answers_are_bounded_least_recently_used_first() -> None:
     assert a.get((b"r", b"1")) == b"one"  # now the most recently used
     a.put((b"r", b"3"), b"three")
     assert len(a) == 2 and a.get((b"r", b"2")) is None and a.get((b"r", b"1")) == b"one"
+
+
+def test_answers_are_bounded_in_bytes_too() -> None:
+    a = Answers(maxsize=100, maxbytes=1_000)
+    for i in range(10):
+        a.put((b"POST /v1/predict HTTP/1.1", str(i).encode()), b"x" * 300)
+    assert a.nbytes <= 1_000 and len(a) == 3 and a.get((b"POST /v1/predict HTTP/1.1", b"9")) is not None
+    line = b"POST /v1/predict HTTP/1.1"
+    a.put((line, b"9"), b"y")  # replacing an answer gives its bytes back: keys 7, 8, 9 remain
+    assert a.nbytes == 3 * (len(line) + 1) + 300 + 300 + 1

@@ -13,8 +13,8 @@ service's JSON error.
 Answers the application marks as repeatable (the response header :data:`STORE_HEADER`, which is removed before
 the client sees it; ``/v1/predict`` sets it) are kept here, keyed by the exact request line and body, and the
 same request is then answered at the door, after the token check, without a trip through uvicorn and the
-application: at most :data:`ANSWERS` answers of at most :data:`ANSWER_MAX_BYTES` each, least recently used
-dropped first.
+application: at most :data:`ANSWERS` answers of at most :data:`ANSWER_MAX_BYTES` each and
+:data:`ANSWERS_BYTES` together, least recently used dropped first.
 """
 
 from __future__ import annotations
@@ -31,6 +31,7 @@ from multiprocessing.connection import Connection
 
 __all__ = [
     "ANSWERS",
+    "ANSWERS_BYTES",
     "ANSWER_MAX_BYTES",
     "BODY_BUDGET",
     "BODY_TIMEOUT_S",
@@ -56,9 +57,10 @@ POOL_SIZE = 64
 BODY_BUDGET = 256 * 1024 * 1024
 _REASONS = {400: "Bad Request", 401: "Unauthorized", 408: "Request Timeout", 411: "Length Required",
             413: "Content Too Large", 431: "Request Header Fields Too Large", 503: "Service Unavailable"}  # fmt: skip
-#: Answers kept at the door, and the largest kept (a response to a request of a few prompts is ~1 KB): at most
-#: 4,096 x 64 KiB = 256 MiB in the worst case, about 4 MB for one-prompt answers.
+#: Answers kept at the door, the bytes they may hold together, and the largest kept (a one-prompt answer is
+#: ~1 KB): at most 32 MiB however the requests are shaped.
 ANSWERS = 4_096
+ANSWERS_BYTES = 32 * 1024 * 1024
 ANSWER_MAX_BYTES = 64 * 1024
 #: The application's response field that marks an answer as repeatable for the same request (never forwarded).
 STORE_HEADER = b"x-usd-text2mat-answer"
@@ -97,10 +99,11 @@ def _error(status: int, code: str, message: str) -> bytes:
 
 class Answers:
     """Whole responses (head and body, ``connection: close``) by request line and body; least recently used
-    dropped first past ``maxsize`` entries."""
+    dropped first past ``maxsize`` entries or ``maxbytes`` bytes of keys and answers together."""
 
-    def __init__(self, maxsize: int = ANSWERS) -> None:
-        self.maxsize = maxsize
+    def __init__(self, maxsize: int = ANSWERS, maxbytes: int = ANSWERS_BYTES) -> None:
+        self.maxsize, self.maxbytes = maxsize, maxbytes
+        self.nbytes = 0
         self._d: OrderedDict[tuple[bytes, bytes], bytes] = OrderedDict()
 
     def get(self, key: tuple[bytes, bytes]) -> bytes | None:
@@ -110,10 +113,14 @@ class Answers:
         return answer
 
     def put(self, key: tuple[bytes, bytes], answer: bytes) -> None:
+        old = self._d.pop(key, None)
+        if old is not None:
+            self.nbytes -= len(key[0]) + len(key[1]) + len(old)
         self._d[key] = answer
-        self._d.move_to_end(key)
-        while len(self._d) > self.maxsize:
-            self._d.popitem(last=False)
+        self.nbytes += len(key[0]) + len(key[1]) + len(answer)
+        while self._d and (len(self._d) > self.maxsize or self.nbytes > self.maxbytes):
+            (line, body), dropped = self._d.popitem(last=False)
+            self.nbytes -= len(line) + len(body) + len(dropped)
 
     def __len__(self) -> int:
         return len(self._d)

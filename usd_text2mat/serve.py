@@ -756,8 +756,13 @@ def run(config: ServeConfig, ready: Callable[[str], None] | None = None) -> None
         door.start()
         started_child.close()
         sock.close()  # the door's now
-        if not started.poll(60) or started.recv() != "accepting":
+        try:
+            accepting = started.poll(60) and started.recv() == "accepting"
+        except (EOFError, OSError):  # the door's process ended before it accepted
+            accepting = False
+        if not accepting:
             door.kill()
+            door.join(10)
             raise OutputError(f"the service's front door did not start on {url} (exit code {door.exitcode})")
 
         async def serve_app() -> None:
