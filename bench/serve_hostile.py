@@ -1,14 +1,15 @@
 """Issue 23's load and attack measurements against ``usd-text2mat serve`` on loopback. Starts the service,
 measures, stops it; prints a Markdown table (or ``--json``). Nothing here is asserted in tests.
 
-    .venv/bin/python bench/serve_hostile.py                 # ~3 minutes
+    .venv/bin/python bench/serve_hostile.py                 # ~4 minutes
     .venv/bin/python bench/serve_hostile.py --prompts 40000 # the issue's RSS plateau run (longer)
 
 * **RSS plateau**: unique new prompts in requests of 50; the service's resident memory (``/proc/PID/status`` of
   its process and the processes under it) every 5,000 prompts. Warm-up is the first half (the bounded caches
   fill); target: <= +100 MB over the second.
-* **64 clients**: 64 threads for 20 s, each sending a cached predict, a new predict or a health check in turn;
-  counts of 5xx answers and connection errors, and the cached predicts' p50/p99. Target: no 5xx, p99 <= 50 ms.
+* **64 clients** (``crowd``): 64 concurrent clients of bench/loadgen.py (asyncio, one thread) for 20 s, each
+  sending a new predict, a cached predict and a health check in turn; counts of 5xx answers and connection
+  errors, and each kind's p50/p99. Target: no 5xx, cached p99 <= 50 ms.
 * **cached only**: the same 64 clients sending only the cached predict; and, when ``wrk`` is installed, the
   cached predict from ``wrk`` with 64 connections (a client that costs little CPU). Targets: p99 <= 50 ms,
   >= 1,000 cached requests/s.
