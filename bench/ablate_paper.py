@@ -36,6 +36,9 @@ VARIANTS = {
     "lr 2e-3 + param x4 + 3000 steps": replace(
         PAPER, name="paper-all", lr=2e-3, lr_schedule="cosine", param_weight=4.0, semi_steps=3000, unsup_steps=300
     ),
+    "no similarity term": replace(PAPER, name="paper-nosim", sim_weight=0.0),
+    "no image-embedding term": replace(PAPER, name="paper-noimgemb", image_weight=0.0),
+    "no unsupervised phase": replace(PAPER, name="paper-nounsup", unsup_steps=0),
     "embedding noise 0.03": replace(PAPER, name="paper-noise03", embed_noise=0.03),
     "embedding noise 0.1": replace(PAPER, name="paper-noise10", embed_noise=0.1),
     # not a paper variant: whether the material tower helps our configuration (issue 24)
