@@ -159,7 +159,7 @@ class SqliteCache:
                         (self._rows,) = conn.execute(f"SELECT count(*) FROM {table}").fetchone()
                     conn.executemany(f"INSERT OR REPLACE INTO {table} ({key}, {value}) VALUES (?, ?)", items)
                     # Counted only when this connection's running total passes the limit (a count scans the
-                    # table: 1.7 ms of a new prompt's ~9 ms at 80,000 rows), then pruned to 90 % of it.
+                    # table: milliseconds per store at 80,000 rows, docs/benchmarks.md), then pruned to 90 %.
                     self._rows += len(items)
                     if self._rows > self.max_rows:
                         (n,) = conn.execute(f"SELECT count(*) FROM {table}").fetchone()
