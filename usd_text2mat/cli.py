@@ -935,7 +935,7 @@ _STAGE_COMMANDS: set[Handler] = {cmd_material, cmd_assign, cmd_validate, cmd_app
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    _WARNED.clear()  # per run: batch workers call main() once per job
+    _WARNED.clear()  # per run: one process (a test, a host's script) may call main() more than once
     # The command-line process is ours: previews render headless through EGL unless the user chose otherwise.
     # (Library code never writes the environment; API users set this themselves, see README.)
     os.environ.setdefault("PYOPENGL_PLATFORM", "egl")

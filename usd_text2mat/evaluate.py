@@ -23,7 +23,7 @@ from typing import Any
 import numpy as np
 
 from . import dataset, knowledge
-from .colorimetry import linear_to_lab
+from .colorimetry import linear_to_lab, luminance
 from .encode import TextEncoder, default_encoder
 from .lexicon import lexicon
 from .params import LEARNED_FIELDS, MaterialParams
@@ -73,13 +73,8 @@ def ciede2000(lab1: np.ndarray, lab2: np.ndarray) -> np.ndarray:
     return np.sqrt((dLp / sl) ** 2 + (dCp / sc) ** 2 + (dHp / sh) ** 2 + rt * (dCp / sc) * (dHp / sh))
 
 
-def _lum(p: MaterialParams) -> float:
-    c = p.base_color
-    return 0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2]
-
-
 def _value(p: MaterialParams, name: str) -> float:
-    return _lum(p) if name == "luminance" else float(getattr(p, name))
+    return luminance(p.base_color) if name == "luminance" else float(getattr(p, name))
 
 
 def _render_error(pred: Sequence[MaterialParams], target: Sequence[MaterialParams]) -> float | None:

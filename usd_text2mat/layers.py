@@ -1,4 +1,5 @@
-"""Opening inputs and writing outputs: the only module that touches files.
+"""Opening the user's stage and writing the override layer (reports, previews and shader files are written by the
+modules that make them).
 
 * :func:`open_stage` opens a user's stage with clear errors (missing, a directory, corrupt) and collects
   composition errors as warnings.

@@ -10,12 +10,12 @@ where that range comes from (:data:`RULES`). Findings are ``implausible`` (no re
 from __future__ import annotations
 
 import re
-from collections.abc import Iterable, Iterator, Mapping
+from collections.abc import Iterable, Iterator
 from dataclasses import asdict, dataclass, field
 from functools import cache
 from typing import Any
 
-from .colorimetry import in_pointer_gamut, linear_to_lab
+from .colorimetry import in_pointer_gamut, linear_to_lab, luminance
 from .physical import HIGH_INDEX_IOR
 
 __all__ = [
@@ -216,10 +216,6 @@ class PhysicsFinding:
 
     def to_json_dict(self) -> dict[str, Any]:
         return asdict(self)
-
-
-def _lum(c: tuple[float, float, float]) -> float:
-    return 0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2]
 
 
 def colour_science() -> Any:
@@ -427,13 +423,13 @@ def check_surface(
     transmissive = v.transmission_weight >= 0.5 or v.geometry_opacity < 0.5
     albedo = tuple(v.base_weight * x for x in v.base_color)
     if "base_color" not in skip:
-        y = _lum(albedo)  # type: ignore[arg-type]
-        if metal and _lum(v.base_color) < 0.30:
+        y = luminance(albedo)  # type: ignore[arg-type]
+        if metal and luminance(v.base_color) < 0.30:
             out.add(
                 "metal-dark-f0",
                 "base_color",
                 v.base_color,
-                f"a metal (base_metalness {v.base_metalness:.2f}) with F0 luminance {_lum(v.base_color):.3f}: it"
+                f"a metal (base_metalness {v.base_metalness:.2f}) with F0 luminance {luminance(v.base_color):.3f}: it"
                 + " reflects almost nothing; a dark metal look is an oxide, paint or coat (a dark dielectric)",
             )
         elif metal:
@@ -498,7 +494,7 @@ def check_surface(
         )
     if metal and v.transmission_weight >= 0.5 and "transmission_weight" not in skip:
         out.add("transmissive-metal", "transmission_weight", v.transmission_weight, "a metal that transmits light")
-    if v.transmission_weight >= 0.5 and "transmission_color" not in skip and _lum(v.transmission_color) < 0.01:
+    if v.transmission_weight >= 0.5 and "transmission_color" not in skip and luminance(v.transmission_color) < 0.01:
         out.add(
             "black-transmission",
             "transmission_color",
@@ -625,11 +621,3 @@ def check_physics(
             if values is not None:
                 found += check_surface(values, mpu, str(prim.GetPath()), path)
     return found
-
-
-def summary(found: list[PhysicsFinding]) -> Mapping[str, int]:
-    """Findings per severity."""
-    out = {"implausible": 0, "check": 0}
-    for f in found:
-        out[f.severity] = out.get(f.severity, 0) + 1
-    return out
