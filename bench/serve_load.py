@@ -28,6 +28,7 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "bench"))
 
+from loadgen import pct  # noqa: E402
 from run import fresh_prompts  # noqa: E402
 
 from usd_text2mat.client import Client  # noqa: E402
@@ -40,11 +41,6 @@ def stop(proc: subprocess.Popen[str]) -> None:
         proc.wait(30)
     except subprocess.TimeoutExpired:
         proc.kill()
-
-
-def pct(xs: list[float], q: float) -> float:
-    s = sorted(xs)
-    return s[min(len(s) - 1, int(round(q * (len(s) - 1))))]
 
 
 def load(client: Client, prompts: list[str], clients: int) -> list[float]:

@@ -163,12 +163,15 @@ class SqliteCache:
                     self._rows += len(items)
                     if self._rows > self.max_rows:
                         (n,) = conn.execute(f"SELECT count(*) FROM {table}").fetchone()
-                        keep = self.max_rows - self.max_rows // 10 if n > self.max_rows else n
-                        conn.execute(
-                            f"DELETE FROM {table} WHERE rowid IN (SELECT rowid FROM {table} ORDER BY rowid LIMIT ?)",
-                            (n - keep,),
-                        )
-                        self._rows = keep
+                        if n > self.max_rows:  # (else: replaced keys made the running total overshoot)
+                            keep = self.max_rows - self.max_rows // 10
+                            conn.execute(
+                                f"DELETE FROM {table} WHERE rowid IN"
+                                + f" (SELECT rowid FROM {table} ORDER BY rowid LIMIT ?)",
+                                (n - keep,),
+                            )
+                            n = keep
+                        self._rows = n
             except sqlite3.DatabaseError:
                 self.path, self._conn = None, None
 
