@@ -19,8 +19,8 @@ import time
 from dataclasses import replace
 from pathlib import Path
 
-from usd_text2mat.evaluate import evaluate
-from usd_text2mat.train import CONFIGS, train
+from usd_text2mat.training.evaluate import evaluate
+from usd_text2mat.training.train import CONFIGS, train
 
 PAPER = CONFIGS["paper"]
 DEFAULT = CONFIGS["default"]

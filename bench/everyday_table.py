@@ -16,8 +16,8 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 from tests.everyday import ROWS  # noqa: E402
-from usd_text2mat.physics import check_surface, surface_values  # noqa: E402
-from usd_text2mat.registry import predict  # noqa: E402
+from usd_text2mat.predictors.registry import predict  # noqa: E402
+from usd_text2mat.usd.plausibility import check_surface, surface_values  # noqa: E402
 
 
 def main() -> int:

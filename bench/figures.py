@@ -15,9 +15,9 @@ from PIL import Image, ImageDraw
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from usd_text2mat.encode import default_encoder  # noqa: E402
-from usd_text2mat.params import LEARNED_FIELDS, MaterialParams  # noqa: E402
-from usd_text2mat.render import render_params  # noqa: E402
+from usd_text2mat.core.params import LEARNED_FIELDS, MaterialParams  # noqa: E402
+from usd_text2mat.render.ball import render_params  # noqa: E402
+from usd_text2mat.text.encode import default_encoder  # noqa: E402
 
 PAIRS = [
     ("polished chrome", "matte black rubber"),
@@ -30,7 +30,7 @@ STEPS = 8
 def interpolation(out: Path) -> None:
     """Shipped default model: its input is interpolated between two prompts; the looked-up values
     (colour, transmission, IOR) are interpolated linearly between the two predictions."""
-    from usd_text2mat.learned import LearnedPredictor
+    from usd_text2mat.predictors.learned import LearnedPredictor
 
     pred = LearnedPredictor("default", default_encoder())
     cell, label = 96, 18
@@ -60,8 +60,8 @@ def interpolation(out: Path) -> None:
 
 
 def swatches(out: Path) -> None:
-    from usd_text2mat.preview import render_swatches
-    from usd_text2mat.registry import predict
+    from usd_text2mat.predictors.registry import predict
+    from usd_text2mat.render.stage_preview import render_swatches
 
     prompts = ["polished brass", "dull plastic", "frosted glass", "worn oak", "lustrous copper", "red velvet",
                "brushed steel", "glossy white porcelain", "waxy candle", "green lacquered wood", "rusty iron",
@@ -81,7 +81,7 @@ def kitchen(before_after: Path, report_png: Path) -> None:
     import subprocess
     import tempfile
 
-    from usd_text2mat.apply_file import ApplyOptions, apply_file
+    from usd_text2mat.app.apply_file import ApplyOptions, apply_file
 
     sample = ROOT / "samples" / "kitchen"
     with tempfile.TemporaryDirectory() as tmp:

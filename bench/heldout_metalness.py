@@ -11,13 +11,14 @@ from __future__ import annotations
 
 import argparse
 
-from usd_text2mat import dataset, knowledge
-from usd_text2mat.encode import default_encoder
-from usd_text2mat.evaluate import knowledge_vocabulary
-from usd_text2mat.learned import LearnedPredictor
-from usd_text2mat.lexicon import lexicon
-from usd_text2mat.predictors import Predictor, RetrievalPredictor
-from usd_text2mat.vectordb import memory_db
+from usd_text2mat.materials import knowledge
+from usd_text2mat.materials.lexicon import lexicon
+from usd_text2mat.predictors.learned import LearnedPredictor
+from usd_text2mat.predictors.retrieval import Predictor, RetrievalPredictor
+from usd_text2mat.text.encode import default_encoder
+from usd_text2mat.text.vectordb import memory_db
+from usd_text2mat.training import dataset
+from usd_text2mat.training.evaluate import knowledge_vocabulary
 
 
 def main() -> int:

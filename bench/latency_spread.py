@@ -30,14 +30,14 @@ MODES = ("default", "no-embed-cache", "spinning")
 def child(mode: str, seed: int) -> float:
     from run import fresh_prompts
 
-    from usd_text2mat.encode import CachedEncoder, MiniLMEncoder, default_encoder
-    from usd_text2mat.learned import LearnedPredictor
+    from usd_text2mat.predictors.learned import LearnedPredictor
+    from usd_text2mat.text.encode import CachedEncoder, MiniLMEncoder, default_encoder
 
     if mode == "spinning":
         enc = CachedEncoder(MiniLMEncoder(spinning=True))
         pred = LearnedPredictor("default", enc)
     else:
-        from usd_text2mat.registry import get_predictor
+        from usd_text2mat.predictors.registry import get_predictor
 
         pred = get_predictor("learned")  # type: ignore[assignment]
         enc = default_encoder()  # type: ignore[assignment]

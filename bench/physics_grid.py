@@ -17,10 +17,10 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from usd_text2mat import knowledge  # noqa: E402
-from usd_text2mat.finishes import FINISHES  # noqa: E402
-from usd_text2mat.physics import check_surface, surface_values  # noqa: E402
-from usd_text2mat.registry import predict  # noqa: E402
+from usd_text2mat.materials import knowledge  # noqa: E402
+from usd_text2mat.materials.finishes import FINISHES  # noqa: E402
+from usd_text2mat.predictors.registry import predict  # noqa: E402
+from usd_text2mat.usd.plausibility import check_surface, surface_values  # noqa: E402
 
 
 def grid(n: int, seed: int) -> list[str]:

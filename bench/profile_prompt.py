@@ -23,8 +23,8 @@ sys.path.insert(0, str(ROOT / "bench"))
 
 from run import fresh_prompts  # noqa: E402
 
-from usd_text2mat.encode import CachedEncoder, MiniLMEncoder, default_encoder  # noqa: E402
-from usd_text2mat.registry import get_predictor  # noqa: E402
+from usd_text2mat.predictors.registry import get_predictor  # noqa: E402
+from usd_text2mat.text.encode import CachedEncoder, MiniLMEncoder, default_encoder  # noqa: E402
 
 
 def timed_steps(n: int) -> dict[str, float]:

@@ -46,7 +46,7 @@ def run_cli(args: list[str]) -> None:
 def cold_start(repeat: int) -> list[Row]:
     run_cli(["predict", "dull plastic"])  # builds the cache once (not timed)
     cli = timed(lambda: run_cli(["predict", "dull plastic"]), repeat)
-    from usd_text2mat.encode import default_encoder
+    from usd_text2mat.text.encode import default_encoder
 
     fresh = iter(fresh_prompts(default_encoder(), repeat, time.time_ns()))  # never embedded: the model runs
     cli_new = timed(lambda: run_cli(["predict", next(fresh)]), repeat)
@@ -85,8 +85,8 @@ def fresh_prompts(encoder: object, n: int, seed: int) -> list[str]:
     embedded: each misses the persisted embedding cache, so the model runs for every one of them."""
     import random
 
-    from usd_text2mat import knowledge
-    from usd_text2mat.finishes import FINISHES
+    from usd_text2mat.materials import knowledge
+    from usd_text2mat.materials.finishes import FINISHES
 
     rng = random.Random(seed)
     adjs = [f.word for f in FINISHES]
@@ -120,7 +120,7 @@ def gemm_peak() -> float:
 
 
 def prompt_latency(repeat: int) -> list[Row]:
-    from usd_text2mat.registry import get_predictor
+    from usd_text2mat.predictors.registry import get_predictor
 
     rows: list[Row] = []
     paper = 0.005
@@ -248,7 +248,7 @@ def preview(repeat: int) -> list[Row]:
 def training(repeat: int) -> list[Row]:
     import torch
 
-    from usd_text2mat.render import render
+    from usd_text2mat.render.ball import render
 
     torch.set_num_threads(2)
     x = torch.rand(256, 13)

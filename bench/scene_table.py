@@ -57,7 +57,7 @@ def bound_by_mention(asset: Path, paragraph: str) -> dict[str, set[str]]:
     from pxr import Usd
 
     from usd_text2mat import apply_text
-    from usd_text2mat.errors import NoMaterialPhraseError
+    from usd_text2mat.core.errors import NoMaterialPhraseError
 
     stage = Usd.Stage.Open(str(asset))
     stage.SetEditTarget(stage.GetSessionLayer())
@@ -76,7 +76,7 @@ def bound_by_mention(asset: Path, paragraph: str) -> dict[str, set[str]]:
 def reached(stage: object, prim: str, bound_on: str) -> list[str]:
     """The prims a binding stands for: itself, or - when it went on a class so that instances take it (the row's
     prim is in a representative instance) - the same path in every instance that inherits the class."""
-    from usd_text2mat.instancing import class_members, instance_root
+    from usd_text2mat.usd.instancing import class_members, instance_root
 
     root = instance_root(stage.GetPrimAtPath(prim))  # type: ignore[attr-defined]
     if root is None or bound_on == prim or prim.startswith(bound_on + "/"):

@@ -39,7 +39,7 @@ import loadgen  # noqa: E402
 from loadgen import Request  # noqa: E402
 from serve_load import stop  # noqa: E402
 
-from usd_text2mat.client import Client, ServiceError, ServiceUnavailable  # noqa: E402
+from usd_text2mat.app.client import Client, ServiceError, ServiceUnavailable  # noqa: E402
 
 FINISHES = ["matte", "glossy", "brushed", "polished", "worn", "satin", "rough", "hammered", "aged", "frosted"]
 COLOURS = ["red", "blue", "green", "black", "white", "grey", "yellow", "orange", "purple", "brown", "pink", "teal"]

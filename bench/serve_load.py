@@ -31,7 +31,7 @@ sys.path.insert(0, str(ROOT / "bench"))
 from loadgen import pct  # noqa: E402
 from run import fresh_prompts  # noqa: E402
 
-from usd_text2mat.client import Client  # noqa: E402
+from usd_text2mat.app.client import Client  # noqa: E402
 
 
 def stop(proc: subprocess.Popen[str]) -> None:
@@ -86,7 +86,7 @@ def throughput(client: Client, prompt: str, clients: int, seconds: float) -> flo
 
 def encoder_batches(sizes: tuple[int, ...] = (1, 4, 16), n: int = 160) -> dict[int, float]:
     """The text encoder alone (in this process): median seconds per prompt at each batch size."""
-    from usd_text2mat.encode import MiniLMEncoder, default_encoder
+    from usd_text2mat.text.encode import MiniLMEncoder, default_encoder
 
     enc = MiniLMEncoder()
     enc.encode(["warm up"])
@@ -109,7 +109,7 @@ def main() -> int:
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args()
 
-    from usd_text2mat.encode import default_encoder
+    from usd_text2mat.text.encode import default_encoder
 
     exe = Path(sys.executable).with_name("usd-text2mat")
     proc = subprocess.Popen(

@@ -13,10 +13,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from usd_text2mat import knowledge
-from usd_text2mat.encode import embed_cached, get_encoder
-from usd_text2mat.render import params_tensor
-from usd_text2mat.tower import tower_split
+from usd_text2mat.materials import knowledge
+from usd_text2mat.render.ball import params_tensor
+from usd_text2mat.text.encode import embed_cached, get_encoder
+from usd_text2mat.training.tower import tower_split
 
 #: Per-column weights of the parameter distance (PARAM_ORDER: 8 learned values, RGB, transmission, IOR).
 WEIGHTS = np.array([1, 1, 0.5, 0.3, 0.5, 0.3, 0.5, 0.5, 1.5, 1.5, 1.5, 1, 1])

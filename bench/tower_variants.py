@@ -17,7 +17,7 @@ import time
 from dataclasses import replace
 from pathlib import Path
 
-from usd_text2mat.tower import TowerConfig, score_tower, train_tower
+from usd_text2mat.training.tower import TowerConfig, score_tower, train_tower
 
 BASE = TowerConfig()
 VARIANTS = {

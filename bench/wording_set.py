@@ -1,10 +1,10 @@
 """Generate the wording set: material names x modifier classes, with the identity and checks a shading
-reference gives (issue 21). Writes ``usd_text2mat/knowledge/data/wording_set.tsv``; run once and commit the
+reference gives (issue 21). Writes ``usd_text2mat/materials/knowledge/data/wording_set.tsv``; run once and commit the
 table *before* the work it scores (``.venv/bin/python bench/wording_set.py``; the output is deterministic).
 
 Columns: ``prompt``, ``class`` (bare, neutral, colour_first, form, condition, finish), ``material`` (the
 material the words name), ``identity`` (metal / dielectric / transparent: what a shading reference makes of
-the surface), ``checks`` (``;``-separated, see ``usd_text2mat.wording``), ``part`` (validation / test by a
+the surface), ``checks`` (``;``-separated, see ``usd_text2mat.training.wording``), ``part`` (validation / test by a
 salted hash of the material, so every prompt of one material is on one side).
 
 Sources of the expectations: metals are conductors (F0 >= 0.5 luminance, no diffuse: physicallybased.info,

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 
-from usd_text2mat.params import MaterialParams
+from usd_text2mat.core.params import MaterialParams
 
 Check = Callable[[MaterialParams], bool]
 
@@ -37,7 +37,7 @@ def neutral_bright_metal(p: MaterialParams) -> bool:
     (physicallybased.info nickel 6.8, stainless steel 3.6, aluminium 0.3) and no coloured one (copper, gold)."""
     import numpy as np
 
-    from usd_text2mat.physics import to_lab
+    from usd_text2mat.usd.plausibility import to_lab
 
     _, a, b = to_lab(np.array(p.base_color))
     return p.base_metalness >= 0.9 and lum(p) >= 0.5 and float(np.hypot(a, b)) <= 8.0

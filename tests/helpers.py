@@ -6,7 +6,7 @@ from pathlib import Path
 
 from pxr import Gf, Sdf, Usd, UsdGeom, UsdShade
 
-from usd_text2mat.validate import real_errors, validate_stage
+from usd_text2mat.usd.validate import real_errors, validate_stage
 
 
 def cube_mesh(

@@ -5,11 +5,11 @@ from pathlib import Path
 import pytest
 from pxr import Usd, UsdGeom, UsdShade
 
-from usd_text2mat.author import bind_material, define_look, material_params
-from usd_text2mat.errors import InputError, PrimNotFoundError
-from usd_text2mat.layers import new_stage, open_stage, override_stage
-from usd_text2mat.params import MaterialParams, MaterialPrediction
-from usd_text2mat.validate import real_errors, validate_stage
+from usd_text2mat.core.errors import InputError, PrimNotFoundError
+from usd_text2mat.core.params import MaterialParams, MaterialPrediction
+from usd_text2mat.usd.author import bind_material, define_look, material_params
+from usd_text2mat.usd.layers import new_stage, open_stage, override_stage
+from usd_text2mat.usd.validate import real_errors, validate_stage
 
 from .helpers import bound, cube_mesh, instanced_stage, new_errors
 

@@ -8,8 +8,8 @@ from pathlib import Path
 
 import pytest
 
-from usd_text2mat.batch import load_manifest, run_jobs
-from usd_text2mat.cli import main
+from usd_text2mat.app.batch import load_manifest, run_jobs
+from usd_text2mat.app.cli import main
 
 ROOT = Path(__file__).resolve().parent.parent
 KITCHEN = ROOT / "samples" / "kitchen"

@@ -11,7 +11,7 @@ from pathlib import Path
 
 import pytest
 
-from usd_text2mat.cache import SqliteCache, locked
+from usd_text2mat.core.cache import SqliteCache, locked
 
 
 def test_tables_are_bounded_oldest_first(tmp_path: Path) -> None:
@@ -63,7 +63,7 @@ def test_lock_is_released_after_use(tmp_path: Path, monkeypatch) -> None:  # typ
 def test_unwritable_cache_folder_warns_once_and_keeps_state_in_memory(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    from usd_text2mat import cache
+    from usd_text2mat.core import cache
 
     blocker = tmp_path / "not-a-folder"
     blocker.write_text("a file where the cache folder would go")
@@ -99,7 +99,7 @@ def test_cli_predicts_with_a_read_only_cache_and_writes_nothing(tmp_path: Path) 
 def test_in_process_caches_are_bounded() -> None:
     """Issue 23: the embedding and query caches a long-running service fills keep at most MEMORY_ENTRIES
     entries, least recently used dropped first."""
-    from usd_text2mat.cache import BoundedDict
+    from usd_text2mat.core.cache import BoundedDict
 
     d: BoundedDict[str, int] = BoundedDict(3)
     for i, k in enumerate("abcd"):

@@ -6,8 +6,8 @@ from pathlib import Path
 import pytest
 from pxr import Usd, UsdGeom, UsdShade
 
-from usd_text2mat.cli import main
-from usd_text2mat.params import LOBE_FIELDS, PARAM_FIELDS
+from usd_text2mat.app.cli import main
+from usd_text2mat.core.params import LOBE_FIELDS, PARAM_FIELDS
 
 from .conftest import tree_digest
 from .helpers import bound, cube_mesh, instanced_stage

@@ -2,9 +2,10 @@
 
 from __future__ import annotations
 
-from usd_text2mat import dataset, knowledge
-from usd_text2mat.finishes import apply_finishes
-from usd_text2mat.physical import plausible
+from usd_text2mat.materials import knowledge
+from usd_text2mat.materials.finishes import apply_finishes
+from usd_text2mat.materials.limits import plausible
+from usd_text2mat.training import dataset
 
 
 def test_split_is_deterministic_and_three_way_disjoint() -> None:
@@ -41,7 +42,7 @@ def test_composed_targets_follow_the_finish_rules() -> None:
             for w in s.finishes:
                 if split.train_forms[w] not in fins:
                     fins.append(split.train_forms[w])
-            # the finish rules, then the physical limits (usd_text2mat/physical.py) every predictor applies
+            # the finish rules, then the physical limits (usd_text2mat/materials/limits.py) every predictor applies
             assert s.params == plausible(apply_finishes(entries[s.noun].params, fins)), s.prompt
 
 

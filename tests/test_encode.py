@@ -6,8 +6,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from usd_text2mat.encode import GRAPH_VERSION, CachedEncoder, MiniLMEncoder, default_encoder, model_dir
-from usd_text2mat.errors import EncoderError
+from usd_text2mat.core.errors import EncoderError
+from usd_text2mat.text.encode import GRAPH_VERSION, CachedEncoder, MiniLMEncoder, default_encoder, model_dir
 
 PROMPTS = ["polished brass", "dull plastic", "a worn oak table with brushed steel legs", "é€漢字 🙂", "x"]
 _ENCODER: list[MiniLMEncoder] = []
@@ -85,7 +85,7 @@ def test_missing_model_is_a_clear_error(tmp_path) -> None:  # type: ignore[no-un
 def test_export_without_torch_is_a_clear_error(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     import builtins
 
-    from usd_text2mat.encode import export_onnx
+    from usd_text2mat.text.encode import export_onnx
 
     real = builtins.__import__
 

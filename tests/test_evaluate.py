@@ -6,9 +6,9 @@ from collections.abc import Sequence
 
 import pytest
 
-from usd_text2mat import dataset
-from usd_text2mat.evaluate import REPORTED_FIELDS, auc, evaluate, spearman
-from usd_text2mat.params import MaterialParams, MaterialPrediction
+from usd_text2mat.core.params import MaterialParams, MaterialPrediction
+from usd_text2mat.training import dataset
+from usd_text2mat.training.evaluate import REPORTED_FIELDS, auc, evaluate, spearman
 
 
 class Constant:

@@ -7,8 +7,8 @@ from __future__ import annotations
 
 import pytest
 
-from usd_text2mat.physics import check_surface, surface_values
-from usd_text2mat.registry import predict
+from usd_text2mat.predictors.registry import predict
+from usd_text2mat.usd.plausibility import check_surface, surface_values
 
 from .everyday import ROWS
 

@@ -1,4 +1,4 @@
-"""The front door (``front.py``) on its own: answers the application marks repeatable are kept and served at the
+"""The front door (``app/front.py``) on its own: answers the application marks repeatable are kept and served at the
 door, after the token check; nothing else is kept. The upstream here is a small counting HTTP server on a Unix
 socket, so the test can see which requests reached it (the real service is driven in tests/test_serve.py)."""
 
@@ -8,7 +8,7 @@ import asyncio
 import json
 from pathlib import Path
 
-from usd_text2mat.front import ANSWER_MAX_BYTES, STORE_HEADER, Answers, Front
+from usd_text2mat.app.front import ANSWER_MAX_BYTES, STORE_HEADER, Answers, Front
 
 
 class Upstream:

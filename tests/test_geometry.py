@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from usd_text2mat.geometry import triangulate
+from usd_text2mat.usd.geometry import triangulate
 
 
 def test_a_quad_and_a_triangle_fan_into_three_triangles() -> None:

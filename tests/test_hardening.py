@@ -17,8 +17,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from usd_text2mat.cli import main
-from usd_text2mat.params import PARAM_FIELDS, MaterialParams, MaterialPrediction
+from usd_text2mat.app.cli import main
+from usd_text2mat.core.params import PARAM_FIELDS, MaterialParams, MaterialPrediction
 
 from .conftest import ROOT, tree_digest
 from .helpers import instanced_stage
@@ -229,7 +229,7 @@ def test_ten_thousand_prompts(capsys: pytest.CaptureFixture[str], tmp_path: Path
 def test_full_disk_leaves_no_file(
     capsys: pytest.CaptureFixture[str], tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    import usd_text2mat.layers as layers
+    import usd_text2mat.usd.layers as layers
 
     def full(fd: int) -> None:
         raise OSError(errno.ENOSPC, "No space left on device")
@@ -265,7 +265,7 @@ def test_killed_mid_write_leaves_old_file_or_none(tmp_path: Path) -> None:
     out = tmp_path / "o.usda"
     script = "\n".join(
         [
-            "import sys; from pathlib import Path; from usd_text2mat.layers import atomic_write_bytes",
+            "import sys; from pathlib import Path; from usd_text2mat.usd.layers import atomic_write_bytes",
             "p = Path(sys.argv[1]); i = 0",
             "while True:",
             "    i += 1",
@@ -343,7 +343,7 @@ def test_racing_for_a_fresh_cache_does_not_corrupt_it(tmp_path: Path) -> None:
 
 
 def test_threads_share_one_predictor() -> None:
-    from usd_text2mat.registry import predict
+    from usd_text2mat.predictors.registry import predict
 
     results: list[list[MaterialPrediction]] = []
 
@@ -377,7 +377,7 @@ def test_params_json_round_trip(values: dict[str, object]) -> None:
 @settings(max_examples=60, deadline=None)
 @given(st.floats(allow_nan=True, allow_infinity=True) | st.integers() | st.text(max_size=3))
 def test_params_validation_rejects_out_of_range(v: object) -> None:
-    from usd_text2mat.errors import InputError
+    from usd_text2mat.core.errors import InputError
 
     ok = isinstance(v, int | float) and not isinstance(v, bool) and v == v and 0 <= v <= 1  # type: ignore[operator]
     if ok:
@@ -394,7 +394,7 @@ def test_look_names_are_valid_identifiers(text: str) -> None:
 
     from pxr import Sdf
 
-    from usd_text2mat.names import look_name
+    from usd_text2mat.core.names import look_name
 
     name = look_name(text)
     assert re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]*", name) and Sdf.Path.IsValidIdentifier(name)
@@ -404,7 +404,7 @@ def test_look_names_are_valid_identifiers(text: str) -> None:
 @settings(max_examples=100, deadline=None)
 @given(st.text(alphabet=st.characters(codec="utf-8"), max_size=300))
 def test_parser_never_crashes_and_spans_point_into_the_text(text: str) -> None:
-    from usd_text2mat.parse import parse
+    from usd_text2mat.text.paragraph import parse
 
     for m in parse(text):
         a, b = m.span
@@ -415,8 +415,8 @@ def test_parser_never_crashes_and_spans_point_into_the_text(text: str) -> None:
 @settings(max_examples=40, deadline=None)
 @given(st.text(max_size=40))
 def test_prompt_check_is_total(text: str) -> None:
-    from usd_text2mat.errors import InputError
-    from usd_text2mat.predictors import check_prompt, parse_prompt
+    from usd_text2mat.core.errors import InputError
+    from usd_text2mat.predictors.retrieval import check_prompt, parse_prompt
 
     try:
         clean = check_prompt(text)
@@ -506,7 +506,7 @@ def test_issue23_an_existing_usd_layer_we_did_not_write_is_never_overwritten(
     that carries no usd_text2mat provenance is refused (exit 6, unchanged); our own earlier output is replaced."""
     import shutil
 
-    from usd_text2mat.cli import main
+    from usd_text2mat.app.cli import main
 
     kit = tmp_path / "kitchen"
     shutil.copytree(ROOT / "samples" / "kitchen", kit)

@@ -11,9 +11,9 @@ import pytest
 from pxr import Gf, Sdf, Usd, UsdGeom
 
 from usd_text2mat import apply_text
-from usd_text2mat.instancing import class_members, instance_root, plan_instances
-from usd_text2mat.match import Match, MatchReport
-from usd_text2mat.parse import ObjectMention
+from usd_text2mat.text.paragraph import ObjectMention
+from usd_text2mat.usd.instancing import class_members, instance_root, plan_instances
+from usd_text2mat.usd.match import Match, MatchReport
 
 from .helpers import bound, cube_mesh, instanced_stage
 
@@ -113,7 +113,7 @@ def test_layout_teapots_lids_keep_instancing(
     capsys: pytest.CaptureFixture[str], shared_assets: Path, tmp_path: Path
 ) -> None:
     """Issue 22 on intent-vfx teapotScene_layout: 494 instances inheriting /_class_/teapot, one prototype."""
-    from usd_text2mat.cli import main
+    from usd_text2mat.app.cli import main
 
     shutil.copytree(shared_assets / "intent-vfx", tmp_path / "intent-vfx")
     src = tmp_path / "intent-vfx" / "scenes" / "teapotScene_layout.usd"

@@ -2,9 +2,9 @@ from __future__ import annotations
 
 import pytest
 
-from usd_text2mat import knowledge
-from usd_text2mat.finishes import FINISHES, apply_finishes, finish_for
-from usd_text2mat.params import MaterialParams
+from usd_text2mat.core.params import MaterialParams
+from usd_text2mat.materials import knowledge
+from usd_text2mat.materials.finishes import FINISHES, apply_finishes, finish_for
 
 
 def test_all_physicallybased_rows_and_presets_present() -> None:
@@ -60,7 +60,7 @@ def test_colors_have_xkcd_css4_nbs_and_are_linear() -> None:
 
 def test_colour_names_are_surface_reflectances() -> None:
     """White is no 1.0 and black no 0.0: every colour name maps into real surfaces' albedo range."""
-    from usd_text2mat.physics import SurfaceValues, check_surface
+    from usd_text2mat.usd.plausibility import SurfaceValues, check_surface
 
     cols = knowledge.colors()
     lum = {n: 0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2] for n, c in cols.items()}
@@ -71,7 +71,7 @@ def test_colour_names_are_surface_reflectances() -> None:
 
 
 def test_metal_tints_stay_on_measured_metal_colours() -> None:
-    from usd_text2mat.physics import SurfaceValues, check_surface
+    from usd_text2mat.usd.plausibility import SurfaceValues, check_surface
 
     tints = knowledge.metal_tints()
     assert "black" not in tints and "navy" not in tints  # dark colours cannot tint a bare metal
@@ -145,7 +145,7 @@ def test_lobes_from_physicallybased_and_curated_sources() -> None:
     """physicallybased.info's radii (cm), transmission depths (mm) and film thicknesses (nm) land in metres and
     micrometres; a dyed anodised metal keeps its measured F0 under a coloured coat; blackbody emission follows
     Planck's law (the pre-1979 candela: 60 cd/cm^2 at 2042 K)."""
-    from usd_text2mat.knowledge.build import blackbody
+    from usd_text2mat.training.knowledge_build import blackbody
 
     by = {(e.name, e.source): e.params for e in knowledge.material_entries()}
     skin = by[("skin i", "physicallybased.info: Skin I")]

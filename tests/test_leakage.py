@@ -8,9 +8,11 @@ from dataclasses import replace
 
 import pytest
 
-from usd_text2mat import dataset, knowledge
-from usd_text2mat.evaluate import knowledge_vocabulary
-from usd_text2mat.vectordb import documents
+from usd_text2mat.core.resources import MODELS_DIR
+from usd_text2mat.materials import knowledge
+from usd_text2mat.text.vectordb import documents
+from usd_text2mat.training import dataset
+from usd_text2mat.training.evaluate import knowledge_vocabulary
 
 
 @pytest.fixture(scope="module")
@@ -67,9 +69,8 @@ def test_the_audit_catches_an_injected_leak(split: dataset.WordSplit, where: str
 
 def test_shipped_models_record_this_split_and_knowledge(split: dataset.WordSplit) -> None:
     import json
-    from pathlib import Path
 
-    root = Path(dataset.__file__).parent / "models"
+    root = MODELS_DIR
     manifest = dataset.split_manifest(split)
     for name in ("default", "paper"):
         shipped = json.loads((root / name / "split.json").read_text())
@@ -80,9 +81,9 @@ def test_shipped_models_record_this_split_and_knowledge(split: dataset.WordSplit
 
 
 def test_the_restricted_lexicon_names_no_heldout_word_or_material(split: dataset.WordSplit) -> None:
-    """The lexicon a held-out evaluation reads with (evaluate.py) leads to training materials only, through names
+    """The lexicon a held-out evaluation reads with (training/evaluate.py) leads to training materials only, through names
     that hold no held-out word; the check fails when one leak is injected."""
-    from usd_text2mat.lexicon import Lexicon, LexiconEntry, lexicon
+    from usd_text2mat.materials.lexicon import Lexicon, LexiconEntry, lexicon
 
     banned = split.words_heldout()
     lex = lexicon().restricted(split.train_nouns, banned)

@@ -10,19 +10,19 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from usd_text2mat.errors import EncoderError, InputError
-from usd_text2mat.learned import LearnedModel, LearnedPredictor, model_path
+from usd_text2mat.core.errors import EncoderError, InputError
+from usd_text2mat.predictors.learned import LearnedModel, LearnedPredictor, model_path
 
 torch = pytest.importorskip("torch")
 
-from usd_text2mat.train import CONFIGS, Autoencoder, export, train  # noqa: E402
+from usd_text2mat.training.train import CONFIGS, Autoencoder, export, train  # noqa: E402
 
 SHIPPED = ("default", "paper")
 
 
 @pytest.fixture(scope="module")
 def encoder():  # type: ignore[no-untyped-def]
-    from usd_text2mat.encode import default_encoder
+    from usd_text2mat.text.encode import default_encoder
 
     return default_encoder()
 
@@ -97,7 +97,7 @@ SHIPPED_SEEDS = {"default": 2, "paper": 2}
 
 @pytest.mark.parametrize("name", SHIPPED)
 def test_shipped_models_load_and_match_the_encoder(name: str, encoder) -> None:  # type: ignore[no-untyped-def]
-    from usd_text2mat.train import code_hash
+    from usd_text2mat.training.train import code_hash
 
     m = LearnedModel.load(model_path(name))
     assert m.encoder_name == encoder.name
@@ -108,7 +108,7 @@ def test_shipped_models_load_and_match_the_encoder(name: str, encoder) -> None: 
 
 
 def test_lustrous_copper_done_when(encoder) -> None:  # type: ignore[no-untyped-def]
-    from usd_text2mat import dataset
+    from usd_text2mat.training import dataset
 
     assert "lustrous" in dataset.word_split().words_heldout()  # never seen in training
     p = LearnedPredictor("default", encoder).predict(["lustrous copper"])[0].params
@@ -196,7 +196,7 @@ def _tiny_clip(d: Path) -> Path:
 
 
 def test_tiny_clip_loads_offline_and_trains(tmp_path: Path) -> None:
-    from usd_text2mat.encode import get_encoder
+    from usd_text2mat.text.encode import get_encoder
 
     d = _tiny_clip(tmp_path / "clip")
     enc = get_encoder(f"clip:{d}")

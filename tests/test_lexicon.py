@@ -1,13 +1,13 @@
-"""The material lexicon (usd_text2mat.lexicon) and the identity-first reading of prompts (issue 21)."""
+"""The material lexicon (usd_text2mat.materials.lexicon) and the identity-first reading of prompts (issue 21)."""
 
 from __future__ import annotations
 
 import pytest
 
-from usd_text2mat import knowledge
-from usd_text2mat.lexicon import lexicon, neutral_words
-from usd_text2mat.predictors import parse_prompt, tokens
-from usd_text2mat.registry import get_predictor
+from usd_text2mat.materials import knowledge
+from usd_text2mat.materials.lexicon import lexicon, neutral_words
+from usd_text2mat.predictors.registry import get_predictor
+from usd_text2mat.predictors.retrieval import parse_prompt, tokens
 
 
 def test_lexicon_has_1200_sourced_names_leading_to_knowledge_materials() -> None:
@@ -145,7 +145,7 @@ def test_every_lexicon_name_through_the_cli(capsys: pytest.CaptureFixture[str]) 
     """The issue's wording: every lexicon name resolves to itself in `predict --explain` (the CLI, --json)."""
     import json
 
-    from usd_text2mat.cli import main
+    from usd_text2mat.app.cli import main
 
     names = sorted(lexicon().names)
     assert main(["predict", *names, "--explain", "--json", "--predictor", "retrieval"]) == 0

@@ -7,9 +7,10 @@ from pathlib import Path
 import pytest
 from pxr import Usd
 
-from usd_text2mat.encode import default_encoder
-from usd_text2mat.layers import new_stage
-from usd_text2mat.match import (
+from usd_text2mat.text.encode import default_encoder
+from usd_text2mat.text.paragraph import parse
+from usd_text2mat.usd.layers import new_stage
+from usd_text2mat.usd.match import (
     BIND_THRESHOLD,
     NEAR_THRESHOLD,
     PART_OF,
@@ -20,7 +21,6 @@ from usd_text2mat.match import (
     name_words,
     prim_head,
 )
-from usd_text2mat.parse import parse
 
 from .helpers import cube_mesh
 
@@ -148,7 +148,7 @@ def test_component_wins_over_its_own_mesh() -> None:
 def test_prim_heads_as_a_td_reads_them() -> None:
     """Issue 22: in Kind_Qualifier names the kind is the head - a lone side word, a No/With segment, or a variant
     whose last word the siblings share; "Table_Top" keeps its part."""
-    from usd_text2mat.match import prim_head, sibling_variants
+    from usd_text2mat.usd.match import prim_head, sibling_variants
 
     pyramids = ["Pyramid_NoCreases", "Pyramid_EdgeCreases", "Pyramid_CornerCreases"]
     assert [prim_head(n, sibling_variants(pyramids)) for n in pyramids] == ["pyramid"] * 3
@@ -179,7 +179,7 @@ def test_a_qualifier_every_candidate_shares_carries_no_information() -> None:
 def test_look_names_are_no_parts_and_lamps_have_sides() -> None:
     """Issue 22: Car-Kit-style meshes named by their look (`_9_greyLightMax`) are no lights; "tail lights" are the
     back lights and "headlights" the front lights."""
-    from usd_text2mat.match import look_name, name_words
+    from usd_text2mat.usd.match import look_name, name_words
 
     assert look_name(name_words("_9_greyLightMax")) and look_name(name_words("Material_003"))
     assert not look_name(name_words("_4_frontLightMax")) and not look_name(name_words("wheelNormal"))

@@ -7,11 +7,11 @@ from pathlib import Path
 import pytest
 from pxr import Usd, UsdShade
 
-from usd_text2mat.cli import main
-from usd_text2mat.encode import default_encoder
-from usd_text2mat.layers import new_stage
-from usd_text2mat.match import match_mentions, name_words
-from usd_text2mat.parse import parse
+from usd_text2mat.app.cli import main
+from usd_text2mat.text.encode import default_encoder
+from usd_text2mat.text.paragraph import parse
+from usd_text2mat.usd.layers import new_stage
+from usd_text2mat.usd.match import match_mentions, name_words
 
 from .conftest import ROOT, tree_digest
 from .helpers import bound, cube_mesh
@@ -251,8 +251,8 @@ def test_variants_out_of_range(capsys: pytest.CaptureFixture[str], tmp_path: Pat
 
 
 def test_variant_candidates_use_the_chosen_predictors_knowledge() -> None:
-    from usd_text2mat.pipeline import candidates
-    from usd_text2mat.registry import get_predictor
+    from usd_text2mat.predictors.registry import get_predictor
+    from usd_text2mat.usd.pipeline import candidates
 
     got = candidates("worn oak", 3, "retrieval")
     assert got[0] == "worn oak" and len(got) == 3 and all(c.startswith("worn ") for c in got)

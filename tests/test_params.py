@@ -6,8 +6,8 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from usd_text2mat.errors import InputError, ParameterRangeError
-from usd_text2mat.params import LEARNED_FIELDS, LOBE_FIELDS, PARAM_FIELDS, MaterialParams, MaterialPrediction
+from usd_text2mat.core.errors import InputError, ParameterRangeError
+from usd_text2mat.core.params import LEARNED_FIELDS, LOBE_FIELDS, PARAM_FIELDS, MaterialParams, MaterialPrediction
 
 unit = st.floats(0.0, 1.0, allow_nan=False)
 

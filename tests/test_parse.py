@@ -4,7 +4,7 @@ from pathlib import Path
 
 import pytest
 
-from usd_text2mat.parse import parse, parse_text, singular
+from usd_text2mat.text.paragraph import parse, parse_text, singular
 
 DATA = Path(__file__).parent / "data"
 Pairs = list[tuple[str, str]]

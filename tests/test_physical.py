@@ -7,12 +7,12 @@ import random
 
 import pytest
 
-from usd_text2mat import knowledge
-from usd_text2mat.finishes import FINISHES
-from usd_text2mat.params import MaterialParams
-from usd_text2mat.physical import colour_of, compose, plausible
-from usd_text2mat.physics import check_surface, surface_values
-from usd_text2mat.registry import predict
+from usd_text2mat.core.params import MaterialParams
+from usd_text2mat.materials import knowledge
+from usd_text2mat.materials.finishes import FINISHES
+from usd_text2mat.materials.limits import colour_of, compose, plausible
+from usd_text2mat.predictors.registry import predict
+from usd_text2mat.usd.plausibility import check_surface, surface_values
 
 PREDICTORS = ["learned", "retrieval"]
 
@@ -116,7 +116,7 @@ def test_lobes_of_everyday_materials(predictor: str) -> None:
 
 
 def test_colour_words_give_way_to_material_names_and_finishes() -> None:
-    from usd_text2mat.predictors import parse_prompt
+    from usd_text2mat.predictors.retrieval import parse_prompt
 
     assert (parse_prompt("olive oil").color, parse_prompt("olive oil").noun) == (None, "olive oil")
     assert (parse_prompt("red wine").color, parse_prompt("red wine").noun) == (None, "red wine")

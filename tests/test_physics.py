@@ -8,9 +8,9 @@ from pathlib import Path
 import pytest
 from pxr import Gf, Sdf, UsdGeom, UsdShade
 
-from usd_text2mat.cli import main
-from usd_text2mat.layers import new_stage
-from usd_text2mat.physics import RULES, SurfaceValues, check_physics, check_surface
+from usd_text2mat.app.cli import main
+from usd_text2mat.usd.layers import new_stage
+from usd_text2mat.usd.plausibility import RULES, SurfaceValues, check_physics, check_surface
 
 
 def rules(v: SurfaceValues, mpu: float = 1.0) -> set[str]:
@@ -152,7 +152,7 @@ def test_pointer_gamut_volume_agrees_with_colour_science() -> None:
     colour = pytest.importorskip("colour")
     import numpy as np
 
-    from usd_text2mat.physics import _in_pointer_gamut
+    from usd_text2mat.usd.plausibility import _in_pointer_gamut
 
     rng = np.random.default_rng(0)
     for rgb in rng.random((200, 3)):

@@ -2,10 +2,10 @@ from __future__ import annotations
 
 import pytest
 
-from usd_text2mat import knowledge
-from usd_text2mat.errors import InputError
-from usd_text2mat.predictors import parse_prompt
-from usd_text2mat.registry import predict
+from usd_text2mat.core.errors import InputError
+from usd_text2mat.materials import knowledge
+from usd_text2mat.predictors.registry import predict
+from usd_text2mat.predictors.retrieval import parse_prompt
 
 
 def one(prompt: str):  # type: ignore[no-untyped-def]

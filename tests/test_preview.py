@@ -7,11 +7,11 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from usd_text2mat.author import bind_material, define_look
-from usd_text2mat.cli import main
-from usd_text2mat.layers import new_stage
-from usd_text2mat.params import MaterialParams, MaterialPrediction
-from usd_text2mat.preview import gl_available, render_stage
+from usd_text2mat.app.cli import main
+from usd_text2mat.core.params import MaterialParams, MaterialPrediction
+from usd_text2mat.render.stage_preview import gl_available, render_stage
+from usd_text2mat.usd.author import bind_material, define_look
+from usd_text2mat.usd.layers import new_stage
 
 from .conftest import ROOT
 from .helpers import cube_mesh
@@ -40,7 +40,7 @@ def test_red_region_renders_red_and_covers_frame() -> None:
 
 
 def test_metal_and_matte_balls_differ() -> None:
-    from usd_text2mat.preview import render_swatches
+    from usd_text2mat.render.stage_preview import render_swatches
 
     preds = [
         _pred("metal", base_metalness=1.0, specular_roughness=0.05, base_color=(0.9, 0.9, 0.9)),
@@ -201,9 +201,9 @@ def test_ball_swatch_of_an_emitter_keeps_its_hue() -> None:
     """A 1000-nit neon would clip to white through the renderer's tone curve; the swatch lays the glow over the
     ball in its own hue, and a look without emission is the renderer's image unchanged."""
     pytest.importorskip("torch")
-    from usd_text2mat.params import MaterialParams, MaterialPrediction
-    from usd_text2mat.preview import swatch_tiles
-    from usd_text2mat.render import render_params
+    from usd_text2mat.core.params import MaterialParams, MaterialPrediction
+    from usd_text2mat.render.ball import render_params
+    from usd_text2mat.render.stage_preview import swatch_tiles
 
     neon = MaterialParams(base_color=(0.9, 0.9, 0.9), emission_luminance=1000.0, emission_color=(1.0, 0.15, 0.03))
     brass = MaterialParams(base_metalness=1.0, base_color=(0.91, 0.78, 0.42), specular_roughness=0.2)
@@ -218,8 +218,8 @@ def test_ball_swatch_of_an_emitter_keeps_its_hue() -> None:
 def test_gl_swatch_shows_a_medium_s_tint_and_a_glow() -> None:
     """The GL stand-in: a transmissive look is drawn in its transmission colour, emission as pyrender's emissive
     factor (capped at SDR white)."""
-    from usd_text2mat.params import MaterialParams, MaterialPrediction
-    from usd_text2mat.preview import swatch_tiles
+    from usd_text2mat.core.params import MaterialParams, MaterialPrediction
+    from usd_text2mat.render.stage_preview import swatch_tiles
 
     clear = MaterialParams(transmission_weight=1.0, base_color=(0.9, 0.9, 0.9))
     looks = {
@@ -314,7 +314,7 @@ def test_instances_are_drawn_once_per_prototype_and_look(tmp_path: Path) -> None
     """Instance proxies and PointInstancer instances are drawn as GL instances of one prototype batch."""
     from pxr import Usd
 
-    from usd_text2mat.preview import _collect
+    from usd_text2mat.render.stage_preview import _collect
 
     from .helpers import instanced_stage
 

@@ -10,7 +10,7 @@ from pathlib import Path
 import pytest
 from pxr import Gf, Sdf, Usd, UsdGeom, UsdLux, UsdShade
 
-from usd_text2mat.cli import main
+from usd_text2mat.app.cli import main
 
 from .conftest import tree_digest
 from .helpers import bound, cube_mesh, new_errors
@@ -131,7 +131,7 @@ def test_instancing_counts_unchanged(capsys: pytest.CaptureFixture[str], car_sce
 
 
 def test_lights_and_cameras_are_never_candidates(car_scene: Path) -> None:
-    from usd_text2mat.match import candidates
+    from usd_text2mat.usd.match import candidates
 
     stage = Usd.Stage.Open(str(car_scene))
     names = {p.GetName() for p in candidates(stage)}

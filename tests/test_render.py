@@ -7,8 +7,8 @@ import pytest
 
 torch = pytest.importorskip("torch")
 
-from usd_text2mat.params import LEARNED_FIELDS, MaterialParams  # noqa: E402
-from usd_text2mat.render import PARAM_ORDER, lobes_tensor, params_tensor, render, render_params  # noqa: E402
+from usd_text2mat.core.params import LEARNED_FIELDS, MaterialParams  # noqa: E402
+from usd_text2mat.render.ball import PARAM_ORDER, lobes_tensor, params_tensor, render, render_params  # noqa: E402
 
 #: For each learned value: a base material in which that value matters (e.g. anisotropy needs a glossy
 #: metal, coat roughness needs a coat), and the two settings compared.

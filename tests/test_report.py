@@ -12,8 +12,8 @@ from typing import Any
 import numpy as np
 import pytest
 
-from usd_text2mat.apply_file import ApplyOptions, apply_file
-from usd_text2mat.report import ReportImages, report_html
+from usd_text2mat.app.apply_file import ApplyOptions, apply_file
+from usd_text2mat.render.report import ReportImages, report_html
 
 from .conftest import ROOT
 
@@ -159,8 +159,8 @@ def test_report_renders_in_a_real_browser(kitchen_report: tuple[Path, dict[str, 
 
 
 def test_a_bindings_key_values_name_its_lobes() -> None:
-    from usd_text2mat.params import MaterialParams
-    from usd_text2mat.report import _key_values
+    from usd_text2mat.core.params import MaterialParams
+    from usd_text2mat.render.report import _key_values
 
     syrup = MaterialParams(transmission_weight=1.0, transmission_color=(0.86, 0.55, 0.15)).to_dict()
     neon = MaterialParams(emission_luminance=1000.0, emission_color=(1.0, 0.15, 0.03)).to_dict()

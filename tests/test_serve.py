@@ -20,7 +20,7 @@ from typing import Any
 
 import pytest
 
-from usd_text2mat.client import Client, ServiceError, ServiceUnavailable
+from usd_text2mat.app.client import Client, ServiceError, ServiceUnavailable
 
 from .conftest import ROOT, tree_digest
 
@@ -137,7 +137,7 @@ def test_looks_layer_is_a_usd_layer_with_every_render_context(client: Client) ->
 
 def test_looks_can_carry_materialx_documents(client: Client) -> None:
     mx = pytest.importorskip("MaterialX")
-    from usd_text2mat.mtlx import validate_document
+    from usd_text2mat.usd.mtlx import validate_document
 
     res = client.looks(["polished brass", "frosted glass"], mtlx=True)
     assert sorted(res["mtlx"]) == ["Frosted_Glass", "Polished_Brass"]
@@ -307,16 +307,25 @@ def test_full_queue_answers_503_and_slow_requests_504(root: Path) -> None:
     assert rc == 0, err
 
 
+#: What a plug-in copies to use the client (docs/serve.md lists the same files).
+CLIENT_FILES = (
+    "usd_text2mat/__init__.py",
+    "usd_text2mat/core/__init__.py",
+    "usd_text2mat/core/version.py",
+    "usd_text2mat/app/__init__.py",
+    "usd_text2mat/app/client.py",
+)
+
+
 def test_client_needs_only_the_standard_library(server: Server, tmp_path: Path) -> None:
-    """As inside a DCC's Python: no site-packages at all, only the two files of the package it imports."""
-    pkg = tmp_path / "usd_text2mat"
-    pkg.mkdir()
-    for name in ("__init__.py", "client.py"):
-        shutil.copy(ROOT / "usd_text2mat" / name, pkg / name)
+    """As inside a DCC's Python: no site-packages at all, only the files of the package it imports."""
+    for name in CLIENT_FILES:
+        (tmp_path / name).parent.mkdir(parents=True, exist_ok=True)
+        shutil.copy(ROOT / name, tmp_path / name)
     code = "\n".join(
         [
             f"import sys; sys.path.insert(0, {str(tmp_path)!r})",
-            "from usd_text2mat.client import Client",
+            "from usd_text2mat.app.client import Client",
             f"c = Client({server.url!r})",
             "print(c.predict(['polished brass'])[0]['name'], c.health()['status'])",
             "assert not {'numpy', 'pxr', 'fastapi', 'pydantic'} & set(sys.modules), sorted(sys.modules)",
@@ -360,7 +369,7 @@ def test_issue23_oversized_headers_are_refused_and_health_answers(server: Server
     import socket
     from urllib.parse import urlparse
 
-    from usd_text2mat.serve import MAX_HEADER_BYTES
+    from usd_text2mat.app.serve import MAX_HEADER_BYTES
 
     u = urlparse(server.url)
     with socket.create_connection((u.hostname, u.port), timeout=10) as s:

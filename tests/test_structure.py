@@ -1,5 +1,5 @@
-"""Rules the package's source must keep (issue 15): public APIs of dependencies only, no process-wide tricks,
-no import cycles between our modules (function-level imports included)."""
+"""Rules the package's source must keep (issues 15 and 25): public APIs of dependencies only, no process-wide
+tricks, no import cycles between our modules and no import from a later layer (function-level imports included)."""
 
 from __future__ import annotations
 
@@ -49,7 +49,7 @@ def test_no_private_modules_of_dependencies_are_imported() -> None:
 
 
 #: The command-line entry point owns its process; it alone may set environment defaults (PYOPENGL_PLATFORM).
-ENTRY_POINTS = {PKG / "cli.py"}
+ENTRY_POINTS = {PKG / "app" / "cli.py"}
 
 
 def test_no_process_wide_tricks_in_library_code() -> None:
@@ -137,3 +137,41 @@ def test_cycle_finder_finds_a_cycle() -> None:
 def test_no_import_cycles_between_our_modules() -> None:
     cycles = _cycles(_graph())
     assert not cycles, [" -> ".join(c) for c in cycles]
+
+
+#: The layers, lowest first: a module may import its own layer and earlier ones, never a later one.
+LAYERS = ("core", "materials", "text", "predictors", "usd", "render", "training", "app")
+
+
+def _layer(module: str) -> int:
+    parts = module.split(".")
+    assert len(parts) >= 2 and parts[1] in LAYERS, f"{module} is in no layer (expected usd_text2mat.<layer>.*)"
+    return LAYERS.index(parts[1])
+
+
+def test_every_module_sits_in_a_layer() -> None:
+    """Only the public front (``usd_text2mat/__init__.py``) lives at the top; everything else is in a layer."""
+    loose = [p.name for p in PKG.glob("*.py") if p.name != "__init__.py"]
+    assert not loose, f"modules outside the layer subpackages: {loose}"
+    assert sorted(p.name for p in PKG.iterdir() if (p / "__init__.py").is_file()) == sorted(LAYERS)
+
+
+def _upward(graph: dict[str, set[str]]) -> list[str]:
+    """Every import from a module to a later layer, as ``importer -> imported``."""
+    return [
+        f"{mod} -> {dep}"
+        for mod, deps in sorted(graph.items())
+        if mod != "usd_text2mat"
+        for dep in sorted(deps)
+        if _layer(dep) > _layer(mod)
+    ]
+
+
+def test_layer_check_finds_an_upward_import() -> None:
+    graph = {"usd_text2mat.core.errors": {"usd_text2mat.app.cli"}, "usd_text2mat.app.cli": {"usd_text2mat.core.errors"}}
+    assert _upward(graph) == ["usd_text2mat.core.errors -> usd_text2mat.app.cli"]
+
+
+def test_no_layer_imports_a_later_one() -> None:
+    upward = _upward(_graph())
+    assert not upward, upward

@@ -1,4 +1,4 @@
-"""usd_text2mat.tagger reproduces NLTK's averaged-perceptron tagger tag for tag, and splits sentences as NLTK's
+"""usd_text2mat.text.tagger reproduces NLTK's averaged-perceptron tagger tag for tag, and splits sentences as NLTK's
 Punkt does on scene paragraphs, without importing nltk."""
 
 from __future__ import annotations
@@ -8,8 +8,8 @@ import subprocess
 import sys
 import zipfile
 
-from usd_text2mat import knowledge
-from usd_text2mat.tagger import sentence_spans, tagger
+from usd_text2mat.materials import knowledge
+from usd_text2mat.text.tagger import sentence_spans, tagger
 
 SENTENCES = [
     "The fridge is brushed steel and the kettle is polished copper.",
@@ -46,7 +46,7 @@ def test_sentences_match_nltk_punkt() -> None:
 
 def test_parsing_a_paragraph_imports_neither_nltk_nor_scipy() -> None:
     code = (
-        "import sys; from usd_text2mat.parse import parse_text; "
+        "import sys; from usd_text2mat.text.paragraph import parse_text; "
         + "m = parse_text('The fridge is brushed steel. The pots are copper.').mentions; "
         + "print(len(m), 'nltk' in sys.modules, 'scipy' in sys.modules)"
     )

@@ -8,18 +8,18 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from usd_text2mat import dataset
-from usd_text2mat.errors import InputError
+from usd_text2mat.core.errors import InputError
+from usd_text2mat.training import dataset
 
 torch = pytest.importorskip("torch")
 
-from usd_text2mat import tower as tw  # noqa: E402
-from usd_text2mat.provenance import code_hash  # noqa: E402
+from usd_text2mat.training import tower as tw  # noqa: E402
+from usd_text2mat.training.provenance import code_hash  # noqa: E402
 
 
 @pytest.fixture(scope="module")
 def encoder():  # type: ignore[no-untyped-def]
-    from usd_text2mat.encode import default_encoder
+    from usd_text2mat.text.encode import default_encoder
 
     return default_encoder()
 
@@ -92,8 +92,8 @@ def test_shipped_tower_was_trained_by_this_code_and_sees_metals(encoder) -> None
 
 
 def test_studio_renders_separate_metal_from_dielectric_of_one_colour(encoder) -> None:  # type: ignore[no-untyped-def]
-    from usd_text2mat.params import MaterialParams
-    from usd_text2mat.render import params_tensor
+    from usd_text2mat.core.params import MaterialParams
+    from usd_text2mat.render.ball import params_tensor
 
     t = tw.load_tower()
     copper = (0.95, 0.64, 0.54)
@@ -107,7 +107,7 @@ def test_studio_renders_separate_metal_from_dielectric_of_one_colour(encoder) ->
 
 
 def test_cli_trains_and_scores_a_tower(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    from usd_text2mat.cli import main
+    from usd_text2mat.app.cli import main
 
     out = tmp_path / "tower"
     assert main(["train", "--config", "tower", "-o", str(out), "--scale", "0.02", "--seed", "1", "--json"]) == 0
@@ -124,7 +124,7 @@ def test_cli_trains_and_scores_a_tower(tmp_path: Path, capsys: pytest.CaptureFix
 
 
 def test_shipped_paper_model_was_trained_through_the_shipped_tower() -> None:
-    from usd_text2mat.learned import model_path
+    from usd_text2mat.predictors.learned import model_path
 
     paper = json.loads((model_path("paper") / "config.json").read_text())
     default = json.loads((model_path("default") / "config.json").read_text())

@@ -14,9 +14,9 @@ from pathlib import Path
 
 import pytest
 
-from usd_text2mat.cache import cache_dir
-from usd_text2mat.cli import main
-from usd_text2mat.encode import default_encoder
+from usd_text2mat.app.cli import main
+from usd_text2mat.core.cache import cache_dir
+from usd_text2mat.text.encode import default_encoder
 
 CHROMA = Path(sys.executable).parent / "chroma"
 
@@ -79,7 +79,7 @@ def test_unreachable_server_is_a_clear_error(capsys: pytest.CaptureFixture[str])
 
 
 def test_corrupt_embedded_store_is_rebuilt_with_a_warning(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
-    from usd_text2mat.vectordb import _chroma, _drop, open_db
+    from usd_text2mat.text.vectordb import _chroma, _drop, open_db
 
     src = cache_dir()
     monkeypatch.setenv("USD_TEXT2MAT_CACHE", str(tmp_path))
@@ -104,7 +104,7 @@ def _letters() -> str:
 
 
 def _all_hits(db: object, enc: object) -> dict[str, list[list[tuple[str, float, dict[str, object]]]]]:
-    from usd_text2mat.vectordb import COLLECTIONS
+    from usd_text2mat.text.vectordb import COLLECTIONS
 
     z = enc.encode(["polished brass", "frosted glass", "water", "dark red", "worn oak"])  # type: ignore[attr-defined]
     return {
@@ -115,7 +115,7 @@ def _all_hits(db: object, enc: object) -> dict[str, list[list[tuple[str, float, 
 
 def test_store_answers_are_stable_across_rounds_and_reopens() -> None:
     """The embedded store is read through chromadb's public PersistentClient; reopening gives the same hits."""
-    from usd_text2mat.vectordb import open_db
+    from usd_text2mat.text.vectordb import open_db
 
     enc = default_encoder()
     first = open_db(enc).connected()
@@ -133,7 +133,7 @@ def test_cold_prompt_opens_the_store_only_for_a_new_noun(noun: str, new: bool) -
     default_encoder().encode(["probe"])
     main(["predict", "dull plastic"])  # the store and its vocabulary pre-query exist
     code = (
-        "import sys; from usd_text2mat.cli import main; "
+        "import sys; from usd_text2mat.app.cli import main; "
         + f"rc = main(['predict', 'dull teal {noun}{_letters() if new else ''} x{_letters()}']); "
         + "print(rc, 'chromadb' in sys.modules)"
     )
@@ -145,9 +145,9 @@ def test_cold_prompt_opens_the_store_only_for_a_new_noun(noun: str, new: bool) -
 def test_known_nouns_are_answered_without_a_live_query(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     """The store's own vocabulary is pre-queried once (VOCAB_QUERIES), so both predictors answer a prompt
     with a known material noun from the query cache; a new noun still goes to Chroma."""
-    from usd_text2mat import vectordb
-    from usd_text2mat.learned import LearnedPredictor
-    from usd_text2mat.predictors import RetrievalPredictor
+    from usd_text2mat.predictors.learned import LearnedPredictor
+    from usd_text2mat.predictors.retrieval import RetrievalPredictor
+    from usd_text2mat.text import vectordb
 
     src = cache_dir()
     monkeypatch.setenv("USD_TEXT2MAT_CACHE", str(tmp_path))

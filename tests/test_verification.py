@@ -13,7 +13,7 @@ from typing import Any
 
 import pytest
 
-from usd_text2mat.cli import main
+from usd_text2mat.app.cli import main
 
 from .conftest import ROOT
 
@@ -30,8 +30,8 @@ def looks(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Any]:
     from pxr import UsdShade
 
     from usd_text2mat import predict
-    from usd_text2mat.layers import new_stage
-    from usd_text2mat.pipeline import author_looks
+    from usd_text2mat.usd.layers import new_stage
+    from usd_text2mat.usd.pipeline import author_looks
 
     out: dict[str, Any] = {}
     for mdl in ("OmniSurface", "OmniPBR"):
@@ -44,7 +44,7 @@ def looks(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Any]:
 
 def test_every_look_is_a_valid_materialx_openpbr_document(looks: dict[str, Any]) -> None:
     pytest.importorskip("MaterialX")
-    from usd_text2mat.mtlx import material_document, validate_document
+    from usd_text2mat.usd.mtlx import material_document, validate_document
 
     for key, mat in looks.items():
         if key.startswith("stage:"):
@@ -58,7 +58,7 @@ def test_every_look_is_a_valid_materialx_openpbr_document(looks: dict[str, Any])
 def test_materialx_validation_catches_a_wrong_input() -> None:
     """The check can fail: a misspelt input and a wrong type are rejected by MaterialX."""
     mx = pytest.importorskip("MaterialX")
-    from usd_text2mat.mtlx import validate_document
+    from usd_text2mat.usd.mtlx import validate_document
 
     for name, value, typ in (("base_colour", mx.Color3(0.5, 0.5, 0.5), "color3"), ("specular_ior", 1, "integer")):
         doc = mx.createDocument()
@@ -77,7 +77,7 @@ def test_material_mtlx_writes_documents_materialx_loads(tmp_path: Path, capsys: 
     assert code == 0, capsys.readouterr().err
     files = sorted(p.name for p in out.iterdir())
     assert files == ["Frosted_Glass.mtlx", "Polished_Brass.mtlx"]
-    from usd_text2mat.mtlx import validate_document
+    from usd_text2mat.usd.mtlx import validate_document
 
     for f in out.iterdir():
         doc = mx.createDocument()

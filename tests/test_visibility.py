@@ -6,7 +6,7 @@ from pathlib import Path
 
 from pxr import Usd, UsdGeom
 
-from usd_text2mat.visibility import visible_shares
+from usd_text2mat.usd.visibility import visible_shares
 
 from .helpers import cube_mesh
 

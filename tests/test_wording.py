@@ -1,13 +1,13 @@
-"""The wording set and its scorer (usd_text2mat.wording; issue 21). Only the validation part is asserted here:
+"""The wording set and its scorer (usd_text2mat.training.wording; issue 21). Only the validation part is asserted here:
 the test part is scored once per release, in docs/learned_model.md."""
 
 from __future__ import annotations
 
 from collections import Counter
 
-from usd_text2mat import wording
-from usd_text2mat.params import MaterialParams
-from usd_text2mat.registry import get_predictor
+from usd_text2mat.core.params import MaterialParams
+from usd_text2mat.predictors.registry import get_predictor
+from usd_text2mat.training import wording
 
 
 def test_the_set_has_every_class_on_both_parts() -> None:

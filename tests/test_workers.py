@@ -8,7 +8,7 @@ import time
 
 import pytest
 
-from usd_text2mat.workers import ProcessWorkers, WorkerCrashed, WorkerTimedOut
+from usd_text2mat.app.workers import ProcessWorkers, WorkerCrashed, WorkerTimedOut
 
 
 def _double(x: int) -> int:

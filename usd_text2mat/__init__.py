@@ -17,14 +17,14 @@ The public API, by pipeline stage (heavy modules load on first use, so ``import 
 
 No submodule shares a name with an exported function, so every name stays what it is on repeated access.
     # errors
-    Text2MatError (and subclasses in usd_text2mat.errors)
+    Text2MatError (and subclasses in usd_text2mat.core.errors)
 """
 
 from __future__ import annotations
 
 from typing import TYPE_CHECKING, Any
 
-__version__ = "0.1.0"
+from .core.version import __version__
 
 __all__ = [
     "__version__",
@@ -52,32 +52,32 @@ __all__ = [
 ]
 
 _LAZY = {
-    "MaterialParams": "params",
-    "MaterialPrediction": "params",
-    "predict": "registry",
-    "define_look": "author",
-    "bind_material": "author",
-    "Binding": "author",
-    "assign": "pipeline",
-    "author_looks": "pipeline",
-    "apply_text": "pipeline",
-    "AssignResult": "pipeline",
-    "ApplyResult": "pipeline",
-    "validate_stage": "validate",
-    "Finding": "validate",
-    "check_physics": "physics",
-    "PhysicsFinding": "physics",
-    "Text2MatError": "errors",
+    "MaterialParams": "core.params",
+    "MaterialPrediction": "core.params",
+    "predict": "predictors.registry",
+    "define_look": "usd.author",
+    "bind_material": "usd.author",
+    "Binding": "usd.author",
+    "assign": "usd.pipeline",
+    "author_looks": "usd.pipeline",
+    "apply_text": "usd.pipeline",
+    "AssignResult": "usd.pipeline",
+    "ApplyResult": "usd.pipeline",
+    "validate_stage": "usd.validate",
+    "Finding": "usd.validate",
+    "check_physics": "usd.plausibility",
+    "PhysicsFinding": "usd.plausibility",
+    "Text2MatError": "core.errors",
 }
 
 if TYPE_CHECKING:
-    from .author import bind_material, define_look
-    from .errors import Text2MatError
-    from .params import MaterialParams, MaterialPrediction
-    from .physics import PhysicsFinding, check_physics
-    from .pipeline import assign, author_looks
-    from .registry import predict
-    from .validate import validate_stage
+    from .core.errors import Text2MatError
+    from .core.params import MaterialParams, MaterialPrediction
+    from .predictors.registry import predict
+    from .usd.author import bind_material, define_look
+    from .usd.pipeline import assign, author_looks
+    from .usd.plausibility import PhysicsFinding, check_physics
+    from .usd.validate import validate_stage
 
 
 def __getattr__(name: str) -> Any:

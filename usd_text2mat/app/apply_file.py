@@ -1,0 +1,281 @@
+"""``apply`` on files: open a stage, apply a paragraph, validate, write the layer, report, preview.
+
+:func:`apply_file` is what ``usd-text2mat apply`` and every ``batch`` worker call; it returns an
+:class:`ApplyFileResult` (the JSON document and the warnings) and prints nothing. Every output path is
+checked before any work, the stage is composed once, outputs are written atomically, inputs never change.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import stat
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from ..core.errors import InputError, NoMaterialPhraseError, OutputError, Text2MatError
+
+__all__ = ["ApplyFileResult", "ApplyOptions", "apply_file", "mdl_dir_arg", "parse_assign_items", "read_text_file"]
+
+MAX_TEXT_BYTES = 2 * 1024 * 1024
+
+
+@dataclass(frozen=True)
+class ApplyOptions:
+    """One ``apply`` run. Paths as the user gave them; ``text`` already read (see :func:`read_text_file`).
+
+    ``output=None`` writes no layer: the result carries its text (``layer_text``), as if written beside the
+    stage as ``<stage>.looks.usda`` (the service's apply without an output)."""
+
+    stage: str
+    output: str | None
+    text: str
+    extra: tuple[tuple[str, str], ...] = ()
+    report: str | None = None
+    preview: str | None = None
+    before_after: bool = False
+    size: tuple[int, int] = (1024, 768)
+    predictor: str | None = None
+    purpose: str = "all"
+    mdl: str = "OmniSurface"
+    mdl_dir: str | None = None
+    overwrite: bool = False
+    dry_run: bool = False
+    variants: int = 0
+    override: str = "main"
+    looks: str | None = None
+    load: str = "all"
+    #: write the HTML review report here (:mod:`usd_text2mat.render.report`); ``html_inline``: return its text too
+    html: str | None = None
+    html_inline: bool = False
+
+
+@dataclass
+class ApplyFileResult:
+    doc: dict[str, Any]
+    warnings: list[str] = field(default_factory=list)
+    #: the looks layer as ``.usda`` text (``None`` for a dry run or a binary output)
+    layer_text: str | None = None
+    #: the HTML report's text when ``html_inline`` was asked
+    html: str | None = None
+
+
+def parse_assign_items(items: Sequence[str]) -> list[tuple[str, str]]:
+    """``PRIM_PATH=PROMPT`` strings -> pairs."""
+    pairs = []
+    for item in items:
+        path, sep, prompt = item.partition("=")
+        if not sep or not path.strip() or not prompt.strip():
+            raise InputError(f"--assign {item!r}: expected PRIM_PATH=PROMPT, e.g. /World/Chair='worn oak'")
+        pairs.append((path.strip(), prompt.strip()))
+    return pairs
+
+
+def read_text_file(path: str) -> str:
+    from ..usd.layers import check_input_file
+
+    p = check_input_file(path, "text file")
+    if not stat.S_ISREG(p.stat().st_mode):  # a device or FIFO reports size 0 and never ends (/dev/zero)
+        raise InputError(f"text file {path!r} is not a regular file; expected a UTF-8 text file")
+    limit = MAX_TEXT_BYTES + 1024
+    with p.open("rb") as fh:
+        data = fh.read(limit + 1)  # never more than the limit, whatever the file claims
+    if len(data) > limit:
+        raise InputError(f"text file {path!r} is over {limit:,} bytes; expected at most 2 MiB")
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError as e:
+        raise InputError(f"text file {path!r} is not UTF-8 (byte {e.start}: {e.reason})") from e
+
+
+def mdl_dir_arg(mdl_dir: str | None, out: Path) -> tuple[Path | None, str | None]:
+    """The absolute ``--mdl-dir`` and its path relative to the output layer (it must be inside its folder)."""
+    if not mdl_dir:
+        return None, None
+    d = Path(mdl_dir)
+    if d.exists() and not d.is_dir():
+        raise OutputError(f"--mdl-dir {str(d)!r} is a file; expected a folder")
+    rel = os.path.relpath(d.resolve(), out.parent)
+    if rel == ".." or rel.startswith(".." + os.sep) or os.path.isabs(rel):
+        raise OutputError(
+            f"--mdl-dir {str(d)!r} is outside the output layer's folder {str(out.parent)!r}; asset paths written "
+            + "into the layer stay relative and inside it"
+        )
+    return d.resolve(), f"./{rel}"
+
+
+def write_mdl_modules(
+    mdl_dir: Path, preds: dict[str, Any], materials: dict[str, Any], overwrite: bool = False
+) -> list[str]:
+    """One ``<Look>.mdl`` per look. Existing modules are never replaced unless ``overwrite``: checked for all
+    modules before any is written."""
+    from ..usd.layers import atomic_write_bytes
+    from ..usd.mdl import mdl_module_text
+
+    paths = {prompt: mdl_dir / f"{mat.GetPath().name}.mdl" for prompt, mat in materials.items()}
+    clash = sorted(p.name for p in paths.values() if p.exists())
+    if clash and not overwrite:
+        more = f" and {len(clash) - 3} more" if len(clash) > 3 else ""
+        raise OutputError(
+            f"--mdl-dir {str(mdl_dir)!r} already holds {', '.join(clash[:3])}{more} (an earlier run?); "
+            + "pass --overwrite to replace them, or choose another folder"
+        )
+    mdl_dir.mkdir(parents=True, exist_ok=True)
+    for prompt, path in paths.items():
+        atomic_write_bytes(path, mdl_module_text(preds[prompt], materials[prompt].GetPath().name).encode("utf-8"))
+    return [str(p) for p in paths.values()]
+
+
+def provenance(predictor: str, prompts: Sequence[str]) -> dict[str, Any]:
+    from ..core.version import __version__
+    from ..text.encode import default_encoder
+
+    return {
+        "tool": f"usd_text2mat {__version__}",
+        "predictor": predictor,
+        "text_encoder": default_encoder().name,
+        "prompts": list(prompts),
+    }
+
+
+def new_errors(stage: Any, baseline: Callable[[], list[Any]] | None) -> list[str]:
+    """Validation errors of ``stage`` that ``baseline()`` (the input, validated only when needed) lacks."""
+    from ..usd.validate import real_errors, validate_stage
+
+    findings = real_errors(validate_stage(stage))
+    if not findings:
+        return []
+    seen = {(f.rule, f.message) for f in (baseline() if baseline else [])}
+    return [f"{f.rule}: {f.message}" for f in findings if (f.rule, f.message) not in seen]
+
+
+def apply_file(opts: ApplyOptions) -> ApplyFileResult:
+    """Run ``apply`` on files. Raises :class:`~usd_text2mat.core.errors.Text2MatError` subclasses on bad input."""
+    from ..predictors.registry import DEFAULT_PREDICTOR
+    from ..usd.layers import (
+        atomic_write_bytes,
+        check_output_path,
+        composed_inputs,
+        layer_text,
+        open_override_stage,
+        save_layer,
+    )
+    from ..usd.pipeline import apply_text
+
+    if opts.variants and not 2 <= opts.variants <= 16:
+        raise InputError(f"--variants {opts.variants}: expected a number of candidate looks between 2 and 16")
+    if opts.load not in ("all", "none"):
+        raise InputError(f"--load {opts.load!r}: expected 'all' or 'none'")
+    if not opts.text.strip() and not opts.extra:
+        raise InputError("text is empty; expected a scene description such as 'worn oak cabinets and copper pots'")
+    opened = open_override_stage(opts.stage, load_payloads=opts.load == "all")
+    src = opened.source_path
+    write = opts.output is not None and not opts.dry_run
+    inputs = [src, *composed_inputs(src)]
+    out = check_output_path(opts.output, inputs) if opts.output is not None else src.with_suffix(".looks.usda")
+    report_path = check_output_path(opts.report, [*inputs, out], exts={".json"}) if opts.report else None
+    preview_path = check_output_path(opts.preview, [*inputs, out], exts={".png"}) if opts.preview else None
+    html_path = check_output_path(opts.html, [*inputs, out], exts={".html", ".htm"}) if opts.html else None
+    mdl_dir, mdl_rel = mdl_dir_arg(opts.mdl_dir, out)
+    warnings = list(opened.warnings)
+    try:
+        res = apply_text(
+            opened.stage,
+            opts.text,
+            opts.extra,
+            predictor=opts.predictor,
+            purpose=opts.purpose,
+            mdl=opts.mdl,
+            mdl_module_dir=mdl_rel,
+            dry_run=opts.dry_run,
+            variants=opts.variants,
+            override=opts.override,
+            looks=opts.looks,
+        )
+    except Text2MatError as e:
+        if report_path is not None and e.exit_code == 7:
+            unmatched = e.unmatched if isinstance(e, NoMaterialPhraseError) else []
+            failed: dict[str, Any] = {"bindings": [], "unmatched": unmatched, "error": str(e)}
+            failed["composition_errors"] = opened.composition_errors
+            atomic_write_bytes(report_path, json.dumps(failed, indent=2).encode())
+        raise
+    doc = res.to_json_dict()
+    doc.update(
+        {
+            "stage": str(src),
+            "output": str(out) if write else None,
+            "warnings": warnings,
+            "composition_errors": opened.composition_errors,
+        }
+    )
+    text = None
+    if not opts.dry_run:
+        modules = (
+            write_mdl_modules(mdl_dir, res.assigned.predictions, res.assigned.materials, opts.overwrite)
+            if mdl_dir and write
+            else []
+        )
+        prov = provenance(opts.predictor or DEFAULT_PREDICTOR, list(res.assigned.predictions))
+        if not write or out.suffix.lower() == ".usda":
+            text = layer_text(opened.layer, out, prov)
+        if write and text is not None:
+            atomic_write_bytes(out, text.encode("utf-8"))
+        elif write:
+            save_layer(opened.layer, out, prov)  # .usd / .usdc: binary
+        doc["validation_errors"] = new_errors(opened.stage, opened.validate_input)
+        doc["mdl_modules"] = modules
+        warnings += [f"validation: {p}" for p in doc["validation_errors"]]
+        doc["physics"] = physics_of_looks(opened.stage, [str(m.GetPath()) for m in res.assigned.materials.values()])
+        implausible = [f for f in doc["physics"] if f["severity"] == "implausible"]
+        if implausible:
+            looks = sorted({f["material"].rsplit("/", 1)[-1] for f in implausible})
+            more = f" and {len(looks) - 4} more" if len(looks) > 4 else ""
+            warnings.append(
+                f"physics: {len(implausible)} implausible value(s) in the new looks ({', '.join(looks[:4])}{more});"
+                + " usd-text2mat validate --physics OUT shows each with its expected range and source"
+            )
+        if preview_path is not None and write:
+            from ..render.stage_preview import render_to_png
+
+            w, h = opts.size
+            shot = render_to_png(out, preview_path, width=w, height=h, before=src if opts.before_after else None)
+            doc["preview"] = str(preview_path)
+            doc["preview_camera"] = shot.camera  # None: framed automatically
+    warnings += res.notes
+    html = None
+    if html_path is not None or opts.html_inline:
+        html = _html_report(doc, opened, preview_path if write else None, opts.dry_run)
+        if html_path is not None:
+            atomic_write_bytes(html_path, html.encode("utf-8"))
+            doc["html"] = str(html_path)
+    if report_path is not None:
+        atomic_write_bytes(report_path, (json.dumps(doc, indent=2, sort_keys=True) + "\n").encode())
+    return ApplyFileResult(doc, warnings, text, html if opts.html_inline else None)
+
+
+def physics_of_looks(stage: Any, materials: Sequence[str]) -> list[dict[str, Any]]:
+    """:func:`usd_text2mat.usd.plausibility.check_physics` findings of the looks this run authored (not the input's)."""
+    from ..usd.plausibility import check_physics
+
+    return [f.to_json_dict() for f in check_physics(stage, materials=materials)]
+
+
+def _html_report(doc: dict[str, Any], opened: Any, preview_png: Path | None, dry_run: bool) -> str:
+    """The report page: the --preview image when one was written, else a before/after render of the stage
+    in memory (no file is read again but the input, for "before")."""
+    from pxr import Usd
+
+    from ..render.report import report_html, report_images
+
+    if preview_png is not None and preview_png.is_file():
+        images = report_images(doc)
+        images.preview = preview_png.read_bytes()
+    elif dry_run:
+        images = report_images(doc)
+        images.notes.append("no preview: a dry run authors nothing")
+    else:
+        before = Usd.Stage.Open(str(opened.source_path), Usd.Stage.LoadAll)
+        images = report_images(doc, before=before, after=opened.stage)
+    return report_html(doc, images)

@@ -1,0 +1,187 @@
+"""The material lexicon: names as people write them, and the words that never change what a material is.
+
+``knowledge/data/lexicon.tsv`` (built by ``python -m usd_text2mat.training.lexicon_build``, sources in
+``knowledge/data/SOURCES.md``) maps every name, alias and spelling variant - "pink gold", "zebrawood", "carbon
+steel", "perspex", "silver fir", "ivory black" - to the knowledge-base material whose values it takes, the
+colour word it implies ("pink gold" is gold tinted pink; blank: the material's own colour), its role
+(``material``, or ``pigment``: a colour name that colours the material it is written with) and, for a few
+high-index media, its own IOR. Each row keeps its source.
+
+:func:`neutral_words` finds the tokens that never change what a material *is* - grades and alloy numbers
+("14k", "304", "6061-T6"), brands ("IKEA"), quantities and containers ("a sheet of", "10 kg of"), articles
+("the") - which the prompt parser (:func:`usd_text2mat.predictors.retrieval.parse_prompt`) drops before reading the
+rest. :data:`CONDITIONS` and :data:`FORMS` name the other modifier classes of a reading.
+"""
+
+from __future__ import annotations
+
+import csv
+import re
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass, field
+from functools import cache, cached_property
+
+from . import knowledge
+
+__all__ = [
+    "CONDITIONS",
+    "FORMS",
+    "Lexicon",
+    "LexiconEntry",
+    "lexicon",
+    "neutral_words",
+]
+
+#: Condition words: the state a surface is in (wet, rusty, tarnished...), read as the finish of that name
+#: where the finish table has one.
+CONDITIONS = frozenset(
+    (
+        "wet damp rusty rusted tarnished scratched weathered worn aged faded dusty dirty greasy oxidised oxidized"
+        + " patinated corroded bleached chipped cracked distressed battered dented stained muddy"
+    ).split()
+)
+#: Form words: the shape a material comes in ("gold leaf", "oak veneer", "sheet steel"); the visible material
+#: is the one they go with, and they do not change its look.
+FORMS = frozenset(
+    (
+        "leaf foil veneer sheet sheets sheeting plate plating plated wire mesh slab plank planks board boards tube"
+        + " tubing pipe pipes extrusion bar bars rod rods thread yarn cube cubes bead beads strip strips panel panels"
+        + " offcut block blocks ingot nugget nuggets powder flakes flake chips granules pellets grain"
+    ).split()
+)
+
+_ARTICLES = frozenset("a an the some any this that these those my our your their its one".split())
+_NUMBER_WORDS = frozenset(
+    ("two three four five six seven eight nine ten twelve dozen half pair couple several few lots lot").split()
+)
+_CONTAINERS = frozenset(
+    (
+        "sheet sheets block blocks piece pieces slab slabs roll rolls bar bars length lengths pane panes sample samples"
+        + " offcut offcuts strip strips bag bags box boxes can cans jar jars bottle bottles bucket buckets pot pots"
+        + " tube tubes coil coils spool spools sack sacks lump lumps chunk chunks scrap scraps swatch swatches square"
+        + " squares"
+        + " tin tins cup cups drop drops layer layers coat bit bits kind sort type"
+    ).split()
+)
+_UNITS = frozenset(
+    (
+        "kg g lb lbs oz m mm cm ft in inch inches metre meter metres meters litre liter litres liters ml gallon"
+        + " gallons gauge ga gsm micron microns"
+    ).split()
+)
+_GRADES = frozenset(
+    (
+        "grade graded type class no number premium standard commercial certified food-grade industrial quality"
+        + " high-quality genuine authentic carat carats karat karats ct kt fine old spec"
+    ).split()
+)
+_BRANDS = frozenset(
+    (
+        "ikea dulux behr valspar sherwin-williams benjamin-moore wickes homebase bosch philips acme 3m dupont"
+        + " rust-oleum minwax ronseal sika kvadrat hermes b&q lowe's"
+    ).split()
+)
+_BRAND_PHRASES = frozenset({"home depot", "benjamin moore", "farrow ball", "leroy merlin", "sherwin williams"})
+_DIGIT = re.compile(r"\d")
+
+
+@dataclass(frozen=True, slots=True)
+class LexiconEntry:
+    """One lexicon name: the knowledge-base ``material`` it takes its values from, and where that comes from."""
+
+    name: str
+    material: str
+    color: str | None
+    role: str  # "material" or "pigment"
+    ior: float | None
+    kind: str  # "metal", "dielectric", "transparent" or "pigment"
+    source: str
+
+
+@dataclass(frozen=True)
+class Lexicon:
+    """Every name, alias and spelling variant -> its :class:`LexiconEntry`."""
+
+    entries: dict[str, LexiconEntry]
+    _merged: dict[frozenset[str], frozenset[str]] = field(default_factory=dict, compare=False, repr=False)
+
+    @cached_property
+    def names(self) -> frozenset[str]:
+        """The material names (pigments are colour names, not materials)."""
+        return frozenset(n for n, e in self.entries.items() if e.role == "material")
+
+    @cached_property
+    def pigments(self) -> dict[str, LexiconEntry]:
+        return {n: e for n, e in self.entries.items() if e.role == "pigment"}
+
+    def vocabulary(self, nouns: frozenset[str]) -> frozenset[str]:
+        """``nouns`` and this lexicon's material names, merged once per vocabulary (the parser's hot path)."""
+        got = self._merged.get(nouns)
+        if got is None:
+            got = self._merged[nouns] = nouns | self.names
+        return got
+
+    def restricted(self, materials: Iterable[str], banned: Iterable[str] = ()) -> Lexicon:
+        """Only names whose material is in ``materials`` and that hold none of the ``banned`` words (held-out
+        evaluation: the lexicon must not lead a predictor to a held-out material)."""
+        allowed, ban = frozenset(materials), frozenset(banned)
+        return Lexicon(
+            {n: e for n, e in self.entries.items() if e.material in allowed and not (set(re.split(r"[ -]", n)) & ban)}
+        )
+
+
+@cache
+def lexicon() -> Lexicon:
+    """The packaged lexicon (``knowledge/data/lexicon.tsv``)."""
+    with knowledge.data_path("lexicon.tsv").open(encoding="utf-8", newline="") as fh:
+        lines = [ln for ln in fh if not ln.startswith("#")]
+    out: dict[str, LexiconEntry] = {}
+    for r in csv.DictReader(lines, delimiter="\t"):
+        entry = LexiconEntry(
+            r["name"],
+            r["material"],
+            r["color"] or None,
+            r["role"],
+            float(r["ior"]) if r["ior"] else None,
+            r["kind"],
+            r["source"],
+        )
+        for name in (r["name"], *(a for a in r["aliases"].split("|") if a)):
+            out.setdefault(name, entry)
+    return Lexicon(out)
+
+
+def neutral_words(toks: Sequence[str], protected: Iterable[int] = ()) -> dict[int, str]:
+    """Token index -> why it is neutral (never changes what the material is), for the tokens of a prompt.
+
+    ``protected`` indices belong to a known name and are never neutral ("light bulb 2700 k").
+    """
+    keep = set(protected)
+    out: dict[int, str] = {}
+    n = len(toks)
+    for i, t in enumerate(toks):
+        if i in keep:
+            continue
+        nxt = toks[i + 1] if i + 1 < n else ""
+        if _DIGIT.search(t):
+            out[i] = "a grade, alloy number, size or quantity"
+        elif t in _UNITS and i > 0 and _DIGIT.search(toks[i - 1]):
+            out[i] = "a unit of a quantity"
+        elif t in _ARTICLES:
+            out[i] = "an article or determiner"
+        elif t in _NUMBER_WORDS:
+            out[i] = "a quantity"
+        elif t in _CONTAINERS and nxt == "of":
+            out[i] = "a container or quantity ('a sheet of')"
+            out[i + 1] = "a container or quantity ('a sheet of')"
+        elif t in _GRADES:
+            out[i] = "a grade or quality word" if t != "old" else "age, with no documented edit"
+        elif t in _BRANDS or (i + 1 < n and f"{t} {nxt}" in _BRAND_PHRASES):
+            out[i] = "a brand"
+            if f"{t} {nxt}" in _BRAND_PHRASES:
+                out[i + 1] = "a brand"
+    # "of" after a unit or a quantity ("10 kg of", "two slabs of")
+    for i, t in enumerate(toks):
+        if t == "of" and i > 0 and i - 1 in out and i not in keep:
+            out[i] = out[i - 1]
+    return {i: why for i, why in out.items() if i not in keep}

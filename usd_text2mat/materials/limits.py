@@ -1,0 +1,145 @@
+"""Colour words and physical limits applied to every predicted look (retrieval, the learned model, and the
+training targets alike), so what a predictor returns is a material, not a display colour.
+
+* A colour word on a dielectric gives its **reflectance** (``knowledge.colors()``: the colour name mapped into
+  the albedo range of real surfaces and into Pointer's gamut at build time, ``knowledge/build.py``).
+* A colour word on a metal gives a **metal tint** (the colour's hue projected onto the hull of measured metals'
+  F0 colours, at metal lightness: "pink gold" is a rose alloy, not a saturated pink). A dark colour word cannot
+  tint a bare metal - "black cast iron", "dark bronze" - it is an oxide, a paint or a coating: the look becomes a
+  dark dielectric with at least moderate roughness - unless the look has a coat (anodising, a tinted lacquer):
+  then the colour tints the coat (``coat_color``) and the metal keeps its F0 ("red anodized aluminium").
+* A colour word names the body's colour: a medium's tint, its scatter and its fuzz follow it (the entry's own
+  ``transmission_color``/``subsurface_color``/``fuzz_color`` give way to the word).
+* :func:`plausible` keeps the rest in range: metals transmit nothing and have F0 luminance >= 0.30 (else they are
+  oxides: dielectric), opaque dielectrics keep albedo luminance in 0.03-0.90, a transmissive medium transmits
+  something (transmission colour luminance >= 0.02). Ranges and sources: :mod:`usd_text2mat.usd.plausibility`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+from ..core.params import MaterialParams
+from . import knowledge
+from .finishes import Finish, apply_finishes
+
+__all__ = [
+    "ALBEDO",
+    "COATED",
+    "DIELECTRIC_IOR",
+    "HIGH_INDEX_IOR",
+    "MIN_METAL_F0",
+    "colour_of",
+    "compose",
+    "dielectric_ior",
+    "keep_tint",
+    "plausible",
+]
+
+#: Opaque dielectric albedo luminance kept (the build maps colour names into the same range).
+ALBEDO = (0.03, 0.90)
+#: Metal F0 luminance below which a "metal" is an oxide or coating (physicallybased.info: silicon 0.37).
+MIN_METAL_F0 = 0.30
+#: Roughness at least of an oxide / paint / coating that a dark colour word puts on a metal.
+COATING_ROUGHNESS = 0.3
+#: F0 of a material that only its finish makes a metal under a coloured coat: physicallybased.info Aluminum
+#: (what anodised parts are made of).
+ANODIZED_F0 = (0.916, 0.923, 0.924)
+#: Coat weight from which a colour no metal has tints the coat over the metal instead of painting it.
+COATED = 0.5
+#: Transmission colour luminance at least (a very dark bottle glass still transmits).
+MIN_TRANSMITTANCE = 0.02
+#: A dielectric's IOR above this is a metal's or a high-index medium's (diamond 2.42, rutile 2.61; Hecht).
+HIGH_INDEX_IOR = 2.0
+#: The IOR of the dielectric a metal becomes under paint, enamel, lacquer or an oxide (Hecht: glasses and most
+#: polymers 1.45-1.55).
+DIELECTRIC_IOR = 1.5
+
+
+def _lum(c: Sequence[float]) -> float:
+    return 0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2]
+
+
+def _scale_to(c: Sequence[float], lum: float) -> tuple[float, float, float]:
+    y = _lum(c)
+    if y <= 0:
+        return (lum, lum, lum)
+    k = min(lum / y, 1.0 / max(c))  # never past 1 in a channel: the chromaticity stays
+    r, g, b = (x * k for x in c)
+    return (r, g, b)
+
+
+def colour_of(word: str, metal: bool) -> tuple[tuple[float, float, float], bool]:
+    """The base colour a colour word gives, and whether the material stays a metal."""
+    if metal:
+        tint = knowledge.metal_tints().get(word)
+        if tint is not None:
+            return tint, True
+    return knowledge.colors()[word], False
+
+
+def compose(base: MaterialParams, color: str | None, finishes: Sequence[Finish]) -> MaterialParams:
+    """A knowledge entry's parameters with a colour word and finish adjectives, physically kept; a metal that
+    becomes a dielectric (rust, enamel, paint, an oxide) takes a dielectric's IOR (:func:`dielectric_ior`)."""
+    return dielectric_ior(_compose(base, color, finishes), base)
+
+
+def dielectric_ior(p: MaterialParams, base: MaterialParams) -> MaterialParams:
+    """``p`` with :data:`DIELECTRIC_IOR` when it is a dielectric made from a metal ``base``: a metal's IOR on a
+    dielectric is no medium's ("enamelled cast iron" is enamel, IOR ~1.5, not iron's 2.9)."""
+    if base.is_metal and not p.is_metal and p.specular_ior != DIELECTRIC_IOR:
+        return p.with_(specular_ior=DIELECTRIC_IOR)
+    return p
+
+
+def _compose(base: MaterialParams, color: str | None, finishes: Sequence[Finish]) -> MaterialParams:
+    p = base
+    if color:
+        finished = apply_finishes(base, list(finishes))
+        metal = finished.base_metalness >= 0.5  # e.g. "anodized" makes a metal
+        rgb, stays_metal = colour_of(color, metal)
+        if metal and not stays_metal and finished.coat_weight >= COATED:
+            # a dyed anodic layer or tinted lacquer over the metal; a material made a metal by its finish
+            # ("anodized lemon") is anodised aluminium
+            f0 = finished.base_color if base.base_metalness >= 0.5 else ANODIZED_F0
+            return plausible(finished.with_(coat_color=rgb, base_color=f0))
+        p = p.with_(base_color=rgb, transmission_color=None, subsurface_color=None, fuzz_color=None)
+        if metal and not stays_metal:
+            p = p.with_(base_metalness=0.0, specular_roughness=max(p.specular_roughness, COATING_ROUGHNESS))
+            return plausible(apply_finishes(p, list(finishes)).with_(base_metalness=0.0))
+        if stays_metal:
+            return plausible(keep_tint(apply_finishes(p, list(finishes)), rgb))
+    return plausible(apply_finishes(p, list(finishes)))
+
+
+def keep_tint(p: MaterialParams, tint: Sequence[float]) -> MaterialParams:
+    """Finishes may darken a metal's F0, not move it off the alloy colours nor brighten it past the tint (a
+    brighter F0 of the same chromaticity has more CIELAB chroma than any alloy): ``tint``'s chromaticity at
+    ``p``'s luminance, at most the tint's (no-op for a dielectric)."""
+    if p.base_metalness < 0.5:
+        return p
+    return p.with_(base_color=_scale_to(tint, min(_lum(p.base_color), _lum(tint))))
+
+
+def plausible(p: MaterialParams) -> MaterialParams:
+    """``p`` with the physical limits of the module doc applied (a no-op for plausible values)."""
+    if p.base_metalness >= 0.5:
+        if _lum(p.base_color) < MIN_METAL_F0:  # a black "metal": an oxide or coating, i.e. a dark dielectric
+            return plausible(
+                p.with_(base_metalness=0.0, specular_roughness=max(p.specular_roughness, COATING_ROUGHNESS))
+            )
+        return p.with_(transmission_weight=0.0) if p.transmission_weight > 0 else p
+    y = _lum(p.base_color)
+    if p.transmission_weight >= 0.5:
+        tint = p.resolved_transmission_color
+        if _lum(tint) >= MIN_TRANSMITTANCE:
+            return p
+        if p.transmission_color is None:
+            return p.with_(base_color=_scale_to(tint, MIN_TRANSMITTANCE))
+        return p.with_(transmission_color=_scale_to(tint, MIN_TRANSMITTANCE))
+    lo, hi = ALBEDO
+    if y < lo:
+        return p.with_(base_color=_scale_to(p.base_color, lo))
+    if y > hi:
+        return p.with_(base_color=_scale_to(p.base_color, hi))
+    return p

@@ -1,0 +1,281 @@
+"""The HTML review report of one ``apply`` run (``apply --html``, ``/v1/apply`` with ``"html": true``).
+
+One self-contained file: images are inlined as ``data:`` URIs, the script and styles are inline, nothing is
+fetched (it opens offline). It shows the before/after preview, a table of every binding (prim, mention,
+prompt, look, swatch, key values, why this prim) that filters by text and sorts by column, every unmatched
+sentence and mention with its reason, conflicts, parts kept, notes and validation findings.
+
+A filter can be given in the address (``report.html#filter=copper``), so a link can open it pre-filtered.
+"""
+
+from __future__ import annotations
+
+import base64
+import html
+import io
+import json
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+__all__ = ["ReportImages", "report_html", "report_images"]
+
+
+@dataclass
+class ReportImages:
+    """PNG bytes the report inlines: the side-by-side before/after preview, and one swatch per look path."""
+
+    preview: bytes | None = None
+    swatches: dict[str, bytes] = field(default_factory=dict)
+    notes: list[str] = field(default_factory=list)
+
+
+def _png(img: np.ndarray) -> bytes:
+    from PIL import Image
+
+    buf = io.BytesIO()
+    Image.fromarray(img).save(buf, format="PNG", optimize=True)
+    return buf.getvalue()
+
+
+def report_images(
+    doc: Mapping[str, Any], before: Any = None, after: Any = None, size: tuple[int, int] = (640, 480), swatch: int = 64
+) -> ReportImages:
+    """Render what the report shows: ``before``/``after`` are composed stages (either may be ``None``), the
+    swatches come from the looks in ``doc["materials"]``. What cannot be rendered here is said in ``notes``."""
+    from ..core.errors import Text2MatError
+    from ..core.params import MaterialPrediction
+
+    out = ReportImages()
+    if after is not None:
+        from .stage_preview import render_stage
+
+        try:
+            w, h = size
+            shot = render_stage(after, w, h)
+            right = shot.color
+            if shot.camera:
+                out.notes.append(f"preview rendered from the stage's camera {shot.camera}")
+            if before is not None:
+                left = render_stage(before, w, h, camera=shot.camera or "frame").color
+                right = np.concatenate([left, np.full((h, 6, 3), 255, np.uint8), right], axis=1)
+            out.preview = _png(right)
+        except Text2MatError as e:
+            out.notes.append(f"no preview: {e}")
+    mats = [m for m in doc.get("materials", []) if isinstance(m, dict)]
+    if mats:
+        from .stage_preview import swatch_tiles
+
+        try:
+            preds = [MaterialPrediction.from_json_dict(m) for m in mats]
+            # with a GL preview drawn, the swatches come from the same renderer (and torch is not imported for them)
+            renderer = "gl" if out.preview else "auto"
+            for m, tile in zip(mats, swatch_tiles(preds, swatch, renderer), strict=True):
+                out.swatches[str(m["path"])] = _png(tile)
+        except Text2MatError as e:
+            out.notes.append(f"no swatches: {e}")
+    return out
+
+
+def _img(png: bytes | None, alt: str, cls: str = "") -> str:
+    if not png:
+        return ""
+    data = base64.b64encode(png).decode("ascii")
+    return f'<img class="{cls}" alt="{html.escape(alt)}" src="data:image/png;base64,{data}">'
+
+
+def _e(x: Any) -> str:
+    return html.escape("" if x is None else str(x))
+
+
+def _key_values(params: Mapping[str, Any]) -> str:
+    bc = params.get("base_color") or [0, 0, 0]
+    bits = [
+        f"colour ({', '.join(f'{float(c):.2f}' for c in bc)})",
+        f"metal {float(params.get('base_metalness', 0)):.2f}",
+        f"rough {float(params.get('specular_roughness', 0)):.2f}",
+    ]
+    for key, label in (("coat_weight", "coat"), ("transmission_weight", "trans"), ("subsurface_weight", "sss")):
+        if float(params.get(key, 0)) >= 0.05:
+            bits.append(f"{label} {float(params[key]):.2f}")
+    if params.get("transmission_color") and float(params.get("transmission_weight", 0)) >= 0.5:
+        bits.append(f"tint ({', '.join(f'{float(c):.2f}' for c in params['transmission_color'])})")
+    if float(params.get("emission_luminance", 0)) > 0:
+        bits.append(f"glow {float(params['emission_luminance']):.4g} nits")
+    if float(params.get("thin_film_weight", 0)) >= 0.05:
+        bits.append(f"thin film {float(params.get('thin_film_thickness', 0.5)):.2f} um")
+    return ", ".join(bits)
+
+
+def _table(headers: Sequence[str], rows: Sequence[Sequence[str]], table_id: str, empty: str) -> str:
+    if not rows:
+        return f'<p class="empty" id="{table_id}-empty">{_e(empty)}</p>'
+    head = "".join(f'<th data-col="{i}" title="sort">{_e(h)}</th>' for i, h in enumerate(headers))
+    body = "".join("<tr>" + "".join(f"<td>{c}</td>" for c in r) + "</tr>" for r in rows)
+    return f'<table id="{table_id}" class="sortable"><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>'
+
+
+_STYLE = """
+body{font:14px/1.45 system-ui,-apple-system,Segoe UI,sans-serif;margin:24px;color:#1d1f23;background:#fafafb}
+h1{font-size:20px;margin:0 0 4px}h2{font-size:16px;margin:28px 0 8px}.meta{color:#555;margin-bottom:12px}
+.preview{max-width:100%;border:1px solid #ccc}.sw{width:48px;height:48px;border-radius:4px;vertical-align:middle}
+table{border-collapse:collapse;width:100%;background:#fff}th,td{border:1px solid #ddd;padding:4px 6px;text-align:left;
+vertical-align:top}th{background:#eef0f3;cursor:pointer;user-select:none}th.asc:after{content:" \\25B2"}
+th.desc:after{content:" \\25BC"}.path{font-family:ui-monospace,Menlo,monospace;font-size:12px;word-break:break-all}
+#bindings td:first-child{max-width:28em}#bindings td:nth-child(6){min-width:14em}
+#filter{font-size:14px;padding:4px 8px;width:320px}.count{color:#555;margin-left:8px}.empty{color:#666}
+.summary span{display:inline-block;margin-right:16px}ul{margin:4px 0}
+"""
+
+_SCRIPT = """
+(function(){
+  document.querySelectorAll('img[data-swatch]').forEach(function(im){
+    var src=document.getElementById(im.dataset.swatch); if(src){im.src=src.src;}
+  });
+  var input=document.getElementById('filter'), table=document.getElementById('bindings'),
+      count=document.getElementById('shown');
+  function apply(){
+    if(!table){return;}
+    var q=input.value.toLowerCase(), n=0;
+    table.tBodies[0].querySelectorAll('tr').forEach(function(tr){
+      var hit=!q||tr.textContent.toLowerCase().indexOf(q)>=0; tr.hidden=!hit; if(hit){n++;}
+    });
+    count.textContent=n+' of '+table.tBodies[0].rows.length+' shown';
+  }
+  input.addEventListener('input',apply);
+  var m=/(?:^#|&)filter=([^&]*)/.exec(location.hash); if(m){input.value=decodeURIComponent(m[1]);}
+  document.querySelectorAll('table.sortable').forEach(function(t){
+    t.querySelectorAll('th').forEach(function(th){
+      th.addEventListener('click',function(){
+        var col=+th.dataset.col, asc=!th.classList.contains('asc'), rows=[].slice.call(t.tBodies[0].rows);
+        t.querySelectorAll('th').forEach(function(h){h.classList.remove('asc','desc');});
+        th.classList.add(asc?'asc':'desc');
+        rows.sort(function(a,b){
+          var x=a.cells[col].textContent.trim(), y=b.cells[col].textContent.trim(), fx=parseFloat(x), fy=parseFloat(y);
+          var c=(!isNaN(fx)&&!isNaN(fy))?fx-fy:x.localeCompare(y); return asc?c:-c;
+        });
+        rows.forEach(function(r){t.tBodies[0].appendChild(r);});
+      });
+    });
+  });
+  apply();
+})();
+"""
+
+
+def report_html(doc: Mapping[str, Any], images: ReportImages | None = None, title: str | None = None) -> str:
+    """The report page for an ``apply`` JSON document (``ApplyFileResult.doc``)."""
+    images = images or ReportImages()
+    mats = {str(m.get("path")): m for m in doc.get("materials", []) if isinstance(m, dict)}
+    rows = []
+    swatch_ids: dict[str, str] = {}  # a look's swatch is inlined once; later rows point at it (a layout has 494)
+    for b in doc.get("bindings", []):
+        mat = mats.get(str(b.get("material")), {})
+        look = str(b.get("material", "")).rsplit("/", 1)[-1]
+        key = str(b.get("material"))
+        if key in swatch_ids:
+            swatch = f'<img class="sw" alt="swatch of {_e(look)}" data-swatch="{swatch_ids[key]}">'
+        else:
+            swatch = _img(images.swatches.get(key), f"swatch of {look}", "sw")
+            if swatch:
+                swatch_ids[key] = f"sw-{len(swatch_ids)}"
+                swatch = swatch.replace("<img ", f'<img id="{swatch_ids[key]}" ', 1)
+        rows.append(
+            [
+                f'<span class="path">{_e(b.get("prim"))}</span>',
+                _e(b.get("mention")),
+                _e(b.get("prompt")),
+                _e(look),
+                swatch,
+                _e(_key_values(mat.get("params", {}))),
+                f"{_e(b.get('why'))} (score {_e(b.get('score'))})",
+            ]
+        )
+    unmatched = [
+        [
+            _e(u.get("sentence")),
+            _e(u.get("mention") or u.get("text")),
+            _e(u.get("prompt", "")),
+            _e(u.get("reason")),
+            _e(", ".join(f"{n['prim']} ({n['score']})" for n in u.get("nearest", []) if isinstance(n, dict))),
+        ]
+        for u in doc.get("unmatched", [])
+    ]
+    kept = [
+        [_e(k.get("object")), _e(k.get("part")), _e(k.get("material")), _e(k.get("area"))]
+        for k in doc.get("kept_parts", [])
+    ]
+    mains = [
+        [
+            _e(m.get("object")),
+            _e(m.get("look") or "(no look)"),
+            _e(f"{float(m.get('share', 0)):.0%}"),
+            _e(m.get("runner_up") or "-"),
+            _e(f"{float(m.get('runner_up_share', 0)):.0%}" if m.get("runner_up") else "-"),
+        ]
+        for m in doc.get("main_surfaces", [])
+        if isinstance(m, dict)
+    ]
+    findings = list(doc.get("validation_errors", [])) + list(doc.get("warnings", []))
+    findings += [
+        f"physics [{f['severity']}] {f['rule']}: {f['material']} {f['input']} = {f['value']}: {f['message']}"
+        + f" (expected {f['expected']}; {f['source']})"
+        for f in doc.get("physics", [])
+        if isinstance(f, dict)
+    ]
+
+    def bullet(items: Sequence[Any], empty: str) -> str:
+        if not items:
+            return f'<p class="empty">{_e(empty)}</p>'
+        return "<ul>" + "".join(f"<li>{_e(x)}</li>" for x in items) + "</ul>"
+
+    stage = doc.get("stage", "")
+    title = title or f"usd_text2mat apply report: {stage}"
+    preview = (
+        _img(images.preview, "before (left) and after (right)", "preview")
+        if images.preview
+        else f'<p class="empty">{_e("; ".join(images.notes) or "no preview rendered")}</p>'
+    )
+    summary = "".join(
+        [
+            f'<span id="n-bindings">{len(rows)} bindings</span><span>{len(mats)} looks</span>',
+            f'<span id="n-unmatched">{len(unmatched)} unmatched</span>',
+            f"<span>{len(doc.get('conflicts', []))} conflicts</span>",
+        ]
+    )
+    # (no "<", ">" or "&" in the data island: nothing in it can close or open a tag)
+    data = json.dumps(dict(doc), sort_keys=True).replace("<", "\\u003c").replace(">", "\\u003e").replace("&", "\\u0026")
+    headers = ["prim", "mention", "prompt", "look", "swatch", "key values", "why this prim"]
+    return f"""<!doctype html>
+<html lang="en"><head><meta charset="utf-8"><title>{_e(title)}</title>
+<meta name="viewport" content="width=device-width, initial-scale=1"><style>{_STYLE}</style></head>
+<body>
+<h1>{_e(title)}</h1>
+<div class="meta">output: {_e(doc.get("output") or "(not written)")}</div>
+<div class="summary">{summary}</div>
+<h2>Before / after</h2>
+{preview}
+<h2>Bindings</h2>
+<p><input id="filter" type="search" placeholder="filter bindings (prim, mention, prompt, look...)"
+ aria-label="filter bindings"><span class="count" id="shown"></span></p>
+{_table(headers, rows, "bindings", "no bindings")}
+<h2>Unmatched sentences and mentions</h2>
+{_table(["sentence", "mention / text", "prompt", "reason", "nearest prims"], unmatched, "unmatched", "none")}
+<h2>Conflicts</h2>
+{bullet(doc.get("conflicts", []), "none")}
+<h2>Main surfaces</h2>
+<p>A whole object's new look goes on the parts whose look covers most of its visible surface; name a part to
+restyle another.</p>
+{_table(["object", "restyled look", "visible share", "runner-up", "its share"], mains, "mains", "none")}
+<h2>Parts kept</h2>
+{_table(["object", "part", "material", "area"], kept, "kept", "none")}
+<h2>Validation findings and warnings</h2>
+{bullet(findings, "none")}
+<h2>Notes</h2>
+{bullet(list(doc.get("notes", [])) + images.notes, "none")}
+<script type="application/json" id="report-data">{data}</script>
+<script>{_SCRIPT}</script>
+</body></html>
+"""

@@ -1,0 +1,314 @@
+"""Held-out evaluation of predictors: the numbers behind ``usd-text2mat eval`` and ``docs/learned_model.md``.
+
+One held-out *part* at a time: ``validation`` (every choice is made on it) or ``test`` (reported once per
+release). Every predictor gets the same restricted knowledge: a Chroma database with only the training
+nouns (their names and the aliases that hold no held-out word), only the training adjective forms in the
+finish table, and the training vocabulary for parsing prompts - :func:`knowledge_vocabulary` returns all of
+it, and ``tests/test_leakage.py`` audits it. Targets are built by the documented rules
+(:mod:`usd_text2mat.training.dataset`).
+
+Metrics per evaluation set: per-value MAE, metal/dielectric accuracy and metalness AUC (the chance that a
+metal target gets a higher predicted metalness than a dielectric one; 0.5 is chance), transmission AUC (the
+same for transmissive targets and predicted transmission weight), roughness Spearman
+correlation, base-colour CIEDE2000, render-space error (mean absolute sRGB difference of 64x64 material-ball
+renders).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+
+from ..core.params import LEARNED_FIELDS, MaterialParams
+from ..materials import knowledge
+from ..materials.colour import linear_to_lab, luminance
+from ..materials.lexicon import lexicon
+from ..predictors.retrieval import Predictor, RetrievalPredictor
+from ..text.encode import TextEncoder, default_encoder
+from . import dataset
+
+__all__ = ["auc", "ciede2000", "evaluate", "knowledge_vocabulary", "linear_to_lab", "spearman"]
+
+REPORTED_FIELDS = LEARNED_FIELDS + ("transmission_weight", "specular_ior")
+
+
+def ciede2000(lab1: np.ndarray, lab2: np.ndarray) -> np.ndarray:
+    """CIEDE2000 colour difference between rows of two L*a*b* arrays (Sharma et al. 2005)."""
+    L1, a1, b1 = lab1.T
+    L2, a2, b2 = lab2.T
+    c_bar = (np.hypot(a1, b1) + np.hypot(a2, b2)) / 2
+    g = 0.5 * (1 - np.sqrt(c_bar**7 / (c_bar**7 + 25.0**7)))
+    a1p, a2p = (1 + g) * a1, (1 + g) * a2
+    c1p, c2p = np.hypot(a1p, b1), np.hypot(a2p, b2)
+    h1p = np.degrees(np.arctan2(b1, a1p)) % 360
+    h2p = np.degrees(np.arctan2(b2, a2p)) % 360
+    dLp = L2 - L1
+    dCp = c2p - c1p
+    dh = h2p - h1p
+    dh = np.where(c1p * c2p == 0, 0, np.where(dh > 180, dh - 360, np.where(dh < -180, dh + 360, dh)))
+    dHp = 2 * np.sqrt(c1p * c2p) * np.sin(np.radians(dh / 2))
+    Lbp = (L1 + L2) / 2
+    Cbp = (c1p + c2p) / 2
+    hsum = h1p + h2p
+    hbp = np.where(
+        c1p * c2p == 0,
+        hsum,
+        np.where(np.abs(h1p - h2p) <= 180, hsum / 2, np.where(hsum < 360, (hsum + 360) / 2, (hsum - 360) / 2)),
+    )
+    t = (
+        1
+        - 0.17 * np.cos(np.radians(hbp - 30))
+        + 0.24 * np.cos(np.radians(2 * hbp))
+        + 0.32 * np.cos(np.radians(3 * hbp + 6))
+        - 0.20 * np.cos(np.radians(4 * hbp - 63))
+    )
+    d_theta = 30 * np.exp(-(((hbp - 275) / 25) ** 2))
+    rc = 2 * np.sqrt(Cbp**7 / (Cbp**7 + 25.0**7))
+    sl = 1 + 0.015 * (Lbp - 50) ** 2 / np.sqrt(20 + (Lbp - 50) ** 2)
+    sc = 1 + 0.045 * Cbp
+    sh = 1 + 0.015 * Cbp * t
+    rt = -np.sin(np.radians(2 * d_theta)) * rc
+    return np.sqrt((dLp / sl) ** 2 + (dCp / sc) ** 2 + (dHp / sh) ** 2 + rt * (dCp / sc) * (dHp / sh))
+
+
+def _value(p: MaterialParams, name: str) -> float:
+    return luminance(p.base_color) if name == "luminance" else float(getattr(p, name))
+
+
+def _render_error(pred: Sequence[MaterialParams], target: Sequence[MaterialParams]) -> float | None:
+    try:
+        import torch
+
+        from ..render.ball import params_tensor, render
+    except ImportError:
+        return None
+    with torch.no_grad():
+        a = render(params_tensor(pred), 64)
+        b = render(params_tensor(target), 64)
+    return float((a - b).abs().mean())
+
+
+def _round(x: float | None, nd: int = 4) -> float | None:
+    return None if x is None else round(float(x), nd)
+
+
+def set_metrics(pred: Sequence[MaterialParams], target: Sequence[MaterialParams]) -> dict[str, Any]:
+    """Metrics of predictions against targets (see module doc)."""
+    out: dict[str, Any] = {"n": len(pred)}
+    out["mae"] = {
+        f: round(float(np.mean([abs(getattr(p, f) - getattr(t, f)) for p, t in zip(pred, target, strict=True)])), 4)
+        for f in REPORTED_FIELDS
+    }
+    out["mae_learned_mean"] = round(float(np.mean([out["mae"][f] for f in LEARNED_FIELDS])), 4)
+    out["metal_accuracy"] = round(
+        float(
+            np.mean([(p.base_metalness > 0.5) == (t.base_metalness > 0.5) for p, t in zip(pred, target, strict=True)])
+        ),
+        4,
+    )
+    out["metal_auc"] = _round(auc([p.base_metalness for p in pred], [t.base_metalness > 0.5 for t in target]))
+    out["transmission_auc"] = _round(
+        auc([p.transmission_weight for p in pred], [t.transmission_weight >= 0.5 for t in target])
+    )
+    out["roughness_spearman"] = _round(
+        spearman([p.specular_roughness for p in pred], [t.specular_roughness for t in target])
+    )
+    de = ciede2000(
+        linear_to_lab(np.array([p.base_color for p in pred])), linear_to_lab(np.array([t.base_color for t in target]))
+    )
+    out["color_ciede2000"] = round(float(np.mean(de)), 3)
+    out["color_ciede2000_by_value"] = colour_errors(pred, target)
+    err = _render_error(pred, target)
+    out["render_l1"] = None if err is None else round(err, 4)
+    return out
+
+
+#: Colour values scored, each on the targets where that colour shows: (value, the lobe weight that must be >= 0.5).
+COLOUR_VALUES: tuple[tuple[str, str | None], ...] = (
+    ("base_color", None),
+    ("transmission_color", "transmission_weight"),
+    ("subsurface_color", "subsurface_weight"),
+    ("coat_color", "coat_weight"),
+    ("fuzz_color", "fuzz_weight"),
+)
+
+
+#: What a look authored before the lobes existed had for each colour value: the base colour (tints, scatter and
+#: fuzz were copies of it) or OpenPBR's default (a white coat).
+_BEFORE_LOBES = {
+    "transmission_color": None,
+    "subsurface_color": None,
+    "fuzz_color": None,
+    "coat_color": (1.0, 1.0, 1.0),
+}
+
+
+def colour_errors(pred: Sequence[MaterialParams], target: Sequence[MaterialParams]) -> dict[str, dict[str, Any]]:
+    """Mean CIEDE2000 of each colour value (resolved: a tint that follows base_color is base_color) over the
+    target prompts where that colour shows, with their count (``dE00`` None where no target shows it), and
+    ``dE00_before_lobes``: the same predictions with every tint a copy of the base colour and a white coat, as
+    looks were authored before the lobes existed."""
+    out: dict[str, dict[str, Any]] = {}
+    for name, weight in COLOUR_VALUES:
+        rows = [(p, t) for p, t in zip(pred, target, strict=True) if weight is None or getattr(t, weight) >= 0.5]
+        if not rows:
+            out[name] = {"n": 0, "dE00": None, "dE00_before_lobes": None}
+            continue
+        attr = name if name in ("base_color", "coat_color") else f"resolved_{name}"
+        b = linear_to_lab(np.array([getattr(t, attr) for _, t in rows]))
+        got = {}
+        for key, preds in (
+            ("dE00", [p for p, _ in rows]),
+            ("dE00_before_lobes", [p.with_(**_BEFORE_LOBES) for p, _ in rows]),
+        ):
+            a = linear_to_lab(np.array([getattr(p, attr) for p in preds]))
+            got[key] = round(float(np.mean(ciede2000(a, b))), 3)
+        out[name] = {"n": len(rows), **got}
+    return out
+
+
+def auc(scores: Sequence[float], positive: Sequence[bool]) -> float | None:
+    """Probability that a random positive scores above a random negative (ties count half)."""
+    pos = [x for x, p in zip(scores, positive, strict=True) if p]
+    neg = [x for x, p in zip(scores, positive, strict=True) if not p]
+    if not pos or not neg:
+        return None
+    wins = sum((a > b) + 0.5 * (a == b) for a in pos for b in neg)
+    return wins / (len(pos) * len(neg))
+
+
+def spearman(a: Sequence[float], b: Sequence[float]) -> float | None:
+    """Spearman rank correlation (average ranks for ties)."""
+    if len(a) < 3:
+        return None
+
+    def ranks(x: Sequence[float]) -> np.ndarray:
+        order = np.argsort(x, kind="stable")
+        r = np.empty(len(x))
+        xs = np.asarray(x, float)[order]
+        i = 0
+        while i < len(xs):
+            j = i
+            while j + 1 < len(xs) and xs[j + 1] == xs[i]:
+                j += 1
+            r[order[i : j + 1]] = (i + j) / 2
+            i = j + 1
+        return r
+
+    ra, rb = ranks(a), ranks(b)
+    if ra.std() == 0 or rb.std() == 0:
+        return None
+    return float(np.corrcoef(ra, rb)[0, 1])
+
+
+def knowledge_vocabulary(split: dataset.WordSplit) -> tuple[list[knowledge.MaterialEntry], frozenset[str]]:
+    """The entries (aliases holding a held-out word removed) and the held-out words evaluation must exclude."""
+    from dataclasses import replace
+
+    entries = {e.name: e for e in knowledge.index_entries()}
+    banned = split.words_heldout()
+    train = [
+        replace(entries[n], aliases=tuple(a for a in dataset.noun_forms(entries[n], banned) if a != n))
+        for n in split.train_nouns
+    ]
+    return train, banned
+
+
+def evaluate(
+    models: Sequence[str] = ("paper", "default"),
+    encoder: TextEncoder | None = None,
+    part: str = "validation",
+    split: dataset.WordSplit | None = None,
+    extra: dict[str, Predictor] | None = None,
+) -> dict[str, Any]:
+    """Evaluate retrieval and each learned model on one held-out ``part``; returns a JSON-ready dict.
+
+    ``extra`` adds predictors built by the caller on the same restricted knowledge (a test's known-bad one).
+    """
+    from ..predictors.learned import LearnedPredictor
+    from ..text.vectordb import memory_db
+
+    encoder = encoder or default_encoder()
+    split = split or dataset.word_split()
+    train_entries, banned = knowledge_vocabulary(split)
+    db = memory_db(encoder, train_entries, exclude=banned)
+    lookup = split.train_forms.get
+    sets = dataset.eval_samples(split, part)
+    entries = {e.name: e for e in knowledge.index_entries()}
+    measured = {n for n in split.nouns(part) if entries[n].priority == 0}
+    sets["heldout_measured"] = [s for s in sets["heldout_nouns"] + sets["heldout_both"] if s.noun in measured]
+    sets["all"] = sets["heldout_nouns"] + sets["heldout_adjectives"] + sets["heldout_both"]
+    lex = lexicon().restricted(split.train_nouns, banned)
+    predictors: dict[str, Predictor] = {
+        "retrieval": RetrievalPredictor(encoder, db=db, entries=train_entries, finish_lookup=lookup, lex=lex)
+    }
+    for m in models:
+        predictors[f"learned:{m}"] = LearnedPredictor(
+            m, encoder, db=db, entries=train_entries, finish_lookup=lookup, lex=lex
+        )
+    predictors.update(extra or {})
+    report: dict[str, Any] = {
+        "part": part,
+        "split": {
+            "nouns": list(split.nouns(part)),
+            "adjectives": sorted(split.forms(part)),
+            "measured_nouns": sorted(measured),
+        },
+        "predictors": {},
+    }
+    for name, pred in predictors.items():
+        res: dict[str, Any] = {}
+        for set_name, samples in sets.items():
+            if not samples:
+                continue
+            out = pred.predict([s.prompt for s in samples])
+            res[set_name] = set_metrics([o.params for o in out], [s.params for s in samples if s.params])
+        report["predictors"][name] = res
+    return report
+
+
+def summary_table(report: dict[str, Any]) -> str:
+    """A Markdown table of the headline numbers of one part."""
+    cols = [
+        ("nouns MAE", lambda r: r["heldout_nouns"]["mae_learned_mean"]),
+        ("adjectives MAE", lambda r: r["heldout_adjectives"]["mae_learned_mean"]),
+        ("both MAE", lambda r: r["heldout_both"]["mae_learned_mean"]),
+        ("measured MAE", lambda r: r.get("heldout_measured", {}).get("mae_learned_mean")),
+        ("metal AUC", lambda r: r["heldout_nouns"]["metal_auc"]),
+        ("rough. Spearman", lambda r: r["heldout_nouns"]["roughness_spearman"]),
+        ("transm. AUC", lambda r: r["all"].get("transmission_auc")),
+        ("colour dE00", lambda r: r["heldout_nouns"]["color_ciede2000"]),
+        ("render L1", lambda r: r["heldout_nouns"]["render_l1"]),
+    ]
+    lines = ["| predictor | " + " | ".join(c for c, _ in cols) + " |", "|---" * (len(cols) + 1) + "|"]
+    for name, r in report["predictors"].items():
+        vals = []
+        for _, fn in cols:
+            v = fn(r)
+            vals.append("-" if v is None or (isinstance(v, float) and math.isnan(v)) else f"{v:.3f}")
+        lines.append(f"| {name} | " + " | ".join(vals) + " |")
+    return "\n".join(lines)
+
+
+def per_value_table(report: dict[str, Any], set_name: str = "all") -> str:
+    """MAE of each value on one set (default: every prompt of the part), per predictor (lower is better)."""
+    names = list(report["predictors"])
+    lines = ["| value | " + " | ".join(names) + " |", "|---" * (len(names) + 1) + "|"]
+    for f in REPORTED_FIELDS:
+        row = [report["predictors"][n][set_name]["mae"][f] for n in names]
+        lines.append(f"| {f} | " + " | ".join(f"{v:.3f}" for v in row) + " |")
+    for f, _ in COLOUR_VALUES:
+        cells = []
+        for n in names:
+            c = report["predictors"][n][set_name].get("color_ciede2000_by_value", {}).get(f, {})
+            if c.get("dE00") is None:
+                cells.append("-")
+            elif f == "base_color":
+                cells.append(f"{c['dE00']:.2f} (n {c['n']})")
+            else:
+                cells.append(f"{c['dE00']:.2f} (before lobes {c['dE00_before_lobes']:.2f}; n {c['n']})")
+        lines.append(f"| {f} (dE00) | " + " | ".join(cells) + " |")
+    return "\n".join(lines)

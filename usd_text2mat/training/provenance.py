@@ -1,0 +1,31 @@
+"""Provenance of trained artefacts: which code made them."""
+
+from __future__ import annotations
+
+import hashlib
+from pathlib import Path
+
+__all__ = ["TRAINING_CODE", "code_hash"]
+
+#: The modules (paths under the package) whose code decides a training run's data and weights (hashed into
+#: config.json as code_hash).
+TRAINING_CODE = (
+    "training/dataset.py",
+    "training/train.py",
+    "predictors/learned.py",
+    "predictors/retrieval.py",
+    "render/ball.py",
+    "materials/finishes.py",
+    "core/params.py",
+    "materials/limits.py",
+    "materials/lexicon.py",
+    "training/tower.py",
+)
+
+
+def code_hash() -> str:
+    """Identity of the training code: sha256 of :data:`TRAINING_CODE`'s source, 16 hex digits."""
+    h = hashlib.sha256()
+    for name in TRAINING_CODE:
+        h.update(name.encode() + b"\0" + (Path(__file__).resolve().parent.parent / name).read_bytes())
+    return h.hexdigest()[:16]

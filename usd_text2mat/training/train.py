@@ -1,0 +1,506 @@
+"""Training of the learned model (torch; ``pip install 'usd_text2mat[train]'``).
+
+Stages (``usd-text2mat train`` runs them all, seeded, with progress bars):
+
+1. **Embed** the training prompts with the product's text encoder (cached in the user cache directory).
+2. **The eye** (:class:`Eye`, the paper's CLIP image tower): CLIP's own when the text encoder is CLIP; else, for
+   configurations with ``tower=True`` (``paper``), the shipped material tower (``tower.py``: aligned
+   contrastively to MiniLM, renders in the studio light); else (``default``) a small CNN fitted in the run so
+   that ``E_I(render(m))`` lands on the text embedding of ``m``'s prompt (cosine regression + in-batch InfoNCE,
+   renders under the sky).
+3. **Annotate random materials** (the paper's semi-supervised data): random parameter vectors are rendered,
+   embedded by the eye and labelled with their nearest training prompt (exact cosine search).
+4. **Semi-supervised** autoencoder training on composed pairs + annotated renders:
+   ``L1(m_hat, m) + L1(z_hat, z_T) + L1(E_I(R(m_hat)), E_I(R(m))) + (1 - cos(E_I(R(m_hat)), E_T(z_T)))``
+   (``E_T``: the eye's text side - the tower's linear head, the identity otherwise).
+5. **Unsupervised** fine-tuning on mined prompts: ``L1(z_hat, z_T) + (1 - cos(E_I(R(m_hat)), E_T(z_T)))``.
+
+:data:`CONFIGS` holds the paper's configuration (``paper``) and ours (``default``); see ``docs/learned_model.md``.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import random
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import asdict, dataclass, replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+from torch import nn
+
+from ..core.cache import locked
+from ..core.errors import InputError
+from ..core.params import LEARNED_FIELDS, MaterialParams
+from ..core.version import __version__
+from ..predictors.learned import FORMAT, FORMAT_VERSION, FeatureLayout, LearnedModel
+from ..render.ball import params_tensor, render
+from ..text.encode import TextEncoder, embed_cached, get_encoder
+from . import dataset
+from .provenance import code_hash
+from .tower import load_tower, render_tower, tower_id
+
+__all__ = ["CONFIGS", "Autoencoder", "ImageEncoder", "TrainConfig", "code_hash", "train"]
+
+IMG = 32  # render size used inside the training loop
+
+
+@dataclass(frozen=True)
+class TrainConfig:
+    """Hyper-parameters of one training run (recorded in config.json)."""
+
+    name: str
+    encoder_dims: tuple[int, ...] = (384, 256, 128, 64, 32, 8)
+    lr: float = 1e-4
+    lr_schedule: str = "constant"  # or "cosine"
+    weight_decay: float = 0.0
+    param_weight: float = 1.0
+    text_weight: float = 1.0
+    image_weight: float = 1.0
+    sim_weight: float = 1.0
+    embed_noise: float = 0.0  # Gaussian noise on input embeddings (robustness to unseen words)
+    batch: int = 256
+    semi_steps: int = 1200
+    unsup_steps: int = 200
+    image_steps: int = 400
+    composed: int = 8000
+    random_renders: int = 2000
+    random_weight: float = 0.25
+    input: str = "prompt"  # "features": prompt + modifier embeddings + retrieved base (learned.features)
+    residual: bool = False  # add the network's output to the logit of the retrieved base
+    image_every: int = 1  # compute the image-embedding and similarity terms every N steps
+    loo: float = 0.5  # features: share of samples whose base comes from the nearest *other* noun
+    finish_drop: float = 0.5  # features: share of known finishes left out of the base (learned instead)
+    base_k: int = 1  # features: nearest nouns blended into the base (learned.blended_base)
+    tower: bool = False  # image terms through the shipped material tower in the studio (else a CNN fit per run)
+
+
+CONFIGS: dict[str, TrainConfig] = {
+    # The paper: MLP autoencoder, ReLU, sigmoid latent, Adam 1e-4, the four loss terms weighted equally; its
+    # image terms see renders in the studio through the contrastively trained material tower (CLIP's role).
+    "paper": TrainConfig("paper", tower=True),
+    # Ours: same network and losses; a higher, decaying learning rate, the parameter loss weighted up and
+    # input-embedding noise (see docs/learned_model.md for what each change bought on held-out words).
+    "default": TrainConfig(
+        "default",
+        encoder_dims=(777, 256, 128, 64, 32, 8),
+        lr=2e-3,
+        lr_schedule="cosine",
+        param_weight=4.0,
+        embed_noise=0.03,
+        semi_steps=3000,
+        unsup_steps=300,
+        random_weight=0.1,
+        input="features",
+        residual=True,
+        image_every=4,
+    ),
+}
+
+
+class ImageEncoder(nn.Module):
+    """Render (3, 32, 32) -> unit text-embedding-space vector (the per-run eye of ``default``)."""
+
+    def __init__(self, dim: int = 384) -> None:
+        super().__init__()
+        self.net = nn.Sequential(
+            nn.Conv2d(3, 32, 3, stride=2, padding=1),
+            nn.ReLU(),
+            nn.Conv2d(32, 64, 3, stride=2, padding=1),
+            nn.ReLU(),
+            nn.Conv2d(64, 128, 3, stride=2, padding=1),
+            nn.ReLU(),
+            nn.Flatten(),
+            nn.Linear(128 * 4 * 4, 512),
+            nn.ReLU(),
+            nn.Linear(512, dim),
+        )
+
+    def forward(self, img: torch.Tensor) -> torch.Tensor:
+        return nn.functional.normalize(self.net(img * 2.0 - 1.0), dim=-1)
+
+
+@dataclass(frozen=True)
+class Eye:
+    """How training sees a material: parameters -> image embedding, and text embeddings in the same space."""
+
+    see: Callable[[torch.Tensor], torch.Tensor]
+    text: Callable[[torch.Tensor], torch.Tensor]
+    identity: str  # recorded in config.json: "regression", "clip" or "tower:<weights sha256>"
+
+
+def _eye(
+    cfg: TrainConfig, encoder: TextEncoder, p_sup: torch.Tensor, z_sup: torch.Tensor, seed: int, progress: bool
+) -> Eye:
+    """CLIP's image tower when the text encoder has one (the paper), else the material tower or a per-run CNN."""
+    if hasattr(encoder, "encode_images"):
+        images = encoder.encode_images
+        return Eye(lambda p: images(render(p, IMG)), lambda z: z, "clip")
+    if cfg.tower:
+        tower = load_tower()
+        return Eye(lambda p: tower.image(render_tower(p, IMG)), tower.text, f"tower:{tower_id()}")
+    enc = train_image_encoder(p_sup, z_sup, cfg.image_steps, cfg.batch, seed, progress)
+    return Eye(lambda p: enc(render(p, IMG)), lambda z: z, "regression")
+
+
+class Autoencoder(nn.Module):
+    """The paper's autoencoder: ReLU MLP down to a sigmoid 8-value latent, mirrored decoder."""
+
+    def __init__(self, dims: Sequence[int], text_dim: int | None = None, residual: bool = False) -> None:
+        super().__init__()
+        self.enc = nn.ModuleList(nn.Linear(a, b) for a, b in zip(dims[:-1], dims[1:], strict=True))
+        r = list(reversed(dims))
+        r[-1] = text_dim or dims[0]
+        self.dec = nn.ModuleList(nn.Linear(a, b) for a, b in zip(r[:-1], r[1:], strict=True))
+        self.text_dim = r[-1]
+        self.residual = residual
+
+    def encode(self, z: torch.Tensor) -> torch.Tensor:
+        x = z
+        for i, layer in enumerate(self.enc):
+            x = layer(x)
+            if i < len(self.enc) - 1:
+                x = torch.relu(x)
+        if self.residual:
+            x = x + torch.logit(z[:, FeatureLayout(self.text_dim).base].clamp(0.02, 0.98))
+        return torch.sigmoid(x)
+
+    def decode(self, m: torch.Tensor) -> torch.Tensor:
+        for i, layer in enumerate(self.dec):
+            m = layer(m)
+            if i < len(self.dec) - 1:
+                m = torch.relu(m)
+        return m
+
+
+def _bar(total: int, desc: str, progress: bool) -> Any:
+    from tqdm import tqdm
+
+    return tqdm(total=total, desc=desc, unit="step", disable=not progress, leave=False)
+
+
+def _lookup_defaults(n: int) -> torch.Tensor:
+    """Neutral looked-up values (grey, opaque, IOR 1.5) for prompts without targets."""
+    t = torch.zeros(n, 5)
+    t[:, :3] = 0.5
+    t[:, 4] = 1.5
+    return t
+
+
+def train_image_encoder(
+    params: torch.Tensor, z: torch.Tensor, steps: int, batch: int, seed: int, progress: bool
+) -> ImageEncoder:
+    """Fit ``E_I`` so renders of ``params`` embed near their prompts' text embeddings ``z``."""
+    torch.manual_seed(seed)
+    enc = ImageEncoder(z.shape[1])
+    opt = torch.optim.Adam(enc.parameters(), lr=1e-3)
+    g = torch.Generator().manual_seed(seed)
+    bar = _bar(steps, "image encoder", progress)
+    for _ in range(steps):
+        idx = torch.randint(0, len(params), (batch,), generator=g)
+        with torch.no_grad():
+            img = render(params[idx], IMG)
+        e = enc(img)
+        zt = z[idx]
+        logits = e @ zt.T / 0.07
+        same = (zt @ zt.T) > 0.98  # duplicates of one prompt are not negatives of each other
+        logits = logits.masked_fill(same & ~torch.eye(batch, dtype=torch.bool), -1e4)
+        loss = (1 - (e * zt).sum(-1)).mean() + 0.2 * nn.functional.cross_entropy(logits, torch.arange(batch))
+        opt.zero_grad()
+        loss.backward()
+        opt.step()
+        bar.update(1)
+        bar.set_postfix(loss=f"{loss.item():.3f}")
+    bar.close()
+    enc.eval()
+    for p in enc.parameters():
+        p.requires_grad_(False)
+    return enc
+
+
+def random_materials(n: int, seed: int) -> torch.Tensor:
+    """Random renderer parameter vectors (the paper samples the BRDF space uniformly)."""
+    g = torch.Generator().manual_seed(seed)
+    p = torch.rand(n, 13, generator=g)
+    p[:, 0] = (p[:, 0] > 0.7).float()  # metals are (nearly) binary
+    for c in (3, 4, 6, 7):  # anisotropy, coat, fuzz, subsurface: mostly absent
+        p[:, c] = torch.where(torch.rand(n, generator=g) < 0.7, torch.zeros(n), p[:, c])
+    p[:, 11] = torch.where(torch.rand(n, generator=g) < 0.85, torch.zeros(n), p[:, 11])
+    p[:, 12] = 1.3 + 0.5 * p[:, 12]
+    return p
+
+
+def annotate(eye: Eye, params: torch.Tensor, z: np.ndarray) -> list[int]:
+    """Label each render with its nearest training prompt (exact cosine over every prompt embedding).
+
+    Exact on purpose: an approximate index (Chroma's HNSW, used here before) is built with several threads and
+    returned different labels run to run (``bench/hnsw_determinism.py``), which made training irreproducible.
+    """
+    with torch.no_grad():
+        e = torch.cat([eye.see(params[s : s + 256]) for s in range(0, len(params), 256)]).numpy()
+        zn = eye.text(torch.from_numpy(z)).numpy()
+    zn = zn / np.maximum(np.linalg.norm(zn, axis=1, keepdims=True), 1e-12)
+    en = e / np.maximum(np.linalg.norm(e, axis=1, keepdims=True), 1e-12)
+    labels: list[int] = []
+    for s in range(0, len(en), 1024):
+        labels.extend(int(i) for i in np.argmax(en[s : s + 1024] @ zn.T, axis=1))  # first index on a tie
+    return labels
+
+
+def train_features(
+    encoder: TextEncoder,
+    prompts: Sequence[str],
+    own_nouns: Sequence[str],
+    split: dataset.WordSplit,
+    cfg: TrainConfig,
+    rng: np.random.Generator,
+) -> np.ndarray:
+    """:func:`usd_text2mat.predictors.learned.features` for training prompts, computed as at inference but exactly.
+
+    The base comes from the nearest training-noun form (exact cosine here, Chroma at inference). With
+    probability ``cfg.loo`` a sample's own noun is excluded, so the model learns to correct a neighbour;
+    each known finish is left out of the base with probability ``cfg.finish_drop``, so the model learns
+    finishes from the modifier embedding too (which is how unseen adjectives are handled).
+    """
+    from ..materials import knowledge
+    from ..materials.lexicon import lexicon
+    from ..predictors.learned import blended_base, features
+    from ..predictors.retrieval import parse_prompt
+
+    entries = {e.name: e for e in knowledge.index_entries()}
+    params = {n: e.params for n, e in entries.items()}
+    banned = split.words_heldout()
+    forms = [(f, n) for n in split.train_nouns for f in dataset.noun_forms(entries[n], banned)]
+    lookup = split.train_forms.get
+    vocab = frozenset(f for f, _ in forms)  # the training vocabulary only: the parse eval and inference use
+    lex = lexicon().restricted(split.train_nouns, banned)
+    parsed = [parse_prompt(p, lookup, vocab, lex) for p in prompts]
+    words = sorted({m for pp in parsed for m in pp.modifiers})
+    z_forms = embed_cached(encoder, [f for f, _ in forms], False)
+    z_nouns = embed_cached(encoder, [pp.noun for pp in parsed], False)
+    z_words = dict(zip(words, embed_cached(encoder, words, False), strict=True)) if words else {}
+    z_prompt = embed_cached(encoder, [pp.text for pp in parsed], False)
+    sims = z_nouns @ z_forms.T
+    owner = np.array([n for _, n in forms])
+    base = np.zeros((len(prompts), len(LEARNED_FIELDS)), np.float32)
+    best = np.zeros(len(prompts), np.float32)
+    z_mods = np.zeros((len(prompts), encoder.dim), np.float32)
+    for i, pp in enumerate(parsed):
+        mods, fins = pp.modifiers, list(pp.finishes)
+        row = sims[i].copy()
+        if own_nouns[i] and rng.random() < cfg.loo:
+            row[owner == own_nouns[i]] = -2.0
+        kept = [f for f in fins if rng.random() >= cfg.finish_drop]
+        top = np.argsort(-row)[: 4 * max(1, cfg.base_k)]
+        values, best[i] = blended_base([(str(owner[j]), float(row[j])) for j in top], params, kept, cfg.base_k)
+        base[i] = values
+        if mods:
+            z_mods[i] = np.mean([z_words[m] for m in mods], 0)
+    return features(z_prompt, z_mods, base, best)
+
+
+def _lr(cfg: TrainConfig, step: int, total: int) -> float:
+    if cfg.lr_schedule == "cosine":
+        return 1e-5 + (cfg.lr - 1e-5) * 0.5 * (1 + np.cos(np.pi * step / max(total, 1)))
+    return cfg.lr
+
+
+def train(
+    out_dir: Path | str,
+    config: str | TrainConfig = "default",
+    seed: int = 0,
+    scale: float = 1.0,
+    encoder: TextEncoder | None = None,
+    progress: bool = True,
+) -> LearnedModel:
+    """Train a model from scratch and write ``model.safetensors`` + ``config.json`` into ``out_dir``.
+
+    Args:
+        out_dir: folder to write (created; existing model files are replaced atomically).
+        config: a name from :data:`CONFIGS` or a :class:`TrainConfig`.
+        seed: seeds data composition, initialisation and batching.
+        scale: multiplies every step and data count (``0.01`` gives a seconds-long smoke run).
+        encoder: text encoder (default: the packaged MiniLM).
+    """
+    if isinstance(config, str):
+        if config not in CONFIGS:
+            raise InputError(f"unknown training config {config!r}; expected one of {sorted(CONFIGS)}")
+        cfg = CONFIGS[config]
+    else:
+        cfg = config
+    if not 0 < scale <= 10:
+        raise InputError(f"scale {scale}: expected a number in (0, 10]")
+
+    def sc(n: int, lo: int = 2) -> int:
+        return max(lo, int(round(n * scale)))
+
+    cfg_run = replace(
+        cfg,
+        semi_steps=sc(cfg.semi_steps),
+        unsup_steps=sc(cfg.unsup_steps),
+        image_steps=sc(cfg.image_steps),
+        composed=sc(cfg.composed, 300),
+        random_renders=sc(cfg.random_renders, 16),
+        batch=min(cfg.batch, sc(cfg.composed, 300)),
+    )
+    t0 = time.perf_counter()
+    torch.manual_seed(seed)
+    random.seed(seed)
+    np.random.seed(seed)
+    encoder = encoder or get_encoder("minilm")
+    split = dataset.word_split()
+    samples = dataset.composed_samples(cfg_run.composed, seed=seed, split=split)
+    mined = list(dataset.mined_prompts(split))
+    if scale < 1:
+        mined = mined[: sc(len(mined), 8)]
+    prompts = [s.prompt for s in samples]
+    z_all = embed_cached(encoder, prompts + mined, progress)
+    z_sup = torch.from_numpy(z_all[: len(prompts)])
+    z_uns = torch.from_numpy(z_all[len(prompts) :])
+    p_sup = params_tensor([s.params or MaterialParams() for s in samples])
+    d = encoder.dim
+    if cfg_run.input == "features":
+        rng = np.random.default_rng(seed)
+        x_sup = torch.from_numpy(train_features(encoder, prompts, [s.noun for s in samples], split, cfg_run, rng))
+        x_uns = torch.from_numpy(train_features(encoder, mined, [""] * len(mined), split, replace(cfg_run, loo=0), rng))
+        want = FeatureLayout(d).width
+    else:
+        x_sup, x_uns, want = z_sup, z_uns, d
+    if cfg_run.encoder_dims[0] != want:
+        cfg_run = replace(cfg_run, encoder_dims=(want, *cfg_run.encoder_dims[1:]))
+
+    eye = _eye(cfg_run, encoder, p_sup, z_sup, seed, progress)
+    p_rand = random_materials(cfg_run.random_renders, seed + 1)
+    labels = annotate(eye, p_rand, z_all[: len(prompts)])
+    z_rand, x_rand = z_sup[labels], x_sup[labels]
+    # E_I is frozen from here on, so the target renders' image embeddings are computed once.
+    with torch.no_grad():
+        e_sup = torch.cat([eye.see(p_sup[s : s + 512]) for s in range(0, len(p_sup), 512)])
+        e_rand = torch.cat([eye.see(p_rand[s : s + 512]) for s in range(0, len(p_rand), 512)])
+
+    model = Autoencoder(cfg_run.encoder_dims, text_dim=d, residual=cfg_run.residual)
+    opt = torch.optim.Adam(model.parameters(), lr=cfg_run.lr, weight_decay=cfg_run.weight_decay)
+    g = torch.Generator().manual_seed(seed + 2)
+    total = cfg_run.semi_steps + cfg_run.unsup_steps
+    l1 = nn.functional.l1_loss
+    history: list[dict[str, float]] = []
+    zero = torch.zeros(())
+
+    def image_terms(m_hat: torch.Tensor, look: torch.Tensor, zt: torch.Tensor, target_img: torch.Tensor | None) -> Any:
+        e_hat = eye.see(torch.cat([m_hat, look], 1))
+        sim = (1 - (e_hat * eye.text(zt)).sum(-1)).mean()
+        img = l1(e_hat, target_img) if target_img is not None else zero
+        return img, sim
+
+    def noisy(x: torch.Tensor) -> torch.Tensor:
+        if not cfg_run.embed_noise:
+            return x
+        x = x.clone()
+        cols = FeatureLayout(d).embeddings if cfg_run.input == "features" else slice(0, d)
+        x[:, cols] += cfg_run.embed_noise * torch.randn((len(x), cols.stop - cols.start), generator=g)
+        return x
+
+    bar = _bar(total, f"training ({cfg_run.name})", progress)
+    for step in range(total):
+        for group in opt.param_groups:
+            group["lr"] = _lr(cfg_run, step, total)
+        with_image = step % max(1, cfg_run.image_every) == 0
+        if step < cfg_run.semi_steps:
+            n_rand = max(1, int(cfg_run.batch * 0.2))
+            i_s = torch.randint(0, len(p_sup), (cfg_run.batch - n_rand,), generator=g)
+            i_r = torch.randint(0, len(p_rand), (n_rand,), generator=g)
+            zt = torch.cat([z_sup[i_s], z_rand[i_r]])
+            xt = torch.cat([x_sup[i_s], x_rand[i_r]])
+            pt = torch.cat([p_sup[i_s], p_rand[i_r]])
+            w = torch.cat([torch.ones(len(i_s)), torch.full((n_rand,), cfg_run.random_weight)])[:, None]
+            m_hat = model.encode(noisy(xt))
+            e_target = torch.cat([e_sup[i_s], e_rand[i_r]])
+            img, sim = image_terms(m_hat, pt[:, 8:], zt, e_target) if with_image else (zero, zero)
+            loss_p = (w * (m_hat - pt[:, :8]).abs()).mean()
+            loss_t = l1(model.decode(m_hat), zt)
+            loss = cfg_run.param_weight * loss_p + cfg_run.text_weight * loss_t + cfg_run.image_weight * img
+            loss = loss + cfg_run.sim_weight * sim
+        else:
+            i_u = torch.randint(0, max(1, len(z_uns)), (cfg_run.batch,), generator=g)
+            zt = z_uns[i_u] if len(z_uns) else z_sup[i_u % len(z_sup)]
+            xt = x_uns[i_u] if len(z_uns) else x_sup[i_u % len(z_sup)]
+            m_hat = model.encode(xt)
+            _, sim = image_terms(m_hat, _lookup_defaults(len(zt)), zt, None) if with_image else (zero, zero)
+            loss_t = l1(model.decode(m_hat), zt)
+            # Keep the supervised anchor so the unsupervised phase refines rather than drifts.
+            i_s = torch.randint(0, len(p_sup), (cfg_run.batch,), generator=g)
+            loss_p = (model.encode(x_sup[i_s]) - p_sup[i_s, :8]).abs().mean()
+            loss = cfg_run.text_weight * loss_t + cfg_run.sim_weight * sim + cfg_run.param_weight * loss_p
+        opt.zero_grad()
+        loss.backward()
+        opt.step()
+        bar.update(1)
+        if step % 50 == 0 or step == total - 1:
+            history.append({"step": step, "loss": float(loss.item()), "param_l1": float(loss_p.item())})
+            bar.set_postfix(loss=f"{loss.item():.3f}", param=f"{loss_p.item():.3f}")
+    bar.close()
+    seconds = time.perf_counter() - t0
+    return export(model, cfg_run, out_dir, encoder, prompts + mined, seed, scale, history, seconds, eye.identity)
+
+
+def export(
+    model: Autoencoder,
+    cfg: TrainConfig,
+    out_dir: Path | str,
+    encoder: TextEncoder,
+    prompts: Sequence[str],
+    seed: int,
+    scale: float,
+    history: list[dict[str, float]],
+    seconds: float,
+    image_encoder: str = "regression",
+) -> LearnedModel:
+    """Write ``model.safetensors`` (weights only) and ``config.json``, each atomically, and reload them."""
+    from safetensors.numpy import save as st_save
+
+    from ..usd.layers import atomic_write_bytes
+
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    tensors = {k: v.detach().cpu().numpy().astype(np.float32) for k, v in model.state_dict().items()}
+    split = dataset.word_split()
+    meta = {
+        "format": FORMAT,
+        "format_version": FORMAT_VERSION,
+        "name": cfg.name,
+        "encoder_dims": list(cfg.encoder_dims),
+        "latent_fields": list(LEARNED_FIELDS),
+        "input": cfg.input,
+        "base_k": cfg.base_k,
+        "residual": cfg.residual,
+        "text_dim": encoder.dim,
+        "text_encoder": encoder.name,
+        "image_encoder": image_encoder,
+        "train_config": {k: (list(v) if isinstance(v, tuple) else v) for k, v in asdict(cfg).items()},
+        "seed": seed,
+        "scale": scale,
+        "data_hash": dataset.data_hash(prompts),
+        "n_prompts": len(prompts),
+        "split": {
+            "salt": split.salt,
+            "validation_nouns": list(split.validation_nouns),
+            "test_nouns": list(split.test_nouns),
+            "validation_adjectives": sorted(split.validation_forms),
+            "test_adjectives": sorted(split.test_forms),
+        },
+        "knowledge_hash": dataset.data_hash([]),
+        "code_hash": code_hash(),
+        "versions": {"usd_text2mat": __version__, "torch": torch.__version__.split("+")[0], "numpy": np.__version__},
+        "train_seconds": round(seconds, 1),
+        "history": history[-5:],
+    }
+    with locked(f"model-{hashlib.sha256(str(out.resolve()).encode()).hexdigest()[:8]}"):
+        atomic_write_bytes(out / "model.safetensors", st_save(dict(sorted(tensors.items()))))
+        atomic_write_bytes(out / "config.json", (json.dumps(meta, indent=2, sort_keys=True) + "\n").encode())
+        manifest = json.dumps(dataset.split_manifest(split), indent=1, sort_keys=True) + "\n"
+        atomic_write_bytes(out / "split.json", manifest.encode())
+    return LearnedModel.load(out)

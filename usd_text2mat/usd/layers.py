@@ -1,0 +1,351 @@
+"""Opening the user's stage and writing the override layer (reports, previews and shader files are written by the
+modules that make them).
+
+* :func:`open_stage` opens a user's stage with clear errors (missing, a directory, corrupt) and collects
+  composition errors as warnings.
+* :func:`override_stage` builds the non-destructive result: an in-memory root layer that sublayers the
+  input and carries its ``defaultPrim``, ``upAxis`` and ``metersPerUnit``; every edit lands in it.
+* :func:`save_layer` writes that layer atomically (temporary file in the same folder, then rename),
+  rewriting the sublayer and asset paths relative to the output, with provenance in ``customLayerData``.
+"""
+
+from __future__ import annotations
+
+import errno
+import os
+import re
+import uuid
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from pxr import Sdf, Tf, Usd, UsdGeom, UsdUtils, Vt
+
+from ..core.errors import InputError, InputNotFoundError, OutputError
+
+__all__ = [
+    "OpenedStage",
+    "OverrideStage",
+    "atomic_write_bytes",
+    "check_output_path",
+    "open_override_stage",
+    "open_stage",
+    "override_stage",
+    "save_layer",
+    "summarise_composition_errors",
+]
+
+USD_EXTS = {".usd", ".usda", ".usdc", ".usdz"}
+
+
+@dataclass
+class OpenedStage:
+    stage: Usd.Stage
+    path: Path
+    warnings: list[str] = field(default_factory=list)
+
+
+def check_input_file(path: str | os.PathLike[str], what: str = "input") -> Path:
+    p = Path(path)
+    if not p.exists():
+        raise InputNotFoundError(f"{what} {str(p)!r} does not exist")
+    if p.is_dir():
+        raise InputNotFoundError(f"{what} {str(p)!r} is a directory; expected a file")
+    if not os.access(p, os.R_OK):
+        raise InputNotFoundError(f"{what} {str(p)!r} is not readable")
+    return p.resolve()
+
+
+def _open_layer(path: str | os.PathLike[str]) -> tuple[Path, Sdf.Layer]:
+    p = check_input_file(path, "stage")
+    if p.suffix.lower() not in USD_EXTS:
+        raise InputError(
+            f"stage {str(path)!r}: expected a file ending in {sorted(USD_EXTS)}, got {p.suffix or 'no extension'!r}"
+        )
+    if p.stat().st_size == 0:
+        raise InputError(f"stage {str(path)!r} is empty (0 bytes)")
+    try:
+        layer = Sdf.Layer.FindOrOpen(str(p))
+    except Tf.ErrorException as e:
+        raise InputError(f"stage {str(path)!r} could not be parsed as USD: {_first_line(e)}") from e
+    if layer is None:
+        raise InputError(f"stage {str(path)!r} could not be parsed as USD")
+    return p, layer
+
+
+def open_stage(path: str | os.PathLike[str], load_payloads: bool = True) -> OpenedStage:
+    """Open a USD stage for reading.
+
+    Raises:
+        InputNotFoundError: missing, a directory, unreadable.
+        InputError: wrong extension, empty, or not parseable as USD.
+    """
+    p, layer = _open_layer(path)
+    load = Usd.Stage.LoadAll if load_payloads else Usd.Stage.LoadNone
+    try:
+        stage = Usd.Stage.Open(layer, load)
+    except Tf.ErrorException as e:
+        raise InputError(f"stage {str(path)!r} could not be opened: {_first_line(e)}") from e
+    warnings, _ = summarise_composition_errors([str(e) for e in stage.GetCompositionErrors()])
+    return OpenedStage(stage, p, warnings)
+
+
+_ASSET = re.compile(r"@([^@]+)@")
+
+
+def summarise_composition_errors(errors: Sequence[str]) -> tuple[list[str], list[str]]:
+    """(one warning line per cause, every error in full). References to ``.mtlx`` files are one cause:
+    usd-core has no MaterialX file-format plug-in, and the looks authored here do not need them."""
+    mtlx = [
+        e for e in errors if any(a.split(":SDF_FORMAT_ARGS")[0].lower().endswith(".mtlx") for a in _ASSET.findall(e))
+    ]  # noqa: E501
+    lines = [f"composition error: {e}" for e in errors if e not in mtlx]
+    if mtlx:
+        lines.append(
+            f"{len(mtlx)} MaterialX reference(s) not loaded: usd-core has no .mtlx plug-in; the looks authored "
+            + "here do not depend on them (full list in the JSON report's composition_errors)"
+        )
+    return lines, list(errors)
+
+
+@dataclass
+class OverrideStage:
+    """The input composed once under a new in-memory root layer that receives every edit."""
+
+    stage: Usd.Stage
+    layer: Sdf.Layer
+    source_path: Path
+    warnings: list[str] = field(default_factory=list)
+    composition_errors: list[str] = field(default_factory=list)
+
+    def validate_input(self) -> list[Any]:
+        """Validation errors of the input stage alone (composed only when asked: a baseline for new errors)."""
+        from .validate import real_errors, validate_stage
+
+        return real_errors(validate_stage(Usd.Stage.Open(str(self.source_path), Usd.Stage.LoadAll)))
+
+
+def open_override_stage(path: str | os.PathLike[str], load_payloads: bool = True) -> OverrideStage:
+    """Open ``path`` for a non-destructive edit: an in-memory root layer that sublayers it and carries its
+    ``defaultPrim``, ``upAxis`` and ``metersPerUnit``. The input is composed once, by this stage."""
+    p, src_layer = _open_layer(path)
+    layer = _edit_layer(src_layer, p)
+    try:
+        stage = Usd.Stage.Open(layer, Usd.Stage.LoadAll if load_payloads else Usd.Stage.LoadNone)
+    except Tf.ErrorException as e:
+        raise InputError(f"stage {str(path)!r} could not be opened: {_first_line(e)}") from e
+    stage.SetEditTarget(Usd.EditTarget(layer))
+    errors = [str(e) for e in stage.GetCompositionErrors()]
+    warnings, full = summarise_composition_errors(errors)
+    return OverrideStage(stage, layer, p, warnings, full)
+
+
+def _first_line(e: BaseException) -> str:
+    try:
+        text = " ".join(str(e).split())
+    except UnicodeDecodeError:  # USD's message quotes the bytes it choked on, and they are not UTF-8
+        return "the file is not valid UTF-8 text (a .usda layer must be UTF-8)"
+    return text[:300]
+
+
+def override_stage(source: OpenedStage) -> tuple[Usd.Stage, Sdf.Layer]:
+    """A stage whose root layer (in memory) sublayers ``source`` and holds every new opinion."""
+    layer = _edit_layer(source.stage.GetRootLayer(), source.path)
+    stage = Usd.Stage.Open(layer, Usd.Stage.LoadAll)
+    stage.SetEditTarget(Usd.EditTarget(layer))
+    return stage, layer
+
+
+def _edit_layer(src_layer: Sdf.Layer, path: Path) -> Sdf.Layer:
+    """An anonymous root layer that sublayers ``path`` and carries its ``defaultPrim``, ``upAxis`` and
+    ``metersPerUnit`` (stage metadata is read from the root layer only, so the resolved values are authored)."""
+    layer = Sdf.Layer.CreateAnonymous(".usda")
+    UsdUtils.CopyLayerMetadata(src_layer, layer, skipSublayers=True, bakeUnauthoredFallbacks=False)
+    if src_layer.HasDefaultPrim():
+        layer.defaultPrim = src_layer.defaultPrim
+    root = layer.pseudoRoot
+    if not root.HasInfo(UsdGeom.Tokens.upAxis):
+        root.SetInfo(UsdGeom.Tokens.upAxis, UsdGeom.GetFallbackUpAxis())  # USD's fallback, written down
+    if not root.HasInfo(UsdGeom.Tokens.metersPerUnit):
+        root.SetInfo(UsdGeom.Tokens.metersPerUnit, 0.01)  # USD's fallback (centimetres), written down
+    layer.subLayerPaths.append(str(path))
+    return layer
+
+
+def new_stage(
+    up_axis: str = "Z", meters_per_unit: float = 1.0, default_prim: str = "World"
+) -> tuple[Usd.Stage, Sdf.Layer]:
+    """An empty in-memory stage with explicit up axis, units and a default prim (for ``material``)."""
+    layer = Sdf.Layer.CreateAnonymous(".usda")
+    stage = Usd.Stage.Open(layer)
+    UsdGeom.SetStageUpAxis(stage, up_axis)
+    UsdGeom.SetStageMetersPerUnit(stage, meters_per_unit)
+    root = UsdGeom.Xform.Define(stage, f"/{default_prim}")
+    stage.SetDefaultPrim(root.GetPrim())
+    return stage, layer
+
+
+def composed_inputs(stage_file: Path) -> list[Path]:
+    """Every file ``stage_file`` composes, resolved: its layer stack, references, payloads (loaded or not),
+    clips and the asset files it names (``UsdUtils.ComputeAllDependencies``). An output must be none of them:
+    writing the looks layer over a referenced asset would make the next run compose a cycle."""
+    layers, assets, _ = UsdUtils.ComputeAllDependencies(str(stage_file))
+    out = {Path(layer.realPath).resolve() for layer in layers if layer.realPath}
+    out |= {Path(a).resolve() for a in assets if a}
+    return sorted(out)
+
+
+def check_output_path(out: str | os.PathLike[str], inputs: Iterable[Path] = (), exts: set[str] | None = None) -> Path:
+    """Validate an output path before any work: parent is a folder, not an input, right extension."""
+    p = Path(out)
+    exts = USD_EXTS - {".usdz"} if exts is None else exts
+    if p.suffix.lower() not in exts:
+        raise OutputError(
+            f"output {str(out)!r}: expected a file ending in {sorted(exts)}, got {p.suffix or 'no extension'!r}"
+        )
+    parent = p.parent if str(p.parent) else Path(".")
+    if parent.exists() and not parent.is_dir():
+        raise OutputError(f"output {str(out)!r}: its parent {str(parent)!r} is a file, not a folder")
+    if not parent.exists():
+        raise OutputError(f"output {str(out)!r}: folder {str(parent)!r} does not exist")
+    if p.is_dir():
+        raise OutputError(f"output {str(out)!r} is a directory; expected a file path")
+    if not os.access(parent, os.W_OK):
+        raise OutputError(f"output {str(out)!r}: folder {str(parent)!r} is not writable")
+    resolved = p.resolve()
+    for i in inputs:
+        if resolved == Path(i).resolve():
+            raise OutputError(
+                f"output {str(out)!r} is the same file as an input (the stage or a file it composes:"
+                + f" {Path(i).name}); inputs are never overwritten - write the looks layer to a new file"
+            )
+    if resolved.suffix.lower() in USD_EXTS and os.path.lexists(resolved):
+        if not resolved.is_file():
+            raise OutputError(f"output {str(out)!r} exists and is not a regular file; expected a new or our own file")
+        if not written_by_us(resolved):
+            raise OutputError(
+                f"output {str(out)!r} is an existing USD layer that usd_text2mat did not write; other layers are"
+                + " never overwritten - remove it first or write to a new file"
+            )
+    return resolved
+
+
+def written_by_us(path: Path) -> bool:
+    """Whether the USD layer at ``path`` carries our provenance (``customLayerData["usd_text2mat"]``): a layer an
+    earlier run wrote, which a re-run may replace. Unreadable or not USD: False."""
+    try:
+        layer = Sdf.Layer.OpenAsAnonymous(str(path), metadataOnly=True)
+    except Tf.ErrorException:
+        return False
+    return layer is not None and "usd_text2mat" in dict(layer.customLayerData)
+
+
+def check_output_dir(out: str | os.PathLike[str]) -> Path:
+    """Validate an output folder: absent (its parent must exist) or an existing writable folder."""
+    p = Path(out)
+    if p.exists() and not p.is_dir():
+        raise OutputError(f"output folder {str(out)!r} is a file; expected a folder")
+    parent = p if p.exists() else (p.parent if str(p.parent) else Path("."))
+    if not parent.is_dir():
+        raise OutputError(f"output folder {str(out)!r}: {str(parent)!r} does not exist or is not a folder")
+    if not os.access(parent, os.W_OK):
+        raise OutputError(f"output folder {str(out)!r}: {str(parent)!r} is not writable")
+    return p.resolve()
+
+
+def atomic_write_bytes(path: Path, data: bytes) -> None:
+    """Write ``data`` to ``path`` via a temporary file in the same folder and ``os.replace``.
+
+    The temporary file is created with mode 0o666, which the OS narrows by the process umask, so the
+    result has the user's normal permissions (nothing here reads or changes the umask).
+    """
+    tmp = str(path.parent / f".{path.name}.{uuid.uuid4().hex}.tmp")
+    try:
+        fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_BINARY", 0), 0o666)
+        with os.fdopen(fd, "wb") as fh:
+            fh.write(data)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    except OSError as e:
+        _unlink(tmp)
+        raise OutputError(f"could not write {str(path)!r}: {_oserror(e)}") from e
+    except BaseException:
+        _unlink(tmp)
+        raise
+
+
+def _unlink(p: str) -> None:
+    try:
+        os.unlink(p)
+    except FileNotFoundError:
+        pass
+
+
+def _oserror(e: OSError) -> str:
+    if e.errno == errno.ENOSPC:
+        return "no space left on device"
+    return e.strerror or str(e)
+
+
+def _relative(asset: str, out_dir: Path) -> str:
+    if not asset or not os.path.isabs(asset):
+        return asset
+    rel = os.path.relpath(asset, out_dir)
+    return rel if rel.startswith("..") else f"./{rel}"
+
+
+def _vt(value: Any) -> Any:
+    """Python values -> types Sdf can store in a dictionary (lists of str become ``Vt.StringArray``)."""
+    if isinstance(value, dict):
+        return {str(k): _vt(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        if all(isinstance(v, str) for v in value):
+            return Vt.StringArray(list(value))
+        if all(isinstance(v, int | float) for v in value):
+            return Vt.DoubleArray([float(v) for v in value])
+        return Vt.StringArray([str(v) for v in value])
+    return value
+
+
+def _copy_for(layer: Sdf.Layer, out: Path, provenance: dict[str, Any] | None) -> Sdf.Layer:
+    copy = Sdf.Layer.CreateAnonymous(out.suffix or ".usda")
+    copy.TransferContent(layer)
+    copy.subLayerPaths = [_relative(s, out.parent) for s in layer.subLayerPaths]
+    if provenance is not None:
+        data = dict(copy.customLayerData)
+        data["usd_text2mat"] = _vt(provenance)
+        copy.customLayerData = data
+    return copy
+
+
+def layer_text(layer: Sdf.Layer, out: Path, provenance: dict[str, Any] | None = None) -> str:
+    """The ``.usda`` text :func:`save_layer` would write at ``out`` (sublayer paths relative to it)."""
+    return str(_copy_for(layer, out.with_suffix(".usda"), provenance).ExportToString())
+
+
+def save_layer(layer: Sdf.Layer, out: Path, provenance: dict[str, Any] | None = None) -> None:
+    """Write ``layer`` to ``out`` atomically; absolute sublayer paths become relative to ``out``.
+
+    ``layer`` itself is left unchanged (a copy is written), so a stage built on it keeps composing.
+    """
+    copy = _copy_for(layer, out, provenance)
+    if out.suffix.lower() == ".usda":
+        atomic_write_bytes(out, copy.ExportToString().encode("utf-8"))
+        return
+    # created 0o666 (narrowed by the umask, as for .usda) before USD writes into it: mkstemp's 0o600 made .usdc
+    # outputs unreadable to the user's group
+    tmp = str(out.parent / f".{out.name}.{uuid.uuid4().hex}.tmp{out.suffix}")
+    try:
+        os.close(os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_BINARY", 0), 0o666))
+    except OSError as e:
+        raise OutputError(f"could not write {str(out)!r}: {_oserror(e)}") from e
+    try:
+        if not copy.Export(tmp):
+            raise OutputError(f"could not write {str(out)!r}")
+        os.replace(tmp, out)
+    except OSError as e:
+        raise OutputError(f"could not write {str(out)!r}: {_oserror(e)}") from e
+    finally:
+        _unlink(tmp)

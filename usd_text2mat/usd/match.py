@@ -1,0 +1,602 @@
+"""Match parsed mentions to prims: name words + embedding similarity + hierarchy. No scene-specific tables.
+
+A prim's name is split into words (``Refridgerator_1`` -> ``refridgerator``; ``ChairB_1`` -> ``chair``;
+``DiningTable_grp`` -> ``dining table``; ``pCube1`` -> ``cube``): CamelCase, snake_case and digit
+boundaries; ``grp``/``geo``/``mesh``-style tags, single letters and numbers are dropped; words are
+singularised. Its *head* is the last word that is not an adjective (``wheelWide`` -> ``wheel``). A
+mention's head noun scores against a prim's head:
+
+* the same word -> 1.0; the last part of a compound (``kettle`` in ``teakettle``) -> 0.95;
+* a misspelling -> 0.9: one edit away, when the prim's word is no English word (``refridgerator``, not
+  ``plane`` for ``plate``) - "English word" means a word of the Lancaster norms' 39,707;
+* otherwise the MiniLM cosine of the two words (``fridge`` ~ ``refrigerator``, ``sofa`` ~ ``couch``).
+
+A prim binds at :data:`BIND_THRESHOLD` or above; between :data:`NEAR_THRESHOLD` and it, the prim is a
+near miss, reported and not bound. Both were chosen on ``tests/data/name_pairs.tsv`` (92 labelled pairs
+in usd-wg, Kitchen-Set and DCC naming): the highest non-match there scores 0.62 (lamp ~ Light), the lowest
+match 0.71 (mug ~ Cup); 0.66 sits between. tap ~ Faucet (0.46) is the one match missed.
+Qualifiers of the mention ("upstairs lamps", "red team's helmets", "kitchen table") found in the prim's
+name or an ancestor's name add :data:`QUALIFIER_BONUS` each, and only the best tier binds, so "the
+upstairs lamps" binds the lamps under ``Upstairs_grp``.
+Collective nouns ("the chess pieces", "the props") bind the components under the group they name.
+
+Candidates are renderable geometry only: gprims, GeomSubsets, and the groups and models above them;
+lights, cameras, materials and guide/proxy purposes never are. When a component and a prim inside it
+both match, the component wins (the whole object); otherwise the most specific match wins.
+"""
+
+from __future__ import annotations
+
+import bisect
+import difflib
+import re
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from functools import cache
+
+import numpy as np
+from pxr import Kind, Usd, UsdGeom, UsdShade
+
+from ..materials.colour import luminance
+from ..text.encode import TextEncoder
+from ..text.paragraph import ObjectMention, ParsedSentence, singular
+
+__all__ = [
+    "BIND_THRESHOLD",
+    "NEAR_THRESHOLD",
+    "Match",
+    "MatchReport",
+    "Unmatched",
+    "head_score",
+    "match_mentions",
+    "name_head",
+    "name_words",
+]
+
+BIND_THRESHOLD = 0.66
+NEAR_THRESHOLD = 0.50
+QUALIFIER_BONUS = 0.05
+#: Nouns that name a set of objects rather than one: they bind the components under the group they name.
+COLLECTIVE = {"piece", "part", "prop", "furniture", "item", "object", "element", "component", "asset", "model"}
+_DROP = {
+    "grp", "group", "set", "geo", "geom", "geometry", "mesh", "shape", "xform", "instance", "inst", "lod", "proxy",
+    "render", "asset", "root", "model", "obj", "node", "null", "hi", "lo", "high", "low", "max", "mat", "full",
+}  # fmt: skip
+#: Words of a prim name: CamelCase and snake_case parts and numbers; drive codes ("_4wd", "4x4") stay one word.
+_SPLIT = re.compile(r"\d(?:wd|WD|x\d)|[A-Z]+(?=[A-Z][a-z])|[A-Z]?[a-z]+|[A-Z]+|\d+")
+
+
+@cache
+def _english() -> frozenset[str]:
+    from ..text.paragraph import _visual
+
+    return frozenset(_visual())
+
+
+@cache
+def _adjective(word: str) -> bool:
+    from ..text.tagger import tagger
+
+    return tagger().tagdict.get(word, "").startswith(("JJ", "RB"))
+
+
+@cache
+def name_words(name: str) -> tuple[str, ...]:
+    """Meaningful singular words of a prim name."""
+    words = []
+    for w in _SPLIT.findall(name):
+        low = w.lower()
+        if low.isdigit() or len(low) == 1 or low in _DROP or (len(low) == 2 and low not in _english()):
+            continue  # numbers, variant letters, tags, and position codes ("FL", "LR")
+        words.append(singular(low))
+    return tuple(words)
+
+
+#: Words that place a part ("frontLight", "backLight", "topCoat"): after one, the next word is the noun even when
+#: it is also a colour, finish or adjective ("light").
+POSITION_WORDS = frozenset(
+    "front back rear side top bottom left right upper lower inner outer centre center middle".split()
+)
+
+
+def name_head(words: Sequence[str]) -> str:
+    """The head word of a prim name: the last word that is not a colour, finish or adjective - unless a position
+    word comes before it ("frontLight" is a light, "greyLight" a grey-light material)."""
+    from ..materials import knowledge
+    from ..materials.finishes import finish_for
+
+    cols = knowledge.colors()
+    for i in range(len(words) - 1, -1, -1):
+        w = words[i]
+        if i > 0 and words[i - 1] in POSITION_WORDS:
+            return w
+        if w not in cols and finish_for(w) is None and not _adjective(w):
+            return w
+    return words[-1]
+
+
+#: A name segment beginning with one of these qualifies the kind before it ("Pyramid_NoCreases", "Cup_WithLid").
+QUALIFIER_STARTS = frozenset({"no", "non", "with", "without", "w"})
+#: Lone position words that say which one, not what ("Chair_Left"); "top" and "bottom" often name a part
+#: ("Table_Top"), so they are not among them.
+SIDE_WORDS = frozenset("left right front back rear upper lower inner outer".split())
+
+
+#: Words of shader and material names that say nothing about a part ("Material_003", "lambert2SG", "blinn1"),
+#: and "medium" of a tone ("greyMedium").
+LOOK_TAGS = frozenset(
+    "material materials mtl lambert blinn phong sg standard surface shader default look medium".split()
+)
+#: Position words a mention writes and the ones prim names use for the same side ("tail lights" are the back lights).
+POSITION_SYNONYMS = {
+    "head": ("front",),
+    "front": ("head",),
+    "tail": ("back", "rear"),
+    "rear": ("back", "tail"),
+    "back": ("rear", "tail"),
+    "brake": ("back", "rear", "tail"),
+}
+#: Compound part words that are a position and a lamp ("headlights" ~ frontLight, "taillights" ~ backLight).
+_LAMP_COMPOUND = re.compile(r"^(head|tail|rear|back|brake|front)(light|lamp)$")
+
+
+def look_name(words: Sequence[str]) -> bool:
+    """Whether a prim name's words only describe a look - colours, finishes, lightness, shader tags
+    (`_7_redMax`, `_9_greyLightMax`, `Material_003`, `lambert2SG`): such a name has no part word, so no part
+    mention matches it ("the tail lights" never bind a grey-light trim)."""
+    from ..materials import knowledge
+    from ..materials.finishes import finish_for
+
+    cols = knowledge.colors()
+    if not words or any(w in POSITION_WORDS for w in words):
+        return False
+    return all(w in cols or finish_for(w) is not None or w in LOOK_TAGS for w in words)
+
+
+def mention_terms(head: str, qualifiers: Sequence[str]) -> tuple[str, frozenset[str]]:
+    """The head a mention matches prim heads with, and its qualifiers with position synonyms: "headlights" ->
+    ("light", {"head", "front"}), "tail lights" -> ("light", {"tail", "back", "rear"})."""
+    quals = set(qualifiers)
+    m = _LAMP_COMPOUND.match(head)
+    if m:
+        head = "light"
+        quals.add(m.group(1))
+    for q in list(quals):
+        quals.update(POSITION_SYNONYMS.get(q, ()))
+    return head, frozenset(quals)
+
+
+Variants = dict[str, dict[str, set[str]]]
+
+
+def sibling_variants(names: Sequence[str]) -> Variants:
+    """For sibling prim names ``Kind_Variant``: kind -> last word of the variant -> the variants ending so
+    (``Pyramid_EdgeCreases``, ``Pyramid_CornerCreases`` -> {"Pyramid": {"creases": {"EdgeCreases",
+    "CornerCreases"}}}). Built once per parent."""
+    out: Variants = {}
+    for sib in names:
+        parts = [x for x in sib.split("_") if x]
+        if len(parts) >= 2:
+            words = _SPLIT.findall(parts[1])
+            if words:
+                out.setdefault(parts[0], {}).setdefault(words[-1].lower(), set()).add(parts[1])
+    return out
+
+
+def prim_head(name: str, variants: Variants | None = None) -> str:
+    """The head word of a prim name as a TD reads it. In ``Kind_Qualifier`` names the kind before the underscore
+    is the head when every later segment is a qualifier: a lone side word ("Chair_Left"), a segment that
+    begins "No"/"With"/"Without" ("Pyramid_NoCreases"), or a variant whose last word its siblings share
+    ("Pyramid_EdgeCreases" beside "Pyramid_CornerCreases": ``variants`` from :func:`sibling_variants`). A
+    :func:`look_name` has no head (""). Otherwise :func:`name_head` of its words."""
+    segs = [x for x in name.split("_") if x]
+    words = name_words(name)
+    if look_name(words):
+        return ""
+    if len(segs) >= 2 and segs[0].isalpha():
+        kind = name_words(segs[0])
+        shared = (variants or {}).get(segs[0], {})
+        if len(kind) == 1 and all(_qualifier(seg, shared) for seg in segs[1:]):
+            return kind[0]
+    return name_head(words) if words else ""
+
+
+def _qualifier(seg: str, shared: dict[str, set[str]]) -> bool:
+    words = [w.lower() for w in _SPLIT.findall(seg)]
+    if not words:
+        return True
+    if (len(words) == 1 and words[0] in SIDE_WORDS) or words[0] in QUALIFIER_STARTS:
+        return True
+    return bool(shared.get(words[-1], set()) - {seg})
+
+
+def _one_edit(a: str, b: str) -> bool:
+    """``a`` and ``b`` differ by one insertion, deletion, substitution or swap of neighbours."""
+    if a == b or abs(len(a) - len(b)) > 1:
+        return False
+    if len(a) == len(b):
+        diff = [i for i in range(len(a)) if a[i] != b[i]]
+        return len(diff) == 1 or (len(diff) == 2 and diff[1] == diff[0] + 1 and a[diff[0]] == b[diff[1]])
+    short, long_ = sorted((a, b), key=len)
+    return any(long_[:i] + long_[i + 1 :] == short for i in range(len(long_)))
+
+
+def head_score(mention_head: str, prim_head: str, cosine: float) -> tuple[float, str]:
+    """How well ``prim_head`` names ``mention_head`` (0..1), and the rule that gave it."""
+    if mention_head == prim_head:
+        return 1.0, "same word"
+    rest = prim_head[: -len(mention_head)]
+    if prim_head.endswith(mention_head) and len(rest) >= 2 and rest in _english():
+        return 0.95, "compound"
+    if min(len(mention_head), len(prim_head)) >= 5 and prim_head not in _english():
+        if _one_edit(mention_head, prim_head) or difflib.SequenceMatcher(None, mention_head, prim_head).ratio() >= 0.9:
+            return 0.9, "spelling"
+    return max(0.0, cosine), "meaning"
+
+
+@dataclass(frozen=True, slots=True)
+class Match:
+    mention: ObjectMention
+    prim: str
+    score: float
+    why: str
+
+
+@dataclass(frozen=True, slots=True)
+class Unmatched:
+    """A mention that binds nothing, or a sentence with no mention, and why (``nearest``: near misses)."""
+
+    reason: str
+    mention: ObjectMention | None = None
+    sentence: ParsedSentence | None = None
+    nearest: tuple[tuple[str, float], ...] = ()
+
+
+@dataclass
+class MatchReport:
+    matches: list[Match] = field(default_factory=list)
+    unmatched: list[Unmatched] = field(default_factory=list)
+    conflicts: list[str] = field(default_factory=list)
+    repeated: int = 0  # mentions identical (object and prompt) to an earlier one: same decision, skipped
+
+
+@dataclass(frozen=True, slots=True)
+class _Cand:
+    prim: Usd.Prim
+    path: str
+    words: tuple[str, ...]
+    head: str
+    context: frozenset[str]  # words of the prim's name and every ancestor's
+    component: bool
+
+
+def _skip(prim: Usd.Prim) -> bool:
+    if prim.IsA(UsdShade.Material) or prim.IsA(UsdShade.Shader) or prim.IsA(UsdShade.NodeGraph):
+        return True
+    if prim.IsA(UsdGeom.Camera) or _is_light(prim):
+        return True
+    if prim.IsA(UsdGeom.Imageable):
+        purpose = UsdGeom.Imageable(prim).GetPurposeAttr().Get()
+        return purpose in (UsdGeom.Tokens.guide, UsdGeom.Tokens.proxy)
+    return False
+
+
+def candidates(stage: Usd.Stage) -> list[Usd.Prim]:
+    """Prims a mention may bind: gprims, their GeomSubsets, and the groups/models that hold gprims."""
+    geometry: list[Usd.Prim] = []
+    lights: list[Usd.Prim] = []
+    it = iter(Usd.PrimRange(stage.GetPseudoRoot(), Usd.TraverseInstanceProxies(Usd.PrimAllPrimsPredicate)))
+    for prim in it:
+        if prim.IsPseudoRoot():
+            continue
+        if prim.IsActive() and _is_light(prim):
+            lights.append(prim)
+        if not prim.IsActive() or prim.IsAbstract() or _skip(prim):  # a class is not drawn: its inheritors are
+            it.PruneChildren()
+            continue
+        if prim.IsA(UsdGeom.Gprim) or prim.IsA(UsdGeom.Subset):
+            geometry.append(prim)
+    holders: dict[str, Usd.Prim] = {}
+    count: dict[str, list[int]] = {}  # group -> [gprims, lights] below it
+    for items, slot in ((geometry, 0), (lights, 1)):
+        for g in items:
+            if slot == 0 and g.IsA(UsdGeom.Subset):
+                continue
+            parent = g.GetParent()
+            while parent and not parent.IsPseudoRoot():
+                count.setdefault(str(parent.GetPath()), [0, 0])[slot] += 1
+                if slot == 0:
+                    holders[str(parent.GetPath())] = parent
+                parent = parent.GetParent()
+    # a group of lights with their emitter cards ("lights", "emitterTop") is lighting, not an object
+    groups = [p for k, p in holders.items() if count[k][1] < count[k][0]]
+    return sorted(geometry + groups, key=lambda p: str(p.GetPath()))
+
+
+def _is_light(prim: Usd.Prim) -> bool:
+    return prim.HasAPI("LightAPI") or prim.GetTypeName().endswith("Light")
+
+
+def has_descendant(path: str, ordered: Sequence[str]) -> bool:
+    """Whether the sorted ``ordered`` holds a path below ``path`` (binary search)."""
+    prefix = path + "/"
+    i = bisect.bisect_left(ordered, prefix)
+    return i < len(ordered) and ordered[i].startswith(prefix)
+
+
+def _index(stage: Usd.Stage) -> list[_Cand]:
+    out: list[_Cand] = []
+    context: dict[str, frozenset[str]] = {}
+    by_parent: dict[str, Variants] = {}
+    for p in candidates(stage):
+        path = str(p.GetPath())
+        words = name_words(p.GetName())
+        parent = path.rsplit("/", 1)[0]
+        ctx = context.get(parent, frozenset()) | frozenset(words)
+        context[path] = ctx
+        if not words:
+            continue
+        kind = Usd.ModelAPI(p).GetKind()
+        comp = bool(kind) and Kind.Registry.IsA(kind, Kind.Tokens.component)
+        variants = None
+        if "_" in p.GetName():
+            if parent not in by_parent:
+                by_parent[parent] = sibling_variants([c.GetName() for c in p.GetParent().GetChildren()])
+            variants = by_parent[parent]
+        out.append(_Cand(p, path, words, prim_head(p.GetName(), variants), ctx, comp))
+    return out
+
+
+def match_mentions(
+    stage: Usd.Stage,
+    mentions: Sequence[ObjectMention],
+    encoder: TextEncoder | None = None,
+    threshold: float = BIND_THRESHOLD,
+) -> MatchReport:
+    """Decide which prims each mention binds. Every decision, and every mention left unbound, is reported."""
+    cands = _index(stage)
+    by_head: dict[str, list[_Cand]] = {}
+    for c in cands:
+        if c.head:  # a name that only describes a look names no part
+            by_head.setdefault(c.head, []).append(c)
+    mention_heads = sorted({mention_terms(m.head, m.qualifiers)[0] for m in mentions})
+    cos = _cosines(mention_heads, sorted(by_head), encoder)
+    report = MatchReport()
+    claimed: dict[str, Match] = {}
+    seen: set[tuple[str, str]] = set()
+    tiers: list[tuple[ObjectMention, list[str]]] = []
+    for m in mentions:
+        if (m.object, m.prompt) in seen:  # scores equal the first one's, which keeps every tie
+            report.repeated += 1
+            continue
+        seen.add((m.object, m.prompt))
+        if m.head in COLLECTIVE:
+            tier, why_not = _collective(m, cands)
+        else:
+            part = PART_OF.get(mention_terms(m.head, m.qualifiers)[0])
+            # a part word never binds its whole ("the rims" are not the wheels)
+            heads = {h: g for h, g in by_head.items() if h != part[0]} if part else by_head
+            tier, why_not = _best_tier(m, heads, cos, threshold)
+            if not why_not[0].startswith("ambiguous"):
+                tier = _by_look_colour(m, tier, cands) or tier
+            if not tier and not part and not why_not[0].startswith("ambiguous"):
+                tier = _qualifier_as_head(m, heads, cos, encoder, threshold)
+            if not tier and part:
+                tier, part_why = _part_of_whole(m, by_head, cands)
+                why_not = (part_why, why_not[1]) if part_why else why_not
+        if not tier:
+            report.unmatched.append(Unmatched(why_not[0], mention=m, nearest=why_not[1]))
+            continue
+        tiers.append((m, [path for _, path, _ in tier]))
+        for score, path, why in tier:
+            if path in claimed and claimed[path].score >= score:
+                report.conflicts.append(f"{path}: kept {claimed[path].mention.object!r} over {m.object!r}")
+                continue
+            if path in claimed:
+                report.conflicts.append(f"{path}: {m.object!r} replaced {claimed[path].mention.object!r}")
+            claimed[path] = Match(m, path, round(score, 4), why)
+    report.matches = sorted(claimed.values(), key=lambda x: (x.mention.span, x.prim))
+    bound = {id(x.mention) for x in report.matches}
+    for m, lost in tiers:
+        if id(m) not in bound:
+            taken = ", ".join(f"{p.rsplit('/', 1)[-1]} (by {claimed[p].mention.object!r})" for p in lost[:3])
+            report.unmatched.append(Unmatched(f"every prim it matched went to another mention: {taken}", mention=m))
+    return report
+
+
+Tier = list[tuple[float, str, str]]
+WhyNot = tuple[str, tuple[tuple[str, float], ...]]
+
+
+def _best_tier(
+    m: ObjectMention, by_head: dict[str, list[_Cand]], cos: dict[tuple[str, str], float], threshold: float
+) -> tuple[Tier, WhyNot]:
+    mhead, quals = mention_terms(m.head, m.qualifiers)
+    scored: list[tuple[float, float, _Cand, str]] = []  # (score with qualifiers, head score, cand, why)
+    heads = [(head, group, *head_score(mhead, head, cos.get((mhead, head), 0.0))) for head, group in by_head.items()]
+    heads = [h for h in heads if h[2] >= NEAR_THRESHOLD]
+    # a qualifier every candidate's ancestors share ("kitchen" when everything sits under Kitchen_set) says
+    # nothing about which one is meant: it counts only in a candidate's own name, or where not all share it
+    contexts = [c.context for _, group, _, _ in heads for c in group]
+    shared = frozenset.intersection(*contexts) if len(contexts) > 1 else frozenset()
+    for head, group, s, rule in heads:
+        for c in group:
+            found = sorted(q for q in quals if q in c.words or (q in c.context and q not in shared))
+            total = s + QUALIFIER_BONUS * len(found)
+            why = f"head {mhead!r}~{head!r} {s:.2f} ({rule})" + (f" +{found}" if found else "")
+            scored.append((total, s, c, why))
+    scored.sort(key=lambda x: (-x[0], x[2].path))
+    hits = [x for x in scored if x[1] >= threshold]
+    if not hits:
+        near = tuple((x[2].path, round(x[1], 3)) for x in scored[:3])
+        if near:
+            name = near[0][0].rsplit("/", 1)[-1]
+            return [], (f"near miss only: {name!r} scored {near[0][1]:.2f}, below the {threshold:.2f} to bind", near)
+        return [], (f"no prim named like {m.object.split()[-1]!r}", ())
+    best = hits[0][0]
+    tier = [x for x in hits if x[0] >= best - 0.02]  # ties within 0.02: "chairs" binds every chair
+    paths = sorted(x[2].path for x in tier)
+    comps = {x[2].path for x in tier if x[2].component}
+    kept = []
+    for x in tier:
+        parts = x[2].path.split("/")
+        inside = any("/".join(parts[:k]) in comps for k in range(2, len(parts)))  # below a matched component
+        if inside or (x[2].path not in comps and has_descendant(x[2].path, paths)):
+            continue  # a component and a part inside it: the component; a group and a match below: the match
+        kept.append(x)
+    if not m.plural and len(kept) > 1:
+        parents = sorted({x[2].path.rsplit("/", 1)[0] for x in kept})
+        if len(parents) > 1:
+            names = ", ".join(p.rsplit("/", 1)[-1] for p in parents[:3])
+            near = tuple((x[2].path, round(x[0], 3)) for x in kept[:3])
+            hint = parents[0].rsplit("/", 1)[-1].split("_")[0].lower()
+            why = f"ambiguous: {len(kept)} prims in {len(parents)} groups ({names}); name one: 'the {hint} {m.head}'"
+            return [], (why, near)
+    return [(x[0], x[2].path, x[3]) for x in kept], ("", ())
+
+
+#: Part words and the whole they belong to, with how a TD tells that part among the whole's look-named parts:
+#: a tyre is a wheel's darkest part (rubber), a rim or hub its lightest (metal). A part word never binds the whole.
+PART_OF = {
+    "tyre": ("wheel", "darkest"),
+    "tire": ("wheel", "darkest"),
+    "rim": ("wheel", "lightest"),
+    "hub": ("wheel", "lightest"),
+    "hubcap": ("wheel", "lightest"),
+}
+_TONE = {"light": 1.6, "pale": 1.6, "bright": 1.4, "medium": 1.0, "mid": 1.0, "dark": 0.5, "deep": 0.5}
+
+
+def _tone(words: Sequence[str]) -> float:
+    """How light a look name reads: its colour word's luminance scaled by its tone words
+    ("greyLight" > "greyMedium")."""
+    from ..materials import knowledge
+
+    cols = knowledge.colors()
+    base = next((cols[w] for w in words if w in cols and w not in _TONE), (0.5, 0.5, 0.5))
+    lum = luminance(base)
+    for w in words:
+        lum *= _TONE.get(w, 1.0)
+    return lum
+
+
+def _chromatic(words: Sequence[str]) -> bool:
+    """Whether a look name's colour word is a saturated colour (red, blue), not a grey, black, white or metal."""
+    from ..materials import knowledge
+
+    cols = knowledge.colors()
+    rgb = next((cols[w] for w in words if w in cols and w not in _TONE), None)
+    return rgb is not None and max(rgb) - min(rgb) > 0.2
+
+
+def _part_of_whole(m: ObjectMention, by_head: dict[str, list[_Cand]], cands: Sequence[_Cand]) -> tuple[Tier, str]:
+    """ "the tyres" where no prim is named tyre: under each prim named like the whole ("wheel"), the part its
+    look names tell apart (the darkest neutral one for a tyre, the lightest for a rim); nothing when a whole has
+    fewer than two look-named parts. The whole itself is never bound for a part word."""
+    head = mention_terms(m.head, m.qualifiers)[0]
+    whole, cue = PART_OF[head]
+    wholes = by_head.get(whole, [])
+    tier: Tier = []
+    picked: set[str] = set()
+    for w in wholes:
+        parts = [c for c in cands if c.path.startswith(w.path + "/") and not c.head]
+        if len(parts) < 2:
+            continue
+        # rubber and metal are neutral: a saturated part (the formula wheel's red) is neither the tyre nor the rim
+        neutral = [c for c in parts if not _chromatic(c.words)] or parts
+        pick = (min if cue == "darkest" else max)(neutral, key=lambda c: (_tone(c.words), c.path))
+        if pick.path in picked:  # a wheel group and the wheel mesh inside it name the same part
+            continue
+        picked.add(pick.path)
+        tier.append((0.9, pick.path, f"{head!r}: the {cue} part of {w.path.rsplit('/', 1)[-1]!r} (a {whole})"))
+    if not tier:
+        why = f"part word {head!r}: no {whole} with look-named parts to tell it by" if wholes else ""
+        return [], why
+    return tier, ""
+
+
+def _qualifier_as_head(
+    m: ObjectMention,
+    by_head: dict[str, list[_Cand]],
+    cos: dict[tuple[str, str], float],
+    encoder: TextEncoder | None,
+    threshold: float,
+) -> Tier:
+    """When the head names no prim, the nearest qualifier noun that does: "the box walls" (no prim is a wall) are
+    the box's, "the formula car" is the asset named formula, "the van body" the van (whose main surface is then
+    restyled), "the back wall" the prim named back. Colour words are never tried (they name looks)."""
+    from dataclasses import replace
+
+    from ..materials import knowledge
+
+    cols = knowledge.colors()
+    for q in reversed(m.qualifiers):
+        if q in cols or not q.isalpha() or len(q) < 3:
+            continue
+        alt = replace(m, head=q)
+        extra = {k: v for k, v in _cosines([q], sorted(by_head), encoder).items() if k not in cos}
+        tier, _ = _best_tier(alt, by_head, {**cos, **extra}, threshold)
+        if tier:
+            return [(sc, path, f"head {m.head!r} names no prim; qualifier {q!r}: {why}") for sc, path, why in tier]
+    return []
+
+
+def _by_look_colour(m: ObjectMention, tier: Tier, cands: Sequence[_Cand]) -> Tier:
+    """ "the blue lights", "the red stripes": a colour word of the mention names the look of parts whose names
+    only describe their look (``_6_blueMax``, ``_3_redMax``). They are what is meant when nothing matched the
+    head, or when the head matched only parts that are not that colour by name and matched none of the mention's
+    qualifiers (the ambulance's ``frontLight`` for "blue lights") - then the parts beside those (same parent).
+    A head matched with its qualifiers ("red tail lights" -> ``backLight``) or a whole object ("the blue van")
+    is kept: empty result."""
+    from ..materials import knowledge
+
+    cols = knowledge.colors()
+    colours = [q for q in m.qualifiers if q in cols]
+    if not colours:
+        return []
+    looks = [c for c in cands if not c.head and any(q in c.words for q in colours)]
+    if not looks:
+        return []
+    if tier:
+        by_path = {c.path: c for c in cands}
+        members = [by_path[p] for _, p, _ in tier]
+        _, quals = mention_terms(m.head, m.qualifiers)
+        if any(not (c.prim.IsA(UsdGeom.Gprim) or c.prim.IsA(UsdGeom.Subset)) for c in members):
+            return []
+        if any(q in c.context and not all(q in lk.context for lk in looks) for c in members for q in quals):
+            return []  # matched with a qualifier that tells it apart (one the look-named parts share does not)
+        parents = {c.path.rsplit("/", 1)[0] for c in members}
+        looks = [c for c in looks if c.path.rsplit("/", 1)[0] in parents]
+    out: Tier = []
+    for c in looks:
+        q = next(q for q in colours if q in c.words)
+        out.append((1.0, c.path, f"colour {q!r} names the look of {c.prim.GetName()!r}"))
+    return out
+
+
+def _collective(m: ObjectMention, cands: Sequence[_Cand]) -> tuple[Tier, WhyNot]:
+    """ "the chess pieces" -> the components (else the direct children) under the group named 'chess'."""
+    want = set(m.qualifiers) or {m.head}
+    groups = [c for c in cands if want & set(c.words) and not c.prim.IsA(UsdGeom.Gprim)]
+    groups = [g for g in groups if not any(g.path.startswith(o.path + "/") for o in groups)]
+    if not groups:
+        what = " ".join(sorted(want))
+        return [], (f"collective noun {m.object.split()[-1]!r}: no group named like {what!r}", ())
+    tier: Tier = []
+    for g in groups:
+        members = [c for c in cands if c.component and c.path.startswith(g.path + "/")]
+        members = [c for c in members if not any(c.path.startswith(o.path + "/") for o in members)]
+        paths = [c.path for c in members] or [str(ch.GetPath()) for ch in g.prim.GetChildren() if not _skip(ch)]
+        tier += [(1.0, p, f"{m.head!r} under group {g.path.rsplit('/', 1)[-1]!r}") for p in paths]
+    return tier, ("", ())
+
+
+def _cosines(
+    mention_heads: Sequence[str], heads: Sequence[str], encoder: TextEncoder | None
+) -> dict[tuple[str, str], float]:
+    if encoder is None or not mention_heads or not heads:
+        return {}
+    words = list(dict.fromkeys(list(mention_heads) + list(heads)))
+    vecs = encoder.encode(words)
+    emb = {w: np.asarray(vecs[i]) for i, w in enumerate(words)}
+    return {(a, b): float(emb[a] @ emb[b]) for a in mention_heads for b in heads}

@@ -1,0 +1,623 @@
+"""Physical plausibility of UsdShade materials: ``usd-text2mat validate --physics`` and :func:`check_physics`.
+
+Works on any stage, ours or not: every ``UsdPreviewSurface`` and OpenPBR (``ND_open_pbr_surface_surfaceshader``)
+shader under a Material is read (authored constant inputs, else the schema's fallback; connected inputs are
+textures or networks and are not judged). Each rule says what it checks, the range a real material falls in, and
+where that range comes from (:data:`RULES`). Findings are ``implausible`` (no real material has it) or ``check``
+(real materials can have it, but rarely; worth a look).
+"""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Iterable, Iterator
+from dataclasses import asdict, dataclass, field
+from functools import cache
+from typing import Any
+
+from ..materials.colour import in_pointer_gamut, linear_to_lab, luminance
+from ..materials.limits import HIGH_INDEX_IOR
+
+__all__ = [
+    "RULES",
+    "PhysicsFinding",
+    "SurfaceValues",
+    "check_physics",
+    "check_surface",
+    "colour_science",
+    "convex_hull",
+    "from_lab",
+    "metal_hull",
+    "nearest_on_hull",
+    "surface_values",
+    "to_lab",
+    "within_pointer_gamut",
+]
+
+
+@dataclass(frozen=True)
+class Rule:
+    name: str
+    severity: str  # "implausible" | "check"
+    what: str
+    expected: str
+    source: str
+
+
+RULES: dict[str, Rule] = {
+    r.name: r
+    for r in (
+        Rule(
+            "value-range",
+            "implausible",
+            "a weight, colour channel or roughness outside [0, 1]",
+            "0-1",
+            "OpenPBR 1.1 / UsdPreviewSurface 2.5 input ranges",
+        ),
+        Rule(
+            "albedo-range",
+            "implausible",
+            "the luminance of an opaque dielectric's base colour (base_weight x base_color)",
+            "0.005-0.99",
+            "physicallybased.info's extremes: Musou black 0.006 and Spectralon 0.99 (laboratory materials); a"
+            + " display black (0, 0, 0) or white (1, 1, 1) is no surface",
+        ),
+        Rule(
+            "albedo-everyday",
+            "check",
+            "the luminance of an opaque dielectric's base colour, against everyday materials",
+            "0.015-0.95",
+            "physicallybased.info: charcoal 0.02 and tyre rubber 0.023 to cream 0.90 and toothpaste 0.94",
+        ),
+        Rule(
+            "surface-gamut",
+            "check",
+            "an opaque dielectric's base colour outside Pointer's gamut of real surface colours (for lightness L*"
+            + " 15-90, the range Pointer's samples cover)",
+            "inside Pointer's gamut",
+            "Pointer (1980), 'The gamut of real surface colours', via colour-science",
+        ),
+        Rule(
+            "metal-dark-f0",
+            "implausible",
+            "the luminance of a metal's base colour (its F0)",
+            ">= 0.30",
+            "physicallybased.info metals from measured optical constants: silicon 0.37, titanium 0.41, iron 0.52"
+            + " ... silver 0.99. A black metal is an oxide, paint or coating: a dark dielectric or a coat over metal",
+        ),
+        Rule(
+            "metal-f0-colour",
+            "implausible",
+            "a metal's F0 colour (CIELAB a*, b*) away from every measured metal and their mixtures (alloys)",
+            "within 8 units of the hull of measured metals' a*b*",
+            "physicallybased.info metals from measured optical constants (copper a*b* 11.8/13.1, gold -0.9/41.1,"
+            + " silicon 0.5/-6.3 ...); pinks, greens and blues are coatings or anodising, not bare metal",
+        ),
+        Rule(
+            "dielectric-ior",
+            "implausible",
+            "the IOR of a dielectric (specular or coat)",
+            "1.0-3.0",
+            "Hecht, Optics (ior.tsv: vacuum 1.0 ... diamond 2.42); rutile ~2.9 is about the highest common solid",
+        ),
+        Rule(
+            "dielectric-metal-ior",
+            "implausible",
+            "the specular IOR of a dielectric above 2.0 - a metal's IOR left on a paint, enamel or oxide - unless"
+            + " the material's name is a high-index medium",
+            "<= 2.0, or a high-index medium by name (diamond 2.42, rutile 2.61, moissanite 2.65, cubic zirconia 2.17)",
+            "Hecht, Optics: glasses 1.45-1.9, polymers 1.3-1.7, water 1.33; above 2.0 only high-index crystals"
+            + " (knowledge base and lexicon rows with their own IOR)",
+        ),
+        Rule(
+            "smooth-dielectric",
+            "check",
+            "roughness below 0.01 on an opaque dielectric without a coat",
+            ">= 0.01 unless glazed, lacquered, polished or wet",
+            "physicallybased.info gives 0 only for glazed, polished or liquid surfaces (porcelain, marble, milk)",
+        ),
+        Rule(
+            "transmissive-metal",
+            "implausible",
+            "transmission on a metal",
+            "transmission_weight 0 where base_metalness >= 0.5",
+            "metals absorb within nanometres (their extinction coefficient k ~ 3-7, physicallybased.info)",
+        ),
+        Rule(
+            "black-transmission",
+            "implausible",
+            "a transmissive material whose transmission colour transmits nothing",
+            "luminance of transmission_color >= 0.01",
+            "OpenPBR 1.1: transmission_color is the tint at transmission_depth; black absorbs all light",
+        ),
+        Rule(
+            "subsurface-radius",
+            "check",
+            "the subsurface mean free path in metres (subsurface_radius x metersPerUnit)",
+            "0.0001-0.1 m",
+            "Jensen et al. 2001 measured mean free paths: skin 1-4 mm, marble ~2-9 mm, whole milk ~2-5 mm",
+        ),
+        Rule(
+            "coat-ior",
+            "implausible",
+            "the IOR of a clear coat",
+            "1.3-2.0",
+            "lacquers, varnishes and clear coats: 1.4-1.6 (Hecht; polyurethane 1.5)",
+        ),
+        Rule(
+            "negative-emission",
+            "implausible",
+            "negative emission (luminance or a colour channel)",
+            ">= 0",
+            "radiance is non-negative",
+        ),
+        Rule(
+            "emission-luminance",
+            "check",
+            "the emitted luminance of a surface",
+            "<= 1e5 nits",
+            "OpenPBR examples: LCD 200 nits, light bulb 10,000 nits; a 1400 K blackbody (lava) ~2,400 nits;"
+            + " filaments (~1e7) and the sun (1.6e9) are light sources, not materials",
+        ),
+        Rule(
+            "thin-film-thickness",
+            "check",
+            "the thickness of an interference (thin) film",
+            "0.05-2 um",
+            "physicallybased.info: Soap Bubble 10-1000 nm, Titanium (Anodized) 20-300 nm, Pearl 200-700 nm;"
+            + " OpenPBR 1.1 gives thin_film_thickness in micrometres",
+        ),
+    )
+}
+
+
+@dataclass(frozen=True)
+class SurfaceValues:
+    """What the rules read, whichever shader it came from (OpenPBR names)."""
+
+    base_color: tuple[float, float, float] = (0.8, 0.8, 0.8)
+    base_weight: float = 1.0
+    base_metalness: float = 0.0
+    specular_roughness: float = 0.3
+    specular_ior: float = 1.5
+    transmission_weight: float = 0.0
+    transmission_color: tuple[float, float, float] = (1.0, 1.0, 1.0)
+    subsurface_weight: float = 0.0
+    subsurface_radius: float = 1.0
+    coat_weight: float = 0.0
+    coat_ior: float = 1.6
+    coat_color: tuple[float, float, float] = (1.0, 1.0, 1.0)
+    subsurface_color: tuple[float, float, float] = (0.8, 0.8, 0.8)
+    fuzz_color: tuple[float, float, float] = (1.0, 1.0, 1.0)
+    thin_film_weight: float = 0.0
+    thin_film_thickness: float = 0.5
+    emission_luminance: float = 0.0
+    emission_color: tuple[float, float, float] = (1.0, 1.0, 1.0)
+    geometry_opacity: float = 1.0
+    #: which inputs the shader authored (others are the schema's fallbacks)
+    authored: frozenset[str] = frozenset()
+    #: inputs driven by a connection (textures, networks): not judged
+    connected: frozenset[str] = frozenset()
+
+
+@dataclass(frozen=True)
+class PhysicsFinding:
+    """One rule a shader breaks: where, the value, what was expected, and the source of that range."""
+
+    rule: str
+    severity: str
+    material: str
+    shader: str
+    input: str
+    value: Any
+    expected: str
+    message: str
+    source: str
+
+    def to_json_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+
+def colour_science() -> Any:
+    """The colour-science module, or None when it is not installed (used by the knowledge build only)."""
+    try:
+        import warnings
+
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # colour-science's notes about optional packages
+            import colour
+    except ImportError:
+        return None
+    return colour
+
+
+def to_lab(rgb: Any) -> Any:
+    """Linear Rec.709 -> CIELAB (D65), as a NumPy array (:func:`usd_text2mat.materials.colour.linear_to_lab`)."""
+    return linear_to_lab(rgb)
+
+
+def from_lab(lab: Any) -> Any:
+    """CIELAB (D65) -> linear Rec.709, unclipped (needs colour-science)."""
+    import numpy as np
+
+    colour = colour_science()
+    white = colour.CCS_ILLUMINANTS["CIE 1931 2 Degree Standard Observer"]["D65"]
+    xyz = colour.Lab_to_XYZ(np.asarray(lab, float), white)
+    return colour.XYZ_to_RGB(xyz, colour.RGB_COLOURSPACES["sRGB"], apply_cctf_encoding=False)
+
+
+def _lab(rgb: tuple[float, float, float]) -> tuple[float, float, float]:
+    lab = linear_to_lab(rgb)
+    return float(lab[0]), float(lab[1]), float(lab[2])
+
+
+def metal_hull(rows: Iterable[tuple[str, str, float, Any]]) -> list[tuple[float, float]]:
+    """Convex hull (counter-clockwise) of the a*b* of the measured metals among ``(name, source, metalness,
+    base_color)`` rows: physicallybased.info rows, anodised ones excluded (their colour is a dyed oxide)."""
+    pts = []
+    for name, source, metalness, rgb in rows:
+        if source.startswith("physicallybased.info") and "anodized" not in name and metalness >= 0.9:
+            lab = to_lab(rgb)
+            pts.append((float(lab[1]), float(lab[2])))
+    return convex_hull(pts)
+
+
+def _metal_hull() -> list[tuple[float, float]]:
+    """:func:`metal_hull` of the packaged knowledge, built once."""
+    global _HULL
+    if _HULL is None:
+        from ..materials import knowledge
+
+        entries = knowledge.index_entries()
+        _HULL = metal_hull((e.name, e.source, e.params.base_metalness, e.params.base_color) for e in entries)
+    return _HULL
+
+
+_HULL: list[tuple[float, float]] | None = None
+
+
+@cache
+def high_index_names() -> frozenset[str]:
+    """Names of dielectrics whose IOR exceeds :data:`HIGH_INDEX_IOR`: knowledge-base rows and lexicon names
+    (with their own IOR, or taking such a row's values)."""
+    from ..materials import knowledge
+    from ..materials.lexicon import lexicon
+
+    kb = {e.name for e in knowledge.index_entries() if e.params.specular_ior > HIGH_INDEX_IOR and not e.params.is_metal}
+    names = set(kb) | {a for e in knowledge.index_entries() if e.name in kb for a in e.aliases}
+    for name, entry in lexicon().entries.items():
+        if (entry.ior is not None and entry.ior > HIGH_INDEX_IOR) or (entry.ior is None and entry.material in kb):
+            names.add(name)
+    return frozenset(names)
+
+
+def _high_index(material: str) -> bool:
+    """Whether a material prim's name (``/World/Looks/Cubic_Zirconia_Ring``) names a high-index medium."""
+    leaf = re.sub(r"([a-z])([A-Z])", r"\1 \2", material.rsplit("/", 1)[-1])
+    words = " " + " ".join(re.findall(r"[a-z0-9]+", leaf.lower())) + " "
+    return any(f" {n} " in words for n in high_index_names())
+
+
+def convex_hull(points: list[tuple[float, float]]) -> list[tuple[float, float]]:
+    """Andrew's monotone chain: the hull's vertices, counter-clockwise."""
+    pts = sorted(set(points))
+    if len(pts) <= 2:
+        return pts
+
+    def cross(o: tuple[float, float], a: tuple[float, float], b: tuple[float, float]) -> float:
+        return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+
+    lower: list[tuple[float, float]] = []
+    for p in pts:
+        while len(lower) >= 2 and cross(lower[-2], lower[-1], p) <= 0:
+            lower.pop()
+        lower.append(p)
+    upper: list[tuple[float, float]] = []
+    for p in reversed(pts):
+        while len(upper) >= 2 and cross(upper[-2], upper[-1], p) <= 0:
+            upper.pop()
+        upper.append(p)
+    return lower[:-1] + upper[:-1]
+
+
+def nearest_on_hull(p: tuple[float, float], hull: list[tuple[float, float]]) -> tuple[tuple[float, float], float]:
+    """``p`` itself and 0 when it lies inside the polygon, else the nearest point of its boundary and the
+    distance to it."""
+    import math
+
+    edges = list(zip(hull, hull[1:] + hull[:1], strict=True))
+    left = [(b[0] - a[0]) * (p[1] - a[1]) - (b[1] - a[1]) * (p[0] - a[0]) for a, b in edges]
+    if len(hull) >= 3 and all(x >= 0 for x in left):
+        return p, 0.0
+    best, best_d = p, math.inf
+    for a, b in edges:
+        dx, dy = b[0] - a[0], b[1] - a[1]
+        span = dx * dx + dy * dy
+        t = 0.0 if span == 0 else max(0.0, min(1.0, ((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / span))
+        q = (a[0] + t * dx, a[1] + t * dy)
+        d = math.hypot(p[0] - q[0], p[1] - q[1])
+        if d < best_d:
+            best, best_d = q, d
+    return best, best_d
+
+
+def _hull_distance(p: tuple[float, float], hull: list[tuple[float, float]]) -> float:
+    """0 inside the polygon, else the distance to its nearest edge."""
+    return nearest_on_hull(p, hull)[1]
+
+
+def _pointer_applies(rgb: tuple[float, float, float]) -> bool:
+    """Pointer's 4089 samples cover lightness L* 15-90: outside that band the gamut says nothing."""
+    return 15.0 <= _lab(rgb)[0] <= 90.0
+
+
+def _in_pointer_gamut(rgb: tuple[float, float, float]) -> bool:
+    """Whether linear Rec.709 ``rgb`` is inside Pointer's gamut (:func:`.colour.in_pointer_gamut`)."""
+    return in_pointer_gamut(rgb)
+
+
+def within_pointer_gamut(xyz: Any) -> bool:
+    """Whether CIE XYZ ``xyz`` is inside Pointer's gamut (needs colour-science)."""
+    return bool(_pointer_volume(colour_science()).find_simplex(xyz) >= 0)
+
+
+_POINTER: Any = None
+
+
+def _pointer_volume(colour: Any) -> Any:
+    """Pointer's gamut as a triangulated volume, built once (what ``colour.is_within_pointer_gamut`` does per
+    call, ~18 ms each, from the same public data)."""
+    global _POINTER
+    if _POINTER is None:
+        from scipy.spatial import Delaunay
+
+        lab = colour.LCHab_to_Lab(colour.models.DATA_POINTER_GAMUT_VOLUME)
+        _POINTER = Delaunay(colour.Lab_to_XYZ(lab, colour.models.CCS_ILLUMINANT_POINTER_GAMUT))
+    return _POINTER
+
+
+@dataclass
+class _Out:
+    material: str
+    shader: str
+    found: list[PhysicsFinding] = field(default_factory=list)
+
+    def add(self, rule: str, inp: str, value: Any, message: str) -> None:
+        r = RULES[rule]
+        v = [round(float(x), 4) for x in value] if isinstance(value, tuple | list) else value
+        if isinstance(v, float):
+            v = round(v, 4)
+        found = PhysicsFinding(rule, r.severity, self.material, self.shader, inp, v, r.expected, message, r.source)
+        self.found.append(found)
+
+
+def check_surface(
+    v: SurfaceValues, meters_per_unit: float = 1.0, material: str = "", shader: str = ""
+) -> list[PhysicsFinding]:
+    """The rules of :data:`RULES` applied to one surface's values."""
+    out = _Out(material, shader)
+    skip = v.connected
+    unit = {
+        "base_weight": v.base_weight,
+        "base_metalness": v.base_metalness,
+        "specular_roughness": v.specular_roughness,
+        "transmission_weight": v.transmission_weight,
+        "subsurface_weight": v.subsurface_weight,
+        "coat_weight": v.coat_weight,
+        "thin_film_weight": v.thin_film_weight,
+        "geometry_opacity": v.geometry_opacity,
+    }
+    for name, x in unit.items():
+        if name not in skip and not 0.0 <= x <= 1.0:
+            out.add("value-range", name, x, f"{name} = {x:.4g} is outside [0, 1]")
+    for name, c in (
+        ("base_color", v.base_color),
+        ("transmission_color", v.transmission_color),
+        ("subsurface_color", v.subsurface_color),
+        ("coat_color", v.coat_color),
+        ("fuzz_color", v.fuzz_color),
+    ):
+        if name not in skip and any(not 0.0 <= x <= 1.0 for x in c):
+            out.add("value-range", name, c, f"{name} {tuple(round(x, 3) for x in c)} has a channel outside [0, 1]")
+    metal = v.base_metalness >= 0.5
+    transmissive = v.transmission_weight >= 0.5 or v.geometry_opacity < 0.5
+    albedo = tuple(v.base_weight * x for x in v.base_color)
+    if "base_color" not in skip:
+        y = luminance(albedo)  # type: ignore[arg-type]
+        if metal and luminance(v.base_color) < 0.30:
+            out.add(
+                "metal-dark-f0",
+                "base_color",
+                v.base_color,
+                f"a metal (base_metalness {v.base_metalness:.2f}) with F0 luminance {luminance(v.base_color):.3f}: it"
+                + " reflects almost nothing; a dark metal look is an oxide, paint or coat (a dark dielectric)",
+            )
+        elif metal:
+            lab = _lab(v.base_color)
+            d = _hull_distance((lab[1], lab[2]), _metal_hull())
+            if d > 8.0:
+                out.add(
+                    "metal-f0-colour",
+                    "base_color",
+                    v.base_color,
+                    f"a metal whose F0 (a* {lab[1]:.1f}, b* {lab[2]:.1f}) is {d:.1f} units from every measured"
+                    + " metal and alloy mix",
+                )
+        if not metal and not transmissive and v.subsurface_weight < 0.5:
+            if not 0.005 <= y <= 0.99:
+                out.add(
+                    "albedo-range",
+                    "base_color",
+                    albedo,
+                    f"an opaque dielectric with albedo luminance {y:.3f}: "
+                    + ("darker than the blackest measured paint" if y < 0.005 else "brighter than Spectralon"),
+                )
+            elif not 0.015 <= y <= 0.95:
+                out.add(
+                    "albedo-everyday",
+                    "base_color",
+                    albedo,
+                    f"an opaque dielectric with albedo luminance {y:.3f}: "
+                    + ("darker than charcoal" if y < 0.015 else "brighter than fresh snow or toothpaste"),
+                )
+            elif _pointer_applies(albedo) and not _in_pointer_gamut(albedo):  # type: ignore[arg-type]
+                out.add(
+                    "surface-gamut",
+                    "base_color",
+                    albedo,
+                    "more saturated than any real surface colour of that lightness (a display colour, not an albedo)",
+                )
+    if not metal and "specular_ior" not in skip and not 1.0 <= v.specular_ior <= 3.0:
+        out.add("dielectric-ior", "specular_ior", v.specular_ior, f"specular_ior {v.specular_ior:.3g} for a dielectric")
+    elif not metal and "specular_ior" not in skip and v.specular_ior > HIGH_INDEX_IOR and not _high_index(material):
+        out.add(
+            "dielectric-metal-ior",
+            "specular_ior",
+            v.specular_ior,
+            f"specular_ior {v.specular_ior:.3g} on a dielectric whose name is no high-index medium: a metal's IOR"
+            + " left behind when the look became a paint, enamel or oxide?",
+        )
+    if v.coat_weight > 0.05 and "coat_ior" not in skip and not 1.3 <= v.coat_ior <= 2.0:
+        out.add("coat-ior", "coat_ior", v.coat_ior, f"coat_ior {v.coat_ior:.3g}")
+    if (
+        not metal
+        and not transmissive
+        and v.coat_weight < 0.5
+        and "specular_roughness" not in skip
+        and v.specular_roughness < 0.01
+    ):
+        out.add(
+            "smooth-dielectric",
+            "specular_roughness",
+            v.specular_roughness,
+            f"specular_roughness {v.specular_roughness:.3g}: a perfect mirror finish on an opaque dielectric",
+        )
+    if metal and v.transmission_weight >= 0.5 and "transmission_weight" not in skip:
+        out.add("transmissive-metal", "transmission_weight", v.transmission_weight, "a metal that transmits light")
+    if v.transmission_weight >= 0.5 and "transmission_color" not in skip and luminance(v.transmission_color) < 0.01:
+        out.add(
+            "black-transmission",
+            "transmission_color",
+            v.transmission_color,
+            "transmissive but its transmission colour absorbs everything",
+        )
+    if v.subsurface_weight > 0.05 and "subsurface_radius" not in skip:
+        metres = v.subsurface_radius * meters_per_unit
+        if not 1e-4 <= metres <= 0.1:
+            out.add(
+                "subsurface-radius",
+                "subsurface_radius",
+                v.subsurface_radius,
+                f"subsurface_radius {v.subsurface_radius:.4g} scene units = {metres:.4g} m at metersPerUnit"
+                + f" {meters_per_unit:g}: set it in scene units (skin ~0.001-0.004 m)",
+            )
+    if v.emission_luminance < 0 and "emission_luminance" not in skip:
+        out.add("negative-emission", "emission_luminance", v.emission_luminance, "negative emission")
+    if "emission_color" not in skip and any(c < 0 for c in v.emission_color):
+        out.add("negative-emission", "emission_color", v.emission_color, "a negative emission colour channel")
+    if v.emission_luminance > 1e5 and "emission_luminance" not in skip:
+        out.add(
+            "emission-luminance",
+            "emission_luminance",
+            v.emission_luminance,
+            f"emission_luminance {v.emission_luminance:.4g} nits: brighter than a candle flame or a light bulb's"
+            + " glass; a lamp filament or the sun",
+        )
+    if v.thin_film_weight > 0.05 and "thin_film_thickness" not in skip and not 0.05 <= v.thin_film_thickness <= 2.0:
+        out.add(
+            "thin-film-thickness",
+            "thin_film_thickness",
+            v.thin_film_thickness,
+            f"thin_film_thickness {v.thin_film_thickness:.4g} um: interference colours need films of ~0.05-2 um",
+        )
+    return out.found
+
+
+def surface_values(params: Any, meters_per_unit: float = 1.0) -> SurfaceValues:
+    """The values a look's OpenPBR shader gets from :class:`~usd_text2mat.core.params.MaterialParams`, exactly as
+    :func:`usd_text2mat.usd.author.openpbr_values` authors them (lengths in scene units)."""
+    from .author import openpbr_values
+
+    fields = SurfaceValues.__dataclass_fields__
+    values = {k: v for k, v in openpbr_values(params, meters_per_unit).items() if k in fields}
+    return SurfaceValues(**values)
+
+
+_OPENPBR = "ND_open_pbr_surface_surfaceshader"
+_PREVIEW = "UsdPreviewSurface"
+#: UsdPreviewSurface input -> OpenPBR field (the documented correspondence, docs/parameters.md)
+_PREVIEW_NAMES = {
+    "diffuseColor": "base_color",
+    "metallic": "base_metalness",
+    "roughness": "specular_roughness",
+    "ior": "specular_ior",
+    "opacity": "geometry_opacity",
+    "clearcoat": "coat_weight",
+    "emissiveColor": "emission_color",
+}
+_PREVIEW_FALLBACK = {"diffuseColor": (0.18, 0.18, 0.18), "metallic": 0.0, "roughness": 0.5, "ior": 1.5}
+
+
+def _shader_values(shader: Any) -> SurfaceValues | None:
+    """A shader's values (authored constants, else the schema's fallbacks), or None for other shader types."""
+    sid = shader.GetIdAttr().Get() if shader.GetIdAttr() else None
+    if sid not in (_OPENPBR, _PREVIEW):
+        return None
+    values: dict[str, Any] = {}
+    authored, connected = set(), set()
+    if sid == _PREVIEW:
+        values.update({_PREVIEW_NAMES[k]: v for k, v in _PREVIEW_FALLBACK.items()})
+        values["coat_ior"] = 1.5
+    for inp in shader.GetInputs():
+        name = inp.GetBaseName()
+        field_name = _PREVIEW_NAMES.get(name) if sid == _PREVIEW else name
+        if field_name is None or field_name not in SurfaceValues.__dataclass_fields__:
+            continue
+        if inp.HasConnectedSource():
+            connected.add(field_name)
+            continue
+        value = inp.Get()
+        if value is None:
+            continue
+        authored.add(field_name)
+        if field_name in ("base_color", "transmission_color", "subsurface_color", "coat_color", "fuzz_color",
+                          "emission_color"):  # fmt: skip
+            values[field_name] = (float(value[0]), float(value[1]), float(value[2]))
+        else:
+            values[field_name] = float(value)
+    return SurfaceValues(**values, authored=frozenset(authored), connected=frozenset(connected))
+
+
+def _surface_shaders(material: Any) -> Iterator[Any]:
+    from pxr import Usd, UsdShade
+
+    for prim in Usd.PrimRange(material.GetPrim()):
+        if prim.IsA(UsdShade.Shader):
+            yield UsdShade.Shader(prim)
+
+
+def check_physics(
+    stage: Any, meters_per_unit: float | None = None, materials: Iterable[str] | None = None
+) -> list[PhysicsFinding]:
+    """Every finding of :data:`RULES` on every UsdPreviewSurface and OpenPBR shader of ``stage``'s Materials
+    (instance proxies included), or of the Materials at ``materials`` only. ``meters_per_unit`` defaults to the
+    stage's."""
+    from pxr import Usd, UsdGeom, UsdShade
+
+    mpu = meters_per_unit if meters_per_unit is not None else UsdGeom.GetStageMetersPerUnit(stage)
+    if materials is None:
+        prims = (p for p in stage.Traverse(Usd.TraverseInstanceProxies()) if p.IsA(UsdShade.Material))
+    else:
+        prims = (p for p in (stage.GetPrimAtPath(m) for m in materials) if p and p.IsA(UsdShade.Material))
+    found: list[PhysicsFinding] = []
+    seen: set[str] = set()
+    for prim in prims:
+        for shader in _surface_shaders(UsdShade.Material(prim)):
+            path = str(shader.GetPath())
+            if path in seen:
+                continue
+            seen.add(path)
+            values = _shader_values(shader)
+            if values is not None:
+                found += check_surface(values, mpu, str(prim.GetPath()), path)
+    return found
