@@ -37,9 +37,9 @@ def neutral_bright_metal(p: MaterialParams) -> bool:
     (physicallybased.info nickel 6.8, stainless steel 3.6, aluminium 0.3) and no coloured one (copper, gold)."""
     import numpy as np
 
-    from usd_text2mat.usd.plausibility import to_lab
+    from usd_text2mat.materials.colour import linear_to_lab
 
-    _, a, b = to_lab(np.array(p.base_color))
+    _, a, b = linear_to_lab(np.array(p.base_color))
     return p.base_metalness >= 0.9 and lum(p) >= 0.5 and float(np.hypot(a, b)) <= 8.0
 
 

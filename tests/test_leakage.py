@@ -81,8 +81,8 @@ def test_shipped_models_record_this_split_and_knowledge(split: dataset.WordSplit
 
 
 def test_the_restricted_lexicon_names_no_heldout_word_or_material(split: dataset.WordSplit) -> None:
-    """The lexicon a held-out evaluation reads with (training/evaluate.py) leads to training materials only, through names
-    that hold no held-out word; the check fails when one leak is injected."""
+    """The lexicon a held-out evaluation reads with (training/evaluate.py) leads to training materials only,
+    through names that hold no held-out word; the check fails when one leak is injected."""
     from usd_text2mat.materials.lexicon import Lexicon, LexiconEntry, lexicon
 
     banned = split.words_heldout()

@@ -152,12 +152,12 @@ def test_pointer_gamut_volume_agrees_with_colour_science() -> None:
     colour = pytest.importorskip("colour")
     import numpy as np
 
-    from usd_text2mat.usd.plausibility import _in_pointer_gamut
+    from usd_text2mat.materials.colour import in_pointer_gamut
 
     rng = np.random.default_rng(0)
     for rgb in rng.random((200, 3)):
         xyz = colour.RGB_to_XYZ(rgb, colour.RGB_COLOURSPACES["sRGB"], apply_cctf_decoding=False)
-        assert _in_pointer_gamut(tuple(rgb)) == bool(colour.is_within_pointer_gamut(xyz)), rgb
+        assert in_pointer_gamut(tuple(rgb)) == bool(colour.is_within_pointer_gamut(xyz)), rgb
 
 
 def test_a_dielectric_with_a_metals_ior_is_flagged_unless_its_name_is_high_index() -> None:

@@ -18,6 +18,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from ..core.params import COLOR_FIELDS, RANGES, MaterialParams
+from .colour import luminance
 
 __all__ = ["FINISHES", "Finish", "apply_finishes", "finish_for"]
 
@@ -412,10 +413,6 @@ def finish_for(word: str) -> Finish | None:
     return _BY_WORD.get(word.lower())
 
 
-def _lum(c: tuple[float, float, float]) -> float:
-    return 0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2]
-
-
 def _apply_color(c: tuple[float, float, float], op: Op) -> tuple[float, float, float]:
     kind = op[0]
     if kind == "from_base":
@@ -426,7 +423,7 @@ def _apply_color(c: tuple[float, float, float], op: Op) -> tuple[float, float, f
         t, a = op[1], op[2]
         return (c[0] + (t[0] - c[0]) * a, c[1] + (t[1] - c[1]) * a, c[2] + (t[2] - c[2]) * a)
     if kind == "desaturate":
-        y, a = _lum(c), op[1]
+        y, a = luminance(c), op[1]
         return (c[0] + (y - c[0]) * a, c[1] + (y - c[1]) * a, c[2] + (y - c[2]) * a)
     raise ValueError(f"unknown colour op {kind!r}; expected scale, toward_rgb or desaturate")
 

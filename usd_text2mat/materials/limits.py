@@ -21,6 +21,7 @@ from collections.abc import Sequence
 
 from ..core.params import MaterialParams
 from . import knowledge
+from .colour import luminance
 from .finishes import Finish, apply_finishes
 
 __all__ = [
@@ -56,12 +57,8 @@ HIGH_INDEX_IOR = 2.0
 DIELECTRIC_IOR = 1.5
 
 
-def _lum(c: Sequence[float]) -> float:
-    return 0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2]
-
-
 def _scale_to(c: Sequence[float], lum: float) -> tuple[float, float, float]:
-    y = _lum(c)
+    y = luminance(c)
     if y <= 0:
         return (lum, lum, lum)
     k = min(lum / y, 1.0 / max(c))  # never past 1 in a channel: the chromaticity stays
@@ -96,12 +93,12 @@ def _compose(base: MaterialParams, color: str | None, finishes: Sequence[Finish]
     p = base
     if color:
         finished = apply_finishes(base, list(finishes))
-        metal = finished.base_metalness >= 0.5  # e.g. "anodized" makes a metal
+        metal = finished.is_metal  # e.g. "anodized" makes a metal
         rgb, stays_metal = colour_of(color, metal)
         if metal and not stays_metal and finished.coat_weight >= COATED:
             # a dyed anodic layer or tinted lacquer over the metal; a material made a metal by its finish
             # ("anodized lemon") is anodised aluminium
-            f0 = finished.base_color if base.base_metalness >= 0.5 else ANODIZED_F0
+            f0 = finished.base_color if base.is_metal else ANODIZED_F0
             return plausible(finished.with_(coat_color=rgb, base_color=f0))
         p = p.with_(base_color=rgb, transmission_color=None, subsurface_color=None, fuzz_color=None)
         if metal and not stays_metal:
@@ -116,23 +113,23 @@ def keep_tint(p: MaterialParams, tint: Sequence[float]) -> MaterialParams:
     """Finishes may darken a metal's F0, not move it off the alloy colours nor brighten it past the tint (a
     brighter F0 of the same chromaticity has more CIELAB chroma than any alloy): ``tint``'s chromaticity at
     ``p``'s luminance, at most the tint's (no-op for a dielectric)."""
-    if p.base_metalness < 0.5:
+    if not p.is_metal:
         return p
-    return p.with_(base_color=_scale_to(tint, min(_lum(p.base_color), _lum(tint))))
+    return p.with_(base_color=_scale_to(tint, min(luminance(p.base_color), luminance(tint))))
 
 
 def plausible(p: MaterialParams) -> MaterialParams:
     """``p`` with the physical limits of the module doc applied (a no-op for plausible values)."""
-    if p.base_metalness >= 0.5:
-        if _lum(p.base_color) < MIN_METAL_F0:  # a black "metal": an oxide or coating, i.e. a dark dielectric
+    if p.is_metal:
+        if luminance(p.base_color) < MIN_METAL_F0:  # a black "metal": an oxide or coating, i.e. a dark dielectric
             return plausible(
                 p.with_(base_metalness=0.0, specular_roughness=max(p.specular_roughness, COATING_ROUGHNESS))
             )
         return p.with_(transmission_weight=0.0) if p.transmission_weight > 0 else p
-    y = _lum(p.base_color)
-    if p.transmission_weight >= 0.5:
+    y = luminance(p.base_color)
+    if p.is_clear:  # not a metal: returned above
         tint = p.resolved_transmission_color
-        if _lum(tint) >= MIN_TRANSMITTANCE:
+        if luminance(tint) >= MIN_TRANSMITTANCE:
             return p
         if p.transmission_color is None:
             return p.with_(base_color=_scale_to(tint, MIN_TRANSMITTANCE))

@@ -446,7 +446,7 @@ class LearnedPredictor(KnowledgePredictor):
                 patinate(values)
                 color_src = {"patina": "verdigris (an oxidising finish on a copper alloy)"}
             if coated and values["coat_weight"] >= COATED:  # a dyed anodic layer or tinted lacquer
-                f0 = self._nearest_colour(mats[i], wm) if top.params.base_metalness >= 0.5 else ANODIZED_F0
+                f0 = self._nearest_colour(mats[i], wm) if top.params.is_metal else ANODIZED_F0
                 values.update(coat_color=color, base_color=f0)
                 color_src["as"] = "coat tint (a colour no metal has, over a coated metal)"
                 coated, coat_tinted = False, True

@@ -22,6 +22,7 @@ from typing import Any
 import numpy as np
 
 from ..core.errors import InputError, PreviewError
+from ..core.params import KIND_THRESHOLD
 from ..usd.geometry import triangulate
 
 __all__ = ["GL_PACKAGES", "PreviewResult", "gl_available", "render_stage", "render_to_png", "render_swatches"]
@@ -141,7 +142,7 @@ def _params_look(p: Any) -> _Look:
     from ..usd.author import PREVIEW_WHITE_NITS, preview_opacity
 
     glow = min(1.0, p.emission_luminance / PREVIEW_WHITE_NITS)
-    color = p.resolved_transmission_color if p.transmission_weight >= 0.5 else p.base_color
+    color = p.resolved_transmission_color if p.transmission_weight >= KIND_THRESHOLD else p.base_color
     return _Look(
         color,
         p.base_metalness,

@@ -22,7 +22,7 @@ from typing import Any
 
 import numpy as np
 
-from ..core.params import LEARNED_FIELDS, MaterialParams
+from ..core.params import KIND_THRESHOLD, LEARNED_FIELDS, MaterialParams
 from ..materials import knowledge
 from ..materials.colour import linear_to_lab, luminance
 from ..materials.lexicon import lexicon
@@ -105,13 +105,20 @@ def set_metrics(pred: Sequence[MaterialParams], target: Sequence[MaterialParams]
     out["mae_learned_mean"] = round(float(np.mean([out["mae"][f] for f in LEARNED_FIELDS])), 4)
     out["metal_accuracy"] = round(
         float(
-            np.mean([(p.base_metalness > 0.5) == (t.base_metalness > 0.5) for p, t in zip(pred, target, strict=True)])
+            np.mean(
+                [
+                    (p.base_metalness > KIND_THRESHOLD) == (t.base_metalness > KIND_THRESHOLD)
+                    for p, t in zip(pred, target, strict=True)
+                ]
+            )
         ),
         4,
     )
-    out["metal_auc"] = _round(auc([p.base_metalness for p in pred], [t.base_metalness > 0.5 for t in target]))
+    out["metal_auc"] = _round(
+        auc([p.base_metalness for p in pred], [t.base_metalness > KIND_THRESHOLD for t in target])
+    )
     out["transmission_auc"] = _round(
-        auc([p.transmission_weight for p in pred], [t.transmission_weight >= 0.5 for t in target])
+        auc([p.transmission_weight for p in pred], [t.transmission_weight >= KIND_THRESHOLD for t in target])
     )
     out["roughness_spearman"] = _round(
         spearman([p.specular_roughness for p in pred], [t.specular_roughness for t in target])

@@ -22,7 +22,14 @@ from pathlib import Path
 from typing import Any
 
 from ..materials import knowledge
-from ..usd.plausibility import colour_science, from_lab, metal_hull, nearest_on_hull, to_lab, within_pointer_gamut
+from ..materials.colour import (
+    colour_science,
+    lab_to_linear,
+    linear_to_lab,
+    metal_hull,
+    nearest_on_hull,
+    within_pointer_gamut,
+)
 
 KNOWLEDGE = Path(knowledge.__file__).resolve().parent  # the data is written into the installed package
 OUT = KNOWLEDGE / "data"
@@ -443,7 +450,7 @@ def reflectance(colour: Any, lab: Any) -> Any:
 
     def fits(scale: float) -> bool:
         cand = np.array([light, a * scale, b * scale])
-        rgb = from_lab(cand)
+        rgb = lab_to_linear(cand)
         if (rgb < 0).any() or (rgb > 1).any():
             return False
         if light < 15.0:
@@ -459,7 +466,7 @@ def reflectance(colour: Any, lab: Any) -> Any:
         scale = 0.95 * lo_s  # a margin inside the boundary (the table keeps 5 decimals)
     else:
         scale = 1.0
-    rgb = from_lab(np.array([light, a * scale, b * scale]))
+    rgb = lab_to_linear(np.array([light, a * scale, b * scale]))
     return np.clip(rgb, 0.0, 1.0)
 
 
@@ -472,7 +479,7 @@ def metal_tint(lab: Any, hull: list[tuple[float, float]]) -> Any | None:
         return None
     p, _ = nearest_on_hull((float(lab[1]), float(lab[2])), hull)
     light = min(max(float(lab[0]), METAL_L_RANGE[0]), METAL_L_RANGE[1])
-    return np.clip(from_lab(np.array([light, p[0], p[1]])), 0.0, 1.0)
+    return np.clip(lab_to_linear(np.array([light, p[0], p[1]])), 0.0, 1.0)
 
 
 def colors(root: Path, mats: list[dict[str, Any]]) -> list[list[str]]:
@@ -488,7 +495,7 @@ def colors(root: Path, mats: list[dict[str, Any]]) -> list[list[str]]:
             for rec in csv.DictReader(fh, delimiter="\t"):
                 name = " ".join(rec["name"].lower().replace("'", "").split())
                 if name:
-                    found.setdefault(name, []).append((label, to_lab(hex_to_linear(rec["hex"]))))
+                    found.setdefault(name, []).append((label, linear_to_lab(hex_to_linear(rec["hex"]))))
     hull = metal_hull(
         (m["name"], str(m.get("source", "")), float(m["params"]["base_metalness"]), m["params"]["base_color"])
         for m in mats
@@ -499,7 +506,7 @@ def colors(root: Path, mats: list[dict[str, Any]]) -> list[list[str]]:
         lab = np.median(labs, axis=0)  # (of two lists: their mean)
         refl = reflectance(colour, lab)
         tint = metal_tint(lab, hull)
-        shown = np.clip(from_lab(lab), 0.0, 1.0)
+        shown = np.clip(lab_to_linear(lab), 0.0, 1.0)
         labels = sorted({label for label, _ in votes}, key=[c[1] for c in COLOR_LISTS].index)
         source = labels[0] if len(votes) == 1 else f"consensus of {len(votes)} lists: " + ", ".join(labels)
         rows.append(

@@ -35,6 +35,7 @@ from torch import nn
 from tqdm import tqdm
 
 from ..core.errors import InputError
+from ..core.params import KIND_THRESHOLD
 from ..core.resources import MODELS_DIR
 from ..core.version import __version__
 from ..materials import knowledge
@@ -199,7 +200,7 @@ def tower_samples(tsplit: TowerSplit, n: int, seed: int, extra: bool = True) -> 
             out.append(dataset.Sample(name, compose(entries[e.material].params, colour, ()), e.material))
     rng = random.Random(seed)
     opaque = [entries[m].params for m in tsplit.train_nouns]
-    plain = [p for p in opaque if p.base_metalness < 0.5 and p.transmission_weight < 0.5]
+    plain = [p for p in opaque if not p.is_metal and p.transmission_weight < KIND_THRESHOLD]
     for c in sorted(colours):  # a colour name on a random opaque dielectric: what the colour word looks like
         if not dataset.has_banned(c, tsplit.banned):
             out.append(dataset.Sample(c, compose(rng.choice(plain), c, ()), ""))
@@ -364,7 +365,7 @@ def score_tower(
         train = [entries[n].params for n in tsplit.train_nouns]
         x_train = tower.image(render_tower(params_tensor(train), size)).numpy()
     x_held = e_img.numpy()
-    metal_w = _ridge(x_train, np.array([2.0 * (p.base_metalness > 0.5) - 1.0 for p in train]))
+    metal_w = _ridge(x_train, np.array([2.0 * (p.base_metalness > KIND_THRESHOLD) - 1.0 for p in train]))
     rough_w = _ridge(x_train, np.array([p.specular_roughness for p in train]))
     held = [entries[n].params for n in names]
     x_held_b = np.c_[x_held, np.ones(len(x_held))]
@@ -373,6 +374,6 @@ def score_tower(
         len(names),
         float((rank < 1).float().mean()),
         float((rank < 5).float().mean()),
-        auc(list(x_held_b @ metal_w), [p.base_metalness > 0.5 for p in held]),
+        auc(list(x_held_b @ metal_w), [p.base_metalness > KIND_THRESHOLD for p in held]),
         spearman(list(x_held_b @ rough_w), [p.specular_roughness for p in held]),
     )

@@ -15,7 +15,15 @@ from dataclasses import asdict, dataclass, field
 from functools import cache
 from typing import Any
 
-from ..materials.colour import in_pointer_gamut, linear_to_lab, luminance
+from ..core.params import KIND_THRESHOLD
+from ..materials.colour import (
+    hull_distance,
+    in_pointer_gamut,
+    linear_to_lab,
+    luminance,
+    packaged_metal_hull,
+    pointer_applies,
+)
 from ..materials.limits import HIGH_INDEX_IOR
 
 __all__ = [
@@ -24,14 +32,7 @@ __all__ = [
     "SurfaceValues",
     "check_physics",
     "check_surface",
-    "colour_science",
-    "convex_hull",
-    "from_lab",
-    "metal_hull",
-    "nearest_on_hull",
     "surface_values",
-    "to_lab",
-    "within_pointer_gamut",
 ]
 
 
@@ -218,64 +219,6 @@ class PhysicsFinding:
         return asdict(self)
 
 
-def colour_science() -> Any:
-    """The colour-science module, or None when it is not installed (used by the knowledge build only)."""
-    try:
-        import warnings
-
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")  # colour-science's notes about optional packages
-            import colour
-    except ImportError:
-        return None
-    return colour
-
-
-def to_lab(rgb: Any) -> Any:
-    """Linear Rec.709 -> CIELAB (D65), as a NumPy array (:func:`usd_text2mat.materials.colour.linear_to_lab`)."""
-    return linear_to_lab(rgb)
-
-
-def from_lab(lab: Any) -> Any:
-    """CIELAB (D65) -> linear Rec.709, unclipped (needs colour-science)."""
-    import numpy as np
-
-    colour = colour_science()
-    white = colour.CCS_ILLUMINANTS["CIE 1931 2 Degree Standard Observer"]["D65"]
-    xyz = colour.Lab_to_XYZ(np.asarray(lab, float), white)
-    return colour.XYZ_to_RGB(xyz, colour.RGB_COLOURSPACES["sRGB"], apply_cctf_encoding=False)
-
-
-def _lab(rgb: tuple[float, float, float]) -> tuple[float, float, float]:
-    lab = linear_to_lab(rgb)
-    return float(lab[0]), float(lab[1]), float(lab[2])
-
-
-def metal_hull(rows: Iterable[tuple[str, str, float, Any]]) -> list[tuple[float, float]]:
-    """Convex hull (counter-clockwise) of the a*b* of the measured metals among ``(name, source, metalness,
-    base_color)`` rows: physicallybased.info rows, anodised ones excluded (their colour is a dyed oxide)."""
-    pts = []
-    for name, source, metalness, rgb in rows:
-        if source.startswith("physicallybased.info") and "anodized" not in name and metalness >= 0.9:
-            lab = to_lab(rgb)
-            pts.append((float(lab[1]), float(lab[2])))
-    return convex_hull(pts)
-
-
-def _metal_hull() -> list[tuple[float, float]]:
-    """:func:`metal_hull` of the packaged knowledge, built once."""
-    global _HULL
-    if _HULL is None:
-        from ..materials import knowledge
-
-        entries = knowledge.index_entries()
-        _HULL = metal_hull((e.name, e.source, e.params.base_metalness, e.params.base_color) for e in entries)
-    return _HULL
-
-
-_HULL: list[tuple[float, float]] | None = None
-
-
 @cache
 def high_index_names() -> frozenset[str]:
     """Names of dielectrics whose IOR exceeds :data:`HIGH_INDEX_IOR`: knowledge-base rows and lexicon names
@@ -296,84 +239,6 @@ def _high_index(material: str) -> bool:
     leaf = re.sub(r"([a-z])([A-Z])", r"\1 \2", material.rsplit("/", 1)[-1])
     words = " " + " ".join(re.findall(r"[a-z0-9]+", leaf.lower())) + " "
     return any(f" {n} " in words for n in high_index_names())
-
-
-def convex_hull(points: list[tuple[float, float]]) -> list[tuple[float, float]]:
-    """Andrew's monotone chain: the hull's vertices, counter-clockwise."""
-    pts = sorted(set(points))
-    if len(pts) <= 2:
-        return pts
-
-    def cross(o: tuple[float, float], a: tuple[float, float], b: tuple[float, float]) -> float:
-        return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
-
-    lower: list[tuple[float, float]] = []
-    for p in pts:
-        while len(lower) >= 2 and cross(lower[-2], lower[-1], p) <= 0:
-            lower.pop()
-        lower.append(p)
-    upper: list[tuple[float, float]] = []
-    for p in reversed(pts):
-        while len(upper) >= 2 and cross(upper[-2], upper[-1], p) <= 0:
-            upper.pop()
-        upper.append(p)
-    return lower[:-1] + upper[:-1]
-
-
-def nearest_on_hull(p: tuple[float, float], hull: list[tuple[float, float]]) -> tuple[tuple[float, float], float]:
-    """``p`` itself and 0 when it lies inside the polygon, else the nearest point of its boundary and the
-    distance to it."""
-    import math
-
-    edges = list(zip(hull, hull[1:] + hull[:1], strict=True))
-    left = [(b[0] - a[0]) * (p[1] - a[1]) - (b[1] - a[1]) * (p[0] - a[0]) for a, b in edges]
-    if len(hull) >= 3 and all(x >= 0 for x in left):
-        return p, 0.0
-    best, best_d = p, math.inf
-    for a, b in edges:
-        dx, dy = b[0] - a[0], b[1] - a[1]
-        span = dx * dx + dy * dy
-        t = 0.0 if span == 0 else max(0.0, min(1.0, ((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / span))
-        q = (a[0] + t * dx, a[1] + t * dy)
-        d = math.hypot(p[0] - q[0], p[1] - q[1])
-        if d < best_d:
-            best, best_d = q, d
-    return best, best_d
-
-
-def _hull_distance(p: tuple[float, float], hull: list[tuple[float, float]]) -> float:
-    """0 inside the polygon, else the distance to its nearest edge."""
-    return nearest_on_hull(p, hull)[1]
-
-
-def _pointer_applies(rgb: tuple[float, float, float]) -> bool:
-    """Pointer's 4089 samples cover lightness L* 15-90: outside that band the gamut says nothing."""
-    return 15.0 <= _lab(rgb)[0] <= 90.0
-
-
-def _in_pointer_gamut(rgb: tuple[float, float, float]) -> bool:
-    """Whether linear Rec.709 ``rgb`` is inside Pointer's gamut (:func:`.colour.in_pointer_gamut`)."""
-    return in_pointer_gamut(rgb)
-
-
-def within_pointer_gamut(xyz: Any) -> bool:
-    """Whether CIE XYZ ``xyz`` is inside Pointer's gamut (needs colour-science)."""
-    return bool(_pointer_volume(colour_science()).find_simplex(xyz) >= 0)
-
-
-_POINTER: Any = None
-
-
-def _pointer_volume(colour: Any) -> Any:
-    """Pointer's gamut as a triangulated volume, built once (what ``colour.is_within_pointer_gamut`` does per
-    call, ~18 ms each, from the same public data)."""
-    global _POINTER
-    if _POINTER is None:
-        from scipy.spatial import Delaunay
-
-        lab = colour.LCHab_to_Lab(colour.models.DATA_POINTER_GAMUT_VOLUME)
-        _POINTER = Delaunay(colour.Lab_to_XYZ(lab, colour.models.CCS_ILLUMINANT_POINTER_GAMUT))
-    return _POINTER
 
 
 @dataclass
@@ -419,8 +284,8 @@ def check_surface(
     ):
         if name not in skip and any(not 0.0 <= x <= 1.0 for x in c):
             out.add("value-range", name, c, f"{name} {tuple(round(x, 3) for x in c)} has a channel outside [0, 1]")
-    metal = v.base_metalness >= 0.5
-    transmissive = v.transmission_weight >= 0.5 or v.geometry_opacity < 0.5
+    metal = v.base_metalness >= KIND_THRESHOLD
+    transmissive = v.transmission_weight >= KIND_THRESHOLD or v.geometry_opacity < 0.5
     albedo = tuple(v.base_weight * x for x in v.base_color)
     if "base_color" not in skip:
         y = luminance(albedo)  # type: ignore[arg-type]
@@ -433,8 +298,8 @@ def check_surface(
                 + " reflects almost nothing; a dark metal look is an oxide, paint or coat (a dark dielectric)",
             )
         elif metal:
-            lab = _lab(v.base_color)
-            d = _hull_distance((lab[1], lab[2]), _metal_hull())
+            lab = linear_to_lab(v.base_color)
+            d = hull_distance((float(lab[1]), float(lab[2])), packaged_metal_hull())
             if d > 8.0:
                 out.add(
                     "metal-f0-colour",
@@ -460,7 +325,7 @@ def check_surface(
                     f"an opaque dielectric with albedo luminance {y:.3f}: "
                     + ("darker than charcoal" if y < 0.015 else "brighter than fresh snow or toothpaste"),
                 )
-            elif _pointer_applies(albedo) and not _in_pointer_gamut(albedo):  # type: ignore[arg-type]
+            elif pointer_applies(albedo) and not in_pointer_gamut(albedo):  # type: ignore[arg-type]
                 out.add(
                     "surface-gamut",
                     "base_color",
@@ -492,9 +357,13 @@ def check_surface(
             v.specular_roughness,
             f"specular_roughness {v.specular_roughness:.3g}: a perfect mirror finish on an opaque dielectric",
         )
-    if metal and v.transmission_weight >= 0.5 and "transmission_weight" not in skip:
+    if metal and v.transmission_weight >= KIND_THRESHOLD and "transmission_weight" not in skip:
         out.add("transmissive-metal", "transmission_weight", v.transmission_weight, "a metal that transmits light")
-    if v.transmission_weight >= 0.5 and "transmission_color" not in skip and luminance(v.transmission_color) < 0.01:
+    if (
+        v.transmission_weight >= KIND_THRESHOLD
+        and "transmission_color" not in skip
+        and luminance(v.transmission_color) < 0.01
+    ):
         out.add(
             "black-transmission",
             "transmission_color",
