@@ -16,6 +16,7 @@ from pathlib import Path
 from typing import Any
 
 from ..core.errors import InputError, NoMaterialPhraseError, OutputError, Text2MatError
+from ..core.options import Load
 
 __all__ = ["ApplyFileResult", "ApplyOptions", "apply_file", "mdl_dir_arg", "parse_assign_items", "read_text_file"]
 
@@ -166,11 +167,11 @@ def apply_file(opts: ApplyOptions) -> ApplyFileResult:
 
     if opts.variants and not 2 <= opts.variants <= 16:
         raise InputError(f"--variants {opts.variants}: expected a number of candidate looks between 2 and 16")
-    if opts.load not in ("all", "none"):
+    if opts.load not in {x.value for x in Load}:
         raise InputError(f"--load {opts.load!r}: expected 'all' or 'none'")
     if not opts.text.strip() and not opts.extra:
         raise InputError("text is empty; expected a scene description such as 'worn oak cabinets and copper pots'")
-    opened = open_override_stage(opts.stage, load_payloads=opts.load == "all")
+    opened = open_override_stage(opts.stage, load_payloads=opts.load == Load.ALL)
     src = opened.source_path
     write = opts.output is not None and not opts.dry_run
     inputs = [src, *composed_inputs(src)]

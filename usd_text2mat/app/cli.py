@@ -19,6 +19,7 @@ from pathlib import Path
 from typing import Any, NoReturn
 
 from ..core.errors import EXIT_CODES, InputError, Text2MatError
+from ..core.options import Load, MdlShader, Override, Purpose
 from ..core.version import __version__
 from .apply_file import mdl_dir_arg, new_errors, parse_assign_items, provenance, write_mdl_modules
 
@@ -75,8 +76,6 @@ def _usd_warnings() -> Iterator[None]:
     raw ``Warning: in _ReportErrors at line ... of stage.cpp`` line per stage USD composes. Warnings that
     repeat one we printed already (composition errors) are dropped; on failure only the error is shown."""
     from pxr import Tf
-
-    from ..usd.author import MdlShader
 
     ours = {f"{m.value}.mdl" for m in MdlShader}  # Omniverse's MDL library: resolves there, not here
     trap_type = getattr(Tf, "DiagnosticTrap", None)
@@ -622,8 +621,8 @@ def _authoring(p: argparse.ArgumentParser) -> None:
     p.add_argument("-o", "--output", required=True, metavar="OUT.usda", help="layer to write (never an input)")
     p.add_argument(
         "--mdl",
-        choices=["OmniSurface", "OmniPBR"],
-        default="OmniSurface",
+        choices=[m.value for m in MdlShader],
+        default=MdlShader.OMNI_SURFACE.value,
         help="Omniverse MDL material for outputs:mdl:surface (default OmniSurface)",
     )
     p.add_argument(
@@ -634,16 +633,26 @@ def _authoring(p: argparse.ArgumentParser) -> None:
     p.add_argument("--overwrite", action="store_true", help="with --mdl-dir: replace modules already in DIR")
 
 
-def build_parser() -> argparse.ArgumentParser:
-    parser = _Parser(
-        prog="usd-text2mat",
-        description="Turn plain-language material descriptions into physically based UsdShade materials.",
-        epilog="Exit codes: " + ", ".join(f"{v} {k}" for k, v in EXIT_CODES.items()),
-    )
-    parser.add_argument("--version", action="version", version=f"usd_text2mat {__version__}")
-    parser.add_argument("--debug", action="store_true", help="show tracebacks for errors")
-    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+def _purpose_option(p: argparse.ArgumentParser, text: str = "binding purpose (default all)") -> None:
+    p.add_argument("--purpose", choices=[x.value for x in Purpose], default=Purpose.ALL.value, help=text)
 
+
+def _override_option(p: argparse.ArgumentParser, text: str) -> None:
+    p.add_argument("--override", choices=[x.value for x in Override], default=Override.MAIN.value, help=text)
+
+
+def _looks_option(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--looks", metavar="PRIM_PATH", help="scope for the new materials (default /<defaultPrim>/Looks)")
+
+
+def _size_option(p: argparse.ArgumentParser, what: str) -> None:
+    p.add_argument("--size", default="1024x768", metavar="WxH", help=f"{what} size (default 1024x768)")
+
+
+Subparsers = Any  # argparse's _SubParsersAction is private: typed loosely on purpose
+
+
+def _add_predict(sub: Subparsers) -> None:
     p = sub.add_parser(
         "predict",
         help="print material parameters for prompts",
@@ -654,6 +663,8 @@ def build_parser() -> argparse.ArgumentParser:
     _common(p)
     p.set_defaults(func=cmd_predict)
 
+
+def _add_material(sub: Subparsers) -> None:
     p = sub.add_parser(
         "material",
         help="write a stage of looks, one per prompt",
@@ -669,6 +680,8 @@ def build_parser() -> argparse.ArgumentParser:
     _common(p)
     p.set_defaults(func=cmd_material)
 
+
+def _add_assign(sub: Subparsers) -> None:
     p = sub.add_parser(
         "assign",
         help="bind looks to named prims (non-destructive layer)",
@@ -682,18 +695,17 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="PRIM_PATH=PROMPT",
         help="bind PROMPT's look to PRIM_PATH (repeatable)",
     )
-    p.add_argument("--purpose", choices=["all", "full", "preview"], default="all", help="binding purpose (default all)")
-    p.add_argument(
-        "--override",
-        choices=["main", "all"],
-        default="main",
-        help="a look for a whole object: its main surface, keeping parts with their own looks (main), or all parts",
+    _purpose_option(p)
+    _override_option(
+        p, "a look for a whole object: its main surface, keeping parts with their own looks (main), or all parts"
     )
-    p.add_argument("--looks", metavar="PRIM_PATH", help="scope for the new materials (default /<defaultPrim>/Looks)")
+    _looks_option(p)
     _authoring(p)
     _common(p)
     p.set_defaults(func=cmd_assign)
 
+
+def _add_validate(sub: Subparsers) -> None:
     p = sub.add_parser(
         "validate",
         help="run UsdValidation, ignoring known usd-core noise",
@@ -710,6 +722,8 @@ def build_parser() -> argparse.ArgumentParser:
     _common(p, predictor=False)
     p.set_defaults(func=cmd_validate)
 
+
+def _add_apply(sub: Subparsers) -> None:
     p = sub.add_parser(
         "apply",
         help="describe a scene in prose; bind looks to the objects it names",
@@ -731,21 +745,22 @@ def build_parser() -> argparse.ArgumentParser:
         help="offer the K best candidate looks per bound object (2-16) in a 'usd_text2mat_look' variant set "
         + "on a switch material (instancing is kept)",
     )
-    p.add_argument(
-        "--override",
-        choices=["main", "all"],
-        default="main",
-        help="a look for a whole object: restyle its main surface and keep parts with their own looks (main, "
+    _override_option(
+        p,
+        "a look for a whole object: restyle its main surface and keep parts with their own looks (main, "
         + "default), or restyle every part (all)",
     )
-    p.add_argument("--looks", metavar="PRIM_PATH", help="scope for the new materials (default /<defaultPrim>/Looks)")
+    _looks_option(p)
     p.add_argument(
-        "--load", choices=["all", "none"], default="all", help="load payloads (default all); none matches outside them"
+        "--load",
+        choices=[x.value for x in Load],
+        default=Load.ALL.value,
+        help="load payloads (default all); none matches outside them",
     )
-    p.add_argument("--purpose", choices=["all", "full", "preview"], default="all", help="binding purpose (default all)")
+    _purpose_option(p)
     p.add_argument("--preview", metavar="OUT.png", help="render the result to a PNG (needs EGL)")
     p.add_argument("--before-after", action="store_true", help="with --preview: unshaded and shaded side by side")
-    p.add_argument("--size", default="1024x768", metavar="WxH", help="preview size (default 1024x768)")
+    _size_option(p, "preview")
     p.add_argument(
         "--html",
         metavar="REPORT.html",
@@ -756,6 +771,8 @@ def build_parser() -> argparse.ArgumentParser:
     _common(p)
     p.set_defaults(func=cmd_apply)
 
+
+def _add_preview(sub: Subparsers) -> None:
     p = sub.add_parser(
         "preview",
         help="render a stage to a PNG (pyrender, headless EGL)",
@@ -763,17 +780,19 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("stage", metavar="STAGE")
     p.add_argument("-o", "--output", required=True, metavar="OUT.png")
-    p.add_argument("--size", default="1024x768", metavar="WxH", help="image size (default 1024x768)")
+    _size_option(p, "image")
     p.add_argument(
         "--camera",
         metavar="PRIM|frame",
         help="a UsdGeom.Camera to render from, or 'frame' to frame the whole stage (default: the stage's render "
         + "settings camera or first camera, else frame)",
     )
-    p.add_argument("--purpose", choices=["all", "full", "preview"], default="all", help="material purpose")
+    _purpose_option(p, "material purpose")
     _common(p, predictor=False)
     p.set_defaults(func=cmd_preview)
 
+
+def _add_swatch(sub: Subparsers) -> None:
     p = sub.add_parser("swatch", help="render a labelled sheet of material balls, one per prompt")
     p.add_argument("prompts", nargs="+", metavar="PROMPT")
     p.add_argument("-o", "--output", required=True, metavar="SHEET.png")
@@ -788,6 +807,8 @@ def build_parser() -> argparse.ArgumentParser:
     _common(p)
     p.set_defaults(func=cmd_swatch)
 
+
+def _add_serve(sub: Subparsers) -> None:
     p = sub.add_parser(
         "serve",
         help="run a local HTTP material service (FastAPI) for DCC and engine plug-ins",
@@ -814,11 +835,15 @@ def build_parser() -> argparse.ArgumentParser:
     _common(p, predictor=False)
     p.set_defaults(func=cmd_serve)
 
+
+def _add_finishes(sub: Subparsers) -> None:
     p = sub.add_parser("finishes", help="list the finish adjectives and what each does")
     p.add_argument("--markdown", action="store_true", help="print a Markdown table")
     _common(p, predictor=False)
     p.set_defaults(func=cmd_finishes)
 
+
+def _add_batch(sub: Subparsers) -> None:
     p = sub.add_parser(
         "batch",
         help="run many apply jobs from a manifest (process pool or Dask)",
@@ -832,6 +857,8 @@ def build_parser() -> argparse.ArgumentParser:
     _common(p, predictor=False)
     p.set_defaults(func=cmd_batch)
 
+
+def _add_train(sub: Subparsers) -> None:
     p = sub.add_parser(
         "train",
         help="train the learned model from scratch (needs torch)",
@@ -853,6 +880,8 @@ def build_parser() -> argparse.ArgumentParser:
     _common(p, predictor=False)
     p.set_defaults(func=cmd_train)
 
+
+def _add_eval(sub: Subparsers) -> None:
     p = sub.add_parser(
         "eval",
         help="evaluate predictors on held-out words and materials",
@@ -883,6 +912,35 @@ def build_parser() -> argparse.ArgumentParser:
     _common(p, predictor=False)
     p.set_defaults(func=cmd_eval)
 
+
+#: One builder per command, in the order ``--help`` lists them.
+COMMANDS = (
+    _add_predict,
+    _add_material,
+    _add_assign,
+    _add_validate,
+    _add_apply,
+    _add_preview,
+    _add_swatch,
+    _add_serve,
+    _add_finishes,
+    _add_batch,
+    _add_train,
+    _add_eval,
+)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(
+        prog="usd-text2mat",
+        description="Turn plain-language material descriptions into physically based UsdShade materials.",
+        epilog="Exit codes: " + ", ".join(f"{v} {k}" for k, v in EXIT_CODES.items()),
+    )
+    parser.add_argument("--version", action="version", version=f"usd_text2mat {__version__}")
+    parser.add_argument("--debug", action="store_true", help="show tracebacks for errors")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+    for add in COMMANDS:
+        add(sub)
     return parser
 
 

@@ -15,13 +15,13 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
-from enum import StrEnum
 from typing import Any
 
 from pxr import Gf, Sdf, Usd, UsdGeom, UsdShade
 
 from ..core.errors import AuthoringError, InputError, PrimNotFoundError
 from ..core.names import look_name, unique_name
+from ..core.options import MdlShader, Override, Purpose
 from ..core.params import PARAM_FIELDS, MaterialParams, MaterialPrediction
 from .geometry import triangle_area, world_triangles
 from .instancing import ClassRoute
@@ -31,10 +31,7 @@ from .visibility import visible_shares
 __all__ = [
     "Binding",
     "KeptPart",
-    "MdlShader",
     "ObjectBinding",
-    "Override",
-    "Purpose",
     "bind_material",
     "bind_object",
     "define_look",
@@ -42,27 +39,18 @@ __all__ = [
     "material_params",
     "openpbr_values",
     "preview_opacity",
+    "purpose_token",
 ]
 
 LOOKS = "Looks"
 CUSTOM_KEY = "usd_text2mat"
 
 
-class MdlShader(StrEnum):
-    OMNI_SURFACE = "OmniSurface"
-    OMNI_PBR = "OmniPBR"
-
-
-class Purpose(StrEnum):
-    ALL = "all"
-    FULL = "full"
-    PREVIEW = "preview"
-
-    @property
-    def token(self) -> str:
-        return {"all": UsdShade.Tokens.allPurpose, "full": UsdShade.Tokens.full, "preview": UsdShade.Tokens.preview}[
-            self.value
-        ]
+def purpose_token(purpose: Purpose) -> str:
+    """The UsdShade token of a binding purpose."""
+    return {"all": UsdShade.Tokens.allPurpose, "full": UsdShade.Tokens.full, "preview": UsdShade.Tokens.preview}[
+        purpose.value
+    ]
 
 
 def _color(c: tuple[float, float, float]) -> Gf.Vec3f:
@@ -379,7 +367,7 @@ def _bind_one(
             UsdGeom.Subset(on).CreateFamilyNameAttr(UsdShade.Tokens.materialBind)
             _family_type(prim.GetParent(), _edit_prim(prim.GetParent(), route))
     api = UsdShade.MaterialBindingAPI.Apply(on)
-    api.Bind(mat, bindingStrength=strength, materialPurpose=purpose.token)
+    api.Bind(mat, bindingStrength=strength, materialPurpose=purpose_token(purpose))
     return on
 
 
@@ -461,13 +449,6 @@ def bind_material(
                     )
                 )
     return records
-
-
-class Override(StrEnum):
-    """How a look given to a whole object treats parts that carry looks of their own."""
-
-    MAIN = "main"  # restyle the main surface (the look covering most area), keep distinct parts' looks
-    ALL = "all"  # restyle every part (strongerThanDescendants)
 
 
 @dataclass(frozen=True, slots=True)
@@ -605,7 +586,7 @@ def bind_object(
         path = str(part.GetPath())
         if any(path == b or path.startswith(b + "/") for b in below):
             continue
-        bound, _ = UsdShade.MaterialBindingAPI(part).ComputeBoundMaterial(purpose.token)
+        bound, _ = UsdShade.MaterialBindingAPI(part).ComputeBoundMaterial(purpose_token(purpose))
         by_look.setdefault(str(bound.GetPath()) if bound else "", []).append(part)
     if len(by_look) <= 1 and not below:
         return ObjectBinding(bind_material(stage, prim_path, material, purpose, strong, route), [])

@@ -9,10 +9,11 @@ from typing import Any
 from pxr import Usd, UsdGeom, UsdShade
 
 from ..core.errors import InputError
+from ..core.options import MdlShader, Override, Purpose
 from ..core.params import MaterialPrediction
 from ..predictors.registry import predict
 from ..text.paragraph import ObjectMention, ParsedSentence
-from .author import Binding, KeptPart, MainSurface, MdlShader, Override, Purpose, bind_object, define_look
+from .author import Binding, KeptPart, MainSurface, bind_object, define_look, purpose_token
 from .instancing import ClassRoute, create_class, plan_instances, prototype_count
 from .match import MatchReport, Unmatched
 
@@ -201,7 +202,7 @@ def add_lookdev_variants(
         vset.SetVariantSelection(names[0])
         purpose = Purpose(b.purpose) if b.purpose in ("full", "preview") else Purpose.ALL
         UsdShade.MaterialBindingAPI.Apply(stage.GetPrimAtPath(b.bound_on)).Bind(
-            switch, bindingStrength=b.strength, materialPurpose=purpose.token
+            switch, bindingStrength=b.strength, materialPurpose=purpose_token(purpose)
         )
         out[b.bound_on] = names
     return out
