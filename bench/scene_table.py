@@ -67,9 +67,9 @@ def bound_by_mention(asset: Path, paragraph: str) -> dict[str, set[str]]:
         return {}
     out: dict[str, set[str]] = defaultdict(set)
     for row in res.rows:
-        if row["mention"] is not None and row["material"]:
-            for path in reached(stage, str(row["prim"]), str(row["bound_on"] or row["prim"])):
-                out[str(row["mention"]).lower()] |= covered(stage, path, str(row["material"]))
+        if row.mention is not None and row.material:
+            for path in reached(stage, row.prim, row.bound_on or row.prim):
+                out[row.mention.lower()] |= covered(stage, path, row.material)
     return out
 
 

@@ -58,8 +58,8 @@ def test_parts_inside_instances_go_on_the_class_they_inherit(tmp_path: Path) -> 
         assert bound(stage, f"/World/Chair_{i}/Seat").endswith("Red_Velvet")
         assert bound(stage, f"/World/Chair_{i}/Legs").endswith("Worn_Oak")
         assert stage.GetPrimAtPath(f"/World/Chair_{i}").IsInstance()
-    seat = next(r for r in res.rows if r["mention"] == "seats")
-    assert seat["bound_on"] == "/Proto/Seat" and seat["instances"] == 2
+    seat = next(r for r in res.rows if r.mention == "seats")
+    assert seat.bound_on == "/Proto/Seat" and seat.instances == 2
     assert layer.GetPrimAtPath("/Proto/Seat").specifier == Sdf.SpecifierOver  # an over in our layer only
     assert not layer.GetPrimAtPath("/World/Chair_0/Seat")  # nothing authored under an instance
     assert hashlib.sha256(src.read_bytes()).hexdigest() == before
@@ -75,7 +75,7 @@ def test_instances_without_a_class_get_one_of_ours(tmp_path: Path) -> None:
     for i in range(2):
         assert bound(stage, f"/World/Chair_{i}/Seat").endswith("Red_Velvet")
         assert bound(stage, f"/World/Chair_{i}/Legs").endswith("Worn_Oak")
-    assert "prototypes unchanged" in next(r["why"] for r in res.rows if r["mention"] == "seats")
+    assert "prototypes unchanged" in next(r.why for r in res.rows if r.mention == "seats")
 
 
 def test_a_part_on_some_instances_of_a_prototype_is_refused_with_the_reason(tmp_path: Path) -> None:
@@ -83,7 +83,7 @@ def test_a_part_on_some_instances_of_a_prototype_is_refused_with_the_reason(tmp_
     stage, layer = _edit(_referenced_chairs(tmp_path, ("Chair_0", "Chair_1", "Stool_0")))
     res = apply_text(stage, "The stool's seat is red velvet. The chairs are worn oak.", predictor="retrieval")
     assert res.prototypes == (1, 1)
-    reasons = [u["reason"] for u in res.unmatched if u.get("mention") and "seat" in u["mention"]]
+    reasons = [u.reason for u in res.unmatched if u.mention and "seat" in u.mention]
     assert reasons and "split the prototype" in reasons[0]
     assert bound(stage, "/World/Stool_0/Seat") is None  # nothing bound for the refused part
     assert bound(stage, "/World/Chair_0/Seat").endswith("Worn_Oak")  # the whole-object look still binds

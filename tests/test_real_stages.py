@@ -270,5 +270,5 @@ def test_carkit_catalogue_lines_bind_the_parts_people_mean(carkit_copy: Path) ->
         stage = Usd.Stage.Open(str(vehicles / name / "asset" / f"{name}FullAsset.usda"))
         stage.SetEditTarget(stage.GetSessionLayer())
         res = apply_text(stage, text, predictor="retrieval")
-        got = {r["prim"].rsplit("/", 1)[-1] for r in res.rows if word in str(r["mention"])}
+        got = {r.prim.rsplit("/", 1)[-1] for r in res.rows if word in str(r.mention)}
         assert got == {part}, (name, got)

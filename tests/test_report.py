@@ -14,6 +14,8 @@ import pytest
 
 from usd_text2mat.app.apply_file import ApplyOptions, apply_file
 from usd_text2mat.render.report import ReportImages, report_html
+from usd_text2mat.usd.apply_report import ApplyFileReport, ApplyReport, BindingRow, UnmatchedRow
+from usd_text2mat.usd.author import MainSurface
 
 from .conftest import ROOT
 
@@ -65,13 +67,17 @@ class Rows(HTMLParser):
             self.shown += data
 
 
+def _row(prim: str, mention: str, prompt: str, material: str, why: str = "same word") -> BindingRow:
+    return BindingRow(prim, mention, 0, prompt, material, 1.0, prim, "weakerThanDescendants", why, None)
+
+
 @pytest.fixture(scope="module")
 def kitchen_report(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, dict[str, Any]]:
     out = tmp_path_factory.mktemp("report")
     text = (KITCHEN / "description.txt").read_text()
     opts = ApplyOptions(str(KITCHEN / "kitchen.usda"), str(out / "k.looks.usda"), text, html=str(out / "k.html"))
     res = apply_file(opts)
-    return out / "k.html", res.doc
+    return out / "k.html", res.report.to_json_dict()
 
 
 def test_report_lists_every_binding_and_unmatched_mention(kitchen_report: tuple[Path, dict[str, Any]]) -> None:
@@ -97,14 +103,14 @@ def test_report_is_self_contained(kitchen_report: tuple[Path, dict[str, Any]]) -
 
 def test_report_escapes_what_users_wrote() -> None:
     evil = "</script><script>alert(1)</script><img src=x onerror=alert(2)>"
-    doc = {
-        "stage": evil,
-        "bindings": [
-            {"prim": "/World/A", "mention": evil, "prompt": evil, "material": "/World/Looks/X", "why": evil, "score": 1}
-        ],
-        "unmatched": [{"sentence": 0, "text": evil, "reason": evil}],
-        "materials": [],
-    }
+    doc = ApplyFileReport(
+        ApplyReport(
+            bindings=[_row("/World/A", evil, evil, "/World/Looks/X", why=evil)],
+            unmatched=[UnmatchedRow(sentence=0, text=evil, reason=evil)],
+        ),
+        stage=evil,
+        output=None,
+    )
     html = report_html(doc, ReportImages())
 
     class Tags(HTMLParser):
@@ -172,33 +178,16 @@ def test_a_look_bound_many_times_inlines_its_swatch_once() -> None:
     """Issue 22: the layout's 494 teapots made an 11 MB report (a swatch per row); each look's swatch is inlined
     once and later rows point at it (the page script fills them in)."""
     png = b"\x89PNG\r\n\x1a\n" + b"x" * 4000
-    rows = [
-        {"prim": f"/Scene/teapot{i:03d}", "mention": "teapots", "prompt": "red enamel",
-         "material": "/Scene/Looks/Red_Enamel", "why": "same word", "score": 1.0}
-        for i in range(300)
-    ]  # fmt: skip
-    html = report_html({"bindings": rows, "unmatched": [], "materials": []},
-                       ReportImages(swatches={"/Scene/Looks/Red_Enamel": png}))  # fmt: skip
+    rows = [_row(f"/Scene/teapot{i:03d}", "teapots", "red enamel", "/Scene/Looks/Red_Enamel") for i in range(300)]
+    report = ApplyFileReport(ApplyReport(bindings=rows), stage="layout.usda", output=None)
+    html = report_html(report, ReportImages(swatches={"/Scene/Looks/Red_Enamel": png}))
     assert html.count("data:image/png;base64,") == 1 and html.count('data-swatch="sw-0"') == 299
     assert len(html) < 200_000
 
 
 def test_the_main_surface_choice_and_its_runner_up_are_shown() -> None:
-    doc = {
-        "stage": "car.usda",
-        "bindings": [],
-        "unmatched": [],
-        "materials": [],
-        "main_surfaces": [
-            {
-                "object": "/Car",
-                "look": "/Car/mtl/red",
-                "share": 0.55,
-                "runner_up": "/Car/mtl/grey",
-                "runner_up_share": 0.17,
-            }
-        ],
-    }
+    main = MainSurface(object="/Car", look="/Car/mtl/red", share=0.55, runner_up="/Car/mtl/grey", runner_up_share=0.17)
+    doc = ApplyFileReport(ApplyReport(main_surfaces=[main]), stage="car.usda", output=None)
     html = report_html(doc, ReportImages())
     section = html[html.index("<h2>Main surfaces</h2>") : html.index("<h2>Parts kept</h2>")]
     assert all(x in section for x in ("/Car/mtl/red", "55%", "/Car/mtl/grey", "17%"))

@@ -13,10 +13,14 @@ import stat
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from ..core.errors import InputError, NoMaterialPhraseError, OutputError, Text2MatError
 from ..core.options import Load
+
+if TYPE_CHECKING:  # the USD side loads on first apply, not when the CLI starts (pxr, the matcher: ~0.5 s)
+    from ..usd.apply_report import ApplyFileReport
+    from ..usd.plausibility import PhysicsFinding
 
 __all__ = ["ApplyFileResult", "ApplyOptions", "apply_file", "mdl_dir_arg", "parse_assign_items", "read_text_file"]
 
@@ -55,7 +59,7 @@ class ApplyOptions:
 
 @dataclass
 class ApplyFileResult:
-    doc: dict[str, Any]
+    report: ApplyFileReport
     warnings: list[str] = field(default_factory=list)
     #: the looks layer as ``.usda`` text (``None`` for a dry run or a binary output)
     layer_text: str | None = None
@@ -152,34 +156,54 @@ def new_errors(stage: Any, baseline: Callable[[], list[Any]] | None) -> list[str
     return [f"{f.rule}: {f.message}" for f in findings if (f.rule, f.message) not in seen]
 
 
-def apply_file(opts: ApplyOptions) -> ApplyFileResult:
-    """Run ``apply`` on files. Raises :class:`~usd_text2mat.core.errors.Text2MatError` subclasses on bad input."""
-    from ..predictors.registry import DEFAULT_PREDICTOR
-    from ..usd.layers import (
-        atomic_write_bytes,
-        check_output_path,
-        composed_inputs,
-        layer_text,
-        open_override_stage,
-        save_layer,
-    )
-    from ..usd.pipeline import apply_text
+@dataclass(frozen=True)
+class _Outputs:
+    """Every path one run writes, checked against the inputs (and each other) before any work."""
 
+    layer: Path
+    write: bool  # False: a dry run, or no output (the service returns the layer's text instead)
+    report: Path | None
+    preview: Path | None
+    html: Path | None
+    mdl_dir: Path | None
+    mdl_rel: str | None  # ``mdl_dir`` relative to the layer, as the MDL shaders reference it
+
+
+def _check_options(opts: ApplyOptions) -> None:
     if opts.variants and not 2 <= opts.variants <= 16:
         raise InputError(f"--variants {opts.variants}: expected a number of candidate looks between 2 and 16")
     if opts.load not in {x.value for x in Load}:
         raise InputError(f"--load {opts.load!r}: expected 'all' or 'none'")
     if not opts.text.strip() and not opts.extra:
         raise InputError("text is empty; expected a scene description such as 'worn oak cabinets and copper pots'")
-    opened = open_override_stage(opts.stage, load_payloads=opts.load == Load.ALL)
-    src = opened.source_path
-    write = opts.output is not None and not opts.dry_run
+
+
+def _outputs(opts: ApplyOptions, src: Path) -> _Outputs:
+    from ..usd.layers import check_output_path, composed_inputs
+
     inputs = [src, *composed_inputs(src)]
     out = check_output_path(opts.output, inputs) if opts.output is not None else src.with_suffix(".looks.usda")
-    report_path = check_output_path(opts.report, [*inputs, out], exts={".json"}) if opts.report else None
-    preview_path = check_output_path(opts.preview, [*inputs, out], exts={".png"}) if opts.preview else None
-    html_path = check_output_path(opts.html, [*inputs, out], exts={".html", ".htm"}) if opts.html else None
     mdl_dir, mdl_rel = mdl_dir_arg(opts.mdl_dir, out)
+    return _Outputs(
+        layer=out,
+        write=opts.output is not None and not opts.dry_run,
+        report=check_output_path(opts.report, [*inputs, out], exts={".json"}) if opts.report else None,
+        preview=check_output_path(opts.preview, [*inputs, out], exts={".png"}) if opts.preview else None,
+        html=check_output_path(opts.html, [*inputs, out], exts={".html", ".htm"}) if opts.html else None,
+        mdl_dir=mdl_dir,
+        mdl_rel=mdl_rel,
+    )
+
+
+def apply_file(opts: ApplyOptions) -> ApplyFileResult:
+    """Run ``apply`` on files. Raises :class:`~usd_text2mat.core.errors.Text2MatError` subclasses on bad input."""
+    from ..usd.apply_report import ApplyFileReport
+    from ..usd.layers import atomic_write_bytes, open_override_stage
+    from ..usd.pipeline import apply_text
+
+    _check_options(opts)
+    opened = open_override_stage(opts.stage, load_payloads=opts.load == Load.ALL)
+    outs = _outputs(opts, opened.source_path)
     warnings = list(opened.warnings)
     try:
         res = apply_text(
@@ -189,81 +213,91 @@ def apply_file(opts: ApplyOptions) -> ApplyFileResult:
             predictor=opts.predictor,
             purpose=opts.purpose,
             mdl=opts.mdl,
-            mdl_module_dir=mdl_rel,
+            mdl_module_dir=outs.mdl_rel,
             dry_run=opts.dry_run,
             variants=opts.variants,
             override=opts.override,
             looks=opts.looks,
         )
     except Text2MatError as e:
-        if report_path is not None and e.exit_code == 7:
+        if outs.report is not None and e.exit_code == 7:
             unmatched = e.unmatched if isinstance(e, NoMaterialPhraseError) else []
             failed: dict[str, Any] = {"bindings": [], "unmatched": unmatched, "error": str(e)}
             failed["composition_errors"] = opened.composition_errors
-            atomic_write_bytes(report_path, json.dumps(failed, indent=2).encode())
+            atomic_write_bytes(outs.report, json.dumps(failed, indent=2).encode())
         raise
-    doc = res.to_json_dict()
-    doc.update(
-        {
-            "stage": str(src),
-            "output": str(out) if write else None,
-            "warnings": warnings,
-            "composition_errors": opened.composition_errors,
-        }
+    report = ApplyFileReport(
+        res.decisions(),
+        stage=str(opened.source_path),
+        output=str(outs.layer) if outs.write else None,
+        warnings=warnings,  # the same list: every warning the run gives is in the report
+        composition_errors=opened.composition_errors,
     )
-    text = None
-    if not opts.dry_run:
-        modules = (
-            write_mdl_modules(mdl_dir, res.assigned.predictions, res.assigned.materials, opts.overwrite)
-            if mdl_dir and write
-            else []
-        )
-        prov = provenance(opts.predictor or DEFAULT_PREDICTOR, list(res.assigned.predictions))
-        if not write or out.suffix.lower() == ".usda":
-            text = layer_text(opened.layer, out, prov)
-        if write and text is not None:
-            atomic_write_bytes(out, text.encode("utf-8"))
-        elif write:
-            save_layer(opened.layer, out, prov)  # .usd / .usdc: binary
-        doc["validation_errors"] = new_errors(opened.stage, opened.validate_input)
-        doc["mdl_modules"] = modules
-        warnings += [f"validation: {p}" for p in doc["validation_errors"]]
-        doc["physics"] = physics_of_looks(opened.stage, [str(m.GetPath()) for m in res.assigned.materials.values()])
-        implausible = [f for f in doc["physics"] if f["severity"] == "implausible"]
-        if implausible:
-            looks = sorted({f["material"].rsplit("/", 1)[-1] for f in implausible})
-            more = f" and {len(looks) - 4} more" if len(looks) > 4 else ""
-            warnings.append(
-                f"physics: {len(implausible)} implausible value(s) in the new looks ({', '.join(looks[:4])}{more});"
-                + " usd-text2mat validate --physics OUT shows each with its expected range and source"
-            )
-        if preview_path is not None and write:
-            from ..render.stage_preview import render_to_png
-
-            w, h = opts.size
-            shot = render_to_png(out, preview_path, width=w, height=h, before=src if opts.before_after else None)
-            doc["preview"] = str(preview_path)
-            doc["preview_camera"] = shot.camera  # None: framed automatically
+    text = None if opts.dry_run else _write_looks(opts, opened, res, outs, report)
     warnings += res.notes
     html = None
-    if html_path is not None or opts.html_inline:
-        html = _html_report(doc, opened, preview_path if write else None, opts.dry_run)
-        if html_path is not None:
-            atomic_write_bytes(html_path, html.encode("utf-8"))
-            doc["html"] = str(html_path)
-    if report_path is not None:
-        atomic_write_bytes(report_path, (json.dumps(doc, indent=2, sort_keys=True) + "\n").encode())
-    return ApplyFileResult(doc, warnings, text, html if opts.html_inline else None)
+    if outs.html is not None or opts.html_inline:
+        html = _html_report(report, opened, outs.preview if outs.write else None, opts.dry_run)
+        if outs.html is not None:
+            atomic_write_bytes(outs.html, html.encode("utf-8"))
+            report.html = str(outs.html)
+    if outs.report is not None:
+        atomic_write_bytes(outs.report, (json.dumps(report.to_json_dict(), indent=2, sort_keys=True) + "\n").encode())
+    return ApplyFileResult(report, warnings, text, html if opts.html_inline else None)
 
 
-def physics_of_looks(stage: Any, materials: Sequence[str]) -> list[dict[str, Any]]:
+def _write_looks(opts: ApplyOptions, opened: Any, res: Any, outs: _Outputs, report: ApplyFileReport) -> str | None:
+    """Write the layer (and MDL modules, preview), validate it and lint the new looks; fills ``report``'s
+    written-side fields and returns the layer's ``.usda`` text (``None`` for a binary layer)."""
+    from ..predictors.registry import DEFAULT_PREDICTOR
+    from ..usd.layers import atomic_write_bytes, layer_text, save_layer
+
+    write, out = outs.write, outs.layer
+    modules = (
+        write_mdl_modules(outs.mdl_dir, res.assigned.predictions, res.assigned.materials, opts.overwrite)
+        if outs.mdl_dir and write
+        else []
+    )
+    prov = provenance(opts.predictor or DEFAULT_PREDICTOR, list(res.assigned.predictions))
+    text = None
+    if not write or out.suffix.lower() == ".usda":
+        text = layer_text(opened.layer, out, prov)
+    if write and text is not None:
+        atomic_write_bytes(out, text.encode("utf-8"))
+    elif write:
+        save_layer(opened.layer, out, prov)  # .usd / .usdc: binary
+    report.validation_errors = new_errors(opened.stage, opened.validate_input)
+    report.mdl_modules = modules
+    report.warnings += [f"validation: {p}" for p in report.validation_errors]
+    report.physics = physics_of_looks(opened.stage, [str(m.GetPath()) for m in res.assigned.materials.values()])
+    implausible = report.implausible()
+    if implausible:
+        looks = sorted({f.material.rsplit("/", 1)[-1] for f in implausible})
+        more = f" and {len(looks) - 4} more" if len(looks) > 4 else ""
+        report.warnings.append(
+            f"physics: {len(implausible)} implausible value(s) in the new looks ({', '.join(looks[:4])}{more});"
+            + " usd-text2mat validate --physics OUT shows each with its expected range and source"
+        )
+    if outs.preview is not None and write:
+        from ..render.stage_preview import render_to_png
+
+        w, h = opts.size
+        shot = render_to_png(
+            out, outs.preview, width=w, height=h, before=opened.source_path if opts.before_after else None
+        )
+        report.preview = str(outs.preview)
+        report.preview_camera = shot.camera  # None: framed automatically
+    return text
+
+
+def physics_of_looks(stage: Any, materials: Sequence[str]) -> list[PhysicsFinding]:
     """:func:`usd_text2mat.usd.plausibility.check_physics` findings of the looks this run authored (not the input's)."""
     from ..usd.plausibility import check_physics
 
-    return [f.to_json_dict() for f in check_physics(stage, materials=materials)]
+    return check_physics(stage, materials=materials)
 
 
-def _html_report(doc: dict[str, Any], opened: Any, preview_png: Path | None, dry_run: bool) -> str:
+def _html_report(report: ApplyFileReport, opened: Any, preview_png: Path | None, dry_run: bool) -> str:
     """The report page: the --preview image when one was written, else a before/after render of the stage
     in memory (no file is read again but the input, for "before")."""
     from pxr import Usd
@@ -271,12 +305,12 @@ def _html_report(doc: dict[str, Any], opened: Any, preview_png: Path | None, dry
     from ..render.report import report_html, report_images
 
     if preview_png is not None and preview_png.is_file():
-        images = report_images(doc)
+        images = report_images(report)
         images.preview = preview_png.read_bytes()
     elif dry_run:
-        images = report_images(doc)
+        images = report_images(report)
         images.notes.append("no preview: a dry run authors nothing")
     else:
         before = Usd.Stage.Open(str(opened.source_path), Usd.Stage.LoadAll)
-        images = report_images(doc, before=before, after=opened.stage)
-    return report_html(doc, images)
+        images = report_images(report, before=before, after=opened.stage)
+    return report_html(report, images)

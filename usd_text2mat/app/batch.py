@@ -160,8 +160,8 @@ def run_job(job: Job) -> JobResult:
         job.stage,
         job.output,
         0,
-        bindings=len(done.doc.get("bindings", [])),
-        unmatched=len(done.doc.get("unmatched", [])),
+        bindings=len(done.report.decisions.bindings),
+        unmatched=len(done.report.decisions.unmatched),
         extra={"warnings": done.warnings},
     )
 

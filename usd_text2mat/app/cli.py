@@ -16,12 +16,15 @@ import traceback
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import asdict
 from pathlib import Path
-from typing import Any, NoReturn
+from typing import TYPE_CHECKING, Any, NoReturn
 
 from ..core.errors import EXIT_CODES, InputError, Text2MatError
 from ..core.options import Load, MdlShader, Override, Purpose
 from ..core.version import __version__
 from .apply_file import mdl_dir_arg, new_errors, parse_assign_items, provenance, write_mdl_modules
+
+if TYPE_CHECKING:  # the USD side loads with the command that needs it (pxr and the matcher: ~0.5 s)
+    from ..usd.apply_report import ApplyFileReport, BindingRow
 
 __all__ = ["main"]
 
@@ -337,9 +340,9 @@ def cmd_apply(args: argparse.Namespace) -> int:
     for w in res.warnings:
         _warn(w)
     if args.json:
-        _emit_json(res.doc)
+        _emit_json(res.report.to_json_dict())
     else:
-        _print_apply(res.doc, args.dry_run)
+        _print_apply(res.report, args.dry_run)
     return 0
 
 
@@ -357,61 +360,67 @@ def _size(text: str) -> tuple[int, int]:
 MAX_PRIMS_PER_LINE = 12
 
 
-def _print_apply(doc: dict[str, Any], dry_run: bool) -> None:
-    rows = doc["bindings"]
-    # a look bound on many prims (a layout's 494 teapots) is one line with a count; the report lists every prim
-    groups: dict[tuple[str, str, str], list[dict[str, Any]]] = {}
-    for r in rows:
-        groups.setdefault((str(r["mention"]), r["prompt"], str(r["material"])), []).append(r)
-    lines: list[tuple[str, dict[str, Any]]] = []
-    for g in groups.values():
-        if len(g) <= MAX_PRIMS_PER_LINE:
-            lines += [(r["prim"] + (f" (in {r['instances']} instances)" if r.get("instances") else ""), r) for r in g]
-        else:
-            lines.append((f"{g[0]['prim']} and {len(g) - 1} more prims", g[0]))
-    if lines:
-        wp = max(len(p) for p, _ in lines)
-        wm = max(len(str(r["mention"])) for _, r in lines)
-        print(f"{'prim':<{wp}}  {'mention':<{wm}}  {'score':>5}  prompt -> material")
-        for p, r in lines:
-            mat = r["material"] or "(dry run)"
-            print(f"{p:<{wp}}  {str(r['mention']):<{wm}}  {r['score']:5.2f}  {r['prompt']!r} -> {mat}")
-    for u in doc["unmatched"]:
-        if "mention" not in u:
-            print(f"no binding: sentence {u['sentence'] + 1} {u['text']!r}: {u['reason']}")
+def _print_apply(report: ApplyFileReport, dry_run: bool) -> None:
+    d = report.decisions
+    _print_bindings(d.bindings)
+    for u in d.unmatched:
+        if u.mention is None:
+            print(f"no binding: sentence {(u.sentence or 0) + 1} {u.text!r}: {u.reason}")
             continue
-        near = ", ".join(f"{n['prim']} ({n['score']:.2f})" for n in u["nearest"])
-        print(f"unmatched: {u['mention']!r} ({u['prompt']!r}): {u['reason']}" + (f"; nearest: {near}" if near else ""))
-    kept = doc.get("kept_parts", [])
-    if kept:
-        objs = sorted({k["object"] for k in kept})
-        print(f"kept {len(kept)} part(s) with their own looks on {', '.join(objs)} (--override all restyles them)")
-    for m in doc.get("main_surfaces", []):
-        runner = f"; runner-up {m['runner_up'] or '(no look)'} {m['runner_up_share']:.0%}" if m["runner_up"] else ""
+        near = ", ".join(f"{n.prim} ({n.score:.2f})" for n in u.nearest)
+        print(f"unmatched: {u.mention!r} ({u.prompt!r}): {u.reason}" + (f"; nearest: {near}" if near else ""))
+    if d.kept_parts:
+        objs = sorted({k.object for k in d.kept_parts})
         print(
-            f"main surface of {m['object']}: {m['look'] or '(parts without a look)'}"
-            + f" ({m['share']:.0%} of the visible surface{runner}; name a part to restyle another)"
+            f"kept {len(d.kept_parts)} part(s) with their own looks on {', '.join(objs)} (--override all restyles them)"
         )
-    for c in doc.get("conflicts", []):
+    for m in d.main_surfaces:
+        runner = f"; runner-up {m.runner_up or '(no look)'} {m.runner_up_share:.0%}" if m.runner_up else ""
+        print(
+            f"main surface of {m.object}: {m.look or '(parts without a look)'}"
+            + f" ({m.share:.0%} of the visible surface{runner}; name a part to restyle another)"
+        )
+    for c in d.conflicts:
         print(f"conflict: {c}")
-    if doc.get("repeated_mentions"):
-        print(f"{doc['repeated_mentions']} repeated mention(s) (same object and material as an earlier one) merged")
-    for prim, names in doc.get("variants", {}).items():
+    if d.repeated_mentions:
+        print(f"{d.repeated_mentions} repeated mention(s) (same object and material as an earlier one) merged")
+    for prim, names in d.variants.items():
         print(f"lookdev variants on {prim}: {', '.join(names)} (selected: {names[0]})")
-    protos = doc.get("prototypes", {})
-    if protos.get("before"):
+    before, after = d.prototypes
+    if before:
         on = {
-            r["bound_on"]
-            for r in rows
-            if r["bound_on"] and r["bound_on"] != r["prim"] and not r["prim"].startswith(r["bound_on"] + "/")
+            r.bound_on
+            for r in d.bindings
+            if r.bound_on and r.bound_on != r.prim and not r.prim.startswith(r.bound_on + "/")
         }  # a binding away from its prim and its ancestors went on a class the instances inherit
         classes = sorted(c for c in on if not any(c.startswith(o + "/") for o in on))
         via = f"; looks inside instances authored on {', '.join(classes)}" if classes else ""
-        kept = "kept" if protos["before"] == protos["after"] or dry_run else "CHANGED"
-        print(f"instancing {kept}: {protos['before']} prototype(s) before, {protos['after']} after{via}")
+        kept = "kept" if before == after or dry_run else "CHANGED"
+        print(f"instancing {kept}: {before} prototype(s) before, {after} after{via}")
     if not dry_run:
-        seen = f"camera {doc['preview_camera']}" if doc.get("preview_camera") else "framed automatically"
-        print(f"wrote {doc['output']}" + (f" and {doc['preview']} ({seen})" if doc.get("preview") else ""))
+        seen = f"camera {report.preview_camera}" if report.preview_camera else "framed automatically"
+        print(f"wrote {report.output}" + (f" and {report.preview} ({seen})" if report.preview else ""))
+
+
+def _print_bindings(rows: Sequence[BindingRow]) -> None:
+    """One line per binding; a look bound on many prims (a layout's 494 teapots) is one line with a count (the
+    report lists every prim)."""
+    groups: dict[tuple[str, str, str], list[BindingRow]] = {}
+    for r in rows:
+        groups.setdefault((str(r.mention), r.prompt, str(r.material)), []).append(r)
+    lines: list[tuple[str, BindingRow]] = []
+    for g in groups.values():
+        if len(g) <= MAX_PRIMS_PER_LINE:
+            lines += [(r.prim + (f" (in {r.instances} instances)" if r.instances else ""), r) for r in g]
+        else:
+            lines.append((f"{g[0].prim} and {len(g) - 1} more prims", g[0]))
+    if lines:
+        wp = max(len(p) for p, _ in lines)
+        wm = max(len(str(r.mention)) for _, r in lines)
+        print(f"{'prim':<{wp}}  {'mention':<{wm}}  {'score':>5}  prompt -> material")
+        for p, r in lines:
+            mat = r.material or "(dry run)"
+            print(f"{p:<{wp}}  {str(r.mention):<{wm}}  {r.score:5.2f}  {r.prompt!r} -> {mat}")
 
 
 def cmd_preview(args: argparse.Namespace) -> int:

@@ -673,7 +673,12 @@ def _apply_job(stage: str, roots: tuple[str, ...], opts: Any) -> tuple[str, Any]
     except Text2MatError as e:
         status, code = _status(e)
         return "error", (status, code, str(e), None)
-    return "ok", {"report": res.doc, "layer": res.layer_text, "html": res.html, "warnings": res.warnings}
+    return "ok", {
+        "report": res.report.to_json_dict(),
+        "layer": res.layer_text,
+        "html": res.html,
+        "warnings": res.warnings,
+    }
 
 
 def _in_worker(procs: ProcessWorkers, args: tuple[Any, ...], timeout_s: float) -> dict[str, Any]:

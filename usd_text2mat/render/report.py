@@ -20,6 +20,9 @@ from typing import Any
 
 import numpy as np
 
+from ..core.errors import Text2MatError
+from ..usd.apply_report import ApplyFileReport
+
 __all__ = ["ReportImages", "report_html", "report_images"]
 
 
@@ -41,12 +44,14 @@ def _png(img: np.ndarray) -> bytes:
 
 
 def report_images(
-    doc: Mapping[str, Any], before: Any = None, after: Any = None, size: tuple[int, int] = (640, 480), swatch: int = 64
+    report: ApplyFileReport,
+    before: Any = None,
+    after: Any = None,
+    size: tuple[int, int] = (640, 480),
+    swatch: int = 64,
 ) -> ReportImages:
     """Render what the report shows: ``before``/``after`` are composed stages (either may be ``None``), the
-    swatches come from the looks in ``doc["materials"]``. What cannot be rendered here is said in ``notes``."""
-    from ..core.errors import Text2MatError
-    from ..core.params import MaterialPrediction
+    swatches come from the report's looks. What cannot be rendered here is said in ``notes``."""
 
     out = ReportImages()
     if after is not None:
@@ -64,16 +69,15 @@ def report_images(
             out.preview = _png(right)
         except Text2MatError as e:
             out.notes.append(f"no preview: {e}")
-    mats = [m for m in doc.get("materials", []) if isinstance(m, dict)]
-    if mats:
+    looks = report.decisions.materials
+    if looks:
         from .stage_preview import swatch_tiles
 
         try:
-            preds = [MaterialPrediction.from_json_dict(m) for m in mats]
             # with a GL preview drawn, the swatches come from the same renderer (and torch is not imported for them)
             renderer = "gl" if out.preview else "auto"
-            for m, tile in zip(mats, swatch_tiles(preds, swatch, renderer), strict=True):
-                out.swatches[str(m["path"])] = _png(tile)
+            for look, tile in zip(looks, swatch_tiles([m.prediction for m in looks], swatch, renderer), strict=True):
+                out.swatches[look.path] = _png(tile)
         except Text2MatError as e:
             out.notes.append(f"no swatches: {e}")
     return out
@@ -165,16 +169,14 @@ _SCRIPT = """
 """
 
 
-def report_html(doc: Mapping[str, Any], images: ReportImages | None = None, title: str | None = None) -> str:
-    """The report page for an ``apply`` JSON document (``ApplyFileResult.doc``)."""
-    images = images or ReportImages()
-    mats = {str(m.get("path")): m for m in doc.get("materials", []) if isinstance(m, dict)}
+def _binding_rows(report: ApplyFileReport, images: ReportImages) -> list[list[str]]:
+    mats = {m.path: m for m in report.decisions.materials}
     rows = []
     swatch_ids: dict[str, str] = {}  # a look's swatch is inlined once; later rows point at it (a layout has 494)
-    for b in doc.get("bindings", []):
-        mat = mats.get(str(b.get("material")), {})
-        look = str(b.get("material", "")).rsplit("/", 1)[-1]
-        key = str(b.get("material"))
+    for b in report.decisions.bindings:
+        mat = mats.get(str(b.material))
+        look = str(b.material or "").rsplit("/", 1)[-1]
+        key = str(b.material)
         if key in swatch_ids:
             swatch = f'<img class="sw" alt="swatch of {_e(look)}" data-swatch="{swatch_ids[key]}">'
         else:
@@ -184,54 +186,70 @@ def report_html(doc: Mapping[str, Any], images: ReportImages | None = None, titl
                 swatch = swatch.replace("<img ", f'<img id="{swatch_ids[key]}" ', 1)
         rows.append(
             [
-                f'<span class="path">{_e(b.get("prim"))}</span>',
-                _e(b.get("mention")),
-                _e(b.get("prompt")),
+                f'<span class="path">{_e(b.prim)}</span>',
+                _e(b.mention),
+                _e(b.prompt),
                 _e(look),
                 swatch,
-                _e(_key_values(mat.get("params", {}))),
-                f"{_e(b.get('why'))} (score {_e(b.get('score'))})",
+                _e(_key_values(mat.prediction.params.to_dict() if mat else {})),
+                f"{_e(b.why)} (score {_e(b.score)})",
             ]
         )
-    unmatched = [
+    return rows
+
+
+def _unmatched_rows(report: ApplyFileReport) -> list[list[str]]:
+    return [
         [
-            _e(u.get("sentence")),
-            _e(u.get("mention") or u.get("text")),
-            _e(u.get("prompt", "")),
-            _e(u.get("reason")),
-            _e(", ".join(f"{n['prim']} ({n['score']})" for n in u.get("nearest", []) if isinstance(n, dict))),
+            _e(u.sentence),
+            _e(u.mention or u.text),
+            _e(u.prompt),
+            _e(u.reason),
+            _e(", ".join(f"{n.prim} ({n.score})" for n in u.nearest)),
         ]
-        for u in doc.get("unmatched", [])
+        for u in report.decisions.unmatched
     ]
-    kept = [
-        [_e(k.get("object")), _e(k.get("part")), _e(k.get("material")), _e(k.get("area"))]
-        for k in doc.get("kept_parts", [])
-    ]
-    mains = [
+
+
+def _main_rows(report: ApplyFileReport) -> list[list[str]]:
+    return [
         [
-            _e(m.get("object")),
-            _e(m.get("look") or "(no look)"),
-            _e(f"{float(m.get('share', 0)):.0%}"),
-            _e(m.get("runner_up") or "-"),
-            _e(f"{float(m.get('runner_up_share', 0)):.0%}" if m.get("runner_up") else "-"),
+            _e(m.object),
+            _e(m.look or "(no look)"),
+            _e(f"{float(m.share):.0%}"),
+            _e(m.runner_up or "-"),
+            _e(f"{float(m.runner_up_share):.0%}" if m.runner_up else "-"),
         ]
-        for m in doc.get("main_surfaces", [])
-        if isinstance(m, dict)
+        for m in report.decisions.main_surfaces
     ]
-    findings = list(doc.get("validation_errors", [])) + list(doc.get("warnings", []))
+
+
+def _findings(report: ApplyFileReport) -> list[str]:
+    findings = list(report.validation_errors or []) + list(report.warnings)
     findings += [
-        f"physics [{f['severity']}] {f['rule']}: {f['material']} {f['input']} = {f['value']}: {f['message']}"
-        + f" (expected {f['expected']}; {f['source']})"
-        for f in doc.get("physics", [])
-        if isinstance(f, dict)
+        f"physics [{f.severity}] {f.rule}: {f.material} {f.input} = {f.value}: {f.message}"
+        + f" (expected {f.expected}; {f.source})"
+        for f in report.physics or []
     ]
+    return findings
+
+
+def report_html(report: ApplyFileReport, images: ReportImages | None = None, title: str | None = None) -> str:
+    """The report page for one ``apply`` (:class:`~usd_text2mat.usd.apply_report.ApplyFileReport`)."""
+    images = images or ReportImages()
+    d = report.decisions
+    rows = _binding_rows(report, images)
+    unmatched = _unmatched_rows(report)
+    kept = [[_e(k.object), _e(k.part), _e(k.material), _e(k.area)] for k in d.kept_parts]
+    mains = _main_rows(report)
+    findings = _findings(report)
 
     def bullet(items: Sequence[Any], empty: str) -> str:
         if not items:
             return f'<p class="empty">{_e(empty)}</p>'
         return "<ul>" + "".join(f"<li>{_e(x)}</li>" for x in items) + "</ul>"
 
-    stage = doc.get("stage", "")
+    stage = report.stage
     title = title or f"usd_text2mat apply report: {stage}"
     preview = (
         _img(images.preview, "before (left) and after (right)", "preview")
@@ -240,20 +258,25 @@ def report_html(doc: Mapping[str, Any], images: ReportImages | None = None, titl
     )
     summary = "".join(
         [
-            f'<span id="n-bindings">{len(rows)} bindings</span><span>{len(mats)} looks</span>',
+            f'<span id="n-bindings">{len(rows)} bindings</span><span>{len({m.path for m in d.materials})} looks</span>',
             f'<span id="n-unmatched">{len(unmatched)} unmatched</span>',
-            f"<span>{len(doc.get('conflicts', []))} conflicts</span>",
+            f"<span>{len(d.conflicts)} conflicts</span>",
         ]
     )
     # (no "<", ">" or "&" in the data island: nothing in it can close or open a tag)
-    data = json.dumps(dict(doc), sort_keys=True).replace("<", "\\u003c").replace(">", "\\u003e").replace("&", "\\u0026")
+    data = (
+        json.dumps(report.to_json_dict(), sort_keys=True)
+        .replace("<", "\\u003c")
+        .replace(">", "\\u003e")
+        .replace("&", "\\u0026")
+    )
     headers = ["prim", "mention", "prompt", "look", "swatch", "key values", "why this prim"]
     return f"""<!doctype html>
 <html lang="en"><head><meta charset="utf-8"><title>{_e(title)}</title>
 <meta name="viewport" content="width=device-width, initial-scale=1"><style>{_STYLE}</style></head>
 <body>
 <h1>{_e(title)}</h1>
-<div class="meta">output: {_e(doc.get("output") or "(not written)")}</div>
+<div class="meta">output: {_e(report.output or "(not written)")}</div>
 <div class="summary">{summary}</div>
 <h2>Before / after</h2>
 {preview}
@@ -264,7 +287,7 @@ def report_html(doc: Mapping[str, Any], images: ReportImages | None = None, titl
 <h2>Unmatched sentences and mentions</h2>
 {_table(["sentence", "mention / text", "prompt", "reason", "nearest prims"], unmatched, "unmatched", "none")}
 <h2>Conflicts</h2>
-{bullet(doc.get("conflicts", []), "none")}
+{bullet(d.conflicts, "none")}
 <h2>Main surfaces</h2>
 <p>A whole object's new look goes on the parts whose look covers most of its visible surface; name a part to
 restyle another.</p>
@@ -274,7 +297,7 @@ restyle another.</p>
 <h2>Validation findings and warnings</h2>
 {bullet(findings, "none")}
 <h2>Notes</h2>
-{bullet(list(doc.get("notes", [])) + images.notes, "none")}
+{bullet(list(d.notes) + images.notes, "none")}
 <script type="application/json" id="report-data">{data}</script>
 <script>{_SCRIPT}</script>
 </body></html>

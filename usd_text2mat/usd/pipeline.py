@@ -13,6 +13,7 @@ from ..core.options import MdlShader, Override, Purpose
 from ..core.params import MaterialPrediction
 from ..predictors.registry import predict
 from ..text.paragraph import ObjectMention, ParsedSentence
+from .apply_report import ApplyReport, BindingRow, LookRow, NearestPrim, UnmatchedRow
 from .author import Binding, KeptPart, MainSurface, bind_object, define_look, purpose_token
 from .instancing import ClassRoute, create_class, plan_instances, prototype_count
 from .match import MatchReport, Unmatched
@@ -216,58 +217,50 @@ class ApplyResult:
     mentions: list[ObjectMention] = field(default_factory=list)
     report: MatchReport = field(default_factory=MatchReport)
     assigned: AssignResult = field(default_factory=AssignResult)
-    rows: list[dict[str, Any]] = field(default_factory=list)
+    rows: list[BindingRow] = field(default_factory=list)
     variants: dict[str, list[str]] = field(default_factory=dict)
     notes: list[str] = field(default_factory=list)
     prototypes: tuple[int, int] = (0, 0)  # instance prototypes on the stage before and after
 
     @property
-    def unmatched(self) -> list[dict[str, Any]]:
+    def unmatched(self) -> list[UnmatchedRow]:
         """Every sentence with no mention and every mention that bound nothing, with the reason."""
         return [_unmatched_row(u) for u in self.report.unmatched]
 
+    def decisions(self) -> ApplyReport:
+        """The decisions as typed records (what the CLI, the HTML report, batch and the service read)."""
+        return ApplyReport(
+            bindings=list(self.rows),
+            unmatched=self.unmatched,
+            variants=self.variants,
+            kept_parts=list(self.assigned.kept),
+            main_surfaces=list(self.assigned.main_surfaces),
+            conflicts=list(self.report.conflicts),
+            repeated_mentions=self.report.repeated,
+            notes=self.notes,
+            prototypes=self.prototypes,
+            materials=[
+                LookRow(str(self.assigned.materials[k].GetPath()), p) for k, p in self.assigned.predictions.items()
+            ],
+        )
+
     def to_json_dict(self) -> dict[str, Any]:
-        return {
-            "bindings": self.rows,
-            "variants": self.variants,
-            "unmatched": self.unmatched,
-            "kept_parts": [
-                {"object": k.object, "part": k.part, "material": k.material, "area": k.area} for k in self.assigned.kept
-            ],
-            "main_surfaces": [
-                {
-                    "object": m.object,
-                    "look": m.look,
-                    "share": m.share,
-                    "runner_up": m.runner_up,
-                    "runner_up_share": m.runner_up_share,
-                }
-                for m in self.assigned.main_surfaces
-            ],
-            "conflicts": list(self.report.conflicts),
-            "repeated_mentions": self.report.repeated,
-            "notes": self.notes,
-            "prototypes": {"before": self.prototypes[0], "after": self.prototypes[1]},
-            "materials": [
-                dict(p.to_json_dict(), path=str(self.assigned.materials[k].GetPath()))
-                for k, p in self.assigned.predictions.items()
-            ],
-        }
+        return self.decisions().to_json_dict()
 
 
-def _unmatched_row(u: Unmatched) -> dict[str, Any]:
+def _unmatched_row(u: Unmatched) -> UnmatchedRow:
     if u.mention is None:
         s = u.sentence
-        return {"sentence": s.index if s else None, "text": s.text if s else "", "reason": u.reason}
+        return UnmatchedRow(sentence=s.index if s else None, text=s.text if s else "", reason=u.reason)
     m = u.mention
-    return {
-        "sentence": m.sentence,
-        "mention": m.object,
-        "prompt": m.prompt,
-        "span": list(m.span),
-        "reason": u.reason,
-        "nearest": [{"prim": p, "score": sc} for p, sc in u.nearest],
-    }
+    return UnmatchedRow(
+        sentence=m.sentence,
+        mention=m.object,
+        prompt=m.prompt,
+        span=(m.span[0], m.span[1]),
+        reason=u.reason,
+        nearest=tuple(NearestPrim(p, sc) for p, sc in u.nearest),
+    )
 
 
 def apply_text(
@@ -319,8 +312,10 @@ def apply_text(
     if not pairs:
         why = "no object/material phrase was found" if not result.mentions else "no mention matched a prim"
         rows = [_unmatched_row(u) for u in report.unmatched]
-        first = f"; first: {rows[0].get('mention') or rows[0].get('text')!r}: {rows[0]['reason']}" if rows else ""
-        raise NoMaterialPhraseError(f"nothing to bind: {why} (mentions: {len(result.mentions)}){first}", rows)
+        first = f"; first: {rows[0].mention or rows[0].text!r}: {rows[0].reason}" if rows else ""
+        raise NoMaterialPhraseError(
+            f"nothing to bind: {why} (mentions: {len(result.mentions)}){first}", [r.to_json_dict() for r in rows]
+        )
     if not dry_run:
         scope = looks_scope(stage, looks)
         if note := looks_scope_note(scope):
@@ -354,18 +349,18 @@ def apply_text(
         mat = result.assigned.materials.get(key)
         got = bound_on.get(prim)
         result.rows.append(
-            {
-                "prim": prim,
-                "mention": mt.mention.object if mt else None,
-                "sentence": mt.mention.sentence if mt else None,
-                "prompt": key,
-                "material": str(mat.GetPath()) if mat else None,
-                "score": mt.score if mt else 1.0,
-                "bound_on": got.bound_on if got else None,
-                "strength": got.strength if got else None,
-                "why": mt.why if mt else "--assign",
-                "instances": len(plan.routes[prim].members) if prim in plan.routes else None,
-            }
+            BindingRow(
+                prim=prim,
+                mention=mt.mention.object if mt else None,
+                sentence=mt.mention.sentence if mt else None,
+                prompt=key,
+                material=str(mat.GetPath()) if mat else None,
+                score=mt.score if mt else 1.0,
+                bound_on=got.bound_on if got else None,
+                strength=got.strength if got else None,
+                why=mt.why if mt else "--assign",
+                instances=len(plan.routes[prim].members) if prim in plan.routes else None,
+            )
         )
     return result
 
