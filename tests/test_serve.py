@@ -164,6 +164,33 @@ def test_apply_returns_the_layer_and_writes_only_the_output(client: Client, root
     assert dry["layer"] is None and dry["report"]["bindings"]
 
 
+def test_answers_are_what_openapi_documents(client: Client, server: Server, root: Path) -> None:
+    """Issue 25: every answer validates against its declared response model (extra fields forbidden), and
+    /openapi.json documents those models down to the report's binding rows."""
+    from usd_text2mat.app import service_api as api
+
+    api.HealthAnswer.model_validate(client.health())
+    for body in (b'{"prompts": ["polished brass"], "explain": true}', b'{"prompts": ["worn oak"]}'):
+        status, answer = raw(f"{server.url}/v1/predict", body)
+        assert status == 200 and api.PredictAnswer.model_validate(answer).predictions
+    api.LooksAnswer.model_validate(client.looks(["frosted glass"]))
+    for res in (
+        client.apply("kitchen/kitchen.usda", TEXT, dry_run=True),
+        client.apply("kitchen/kitchen.usda", TEXT, output="out/typed.looks.usda"),
+    ):
+        answer = api.ApplyAnswer.model_validate(res)
+        assert answer.report.bindings and answer.model_dump(exclude_unset=True) == res
+    status, body = raw(f"{server.url}/v1/predict", b'{"prompts": []}')
+    assert status == 422 and api.ErrorAnswer.model_validate(body).error.code == "invalid_request"
+    with urllib.request.urlopen(f"{server.url}/openapi.json", timeout=30) as r:
+        schemas = json.loads(r.read())["components"]["schemas"]
+    assert {"ApplyAnswer", "ApplyReport", "Binding", "Unmatched", "PredictAnswer", "ErrorAnswer"} <= set(schemas)
+    assert set(schemas["Binding"]["properties"]) == set(api.Binding.model_fields)
+    paths_doc = json.loads(urllib.request.urlopen(f"{server.url}/openapi.json", timeout=30).read())["paths"]
+    ok = paths_doc["/v1/apply"]["post"]["responses"]["200"]["content"]["application/json"]["schema"]
+    assert ok["$ref"].endswith("/ApplyAnswer")
+
+
 @pytest.mark.parametrize(
     ("stage", "output", "status"),
     [

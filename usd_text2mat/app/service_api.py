@@ -1,0 +1,227 @@
+"""The service's HTTP contract: the request and response bodies (pydantic, so ``/openapi.json`` documents every
+field), the error answer ``{"error": {"code", "message", "details"}}`` and how our errors map to statuses."""
+
+from __future__ import annotations
+
+from typing import Any, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, model_validator
+
+from ..core.errors import InputNotFoundError, OutputError, PrimNotFoundError, Text2MatError
+
+API = "/v1"
+
+
+class ServiceError(Exception):
+    """An error answered as ``{"error": {"code", "message", "details"}}`` with an HTTP status."""
+
+    def __init__(self, status: int, code: str, message: str, details: Any = None) -> None:
+        super().__init__(message)
+        self.status, self.code, self.message, self.details = status, code, message, details
+
+
+def status_of(e: Text2MatError) -> tuple[int, str]:
+    if isinstance(e, InputNotFoundError):
+        return 404, "not_found"
+    if isinstance(e, PrimNotFoundError):
+        return 404, "prim_not_found"
+    if isinstance(e, OutputError):
+        return 409, "output_refused"
+    return 422, type(e).__name__.removesuffix("Error").lower() or "invalid"
+
+
+def error_response(status: int, code: str, message: str, details: Any = None) -> Any:
+    from starlette.responses import JSONResponse
+
+    return JSONResponse({"error": {"code": code, "message": message, "details": details}}, status_code=status)
+
+
+class _Body(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+
+    @model_validator(mode="after")
+    def _plain_text(self) -> _Body:
+        """Every string is text a file system and a tokenizer take: no NUL, no lone surrogate ("\\ud800")."""
+        for name, value in self:
+            for i, s in enumerate(value if isinstance(value, list) else [value]):
+                if not isinstance(s, str):
+                    continue
+                where = f"{name}[{i}]" if isinstance(value, list) else name
+                if "\x00" in s:
+                    raise ValueError(f"{where} holds a NUL character; expected plain text")
+                try:
+                    s.encode("utf-8")
+                except UnicodeEncodeError as e:
+                    raise ValueError(f"{where}: a lone surrogate at character {e.start}; expected valid Unicode") from e
+        return self
+
+
+class PredictRequest(_Body):
+    prompts: list[str] = Field(min_length=1, description="material descriptions, e.g. 'polished brass'")
+    predictor: str | None = Field(None, description="learned (default), paper, retrieval or learned:DIR")
+    explain: bool = False
+
+
+class LooksRequest(_Body):
+    prompts: list[str] = Field(min_length=1)
+    mdl: Literal["OmniSurface", "OmniPBR"] = "OmniSurface"
+    predictor: str | None = None
+    mtlx: bool = Field(False, description="also return each look as a MaterialX document (validated)")
+
+
+class ApplyRequest(_Body):
+    stage: str = Field(description="a stage file inside a --root (relative to the first root, or absolute)")
+    text: str = Field(min_length=1, max_length=2 * 1024 * 1024)
+    dry_run: bool = False
+    override: Literal["main", "all"] = "main"
+    variants: int = Field(0, ge=0, le=16)
+    output: str | None = Field(None, description="write the layer here (inside a root); else only returned")
+    predictor: str | None = None
+    html: bool = Field(False, description="also return the HTML review report")
+
+
+class _Answer(BaseModel):
+    """A response body: exactly these fields (the tests validate real answers against them)."""
+
+    model_config = ConfigDict(extra="forbid")
+
+
+class ErrorDetail(_Answer):
+    code: str = Field(description="a stable identifier: busy, timeout, not_found, path_outside_roots, ...")
+    message: str
+    details: Any = None
+
+
+class ErrorAnswer(_Answer):
+    error: ErrorDetail
+
+
+class HealthAnswer(_Answer):
+    status: Literal["ok"]
+    version: str
+    predictor: str = Field(description="the default predictor")
+    model: str | None = Field(description="the learned model's name (None for retrieval)")
+    text_encoder: str | None
+    render_contexts: list[str]
+    roots: list[str] = Field(description="the folders stages and outputs may be in")
+    workers: int
+
+
+class Prediction(_Answer):
+    prompt: str
+    name: str = Field(description="the look's prim name")
+    params: dict[str, Any] = Field(description="MaterialParams: the 11 values and the lobes (docs/parameters.md)")
+    source: str = Field(description="how the values were found, in words")
+    explain: dict[str, Any] | None = Field(None, description="with explain: the lookups behind each value")
+
+
+class PredictAnswer(_Answer):
+    predictions: list[Prediction]
+
+
+class Look(_Answer):
+    prompt: str
+    name: str
+    params: dict[str, Any]
+    source: str
+    path: str = Field(description="the Material's prim path in the layer")
+
+
+class LooksAnswer(_Answer):
+    layer: str = Field(description="the looks layer as .usda text")
+    materials: list[Look]
+    mtlx: dict[str, str] | None = Field(None, description="with mtlx: look name -> its MaterialX document")
+
+
+class Binding(_Answer):
+    prim: str
+    mention: str | None = Field(description="the words that named the object (None for an explicit binding)")
+    sentence: int | None
+    prompt: str
+    material: str | None = Field(description="the look bound (None in a dry run)")
+    score: float
+    bound_on: str | None = Field(description="the prim that carries the binding (a class, for parts of instances)")
+    strength: str | None
+    why: str
+    instances: int | None
+
+
+class Nearest(_Answer):
+    prim: str
+    score: float
+
+
+class Unmatched(_Answer):
+    """A sentence without a material phrase (``text``) or a mention that bound nothing (``mention`` ...)."""
+
+    sentence: int | None
+    reason: str
+    text: str | None = None
+    mention: str | None = None
+    prompt: str | None = None
+    span: list[int] | None = None
+    nearest: list[Nearest] | None = None
+
+
+class KeptPart(_Answer):
+    object: str
+    part: str
+    material: str
+    area: float
+
+
+class MainSurface(_Answer):
+    object: str
+    look: str
+    share: float
+    runner_up: str
+    runner_up_share: float
+
+
+class Prototypes(_Answer):
+    before: int
+    after: int
+
+
+class PhysicsFinding(_Answer):
+    rule: str
+    severity: str
+    material: str
+    shader: str
+    input: str
+    value: Any
+    expected: str
+    message: str
+    source: str
+
+
+class ApplyReport(_Answer):
+    """``usd-text2mat apply --report``'s document (docs/matching.md)."""
+
+    bindings: list[Binding]
+    variants: dict[str, list[str]]
+    unmatched: list[Unmatched]
+    kept_parts: list[KeptPart]
+    main_surfaces: list[MainSurface]
+    conflicts: list[str]
+    repeated_mentions: int
+    notes: list[str]
+    prototypes: Prototypes
+    materials: list[Look]
+    stage: str
+    output: str | None
+    warnings: list[str]
+    composition_errors: list[str]
+    validation_errors: list[str] | None = None
+    mdl_modules: list[str] | None = None
+    physics: list[PhysicsFinding] | None = None
+    preview: str | None = None
+    preview_camera: str | None = None
+    html: str | None = None
+
+
+class ApplyAnswer(_Answer):
+    report: ApplyReport
+    layer: str | None = Field(description="the looks layer as .usda text (None for a dry run or a binary output)")
+    html: str | None = Field(description="with html: the review page")
+    warnings: list[str]
