@@ -171,3 +171,18 @@ def test_a_dielectric_with_a_metals_ior_is_flagged_unless_its_name_is_high_index
     assert check_surface(SurfaceValues(specular_ior=1.9), 1.0, "/World/Looks/Flint_Glass") == []
     metal = SurfaceValues(base_metalness=1.0, base_color=(0.04, 0.04, 0.04))
     assert [f.rule for f in check_surface(metal, 1.0, "/World/Looks/M")] == ["metal-dark-f0"]
+
+
+def _written(x: float) -> set[str]:
+    """How a bound may be written in a rule's ``expected`` text: 0.005, 0.3 / 0.30, 2, 1e5."""
+    return {f"{x:g}", f"{x:.2f}", f"{x:.0e}".replace("e+0", "e"), f"{x:.1f}"}
+
+
+def test_every_rule_says_in_words_the_bounds_it_checks() -> None:
+    """Issue 25: the numbers the checks compare with live on the rules; the words shown to users name the same."""
+    bounded = [r for r in RULES.values() if r.low is not None or r.high is not None]
+    assert len(bounded) >= 12
+    for r in bounded:
+        for bound in (r.low, r.high):
+            if bound is not None:
+                assert any(w in r.expected for w in _written(bound)), (r.name, bound, r.expected)

@@ -9,6 +9,7 @@ where that range comes from (:data:`RULES`). Findings are ``implausible`` (no re
 
 from __future__ import annotations
 
+import math
 import re
 from collections.abc import Iterable, Iterator
 from dataclasses import asdict, dataclass, field
@@ -24,7 +25,7 @@ from ..materials.colour import (
     packaged_metal_hull,
     pointer_applies,
 )
-from ..materials.limits import HIGH_INDEX_IOR
+from ..materials.limits import HIGH_INDEX_IOR, MIN_METAL_F0
 
 __all__ = [
     "RULES",
@@ -38,11 +39,16 @@ __all__ = [
 
 @dataclass(frozen=True)
 class Rule:
+    """A plausibility rule: what it judges, the range in words (``expected``) and in numbers (``low`` / ``high``,
+    what the check compares with; ``tests/test_physics.py`` keeps the two in agreement), and its source."""
+
     name: str
     severity: str  # "implausible" | "check"
     what: str
     expected: str
     source: str
+    low: float | None = None
+    high: float | None = None
 
 
 RULES: dict[str, Rule] = {
@@ -54,6 +60,8 @@ RULES: dict[str, Rule] = {
             "a weight, colour channel or roughness outside [0, 1]",
             "0-1",
             "OpenPBR 1.1 / UsdPreviewSurface 2.5 input ranges",
+            low=0.0,
+            high=1.0,
         ),
         Rule(
             "albedo-range",
@@ -62,6 +70,8 @@ RULES: dict[str, Rule] = {
             "0.005-0.99",
             "physicallybased.info's extremes: Musou black 0.006 and Spectralon 0.99 (laboratory materials); a"
             + " display black (0, 0, 0) or white (1, 1, 1) is no surface",
+            low=0.005,
+            high=0.99,
         ),
         Rule(
             "albedo-everyday",
@@ -69,6 +79,8 @@ RULES: dict[str, Rule] = {
             "the luminance of an opaque dielectric's base colour, against everyday materials",
             "0.015-0.95",
             "physicallybased.info: charcoal 0.02 and tyre rubber 0.023 to cream 0.90 and toothpaste 0.94",
+            low=0.015,
+            high=0.95,
         ),
         Rule(
             "surface-gamut",
@@ -85,6 +97,7 @@ RULES: dict[str, Rule] = {
             ">= 0.30",
             "physicallybased.info metals from measured optical constants: silicon 0.37, titanium 0.41, iron 0.52"
             + " ... silver 0.99. A black metal is an oxide, paint or coating: a dark dielectric or a coat over metal",
+            low=MIN_METAL_F0,
         ),
         Rule(
             "metal-f0-colour",
@@ -93,6 +106,7 @@ RULES: dict[str, Rule] = {
             "within 8 units of the hull of measured metals' a*b*",
             "physicallybased.info metals from measured optical constants (copper a*b* 11.8/13.1, gold -0.9/41.1,"
             + " silicon 0.5/-6.3 ...); pinks, greens and blues are coatings or anodising, not bare metal",
+            high=8.0,
         ),
         Rule(
             "dielectric-ior",
@@ -100,6 +114,8 @@ RULES: dict[str, Rule] = {
             "the IOR of a dielectric (specular or coat)",
             "1.0-3.0",
             "Hecht, Optics (ior.tsv: vacuum 1.0 ... diamond 2.42); rutile ~2.9 is about the highest common solid",
+            low=1.0,
+            high=3.0,
         ),
         Rule(
             "dielectric-metal-ior",
@@ -109,6 +125,7 @@ RULES: dict[str, Rule] = {
             "<= 2.0, or a high-index medium by name (diamond 2.42, rutile 2.61, moissanite 2.65, cubic zirconia 2.17)",
             "Hecht, Optics: glasses 1.45-1.9, polymers 1.3-1.7, water 1.33; above 2.0 only high-index crystals"
             + " (knowledge base and lexicon rows with their own IOR)",
+            high=HIGH_INDEX_IOR,
         ),
         Rule(
             "smooth-dielectric",
@@ -116,6 +133,7 @@ RULES: dict[str, Rule] = {
             "roughness below 0.01 on an opaque dielectric without a coat",
             ">= 0.01 unless glazed, lacquered, polished or wet",
             "physicallybased.info gives 0 only for glazed, polished or liquid surfaces (porcelain, marble, milk)",
+            low=0.01,
         ),
         Rule(
             "transmissive-metal",
@@ -130,6 +148,7 @@ RULES: dict[str, Rule] = {
             "a transmissive material whose transmission colour transmits nothing",
             "luminance of transmission_color >= 0.01",
             "OpenPBR 1.1: transmission_color is the tint at transmission_depth; black absorbs all light",
+            low=0.01,
         ),
         Rule(
             "subsurface-radius",
@@ -137,6 +156,8 @@ RULES: dict[str, Rule] = {
             "the subsurface mean free path in metres (subsurface_radius x metersPerUnit)",
             "0.0001-0.1 m",
             "Jensen et al. 2001 measured mean free paths: skin 1-4 mm, marble ~2-9 mm, whole milk ~2-5 mm",
+            low=0.0001,
+            high=0.1,
         ),
         Rule(
             "coat-ior",
@@ -144,6 +165,8 @@ RULES: dict[str, Rule] = {
             "the IOR of a clear coat",
             "1.3-2.0",
             "lacquers, varnishes and clear coats: 1.4-1.6 (Hecht; polyurethane 1.5)",
+            low=1.3,
+            high=2.0,
         ),
         Rule(
             "negative-emission",
@@ -151,6 +174,7 @@ RULES: dict[str, Rule] = {
             "negative emission (luminance or a colour channel)",
             ">= 0",
             "radiance is non-negative",
+            low=0.0,
         ),
         Rule(
             "emission-luminance",
@@ -159,6 +183,7 @@ RULES: dict[str, Rule] = {
             "<= 1e5 nits",
             "OpenPBR examples: LCD 200 nits, light bulb 10,000 nits; a 1400 K blackbody (lava) ~2,400 nits;"
             + " filaments (~1e7) and the sun (1.6e9) are light sources, not materials",
+            high=100000.0,
         ),
         Rule(
             "thin-film-thickness",
@@ -167,6 +192,8 @@ RULES: dict[str, Rule] = {
             "0.05-2 um",
             "physicallybased.info: Soap Bubble 10-1000 nm, Titanium (Anodized) 20-300 nm, Pearl 200-700 nm;"
             + " OpenPBR 1.1 gives thin_film_thickness in micrometres",
+            low=0.05,
+            high=2.0,
         ),
     )
 }
@@ -256,12 +283,41 @@ class _Out:
         self.found.append(found)
 
 
-def check_surface(
-    v: SurfaceValues, meters_per_unit: float = 1.0, material: str = "", shader: str = ""
-) -> list[PhysicsFinding]:
-    """The rules of :data:`RULES` applied to one surface's values."""
-    out = _Out(material, shader)
-    skip = v.connected
+@dataclass(frozen=True)
+class _Surface:
+    """One surface as the rules read it: its values, what is not judged, and what kind of material it is."""
+
+    v: SurfaceValues
+    meters_per_unit: float
+    material: str
+
+    @property
+    def skip(self) -> frozenset[str]:
+        return self.v.connected
+
+    @property
+    def metal(self) -> bool:
+        return self.v.base_metalness >= KIND_THRESHOLD
+
+    @property
+    def transmissive(self) -> bool:
+        return self.v.transmission_weight >= KIND_THRESHOLD or self.v.geometry_opacity < 0.5
+
+    @property
+    def albedo(self) -> tuple[float, float, float]:
+        c = self.v.base_color
+        w = self.v.base_weight
+        return (w * c[0], w * c[1], w * c[2])
+
+
+def _bounds(rule: str) -> tuple[float, float]:
+    r = RULES[rule]
+    return (-math.inf if r.low is None else r.low), (math.inf if r.high is None else r.high)
+
+
+def _value_ranges(s: _Surface, out: _Out) -> None:
+    v = s.v
+    lo, hi = _bounds("value-range")
     unit = {
         "base_weight": v.base_weight,
         "base_metalness": v.base_metalness,
@@ -273,7 +329,7 @@ def check_surface(
         "geometry_opacity": v.geometry_opacity,
     }
     for name, x in unit.items():
-        if name not in skip and not 0.0 <= x <= 1.0:
+        if name not in s.skip and not lo <= x <= hi:
             out.add("value-range", name, x, f"{name} = {x:.4g} is outside [0, 1]")
     for name, c in (
         ("base_color", v.base_color),
@@ -282,59 +338,75 @@ def check_surface(
         ("coat_color", v.coat_color),
         ("fuzz_color", v.fuzz_color),
     ):
-        if name not in skip and any(not 0.0 <= x <= 1.0 for x in c):
+        if name not in s.skip and any(not lo <= x <= hi for x in c):
             out.add("value-range", name, c, f"{name} {tuple(round(x, 3) for x in c)} has a channel outside [0, 1]")
-    metal = v.base_metalness >= KIND_THRESHOLD
-    transmissive = v.transmission_weight >= KIND_THRESHOLD or v.geometry_opacity < 0.5
-    albedo = tuple(v.base_weight * x for x in v.base_color)
-    if "base_color" not in skip:
-        y = luminance(albedo)  # type: ignore[arg-type]
-        if metal and luminance(v.base_color) < 0.30:
-            out.add(
-                "metal-dark-f0",
-                "base_color",
-                v.base_color,
-                f"a metal (base_metalness {v.base_metalness:.2f}) with F0 luminance {luminance(v.base_color):.3f}: it"
-                + " reflects almost nothing; a dark metal look is an oxide, paint or coat (a dark dielectric)",
-            )
-        elif metal:
-            lab = linear_to_lab(v.base_color)
-            d = hull_distance((float(lab[1]), float(lab[2])), packaged_metal_hull())
-            if d > 8.0:
-                out.add(
-                    "metal-f0-colour",
-                    "base_color",
-                    v.base_color,
-                    f"a metal whose F0 (a* {lab[1]:.1f}, b* {lab[2]:.1f}) is {d:.1f} units from every measured"
-                    + " metal and alloy mix",
-                )
-        if not metal and not transmissive and v.subsurface_weight < 0.5:
-            if not 0.005 <= y <= 0.99:
-                out.add(
-                    "albedo-range",
-                    "base_color",
-                    albedo,
-                    f"an opaque dielectric with albedo luminance {y:.3f}: "
-                    + ("darker than the blackest measured paint" if y < 0.005 else "brighter than Spectralon"),
-                )
-            elif not 0.015 <= y <= 0.95:
-                out.add(
-                    "albedo-everyday",
-                    "base_color",
-                    albedo,
-                    f"an opaque dielectric with albedo luminance {y:.3f}: "
-                    + ("darker than charcoal" if y < 0.015 else "brighter than fresh snow or toothpaste"),
-                )
-            elif pointer_applies(albedo) and not in_pointer_gamut(albedo):  # type: ignore[arg-type]
-                out.add(
-                    "surface-gamut",
-                    "base_color",
-                    albedo,
-                    "more saturated than any real surface colour of that lightness (a display colour, not an albedo)",
-                )
-    if not metal and "specular_ior" not in skip and not 1.0 <= v.specular_ior <= 3.0:
+
+
+def _metal_f0(s: _Surface, out: _Out) -> None:
+    v = s.v
+    if "base_color" in s.skip or not s.metal:
+        return
+    if luminance(v.base_color) < _bounds("metal-dark-f0")[0]:
+        out.add(
+            "metal-dark-f0",
+            "base_color",
+            v.base_color,
+            f"a metal (base_metalness {v.base_metalness:.2f}) with F0 luminance {luminance(v.base_color):.3f}: it"
+            + " reflects almost nothing; a dark metal look is an oxide, paint or coat (a dark dielectric)",
+        )
+        return
+    lab = linear_to_lab(v.base_color)
+    d = hull_distance((float(lab[1]), float(lab[2])), packaged_metal_hull())
+    if d > _bounds("metal-f0-colour")[1]:
+        out.add(
+            "metal-f0-colour",
+            "base_color",
+            v.base_color,
+            f"a metal whose F0 (a* {lab[1]:.1f}, b* {lab[2]:.1f}) is {d:.1f} units from every measured"
+            + " metal and alloy mix",
+        )
+
+
+def _dielectric_albedo(s: _Surface, out: _Out) -> None:
+    if "base_color" in s.skip or s.metal or s.transmissive or s.v.subsurface_weight >= 0.5:
+        return
+    albedo = s.albedo
+    y = luminance(albedo)
+    lo, hi = _bounds("albedo-range")
+    everyday_lo, everyday_hi = _bounds("albedo-everyday")
+    if not lo <= y <= hi:
+        out.add(
+            "albedo-range",
+            "base_color",
+            albedo,
+            f"an opaque dielectric with albedo luminance {y:.3f}: "
+            + ("darker than the blackest measured paint" if y < lo else "brighter than Spectralon"),
+        )
+    elif not everyday_lo <= y <= everyday_hi:
+        out.add(
+            "albedo-everyday",
+            "base_color",
+            albedo,
+            f"an opaque dielectric with albedo luminance {y:.3f}: "
+            + ("darker than charcoal" if y < everyday_lo else "brighter than fresh snow or toothpaste"),
+        )
+    elif pointer_applies(albedo) and not in_pointer_gamut(albedo):
+        out.add(
+            "surface-gamut",
+            "base_color",
+            albedo,
+            "more saturated than any real surface colour of that lightness (a display colour, not an albedo)",
+        )
+
+
+def _dielectric_ior(s: _Surface, out: _Out) -> None:
+    v = s.v
+    if s.metal or "specular_ior" in s.skip:
+        return
+    lo, hi = _bounds("dielectric-ior")
+    if not lo <= v.specular_ior <= hi:
         out.add("dielectric-ior", "specular_ior", v.specular_ior, f"specular_ior {v.specular_ior:.3g} for a dielectric")
-    elif not metal and "specular_ior" not in skip and v.specular_ior > HIGH_INDEX_IOR and not _high_index(material):
+    elif v.specular_ior > _bounds("dielectric-metal-ior")[1] and not _high_index(s.material):
         out.add(
             "dielectric-metal-ior",
             "specular_ior",
@@ -342,27 +414,37 @@ def check_surface(
             f"specular_ior {v.specular_ior:.3g} on a dielectric whose name is no high-index medium: a metal's IOR"
             + " left behind when the look became a paint, enamel or oxide?",
         )
-    if v.coat_weight > 0.05 and "coat_ior" not in skip and not 1.3 <= v.coat_ior <= 2.0:
+
+
+def _coat_ior(s: _Surface, out: _Out) -> None:
+    v = s.v
+    lo, hi = _bounds("coat-ior")
+    if v.coat_weight > 0.05 and "coat_ior" not in s.skip and not lo <= v.coat_ior <= hi:
         out.add("coat-ior", "coat_ior", v.coat_ior, f"coat_ior {v.coat_ior:.3g}")
-    if (
-        not metal
-        and not transmissive
-        and v.coat_weight < 0.5
-        and "specular_roughness" not in skip
-        and v.specular_roughness < 0.01
-    ):
+
+
+def _smooth_dielectric(s: _Surface, out: _Out) -> None:
+    v = s.v
+    if s.metal or s.transmissive or v.coat_weight >= 0.5 or "specular_roughness" in s.skip:
+        return
+    if v.specular_roughness < _bounds("smooth-dielectric")[0]:
         out.add(
             "smooth-dielectric",
             "specular_roughness",
             v.specular_roughness,
             f"specular_roughness {v.specular_roughness:.3g}: a perfect mirror finish on an opaque dielectric",
         )
-    if metal and v.transmission_weight >= KIND_THRESHOLD and "transmission_weight" not in skip:
+
+
+def _transmission(s: _Surface, out: _Out) -> None:
+    v = s.v
+    clear = v.transmission_weight >= KIND_THRESHOLD
+    if s.metal and clear and "transmission_weight" not in s.skip:
         out.add("transmissive-metal", "transmission_weight", v.transmission_weight, "a metal that transmits light")
     if (
-        v.transmission_weight >= KIND_THRESHOLD
-        and "transmission_color" not in skip
-        and luminance(v.transmission_color) < 0.01
+        clear
+        and "transmission_color" not in s.skip
+        and luminance(v.transmission_color) < _bounds("black-transmission")[0]
     ):
         out.add(
             "black-transmission",
@@ -370,21 +452,32 @@ def check_surface(
             v.transmission_color,
             "transmissive but its transmission colour absorbs everything",
         )
-    if v.subsurface_weight > 0.05 and "subsurface_radius" not in skip:
-        metres = v.subsurface_radius * meters_per_unit
-        if not 1e-4 <= metres <= 0.1:
-            out.add(
-                "subsurface-radius",
-                "subsurface_radius",
-                v.subsurface_radius,
-                f"subsurface_radius {v.subsurface_radius:.4g} scene units = {metres:.4g} m at metersPerUnit"
-                + f" {meters_per_unit:g}: set it in scene units (skin ~0.001-0.004 m)",
-            )
-    if v.emission_luminance < 0 and "emission_luminance" not in skip:
+
+
+def _subsurface_radius(s: _Surface, out: _Out) -> None:
+    v = s.v
+    if v.subsurface_weight <= 0.05 or "subsurface_radius" in s.skip:
+        return
+    metres = v.subsurface_radius * s.meters_per_unit
+    lo, hi = _bounds("subsurface-radius")
+    if not lo <= metres <= hi:
+        out.add(
+            "subsurface-radius",
+            "subsurface_radius",
+            v.subsurface_radius,
+            f"subsurface_radius {v.subsurface_radius:.4g} scene units = {metres:.4g} m at metersPerUnit"
+            + f" {s.meters_per_unit:g}: set it in scene units (skin ~0.001-0.004 m)",
+        )
+
+
+def _emission(s: _Surface, out: _Out) -> None:
+    v = s.v
+    floor = _bounds("negative-emission")[0]
+    if v.emission_luminance < floor and "emission_luminance" not in s.skip:
         out.add("negative-emission", "emission_luminance", v.emission_luminance, "negative emission")
-    if "emission_color" not in skip and any(c < 0 for c in v.emission_color):
+    if "emission_color" not in s.skip and any(c < floor for c in v.emission_color):
         out.add("negative-emission", "emission_color", v.emission_color, "a negative emission colour channel")
-    if v.emission_luminance > 1e5 and "emission_luminance" not in skip:
+    if v.emission_luminance > _bounds("emission-luminance")[1] and "emission_luminance" not in s.skip:
         out.add(
             "emission-luminance",
             "emission_luminance",
@@ -392,13 +485,43 @@ def check_surface(
             f"emission_luminance {v.emission_luminance:.4g} nits: brighter than a candle flame or a light bulb's"
             + " glass; a lamp filament or the sun",
         )
-    if v.thin_film_weight > 0.05 and "thin_film_thickness" not in skip and not 0.05 <= v.thin_film_thickness <= 2.0:
+
+
+def _thin_film(s: _Surface, out: _Out) -> None:
+    v = s.v
+    lo, hi = _bounds("thin-film-thickness")
+    if v.thin_film_weight > 0.05 and "thin_film_thickness" not in s.skip and not lo <= v.thin_film_thickness <= hi:
         out.add(
             "thin-film-thickness",
             "thin_film_thickness",
             v.thin_film_thickness,
             f"thin_film_thickness {v.thin_film_thickness:.4g} um: interference colours need films of ~0.05-2 um",
         )
+
+
+#: The rule checks, in the order their findings are listed.
+_CHECKS = (
+    _value_ranges,
+    _metal_f0,
+    _dielectric_albedo,
+    _dielectric_ior,
+    _coat_ior,
+    _smooth_dielectric,
+    _transmission,
+    _subsurface_radius,
+    _emission,
+    _thin_film,
+)
+
+
+def check_surface(
+    v: SurfaceValues, meters_per_unit: float = 1.0, material: str = "", shader: str = ""
+) -> list[PhysicsFinding]:
+    """The rules of :data:`RULES` applied to one surface's values."""
+    out = _Out(material, shader)
+    surface = _Surface(v, meters_per_unit, material)
+    for check in _CHECKS:
+        check(surface, out)
     return out.found
 
 
