@@ -416,7 +416,7 @@ def test_parser_never_crashes_and_spans_point_into_the_text(text: str) -> None:
 @given(st.text(max_size=40))
 def test_prompt_check_is_total(text: str) -> None:
     from usd_text2mat.core.errors import InputError
-    from usd_text2mat.predictors.retrieval import check_prompt, parse_prompt
+    from usd_text2mat.predictors.prompt import check_prompt, parse_prompt
 
     try:
         clean = check_prompt(text)

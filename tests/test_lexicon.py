@@ -6,8 +6,8 @@ import pytest
 
 from usd_text2mat.materials import knowledge
 from usd_text2mat.materials.lexicon import lexicon, neutral_words
+from usd_text2mat.predictors.prompt import parse_prompt, tokens
 from usd_text2mat.predictors.registry import get_predictor
-from usd_text2mat.predictors.retrieval import parse_prompt, tokens
 
 
 def test_lexicon_has_1200_sourced_names_leading_to_knowledge_materials() -> None:

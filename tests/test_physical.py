@@ -116,7 +116,7 @@ def test_lobes_of_everyday_materials(predictor: str) -> None:
 
 
 def test_colour_words_give_way_to_material_names_and_finishes() -> None:
-    from usd_text2mat.predictors.retrieval import parse_prompt
+    from usd_text2mat.predictors.prompt import parse_prompt
 
     assert (parse_prompt("olive oil").color, parse_prompt("olive oil").noun) == (None, "olive oil")
     assert (parse_prompt("red wine").color, parse_prompt("red wine").noun) == (None, "red wine")

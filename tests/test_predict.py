@@ -4,8 +4,8 @@ import pytest
 
 from usd_text2mat.core.errors import InputError
 from usd_text2mat.materials import knowledge
+from usd_text2mat.predictors.prompt import parse_prompt
 from usd_text2mat.predictors.registry import predict
-from usd_text2mat.predictors.retrieval import parse_prompt
 
 
 def one(prompt: str):  # type: ignore[no-untyped-def]

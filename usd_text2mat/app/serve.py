@@ -150,7 +150,7 @@ class _Service:
         self.procs.close()
 
     def check_prompts(self, prompts: list[str]) -> None:
-        from ..predictors.retrieval import MAX_PROMPT_CHARS
+        from ..predictors.prompt import MAX_PROMPT_CHARS
 
         if len(prompts) > self.cfg.max_prompts:
             msg = f"{len(prompts)} prompts; at most {self.cfg.max_prompts} per request"

@@ -55,7 +55,7 @@ class PredictBatcher:
             answers = {p.prompt: p for p in self._predict(everything, name)} if len(items) > 1 else None
         except Exception:  # noqa: BLE001 - one bad request must not fail the others: answer each alone
             answers = None
-        from ..predictors.retrieval import check_prompt
+        from ..predictors.prompt import check_prompt
 
         for prompts, fut in items:
             try:

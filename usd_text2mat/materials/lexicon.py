@@ -9,7 +9,7 @@ high-index media, its own IOR. Each row keeps its source.
 
 :func:`neutral_words` finds the tokens that never change what a material *is* - grades and alloy numbers
 ("14k", "304", "6061-T6"), brands ("IKEA"), quantities and containers ("a sheet of", "10 kg of"), articles
-("the") - which the prompt parser (:func:`usd_text2mat.predictors.retrieval.parse_prompt`) drops before reading the
+("the") - which the prompt parser (:func:`usd_text2mat.predictors.prompt.parse_prompt`) drops before reading the
 rest. :data:`CONDITIONS` and :data:`FORMS` name the other modifier classes of a reading.
 """
 

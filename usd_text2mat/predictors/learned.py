@@ -55,7 +55,8 @@ from ..materials.limits import (
     plausible,
 )
 from ..text.encode import TextEncoder, default_encoder
-from .retrieval import FinishLookup, KnowledgePredictor, PromptParts, check_prompt
+from .prompt import FinishLookup, PromptParts, check_prompt
+from .retrieval import KnowledgePredictor
 
 if TYPE_CHECKING:
     from ..text.vectordb import Hit, KnowledgeDB

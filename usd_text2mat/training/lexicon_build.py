@@ -34,7 +34,7 @@ from pathlib import Path
 from ..materials import knowledge
 from ..materials.finishes import FINISHES
 from ..materials.limits import plausible
-from ..predictors.retrieval import STOPWORDS
+from ..predictors.prompt import STOPWORDS
 
 KNOWLEDGE = Path(knowledge.__file__).resolve().parent  # the data is written into the installed package
 OUT = KNOWLEDGE / "data" / "lexicon.tsv"

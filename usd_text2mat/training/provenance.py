@@ -14,6 +14,7 @@ TRAINING_CODE = (
     "training/train.py",
     "predictors/learned.py",
     "predictors/retrieval.py",
+    "predictors/prompt.py",
     "render/ball.py",
     "materials/finishes.py",
     "core/params.py",

@@ -269,7 +269,7 @@ def train_features(
     from ..materials import knowledge
     from ..materials.lexicon import lexicon
     from ..predictors.learned import blended_base, features
-    from ..predictors.retrieval import parse_prompt
+    from ..predictors.prompt import parse_prompt
 
     entries = {e.name: e for e in knowledge.index_entries()}
     params = {n: e.params for n, e in entries.items()}

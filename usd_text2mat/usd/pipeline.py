@@ -120,8 +120,8 @@ def candidates(prompt: str, k: int, predictor: str | None = None) -> list[str]:
 
     "worn oak" -> ["worn oak", "worn <2nd nearest wood>", ...] - ranked by Chroma similarity to the noun.
     """
+    from ..predictors.prompt import parse_prompt
     from ..predictors.registry import get_predictor
-    from ..predictors.retrieval import parse_prompt
 
     text = " ".join(prompt.split())
     if k <= 1:

@@ -1,0 +1,311 @@
+"""Prompt -> :class:`PromptParts`: the one prompt parser - training, retrieval, the learned model and evaluation all
+read prompts with :func:`parse_prompt` (identity first: what the material is, then colour, finishes, forms)."""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+from ..core.errors import InputError
+from ..materials import knowledge
+from ..materials.finishes import Finish, finish_for
+from ..materials.lexicon import CONDITIONS, FORMS, Lexicon, LexiconEntry, lexicon, neutral_words
+
+__all__ = [
+    "GENERIC_NOUN",
+    "MAX_PROMPT_CHARS",
+    "STOPWORDS",
+    "FinishLookup",
+    "PromptParts",
+    "WordReading",
+    "check_prompt",
+    "parse_prompt",
+    "tokens",
+]
+
+MAX_PROMPT_CHARS = 1000
+_TOKEN = re.compile(r"[^\W_]+(?:[-'][^\W_]+)*")  # Unicode words: "زجاج" and "naïve" are words too
+STOPWORDS = frozenset(
+    (
+        "a an the of with and in on made from finish finished look looking surface material texture some very"
+        + " slightly quite rather bit kind sort like"
+    ).split()
+)
+#: Noun used when a prompt names only colours and finishes ("shiny red").
+GENERIC_NOUN = "paint"
+
+
+@dataclass(frozen=True, slots=True)
+class WordReading:
+    """How one word (or phrase) of a prompt was read: ``role`` is ``material``, ``colour``, ``pigment``,
+    ``finish``, ``condition``, ``form``, ``modifier`` (an adjective the finish table lacks: the learned model
+    reads it), ``object`` (what the material is on), ``neutral`` (never changes the material) or ``function``;
+    ``why`` says what it did and where that comes from."""
+
+    words: str
+    role: str
+    why: str
+
+    def to_json_dict(self) -> dict[str, str]:
+        return {"words": self.words, "role": self.role, "why": self.why}
+
+
+@dataclass(frozen=True, slots=True)
+class PromptParts:
+    """A parsed prompt - the one parse that training, retrieval, the learned model and eval share.
+
+    ``noun`` is the knowledge-base material to look up (a lexicon name resolves to its material: "zebrawood" ->
+    "wood"); ``name`` the material name as written; ``named`` whether it is a known name (the knowledge base's or
+    the lexicon's) rather than a guess at the last word; ``entry`` the lexicon row when the name came from it.
+    ``modifiers`` are the words that modify it (finish adjectives and unknown adjectives such as "lustrous");
+    ``finishes`` the known finishes among them; ``color`` a colour word of the colour table or None (written, or
+    implied by the name: "pink gold"). ``text`` is what the learned model embeds: the prompt without its neutral
+    words and the object it is on ("a 14k gold ring" -> "gold"). ``reading`` is every word's role, for
+    ``--explain``.
+    """
+
+    tokens: tuple[str, ...]
+    color: str | None
+    finishes: tuple[Finish, ...]
+    noun: str
+    modifiers: tuple[str, ...] = ()
+    name: str = ""
+    named: bool = False
+    entry: LexiconEntry | None = None
+    text: str = ""
+    reading: tuple[WordReading, ...] = ()
+
+
+def tokens(prompt: str) -> list[str]:
+    return _TOKEN.findall(prompt.lower().replace("\u2019", "'"))
+
+
+def check_prompt(prompt: object) -> str:
+    if not isinstance(prompt, str):
+        raise InputError(f"prompt: expected a string, got {type(prompt).__name__}")
+    text = " ".join(prompt.split())
+    if not text:
+        raise InputError("prompt is empty; expected a material description such as 'polished brass'")
+    if len(text) > MAX_PROMPT_CHARS:
+        raise InputError(
+            f"prompt is {len(text)} characters; expected at most {MAX_PROMPT_CHARS} (use 'apply' for paragraphs)"
+        )
+    if not tokens(text):
+        raise InputError(f"prompt {text[:60]!r} has no words; expected a material description such as 'polished brass'")
+    return text
+
+
+FinishLookup = Callable[[str], Finish | None]
+
+
+def parse_prompt(
+    prompt: str,
+    finish_lookup: FinishLookup = finish_for,
+    nouns: frozenset[str] | None = None,
+    lex: Lexicon | None = None,
+) -> PromptParts:
+    """A prompt read identity first: neutral words dropped, the material's name read as a unit (longest known
+    name wins), then the leftover words as colour, finishes, conditions, forms and other modifiers.
+
+    ``nouns`` is the knowledge-base vocabulary the caller may use (default: every name and alias; evaluation
+    passes the training vocabulary only) and ``lex`` the lexicon (default: the packaged one, restricted to
+    ``nouns``' materials when ``nouns`` is given); ``finish_lookup`` the finish words it may use.
+
+    * neutral: grades, alloy numbers, sizes, brands, quantities, containers and articles
+      (:func:`usd_text2mat.materials.lexicon.neutral_words`) never change what the material is;
+    * colour: the longest colour-table or pigment phrase that is not a lone finish word ("dark", "pale"), unless
+      it is a material noun in head position ("lustrous copper", "orange") or before an object word ("copper
+      kettle"), or lies inside a longer material name ("pink gold", "silver fir", "olive oil", "red wine");
+      before another material ("gold paint") it names a colour;
+    * material: the longest known name ending the prompt ("cast iron"), else the rightmost known name anywhere
+      ("copper kettle", "glass 108"), else the last word with a letter in it; colour- or finish-only prompts
+      ("shiny red") describe paint. "X-plated Y" shows X. A lexicon name takes its material's values and
+      the colour it implies;
+    * modifiers: the other words, except forms ("leaf", "veneer") and object words after the material noun
+      ("kettle" in "copper kettle"): only finish words there count; finishes: the known finishes among them.
+    """
+    kb_vocab = knowledge.material_nouns() if nouns is None else nouns
+    if lex is None:
+        lex = lexicon() if nouns is None else lexicon().restricted(nouns)
+    vocab = lex.vocabulary(kb_vocab)
+    raw = tokens(prompt)
+    reading: list[WordReading] = []
+    kept = _without_neutral(raw, vocab, reading)
+    toks = [t for t in kept if t not in STOPWORDS] or kept
+    toks, plated = _plating(toks, vocab, finish_lookup, reading)
+    color, used = _colour_phrase(toks, vocab, lex, finish_lookup, reading)
+    rest = [t for j, t in enumerate(toks) if not used[j]] or ([] if color else toks)
+    noun, mods, after, named = _material_name(rest, vocab, finish_lookup)
+    if color is None:  # a colour word left beside a longer name ("pink gold leaf": leaf of pink gold)
+        left = [m for m in mods if m in knowledge.colors() and finish_lookup(m) is None and m not in vocab]
+        if left:
+            color = left[0]
+            mods = [m for m in mods if m != color]
+            reading.append(WordReading(color, "colour", f"colour table: {knowledge.color_sources()[color]}"))
+    name, entry = noun, None
+    if noun not in kb_vocab and noun in lex.entries:
+        entry = lex.entries[noun]
+        noun = entry.material
+        if entry.color and color is None:
+            color = entry.color
+    _read_material(name, noun, named, entry, color, reading)
+    _read_after(after, plated, finish_lookup, reading)
+    fins, kept_mods = _modifiers(mods, finish_lookup, reading)
+    # what the learned model embeds: the prompt without its neutral words and without the object the material is
+    # on ("a 3 mm velvet panel" -> "velvet"); the prompt itself when it has neither
+    dropped = {t for t in after if finish_lookup(t) is None}
+    words = [t for t in kept if t not in dropped]
+    text = " ".join(words) if len(words) < len(raw) else prompt
+    return PromptParts(
+        tuple(toks), color, tuple(fins), noun, tuple(kept_mods), name, named, entry, text, tuple(reading)
+    )
+
+
+def _without_neutral(raw: list[str], vocab: frozenset[str], reading: list[WordReading]) -> list[str]:
+    """The tokens without the neutral words (grades, sizes, brands...), except inside a known name."""
+    protected = {
+        j
+        for n in (4, 3, 2)
+        for i in range(len(raw) - n + 1)
+        if " ".join(raw[i : i + n]) in vocab
+        for j in range(i, i + n)
+    }
+    neutral = neutral_words(raw, protected)
+    for i, why in sorted(neutral.items()):
+        reading.append(WordReading(raw[i], "neutral", why))
+    return [t for i, t in enumerate(raw) if i not in neutral] or raw
+
+
+def _colour_phrase(
+    toks: list[str], vocab: frozenset[str], lex: Lexicon, finish_lookup: FinishLookup, reading: list[WordReading]
+) -> tuple[str | None, list[bool]]:
+    """The longest colour-table or pigment phrase that names a colour here, and which tokens it used."""
+    cols = knowledge.colors()
+    pigments = lex.pigments
+    used = [False] * len(toks)
+    for n in (4, 3, 2, 1):
+        # a plain colour word before a material name used as a colour ("copper blue paint" is blue)
+        for i in sorted(range(len(toks) - n + 1), key=lambda i: " ".join(toks[i : i + n]) in vocab):
+            phrase = " ".join(toks[i : i + n])
+            if (phrase in cols or phrase in pigments) and not any(used[i : i + n]):
+                if phrase in vocab and not any(t in vocab for t in toks[i + n :]):
+                    continue
+                if n == 1 and finish_lookup(phrase) is not None:
+                    continue  # "dark", "pale", "light": a finish on the material, not the colour of that name
+                if _in_material_name(toks, i, i + n, vocab):
+                    continue  # part of a material name ("pink gold", "olive oil", "red wine"), not a colour
+                if phrase in pigments and phrase not in cols:
+                    color = pigments[phrase].color
+                    reading.append(WordReading(phrase, "pigment", f"colour {color!r} ({pigments[phrase].source})"))
+                else:
+                    color = phrase
+                    reading.append(WordReading(phrase, "colour", f"colour table: {knowledge.color_sources()[phrase]}"))
+                for j in range(i, i + n):
+                    used[j] = True
+                return color, used
+    return None, used
+
+
+def _material_name(
+    rest: list[str], vocab: frozenset[str], finish_lookup: FinishLookup
+) -> tuple[str, list[str], list[str], bool]:
+    """(noun, modifiers, words after the noun, whether the noun is a known name): the longest known name ending
+    the words, else the rightmost known name, else the last word with a letter (or paint)."""
+    worded = [i for i, t in enumerate(rest) if any(c.isalpha() for c in t)]
+    noun, mods, after, named = GENERIC_NOUN, list(rest), [], False
+    if worded:
+        last = worded[-1]
+        noun, mods = rest[last], rest[:last] + rest[last + 1 :]
+    for end in range(len(rest), 0, -1):  # the suffix first, then further left
+        k = next((k for k in range(min(4, end), 0, -1) if " ".join(rest[end - k : end]) in vocab), 0)
+        if k:
+            # words after the material noun name the object it is on ("copper kettle"), not the material:
+            # only finish words there are modifiers ("canvas ... frosted finish")
+            after = rest[end:]
+            noun, named = " ".join(rest[end - k : end]), True
+            mods = rest[: end - k] + [t for t in after if finish_lookup(t) is not None]
+            return noun, mods, after, named
+    if worded and finish_lookup(noun) is not None:  # "shiny red", "polished": a finish, not a noun
+        noun, mods = GENERIC_NOUN, list(rest)
+    return noun, mods, after, named
+
+
+def _read_material(
+    name: str, noun: str, named: bool, entry: LexiconEntry | None, color: str | None, reading: list[WordReading]
+) -> None:
+    if named or noun == GENERIC_NOUN:
+        why = f"lexicon: {entry.source} -> values of {noun!r}" if entry else "knowledge-base material name"
+        if noun == GENERIC_NOUN and not named:
+            why = "no material named: colour and finish words describe paint"
+        reading.append(WordReading(name, "material", why))
+    else:
+        reading.append(WordReading(name, "material", "not a known name: the nearest knowledge-base material"))
+    if entry and entry.color and color == entry.color:
+        reading.append(WordReading(name, "colour", f"colour {color!r} implied by the name"))
+
+
+def _read_after(after: list[str], plated: list[str], finish_lookup: FinishLookup, reading: list[WordReading]) -> None:
+    for t in after:
+        if t in FORMS:
+            reading.append(WordReading(t, "form", "the form it comes in: does not change the look"))
+        elif finish_lookup(t) is None:
+            reading.append(WordReading(t, "object", "after the material: names the object it is on"))
+    for t in plated:
+        reading.append(WordReading(t, "object", "under the plating: not visible"))
+
+
+def _modifiers(
+    mods: list[str], finish_lookup: FinishLookup, reading: list[WordReading]
+) -> tuple[list[Finish], list[str]]:
+    """The known finishes among the modifiers (once each), and the modifiers the learned model reads."""
+    fins: list[Finish] = []
+    kept_mods: list[str] = []
+    for m in mods:
+        f = finish_lookup(m)
+        if f is not None:
+            if f not in fins:
+                fins.append(f)
+            kept_mods.append(m)
+            role = "condition" if m in CONDITIONS else "finish"
+            reading.append(WordReading(m, role, f"finish {f.word!r}: {f.why}"))
+        elif m in FORMS:
+            reading.append(WordReading(m, "form", "the form it comes in: does not change the look"))
+        elif m in CONDITIONS:
+            reading.append(WordReading(m, "condition", "no documented edit for this condition: ignored"))
+        else:
+            kept_mods.append(m)
+            reading.append(WordReading(m, "modifier", "not in the finish table: the learned model reads it"))
+    return fins, kept_mods
+
+
+def _plating(
+    toks: list[str], vocab: frozenset[str], finish_lookup: FinishLookup, reading: list[WordReading]
+) -> tuple[list[str], list[str]]:
+    """ "gold-plated brass" / "gold plated brass": the plating metal is what shows; the words naming the
+    material under it are dropped (returned second). A plating the finish table knows ("chrome-plated") stays a
+    finish."""
+    out: list[str] = []
+    for t in toks:
+        m = re.fullmatch(r"([^\W\d_]+)-plated", t)
+        if m and finish_lookup(t) is None and m.group(1) in vocab:
+            out += [m.group(1), "plated"]
+        else:
+            out.append(t)
+    if "plated" not in out:
+        return out, []
+    j = out.index("plated")
+    if j == 0 or out[j - 1] not in vocab:
+        return out, []
+    under = [t for t in out[j + 1 :] if t in vocab]
+    reading.append(WordReading("plated", "form", f"plated with {out[j - 1]!r}: the plating is what shows"))
+    return [t for t in out[:j]] + [t for t in out[j + 1 :] if t not in vocab], under
+
+
+def _in_material_name(toks: Sequence[str], start: int, end: int, vocab: frozenset[str]) -> bool:
+    """Whether ``toks[start:end]`` lies inside a longer material name of up to 4 words."""
+    for a in range(max(0, start - 3), start + 1):
+        for b in range(end, min(len(toks), a + 4) + 1):
+            if b - a > end - start and " ".join(toks[a:b]) in vocab:
+                return True
+    return False
