@@ -309,6 +309,157 @@ def _lr(cfg: TrainConfig, step: int, total: int) -> float:
     return cfg.lr
 
 
+def _run_config(config: str | TrainConfig, scale: float) -> TrainConfig:
+    """The named (or given) configuration with every step and data count scaled."""
+    if isinstance(config, str):
+        if config not in CONFIGS:
+            raise InputError(f"unknown training config {config!r}; expected one of {sorted(CONFIGS)}")
+        cfg = CONFIGS[config]
+    else:
+        cfg = config
+    if not 0 < scale <= 10:
+        raise InputError(f"scale {scale}: expected a number in (0, 10]")
+
+    def sc(n: int, lo: int = 2) -> int:
+        return max(lo, int(round(n * scale)))
+
+    return replace(
+        cfg,
+        semi_steps=sc(cfg.semi_steps),
+        unsup_steps=sc(cfg.unsup_steps),
+        image_steps=sc(cfg.image_steps),
+        composed=sc(cfg.composed, 300),
+        random_renders=sc(cfg.random_renders, 16),
+        batch=min(cfg.batch, sc(cfg.composed, 300)),
+    )
+
+
+@dataclass
+class _Data:
+    """The supervised prompts (with targets) and the mined ones, embedded and as model inputs."""
+
+    cfg: TrainConfig  # with the input width the inputs have
+    prompts: list[str]
+    mined: list[str]
+    z_all: np.ndarray
+    z_sup: torch.Tensor
+    z_uns: torch.Tensor
+    p_sup: torch.Tensor
+    x_sup: torch.Tensor
+    x_uns: torch.Tensor
+
+
+def _training_data(cfg_run: TrainConfig, seed: int, scale: float, encoder: TextEncoder, progress: bool) -> _Data:
+    split = dataset.word_split()
+    samples = dataset.composed_samples(cfg_run.composed, seed=seed, split=split)
+    mined = list(dataset.mined_prompts(split))
+    if scale < 1:
+        mined = mined[: max(8, int(round(len(mined) * scale)))]
+    prompts = [s.prompt for s in samples]
+    z_all = embed_cached(encoder, prompts + mined, progress)
+    z_sup = torch.from_numpy(z_all[: len(prompts)])
+    z_uns = torch.from_numpy(z_all[len(prompts) :])
+    p_sup = params_tensor([s.params or MaterialParams() for s in samples])
+    d = encoder.dim
+    if cfg_run.input == "features":
+        rng = np.random.default_rng(seed)
+        x_sup = torch.from_numpy(train_features(encoder, prompts, [s.noun for s in samples], split, cfg_run, rng))
+        x_uns = torch.from_numpy(train_features(encoder, mined, [""] * len(mined), split, replace(cfg_run, loo=0), rng))
+        want = FeatureLayout(d).width
+    else:
+        x_sup, x_uns, want = z_sup, z_uns, d
+    if cfg_run.encoder_dims[0] != want:
+        cfg_run = replace(cfg_run, encoder_dims=(want, *cfg_run.encoder_dims[1:]))
+    return _Data(cfg_run, prompts, mined, z_all, z_sup, z_uns, p_sup, x_sup, x_uns)
+
+
+@dataclass
+class _Targets:
+    """What the frozen image encoder gives the loss: random materials with the prompts an image->text scorer
+    annotated them with, and the image embeddings of every target render (computed once)."""
+
+    eye: Eye
+    p_rand: torch.Tensor
+    z_rand: torch.Tensor
+    x_rand: torch.Tensor
+    e_sup: torch.Tensor
+    e_rand: torch.Tensor
+
+
+def _image_targets(data: _Data, encoder: TextEncoder, seed: int, progress: bool) -> _Targets:
+    cfg = data.cfg
+    eye = _eye(cfg, encoder, data.p_sup, data.z_sup, seed, progress)
+    p_rand = random_materials(cfg.random_renders, seed + 1)
+    labels = annotate(eye, p_rand, data.z_all[: len(data.prompts)])
+    z_rand, x_rand = data.z_sup[labels], data.x_sup[labels]
+    # E_I is frozen from here on, so the target renders' image embeddings are computed once.
+    with torch.no_grad():
+        e_sup = torch.cat([eye.see(data.p_sup[s : s + 512]) for s in range(0, len(data.p_sup), 512)])
+        e_rand = torch.cat([eye.see(p_rand[s : s + 512]) for s in range(0, len(p_rand), 512)])
+    return _Targets(eye, p_rand, z_rand, x_rand, e_sup, e_rand)
+
+
+class _Losses:
+    """The two phases' losses on one batch each (the batch drawn from ``g``, in the order the shipped models were
+    trained with): semi-supervised (parameters + text reconstruction + image embedding + similarity) and
+    unsupervised (text reconstruction + similarity, with the supervised parameter anchor)."""
+
+    def __init__(self, model: Autoencoder, data: _Data, tg: _Targets, g: torch.Generator, d: int) -> None:
+        self.model, self.data, self.tg, self.g, self.d = model, data, tg, g, d
+        self.cfg = data.cfg
+        self.zero = torch.zeros(())
+
+    def _image_terms(
+        self, m_hat: torch.Tensor, look: torch.Tensor, zt: torch.Tensor, target_img: torch.Tensor | None
+    ) -> Any:
+        eye = self.tg.eye
+        e_hat = eye.see(torch.cat([m_hat, look], 1))
+        sim = (1 - (e_hat * eye.text(zt)).sum(-1)).mean()
+        img = nn.functional.l1_loss(e_hat, target_img) if target_img is not None else self.zero
+        return img, sim
+
+    def _noisy(self, x: torch.Tensor) -> torch.Tensor:
+        cfg, d = self.cfg, self.d
+        if not cfg.embed_noise:
+            return x
+        x = x.clone()
+        cols = FeatureLayout(d).embeddings if cfg.input == "features" else slice(0, d)
+        x[:, cols] += cfg.embed_noise * torch.randn((len(x), cols.stop - cols.start), generator=self.g)
+        return x
+
+    def semi(self, with_image: bool) -> tuple[torch.Tensor, torch.Tensor]:
+        cfg, data, tg, g, model, l1 = self.cfg, self.data, self.tg, self.g, self.model, nn.functional.l1_loss
+        n_rand = max(1, int(cfg.batch * 0.2))
+        i_s = torch.randint(0, len(data.p_sup), (cfg.batch - n_rand,), generator=g)
+        i_r = torch.randint(0, len(tg.p_rand), (n_rand,), generator=g)
+        zt = torch.cat([data.z_sup[i_s], tg.z_rand[i_r]])
+        xt = torch.cat([data.x_sup[i_s], tg.x_rand[i_r]])
+        pt = torch.cat([data.p_sup[i_s], tg.p_rand[i_r]])
+        w = torch.cat([torch.ones(len(i_s)), torch.full((n_rand,), cfg.random_weight)])[:, None]
+        m_hat = model.encode(self._noisy(xt))
+        e_target = torch.cat([tg.e_sup[i_s], tg.e_rand[i_r]])
+        img, sim = self._image_terms(m_hat, pt[:, 8:], zt, e_target) if with_image else (self.zero, self.zero)
+        loss_p = (w * (m_hat - pt[:, :8]).abs()).mean()
+        loss_t = l1(model.decode(m_hat), zt)
+        loss = cfg.param_weight * loss_p + cfg.text_weight * loss_t + cfg.image_weight * img
+        return loss + cfg.sim_weight * sim, loss_p
+
+    def unsup(self, with_image: bool) -> tuple[torch.Tensor, torch.Tensor]:
+        cfg, data, g, model, l1 = self.cfg, self.data, self.g, self.model, nn.functional.l1_loss
+        z_uns, z_sup, x_sup = data.z_uns, data.z_sup, data.x_sup
+        i_u = torch.randint(0, max(1, len(z_uns)), (cfg.batch,), generator=g)
+        zt = z_uns[i_u] if len(z_uns) else z_sup[i_u % len(z_sup)]
+        xt = data.x_uns[i_u] if len(z_uns) else x_sup[i_u % len(z_sup)]
+        m_hat = model.encode(xt)
+        look = _lookup_defaults(len(zt))
+        _, sim = self._image_terms(m_hat, look, zt, None) if with_image else (self.zero, self.zero)
+        loss_t = l1(model.decode(m_hat), zt)
+        # Keep the supervised anchor so the unsupervised phase refines rather than drifts.
+        i_s = torch.randint(0, len(data.p_sup), (cfg.batch,), generator=g)
+        loss_p = (model.encode(x_sup[i_s]) - data.p_sup[i_s, :8]).abs().mean()
+        return cfg.text_weight * loss_t + cfg.sim_weight * sim + cfg.param_weight * loss_p, loss_p
+
+
 def train(
     out_dir: Path | str,
     config: str | TrainConfig = "default",
@@ -326,115 +477,26 @@ def train(
         scale: multiplies every step and data count (``0.01`` gives a seconds-long smoke run).
         encoder: text encoder (default: the packaged MiniLM).
     """
-    if isinstance(config, str):
-        if config not in CONFIGS:
-            raise InputError(f"unknown training config {config!r}; expected one of {sorted(CONFIGS)}")
-        cfg = CONFIGS[config]
-    else:
-        cfg = config
-    if not 0 < scale <= 10:
-        raise InputError(f"scale {scale}: expected a number in (0, 10]")
-
-    def sc(n: int, lo: int = 2) -> int:
-        return max(lo, int(round(n * scale)))
-
-    cfg_run = replace(
-        cfg,
-        semi_steps=sc(cfg.semi_steps),
-        unsup_steps=sc(cfg.unsup_steps),
-        image_steps=sc(cfg.image_steps),
-        composed=sc(cfg.composed, 300),
-        random_renders=sc(cfg.random_renders, 16),
-        batch=min(cfg.batch, sc(cfg.composed, 300)),
-    )
+    cfg_run = _run_config(config, scale)
     t0 = time.perf_counter()
     torch.manual_seed(seed)
     random.seed(seed)
     np.random.seed(seed)
     encoder = encoder or get_encoder("minilm")
-    split = dataset.word_split()
-    samples = dataset.composed_samples(cfg_run.composed, seed=seed, split=split)
-    mined = list(dataset.mined_prompts(split))
-    if scale < 1:
-        mined = mined[: sc(len(mined), 8)]
-    prompts = [s.prompt for s in samples]
-    z_all = embed_cached(encoder, prompts + mined, progress)
-    z_sup = torch.from_numpy(z_all[: len(prompts)])
-    z_uns = torch.from_numpy(z_all[len(prompts) :])
-    p_sup = params_tensor([s.params or MaterialParams() for s in samples])
-    d = encoder.dim
-    if cfg_run.input == "features":
-        rng = np.random.default_rng(seed)
-        x_sup = torch.from_numpy(train_features(encoder, prompts, [s.noun for s in samples], split, cfg_run, rng))
-        x_uns = torch.from_numpy(train_features(encoder, mined, [""] * len(mined), split, replace(cfg_run, loo=0), rng))
-        want = FeatureLayout(d).width
-    else:
-        x_sup, x_uns, want = z_sup, z_uns, d
-    if cfg_run.encoder_dims[0] != want:
-        cfg_run = replace(cfg_run, encoder_dims=(want, *cfg_run.encoder_dims[1:]))
-
-    eye = _eye(cfg_run, encoder, p_sup, z_sup, seed, progress)
-    p_rand = random_materials(cfg_run.random_renders, seed + 1)
-    labels = annotate(eye, p_rand, z_all[: len(prompts)])
-    z_rand, x_rand = z_sup[labels], x_sup[labels]
-    # E_I is frozen from here on, so the target renders' image embeddings are computed once.
-    with torch.no_grad():
-        e_sup = torch.cat([eye.see(p_sup[s : s + 512]) for s in range(0, len(p_sup), 512)])
-        e_rand = torch.cat([eye.see(p_rand[s : s + 512]) for s in range(0, len(p_rand), 512)])
-
-    model = Autoencoder(cfg_run.encoder_dims, text_dim=d, residual=cfg_run.residual)
+    data = _training_data(cfg_run, seed, scale, encoder, progress)
+    cfg_run = data.cfg
+    tg = _image_targets(data, encoder, seed, progress)
+    model = Autoencoder(cfg_run.encoder_dims, text_dim=encoder.dim, residual=cfg_run.residual)
     opt = torch.optim.Adam(model.parameters(), lr=cfg_run.lr, weight_decay=cfg_run.weight_decay)
-    g = torch.Generator().manual_seed(seed + 2)
+    losses = _Losses(model, data, tg, torch.Generator().manual_seed(seed + 2), encoder.dim)
     total = cfg_run.semi_steps + cfg_run.unsup_steps
-    l1 = nn.functional.l1_loss
     history: list[dict[str, float]] = []
-    zero = torch.zeros(())
-
-    def image_terms(m_hat: torch.Tensor, look: torch.Tensor, zt: torch.Tensor, target_img: torch.Tensor | None) -> Any:
-        e_hat = eye.see(torch.cat([m_hat, look], 1))
-        sim = (1 - (e_hat * eye.text(zt)).sum(-1)).mean()
-        img = l1(e_hat, target_img) if target_img is not None else zero
-        return img, sim
-
-    def noisy(x: torch.Tensor) -> torch.Tensor:
-        if not cfg_run.embed_noise:
-            return x
-        x = x.clone()
-        cols = FeatureLayout(d).embeddings if cfg_run.input == "features" else slice(0, d)
-        x[:, cols] += cfg_run.embed_noise * torch.randn((len(x), cols.stop - cols.start), generator=g)
-        return x
-
     bar = _bar(total, f"training ({cfg_run.name})", progress)
     for step in range(total):
         for group in opt.param_groups:
             group["lr"] = _lr(cfg_run, step, total)
         with_image = step % max(1, cfg_run.image_every) == 0
-        if step < cfg_run.semi_steps:
-            n_rand = max(1, int(cfg_run.batch * 0.2))
-            i_s = torch.randint(0, len(p_sup), (cfg_run.batch - n_rand,), generator=g)
-            i_r = torch.randint(0, len(p_rand), (n_rand,), generator=g)
-            zt = torch.cat([z_sup[i_s], z_rand[i_r]])
-            xt = torch.cat([x_sup[i_s], x_rand[i_r]])
-            pt = torch.cat([p_sup[i_s], p_rand[i_r]])
-            w = torch.cat([torch.ones(len(i_s)), torch.full((n_rand,), cfg_run.random_weight)])[:, None]
-            m_hat = model.encode(noisy(xt))
-            e_target = torch.cat([e_sup[i_s], e_rand[i_r]])
-            img, sim = image_terms(m_hat, pt[:, 8:], zt, e_target) if with_image else (zero, zero)
-            loss_p = (w * (m_hat - pt[:, :8]).abs()).mean()
-            loss_t = l1(model.decode(m_hat), zt)
-            loss = cfg_run.param_weight * loss_p + cfg_run.text_weight * loss_t + cfg_run.image_weight * img
-            loss = loss + cfg_run.sim_weight * sim
-        else:
-            i_u = torch.randint(0, max(1, len(z_uns)), (cfg_run.batch,), generator=g)
-            zt = z_uns[i_u] if len(z_uns) else z_sup[i_u % len(z_sup)]
-            xt = x_uns[i_u] if len(z_uns) else x_sup[i_u % len(z_sup)]
-            m_hat = model.encode(xt)
-            _, sim = image_terms(m_hat, _lookup_defaults(len(zt)), zt, None) if with_image else (zero, zero)
-            loss_t = l1(model.decode(m_hat), zt)
-            # Keep the supervised anchor so the unsupervised phase refines rather than drifts.
-            i_s = torch.randint(0, len(p_sup), (cfg_run.batch,), generator=g)
-            loss_p = (model.encode(x_sup[i_s]) - p_sup[i_s, :8]).abs().mean()
-            loss = cfg_run.text_weight * loss_t + cfg_run.sim_weight * sim + cfg_run.param_weight * loss_p
+        loss, loss_p = losses.semi(with_image) if step < cfg_run.semi_steps else losses.unsup(with_image)
         opt.zero_grad()
         loss.backward()
         opt.step()
@@ -444,7 +506,8 @@ def train(
             bar.set_postfix(loss=f"{loss.item():.3f}", param=f"{loss_p.item():.3f}")
     bar.close()
     seconds = time.perf_counter() - t0
-    return export(model, cfg_run, out_dir, encoder, prompts + mined, seed, scale, history, seconds, eye.identity)
+    prompts = data.prompts + data.mined
+    return export(model, cfg_run, out_dir, encoder, prompts, seed, scale, history, seconds, tg.eye.identity)
 
 
 def export(
