@@ -35,6 +35,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from dataclasses import dataclass
 from functools import lru_cache
 from typing import Any
 
@@ -227,6 +228,164 @@ def _sg_reflect(r: torch.Tensor, alpha: torch.Tensor) -> torch.Tensor:
     return _BOX_I * (lam / _BOX_SHARP) * torch.exp(lam * ((r * d).sum(-1) - 1.0))
 
 
+@dataclass(frozen=True)
+class _Ball:
+    """One batch's shading inputs: the sphere's pixels (normals, tangent frame), the parameters as columns, and
+    what every term shares (view, reflection vector, F0). Built by :func:`_ball` in one fixed order: the
+    gradients of :func:`render` are those of that order, bit for bit (autograd sums shared terms as it meets
+    them)."""
+
+    g: dict[str, Any]
+    lobes: torch.Tensor | None
+    studio: bool
+    metal: torch.Tensor
+    rough: torch.Tensor
+    spec_w: torch.Tensor
+    aniso: torch.Tensor
+    coat: torch.Tensor
+    coat_r: torch.Tensor
+    fuzz: torch.Tensor
+    sss: torch.Tensor
+    base: torch.Tensor  # (B, 1, 3)
+    trans: torch.Tensor
+    ior: torch.Tensor
+    nv: torch.Tensor  # (1, P)
+    refl: torch.Tensor  # (P, 3)
+    f0: torch.Tensor  # (B, 1, 3)
+
+    @property
+    def n(self) -> torch.Tensor:
+        return self.g["n"]
+
+    @property
+    def bsz(self) -> int:
+        return int(self.metal.shape[0])
+
+    def sky(self) -> tuple[torch.Tensor, torch.Tensor]:
+        """The environment as seen by the normal (irradiance-like ambient) and by the reflection, ``(1, P, 3)``."""
+        if self.studio:
+            return _studio_irradiance(self.n)[None], _studio(self.refl)[None]
+        return _sky(self.n[:, 1])[None], _sky(self.refl[:, 1])[None]
+
+
+def _ball(p: torch.Tensor, h: int, w: int, lobes: torch.Tensor | None, studio: bool) -> _Ball:
+    g = _geometry(h, w)
+    n = g["n"]
+    metal, rough, spec_w, aniso, coat, coat_r, fuzz, sss = (p[:, i : i + 1] for i in range(8))
+    base = p[:, None, 8:11]
+    trans = p[:, 11:12]
+    ior = p[:, 12:13]
+    nv = torch.clamp(n[:, 2], min=1e-4)[None]
+    refl = 2.0 * n[:, 2:3] * n - _VIEW
+    # Fresnel at normal incidence: dielectric from IOR (scaled by specular_weight), conductor from base colour.
+    f0_d = ((ior - 1.0) / (ior + 1.0)) ** 2 * spec_w  # (B, 1)
+    f0 = f0_d[..., None] * (1 - metal[..., None]) + base * metal[..., None]
+    return _Ball(g, lobes, studio, metal, rough, spec_w, aniso, coat, coat_r, fuzz, sss, base, trans, ior, nv, refl, f0)
+
+
+_VIEW = torch.tensor([0.0, 0.0, 1.0])
+
+
+def _punctual(b: _Ball, light: Sequence[float], intensity: float, at_: torch.Tensor, ab_: torch.Tensor) -> torch.Tensor:
+    n, tan, bit = b.g["n"], b.g["t"], b.g["b"]
+    lv = _unit(light)
+    hv = (lv + _VIEW) / (lv + _VIEW).norm()
+    nl = torch.clamp((n * lv).sum(-1), min=0.0)[None]
+    nh = torch.clamp((n * hv).sum(-1), min=0.0)[None]
+    th = (tan * hv).sum(-1)[None]
+    bh = (bit * hv).sum(-1)[None]
+    return intensity * _lobe(nl, b.nv, nh, th, bh, at_, ab_)
+
+
+def _specular(b: _Ball, sky_n: torch.Tensor, sky_r: torch.Tensor) -> torch.Tensor:
+    """The base layer's reflection: environment (split-sum DFG) plus the key and rim highlights."""
+    rough, aniso, metal, bsz, n, f0 = b.rough, b.aniso, b.metal, b.bsz, b.n, b.f0
+    alpha = torch.clamp(rough * rough, min=2e-3)  # (B, 1)
+    at = alpha * torch.sqrt(2.0 / (1.0 + (1.0 - aniso) ** 2))
+    ab = torch.clamp((1.0 - aniso) * at, min=2e-3)
+    at = torch.clamp(at, min=2e-3)
+    spec_w_dfg = b.spec_w[..., None] * (1 - metal[..., None]) + metal[..., None]
+    env_dfg = _env_dfg(f0, rough.expand(bsz, n.shape[0]), b.nv) * spec_w_dfg  # (B, P, 3)
+    blur = torch.clamp(rough, 0, 1)[..., None]  # rough reflections see the average sky
+    box_r = 0.0 if b.studio else _sg_reflect(b.refl[None], alpha)[..., None]  # (the studio's softbox is in sky_r)
+    env_spec = env_dfg * (sky_r * (1 - blur) + sky_n * blur + box_r)
+    key_l = _unit(_KEY)
+    spec_lobe = _punctual(b, _KEY, _KEY_I, at, ab) + _punctual(b, _RIM, _RIM_I, at, ab)  # (B, P)
+    vh_key = (key_l + _VIEW) / (key_l + _VIEW).norm()
+    f_key = f0 + (1 - f0) * (1 - float((vh_key * _VIEW).sum())) ** 5 * spec_w_dfg
+    return env_spec + spec_lobe[..., None] * f_key
+
+
+def _key_cosine(b: _Ball) -> torch.Tensor:
+    return (b.n * _unit(_KEY)).sum(-1)[None]  # (1, P)
+
+
+def _diffuse(b: _Ball, sky_n: torch.Tensor) -> torch.Tensor:
+    """Lambert, with subsurface wrapping light past the terminator and saturating the albedo."""
+    metal, sss, trans, base = b.metal, b.sss, b.trans, b.base
+    wrap = 0.6 * sss
+    nl_wrap = torch.clamp((_key_cosine(b) + wrap) / (1 + wrap), min=0.0)
+    scatter = base if b.lobes is None else b.lobes[:, None, 3:6]
+    albedo = base * (1 - sss[..., None]) + torch.sqrt(scatter + 1e-6) * scatter * sss[..., None] * 1.15
+    irr = sky_n * (1 + 0.5 * sss[..., None]) + (_KEY_I * nl_wrap)[..., None]
+    return albedo * irr / math.pi * 1.6 * (1 - metal[..., None]) * (1 - trans[..., None])
+
+
+def _transmitted(b: _Ball) -> torch.Tensor:
+    """The backdrop refracted through the ball, tinted and blurred by roughness."""
+    metal, rough, trans, ior, g, n, f0 = b.metal, b.rough, b.trans, b.ior, b.g, b.n, b.f0
+    bend = (1.0 - 1.0 / ior) * 0.9  # (B, 1)
+    u = g["x"][None] * (1 - bend) - n[:, 0][None] * bend
+    v = g["y"][None] * (1 - bend) - n[:, 1][None] * bend
+    seen = 0.5 + (_checker(u, v) - 0.5) * (1 - rough) ** 2  # (B, P)
+    f_nv = f0 + (1 - f0) * (1 - b.nv[..., None]) ** 5
+    tint = torch.sqrt(b.base + 1e-6) if b.lobes is None else b.lobes[:, None, 0:3]
+    return seen[..., None] * tint * (1 - f_nv) * trans[..., None] * (1 - metal[..., None])
+
+
+def _thin_film(b: _Ball, specular: torch.Tensor, lobes: torch.Tensor) -> torch.Tensor:
+    """Two-beam interference of the film's round trip, per RGB wavelength, on the specular reflection."""
+    nv = b.nv
+    film_w, film_d, film_n = lobes[:, 15:16], lobes[:, 16:17], lobes[:, 17:18]
+    cos_t = torch.sqrt(torch.clamp(1 - (1 - nv**2) / film_n**2, min=1e-4))  # (B, P)
+    lam = torch.tensor(_WAVELENGTHS_UM)
+    phase = 4 * math.pi * (film_n * film_d * cos_t)[..., None] / lam  # (B, P, 3)
+    fringe = 1.0 + 0.9 * torch.cos(phase + math.pi)  # 0.1 ... 1.9 around the bare reflectance
+    return specular * (1 - film_w[..., None] + film_w[..., None] * fringe * 1.6)
+
+
+def _base_layer(b: _Ball, sky_n: torch.Tensor, sky_r: torch.Tensor) -> torch.Tensor:
+    """Diffuse + specular (+ thin film) + transmission under a fuzz sheen at grazing angles (terms made in this
+    order: see :class:`_Ball`)."""
+    specular = _specular(b, sky_n, sky_r)
+    diffuse = _diffuse(b, sky_n)
+    transmitted = _transmitted(b)
+    fuzz = b.fuzz
+    grazing = (1 - b.nv) ** 2.5
+    sheen = fuzz * (0.25 + 1.1 * grazing) * (0.6 + 0.4 * torch.clamp(_key_cosine(b), min=0.0))  # (B, P)
+    sheen_rgb = 0.8 if b.lobes is None else b.lobes[:, None, 9:12]
+    if b.lobes is not None:
+        specular = _thin_film(b, specular, b.lobes)
+    return (diffuse + specular + transmitted) * (1 - 0.45 * fuzz[..., None]) + sheen[..., None] * sheen_rgb
+
+
+def _coated(b: _Ball, base_rgb: torch.Tensor, sky_n: torch.Tensor, sky_r: torch.Tensor) -> torch.Tensor:
+    """Clear lacquer: darkens/saturates the base and adds its own highlight; then emission."""
+    coat, coat_r, nv, bsz = b.coat, b.coat_r, b.nv, b.bsz
+    coat_alpha = torch.clamp(coat_r * coat_r, min=2e-3)
+    coat_dfg = _env_dfg(torch.full_like(b.f0, 0.04), coat_r.expand(bsz, b.n.shape[0]), nv)
+    coat_box = 0.0 if b.studio else _sg_reflect(b.refl[None], coat_alpha)[..., None]
+    coat_env = coat_dfg * (sky_r * (1 - coat_r[..., None]) + sky_n * coat_r[..., None] + coat_box)
+    coat_spec = coat_env + (_punctual(b, _KEY, _KEY_I, coat_alpha, coat_alpha) * 0.05)[..., None]
+    under = base_rgb * (1 - 0.04 - 0.3 * (1 - nv[..., None]) ** 3) * (base_rgb / (base_rgb + 0.35) + 0.45)
+    if b.lobes is not None:
+        under = under * b.lobes[:, None, 6:9]  # the coat tints what lies below it
+    hdr = base_rgb * (1 - coat[..., None]) + (under + coat_spec) * coat[..., None]
+    if b.lobes is not None:
+        hdr = hdr + b.lobes[:, None, 12:15]  # emission, in SDR-white units
+    return hdr
+
+
 def render(
     p: torch.Tensor, size: int | tuple[int, int] = 64, lobes: torch.Tensor | None = None, studio: bool = False
 ) -> torch.Tensor:
@@ -244,100 +403,12 @@ def render(
         ``(B, 3, H, W)`` sRGB-encoded images in [0, 1], differentiable with respect to ``p``.
     """
     h, w = (size, size) if isinstance(size, int) else size
-    g = _geometry(h, w)
-    n, tan, bit = g["n"], g["t"], g["b"]
-    bsz = p.shape[0]
-    metal, rough, spec_w, aniso, coat, coat_r, fuzz, sss = (p[:, i : i + 1] for i in range(8))
-    base = p[:, None, 8:11]  # (B, 1, 3)
-    trans = p[:, 11:12]
-    ior = p[:, 12:13]
-
-    nv = torch.clamp(n[:, 2], min=1e-4)[None]  # (1, P)
-    view = torch.tensor([0.0, 0.0, 1.0])
-    refl = 2.0 * n[:, 2:3] * n - view  # (P, 3)
-
-    # Fresnel at normal incidence: dielectric from IOR (scaled by specular_weight), conductor from base colour.
-    f0_d = ((ior - 1.0) / (ior + 1.0)) ** 2 * spec_w  # (B, 1)
-    f0 = f0_d[..., None] * (1 - metal[..., None]) + base * metal[..., None]  # (B, 1, 3)
-    alpha = torch.clamp(rough * rough, min=2e-3)  # (B, 1)
-    at = alpha * torch.sqrt(2.0 / (1.0 + (1.0 - aniso) ** 2))
-    ab = torch.clamp((1.0 - aniso) * at, min=2e-3)
-    at = torch.clamp(at, min=2e-3)
-
-    if studio:
-        sky_n = _studio_irradiance(n)[None]
-        sky_r = _studio(refl)[None]
-    else:
-        sky_n = _sky(n[:, 1])[None]  # (1, P, 3) irradiance-like ambient
-        sky_r = _sky(refl[:, 1])[None]
-    spec_w_dfg = spec_w[..., None] * (1 - metal[..., None]) + metal[..., None]
-    env_dfg = _env_dfg(f0, rough.expand(bsz, n.shape[0]), nv) * spec_w_dfg  # (B, P, 3)
-    blur = torch.clamp(rough, 0, 1)[..., None]  # rough reflections see the average sky
-    box_r = 0.0 if studio else _sg_reflect(refl[None], alpha)[..., None]  # (the studio's softbox is in sky_r)
-    env_spec = env_dfg * (sky_r * (1 - blur) + sky_n * blur + box_r)
-
-    def punctual(light: Sequence[float], intensity: float, at_: torch.Tensor, ab_: torch.Tensor) -> torch.Tensor:
-        lv = _unit(light)
-        hv = (lv + view) / (lv + view).norm()
-        nl = torch.clamp((n * lv).sum(-1), min=0.0)[None]
-        nh = torch.clamp((n * hv).sum(-1), min=0.0)[None]
-        th = (tan * hv).sum(-1)[None]
-        bh = (bit * hv).sum(-1)[None]
-        return intensity * _lobe(nl, nv, nh, th, bh, at_, ab_)
-
-    key_l = _unit(_KEY)
-    nl_key = (n * key_l).sum(-1)[None]  # (1, P)
-    spec_lobe = punctual(_KEY, _KEY_I, at, ab) + punctual(_RIM, _RIM_I, at, ab)  # (B, P)
-    vh_key = (key_l + view) / (key_l + view).norm()
-    f_key = f0 + (1 - f0) * (1 - float((vh_key * view).sum())) ** 5 * spec_w_dfg
-    specular = env_spec + spec_lobe[..., None] * f_key
-
-    # Diffuse: Lambert, with subsurface wrapping light past the terminator and saturating the albedo.
-    wrap = 0.6 * sss
-    nl_wrap = torch.clamp((nl_key + wrap) / (1 + wrap), min=0.0)
-    scatter = base if lobes is None else lobes[:, None, 3:6]
-    albedo = base * (1 - sss[..., None]) + torch.sqrt(scatter + 1e-6) * scatter * sss[..., None] * 1.15
-    irr = sky_n * (1 + 0.5 * sss[..., None]) + (_KEY_I * nl_wrap)[..., None]
-    diffuse = albedo * irr / math.pi * 1.6 * (1 - metal[..., None]) * (1 - trans[..., None])
-
-    # Transmission: the backdrop refracted through the ball, tinted and blurred by roughness.
-    bend = (1.0 - 1.0 / ior) * 0.9  # (B, 1)
-    u = g["x"][None] * (1 - bend) - n[:, 0][None] * bend
-    v = g["y"][None] * (1 - bend) - n[:, 1][None] * bend
-    seen = 0.5 + (_checker(u, v) - 0.5) * (1 - rough) ** 2  # (B, P)
-    f_nv = f0 + (1 - f0) * (1 - nv[..., None]) ** 5
-    tint = torch.sqrt(base + 1e-6) if lobes is None else lobes[:, None, 0:3]
-    transmitted = seen[..., None] * tint * (1 - f_nv) * trans[..., None] * (1 - metal[..., None])
-
-    # Fuzz: a sheen at grazing angles over the base.
-    grazing = (1 - nv) ** 2.5
-    sheen = fuzz * (0.25 + 1.1 * grazing) * (0.6 + 0.4 * torch.clamp(nl_key, min=0.0))  # (B, P)
-    sheen_rgb = 0.8 if lobes is None else lobes[:, None, 9:12]
-    if lobes is not None:  # thin film: two-beam interference of the film's round trip, per RGB wavelength
-        film_w, film_d, film_n = lobes[:, 15:16], lobes[:, 16:17], lobes[:, 17:18]
-        cos_t = torch.sqrt(torch.clamp(1 - (1 - nv**2) / film_n**2, min=1e-4))  # (B, P)
-        lam = torch.tensor(_WAVELENGTHS_UM)
-        phase = 4 * math.pi * (film_n * film_d * cos_t)[..., None] / lam  # (B, P, 3)
-        fringe = 1.0 + 0.9 * torch.cos(phase + math.pi)  # 0.1 ... 1.9 around the bare reflectance
-        specular = specular * (1 - film_w[..., None] + film_w[..., None] * fringe * 1.6)
-    base_rgb = (diffuse + specular + transmitted) * (1 - 0.45 * fuzz[..., None]) + sheen[..., None] * sheen_rgb
-
-    # Coat: clear lacquer; darkens/saturates the base and adds its own highlight.
-    coat_alpha = torch.clamp(coat_r * coat_r, min=2e-3)
-    coat_dfg = _env_dfg(torch.full_like(f0, 0.04), coat_r.expand(bsz, n.shape[0]), nv)
-    coat_box = 0.0 if studio else _sg_reflect(refl[None], coat_alpha)[..., None]
-    coat_env = coat_dfg * (sky_r * (1 - coat_r[..., None]) + sky_n * coat_r[..., None] + coat_box)
-    coat_spec = coat_env + (punctual(_KEY, _KEY_I, coat_alpha, coat_alpha) * 0.05)[..., None]
-    under = base_rgb * (1 - 0.04 - 0.3 * (1 - nv[..., None]) ** 3) * (base_rgb / (base_rgb + 0.35) + 0.45)
-    if lobes is not None:
-        under = under * lobes[:, None, 6:9]  # the coat tints what lies below it
-    hdr = base_rgb * (1 - coat[..., None]) + (under + coat_spec) * coat[..., None]
-    if lobes is not None:
-        hdr = hdr + lobes[:, None, 12:15]  # emission, in SDR-white units
-
+    b = _ball(p, h, w, lobes, studio)
+    sky_n, sky_r = b.sky()
+    hdr = _coated(b, _base_layer(b, sky_n, sky_r), sky_n, sky_r)
     ldr = 1.0 - torch.exp(-1.1 * torch.clamp(hdr, min=0.0))  # soft tone curve
     srgb = torch.clamp(ldr, 1e-6, 1.0) ** (1 / 2.2)
-
+    g, bsz = b.g, b.bsz
     bg = _checker(g["x_all"], g["y_all"]) * 0.55 + 0.1
     img = bg.expand(bsz, 3, h * w).clone()
     img[:, :, g["idx"]] = srgb.transpose(1, 2)
