@@ -521,82 +521,130 @@ def _object_ok(words: Sequence[_Tok], any_tag: bool = False) -> bool:
     return head not in STOP_OBJECTS and head not in FINISH_NOUNS and _concrete(head)
 
 
-def _mentions(toks: list[_Tok], sent: int) -> tuple[list[ObjectMention], str]:
-    nps = _noun_phrases(toks)
-    nps_at = {np.start: np for np in nps}
-    found: dict[int, tuple[list[_Tok], str]] = {}  # np index -> (object words, prompt)
-    spans: dict[int, tuple[int, int]] = {}  # np index -> the phrase's characters, when wider than the object
-    used: set[int] = set()  # noun phrases that are a predicate (their words are the material)
-    starts_imperative = bool(toks) and _imperative_start(toks)
+#: What joins coordinated noun phrases: "the cups and plates", "walls, floors, or the ceiling".
+_JOINED = (["and"], [","], ["or"], [",", "and"], [",", "or"])
+
+
+@dataclass
+class _Scan:
+    """One sentence's noun phrases and what the rules have decided about them so far."""
+
+    toks: list[_Tok]
+    nps: list[_NP]
+    found: dict[int, tuple[list[_Tok], str]] = field(default_factory=dict)  # np index -> (object words, prompt)
+    spans: dict[int, tuple[int, int]] = field(default_factory=dict)  # np index -> characters, when wider than it
+    used: set[int] = field(default_factory=set)  # noun phrases that are a predicate (their words are the material)
+
+    def __post_init__(self) -> None:
+        self.nps_at = {np.start: np for np in self.nps}
+        self.imperative = bool(self.toks) and _imperative_start(self.toks)
+
+    def joined(self, a: int, b: int) -> list[str]:
+        return _between(self.toks, self.nps[a], self.nps[b])
+
+
+def _subject_group(s: _Scan, gi: int) -> list[int]:
+    """A coordination of subjects: "the cups and plates", "the walls and the ceiling"."""
+    group = [gi]
+    while group[-1] + 1 < len(s.nps) and s.joined(group[-1], group[-1] + 1) in _JOINED:
+        group.append(group[-1] + 1)
+    return group
+
+
+def _qualified_subject(s: _Scan, group: list[int]) -> tuple[dict[int, list[_Tok]], int]:
+    """The subject words of each phrase of ``group`` and where its predicate may start. "the lamp on the desk is
+    brass": a prepositional phrase qualifies the subject ("the pyramid without creases is marble": with /
+    without too, when a copula follows the phrase)."""
+    toks, nps, gi = s.toks, s.nps, group[0]
+    subject_of = {g: _owner(nps[g].words) for g in group}
+    j = nps[group[-1]].end
+    if len(group) == 1 and j < len(toks) and toks[j].low in _LINK_WORDS - {"and"}:
+        nxt = s.nps_at.get(j + 1)
+        after = toks[nxt.end] if nxt is not None and nxt.end < len(toks) else None
+        if nxt is not None and after is not None and (after.low in COPULAS or after.tag == "MD"):
+            subject_of = {gi: nps[gi].words + toks[j : nxt.end]}
+            s.used.add(nps.index(nxt))
+            j = nxt.end
+    return subject_of, j
+
+
+def _verb_predicate(s: _Scan, j: int) -> tuple[str, int] | None:
+    """The material a verb at ``j`` gives its subject: "is brass", "will be oak", "looks like marble", "made of
+    oak", "chairs in red velvet"."""
+    toks, nps_at = s.toks, s.nps_at
+    if j >= len(toks):
+        return None
+    t = toks[j]
+    if t.tag == "MD" or t.low in {"has", "have", "had", "to"}:
+        k = j + 1
+        while k < len(toks) and toks[k].low in {"be", "been", "not"} | _ADVERBS:
+            k += 1
+        if k > j + 1 and toks[k - 1].low in {"be", "been"}:
+            return _predicate(toks, k, nps_at)
+        return None
+    if t.low in COPULAS or t.low == "'s" and t.tag == "VBZ":
+        like = j + 1 < len(toks) and toks[j + 1].low == "like" and t.low in {"looks", "look", "seems", "seem"}
+        return _predicate(toks, j + 2 if like else j + 1, nps_at)
+    if t.low in MATERIAL_VERBS and t.tag in ("VBN", "VBD", "JJ"):
+        return _predicate(toks, j, nps_at)  # "a table made of oak", "chairs painted pale blue"
+    if t.low == "in" or t.low == "of" and j + 1 < len(toks):
+        np = nps_at.get(j + 1)
+        if np is not None and not np.det and _known(np.words[-1], strong_only=True):
+            return (_prompt(np.words), np.end)  # "chairs in red velvet", "a bench of solid oak"
+    return None
+
+
+def _imperative(s: _Scan, gi: int, group: list[int]) -> tuple[str, int] | None:
+    """An imperative's object and material: "paint the door red", "make the tires worn black rubber". When the
+    material is chunked into the object's phrase ("make the bookshelf walnut", "make the lamp brass and the shade
+    linen"), each phrase's last word is the material: recorded in ``s.found``, and None returned."""
+    toks, nps = s.toks, s.nps
+    after_and = gi > 0 and s.joined(gi - 1, gi) in (["and"], [","], [",", "and"])
+    if not s.imperative or not (gi == 0 or after_and):
+        return None
+    verb = "painted" if toks[0].low == "paint" else ""
+    last = nps[group[-1]]
+    if group[-1] + 1 < len(nps):
+        nxt = nps[group[-1] + 1]
+        if nxt.start == last.end or _between(toks, last, nxt) in (["out", "of"], ["in"], ["into"]):
+            if not (nxt.det and _split_prenominal(nxt) is not None):
+                return (_prompt(nxt.words, verb), nxt.end)
+    for g in group:
+        split = _object_then_material(nps[g].words)
+        if split is not None and _object_ok(split[0], any_tag=True):
+            s.found[g] = (split[0], _prompt(split[1], verb))
+    return None
+
+
+def _predicated(s: _Scan) -> None:
+    """Subjects with a predicate: copulas, material verbs, modals, imperatives (into ``s.found``)."""
     gi = 0
-    while gi < len(nps):
-        # a coordination of subjects: "the cups and plates", "the walls and the ceiling"
-        group = [gi]
-        while group[-1] + 1 < len(nps) and _between(toks, nps[group[-1]], nps[group[-1] + 1]) in (
-            ["and"], [","], ["or"], [",", "and"], [",", "or"],
-        ):  # fmt: skip
-            group.append(group[-1] + 1)
-        last = nps[group[-1]]
-        subject_of = {g: _owner(nps[g].words) for g in group}
-        j = last.end
-        # "the lamp on the desk is brass": a prepositional phrase qualifies the subject
-        # ("the pyramid without creases is marble": with / without too, when a copula follows the phrase)
-        if len(group) == 1 and j < len(toks) and toks[j].low in _LINK_WORDS - {"and"}:
-            nxt = nps_at.get(j + 1)
-            after = toks[nxt.end] if nxt is not None and nxt.end < len(toks) else None
-            if nxt is not None and after is not None and (after.low in COPULAS or after.tag == "MD"):
-                subject_of = {gi: nps[gi].words + toks[j : nxt.end]}
-                used.add(nps.index(nxt))
-                j = nxt.end
-        pred: tuple[str, int] | None = None
-        if j < len(toks):
-            t = toks[j]
-            k = j
-            if t.tag == "MD" or t.low in {"has", "have", "had", "to"}:
-                k += 1
-                while k < len(toks) and toks[k].low in {"be", "been", "not"} | _ADVERBS:
-                    k += 1
-                if k > j + 1 and toks[k - 1].low in {"be", "been"}:
-                    pred = _predicate(toks, k, nps_at)
-            elif t.low in COPULAS or t.low == "'s" and t.tag == "VBZ":
-                like = j + 1 < len(toks) and toks[j + 1].low == "like" and t.low in {"looks", "look", "seems", "seem"}
-                pred = _predicate(toks, j + 2 if like else j + 1, nps_at)
-            elif t.low in MATERIAL_VERBS and t.tag in ("VBN", "VBD", "JJ"):
-                pred = _predicate(toks, j, nps_at)  # "a table made of oak", "chairs painted pale blue"
-            elif t.low == "in" or t.low == "of" and j + 1 < len(toks):
-                np = nps_at.get(j + 1)
-                if np is not None and not np.det and _known(np.words[-1], strong_only=True):
-                    pred = (_prompt(np.words), np.end)  # "chairs in red velvet", "a bench of solid oak"
-        after_and = gi > 0 and _between(toks, nps[gi - 1], nps[gi]) in (["and"], [","], [",", "and"])
-        if pred is None and starts_imperative and (gi == 0 or after_and) and group[-1] + 1 < len(nps):
-            nxt = nps[group[-1] + 1]
-            if nxt.start == last.end or _between(toks, last, nxt) in (["out", "of"], ["in"], ["into"]):
-                verb = "painted" if toks[0].low == "paint" else ""
-                if not (nxt.det and _split_prenominal(nxt) is not None):
-                    pred = (_prompt(nxt.words, verb), nxt.end)
-        if pred is None and starts_imperative and (gi == 0 or after_and):
-            # "make the bookshelf walnut", "make the lamp brass and the shade linen": each phrase chunked as
-            # one, its last word the material
-            for g in group:
-                split = _object_then_material(nps[g].words)
-                if split is not None and _object_ok(split[0], any_tag=True):
-                    found[g] = (split[0], _prompt(split[1], "painted" if toks[0].low == "paint" else ""))
-        if pred is not None:
-            prompt, end = pred
-            finish = _with_finish(toks, end)
-            prompt = " ".join(finish + [prompt])
-            for g, words in subject_of.items():
-                if _object_ok(words):
-                    found[g] = (list(words), prompt)
-            for k2, np in enumerate(nps):
-                if np.start >= last.end and np.end <= end:
-                    used.add(k2)
-            gi = next((k2 for k2, np in enumerate(nps) if np.start >= end), len(nps))
+    while gi < len(s.nps):
+        group = _subject_group(s, gi)
+        last = s.nps[group[-1]]
+        subject_of, j = _qualified_subject(s, group)
+        pred = _verb_predicate(s, j)
+        if pred is None:
+            pred = _imperative(s, gi, group)
+        if pred is None:
+            gi += 1
             continue
-        gi += 1
-    # prenominal materials: "a worn oak table", and the bare nouns coordinated with it: "copper pots and pans"
+        prompt, end = pred
+        prompt = " ".join(_with_finish(s.toks, end) + [prompt])
+        for g, words in subject_of.items():
+            if _object_ok(words):
+                s.found[g] = (list(words), prompt)
+        for k2, np in enumerate(s.nps):
+            if np.start >= last.end and np.end <= end:
+                s.used.add(k2)
+        gi = next((k2 for k2, np in enumerate(s.nps) if np.start >= end), len(s.nps))
+
+
+def _prenominal(s: _Scan) -> None:
+    """Prenominal materials: "a worn oak table", and the bare nouns coordinated with it: "copper pots and pans"."""
+    nps = s.nps
     for k, np in enumerate(nps):
-        if k in found or k in used:
+        if k in s.found or k in s.used:
             continue
         split = _split_prenominal(np)
         if split is None:
@@ -604,18 +652,25 @@ def _mentions(toks: list[_Tok], sent: int) -> tuple[list[ObjectMention], str]:
         obj, material = split
         if not _object_ok(obj):
             continue
-        prompt = " ".join(_with_finish(toks, np.end) + [_prompt(material)])
-        found[k] = (obj, prompt)
-        spans[k] = (np.words[0].start, np.words[-1].end)
+        prompt = " ".join(_with_finish(s.toks, np.end) + [_prompt(material)])
+        s.found[k] = (obj, prompt)
+        s.spans[k] = (np.words[0].start, np.words[-1].end)
         k2 = k
-        while k2 + 1 < len(nps) and _between(toks, nps[k2], nps[k2 + 1]) in (["and"], [","], ["or"], [",", "and"]):
+        while k2 + 1 < len(nps) and s.joined(k2, k2 + 1) in (["and"], [","], ["or"], [",", "and"]):
             nxt = nps[k2 + 1]
-            if nxt.det or k2 + 1 in found or k2 + 1 in used or len(nxt.words) != 1 or not _object_ok(nxt.words):
+            if nxt.det or k2 + 1 in s.found or k2 + 1 in s.used or len(nxt.words) != 1 or not _object_ok(nxt.words):
                 break
-            found[k2 + 1] = (nxt.words, prompt)
+            s.found[k2 + 1] = (nxt.words, prompt)
             k2 += 1
+
+
+def _mentions(toks: list[_Tok], sent: int) -> tuple[list[ObjectMention], str]:
+    s = _Scan(toks, _noun_phrases(toks))
+    _predicated(s)
+    _prenominal(s)
+    nps = s.nps
     out = []
-    for k, (words, prompt) in sorted(found.items()):
+    for k, (words, prompt) in sorted(s.found.items()):
         nouns = [w for w in words if _is_noun(w) and w.low != "'s"] or [words[-1]]
         head = nouns[-1] if not any(w.low in _LINK_WORDS for w in words) else _head_before_link(words)
         # "each teapot's spout", "every chair": a singular that means all of them
@@ -625,7 +680,7 @@ def _mentions(toks: list[_Tok], sent: int) -> tuple[list[ObjectMention], str]:
                 _join(words),
                 singular(head.low),
                 " ".join(prompt.split()),
-                spans.get(k, (words[0].start, words[-1].end)),
+                s.spans.get(k, (words[0].start, words[-1].end)),
                 sent,
                 singular(head.low) != head.low or every,
             )
