@@ -131,10 +131,10 @@ def test_instancing_counts_unchanged(capsys: pytest.CaptureFixture[str], car_sce
 
 
 def test_lights_and_cameras_are_never_candidates(car_scene: Path) -> None:
-    from usd_text2mat.usd.match import candidates
+    from usd_text2mat.usd.match import candidate_prims
 
     stage = Usd.Stage.Open(str(car_scene))
-    names = {p.GetName() for p in candidates(stage)}
+    names = {p.GetName() for p in candidate_prims(stage)}
     assert {"Body", "paint", "window", "Tyres", "Car", "Garage"} <= names
     assert not names & {"CarCamera", "CarLight", "Looks", "Paint", "Body_proxy"}
 

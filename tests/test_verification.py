@@ -30,8 +30,8 @@ def looks(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Any]:
     from pxr import UsdShade
 
     from usd_text2mat import predict
+    from usd_text2mat.usd.author import author_looks
     from usd_text2mat.usd.layers import new_stage
-    from usd_text2mat.usd.pipeline import author_looks
 
     out: dict[str, Any] = {}
     for mdl in ("OmniSurface", "OmniPBR"):

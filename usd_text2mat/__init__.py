@@ -59,9 +59,9 @@ _LAZY = {
     "bind_material": "usd.author",
     "Binding": "usd.author",
     "assign": "usd.pipeline",
-    "author_looks": "usd.pipeline",
+    "author_looks": "usd.author",
     "apply_text": "usd.pipeline",
-    "AssignResult": "usd.pipeline",
+    "AssignResult": "usd.author",
     "ApplyResult": "usd.pipeline",
     "validate_stage": "usd.validate",
     "Finding": "usd.validate",
@@ -74,8 +74,8 @@ if TYPE_CHECKING:
     from .core.errors import Text2MatError
     from .core.params import MaterialParams, MaterialPrediction
     from .predictors.registry import predict
-    from .usd.author import bind_material, define_look
-    from .usd.pipeline import assign, author_looks
+    from .usd.author import AssignResult, author_looks, bind_material, define_look
+    from .usd.pipeline import ApplyResult, apply_text, assign
     from .usd.plausibility import PhysicsFinding, check_physics
     from .usd.validate import validate_stage
 

@@ -16,7 +16,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from ..core.errors import InputError, NoMaterialPhraseError, OutputError, Text2MatError
-from ..core.options import Load
+from ..core.options import Load, LookOptions
 
 if TYPE_CHECKING:  # the USD side loads on first apply, not when the CLI starts (pxr, the matcher: ~0.5 s)
     from ..usd.apply_report import ApplyFileReport
@@ -55,6 +55,10 @@ class ApplyOptions:
     #: write the HTML review report here (:mod:`usd_text2mat.render.report`); ``html_inline``: return its text too
     html: str | None = None
     html_inline: bool = False
+
+    def look(self, mdl_module_dir: str | None) -> LookOptions:
+        """The options that make and bind the looks (``mdl_module_dir``: ``mdl_dir`` relative to the layer)."""
+        return LookOptions.of(self.predictor, self.purpose, self.mdl, mdl_module_dir, self.override, self.looks)
 
 
 @dataclass
@@ -199,26 +203,15 @@ def apply_file(opts: ApplyOptions) -> ApplyFileResult:
     """Run ``apply`` on files. Raises :class:`~usd_text2mat.core.errors.Text2MatError` subclasses on bad input."""
     from ..usd.apply_report import ApplyFileReport
     from ..usd.layers import atomic_write_bytes, open_override_stage
-    from ..usd.pipeline import apply_text
+    from ..usd.pipeline import apply_looks
 
     _check_options(opts)
     opened = open_override_stage(opts.stage, load_payloads=opts.load == Load.ALL)
     outs = _outputs(opts, opened.source_path)
     warnings = list(opened.warnings)
     try:
-        res = apply_text(
-            opened.stage,
-            opts.text,
-            opts.extra,
-            predictor=opts.predictor,
-            purpose=opts.purpose,
-            mdl=opts.mdl,
-            mdl_module_dir=outs.mdl_rel,
-            dry_run=opts.dry_run,
-            variants=opts.variants,
-            override=opts.override,
-            looks=opts.looks,
-        )
+        look = opts.look(outs.mdl_rel)
+        res = apply_looks(opened.stage, opts.text, opts.extra, look, dry_run=opts.dry_run, variants=opts.variants)
     except Text2MatError as e:
         if outs.report is not None and e.exit_code == 7:
             unmatched = e.unmatched if isinstance(e, NoMaterialPhraseError) else []

@@ -21,7 +21,7 @@ from typing import TYPE_CHECKING, Any, NoReturn
 from ..core.errors import EXIT_CODES, InputError, Text2MatError
 from ..core.options import Load, MdlShader, Override, Purpose
 from ..core.version import __version__
-from .apply_file import mdl_dir_arg, new_errors, parse_assign_items, provenance, write_mdl_modules
+from .apply_file import new_errors, parse_assign_items
 
 if TYPE_CHECKING:  # the USD side loads with the command that needs it (pxr and the matcher: ~0.5 s)
     from ..usd.apply_report import ApplyFileReport, BindingRow
@@ -173,96 +173,80 @@ def _check_written(out: Path, baseline: Callable[[], list[Any]] | None = None) -
 
 
 def cmd_material(args: argparse.Namespace) -> int:
-    from ..predictors.registry import DEFAULT_PREDICTOR, predict
-    from ..usd.layers import check_output_path, new_stage, save_layer
-    from ..usd.pipeline import author_looks
+    from .material_file import MaterialOptions, material_file
 
-    out = check_output_path(args.output)
-    mdl_dir, mdl_rel = mdl_dir_arg(args.mdl_dir, out)
-    mtlx_dir = None
-    if args.mtlx:
-        from ..usd.layers import check_output_dir
-        from ..usd.mtlx import available
-
-        mtlx_dir = check_output_dir(args.mtlx)
-        available()
-    preds = predict(args.prompts, predictor=args.predictor, chroma_url=args.chroma_url)
-    stage, layer = new_stage()
-    materials = author_looks(stage, preds, mdl=args.mdl, mdl_module_dir=mdl_rel)
-    documents = []
-    if mtlx_dir is not None:
-        from ..usd.mtlx import write_mtlx
-
-        documents = [str(p) for p in write_mtlx(materials, mtlx_dir, args.overwrite)]
-    modules = write_mdl_modules(mdl_dir, {p.prompt: p for p in preds}, materials, args.overwrite) if mdl_dir else []
-    save_layer(layer, out, provenance(args.predictor or DEFAULT_PREDICTOR, [p.prompt for p in preds]))
-    problems = _check_written(out)
-    for problem in problems:
+    opts = MaterialOptions(
+        prompts=tuple(args.prompts),
+        output=args.output,
+        predictor=args.predictor,
+        chroma_url=args.chroma_url,
+        mdl=args.mdl,
+        mdl_dir=args.mdl_dir,
+        mtlx_dir=args.mtlx,
+        overwrite=args.overwrite,
+    )
+    res = material_file(opts)
+    for problem in res.validation_errors:
         _warn(f"validation: {problem}")
     if args.json:
         _emit_json(
             {
-                "output": str(out),
-                "materials": [dict(p.to_json_dict(), path=str(materials[p.prompt].GetPath())) for p in preds],
-                "mdl_modules": modules,
-                "mtlx_documents": documents,
-                "validation_errors": problems,
+                "output": str(res.output),
+                "materials": [look.to_json_dict() for look in res.looks],
+                "mdl_modules": res.mdl_modules,
+                "mtlx_documents": res.mtlx_documents,
+                "validation_errors": res.validation_errors,
             }
         )
     else:
-        for p in preds:
-            print(f"{materials[p.prompt].GetPath()}  <- {p.prompt!r}  [{p.source}]")
-        extra = [f"{len(modules)} MDL modules in {mdl_dir}"] if modules else []
-        extra += [f"{len(documents)} MaterialX documents in {mtlx_dir}"] if documents else []
-        print(f"wrote {out}" + (" and " + ", ".join(extra) if extra else ""))
+        for look in res.looks:
+            print(f"{look.path}  <- {look.prediction.prompt!r}  [{look.prediction.source}]")
+        extra = [f"{len(res.mdl_modules)} MDL modules in {res.mdl_dir}"] if res.mdl_modules else []
+        extra += [f"{len(res.mtlx_documents)} MaterialX documents in {res.mtlx_dir}"] if res.mtlx_documents else []
+        print(f"wrote {res.output}" + (" and " + ", ".join(extra) if extra else ""))
     return 0
 
 
 def cmd_assign(args: argparse.Namespace) -> int:
-    from ..predictors.registry import DEFAULT_PREDICTOR
-    from ..usd.layers import check_output_path, composed_inputs, open_override_stage, save_layer
-    from ..usd.pipeline import assign
+    from .assign_file import AssignOptions, assign_file
 
-    pairs = parse_assign_items(args.assign)
-    opened = open_override_stage(args.stage)  # the input composed once, as in apply
-    out = check_output_path(args.output, [opened.source_path, *composed_inputs(opened.source_path)])
-    mdl_dir, mdl_rel = mdl_dir_arg(args.mdl_dir, out)
-    for w in opened.warnings:
-        _warn(w)
-    stage, layer = opened.stage, opened.layer
-    res = assign(
-        stage,
-        pairs,
+    opts = AssignOptions(
+        stage=args.stage,
+        output=args.output,
+        pairs=tuple(parse_assign_items(args.assign)),
         predictor=args.predictor,
         purpose=args.purpose,
         mdl=args.mdl,
-        mdl_module_dir=mdl_rel,
+        mdl_dir=args.mdl_dir,
+        overwrite=args.overwrite,
         override=args.override,
         looks=args.looks,
     )
-    modules = write_mdl_modules(mdl_dir, res.predictions, res.materials, args.overwrite) if mdl_dir else []
-    save_layer(layer, out, provenance(args.predictor or DEFAULT_PREDICTOR, list(res.predictions)))
-    problems = new_errors(stage, opened.validate_input)
-    for problem in problems:
+    res = assign_file(opts)
+    for w in res.warnings:
+        _warn(w)
+    for problem in res.validation_errors:
         _warn(f"validation: {problem}")
+    assigned = res.assigned
     if args.json:
         _emit_json(
             {
-                "output": str(out),
+                "output": str(res.output),
                 "materials": [
-                    dict(p.to_json_dict(), path=str(res.materials[k].GetPath())) for k, p in res.predictions.items()
+                    dict(p.to_json_dict(), path=str(assigned.materials[k].GetPath()))
+                    for k, p in assigned.predictions.items()
                 ],
-                "bindings": [asdict(b) for b in res.bindings],
-                "mdl_modules": modules,
-                "warnings": opened.warnings,
-                "validation_errors": problems,
+                "bindings": [asdict(b) for b in assigned.bindings],
+                "mdl_modules": res.mdl_modules,
+                "warnings": res.warnings,
+                "validation_errors": res.validation_errors,
             }
         )
     else:
-        for b in res.bindings:
+        for b in assigned.bindings:
             extra = f"  ({b.note})" if b.note else ""
             print(f"{b.bound_on} -> {b.material}{extra}")
-        print(f"wrote {out}")
+        print(f"wrote {res.output}")
     return 0
 
 

@@ -236,23 +236,12 @@ def _answer(body: dict[str, Any], headers: dict[str, str] | None = None) -> Any:
 
 
 def _looks_job(req: LooksRequest, name: str | None) -> dict[str, Any]:
-    from ..predictors.registry import DEFAULT_PREDICTOR
-    from ..predictors.registry import predict as run_predict
-    from ..usd.layers import layer_text, new_stage
-    from ..usd.pipeline import author_looks
-    from .apply_file import provenance
+    from .material_file import MaterialOptions, material_file
 
-    preds = run_predict(req.prompts, predictor=name)
-    stage, layer = new_stage()
-    mats = author_looks(stage, preds, mdl=req.mdl)
-    prov = provenance(name or DEFAULT_PREDICTOR, [p.prompt for p in preds])
-    text = layer_text(layer, Path("looks.usda"), prov)
-    rows = [dict(p.to_json_dict(), path=str(mats[p.prompt].GetPath())) for p in preds]
-    out: dict[str, Any] = {"layer": text, "materials": rows}
-    if req.mtlx:
-        from ..usd.mtlx import validated_documents
-
-        out["mtlx"] = validated_documents(mats)
+    res = material_file(MaterialOptions(tuple(req.prompts), None, predictor=name, mdl=req.mdl, mtlx_inline=req.mtlx))
+    out: dict[str, Any] = {"layer": res.layer_text, "materials": [look.to_json_dict() for look in res.looks]}
+    if res.mtlx is not None:
+        out["mtlx"] = res.mtlx
     return out
 
 

@@ -1,4 +1,5 @@
-"""The named choices of a run: MDL shader, binding purpose, whole-object override, payload loading.
+"""The named choices of a run: MDL shader, binding purpose, whole-object override, payload loading, and the
+:class:`LookOptions` that carries them together.
 
 Plain string enums with no USD dependency, so the command line can offer them as ``choices`` without importing
 ``pxr``; :mod:`usd_text2mat.usd.author` maps them to USD tokens.
@@ -6,9 +7,10 @@ Plain string enums with no USD dependency, so the command line can offer them as
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from enum import StrEnum
 
-__all__ = ["Load", "MdlShader", "Override", "Purpose"]
+__all__ = ["Load", "LookOptions", "MdlShader", "Override", "Purpose"]
 
 
 class MdlShader(StrEnum):
@@ -38,3 +40,29 @@ class Load(StrEnum):
 
     ALL = "all"
     NONE = "none"
+
+
+@dataclass(frozen=True)
+class LookOptions:
+    """How looks are made and bound - the options ``apply``, ``assign`` and ``material`` share, passed along as
+    one value from the CLI, batch and the service to the pipeline."""
+
+    predictor: str | None = None  # None: the default (learned)
+    purpose: Purpose = Purpose.ALL
+    mdl: MdlShader = MdlShader.OMNI_SURFACE
+    mdl_module_dir: str | None = None  # relative to the output layer: MDL shaders reference modules there
+    override: Override = Override.MAIN
+    looks: str | None = None  # the scope for new materials (None: /<defaultPrim>/Looks)
+
+    @classmethod
+    def of(
+        cls,
+        predictor: str | None = None,
+        purpose: Purpose | str = Purpose.ALL,
+        mdl: MdlShader | str = MdlShader.OMNI_SURFACE,
+        mdl_module_dir: str | None = None,
+        override: Override | str = Override.MAIN,
+        looks: str | None = None,
+    ) -> LookOptions:
+        """From the strings a user gives (checked against the enums: ``ValueError`` names a bad one)."""
+        return cls(predictor, Purpose(purpose), MdlShader(mdl), mdl_module_dir, Override(override), looks)

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 from pxr import Gf, Sdf, Usd, UsdGeom, UsdShade
@@ -29,9 +29,11 @@ from .match import name_words
 from .visibility import visible_shares
 
 __all__ = [
+    "AssignResult",
     "Binding",
     "KeptPart",
     "ObjectBinding",
+    "author_looks",
     "bind_material",
     "bind_object",
     "define_look",
@@ -619,3 +621,33 @@ def _main_look(prim: Usd.Prim, by_look: dict[str, list[Usd.Prim]]) -> tuple[str,
     return main, MainSurface(
         str(prim.GetPath()), main, round(shares[main], 4), runner, round(shares.get(runner, 0.0), 4) if runner else 0.0
     )
+
+
+@dataclass
+class AssignResult:
+    """Looks authored (prompt -> prediction, prompt -> Material), bindings made, and parts that kept theirs."""
+
+    predictions: dict[str, MaterialPrediction] = field(default_factory=dict)
+    materials: dict[str, UsdShade.Material] = field(default_factory=dict)
+    bindings: list[Binding] = field(default_factory=list)
+    kept: list[KeptPart] = field(default_factory=list)
+    main_surfaces: list[MainSurface] = field(default_factory=list)
+
+
+def author_looks(
+    stage: Usd.Stage,
+    predictions: Sequence[MaterialPrediction],
+    mdl: MdlShader | str = MdlShader.OMNI_SURFACE,
+    mdl_module_dir: str | None = None,
+    scope: Any = None,
+) -> dict[str, UsdShade.Material]:
+    """One Material per distinct prompt; returns prompt -> Material.
+
+    ``mdl_module_dir`` (relative to the output layer) makes each MDL shader reference a standalone module
+    there (see :func:`usd_text2mat.usd.author.define_look`).
+    """
+    out: dict[str, UsdShade.Material] = {}
+    for pred in predictions:
+        if pred.prompt not in out:
+            out[pred.prompt] = define_look(stage, pred, mdl=mdl, mdl_module_dir=mdl_module_dir, scope=scope)
+    return out

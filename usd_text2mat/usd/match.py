@@ -47,6 +47,7 @@ __all__ = [
     "Match",
     "MatchReport",
     "Unmatched",
+    "candidate_prims",
     "head_score",
     "match_mentions",
     "name_head",
@@ -281,7 +282,7 @@ def _skip(prim: Usd.Prim) -> bool:
     return False
 
 
-def candidates(stage: Usd.Stage) -> list[Usd.Prim]:
+def candidate_prims(stage: Usd.Stage) -> list[Usd.Prim]:
     """Prims a mention may bind: gprims, their GeomSubsets, and the groups/models that hold gprims."""
     geometry: list[Usd.Prim] = []
     lights: list[Usd.Prim] = []
@@ -328,7 +329,7 @@ def _index(stage: Usd.Stage) -> list[_Cand]:
     out: list[_Cand] = []
     context: dict[str, frozenset[str]] = {}
     by_parent: dict[str, Variants] = {}
-    for p in candidates(stage):
+    for p in candidate_prims(stage):
         path = str(p.GetPath())
         words = name_words(p.GetName())
         parent = path.rsplit("/", 1)[0]

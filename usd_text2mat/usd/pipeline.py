@@ -6,52 +6,20 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
-from pxr import Usd, UsdGeom, UsdShade
+from pxr import Usd
 
-from ..core.errors import InputError
-from ..core.options import MdlShader, Override, Purpose
-from ..core.params import MaterialPrediction
+from ..core.errors import InputError, NoMaterialPhraseError, PrimNotFoundError
+from ..core.options import LookOptions, MdlShader, Override, Purpose
 from ..predictors.registry import predict
-from ..text.paragraph import ObjectMention, ParsedSentence
+from ..text.encode import default_encoder
+from ..text.paragraph import ObjectMention, ParsedSentence, ParsedText, parse_text
 from .apply_report import ApplyReport, BindingRow, LookRow, NearestPrim, UnmatchedRow
-from .author import Binding, KeptPart, MainSurface, bind_object, define_look, purpose_token
-from .instancing import ClassRoute, create_class, plan_instances, prototype_count
-from .match import MatchReport, Unmatched
+from .author import AssignResult, Binding, author_looks, bind_object, looks_scope, looks_scope_note
+from .instancing import ClassRoute, InstancePlan, create_class, plan_instances, prototype_count
+from .lookdev import add_lookdev_variants
+from .match import MatchReport, Unmatched, match_mentions
 
-__all__ = ["ApplyResult", "AssignResult", "add_lookdev_variants", "apply_text", "assign", "author_looks", "candidates"]
-
-#: Name of the variant set ``--variants`` authors: our own, so an asset's own ``lookdev`` set is never touched.
-LOOKDEV_SET = "usd_text2mat_look"
-
-
-@dataclass
-class AssignResult:
-    """Looks authored (prompt -> prediction, prompt -> Material), bindings made, and parts that kept theirs."""
-
-    predictions: dict[str, MaterialPrediction] = field(default_factory=dict)
-    materials: dict[str, UsdShade.Material] = field(default_factory=dict)
-    bindings: list[Binding] = field(default_factory=list)
-    kept: list[KeptPart] = field(default_factory=list)
-    main_surfaces: list[MainSurface] = field(default_factory=list)
-
-
-def author_looks(
-    stage: Usd.Stage,
-    predictions: Sequence[MaterialPrediction],
-    mdl: MdlShader | str = MdlShader.OMNI_SURFACE,
-    mdl_module_dir: str | None = None,
-    scope: Any = None,
-) -> dict[str, UsdShade.Material]:
-    """One Material per distinct prompt; returns prompt -> Material.
-
-    ``mdl_module_dir`` (relative to the output layer) makes each MDL shader reference a standalone module
-    there (see :func:`usd_text2mat.usd.author.define_look`).
-    """
-    out: dict[str, UsdShade.Material] = {}
-    for pred in predictions:
-        if pred.prompt not in out:
-            out[pred.prompt] = define_look(stage, pred, mdl=mdl, mdl_module_dir=mdl_module_dir, scope=scope)
-    return out
+__all__ = ["ApplyResult", "apply_looks", "apply_text", "assign", "assign_looks"]
 
 
 def check_prim_path(path: str) -> None:
@@ -86,127 +54,41 @@ def assign(
 
     Every prim path is checked before anything is authored, so a bad path leaves the stage untouched.
     """
-    from ..core.errors import PrimNotFoundError
-    from .author import looks_scope
-
+    look = LookOptions.of(predictor, purpose, mdl, mdl_module_dir, override, looks)
     pairs = list(assignments.items()) if isinstance(assignments, Mapping) else list(assignments)
+    return assign_looks(stage, pairs, look, routes)
+
+
+def assign_looks(
+    stage: Usd.Stage,
+    pairs: Sequence[tuple[str, str]],
+    look: LookOptions,
+    routes: Mapping[str, ClassRoute] | None = None,
+) -> AssignResult:
+    """:func:`assign` with its options as one :class:`LookOptions` (what ``apply`` and the CLI pass along)."""
     if not pairs:
         raise InputError("no assignments given; expected PRIM_PATH=PROMPT")
     for path, _ in pairs:
         check_prim_path(str(path))
         if not stage.GetPrimAtPath(str(path)):
             raise PrimNotFoundError(f"prim {path} is not on the stage")
-    override = Override(override)
     prompts = list(dict.fromkeys(" ".join(p.split()) for _, p in pairs))
-    preds = predict(prompts, predictor=predictor)
+    preds = predict(prompts, predictor=look.predictor)
     result = AssignResult(predictions={p.prompt: p for p in preds})
-    scope = looks_scope(stage, looks)
-    result.materials = author_looks(stage, preds, mdl=mdl, mdl_module_dir=mdl_module_dir, scope=scope)
+    scope = looks_scope(stage, look.looks)
+    result.materials = author_looks(stage, preds, mdl=look.mdl, mdl_module_dir=look.mdl_module_dir, scope=scope)
     targets = sorted({str(p) for p, _ in pairs})  # sorted: bind_object finds targets below a prim by bisection
     for path, prompt in pairs:
         mat = result.materials[" ".join(prompt.split())]
         route = routes.get(str(path)) if routes else None
-        done = bind_object(stage, str(path), mat, purpose=purpose, override=override, keep_below=targets, route=route)
+        done = bind_object(
+            stage, str(path), mat, purpose=look.purpose, override=look.override, keep_below=targets, route=route
+        )
         result.bindings.extend(done.bindings)
         result.kept.extend(done.kept)
         if done.main is not None:
             result.main_surfaces.append(done.main)
     return result
-
-
-def candidates(prompt: str, k: int, predictor: str | None = None) -> list[str]:
-    """The prompt and up to ``k - 1`` alternatives: the same words with the next-nearest material nouns, looked
-    up with the chosen predictor's own encoder, knowledge database and vocabulary.
-
-    "worn oak" -> ["worn oak", "worn <2nd nearest wood>", ...] - ranked by Chroma similarity to the noun.
-    """
-    from ..predictors.prompt import parse_prompt
-    from ..predictors.registry import get_predictor
-
-    text = " ".join(prompt.split())
-    if k <= 1:
-        return [text]
-    pred = get_predictor(predictor)
-    enc, db = getattr(pred, "encoder", None), getattr(pred, "db", None)
-    if enc is None or db is None:
-        raise InputError(f"--variants: predictor {pred.name!r} has no knowledge database to draw candidates from")
-    parse = getattr(pred, "parse", None)
-    noun = (parse(text) if parse is not None else parse_prompt(text, nouns=getattr(pred, "nouns", None))).noun
-    hits = db.query("materials", enc.encode([noun]), k=4 * k)[0]
-    out = [text]
-    low = text.lower()
-    seen = {noun}
-    for h in hits:
-        name = str(h.metadata["name"])
-        if name in seen or len(out) >= k:
-            continue
-        seen.add(name)
-        i = low.rfind(noun)
-        out.append((text[:i] + name + text[i + len(noun) :]) if i >= 0 else f"{text} {name}")
-    return out
-
-
-def add_lookdev_variants(
-    stage: Usd.Stage,
-    result: AssignResult,
-    k: int,
-    predictor: str | None = None,
-    mdl: MdlShader | str = MdlShader.OMNI_SURFACE,
-    mdl_module_dir: str | None = None,
-    scope: Any = None,
-) -> dict[str, list[str]]:
-    """Offer the ``k`` best candidate looks per bound prim through a variant set of our own.
-
-    Each bound prim's binding is re-pointed at a *switch* material ``<Looks>/Lookdev/<Prim>`` that holds the
-    variant set :data:`LOOKDEV_SET`; each variant internally references one candidate look, the first (the
-    chosen look) is selected. The variant set lives on the switch material, not on the bound prim, so
-    instance roots keep sharing their prototypes and an asset's own variant sets are never touched.
-    Returns bound prim path -> variant names, in rank order.
-    """
-    from pxr import Sdf
-
-    from ..core.names import look_name, unique_name
-    from .author import looks_scope
-
-    if not 1 <= k <= 16:
-        raise InputError(f"--variants {k}: expected a number of looks between 1 and 16")
-    by_prompt: dict[str, list[str]] = {p: candidates(p, k, predictor) for p in result.predictions}
-    extra = list(dict.fromkeys(c for cs in by_prompt.values() for c in cs if c not in result.predictions))
-    base = Sdf.Path(str(scope)) if scope is not None else looks_scope(stage)
-    if extra:
-        preds = predict(extra, predictor=predictor)
-        result.predictions.update({p.prompt: p for p in preds})
-        result.materials.update(author_looks(stage, preds, mdl=mdl, mdl_module_dir=mdl_module_dir, scope=base))
-    mat_prompt = {str(m.GetPath()): p for p, m in result.materials.items()}
-    switches = base.AppendChild("Lookdev")
-    out: dict[str, list[str]] = {}
-    for b in result.bindings:
-        prompt = mat_prompt.get(b.material)
-        if prompt is None or b.bound_on in out:
-            continue
-        parent = stage.GetPrimAtPath(switches)
-        taken = {c.GetName() for c in parent.GetAllChildren()} if parent else set()
-        name = unique_name(look_name(b.bound_on.rsplit("/", 1)[-1]), taken)
-        if not parent:
-            UsdGeom.Scope.Define(stage, switches)
-        switch = UsdShade.Material.Define(stage, switches.AppendChild(name))
-        vset = switch.GetPrim().GetVariantSets().AddVariantSet(LOOKDEV_SET)
-        names: list[str] = []
-        for cand in by_prompt[prompt]:
-            mat = result.materials[cand]
-            vname = unique_name(mat.GetPath().name, set(names))
-            vset.AddVariant(vname)
-            vset.SetVariantSelection(vname)
-            with vset.GetVariantEditContext():
-                switch.GetPrim().GetReferences().AddInternalReference(mat.GetPath())
-            names.append(vname)
-        vset.SetVariantSelection(names[0])
-        purpose = Purpose(b.purpose) if b.purpose in ("full", "preview") else Purpose.ALL
-        UsdShade.MaterialBindingAPI.Apply(stage.GetPrimAtPath(b.bound_on)).Bind(
-            switch, bindingStrength=b.strength, materialPurpose=purpose_token(purpose)
-        )
-        out[b.bound_on] = names
-    return out
 
 
 @dataclass
@@ -282,16 +164,55 @@ def apply_text(
     With ``dry_run`` nothing is authored; the result still lists every decision. Binding rules as in
     :func:`assign`. Raises :class:`~usd_text2mat.core.errors.NoMaterialPhraseError` when nothing would bind.
     """
-    from ..core.errors import NoMaterialPhraseError
-    from ..text.encode import default_encoder
-    from ..text.paragraph import parse_text
-    from .author import looks_scope, looks_scope_note
-    from .match import match_mentions
+    look = LookOptions.of(predictor, purpose, mdl, mdl_module_dir, override, looks)
+    return apply_looks(stage, text, extra, look, dry_run=dry_run, variants=variants)
 
+
+def apply_looks(
+    stage: Usd.Stage,
+    text: str,
+    extra: Sequence[tuple[str, str]],
+    look: LookOptions,
+    dry_run: bool = False,
+    variants: int = 0,
+) -> ApplyResult:
+    """:func:`apply_text` with its options as one :class:`LookOptions` (what ``apply_file`` passes along)."""
     result = ApplyResult()
     parsed = parse_text(text) if text.strip() else None
     result.sentences = list(parsed.sentences) if parsed else []
     result.mentions = parsed.mentions if parsed else []
+    result.report = _matched(stage, parsed, result)
+    plan = plan_instances(stage, result.report)
+    result.prototypes = (prototype_count(stage),) * 2
+    pairs = [(mt.prim, mt.mention.prompt) for mt in plan.matches] + list(extra)
+    if not pairs:
+        why = "no object/material phrase was found" if not result.mentions else "no mention matched a prim"
+        rows = [_unmatched_row(u) for u in result.report.unmatched]
+        first = f"; first: {rows[0].mention or rows[0].text!r}: {rows[0].reason}" if rows else ""
+        raise NoMaterialPhraseError(
+            f"nothing to bind: {why} (mentions: {len(result.mentions)}){first}", [r.to_json_dict() for r in rows]
+        )
+    if not dry_run:
+        scope = looks_scope(stage, look.looks)
+        if note := looks_scope_note(scope):
+            result.notes.append(note)
+        for route in plan.created:
+            create_class(stage, route)
+        result.assigned = assign_looks(stage, pairs, _scoped(look, str(scope)), routes=plan.routes)
+        result.prototypes = (result.prototypes[0], prototype_count(stage))
+        if variants > 1:
+            result.variants = add_lookdev_variants(stage, result.assigned, variants, look, scope=scope)
+    result.rows = _binding_rows(result, pairs, plan)
+    return result
+
+
+def _scoped(look: LookOptions, scope: str) -> LookOptions:
+    return LookOptions(look.predictor, look.purpose, look.mdl, look.mdl_module_dir, look.override, scope)
+
+
+def _matched(stage: Usd.Stage, parsed: ParsedText | None, result: ApplyResult) -> MatchReport:
+    """The mentions matched to prims, with every sentence without a mention among the unmatched (in sentence
+    order), and a note when payloads are not loaded."""
     report = match_mentions(stage, result.mentions, encoder=default_encoder())
     unloaded = _unloaded_payloads(stage)
     if unloaded:
@@ -305,50 +226,21 @@ def apply_text(
         no_mention + list(report.unmatched),
         key=lambda u: u.mention.sentence if u.mention else (u.sentence.index if u.sentence else 0),
     )
-    plan = plan_instances(stage, report)
-    result.report = report
-    result.prototypes = (prototype_count(stage),) * 2
-    pairs = [(mt.prim, mt.mention.prompt) for mt in plan.matches] + list(extra)
-    if not pairs:
-        why = "no object/material phrase was found" if not result.mentions else "no mention matched a prim"
-        rows = [_unmatched_row(u) for u in report.unmatched]
-        first = f"; first: {rows[0].mention or rows[0].text!r}: {rows[0].reason}" if rows else ""
-        raise NoMaterialPhraseError(
-            f"nothing to bind: {why} (mentions: {len(result.mentions)}){first}", [r.to_json_dict() for r in rows]
-        )
-    if not dry_run:
-        scope = looks_scope(stage, looks)
-        if note := looks_scope_note(scope):
-            result.notes.append(note)
-        for route in plan.created:
-            create_class(stage, route)
-        result.assigned = assign(
-            stage,
-            pairs,
-            predictor=predictor,
-            purpose=purpose,
-            mdl=mdl,
-            mdl_module_dir=mdl_module_dir,
-            override=override,
-            looks=str(scope),
-            routes=plan.routes,
-        )
-        result.prototypes = (result.prototypes[0], prototype_count(stage))
-        if variants > 1:
-            result.variants = add_lookdev_variants(
-                stage, result.assigned, variants, predictor=predictor, mdl=mdl, mdl_module_dir=mdl_module_dir,
-                scope=scope,
-            )  # fmt: skip
+    return report
+
+
+def _binding_rows(result: ApplyResult, pairs: Sequence[tuple[str, str]], plan: InstancePlan) -> list[BindingRow]:
     by_prim = {mt.prim: mt for mt in plan.matches}
     bound_on: dict[str, Binding] = {}
     for b in result.assigned.bindings:
         bound_on.setdefault(b.requested, b)
+    rows = []
     for prim, prompt in pairs:
         mt = by_prim.get(prim)
         key = " ".join(prompt.split())
         mat = result.assigned.materials.get(key)
         got = bound_on.get(prim)
-        result.rows.append(
+        rows.append(
             BindingRow(
                 prim=prim,
                 mention=mt.mention.object if mt else None,
@@ -362,7 +254,7 @@ def apply_text(
                 instances=len(plan.routes[prim].members) if prim in plan.routes else None,
             )
         )
-    return result
+    return rows
 
 
 def _unloaded_payloads(stage: Usd.Stage) -> int:
