@@ -175,3 +175,28 @@ def test_layer_check_finds_an_upward_import() -> None:
 def test_no_layer_imports_a_later_one() -> None:
     upward = _upward(_graph())
     assert not upward, upward
+
+
+#: The longest a function of the package may be (issue 25: a function a newcomer can read in one screen).
+MAX_FUNCTION_LINES = 80
+
+
+def _long_functions(source: str, where: str) -> list[str]:
+    tree = ast.parse(source)
+    return [
+        f"{where}:{n.lineno} {n.name} ({n.end_lineno - n.lineno + 1} lines)"
+        for n in ast.walk(tree)
+        if isinstance(n, ast.FunctionDef | ast.AsyncFunctionDef)
+        and (n.end_lineno or n.lineno) - n.lineno + 1 > MAX_FUNCTION_LINES
+    ]
+
+
+def test_length_check_finds_a_long_function() -> None:
+    body = "\n".join(f"    x{i} = {i}" for i in range(MAX_FUNCTION_LINES))
+    assert _long_functions(f"def f():\n{body}\n", "m.py") == [f"m.py:1 f ({MAX_FUNCTION_LINES + 1} lines)"]
+    assert _long_functions("def g():\n    return 1\n", "m.py") == []
+
+
+def test_no_function_is_longer_than_a_screen() -> None:
+    long = [x for p in SOURCES for x in _long_functions(p.read_text(encoding="utf-8"), str(p.relative_to(PKG.parent)))]
+    assert not long, long

@@ -404,6 +404,19 @@ class LearnedPredictor(KnowledgePredictor):
             rgb += w * np.asarray(self.entries[int(h.metadata["entry"])].params.base_color)
         return (float(rgb[0]), float(rgb[1]), float(rgb[2]))
 
+    def _base_colour(
+        self, color_word: str | None, metal_latent: bool, hits: Sequence[Hit], weights: Sequence[float]
+    ) -> tuple[tuple[float, float, float], bool, dict[str, Any]]:
+        """(base colour, whether a colour word on a metal makes it a coating, where the colour came from): the
+        colour word (a metal tint or a reflectance), else the nearest materials' colours."""
+        if color_word:
+            color, stays_metal = colour_of(color_word, metal_latent)
+            how = "metal tint" if stays_metal else "reflectance"
+            # a dark colour word on a metal: oxide / paint
+            return color, metal_latent and not stays_metal, {"color_word": color_word, "as": how}
+        nearest = [{"matched": h.document, "weight": round(w, 4)} for h, w in zip(hits, weights, strict=True)]
+        return self._nearest_colour(hits, weights), False, {"nearest": nearest}
+
     def _predict(self, clean: list[str]) -> list[MaterialPrediction]:
         if not clean:
             return []
@@ -419,19 +432,8 @@ class LearnedPredictor(KnowledgePredictor):
             ruled = self.rules_first and reference is not None and read_by_rules(pp, self.finish_lookup)
             guarded = rule_values(reference) if ruled and reference else keep_identity(latent[i], reference)
             metal_latent = float(guarded[LEARNED_FIELDS.index("base_metalness")]) >= KIND_THRESHOLD
-            coated = coat_tinted = False
-            if color_word:
-                color, stays_metal = colour_of(color_word, metal_latent)
-                coated = metal_latent and not stays_metal  # a dark colour word on a metal: oxide / paint
-                how = "metal tint" if stays_metal else "reflectance"
-                color_src: dict[str, Any] = {"color_word": color_word, "as": how}
-            else:
-                color = self._nearest_colour(mats[i], wm)
-                color_src = {
-                    "nearest": [
-                        {"matched": h.document, "weight": round(w, 4)} for h, w in zip(mats[i], wm, strict=True)
-                    ]
-                }
+            color, coated, color_src = self._base_colour(color_word, metal_latent, mats[i], wm)
+            coat_tinted = False
             t = sum(w * float(h.metadata["transmission"]) for h, w in zip(trans[i], wt, strict=True))
             ior = sum(w * float(h.metadata["ior"]) for h, w in zip(iors[i], wi, strict=True))
             values: dict[str, Any] = {f: float(v) for f, v in zip(LEARNED_FIELDS, guarded, strict=True)}
@@ -472,14 +474,8 @@ class LearnedPredictor(KnowledgePredictor):
                 "learned": {f: round(float(v), 4) for f, v in zip(LEARNED_FIELDS, latent[i], strict=True)},
                 "noun_query": noun,
                 "base_color": color_src,
-                "transmission_weight": [
-                    {"matched": h.document, "value": h.metadata["transmission"], "weight": round(w, 4)}
-                    for h, w in zip(trans[i], wt, strict=True)
-                ],
-                "specular_ior": [
-                    {"matched": h.document, "value": h.metadata["ior"], "weight": round(w, 4)}
-                    for h, w in zip(iors[i], wi, strict=True)
-                ],
+                "transmission_weight": _weighted(trans[i], wt, "transmission"),
+                "specular_ior": _weighted(iors[i], wi, "ior"),
                 "lobes": {"from": mats[i][0].document, "values": params.lobes()},
                 "finish_edits_on_looked_up_values": [f.word for f in looked_up],
             }
@@ -487,3 +483,11 @@ class LearnedPredictor(KnowledgePredictor):
             src = f"{self.name}: latent from the prompt embedding; colour/transmission/IOR/lobes near {near!r}"
             out.append(MaterialPrediction(prompt, look_name(prompt), params, src, explain))
         return out
+
+
+def _weighted(hits: Sequence[Hit], weights: Sequence[float], key: str) -> list[dict[str, Any]]:
+    """``explain``'s rows for a looked-up value: each nearest entry, its value and its weight."""
+    return [
+        {"matched": h.document, "value": h.metadata[key], "weight": round(w, 4)}
+        for h, w in zip(hits, weights, strict=True)
+    ]

@@ -597,6 +597,82 @@ def _look_at(eye: np.ndarray, target: np.ndarray, up: np.ndarray) -> np.ndarray:
     return m
 
 
+def _add_batch(pr: Any, scene: Any, b: Any, fix: np.ndarray) -> tuple[np.ndarray, np.ndarray, int]:
+    """One batch as a pyrender mesh (GL instances for a prototype's instances); returns its bounds (Y-up) and the
+    triangles it draws."""
+    fix4 = np.eye(4)
+    fix4[:3, :3] = fix
+    poses = None
+    if b.poses is None:
+        pos = (b.positions @ fix.T).astype(np.float32)
+        lo, hi = pos.min(0), pos.max(0)
+    else:  # prototype-space geometry: bounds from its box at every instance
+        pos = b.positions.astype(np.float32)
+        poses = fix4[None] @ np.transpose(b.poses, (0, 2, 1))  # row-vector USD matrices -> GL column poses
+        mn, mx = pos.min(0), pos.max(0)
+        box = np.array([[x, y, z, 1.0] for x in (mn[0], mx[0]) for y in (mn[1], mx[1]) for z in (mn[2], mx[2])])
+        corners = np.einsum("nij,kj->nki", poses, box)[..., :3].reshape(-1, 3)
+        lo, hi = corners.min(0), corners.max(0)
+    alpha = float(np.clip(b.look.alpha, 0.0, 1.0))
+    image = _gl_texture(pr, b)
+    mat = pr.MetallicRoughnessMaterial(
+        baseColorFactor=[1.0, 1.0, 1.0, alpha] if image is not None else [*b.look.color, alpha],
+        baseColorTexture=image,
+        metallicFactor=float(b.look.metallic),
+        roughnessFactor=_preview_roughness(b.look),
+        alphaMode="BLEND" if alpha < 0.999 else "OPAQUE",
+        emissiveFactor=list(b.look.emissive),
+        doubleSided=True,
+    )
+    if b.normals is None:
+        nrm = _flat_normals(pos)
+    else:
+        nrm = (b.normals if poses is not None else b.normals @ fix.T).astype(np.float32)
+    uv = None if image is None or b.uvs is None else np.c_[b.uvs[:, 0], 1.0 - b.uvs[:, 1]].astype(np.float32)
+    prim_gl = pr.Primitive(positions=pos, normals=nrm, texcoord_0=uv, mode=4, material=mat, poses=poses)
+    scene.add(pr.Mesh([prim_gl]))
+    return lo, hi, len(pos) // 3 * (1 if poses is None else len(poses))
+
+
+def _camera(
+    stage: Any, camera: str | None, fix: np.ndarray, center: np.ndarray, radius: float
+) -> tuple[np.ndarray, float, str | None]:
+    """(pose, vertical field of view, the camera prim used or None when framed): the stage's camera (or the one
+    asked for), else a three-quarter view framing the bounds."""
+    from pxr import UsdGeom
+
+    yfov = math.radians(40)
+    if camera is None:
+        camera = stage_camera(stage)
+    if camera == "frame":
+        camera = None
+    if camera:
+        cam_prim = stage.GetPrimAtPath(camera)
+        if not cam_prim or not cam_prim.IsA(UsdGeom.Camera):
+            raise InputError(f"--camera {camera}: no UsdGeom.Camera at that path")
+        gf = UsdGeom.Camera(cam_prim).GetCamera()
+        m = np.asarray(gf.transform, np.float64).T
+        cam_pose = np.eye(4)
+        cam_pose[:3, :3], cam_pose[:3, 3] = fix @ m[:3, :3], fix @ m[:3, 3]
+        return cam_pose, 2 * math.atan(gf.verticalAperture / (2 * gf.focalLength)), camera
+    direction = np.array([0.55, 0.45, 0.75])
+    direction /= np.linalg.norm(direction)
+    dist = radius / math.sin(yfov / 2) * 0.9
+    return _look_at(center + direction * dist, center, np.array([0.0, 1.0, 0.0])), yfov, None
+
+
+def _add_lights(pr: Any, scene: Any, center: np.ndarray, radius: float) -> None:
+    rig = (((0.5, 0.8, 0.6), 2.6), ((-0.7, 0.3, 0.4), 1.0), ((0.0, 0.4, -1.0), 1.3), ((0.2, 1.0, -0.1), 0.8))
+    for d, intensity in rig:
+        v = np.asarray(d, np.float64)
+        scene.add(
+            pr.DirectionalLight(color=np.ones(3), intensity=intensity),
+            pose=_look_at(
+                center + v * radius, center, np.array([0.0, 1.0, 0.0]) if abs(v[1]) < 0.99 else np.array([0, 0, 1.0])
+            ),
+        )
+
+
 def render_stage(
     stage: Any, width: int = 1024, height: int = 768, purpose: str = "", camera: str | None = None
 ) -> PreviewResult:
@@ -619,73 +695,17 @@ def render_stage(
     scene = pr.Scene(bg_color=[0.92, 0.92, 0.94, 1.0], ambient_light=[0.42, 0.42, 0.44])
     lo, hi = np.full(3, np.inf), np.full(3, -np.inf)
     tri_count = 0
-    fix4 = np.eye(4)
-    fix4[:3, :3] = fix
     for b in batches:
-        poses = None
-        if b.poses is None:
-            pos = (b.positions @ fix.T).astype(np.float32)
-            lo, hi = np.minimum(lo, pos.min(0)), np.maximum(hi, pos.max(0))
-        else:  # prototype-space geometry: bounds from its box at every instance
-            pos = b.positions.astype(np.float32)
-            poses = fix4[None] @ np.transpose(b.poses, (0, 2, 1))  # row-vector USD matrices -> GL column poses
-            mn, mx = pos.min(0), pos.max(0)
-            box = np.array([[x, y, z, 1.0] for x in (mn[0], mx[0]) for y in (mn[1], mx[1]) for z in (mn[2], mx[2])])
-            corners = np.einsum("nij,kj->nki", poses, box)[..., :3].reshape(-1, 3)
-            lo, hi = np.minimum(lo, corners.min(0)), np.maximum(hi, corners.max(0))
-        alpha = float(np.clip(b.look.alpha, 0.0, 1.0))
-        image = _gl_texture(pr, b)
-        mat = pr.MetallicRoughnessMaterial(
-            baseColorFactor=[1.0, 1.0, 1.0, alpha] if image is not None else [*b.look.color, alpha],
-            baseColorTexture=image,
-            metallicFactor=float(b.look.metallic),
-            roughnessFactor=_preview_roughness(b.look),
-            alphaMode="BLEND" if alpha < 0.999 else "OPAQUE",
-            emissiveFactor=list(b.look.emissive),
-            doubleSided=True,
-        )
-        if b.normals is None:
-            nrm = _flat_normals(pos)
-        else:
-            nrm = (b.normals if poses is not None else b.normals @ fix.T).astype(np.float32)
-        uv = None if image is None or b.uvs is None else np.c_[b.uvs[:, 0], 1.0 - b.uvs[:, 1]].astype(np.float32)
-        prim_gl = pr.Primitive(positions=pos, normals=nrm, texcoord_0=uv, mode=4, material=mat, poses=poses)
-        scene.add(pr.Mesh([prim_gl]))
-        tri_count += len(pos) // 3 * (1 if poses is None else len(poses))
+        b_lo, b_hi, tris = _add_batch(pr, scene, b, fix)
+        lo, hi = np.minimum(lo, b_lo), np.maximum(hi, b_hi)
+        tri_count += tris
     center, radius = (lo + hi) / 2, float(np.linalg.norm(hi - lo) / 2) or 1.0
-    yfov = math.radians(40)
-    cam_pose = None
-    if camera is None:
-        camera = stage_camera(stage)
-    if camera == "frame":
-        camera = None
-    if camera:
-        cam_prim = stage.GetPrimAtPath(camera)
-        if not cam_prim or not cam_prim.IsA(UsdGeom.Camera):
-            raise InputError(f"--camera {camera}: no UsdGeom.Camera at that path")
-        gf = UsdGeom.Camera(cam_prim).GetCamera()
-        m = np.asarray(gf.transform, np.float64).T
-        cam_pose = np.eye(4)
-        cam_pose[:3, :3], cam_pose[:3, 3] = fix @ m[:3, :3], fix @ m[:3, 3]
-        yfov = 2 * math.atan(gf.verticalAperture / (2 * gf.focalLength))
-    if cam_pose is None:
-        direction = np.array([0.55, 0.45, 0.75])
-        direction /= np.linalg.norm(direction)
-        dist = radius / math.sin(yfov / 2) * 0.9
-        cam_pose = _look_at(center + direction * dist, center, np.array([0.0, 1.0, 0.0]))
+    cam_pose, yfov, camera = _camera(stage, camera, fix, center, radius)
     scene.add(
         pr.PerspectiveCamera(yfov=yfov, aspectRatio=width / height, znear=radius * 0.01, zfar=radius * 20),
         pose=cam_pose,
     )
-    rig = (((0.5, 0.8, 0.6), 2.6), ((-0.7, 0.3, 0.4), 1.0), ((0.0, 0.4, -1.0), 1.3), ((0.2, 1.0, -0.1), 0.8))
-    for d, intensity in rig:
-        v = np.asarray(d, np.float64)
-        scene.add(
-            pr.DirectionalLight(color=np.ones(3), intensity=intensity),
-            pose=_look_at(
-                center + v * radius, center, np.array([0.0, 1.0, 0.0]) if abs(v[1]) < 0.99 else np.array([0, 0, 1.0])
-            ),
-        )
+    _add_lights(pr, scene, center, radius)
     with _GL_LOCK:
         r = _offscreen(pr, width, height)
         try:
