@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import json
 import os
 import shutil
@@ -21,6 +22,7 @@ from typing import Any
 import pytest
 
 from usd_text2mat.app.client import Client, ServiceError, ServiceUnavailable
+from usd_text2mat.usd.apply_report import BindingRow
 
 from .conftest import ROOT, tree_digest
 
@@ -184,8 +186,8 @@ def test_answers_are_what_openapi_documents(client: Client, server: Server, root
     assert status == 422 and api.ErrorAnswer.model_validate(body).error.code == "invalid_request"
     with urllib.request.urlopen(f"{server.url}/openapi.json", timeout=30) as r:
         schemas = json.loads(r.read())["components"]["schemas"]
-    assert {"ApplyAnswer", "ApplyReport", "Binding", "Unmatched", "PredictAnswer", "ErrorAnswer"} <= set(schemas)
-    assert set(schemas["Binding"]["properties"]) == set(api.Binding.model_fields)
+    assert {"ApplyAnswer", "ApplyReport", "BindingRow", "Unmatched", "PredictAnswer", "ErrorAnswer"} <= set(schemas)
+    assert set(schemas["BindingRow"]["properties"]) == {f.name for f in dataclasses.fields(BindingRow)}
     paths_doc = json.loads(urllib.request.urlopen(f"{server.url}/openapi.json", timeout=30).read())["paths"]
     ok = paths_doc["/v1/apply"]["post"]["responses"]["200"]["content"]["application/json"]["schema"]
     assert ok["$ref"].endswith("/ApplyAnswer")

@@ -1,5 +1,6 @@
 """The service's HTTP contract: the request and response bodies (pydantic, so ``/openapi.json`` documents every
-field), the error answer ``{"error": {"code", "message", "details"}}`` and how our errors map to statuses."""
+field; the report's records are the pipeline's own dataclasses), the error answer
+``{"error": {"code", "message", "details"}}`` and how our errors map to statuses."""
 
 from __future__ import annotations
 
@@ -8,6 +9,9 @@ from typing import Any, Literal
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from ..core.errors import InputNotFoundError, OutputError, PrimNotFoundError, Text2MatError
+from ..usd.apply_report import BindingRow, NearestPrim
+from ..usd.author import KeptPart, MainSurface
+from ..usd.plausibility import PhysicsFinding
 
 API = "/v1"
 
@@ -133,24 +137,6 @@ class LooksAnswer(_Answer):
     mtlx: dict[str, str] | None = Field(None, description="with mtlx: look name -> its MaterialX document")
 
 
-class Binding(_Answer):
-    prim: str
-    mention: str | None = Field(description="the words that named the object (None for an explicit binding)")
-    sentence: int | None
-    prompt: str
-    material: str | None = Field(description="the look bound (None in a dry run)")
-    score: float
-    bound_on: str | None = Field(description="the prim that carries the binding (a class, for parts of instances)")
-    strength: str | None
-    why: str
-    instances: int | None
-
-
-class Nearest(_Answer):
-    prim: str
-    score: float
-
-
 class Unmatched(_Answer):
     """A sentence without a material phrase (``text``) or a mention that bound nothing (``mention`` ...)."""
 
@@ -160,22 +146,7 @@ class Unmatched(_Answer):
     mention: str | None = None
     prompt: str | None = None
     span: list[int] | None = None
-    nearest: list[Nearest] | None = None
-
-
-class KeptPart(_Answer):
-    object: str
-    part: str
-    material: str
-    area: float
-
-
-class MainSurface(_Answer):
-    object: str
-    look: str
-    share: float
-    runner_up: str
-    runner_up_share: float
+    nearest: list[NearestPrim] | None = None
 
 
 class Prototypes(_Answer):
@@ -183,22 +154,10 @@ class Prototypes(_Answer):
     after: int
 
 
-class PhysicsFinding(_Answer):
-    rule: str
-    severity: str
-    material: str
-    shader: str
-    input: str
-    value: Any
-    expected: str
-    message: str
-    source: str
-
-
 class ApplyReport(_Answer):
     """``usd-text2mat apply --report``'s document (docs/matching.md)."""
 
-    bindings: list[Binding]
+    bindings: list[BindingRow]
     variants: dict[str, list[str]]
     unmatched: list[Unmatched]
     kept_parts: list[KeptPart]

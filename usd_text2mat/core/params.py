@@ -61,9 +61,9 @@ LOBE_FIELDS: tuple[str, ...] = (
 )
 
 IOR_RANGE = (1.0, 3.0)
-#: Ranges of the non-unit scalars: (low, high, unit).
 #: A material is a metal from this metalness, and transmissive from this transmission weight.
 KIND_THRESHOLD = 0.5
+#: Ranges of the non-unit scalars: (low, high), in the units docs/parameters.md gives each.
 RANGES: dict[str, tuple[float, float]] = {
     "specular_ior": IOR_RANGE,
     "coat_ior": IOR_RANGE,

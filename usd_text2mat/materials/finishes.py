@@ -17,7 +17,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
-from ..core.params import COLOR_FIELDS, RANGES, MaterialParams
+from ..core.params import COLOR_FIELDS, KIND_THRESHOLD, RANGES, MaterialParams
 from .colour import luminance
 
 __all__ = ["FINISHES", "Finish", "apply_finishes", "finish_for"]
@@ -454,7 +454,7 @@ PATINA_ROUGHNESS = 0.7
 def copper_alloy(values: dict[str, Any]) -> bool:
     """A bare metal whose F0 is copper-red to bronze (red well above blue, not gold's yellow)."""
     r, g, b = values["base_color"]
-    return values["base_metalness"] >= 0.5 and r - b >= 0.25 and g - b <= 0.3 and r > g
+    return values["base_metalness"] >= KIND_THRESHOLD and r - b >= 0.25 and g - b <= 0.3 and r > g
 
 
 def patinate(values: dict[str, Any]) -> None:

@@ -21,6 +21,7 @@ from typing import Any
 import numpy as np
 
 from ..core.errors import Text2MatError
+from ..core.params import KIND_THRESHOLD
 from ..usd.apply_report import ApplyFileReport
 
 __all__ = ["ReportImages", "report_html", "report_images"]
@@ -104,7 +105,7 @@ def _key_values(params: Mapping[str, Any]) -> str:
     for key, label in (("coat_weight", "coat"), ("transmission_weight", "trans"), ("subsurface_weight", "sss")):
         if float(params.get(key, 0)) >= 0.05:
             bits.append(f"{label} {float(params[key]):.2f}")
-    if params.get("transmission_color") and float(params.get("transmission_weight", 0)) >= 0.5:
+    if params.get("transmission_color") and float(params.get("transmission_weight", 0)) >= KIND_THRESHOLD:
         bits.append(f"tint ({', '.join(f'{float(c):.2f}' for c in params['transmission_color'])})")
     if float(params.get("emission_luminance", 0)) > 0:
         bits.append(f"glow {float(params['emission_luminance']):.4g} nits")

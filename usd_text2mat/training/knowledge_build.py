@@ -21,6 +21,7 @@ import warnings
 from pathlib import Path
 from typing import Any
 
+from ..core.params import KIND_THRESHOLD
 from ..materials import knowledge
 from ..materials.colour import (
     colour_science,
@@ -172,7 +173,7 @@ def physicallybased(root: Path) -> list[dict[str, Any]]:
         if m.get("subsurfaceRadius"):
             p["subsurface_weight"] = 0.8
             p.update(radius(m["subsurfaceRadius"], PB_RADIUS_M))
-        if color and p["transmission_weight"] > 0.5:
+        if color and p["transmission_weight"] > KIND_THRESHOLD:
             p["transmission_color"] = color  # the colour a transmissive medium gives is its tint
             if m.get("transmissionDepth"):
                 p["transmission_depth"] = float(m["transmissionDepth"]) * PB_DEPTH_M
@@ -262,7 +263,7 @@ def openpbr_examples(root: Path) -> list[dict[str, Any]]:
     for m in json.loads((root / "openpbr_examples/openpbr_example_materials.json").read_text()):
         prm = m["params"]
         p: dict[str, Any] = {dst: float(prm[src]) for src, dst in OPENPBR_KEYS.items() if src in prm}
-        col = prm.get("transmission_color") if float(prm.get("transmission_weight", 0)) > 0.5 else None
+        col = prm.get("transmission_color") if float(prm.get("transmission_weight", 0)) > KIND_THRESHOLD else None
         col = col or prm.get("base_color")
         if col:
             p["base_color"] = acescg_to_rec709(floats(col))
@@ -315,7 +316,7 @@ def materialx_presets(root: Path) -> list[dict[str, Any]]:
         if m["shader"] == "UsdPreviewSurface" and "opacity" in prm:  # glass as opacity
             p["transmission_weight"] = 1.0 - float(prm["opacity"])
         col = prm.get("base_color") or prm.get("baseColor") or prm.get("diffuseColor")
-        if m["shader"] == "standard_surface" and float(prm.get("transmission", 0)) > 0.5:
+        if m["shader"] == "standard_surface" and float(prm.get("transmission", 0)) > KIND_THRESHOLD:
             col = prm.get("transmission_color", col)
         if col:
             p["base_color"] = floats(col)

@@ -199,8 +199,8 @@ def tower_samples(tsplit: TowerSplit, n: int, seed: int, extra: bool = True) -> 
             colour = e.color if e.color in colours else None
             out.append(dataset.Sample(name, compose(entries[e.material].params, colour, ()), e.material))
     rng = random.Random(seed)
-    opaque = [entries[m].params for m in tsplit.train_nouns]
-    plain = [p for p in opaque if not p.is_metal and p.transmission_weight < KIND_THRESHOLD]
+    trained = [entries[m].params for m in tsplit.train_nouns]
+    plain = [p for p in trained if not p.is_metal and p.transmission_weight < KIND_THRESHOLD]
     for c in sorted(colours):  # a colour name on a random opaque dielectric: what the colour word looks like
         if not dataset.has_banned(c, tsplit.banned):
             out.append(dataset.Sample(c, compose(rng.choice(plain), c, ()), ""))
@@ -272,7 +272,8 @@ def train_tower(
     bar.close()
     tower.freeze()
     scores = score_tower(tower, "validation", encoder, size=run.size)
-    _export(tower, run, out_dir, encoder, seed, scale, len(samples), scores, history, time.perf_counter() - t0)
+    seconds = time.perf_counter() - t0
+    _export(tower, run, out_dir, encoder, seed, scale, tsplit, len(samples), scores, history, seconds)
     return tower
 
 
@@ -283,6 +284,7 @@ def _export(
     encoder: TextEncoder,
     seed: int,
     scale: float,
+    tsplit: TowerSplit,
     n_pairs: int,
     scores: TowerScores,
     history: list[dict[str, float]],
@@ -295,7 +297,6 @@ def _export(
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     tensors = {k: v.detach().cpu().numpy().astype(np.float32) for k, v in tower.state_dict().items()}
-    tsplit = tower_split()
     meta = {
         "format": TOWER_FORMAT,
         "config": asdict(cfg),

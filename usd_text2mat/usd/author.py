@@ -22,7 +22,7 @@ from pxr import Gf, Sdf, Usd, UsdGeom, UsdShade
 from ..core.errors import AuthoringError, InputError, PrimNotFoundError
 from ..core.names import look_name, unique_name
 from ..core.options import MdlShader, Override, Purpose
-from ..core.params import PARAM_FIELDS, MaterialParams, MaterialPrediction
+from ..core.params import KIND_THRESHOLD, PARAM_FIELDS, MaterialParams, MaterialPrediction
 from .geometry import triangle_area, world_triangles
 from .instancing import ClassRoute
 from .match import name_words
@@ -86,7 +86,7 @@ def _preview_inputs(p: MaterialParams) -> dict[str, tuple[Any, Any]]:
     emissiveColor in SDR-white units; no subsurface, fuzz, thin film or coat colour."""
     t = p.transmission_weight
     return {
-        "diffuseColor": (C3, _color(p.resolved_transmission_color if t >= 0.5 else p.base_color)),
+        "diffuseColor": (C3, _color(p.resolved_transmission_color if t >= KIND_THRESHOLD else p.base_color)),
         "metallic": (F, p.base_metalness),
         "roughness": (F, p.specular_roughness),
         "clearcoat": (F, p.coat_weight),
