@@ -21,7 +21,7 @@ import csv
 import hashlib
 from pathlib import Path
 
-OUT = Path(__file__).resolve().parent.parent / "usd_text2mat" / "knowledge" / "data" / "wording_set.tsv"
+OUT = Path(__file__).resolve().parent.parent / "usd_text2mat" / "materials" / "knowledge" / "data" / "wording_set.tsv"
 SALT = "wording-v1"
 
 METALS = (

@@ -186,3 +186,16 @@ def test_every_rule_says_in_words_the_bounds_it_checks() -> None:
         for bound in (r.low, r.high):
             if bound is not None:
                 assert any(w in r.expected for w in _written(bound)), (r.name, bound, r.expected)
+
+
+def test_the_docs_table_is_the_rules() -> None:
+    """docs/physics.md's rule table says what RULES holds, word for word (so docs and code share the numbers)."""
+    doc = (Path(__file__).resolve().parent.parent / "docs" / "physics.md").read_text(encoding="utf-8")
+    rows = {}
+    for line in doc.splitlines():
+        if line.startswith("| `"):
+            cells = [c.strip() for c in line.strip("|").split(" | ")]
+            rows[cells[0].strip("`")] = cells[1:]
+    assert set(rows) == set(RULES)
+    for name, r in RULES.items():
+        assert rows[name] == [r.severity, r.what, r.expected, r.source], name

@@ -57,12 +57,12 @@ class LookOptions:
     @classmethod
     def of(
         cls,
-        predictor: str | None = None,
-        purpose: Purpose | str = Purpose.ALL,
-        mdl: MdlShader | str = MdlShader.OMNI_SURFACE,
-        mdl_module_dir: str | None = None,
-        override: Override | str = Override.MAIN,
-        looks: str | None = None,
+        predictor: str | None,
+        purpose: Purpose | str,
+        mdl: MdlShader | str,
+        mdl_module_dir: str | None,
+        override: Override | str,
+        looks: str | None,
     ) -> LookOptions:
-        """From the strings a user gives (checked against the enums: ``ValueError`` names a bad one)."""
+        """From the values a user gives (strings are checked against the enums: ``ValueError`` names a bad one)."""
         return cls(predictor, Purpose(purpose), MdlShader(mdl), mdl_module_dir, Override(override), looks)
