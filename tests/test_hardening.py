@@ -265,7 +265,7 @@ def test_killed_mid_write_leaves_old_file_or_none(tmp_path: Path) -> None:
     out = tmp_path / "o.usda"
     script = "\n".join(
         [
-            "import sys; from pathlib import Path; from usd_text2mat.usd.layers import atomic_write_bytes",
+            "import sys; from pathlib import Path; from usd_text2mat.core.files import atomic_write_bytes",
             "p = Path(sys.argv[1]); i = 0",
             "while True:",
             "    i += 1",

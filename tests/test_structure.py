@@ -200,3 +200,41 @@ def test_length_check_finds_a_long_function() -> None:
 def test_no_function_is_longer_than_a_screen() -> None:
     long = [x for p in SOURCES for x in _long_functions(p.read_text(encoding="utf-8"), str(p.relative_to(PKG.parent)))]
     assert not long, long
+
+
+#: Modules whose function-level imports of the package are there by design, and why (their docstrings say so).
+LAZY_BY_DESIGN = {
+    "usd_text2mat/app/cli.py": "each command imports what it runs: --help loads no pxr, torch, chromadb, fastapi",
+    "usd_text2mat/app/apply_file.py": "imported when the CLI starts: the USD side loads with the first apply",
+}
+
+
+def _unexplained_lazy_imports(source: str, where: str) -> list[str]:
+    """Function-level imports of our package without a reason (a comment on the line or the line above)."""
+    lines = source.splitlines()
+    tree = ast.parse(source)
+    top = {id(n) for n in tree.body} | {id(x) for b in tree.body if isinstance(b, ast.If) for x in b.body}
+    out = []
+    for n in ast.walk(tree):
+        if isinstance(n, ast.ImportFrom) and id(n) not in top and (n.level or (n.module or "").startswith(PKG.name)):
+            said = "#" in lines[n.lineno - 1] or lines[n.lineno - 2].strip().startswith("#")
+            if not said:
+                out.append(f"{where}:{n.lineno}: {lines[n.lineno - 1].strip()}")
+    return out
+
+
+def test_lazy_import_check_wants_a_reason() -> None:
+    bare = "def f():\n    from .x import y\n    return y\n"
+    said = "def f():\n    from .x import y  # torch: only f needs it\n    return y\n"
+    assert _unexplained_lazy_imports(bare, "m.py") == ["m.py:2: from .x import y"]
+    assert _unexplained_lazy_imports(said, "m.py") == []
+
+
+def test_every_lazy_import_says_why() -> None:
+    """Issue 25: imports at the top of a module unless their cost says otherwise, and then the reason is there."""
+    bad = []
+    for p in SOURCES:
+        where = str(p.relative_to(PKG.parent))
+        if where not in LAZY_BY_DESIGN:
+            bad += _unexplained_lazy_imports(p.read_text(encoding="utf-8"), where)
+    assert not bad, bad

@@ -1,8 +1,11 @@
 """``apply`` on files: open a stage, apply a paragraph, validate, write the layer, report, preview.
 
 :func:`apply_file` is what ``usd-text2mat apply`` and every ``batch`` worker call; it returns an
-:class:`ApplyFileResult` (the JSON document and the warnings) and prints nothing. Every output path is
+:class:`ApplyFileResult` (the typed report and the warnings) and prints nothing. Every output path is
 checked before any work, the stage is composed once, outputs are written atomically, inputs never change.
+
+The CLI imports this module when it starts, so the USD side (pxr, the parser, the matcher, the predictors) is
+imported inside the functions that run it: ``--help`` stays free of them.
 """
 
 from __future__ import annotations
@@ -16,6 +19,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from ..core.errors import InputError, NoMaterialPhraseError, OutputError, Text2MatError
+from ..core.files import atomic_write_bytes, check_input_file
 from ..core.options import Load, LookOptions
 
 if TYPE_CHECKING:  # the USD side loads on first apply, not when the CLI starts (pxr, the matcher: ~0.5 s)
@@ -83,7 +87,6 @@ def parse_assign_items(items: Sequence[str]) -> list[tuple[str, str]]:
 
 
 def read_text_file(path: str) -> str:
-    from ..usd.layers import check_input_file
 
     p = check_input_file(path, "text file")
     if not stat.S_ISREG(p.stat().st_mode):  # a device or FIFO reports size 0 and never ends (/dev/zero)
@@ -120,7 +123,6 @@ def write_mdl_modules(
 ) -> list[str]:
     """One ``<Look>.mdl`` per look. Existing modules are never replaced unless ``overwrite``: checked for all
     modules before any is written."""
-    from ..usd.layers import atomic_write_bytes
     from ..usd.mdl import mdl_module_text
 
     paths = {prompt: mdl_dir / f"{mat.GetPath().name}.mdl" for prompt, mat in materials.items()}
@@ -202,7 +204,7 @@ def _outputs(opts: ApplyOptions, src: Path) -> _Outputs:
 def apply_file(opts: ApplyOptions) -> ApplyFileResult:
     """Run ``apply`` on files. Raises :class:`~usd_text2mat.core.errors.Text2MatError` subclasses on bad input."""
     from ..usd.apply_report import ApplyFileReport
-    from ..usd.layers import atomic_write_bytes, open_override_stage
+    from ..usd.layers import open_override_stage
     from ..usd.pipeline import apply_looks
 
     _check_options(opts)
@@ -243,7 +245,7 @@ def _write_looks(opts: ApplyOptions, opened: Any, res: Any, outs: _Outputs, repo
     """Write the layer (and MDL modules, preview), validate it and lint the new looks; fills ``report``'s
     written-side fields and returns the layer's ``.usda`` text (``None`` for a binary layer)."""
     from ..predictors.registry import DEFAULT_PREDICTOR
-    from ..usd.layers import atomic_write_bytes, layer_text, save_layer
+    from ..usd.layers import layer_text, save_layer
 
     write, out = outs.write, outs.layer
     modules = (

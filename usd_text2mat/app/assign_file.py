@@ -8,7 +8,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from ..core.options import LookOptions, MdlShader, Override, Purpose
+from ..predictors.registry import DEFAULT_PREDICTOR
 from ..usd.author import AssignResult
+from ..usd.layers import check_output_path, composed_inputs, open_override_stage, save_layer
+from ..usd.pipeline import assign_looks
 from .apply_file import mdl_dir_arg, new_errors, provenance, write_mdl_modules
 
 __all__ = ["AssignFileResult", "AssignOptions", "assign_file"]
@@ -39,9 +42,6 @@ class AssignFileResult:
 
 def assign_file(opts: AssignOptions) -> AssignFileResult:
     """Raises ``Text2MatError`` subclasses on bad input; writes nothing then."""
-    from ..predictors.registry import DEFAULT_PREDICTOR
-    from ..usd.layers import check_output_path, composed_inputs, open_override_stage, save_layer
-    from ..usd.pipeline import assign_looks
 
     opened = open_override_stage(opts.stage)  # the input composed once, as in apply
     out = check_output_path(opts.output, [opened.source_path, *composed_inputs(opened.source_path)])

@@ -19,6 +19,7 @@ from pathlib import Path
 from typing import Any
 
 from ..core.errors import InputError, InputNotFoundError, Text2MatError
+from .apply_file import ApplyOptions, apply_file, parse_assign_items, read_text_file
 
 __all__ = ["Job", "JobResult", "load_manifest", "run_jobs"]
 
@@ -137,7 +138,6 @@ def load_manifest(path: str | Path) -> list[Job]:
 
 def run_job(job: Job) -> JobResult:
     """Run one job in this process: :func:`usd_text2mat.app.apply_file.apply_file`, errors as a failed result."""
-    from .apply_file import ApplyOptions, apply_file, parse_assign_items, read_text_file
 
     try:
         text = job.text if job.text is not None else read_text_file(str(job.text_file))

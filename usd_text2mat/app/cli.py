@@ -2,6 +2,9 @@
 
 Data goes to stdout (``--json`` for pipelines), diagnostics to stderr. Errors print one line,
 ``Error: ...``, and exit with the code documented in ``docs/errors.md`` (``--debug`` shows tracebacks).
+
+Each command imports what it runs inside its function (the one place in the package that does so as a rule):
+``--help`` and ``--version`` load none of pxr, onnxruntime, chromadb, torch or fastapi, and ``predict`` no pxr.
 """
 
 from __future__ import annotations
@@ -19,6 +22,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any, NoReturn
 
 from ..core.errors import EXIT_CODES, InputError, Text2MatError
+from ..core.files import atomic_write_bytes, check_input_file, check_output_dir
 from ..core.options import Load, MdlShader, Override, Purpose
 from ..core.version import __version__
 from .apply_file import new_errors, parse_assign_items
@@ -409,7 +413,7 @@ def _print_bindings(rows: Sequence[BindingRow]) -> None:
 
 def cmd_preview(args: argparse.Namespace) -> int:
     from ..render.stage_preview import render_to_png
-    from ..usd.layers import check_input_file, check_output_path
+    from ..usd.layers import check_output_path
 
     stage = check_input_file(args.stage, "stage")
     png = check_output_path(args.output, [stage], exts={".png"})
@@ -501,7 +505,6 @@ def _need_torch(what: str) -> None:
 def cmd_train(args: argparse.Namespace) -> int:
     _need_torch("train")
     from ..text.encode import get_encoder
-    from ..usd.layers import check_output_dir
 
     out = check_output_dir(args.output)
     encoder = get_encoder(args.encoder) if args.encoder else None
@@ -548,7 +551,7 @@ def cmd_eval(args: argparse.Namespace) -> int:
     report = evaluate(models=args.models, part=args.part)
     report["wording"] = wording.report(models=args.models, part=args.part)
     if args.output:
-        from ..usd.layers import atomic_write_bytes, check_output_path
+        from ..usd.layers import check_output_path
 
         atomic_write_bytes(
             check_output_path(args.output, exts={".json"}),
@@ -578,7 +581,7 @@ def _eval_tower(args: argparse.Namespace) -> int:
 
     scores = score_tower(load_tower(None if args.tower == "shipped" else args.tower), args.part)
     if args.output:
-        from ..usd.layers import atomic_write_bytes, check_output_path
+        from ..usd.layers import check_output_path
 
         doc = json.dumps(asdict(scores), indent=2, sort_keys=True) + "\n"
         atomic_write_bytes(check_output_path(args.output, exts={".json"}), doc.encode())

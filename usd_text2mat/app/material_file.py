@@ -7,8 +7,13 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from ..core.files import check_output_dir
 from ..core.options import MdlShader
+from ..predictors.registry import DEFAULT_PREDICTOR, predict
 from ..usd.apply_report import LookRow
+from ..usd.author import author_looks
+from ..usd.layers import check_output_path, layer_text, new_stage, open_stage, save_layer
+from ..usd.mtlx import available, validated_documents, write_mtlx
 from .apply_file import mdl_dir_arg, new_errors, provenance, write_mdl_modules
 
 __all__ = ["MaterialFileResult", "MaterialOptions", "material_file"]
@@ -42,10 +47,6 @@ class MaterialFileResult:
 
 def material_file(opts: MaterialOptions) -> MaterialFileResult:
     """Predict, author and write (or return) the looks layer. Raises ``Text2MatError`` subclasses on bad input."""
-    from ..predictors.registry import DEFAULT_PREDICTOR, predict
-    from ..usd.author import author_looks
-    from ..usd.layers import check_output_dir, check_output_path, layer_text, new_stage, open_stage, save_layer
-    from ..usd.mtlx import available, validated_documents, write_mtlx
 
     out = check_output_path(opts.output) if opts.output is not None else None
     mdl_dir, mdl_rel = mdl_dir_arg(opts.mdl_dir, out) if out is not None else (None, None)

@@ -34,9 +34,15 @@ from typing import TYPE_CHECKING, Any
 
 from ..core.cache import BoundedDict
 from ..core.errors import InputError, InputNotFoundError, OutputError, Text2MatError
+from ..core.version import __version__
+from ..predictors.prompt import MAX_PROMPT_CHARS
+from ..predictors.registry import DEFAULT_PREDICTOR, get_predictor
+from ..predictors.registry import predict as registry_predict
+from .apply_file import ApplyOptions, apply_file
 from .body_guard import BodyGuard
 from .confine import confine, confine_assets, confine_composition
 from .front import MAX_IN_FLIGHT, POOL_SIZE, STORE_HEADER, run_front
+from .material_file import MaterialOptions, material_file
 from .service_api import (
     API,
     ApplyAnswer,
@@ -139,7 +145,6 @@ class _Service:
         self.answered: BoundedDict[tuple[str | None, str], Any] = BoundedDict()  # (predictor, prompt) -> prediction
 
     def _run_predict(self, prompts: list[str], predictor: str | None) -> list[Any]:
-        from ..predictors.registry import predict as registry_predict
 
         return registry_predict(prompts, predictor=predictor or self.cfg.predictor)
 
@@ -150,7 +155,6 @@ class _Service:
         self.procs.close()
 
     def check_prompts(self, prompts: list[str]) -> None:
-        from ..predictors.prompt import MAX_PROMPT_CHARS
 
         if len(prompts) > self.cfg.max_prompts:
             msg = f"{len(prompts)} prompts; at most {self.cfg.max_prompts} per request"
@@ -163,8 +167,6 @@ class _Service:
 
     async def health(self) -> Any:
         """Status, version, the default predictor and model, and the render contexts looks carry."""
-        from ..core.version import __version__
-        from ..predictors.registry import DEFAULT_PREDICTOR, get_predictor
 
         name = self.cfg.predictor or DEFAULT_PREDICTOR
         pred = get_predictor(name)
@@ -206,7 +208,6 @@ class _Service:
     async def apply(self, req: ApplyRequest) -> Any:
         """``usd-text2mat apply`` on a stage inside a root: the report, the layer text, optionally the HTML
         report; writes only to ``output`` (inside a root)."""
-        from .apply_file import ApplyOptions
 
         cfg = self.cfg
         stage = confine(req.stage, cfg.roots, "stage")
@@ -236,7 +237,6 @@ def _answer(body: dict[str, Any], headers: dict[str, str] | None = None) -> Any:
 
 
 def _looks_job(req: LooksRequest, name: str | None) -> dict[str, Any]:
-    from .material_file import MaterialOptions, material_file
 
     res = material_file(MaterialOptions(tuple(req.prompts), None, predictor=name, mdl=req.mdl, mtlx_inline=req.mtlx))
     out: dict[str, Any] = {"layer": res.layer_text, "materials": [look.to_json_dict() for look in res.looks]}
@@ -286,8 +286,6 @@ def create_app(config: ServeConfig) -> Any:
     """The FastAPI application for ``config`` (checked with :meth:`ServeConfig.check` first)."""
     from fastapi import FastAPI
 
-    from ..core.version import __version__
-
     svc = _Service(config.check())
     app = FastAPI(
         title="usd_text2mat",
@@ -313,8 +311,6 @@ def _warm_worker(predictor: str | None) -> None:
     """In a new worker process, before its first job: load the predictor (model, store) and run one dry-run apply
     on a two-prim stage, so the parser, pxr and the matcher are loaded and a job's time limit counts its own work
     (a fresh worker's first apply otherwise spends most of its time importing)."""
-    from ..predictors.registry import get_predictor
-    from .apply_file import ApplyOptions, apply_file
 
     get_predictor(predictor).predict(["oak"])
     with tempfile.TemporaryDirectory(prefix="usd-text2mat-warm-") as d:
@@ -328,7 +324,6 @@ def _warm_worker(predictor: str | None) -> None:
 def _apply_job(stage: str, roots: tuple[str, ...], opts: Any) -> tuple[str, Any]:
     """One ``/v1/apply`` in a worker process: the composition pre-pass, then ``apply_file``. Returns ("ok",
     payload) or ("error", (status, code, message, details)) - plain data: only builtins cross the pipe."""
-    from .apply_file import apply_file
 
     try:
         confine_composition(Path(stage), [Path(r) for r in roots])
@@ -391,7 +386,6 @@ def run(config: ServeConfig, ready: Callable[[str], None] | None = None) -> None
 
     cfg = config.check()
     app = create_app(cfg)
-    from ..predictors.registry import get_predictor
 
     get_predictor(cfg.predictor).predict(["oak"])  # load the model and store before the first request
     sock = bind(cfg.host, cfg.port)

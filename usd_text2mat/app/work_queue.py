@@ -9,6 +9,7 @@ from collections.abc import Callable
 from concurrent.futures import Future, ThreadPoolExecutor
 from typing import Any
 
+from ..predictors.prompt import check_prompt
 from .service_api import ServiceError
 
 
@@ -55,8 +56,6 @@ class PredictBatcher:
             answers = {p.prompt: p for p in self._predict(everything, name)} if len(items) > 1 else None
         except Exception:  # noqa: BLE001 - one bad request must not fail the others: answer each alone
             answers = None
-        from ..predictors.prompt import check_prompt
-
         for prompts, fut in items:
             try:
                 if answers is not None:

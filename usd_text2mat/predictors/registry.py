@@ -12,6 +12,7 @@ from typing import Any
 
 from ..core.errors import InputError
 from ..core.params import MaterialPrediction
+from .learned import LearnedPredictor
 from .retrieval import Predictor, RetrievalPredictor
 
 __all__ = ["DEFAULT_PREDICTOR", "PREDICTORS", "get_predictor", "predict"]
@@ -19,8 +20,6 @@ __all__ = ["DEFAULT_PREDICTOR", "PREDICTORS", "get_predictor", "predict"]
 
 def _learned(model: str) -> Callable[..., Predictor]:
     def make(**kwargs: Any) -> Predictor:
-        from .learned import LearnedPredictor
-
         return LearnedPredictor(model, **kwargs)
 
     return make

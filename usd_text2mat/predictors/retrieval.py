@@ -10,7 +10,7 @@ result (:mod:`usd_text2mat.materials.finishes`).
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from typing import TYPE_CHECKING, Any, Protocol
+from typing import Any, Protocol
 
 from ..core.names import look_name
 from ..core.params import MaterialParams, MaterialPrediction
@@ -19,10 +19,8 @@ from ..materials.finishes import finish_for
 from ..materials.lexicon import Lexicon, lexicon
 from ..materials.limits import compose
 from ..text.encode import TextEncoder, default_encoder
+from ..text.vectordb import KnowledgeDB, open_db
 from .prompt import FinishLookup, PromptParts, check_prompt, parse_prompt
-
-if TYPE_CHECKING:
-    from ..text.vectordb import KnowledgeDB
 
 __all__ = ["KnowledgePredictor", "Predictor", "RetrievalPredictor", "named_values"]
 
@@ -76,7 +74,6 @@ class KnowledgePredictor:
         finish_lookup: FinishLookup,
         lex: Lexicon | None = None,
     ) -> None:
-        from ..text.vectordb import open_db
 
         self.encoder = encoder
         self.db = db or open_db(self.encoder, chroma_url=chroma_url)

@@ -44,7 +44,7 @@ import torch
 
 from ..core.params import LEARNED_FIELDS, MaterialParams
 
-__all__ = ["LOBE_ORDER", "PARAM_ORDER", "lobes_tensor", "params_tensor", "render", "render_params"]
+__all__ = ["LOBE_ORDER", "PARAM_ORDER", "lobes_tensor", "params_tensor", "render", "render_params", "sphere_geometry"]
 
 #: Column order of the renderer's parameter tensor.
 PARAM_ORDER: tuple[str, ...] = LEARNED_FIELDS + ("base_r", "base_g", "base_b", "transmission_weight", "specular_ior")
@@ -108,7 +108,7 @@ def _unit(v: Sequence[float]) -> torch.Tensor:
 
 
 @lru_cache(maxsize=8)
-def _geometry(h: int, w: int) -> dict[str, Any]:
+def sphere_geometry(h: int, w: int) -> dict[str, Any]:
     """Per-pixel sphere geometry for an ``h x w`` frame (cached)."""
     ys, xs = np.meshgrid(
         np.linspace(1, -1, h, dtype=np.float32), np.linspace(-1, 1, w, dtype=np.float32), indexing="ij"
@@ -269,7 +269,7 @@ class _Ball:
 
 
 def _ball(p: torch.Tensor, h: int, w: int, lobes: torch.Tensor | None, studio: bool) -> _Ball:
-    g = _geometry(h, w)
+    g = sphere_geometry(h, w)
     n = g["n"]
     metal, rough, spec_w, aniso, coat, coat_r, fuzz, sss = (p[:, i : i + 1] for i in range(8))
     base = p[:, None, 8:11]

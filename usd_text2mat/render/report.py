@@ -23,6 +23,7 @@ import numpy as np
 from ..core.errors import Text2MatError
 from ..core.params import KIND_THRESHOLD
 from ..usd.apply_report import ApplyFileReport
+from .stage_preview import render_stage, swatch_tiles
 
 __all__ = ["ReportImages", "report_html", "report_images"]
 
@@ -56,8 +57,6 @@ def report_images(
 
     out = ReportImages()
     if after is not None:
-        from .stage_preview import render_stage
-
         try:
             w, h = size
             shot = render_stage(after, w, h)
@@ -72,8 +71,6 @@ def report_images(
             out.notes.append(f"no preview: {e}")
     looks = report.decisions.materials
     if looks:
-        from .stage_preview import swatch_tiles
-
         try:
             # with a GL preview drawn, the swatches come from the same renderer (and torch is not imported for them)
             renderer = "gl" if out.preview else "auto"

@@ -22,6 +22,7 @@ from typing import Any
 import numpy as np
 
 from ..core.errors import InputError, PreviewError
+from ..core.files import atomic_write_bytes
 from ..core.params import KIND_THRESHOLD
 from ..usd.geometry import triangulate
 
@@ -139,7 +140,7 @@ def _texture_read(inp: Any) -> _TextureRead | None:
 def _params_look(p: Any) -> _Look:
     """A look's GL stand-in: a transmissive medium shows its tint with the UsdPreviewSurface opacity
     (:func:`usd_text2mat.usd.author.preview_opacity`, at least 0.15); emission in SDR-white units, capped at 1."""
-    from ..usd.author import PREVIEW_WHITE_NITS, preview_opacity
+    from ..usd.author import PREVIEW_WHITE_NITS, preview_opacity  # pxr and the matcher: not for swatch sheets
 
     glow = min(1.0, p.emission_luminance / PREVIEW_WHITE_NITS)
     color = p.resolved_transmission_color if p.transmission_weight >= KIND_THRESHOLD else p.base_color
@@ -195,7 +196,7 @@ def gl_available() -> tuple[bool, str]:
 def _look_from_material(mat: Any) -> _Look | None:
     from pxr import UsdShade
 
-    from ..usd.author import material_params
+    from ..usd.author import material_params  # pxr and the matcher: not for swatch sheets
 
     p = material_params(mat)
     if p is not None:
@@ -727,7 +728,7 @@ def render_to_png(
     """Open, render and write ``png`` atomically; with ``before``, render it too and put both side by side."""
     from PIL import Image
 
-    from ..usd.layers import atomic_write_bytes, open_stage
+    from ..usd.layers import open_stage  # pxr: not for swatch sheets
 
     res = render_stage(open_stage(stage_path).stage, width, height, purpose, camera)
     img = res.color
@@ -807,7 +808,13 @@ def _ball_tiles(params: list[Any], cell: int) -> list[np.ndarray]:
     instead of clipping to white through the renderer's tone curve, which the trained renders keep)."""
     import torch
 
-    from .ball import LOBE_ORDER, _geometry, lobes_tensor, params_tensor, render
+    from .ball import (  # torch (~2 s): ball swatches only
+        LOBE_ORDER,
+        lobes_tensor,
+        params_tensor,
+        render,
+        sphere_geometry,
+    )
 
     lobes = lobes_tensor(params)
     emission = [LOBE_ORDER.index(f"emission_{c}") for c in "rgb"]
@@ -816,7 +823,7 @@ def _ball_tiles(params: list[Any], cell: int) -> list[np.ndarray]:
     with torch.no_grad():
         img = render(params_tensor(params), cell, lobes, studio=True)  # (B, 3, H, W), sRGB-encoded
     lin = img.reshape(len(params), 3, -1) ** 2.2
-    idx = _geometry(cell, cell)["idx"]
+    idx = sphere_geometry(cell, cell)["idx"]
     peak = torch.clamp(glow.amax(-1, keepdim=True), min=1e-6)  # (B, 1)
     cover = (1.0 - torch.exp(-0.8 * peak))[:, :, None]  # (B, 1, 1)
     hue = (glow / peak)[:, :, None]  # (B, 3, 1)
@@ -837,8 +844,6 @@ def render_swatches(
     import io
 
     from PIL import Image, ImageDraw
-
-    from ..usd.layers import atomic_write_bytes
 
     used = swatch_renderer(renderer)
     tiles = swatch_tiles(predictions, cell, used)

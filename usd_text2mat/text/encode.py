@@ -25,6 +25,7 @@ import numpy.typing as npt
 
 from ..core.cache import BoundedDict, SqliteCache, locked, writable_cache_dir
 from ..core.errors import EncoderError
+from .clip_backend import ClipEncoder
 
 __all__ = [
     "CachedEncoder",
@@ -373,8 +374,6 @@ def get_encoder(spec: str | None = None) -> TextEncoder:
                     MiniLMEncoder, name=minilm_identity(), dim=MiniLMEncoder.dim, runtime=MiniLMEncoder.runtime
                 )
             elif spec.startswith("clip:") and spec[5:]:
-                from .clip_backend import ClipEncoder
-
                 _BY_SPEC[spec] = CachedEncoder(ClipEncoder(spec[5:]))
             else:
                 raise EncoderError(f"text encoder {spec!r}: expected 'minilm' or 'clip:/path/to/clip-folder'")

@@ -30,6 +30,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 from functools import cache
 
+from ..core.errors import InputError
 from ..materials import knowledge
 from ..materials.finishes import finish_for
 from .tagger import sentence_spans, tagger
@@ -193,7 +194,7 @@ class _NP:
 
 
 @cache
-def _visual() -> dict[str, float]:
+def visual_norms() -> dict[str, float]:
     # 40k rows on every cold parse: split the lines directly (csv.DictReader costs 4x as much here)
     lines = knowledge.data_path("perceptual_norms.tsv").read_text(encoding="utf-8").splitlines()
     col = lines[0].split("\t").index("visual")
@@ -256,7 +257,7 @@ def _verb_form(low: str) -> bool:
 
 
 def _concrete(word: str) -> bool:
-    vis = _visual()
+    vis = visual_norms()
     v = vis.get(word, vis.get(singular(word)))
     return v is None or v >= MIN_VISUAL
 
@@ -833,8 +834,6 @@ def _head_before_link(words: Sequence[_Tok]) -> _Tok:
 def parse_text(text: str) -> ParsedText:
     """Every sentence of ``text`` with its object/material mentions (or the reason it has none)."""
     if len(text) > MAX_CHARS:
-        from ..core.errors import InputError
-
         raise InputError(f"text is {len(text):,} characters; expected at most {MAX_CHARS:,}")
     sentences: list[ParsedSentence] = []
     for c0, c1 in _chunks(text):

@@ -27,6 +27,7 @@ from ..core.params import MaterialParams
 from ..materials import knowledge
 from ..materials.finishes import FINISHES, Finish
 from ..materials.limits import compose
+from ..text.paragraph import singular
 
 __all__ = [
     "SPLITS",
@@ -115,7 +116,6 @@ class WordSplit:
 
 def variants(word: str) -> set[str]:
     """A word with its singular and plural forms ("knife" -> knife, knives, knifes)."""
-    from ..text.paragraph import singular
 
     w = word.lower()
     out = {w, singular(w), w + "s", w + "es"}

@@ -26,8 +26,10 @@ from ..core.params import KIND_THRESHOLD, LEARNED_FIELDS, MaterialParams
 from ..materials import knowledge
 from ..materials.colour import linear_to_lab, luminance
 from ..materials.lexicon import lexicon
+from ..predictors.learned import LearnedPredictor
 from ..predictors.retrieval import Predictor, RetrievalPredictor
 from ..text.encode import TextEncoder, default_encoder
+from ..text.vectordb import memory_db
 from . import dataset
 
 __all__ = ["auc", "ciede2000", "evaluate", "knowledge_vocabulary", "linear_to_lab", "spearman"]
@@ -82,7 +84,7 @@ def _render_error(pred: Sequence[MaterialParams], target: Sequence[MaterialParam
     try:
         import torch
 
-        from ..render.ball import params_tensor, render
+        from ..render.ball import params_tensor, render  # torch (~2 s): only the image metrics need it
     except ImportError:
         return None
     with torch.no_grad():
@@ -235,9 +237,6 @@ def evaluate(
 
     ``extra`` adds predictors built by the caller on the same restricted knowledge (a test's known-bad one).
     """
-    from ..predictors.learned import LearnedPredictor
-    from ..text.vectordb import memory_db
-
     encoder = encoder or default_encoder()
     split = split or dataset.word_split()
     train_entries, banned = knowledge_vocabulary(split)

@@ -35,6 +35,7 @@ from torch import nn
 from tqdm import tqdm
 
 from ..core.errors import InputError
+from ..core.files import atomic_write_bytes
 from ..core.params import KIND_THRESHOLD
 from ..core.resources import MODELS_DIR
 from ..core.version import __version__
@@ -291,8 +292,6 @@ def _export(
     seconds: float,
 ) -> None:
     from safetensors.numpy import save as st_save
-
-    from ..usd.layers import atomic_write_bytes
 
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)

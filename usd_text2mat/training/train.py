@@ -35,9 +35,13 @@ from torch import nn
 
 from ..core.cache import locked
 from ..core.errors import InputError
+from ..core.files import atomic_write_bytes
 from ..core.params import LEARNED_FIELDS, MaterialParams
 from ..core.version import __version__
-from ..predictors.learned import FORMAT, FORMAT_VERSION, FeatureLayout, LearnedModel
+from ..materials import knowledge
+from ..materials.lexicon import lexicon
+from ..predictors.learned import FORMAT, FORMAT_VERSION, FeatureLayout, LearnedModel, blended_base, features
+from ..predictors.prompt import parse_prompt
 from ..render.ball import params_tensor, render
 from ..text.encode import TextEncoder, embed_cached, get_encoder
 from . import dataset
@@ -266,10 +270,6 @@ def train_features(
     each known finish is left out of the base with probability ``cfg.finish_drop``, so the model learns
     finishes from the modifier embedding too (which is how unseen adjectives are handled).
     """
-    from ..materials import knowledge
-    from ..materials.lexicon import lexicon
-    from ..predictors.learned import blended_base, features
-    from ..predictors.prompt import parse_prompt
 
     entries = {e.name: e for e in knowledge.index_entries()}
     params = {n: e.params for n, e in entries.items()}
@@ -524,8 +524,6 @@ def export(
 ) -> LearnedModel:
     """Write ``model.safetensors`` (weights only) and ``config.json``, each atomically, and reload them."""
     from safetensors.numpy import save as st_save
-
-    from ..usd.layers import atomic_write_bytes
 
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)

@@ -37,7 +37,8 @@ import numpy as np
 from ..core.params import MaterialParams
 from ..materials import knowledge
 from ..materials.colour import linear_to_lab, luminance
-from ..predictors.retrieval import Predictor
+from ..predictors.learned import LearnedPredictor
+from ..predictors.retrieval import Predictor, RetrievalPredictor
 from ..text.encode import default_encoder
 
 __all__ = ["CLASSES", "ClassScore", "WordingRow", "identity", "report", "rows", "score", "table"]
@@ -186,8 +187,6 @@ def score(predictor: Predictor | Callable[[list[str]], list[MaterialParams]], pa
 def report(models: Sequence[str] = ("paper", "default"), part: str = "validation") -> dict[str, dict[str, Any]]:
     """:func:`score` of retrieval and each learned model (full knowledge: the predictors as shipped), JSON-ready:
     predictor -> class -> n, flips, flip_rate, checks, check_rate, failures."""
-    from ..predictors.learned import LearnedPredictor
-    from ..predictors.retrieval import RetrievalPredictor
 
     encoder = default_encoder()
     predictors: dict[str, Predictor] = {"retrieval": RetrievalPredictor(encoder)}

@@ -1,5 +1,5 @@
-"""Opening the user's stage and writing the override layer (reports, previews and shader files are written by the
-modules that make them).
+"""Opening the user's stage and writing the override layer (plain files - reports, previews, shader modules - are
+written with :mod:`usd_text2mat.core.files`).
 
 * :func:`open_stage` opens a user's stage with clear errors (missing, a directory, corrupt) and collects
   composition errors as warnings.
@@ -11,7 +11,6 @@ modules that make them).
 
 from __future__ import annotations
 
-import errno
 import os
 import re
 import uuid
@@ -22,12 +21,12 @@ from typing import Any
 
 from pxr import Sdf, Tf, Usd, UsdGeom, UsdUtils, Vt
 
-from ..core.errors import InputError, InputNotFoundError, OutputError
+from ..core.errors import InputError, OutputError
+from ..core.files import atomic_write_bytes, check_input_file, os_error_text, remove_if_present
 
 __all__ = [
     "OpenedStage",
     "OverrideStage",
-    "atomic_write_bytes",
     "check_output_path",
     "open_override_stage",
     "open_stage",
@@ -44,17 +43,6 @@ class OpenedStage:
     stage: Usd.Stage
     path: Path
     warnings: list[str] = field(default_factory=list)
-
-
-def check_input_file(path: str | os.PathLike[str], what: str = "input") -> Path:
-    p = Path(path)
-    if not p.exists():
-        raise InputNotFoundError(f"{what} {str(p)!r} does not exist")
-    if p.is_dir():
-        raise InputNotFoundError(f"{what} {str(p)!r} is a directory; expected a file")
-    if not os.access(p, os.R_OK):
-        raise InputNotFoundError(f"{what} {str(p)!r} is not readable")
-    return p.resolve()
 
 
 def _open_layer(path: str | os.PathLike[str]) -> tuple[Path, Sdf.Layer]:
@@ -121,7 +109,7 @@ class OverrideStage:
 
     def validate_input(self) -> list[Any]:
         """Validation errors of the input stage alone (composed only when asked: a baseline for new errors)."""
-        from .validate import real_errors, validate_stage
+        from .validate import real_errors, validate_stage  # UsdValidation: only when a written layer is checked
 
         return real_errors(validate_stage(Usd.Stage.Open(str(self.source_path), Usd.Stage.LoadAll)))
 
@@ -241,54 +229,6 @@ def written_by_us(path: Path) -> bool:
     return layer is not None and "usd_text2mat" in dict(layer.customLayerData)
 
 
-def check_output_dir(out: str | os.PathLike[str]) -> Path:
-    """Validate an output folder: absent (its parent must exist) or an existing writable folder."""
-    p = Path(out)
-    if p.exists() and not p.is_dir():
-        raise OutputError(f"output folder {str(out)!r} is a file; expected a folder")
-    parent = p if p.exists() else (p.parent if str(p.parent) else Path("."))
-    if not parent.is_dir():
-        raise OutputError(f"output folder {str(out)!r}: {str(parent)!r} does not exist or is not a folder")
-    if not os.access(parent, os.W_OK):
-        raise OutputError(f"output folder {str(out)!r}: {str(parent)!r} is not writable")
-    return p.resolve()
-
-
-def atomic_write_bytes(path: Path, data: bytes) -> None:
-    """Write ``data`` to ``path`` via a temporary file in the same folder and ``os.replace``.
-
-    The temporary file is created with mode 0o666, which the OS narrows by the process umask, so the
-    result has the user's normal permissions (nothing here reads or changes the umask).
-    """
-    tmp = str(path.parent / f".{path.name}.{uuid.uuid4().hex}.tmp")
-    try:
-        fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_BINARY", 0), 0o666)
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(data)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
-    except OSError as e:
-        _unlink(tmp)
-        raise OutputError(f"could not write {str(path)!r}: {_oserror(e)}") from e
-    except BaseException:
-        _unlink(tmp)
-        raise
-
-
-def _unlink(p: str) -> None:
-    try:
-        os.unlink(p)
-    except FileNotFoundError:
-        pass
-
-
-def _oserror(e: OSError) -> str:
-    if e.errno == errno.ENOSPC:
-        return "no space left on device"
-    return e.strerror or str(e)
-
-
 def _relative(asset: str, out_dir: Path) -> str:
     if not asset or not os.path.isabs(asset):
         return asset
@@ -340,12 +280,12 @@ def save_layer(layer: Sdf.Layer, out: Path, provenance: dict[str, Any] | None = 
     try:
         os.close(os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_BINARY", 0), 0o666))
     except OSError as e:
-        raise OutputError(f"could not write {str(out)!r}: {_oserror(e)}") from e
+        raise OutputError(f"could not write {str(out)!r}: {os_error_text(e)}") from e
     try:
         if not copy.Export(tmp):
             raise OutputError(f"could not write {str(out)!r}")
         os.replace(tmp, out)
     except OSError as e:
-        raise OutputError(f"could not write {str(out)!r}: {_oserror(e)}") from e
+        raise OutputError(f"could not write {str(out)!r}: {os_error_text(e)}") from e
     finally:
-        _unlink(tmp)
+        remove_if_present(tmp)

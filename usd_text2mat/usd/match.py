@@ -37,9 +37,12 @@ from functools import cache
 import numpy as np
 from pxr import Kind, Usd, UsdGeom, UsdShade
 
+from ..materials import knowledge
 from ..materials.colour import luminance
+from ..materials.finishes import finish_for
 from ..text.encode import TextEncoder
-from ..text.paragraph import ObjectMention, ParsedSentence, singular
+from ..text.paragraph import ObjectMention, ParsedSentence, singular, visual_norms
+from ..text.tagger import tagger
 
 __all__ = [
     "BIND_THRESHOLD",
@@ -69,14 +72,12 @@ _SPLIT = re.compile(r"\d(?:wd|WD|x\d)|[A-Z]+(?=[A-Z][a-z])|[A-Z]?[a-z]+|[A-Z]+|\
 
 @cache
 def _english() -> frozenset[str]:
-    from ..text.paragraph import _visual
 
-    return frozenset(_visual())
+    return frozenset(visual_norms())
 
 
 @cache
 def _adjective(word: str) -> bool:
-    from ..text.tagger import tagger
 
     return tagger().tagdict.get(word, "").startswith(("JJ", "RB"))
 
@@ -103,8 +104,6 @@ POSITION_WORDS = frozenset(
 def name_head(words: Sequence[str]) -> str:
     """The head word of a prim name: the last word that is not a colour, finish or adjective - unless a position
     word comes before it ("frontLight" is a light, "greyLight" a grey-light material)."""
-    from ..materials import knowledge
-    from ..materials.finishes import finish_for
 
     cols = knowledge.colors()
     for i in range(len(words) - 1, -1, -1):
@@ -145,8 +144,6 @@ def look_name(words: Sequence[str]) -> bool:
     """Whether a prim name's words only describe a look - colours, finishes, lightness, shader tags
     (`_7_redMax`, `_9_greyLightMax`, `Material_003`, `lambert2SG`): such a name has no part word, so no part
     mention matches it ("the tail lights" never bind a grey-light trim)."""
-    from ..materials import knowledge
-    from ..materials.finishes import finish_for
 
     cols = knowledge.colors()
     if not words or any(w in POSITION_WORDS for w in words):
@@ -471,7 +468,6 @@ _TONE = {"light": 1.6, "pale": 1.6, "bright": 1.4, "medium": 1.0, "mid": 1.0, "d
 def _tone(words: Sequence[str]) -> float:
     """How light a look name reads: its colour word's luminance scaled by its tone words
     ("greyLight" > "greyMedium")."""
-    from ..materials import knowledge
 
     cols = knowledge.colors()
     base = next((cols[w] for w in words if w in cols and w not in _TONE), (0.5, 0.5, 0.5))
@@ -483,7 +479,6 @@ def _tone(words: Sequence[str]) -> float:
 
 def _chromatic(words: Sequence[str]) -> bool:
     """Whether a look name's colour word is a saturated colour (red, blue), not a grey, black, white or metal."""
-    from ..materials import knowledge
 
     cols = knowledge.colors()
     rgb = next((cols[w] for w in words if w in cols and w not in _TONE), None)
@@ -528,8 +523,6 @@ def _qualifier_as_head(
     restyled), "the back wall" the prim named back. Colour words are never tried (they name looks)."""
     from dataclasses import replace
 
-    from ..materials import knowledge
-
     cols = knowledge.colors()
     for q in reversed(m.qualifiers):
         if q in cols or not q.isalpha() or len(q) < 3:
@@ -549,7 +542,6 @@ def _by_look_colour(m: ObjectMention, tier: Tier, cands: Sequence[_Cand]) -> Tie
     qualifiers (the ambulance's ``frontLight`` for "blue lights") - then the parts beside those (same parent).
     A head matched with its qualifiers ("red tail lights" -> ``backLight``) or a whole object ("the blue van")
     is kept: empty result."""
-    from ..materials import knowledge
 
     cols = knowledge.colors()
     colours = [q for q in m.qualifiers if q in cols]

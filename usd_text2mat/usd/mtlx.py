@@ -9,7 +9,8 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-from ..core.errors import InputError
+from ..core.errors import InputError, OutputError
+from ..core.files import atomic_write_bytes
 
 __all__ = [
     "OPENPBR_NODEDEF",
@@ -107,8 +108,6 @@ def validate_document(doc: Any) -> list[str]:
 def validated_documents(materials: dict[str, Any]) -> dict[str, str]:
     """Look name -> the ``.mtlx`` XML of its OpenPBR shader; every document is validated first and an invalid
     one is an :class:`~usd_text2mat.core.errors.OutputError`, not text."""
-    from ..core.errors import OutputError
-
     mx = _mx()
     out = {}
     for mat in materials.values():
@@ -124,9 +123,6 @@ def validated_documents(materials: dict[str, Any]) -> dict[str, str]:
 def write_mtlx(materials: dict[str, Any], folder: Path, overwrite: bool = False) -> list[Path]:
     """One ``<Look>.mtlx`` per material in ``folder`` (:func:`validated_documents`; clashes checked before any
     file is written)."""
-    from ..core.errors import OutputError
-    from .layers import atomic_write_bytes
-
     docs = validated_documents(materials)
     paths = {name: folder / f"{name}.mtlx" for name in docs}
     clash = sorted(p.name for p in paths.values() if p.exists())

@@ -17,6 +17,7 @@ from functools import cache
 from typing import Any
 
 from ..core.params import KIND_THRESHOLD
+from ..materials import knowledge
 from ..materials.colour import (
     hull_distance,
     in_pointer_gamut,
@@ -25,7 +26,9 @@ from ..materials.colour import (
     packaged_metal_hull,
     pointer_applies,
 )
+from ..materials.lexicon import lexicon
 from ..materials.limits import HIGH_INDEX_IOR, MIN_METAL_F0
+from .author import openpbr_values
 
 __all__ = [
     "RULES",
@@ -250,9 +253,6 @@ class PhysicsFinding:
 def high_index_names() -> frozenset[str]:
     """Names of dielectrics whose IOR exceeds :data:`HIGH_INDEX_IOR`: knowledge-base rows and lexicon names
     (with their own IOR, or taking such a row's values)."""
-    from ..materials import knowledge
-    from ..materials.lexicon import lexicon
-
     kb = {e.name for e in knowledge.index_entries() if e.params.specular_ior > HIGH_INDEX_IOR and not e.params.is_metal}
     names = set(kb) | {a for e in knowledge.index_entries() if e.name in kb for a in e.aliases}
     for name, entry in lexicon().entries.items():
@@ -528,8 +528,6 @@ def check_surface(
 def surface_values(params: Any, meters_per_unit: float = 1.0) -> SurfaceValues:
     """The values a look's OpenPBR shader gets from :class:`~usd_text2mat.core.params.MaterialParams`, exactly as
     :func:`usd_text2mat.usd.author.openpbr_values` authors them (lengths in scene units)."""
-    from .author import openpbr_values
-
     fields = SurfaceValues.__dataclass_fields__
     values = {k: v for k, v in openpbr_values(params, meters_per_unit).items() if k in fields}
     return SurfaceValues(**values)
