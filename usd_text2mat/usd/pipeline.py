@@ -3,10 +3,10 @@
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
-from pxr import Usd
+from pxr import Sdf, Usd
 
 from ..core.errors import InputError, NoMaterialPhraseError, PrimNotFoundError
 from ..core.options import LookOptions, MdlShader, Override, Purpose
@@ -24,8 +24,6 @@ __all__ = ["ApplyResult", "apply_looks", "apply_text", "assign", "assign_looks"]
 
 def check_prim_path(path: str) -> None:
     """An absolute prim path made only of prim names: no ``..``, ``.``, properties or variant selections."""
-    from pxr import Sdf
-
     ok, _why = Sdf.Path.IsValidPathString(path) if path else (False, "")
     if not ok or not path.startswith("/") or not Sdf.Path(path).IsPrimPath() or "/." in path:
         raise InputError(
@@ -198,16 +196,12 @@ def apply_looks(
             result.notes.append(note)
         for route in plan.created:
             create_class(stage, route)
-        result.assigned = assign_looks(stage, pairs, _scoped(look, str(scope)), routes=plan.routes)
+        result.assigned = assign_looks(stage, pairs, replace(look, looks=str(scope)), routes=plan.routes)
         result.prototypes = (result.prototypes[0], prototype_count(stage))
         if variants > 1:
             result.variants = add_lookdev_variants(stage, result.assigned, variants, look, scope=scope)
     result.rows = _binding_rows(result, pairs, plan)
     return result
-
-
-def _scoped(look: LookOptions, scope: str) -> LookOptions:
-    return LookOptions(look.predictor, look.purpose, look.mdl, look.mdl_module_dir, look.override, scope)
 
 
 def _matched(stage: Usd.Stage, parsed: ParsedText | None, result: ApplyResult) -> MatchReport:
