@@ -24,6 +24,8 @@ from ..core.options import Load, LookOptions
 
 if TYPE_CHECKING:  # the USD side loads on first apply, not when the CLI starts (pxr, the matcher: ~0.5 s)
     from ..usd.apply_report import ApplyFileReport
+    from ..usd.layers import OverrideStage
+    from ..usd.pipeline import ApplyResult
     from ..usd.plausibility import PhysicsFinding
 
 __all__ = ["ApplyFileResult", "ApplyOptions", "apply_file", "mdl_dir_arg", "parse_assign_items", "read_text_file"]
@@ -241,7 +243,9 @@ def apply_file(opts: ApplyOptions) -> ApplyFileResult:
     return ApplyFileResult(report, warnings, text, html if opts.html_inline else None)
 
 
-def _write_looks(opts: ApplyOptions, opened: Any, res: Any, outs: _Outputs, report: ApplyFileReport) -> str | None:
+def _write_looks(
+    opts: ApplyOptions, opened: OverrideStage, res: ApplyResult, outs: _Outputs, report: ApplyFileReport
+) -> str | None:
     """Write the layer (and MDL modules, preview), validate it and lint the new looks; fills ``report``'s
     written-side fields and returns the layer's ``.usda`` text (``None`` for a binary layer)."""
     from ..predictors.registry import DEFAULT_PREDICTOR
@@ -292,7 +296,7 @@ def physics_of_looks(stage: Any, materials: Sequence[str]) -> list[PhysicsFindin
     return check_physics(stage, materials=materials)
 
 
-def _html_report(report: ApplyFileReport, opened: Any, preview_png: Path | None, dry_run: bool) -> str:
+def _html_report(report: ApplyFileReport, opened: OverrideStage, preview_png: Path | None, dry_run: bool) -> str:
     """The report page: the --preview image when one was written, else a before/after render of the stage
     in memory (no file is read again but the input, for "before")."""
     from pxr import Usd
