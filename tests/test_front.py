@@ -20,6 +20,12 @@ class Upstream:
         self.mark, self.status, self.size = mark, status, size
 
     async def handle(self, reader: asyncio.StreamReader, writer: asyncio.StreamWriter) -> None:
+        try:
+            await self._serve(reader, writer)
+        except asyncio.CancelledError:
+            pass  # the test's loop is ending (see test_a_connection_cut_short_by_shutdown_ends_quietly)
+
+    async def _serve(self, reader: asyncio.StreamReader, writer: asyncio.StreamWriter) -> None:
         while True:
             try:
                 head = await reader.readuntil(b"\r\n\r\n")
@@ -111,3 +117,32 @@ def test_answers_are_bounded_in_bytes_too() -> None:
     line = b"POST /v1/predict HTTP/1.1"
     a.put((line, b"9"), b"y")  # replacing an answer gives its bytes back: keys 7, 8, 9 remain
     assert a.nbytes == 3 * (len(line) + 1) + 300 + 300 + 1
+
+
+def test_a_connection_cut_short_by_shutdown_ends_quietly(tmp_path: Path) -> None:
+    """Ctrl-C while the door relays a long answer to a client that is not reading: asyncio.run cancels the
+    connection's task mid-drain. It ends quietly (Python 3.11 reported a handler that ends cancelled as an
+    'Exception in callback' with a traceback: a CI run of the Ctrl-C test in tests/test_serve.py caught it)."""
+    errors: list[str] = []
+
+    async def main() -> None:
+        asyncio.get_running_loop().set_exception_handler(lambda _loop, ctx: errors.append(str(ctx.get("message"))))
+        sock = str(tmp_path / "app.sock")
+        up = Upstream(mark=False, size=16 * 1024 * 1024)
+        await asyncio.start_unix_server(up.handle, sock)
+        front = Front(sock, None, 65536, 4 * 1024 * 1024)
+        door = await asyncio.start_server(front.handle, "127.0.0.1", 0)
+        _, writer = await asyncio.open_connection("127.0.0.1", door.sockets[0].getsockname()[1])
+        body = b'{"prompts": ["oak"]}'
+        writer.write(b"POST /v1/predict HTTP/1.1\r\nHost: x\r\ncontent-length: %d\r\n\r\n%s" % (len(body), body))
+        await writer.drain()
+        for _ in range(100):  # until the upstream has answered and the door is writing it out
+            if up.seen:
+                break
+            await asyncio.sleep(0.05)
+        await asyncio.sleep(0.5)
+        assert up.seen == 1 and front.open == 1  # the door is stuck relaying to a client that does not read
+        # returning now: asyncio.run cancels every task left, the door's connection among them, as Ctrl-C does
+
+    asyncio.run(main())
+    assert errors == []

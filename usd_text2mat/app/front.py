@@ -154,6 +154,10 @@ class Front:
             await self._one(reader, writer)
         except (ConnectionError, asyncio.IncompleteReadError):
             pass
+        except asyncio.CancelledError:
+            # the door is shutting down (Ctrl-C, the service ended) mid-answer: this connection ends here, quietly -
+            # Python 3.11's stream callback reports a handler that ends cancelled as an error, with a traceback
+            pass
         finally:
             self.open -= 1
             writer.close()
