@@ -26,7 +26,6 @@ if TYPE_CHECKING:  # the USD side loads on first apply, not when the CLI starts 
     from ..usd.apply_report import ApplyFileReport
     from ..usd.layers import OverrideStage
     from ..usd.pipeline import ApplyResult
-    from ..usd.plausibility import PhysicsFinding
 
 __all__ = ["ApplyFileResult", "ApplyOptions", "apply_file", "mdl_dir_arg", "parse_assign_items", "read_text_file"]
 
@@ -250,6 +249,7 @@ def _write_looks(
     written-side fields and returns the layer's ``.usda`` text (``None`` for a binary layer)."""
     from ..predictors.registry import DEFAULT_PREDICTOR
     from ..usd.layers import layer_text, save_layer
+    from ..usd.plausibility import check_physics
 
     write, out = outs.write, outs.layer
     modules = (
@@ -268,7 +268,8 @@ def _write_looks(
     report.validation_errors = new_errors(opened.stage, opened.validate_input)
     report.mdl_modules = modules
     report.warnings += [f"validation: {p}" for p in report.validation_errors]
-    report.physics = physics_of_looks(opened.stage, [str(m.GetPath()) for m in res.assigned.materials.values()])
+    # the looks this run authored, not the input's
+    report.physics = check_physics(opened.stage, materials=[str(m.GetPath()) for m in res.assigned.materials.values()])
     implausible = report.implausible()
     if implausible:
         looks = sorted({f.material.rsplit("/", 1)[-1] for f in implausible})
@@ -287,13 +288,6 @@ def _write_looks(
         report.preview = str(outs.preview)
         report.preview_camera = shot.camera  # None: framed automatically
     return text
-
-
-def physics_of_looks(stage: Any, materials: Sequence[str]) -> list[PhysicsFinding]:
-    """:func:`usd_text2mat.usd.plausibility.check_physics` findings of the looks this run authored (not the input's)."""
-    from ..usd.plausibility import check_physics
-
-    return check_physics(stage, materials=materials)
 
 
 def _html_report(report: ApplyFileReport, opened: OverrideStage, preview_png: Path | None, dry_run: bool) -> str:

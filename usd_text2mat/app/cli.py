@@ -25,7 +25,7 @@ from ..core.errors import EXIT_CODES, InputError, Text2MatError
 from ..core.files import atomic_write_bytes, check_input_file, check_output_dir
 from ..core.options import Load, MdlShader, Override, Purpose
 from ..core.version import __version__
-from .apply_file import new_errors, parse_assign_items
+from .apply_file import parse_assign_items
 
 if TYPE_CHECKING:  # the USD side loads with the command that needs it (pxr and the matcher: ~0.5 s)
     from ..usd.apply_report import ApplyFileReport, BindingRow
@@ -166,14 +166,6 @@ def cmd_predict(args: argparse.Namespace) -> int:
                 rest = {k: v for k, v in p.explain.items() if k != "reading"}
                 print(json.dumps(rest, indent=2, sort_keys=True))
     return 0
-
-
-def _check_written(out: Path, baseline: Callable[[], list[Any]] | None = None) -> list[str]:
-    """Open the written layer and return validation errors it adds beyond those of ``baseline()``
-    (computed only when the output has errors at all)."""
-    from ..usd.layers import open_stage
-
-    return new_errors(open_stage(out).stage, baseline)
 
 
 def cmd_material(args: argparse.Namespace) -> int:

@@ -24,7 +24,7 @@ import numpy as np
 
 from ..core.params import KIND_THRESHOLD, LEARNED_FIELDS, MaterialParams
 from ..materials import knowledge
-from ..materials.colour import linear_to_lab, luminance
+from ..materials.colour import linear_to_lab
 from ..materials.lexicon import lexicon
 from ..predictors.learned import LearnedPredictor
 from ..predictors.retrieval import Predictor, RetrievalPredictor
@@ -74,10 +74,6 @@ def ciede2000(lab1: np.ndarray, lab2: np.ndarray) -> np.ndarray:
     sh = 1 + 0.015 * Cbp * t
     rt = -np.sin(np.radians(2 * d_theta)) * rc
     return np.sqrt((dLp / sl) ** 2 + (dCp / sc) ** 2 + (dHp / sh) ** 2 + rt * (dCp / sc) * (dHp / sh))
-
-
-def _value(p: MaterialParams, name: str) -> float:
-    return luminance(p.base_color) if name == "luminance" else float(getattr(p, name))
 
 
 def _render_error(pred: Sequence[MaterialParams], target: Sequence[MaterialParams]) -> float | None:
