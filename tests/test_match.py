@@ -17,10 +17,8 @@ from usd_text2mat.usd.match import (
     head_score,
     match_mentions,
     mention_terms,
-    name_head,
-    name_words,
-    prim_head,
 )
+from usd_text2mat.usd.naming import describes_look, name_head, name_words, prim_head, sibling_variants
 
 from .helpers import cube_mesh
 
@@ -148,8 +146,6 @@ def test_component_wins_over_its_own_mesh() -> None:
 def test_prim_heads_as_a_td_reads_them() -> None:
     """Issue 22: in Kind_Qualifier names the kind is the head - a lone side word, a No/With segment, or a variant
     whose last word the siblings share; "Table_Top" keeps its part."""
-    from usd_text2mat.usd.match import prim_head, sibling_variants
-
     pyramids = ["Pyramid_NoCreases", "Pyramid_EdgeCreases", "Pyramid_CornerCreases"]
     assert [prim_head(n, sibling_variants(pyramids)) for n in pyramids] == ["pyramid"] * 3
     assert prim_head("Chair_Left") == "chair" and prim_head("Cup_WithLid") == "cup"
@@ -179,10 +175,8 @@ def test_a_qualifier_every_candidate_shares_carries_no_information() -> None:
 def test_look_names_are_no_parts_and_lamps_have_sides() -> None:
     """Issue 22: Car-Kit-style meshes named by their look (`_9_greyLightMax`) are no lights; "tail lights" are the
     back lights and "headlights" the front lights."""
-    from usd_text2mat.usd.match import look_name, name_words
-
-    assert look_name(name_words("_9_greyLightMax")) and look_name(name_words("Material_003"))
-    assert not look_name(name_words("_4_frontLightMax")) and not look_name(name_words("wheelNormal"))
+    assert describes_look(name_words("_9_greyLightMax")) and describes_look(name_words("Material_003"))
+    assert not describes_look(name_words("_4_frontLightMax")) and not describes_look(name_words("wheelNormal"))
     stage = _stage("/Car/geo/_4_frontLightMax", "/Car/geo/_5_backLightMax", "/Car/geo/_9_greyLightMax")
     assert _matched(stage, "The tail lights are red glass.") == ["/Car/geo/_5_backLightMax"]
     assert _matched(stage, "The headlights are clear glass.") == ["/Car/geo/_4_frontLightMax"]

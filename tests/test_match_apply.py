@@ -11,7 +11,8 @@ from usd_text2mat.app.cli import main
 from usd_text2mat.text.encode import default_encoder
 from usd_text2mat.text.paragraph import parse
 from usd_text2mat.usd.layers import new_stage
-from usd_text2mat.usd.match import match_mentions, name_words
+from usd_text2mat.usd.match import match_mentions
+from usd_text2mat.usd.naming import name_words
 
 from .conftest import ROOT, tree_digest
 from .helpers import bound, cube_mesh

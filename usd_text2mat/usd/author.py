@@ -25,7 +25,7 @@ from ..core.options import MdlShader, Override, Purpose
 from ..core.params import KIND_THRESHOLD, PARAM_FIELDS, MaterialParams, MaterialPrediction
 from .geometry import triangle_area, world_triangles
 from .instancing import ClassRoute
-from .match import name_words
+from .naming import name_words
 from .visibility import visible_shares
 
 __all__ = [

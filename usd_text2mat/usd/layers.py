@@ -33,6 +33,8 @@ __all__ = [
     "override_stage",
     "save_layer",
     "summarise_composition_errors",
+    "unresolved_assets",
+    "UnresolvedAssets",
 ]
 
 USD_EXTS = {".usd", ".usda", ".usdc", ".usdz"}
@@ -75,20 +77,67 @@ def open_stage(path: str | os.PathLike[str], load_payloads: bool = True) -> Open
         stage = Usd.Stage.Open(layer, load)
     except Tf.ErrorException as e:
         raise InputError(f"stage {str(path)!r} could not be opened: {_first_line(e)}") from e
-    warnings, _ = summarise_composition_errors([str(e) for e in stage.GetCompositionErrors()])
+    errors = [str(e) for e in stage.GetCompositionErrors()]
+    warnings, _ = summarise_composition_errors(errors)
+    if line := unresolved_assets(stage, [e for e in errors if ".mtlx" not in e.lower()]).summary():
+        warnings.insert(0, line)
     return OpenedStage(stage, p, warnings)
 
 
 _ASSET = re.compile(r"@([^@]+)@")
 
 
+#: A composition error naming a file that does not resolve, and the prim whose arc names it.
+_UNRESOLVED = re.compile(r"Could not open asset @([^@]+)@ for (\w+) introduced by @[^@]*@<([^>]*)>")
+
+
+@dataclass(frozen=True, slots=True)
+class UnresolvedAssets:
+    """Files the stage's composition arcs name that do not open (``count`` of the ``total`` its layers name),
+    with the first few as (asset, the prim whose arc names it)."""
+
+    count: int
+    total: int
+    first: tuple[tuple[str, str], ...] = ()
+
+    def short(self) -> str:
+        """ "1 of 7 file(s) the stage's layers name do not resolve", or "" when every file resolves."""
+        return f"{self.count} of {self.total} file(s) the stage's layers name do not resolve" if self.count else ""
+
+    def summary(self) -> str:
+        """One warning line for all of them, or "" when every file resolves."""
+        if not self.count:
+            return ""
+        asset, prim = self.first[0]
+        return (
+            f"{self.short()}: the prims whose references or payloads name them have no geometry (first: @{asset}@"
+            + f" on <{prim}>; full list in the JSON report's composition_errors)"
+        )
+
+
+def unresolved_assets(stage: Usd.Stage, errors: Sequence[str] | None = None) -> UnresolvedAssets:
+    """Which files named by ``stage``'s references, payloads and sublayers do not resolve (from its composition
+    errors; ``errors``: those already read)."""
+    found = [m for e in (errors if errors is not None else map(str, stage.GetCompositionErrors()))
+             if (m := _UNRESOLVED.search(e))]  # fmt: skip
+    if not found:
+        return UnresolvedAssets(0, 0)
+    named = {
+        a for layer in stage.GetUsedLayers() if not layer.anonymous for a in layer.GetCompositionAssetDependencies()
+    }
+    missing = dict.fromkeys(m.group(1) for m in found)
+    first = tuple((m.group(1), re.sub(r"\{[^}]*\}", "/", m.group(3)).replace("//", "/")) for m in found[:3])
+    return UnresolvedAssets(len(missing), max(len(named), len(missing)), first)
+
+
 def summarise_composition_errors(errors: Sequence[str]) -> tuple[list[str], list[str]]:
     """(one warning line per cause, every error in full). References to ``.mtlx`` files are one cause:
-    usd-core has no MaterialX file-format plug-in, and the looks authored here do not need them."""
+    usd-core has no MaterialX file-format plug-in, and the looks authored here do not need them. Files that do
+    not resolve are another, counted in one line by :func:`open_override_stage`."""
     mtlx = [
         e for e in errors if any(a.split(":SDF_FORMAT_ARGS")[0].lower().endswith(".mtlx") for a in _ASSET.findall(e))
     ]  # noqa: E501
-    lines = [f"composition error: {e}" for e in errors if e not in mtlx]
+    lines = [f"composition error: {e}" for e in errors if e not in mtlx and not _UNRESOLVED.search(e)]
     if mtlx:
         lines.append(
             f"{len(mtlx)} MaterialX reference(s) not loaded: usd-core has no .mtlx plug-in; the looks authored "
@@ -126,6 +175,8 @@ def open_override_stage(path: str | os.PathLike[str], load_payloads: bool = True
     stage.SetEditTarget(Usd.EditTarget(layer))
     errors = [str(e) for e in stage.GetCompositionErrors()]
     warnings, full = summarise_composition_errors(errors)
+    if line := unresolved_assets(stage, [e for e in errors if ".mtlx" not in e.lower()]).summary():
+        warnings.insert(0, line)
     return OverrideStage(stage, layer, p, warnings, full)
 
 

@@ -1,9 +1,8 @@
 """Match parsed mentions to prims: name words + embedding similarity + hierarchy. No scene-specific tables.
 
-A prim's name is split into words (``Refridgerator_1`` -> ``refridgerator``; ``ChairB_1`` -> ``chair``;
-``DiningTable_grp`` -> ``dining table``; ``pCube1`` -> ``cube``): CamelCase, snake_case and digit
-boundaries; ``grp``/``geo``/``mesh``-style tags, single letters and numbers are dropped; words are
-singularised. Its *head* is the last word that is not an adjective (``wheelWide`` -> ``wheel``). A
+A prim answers to every name the stage gives it - its own, a ``displayName``, ``assetInfo``, the object of an
+``object_part`` name, or (when its own name is generic) its bound material's - each a
+:class:`~usd_text2mat.usd.naming.NameSignal` with a weight (:mod:`usd_text2mat.usd.naming`). A
 mention's head noun scores against a prim's head:
 
 * the same word -> 1.0; the last part of a compound (``kettle`` in ``teakettle``) -> 0.95;
@@ -31,18 +30,26 @@ import bisect
 import difflib
 import re
 from collections.abc import Sequence
-from dataclasses import dataclass, field
-from functools import cache
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 from pxr import Kind, Usd, UsdGeom, UsdShade
 
 from ..materials import knowledge
 from ..materials.colour import luminance
-from ..materials.finishes import finish_for
 from ..text.encode import TextEncoder
-from ..text.paragraph import ObjectMention, ParsedSentence, singular, visual_norms
-from ..text.tagger import tagger
+from ..text.paragraph import ObjectMention, ParsedSentence
+from .naming import (
+    NameSignal,
+    Variants,
+    bound_materials,
+    canonical,
+    english_word,
+    is_drawn,
+    name_words,
+    prim_signals,
+    sibling_variants,
+)
 
 __all__ = [
     "BIND_THRESHOLD",
@@ -53,8 +60,7 @@ __all__ = [
     "candidate_prims",
     "head_score",
     "match_mentions",
-    "name_head",
-    "name_words",
+    "named_without_geometry",
 ]
 
 BIND_THRESHOLD = 0.66
@@ -62,71 +68,6 @@ NEAR_THRESHOLD = 0.50
 QUALIFIER_BONUS = 0.05
 #: Nouns that name a set of objects rather than one: they bind the components under the group they name.
 COLLECTIVE = {"piece", "part", "prop", "furniture", "item", "object", "element", "component", "asset", "model"}
-_DROP = {
-    "grp", "group", "set", "geo", "geom", "geometry", "mesh", "shape", "xform", "instance", "inst", "lod", "proxy",
-    "render", "asset", "root", "model", "obj", "node", "null", "hi", "lo", "high", "low", "max", "mat", "full",
-}  # fmt: skip
-#: Words of a prim name: CamelCase and snake_case parts and numbers; drive codes ("_4wd", "4x4") stay one word.
-_SPLIT = re.compile(r"\d(?:wd|WD|x\d)|[A-Z]+(?=[A-Z][a-z])|[A-Z]?[a-z]+|[A-Z]+|\d+")
-
-
-@cache
-def _english() -> frozenset[str]:
-
-    return frozenset(visual_norms())
-
-
-@cache
-def _adjective(word: str) -> bool:
-
-    return tagger().tagdict.get(word, "").startswith(("JJ", "RB"))
-
-
-@cache
-def name_words(name: str) -> tuple[str, ...]:
-    """Meaningful singular words of a prim name."""
-    words = []
-    for w in _SPLIT.findall(name):
-        low = w.lower()
-        if low.isdigit() or len(low) == 1 or low in _DROP or (len(low) == 2 and low not in _english()):
-            continue  # numbers, variant letters, tags, and position codes ("FL", "LR")
-        words.append(singular(low))
-    return tuple(words)
-
-
-#: Words that place a part ("frontLight", "backLight", "topCoat"): after one, the next word is the noun even when
-#: it is also a colour, finish or adjective ("light").
-POSITION_WORDS = frozenset(
-    "front back rear side top bottom left right upper lower inner outer centre center middle".split()
-)
-
-
-def name_head(words: Sequence[str]) -> str:
-    """The head word of a prim name: the last word that is not a colour, finish or adjective - unless a position
-    word comes before it ("frontLight" is a light, "greyLight" a grey-light material)."""
-
-    cols = knowledge.colors()
-    for i in range(len(words) - 1, -1, -1):
-        w = words[i]
-        if i > 0 and words[i - 1] in POSITION_WORDS:
-            return w
-        if w not in cols and finish_for(w) is None and not _adjective(w):
-            return w
-    return words[-1]
-
-
-#: A name segment beginning with one of these qualifies the kind before it ("Pyramid_NoCreases", "Cup_WithLid").
-QUALIFIER_STARTS = frozenset({"no", "non", "with", "without", "w"})
-#: Lone position words that say which one, not what ("Chair_Left"); "top" and "bottom" often name a part
-#: ("Table_Top"), so they are not among them.
-SIDE_WORDS = frozenset("left right front back rear upper lower inner outer".split())
-
-
-#: Words of shader and material names that say nothing about a part ("Material_003", "lambert2SG", "blinn1"),
-#: and "medium" of a tone ("greyMedium").
-LOOK_TAGS = frozenset(
-    "material materials mtl lambert blinn phong sg standard surface shader default look medium".split()
-)
 #: Position words a mention writes and the ones prim names use for the same side ("tail lights" are the back lights).
 POSITION_SYNONYMS = {
     "head": ("front",),
@@ -140,17 +81,6 @@ POSITION_SYNONYMS = {
 _LAMP_COMPOUND = re.compile(r"^(head|tail|rear|back|brake|front)(light|lamp)$")
 
 
-def look_name(words: Sequence[str]) -> bool:
-    """Whether a prim name's words only describe a look - colours, finishes, lightness, shader tags
-    (`_7_redMax`, `_9_greyLightMax`, `Material_003`, `lambert2SG`): such a name has no part word, so no part
-    mention matches it ("the tail lights" never bind a grey-light trim)."""
-
-    cols = knowledge.colors()
-    if not words or any(w in POSITION_WORDS for w in words):
-        return False
-    return all(w in cols or finish_for(w) is not None or w in LOOK_TAGS for w in words)
-
-
 def mention_terms(head: str, qualifiers: Sequence[str]) -> tuple[str, frozenset[str]]:
     """The head a mention matches prim heads with, and its qualifiers with position synonyms: "headlights" ->
     ("light", {"head", "front"}), "tail lights" -> ("light", {"tail", "back", "rear"})."""
@@ -161,51 +91,8 @@ def mention_terms(head: str, qualifiers: Sequence[str]) -> tuple[str, frozenset[
         quals.add(m.group(1))
     for q in list(quals):
         quals.update(POSITION_SYNONYMS.get(q, ()))
+        quals.add(canonical(q))
     return head, frozenset(quals)
-
-
-Variants = dict[str, dict[str, set[str]]]
-
-
-def sibling_variants(names: Sequence[str]) -> Variants:
-    """For sibling prim names ``Kind_Variant``: kind -> last word of the variant -> the variants ending so
-    (``Pyramid_EdgeCreases``, ``Pyramid_CornerCreases`` -> {"Pyramid": {"creases": {"EdgeCreases",
-    "CornerCreases"}}}). Built once per parent."""
-    out: Variants = {}
-    for sib in names:
-        parts = [x for x in sib.split("_") if x]
-        if len(parts) >= 2:
-            words = _SPLIT.findall(parts[1])
-            if words:
-                out.setdefault(parts[0], {}).setdefault(words[-1].lower(), set()).add(parts[1])
-    return out
-
-
-def prim_head(name: str, variants: Variants | None = None) -> str:
-    """The head word of a prim name as a TD reads it. In ``Kind_Qualifier`` names the kind before the underscore
-    is the head when every later segment is a qualifier: a lone side word ("Chair_Left"), a segment that
-    begins "No"/"With"/"Without" ("Pyramid_NoCreases"), or a variant whose last word its siblings share
-    ("Pyramid_EdgeCreases" beside "Pyramid_CornerCreases": ``variants`` from :func:`sibling_variants`). A
-    :func:`look_name` has no head (""). Otherwise :func:`name_head` of its words."""
-    segs = [x for x in name.split("_") if x]
-    words = name_words(name)
-    if look_name(words):
-        return ""
-    if len(segs) >= 2 and segs[0].isalpha():
-        kind = name_words(segs[0])
-        shared = (variants or {}).get(segs[0], {})
-        if len(kind) == 1 and all(_qualifier(seg, shared) for seg in segs[1:]):
-            return kind[0]
-    return name_head(words) if words else ""
-
-
-def _qualifier(seg: str, shared: dict[str, set[str]]) -> bool:
-    words = [w.lower() for w in _SPLIT.findall(seg)]
-    if not words:
-        return True
-    if (len(words) == 1 and words[0] in SIDE_WORDS) or words[0] in QUALIFIER_STARTS:
-        return True
-    return bool(shared.get(words[-1], set()) - {seg})
 
 
 def _one_edit(a: str, b: str) -> bool:
@@ -223,10 +110,12 @@ def head_score(mention_head: str, prim_head: str, cosine: float) -> tuple[float,
     """How well ``prim_head`` names ``mention_head`` (0..1), and the rule that gave it."""
     if mention_head == prim_head:
         return 1.0, "same word"
+    if canonical(mention_head) == canonical(prim_head):
+        return 1.0, "spelling variant"
     rest = prim_head[: -len(mention_head)]
-    if prim_head.endswith(mention_head) and len(rest) >= 2 and rest in _english():
+    if prim_head.endswith(mention_head) and len(rest) >= 2 and english_word(rest):
         return 0.95, "compound"
-    if min(len(mention_head), len(prim_head)) >= 5 and prim_head not in _english():
+    if min(len(mention_head), len(prim_head)) >= 5 and not english_word(prim_head):
         if _one_edit(mention_head, prim_head) or difflib.SequenceMatcher(None, mention_head, prim_head).ratio() >= 0.9:
             return 0.9, "spelling"
     return max(0.0, cosine), "meaning"
@@ -260,12 +149,25 @@ class MatchReport:
 
 @dataclass(frozen=True, slots=True)
 class _Cand:
+    """A prim under one of the names it answers to (a prim with several signals is several candidates)."""
+
     prim: Usd.Prim
     path: str
-    words: tuple[str, ...]
+    words: tuple[str, ...]  # the words of every name the prim answers to, and their canonical spellings
     head: str
-    context: frozenset[str]  # words of the prim's name and every ancestor's
+    context: frozenset[str]  # those words and every ancestor's
     component: bool
+    signal: NameSignal | None = None  # None: a prim whose names have no head (it qualifies, never heads)
+    below: frozenset[str] = frozenset()  # words of the materials bound below it ("the oak barrel": Barrel_1/mesh)
+
+    @property
+    def weight(self) -> float:
+        return self.signal.weight if self.signal else 1.0
+
+    @property
+    def source(self) -> str:
+        """Where its head came from, when not its own name: " (material 'tyreRubber_mat')"."""
+        return f" ({self.signal.describe()})" if self.signal and self.signal.source != "name" else ""
 
 
 def _skip(prim: Usd.Prim) -> bool:
@@ -323,26 +225,53 @@ def has_descendant(path: str, ordered: Sequence[str]) -> bool:
 
 
 def _index(stage: Usd.Stage) -> list[_Cand]:
+    """Every candidate prim under every name it answers to (:func:`naming.prim_signals`)."""
+    prims = candidate_prims(stage)
+    drawn = [p for p in prims if is_drawn(p)]
+    material = dict(zip((str(p.GetPath()) for p in drawn), bound_materials(drawn), strict=True))
     out: list[_Cand] = []
     context: dict[str, frozenset[str]] = {}
     by_parent: dict[str, Variants] = {}
-    for p in candidate_prims(stage):
+    for p in prims:
         path = str(p.GetPath())
-        words = name_words(p.GetName())
         parent = path.rsplit("/", 1)[0]
-        ctx = context.get(parent, frozenset()) | frozenset(words)
-        context[path] = ctx
-        if not words:
-            continue
-        kind = Usd.ModelAPI(p).GetKind()
-        comp = bool(kind) and Kind.Registry.IsA(kind, Kind.Tokens.component)
+        above = context.get(parent, frozenset())
         variants = None
         if "_" in p.GetName():
             if parent not in by_parent:
                 by_parent[parent] = sibling_variants([c.GetName() for c in p.GetParent().GetChildren()])
             variants = by_parent[parent]
-        out.append(_Cand(p, path, words, prim_head(p.GetName(), variants), ctx, comp))
-    return out
+        mat = material.get(path)
+        signals = prim_signals(p, variants, mat, above)
+        own = name_words(p.GetName())
+        found = [*own, *(w for s in signals for w in s.words)]
+        if mat is not None:  # a material's words tell siblings apart ("the oak barrels") even when they name none
+            found += name_words(mat.GetPrim().GetName())
+        words = tuple(dict.fromkeys([*found, *(canonical(w) for w in found)]))
+        ctx = above | frozenset(words)
+        context[path] = ctx
+        kind = Usd.ModelAPI(p).GetKind()
+        comp = bool(kind) and Kind.Registry.IsA(kind, Kind.Tokens.component)
+        if not signals and own:  # a name that only describes a look: it qualifies and tells parts apart
+            out.append(_Cand(p, path, words, "", ctx, comp))
+        for sig in signals:
+            out.append(_Cand(p, path, words, sig.head, ctx, comp, sig))
+    below = _material_words_below(material)
+    return [replace(c, below=below.get(c.path, frozenset())) if not is_drawn(c.prim) else c for c in out]
+
+
+def _material_words_below(material: dict[str, UsdShade.Material | None]) -> dict[str, frozenset[str]]:
+    """Group path -> the words of the materials bound to the gprims below it."""
+    out: dict[str, set[str]] = {}
+    for path, mat in material.items():
+        if mat is None:
+            continue
+        words = set(name_words(mat.GetPrim().GetName()))
+        parent = path.rsplit("/", 1)[0]
+        while parent:
+            out.setdefault(parent, set()).update(words)
+            parent = parent.rsplit("/", 1)[0]
+    return {k: frozenset(v) for k, v in out.items()}
 
 
 def match_mentions(
@@ -402,6 +331,19 @@ def match_mentions(
     return report
 
 
+def named_without_geometry(stage: Usd.Stage, m: ObjectMention) -> str | None:
+    """The first prim named like the mention's head that holds no geometry (its reference did not resolve, or it
+    is an empty group), or None. Only read when a mention found no candidate."""
+    head = mention_terms(m.head, m.qualifiers)[0]
+    for p in stage.Traverse():
+        if _skip(p) or p.IsA(UsdGeom.Gprim) or p.IsA(UsdGeom.Subset):
+            continue
+        if any(head_score(head, s.head, 0.0)[0] >= BIND_THRESHOLD for s in prim_signals(p)):
+            if not any(q.IsA(UsdGeom.Gprim) for q in Usd.PrimRange(p, Usd.TraverseInstanceProxies())):
+                return str(p.GetPath())
+    return None
+
+
 Tier = list[tuple[float, str, str]]
 WhyNot = tuple[str, tuple[tuple[str, float], ...]]
 
@@ -419,10 +361,13 @@ def _best_tier(
     shared = frozenset.intersection(*contexts) if len(contexts) > 1 else frozenset()
     for head, group, s, rule in heads:
         for c in group:
-            found = sorted(q for q in quals if q in c.words or (q in c.context and q not in shared))
-            total = s + QUALIFIER_BONUS * len(found)
-            why = f"head {mhead!r}~{head!r} {s:.2f} ({rule})" + (f" +{found}" if found else "")
-            scored.append((total, s, c, why))
+            found = sorted(q for q in quals if q in c.words or q in c.below or (q in c.context and q not in shared))
+            weighted = s * c.weight
+            total = weighted + QUALIFIER_BONUS * len(found)
+            why = f"head {mhead!r}~{head!r}{c.source} {weighted:.2f} ({rule})" + (f" +{found}" if found else "")
+            scored.append((total, weighted, c, why))
+    scored.sort(key=lambda x: (-x[0], x[2].path))
+    scored = list({x[2].path: x for x in reversed(scored)}.values())[::-1]  # a prim counts once, by its best name
     scored.sort(key=lambda x: (-x[0], x[2].path))
     hits = [x for x in scored if x[1] >= threshold]
     if not hits:
@@ -521,7 +466,6 @@ def _qualifier_as_head(
     """When the head names no prim, the nearest qualifier noun that does: "the box walls" (no prim is a wall) are
     the box's, "the formula car" is the asset named formula, "the van body" the van (whose main surface is then
     restyled), "the back wall" the prim named back. Colour words are never tried (they name looks)."""
-    from dataclasses import replace
 
     cols = knowledge.colors()
     for q in reversed(m.qualifiers):

@@ -16,8 +16,9 @@ from ..text.paragraph import ObjectMention, ParsedSentence, ParsedText, parse_te
 from .apply_report import ApplyReport, BindingRow, LookRow, NearestPrim, UnmatchedRow
 from .author import AssignResult, Binding, author_looks, bind_object, looks_scope, looks_scope_note
 from .instancing import ClassRoute, InstancePlan, create_class, plan_instances, prototype_count
+from .layers import unresolved_assets
 from .lookdev import add_lookdev_variants
-from .match import MatchReport, Unmatched, match_mentions
+from .match import MatchReport, Unmatched, match_mentions, named_without_geometry
 
 __all__ = ["ApplyResult", "apply_looks", "apply_text", "assign", "assign_looks"]
 
@@ -215,12 +216,29 @@ def _matched(stage: Usd.Stage, parsed: ParsedText | None, result: ApplyResult) -
         report.unmatched = [
             Unmatched(f"{u.reason}; {note}", u.mention, u.sentence, u.nearest) for u in report.unmatched
         ]
+    missing = unresolved_assets(stage)
+    if missing.count:
+        note = missing.short()
+        report.unmatched = [_without_geometry(stage, u, note) for u in report.unmatched]
     no_mention = [Unmatched(s.reason, sentence=s) for s in (parsed.without_mentions if parsed else [])]
     report.unmatched = sorted(
         no_mention + list(report.unmatched),
         key=lambda u: u.mention.sentence if u.mention else (u.sentence.index if u.sentence else 0),
     )
     return report
+
+
+def _without_geometry(stage: Usd.Stage, u: Unmatched, note: str) -> Unmatched:
+    """A mention that found no prim, on a stage whose references do not resolve: say that the prim it names
+    exists but has no geometry (or that it may be inside what did not load)."""
+    if u.mention is None or not u.reason.startswith("no prim named like"):
+        return u
+    named = named_without_geometry(stage, u.mention)
+    if named:
+        why = f"{named!r} is named like {u.mention.head!r} but has no geometry: {note}"
+    else:
+        why = f"{u.reason}; {note}"
+    return Unmatched(why, u.mention, u.sentence, u.nearest)
 
 
 def _binding_rows(result: ApplyResult, pairs: Sequence[tuple[str, str]], plan: InstancePlan) -> list[BindingRow]:
