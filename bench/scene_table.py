@@ -125,7 +125,7 @@ def score(rows: list[Row]) -> tuple[float, float, list[str]]:
     produced = correct = recalled = 0
     misses: list[str] = []
     for (asset, pid), group in sorted(by_paragraph.items()):
-        bound = bound_by_mention(ASSETS / asset, group[0].paragraph)
+        bound = bound_by_mention(ROOT / asset if asset.startswith("tests/") else ASSETS / asset, group[0].paragraph)
         for mention, prims in sorted(bound.items()):
             produced += 1
             row = next((r for r in group if _same(mention, r.obj)), None)

@@ -202,3 +202,27 @@ def test_a_qualifier_names_the_prim_when_the_head_names_none() -> None:
 
 def test_drive_codes_are_name_words() -> None:
     assert name_words("_4wd") == ("4wd",) and name_words("Truck_4x4_body") == ("truck", "4x4", "body")
+
+
+def test_ordinals_and_positions_pick_one_of_several_and_exceptions_exclude() -> None:
+    """Issue 30: "first", "last", "middle" pick in reading order, "left"/"right"/"top" by the bounds' centres;
+    "except the first one, which is red enamel" restyles the first box only; "except the middle one" keeps it out."""
+    from usd_text2mat import apply_text
+
+    stage = _stage()
+    for i in range(3):
+        cube_mesh(stage, f"/World/Box_{i + 1}", offset=(2.0 * i, 0, 0))
+    text = "The boxes are matte grey plastic, except the first one, which is red enamel."
+    got = {r.prim: r.prompt for r in apply_text(stage, text, predictor="retrieval", dry_run=True).rows}
+    assert got == {
+        "/World/Box_1": "red enamel",
+        "/World/Box_2": "matte grey plastic",
+        "/World/Box_3": "matte grey plastic",
+    }
+    assert _matched(stage, "The last box is oak.") == ["/World/Box_3"]
+    assert _matched(stage, "The left box is oak.") == ["/World/Box_1"]
+    assert _matched(stage, "The rightmost box is oak.") == ["/World/Box_3"]
+    got = {r.prim for r in apply_text(stage, "All the boxes are steel except the middle one.", dry_run=True).rows}
+    assert got == {"/World/Box_1", "/World/Box_3"}
+    report = match_mentions(stage, parse("The top box is oak."), default_encoder())
+    assert not report.matches and report.unmatched[0].reason.startswith("ambiguous: 'top' does not tell 3 prims")

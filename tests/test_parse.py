@@ -3,6 +3,8 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 from usd_text2mat.text.paragraph import parse, parse_text, singular
 
@@ -236,3 +238,78 @@ def test_session8_dev_wordings(text: str, expected: list[tuple[str, str]]) -> No
 def test_session8_third_table_wordings(text: str, expected: list[tuple[str, str]]) -> None:
     """Wordings the third held-out scene table missed (scored once; now development data)."""
     assert [(m.object, m.prompt) for m in parse(text)] == expected
+
+
+@pytest.mark.parametrize(
+    ("text", "expected"),
+    [
+        ("Frame: polished steel with a satin sheen.", [("frame", "satin polished steel")]),
+        ("Vase: glowing orange molten glass.", [("vase", "glowing orange molten glass")]),
+        ("The vase should look like clear faceted crystal.", [("vase", "clear faceted crystal")]),
+        ("The pillar is honed marble.", [("pillar", "honed marble")]),
+        ("The chair is oak with a matte lacquer coat.", [("chair", "matte lacquer oak")]),
+        ("The rug - thick wool.", [("rug", "thick wool")]),
+        ("The lamp (the one by the window) is brushed brass.", [("lamp", "brushed brass")]),
+        ("The vase is glass (frosted).", [("vase", "frosted glass")]),
+        ("The handles (brushed brass) are on the doors.", [("handles", "brushed brass")]),
+        (
+            "The boxes are matte grey plastic, except the first one, which is red enamel.",
+            [("boxes", "matte grey plastic"), ("first box", "red enamel")],
+        ),
+        (
+            "The teapots are red enamel, but the lids are brushed steel.",
+            [("teapots", "red enamel"), ("lids", "brushed steel")],
+        ),
+        ("The cat is sleeping.", []),
+    ],
+)
+def test_one_reading_of_every_clause(text: str, expected: list[tuple[str, str]]) -> None:
+    """Issue 30: "X with a Y sheen/coat" (unknown finish words kept), stacked adjectives in a catalogue item,
+    "should look like", a participle before a material, parentheses, dashes, "except ..., which is ..."."""
+    assert [(m.object, m.prompt) for m in parse(text)] == expected
+
+
+def test_an_exception_without_a_look_excludes_and_one_that_names_nothing_is_reported() -> None:
+    (s,) = parse_text("All the bolts are steel except the middle one.").sentences
+    assert [(m.object, m.prompt, m.exclude) for m in s.mentions] == [
+        ("bolts", "steel", False),
+        ("middle bolt", "", True),
+    ]
+    (s,) = parse_text("The vase is glass (quite old, really, and chipped marble).").sentences
+    assert [m.object for m in s.mentions] == ["vase"] and [d.reason for d in s.dropped] == [
+        "an aside in parentheses names no object"
+    ]
+
+
+_OBJECTS = ["table", "lamp", "vase", "chairs", "boxes", "shelf", "rug", "bench", "bowl", "crates"]
+_LOOKS = ["oak", "brushed steel", "red velvet", "frosted glass", "matte black plastic", "honed marble", "copper"]
+_FORMS = [
+    "The {o} is {m}.",
+    "The {o} are {m}.",
+    "The {o} should look like {m}.",
+    "The {o} is made of {m}.",
+    "{O}: {m}.",
+    "Make the {o} {m}.",
+    "The {o} is {m} with a satin finish.",
+    "The {o} (the old one) is {m}.",
+    "The {o} - {m}.",
+]
+
+
+@given(
+    st.lists(
+        st.tuples(st.sampled_from(_OBJECTS), st.sampled_from(_LOOKS), st.sampled_from(_FORMS)), min_size=1, max_size=5
+    )
+)
+@settings(max_examples=120, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+def test_every_generated_clause_with_a_material_is_read_or_reported(clauses: list[tuple[str, str, str]]) -> None:
+    """Issue 30: over generated paragraphs of the phrasings people write, every clause with a material word gives a
+    mention of its object whose prompt holds that material (not even a reported miss)."""
+    text = " ".join(form.format(o=o, O=o.capitalize(), m=m) for o, m, form in clauses)
+    parsed = parse_text(text)
+    assert len(parsed.sentences) == len(clauses), text
+    for (o, m, _), sentence in zip(clauses, parsed.sentences, strict=True):
+        material = m.split()[-1]
+        read = [x for x in sentence.mentions if material in x.prompt.split()]
+        assert read, f"{sentence.text!r}: no mention of {material!r} ({sentence.reason or 'and no reason'})"
+        assert all(x.head == singular(o) or x.object.endswith(o) for x in read), (sentence.text, read)

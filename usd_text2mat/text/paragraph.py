@@ -27,7 +27,7 @@ from __future__ import annotations
 
 import re
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from functools import cache
 
 from ..core.errors import InputError
@@ -35,7 +35,16 @@ from ..materials import knowledge
 from ..materials.finishes import finish_for
 from .tagger import sentence_spans, tagger
 
-__all__ = ["MIN_VISUAL", "ObjectMention", "ParsedSentence", "ParsedText", "parse", "parse_text", "singular"]
+__all__ = [
+    "MIN_VISUAL",
+    "DroppedClause",
+    "ObjectMention",
+    "ParsedSentence",
+    "ParsedText",
+    "parse",
+    "parse_text",
+    "singular",
+]
 
 MIN_VISUAL = 2.5
 MAX_CHARS = 2 * 1024 * 1024  # the same 2 MiB the CLI accepts for --text-file
@@ -127,6 +136,9 @@ class ObjectMention:
     span: tuple[int, int]
     sentence: int
     plural: bool
+    #: An exception without a look of its own ("... except the middle one"): the prims it names keep what they
+    #: had, whatever the mentions before it bind (``prompt`` is "").
+    exclude: bool = False
 
     @property
     def qualifiers(self) -> tuple[str, ...]:
@@ -147,14 +159,26 @@ _LINK_WORDS = {"on", "in", "of", "at", "by", "near", "under", "above", "over", "
 
 
 @dataclass(frozen=True, slots=True)
+class DroppedClause:
+    """A clause of a sentence with mentions that gives none of its own, and why ("except the first one": an
+    exclusion without a look of its own is not applied)."""
+
+    text: str
+    span: tuple[int, int]
+    reason: str
+
+
+@dataclass(frozen=True, slots=True)
 class ParsedSentence:
-    """One sentence: its character span, its mentions, and why it has none (``reason``, else "")."""
+    """One sentence: its character span, its mentions, and why it has none (``reason``, else ""); ``dropped``:
+    clauses that gave no mention though the sentence has some."""
 
     index: int
     text: str
     span: tuple[int, int]
     mentions: tuple[ObjectMention, ...]
     reason: str = ""
+    dropped: tuple[DroppedClause, ...] = ()
 
 
 @dataclass(frozen=True, slots=True)
@@ -466,8 +490,11 @@ def _predicate(toks: list[_Tok], i: int, nps_at: dict[int, _NP]) -> tuple[str, i
                 return None  # "the room is quiet" (but "the wall is tadelakt": a word the tagger never saw)
         elif _count_plural(np):
             return None
-        if any(w.tag.startswith("VB") and w.low not in MATERIAL_VERBS and not _known(w) for w in np.words[:1]):
-            return None
+        first = np.words[0]
+        if first.tag.startswith("VB") and first.low not in MATERIAL_VERBS and not _known(first):
+            # "is sleeping", "is standing" - but a participle before a material describes it: "honed marble"
+            if not (first.tag == "VBN" and any(_known(w, strong_only=True) for w in np.words[1:])):
+                return None
         return _prompt(np.words), np.end
     adj = _adjectives(toks, i)
     if adj and any(_known(w, strong_only=True) or _unseen(w.low) for w in adj[0]):
@@ -496,15 +523,31 @@ def _count_plural(np: _NP) -> bool:
 
 
 def _with_finish(toks: list[_Tok], j: int) -> list[str]:
-    """Finish words of a following "with a polished finish"."""
+    """The words of a following "with a polished finish", "with a matte lacquer coat", "with a satin sheen": every
+    word before the finish noun is kept (the predictor reads the ones the finish table does not know), at most
+    four."""
     if j >= len(toks) or toks[j].low != "with":
         return []
-    k, words = j + 1, []
-    while k < len(toks) and (toks[k].tag == "DT" or _finish(toks[k].low) or toks[k].tag == "RB"):
-        if _finish(toks[k].low):
-            words.append(toks[k].low)
+    k, words = j + 1, list[str]()
+    while k < len(toks) and toks[k].low not in FINISH_NOUNS and len(words) <= 4:
+        t = toks[k]
+        if not t.low[:1].isalnum() or t.low in _LINK_WORDS or t.low in COPULAS:
+            return []
+        if t.tag != "DT" and t.low not in DETERMINERS:
+            words.append(t.low)
         k += 1
     return words if words and k < len(toks) and toks[k].low in FINISH_NOUNS else []
+
+
+def _finish_clause(toks: list[_Tok]) -> tuple[list[_Tok], list[str]]:
+    """A catalogue item without its "with a satin sheen" (and those words): "polished steel with a satin sheen"
+    -> (polished steel, [satin])."""
+    for i, t in enumerate(toks):
+        if t.low == "with" and i > 0:
+            words = _with_finish(toks, i)
+            if words:
+                return toks[:i], words
+    return toks, []
 
 
 def _owner(words: list[_Tok]) -> list[_Tok]:
@@ -569,6 +612,10 @@ def _qualified_subject(s: _Scan, group: list[int]) -> tuple[dict[int, list[_Tok]
     return subject_of, j
 
 
+#: Verbs followed by "like" and the look: "looks like marble", "should look like crystal".
+_LOOK_VERBS = frozenset({"looks", "look", "seems", "seem", "appears", "appear", "feels", "feel"})
+
+
 def _verb_predicate(s: _Scan, j: int) -> tuple[str, int] | None:
     """The material a verb at ``j`` gives its subject: "is brass", "will be oak", "looks like marble", "made of
     oak", "chairs in red velvet"."""
@@ -582,9 +629,11 @@ def _verb_predicate(s: _Scan, j: int) -> tuple[str, int] | None:
             k += 1
         if k > j + 1 and toks[k - 1].low in {"be", "been"}:
             return _predicate(toks, k, nps_at)
+        if k + 1 < len(toks) and toks[k].low in _LOOK_VERBS and toks[k + 1].low == "like":
+            return _predicate(toks, k + 2, nps_at)  # "the vase should look like clear faceted crystal"
         return None
     if t.low in COPULAS or t.low == "'s" and t.tag == "VBZ":
-        like = j + 1 < len(toks) and toks[j + 1].low == "like" and t.low in {"looks", "look", "seems", "seem"}
+        like = j + 1 < len(toks) and toks[j + 1].low == "like" and t.low in _LOOK_VERBS
         return _predicate(toks, j + 2 if like else j + 1, nps_at)
     if t.low in MATERIAL_VERBS and t.tag in ("VBN", "VBD", "JJ"):
         return _predicate(toks, j, nps_at)  # "a table made of oak", "chairs painted pale blue"
@@ -611,7 +660,7 @@ def _imperative(s: _Scan, gi: int, group: list[int]) -> tuple[str, int] | None:
             if not (nxt.det and _split_prenominal(nxt) is not None):
                 return (_prompt(nxt.words, verb), nxt.end)
     for g in group:
-        split = _object_then_material(nps[g].words)
+        split = _object_then_material(nps[g].words, object_first=True)
         if split is not None and _object_ok(split[0], any_tag=True):
             s.found[g] = (split[0], _prompt(split[1], verb))
     return None
@@ -695,10 +744,11 @@ def _mentions(toks: list[_Tok], sent: int) -> tuple[list[ObjectMention], str]:
 
 def _material_word(t: _Tok) -> bool:
     """A word that can only describe the look here: a material, colour or finish, or an adjective or participle."""
-    return _known(t) or t.tag.startswith("JJ") or t.tag in ("VBN", "VBG") or t.low in FINISH_NOUNS
+    participle = t.tag == "VBD" and t.low.endswith("ed")  # "honed" after a noun is tagged a past tense
+    return _known(t) or t.tag.startswith("JJ") or t.tag in ("VBN", "VBG") or participle or t.low in FINISH_NOUNS
 
 
-def _object_then_material(words: Sequence[_Tok]) -> tuple[list[_Tok], list[_Tok]] | None:
+def _object_then_material(words: Sequence[_Tok], object_first: bool = False) -> tuple[list[_Tok], list[_Tok]] | None:
     """(object, material) of a phrase written object first: "tires worn black rubber", "body cobalt blue glaze",
     "back wall bright red", "kitchen table walnut" - the shortest object (ending in a noun that is not a known
     material, or a plural one: "tires") after which every word describes the look and one of them is a
@@ -707,8 +757,12 @@ def _object_then_material(words: Sequence[_Tok]) -> tuple[list[_Tok], list[_Tok]
         for i in range(1, len(words)):
             obj, mat = list(words[:i]), list(words[i:])
             end = obj[-1]
+            if end.low in _LINK_WORDS:
+                continue  # "polished steel with | a satin sheen" names no object
             plural = end.tag == "NNS" and singular(end.low) != end.low
-            if _colour(end) or _finish(end.low) or (_known(end, strong_only=True) and not plural):
+            # an object that is also a material's name ("make the rug oak") when the phrase is written object first
+            named = object_first and i == 1 and _is_noun(end) and not _colour(end)
+            if _colour(end) or _finish(end.low) or (_known(end, strong_only=True) and not plural and not named):
                 continue
             participle = end.low.endswith("ed") and len(end.low) >= 5 and not _material_noun(end.low)
             if end.low in MATERIAL_VERBS or participle or (end.tag in ("VBN", "VBD", "VBG") and not _is_noun(end)):
@@ -767,11 +821,12 @@ def _catalogue(piece: str, offset: int, sent: int, piece_toks: list[_Tok]) -> li
     for sep in [*_ITEM_SPLIT.finditer(rest), None]:
         end = sep.start() if sep else len(rest)
         toks = [t for t in _tokens(rest[pos:end], offset + at + pos) if t.low[:1].isalnum() or t.low == "'s"]
-        toks = [t for t in toks if t.low not in DETERMINERS]
+        toks, finish = _finish_clause([t for t in toks if t.low not in DETERMINERS])
         pos = sep.end() if sep else len(rest)
         got = _catalogue_item(toks, label)
         if got is not None:
             obj, mat = got
+            mat = [*(_Tok(w, w, "JJ", mat[0].start, mat[0].start) for w in finish), *mat]
             nouns = [w for w in obj if _is_noun(w) and w.low != "'s"] or [obj[-1]]
             head = singular(nouns[-1].low)
             span = (obj[0].start, obj[-1].end)
@@ -801,9 +856,23 @@ def _verb_tagged(toks: Sequence[_Tok]) -> bool:
     return False
 
 
+def _only_look(toks: Sequence[_Tok]) -> bool:
+    """Adjectives, participles, colours and finishes before a known material, no other noun: "glowing orange
+    molten glass", "thick wool", "satin black plastic" (not "tires black rubber", "smoked glass windows")."""
+    if not toks or not _known(toks[-1], strong_only=True):
+        return False
+    for t in toks[:-1]:
+        adjective = t.tag.startswith("JJ") or t.tag in ("VBN", "VBG") or _colour(t) or _finish(t.low)
+        if not adjective or (t.tag.startswith("NN") and not _colour(t) and not _finish(t.low)):
+            return False
+    return True
+
+
 def _catalogue_item(toks: list[_Tok], label: list[_Tok]) -> tuple[list[_Tok], list[_Tok]] | None:
     if not toks:
         return None
+    if label and _only_look(toks) and _object_ok(label, any_tag=True):
+        return label, toks  # "Vase: glowing orange molten glass" - the adjectives describe the glass
     strong = [t for t in toks if _known(t, strong_only=True)]
     for i, t in enumerate(toks):  # "back lights in red glass" / "olive drab matte paint on the body"
         if t.low in ("in", "on") and 0 < i < len(toks) - 1:
@@ -844,22 +913,135 @@ def parse_text(text: str) -> ParsedText:
                 piece = chunk[part_s:part_e]
                 if not piece.strip():
                     continue
-                toks = _tokens(piece, c0 + s + part_s)
-                mentions, reason = _mentions(toks, si)
-                labelled = _LABEL.match(piece) is not None
-                if not mentions or labelled or not _verb_tagged(toks):  # a catalogue line: "Spout: brushed copper."
-                    listed = _catalogue(piece, c0 + s + part_s, si, toks)
-                    if len(listed) > len(mentions) or (listed and labelled and len(listed) == len(mentions)):
-                        mentions, reason = listed, ""
+                at = c0 + s + part_s
+                mentions, reason, dropped = _read_clause(piece, at, si)
                 prev = sentences[-1] if sentences and sentences[-1].index == si else None
                 if prev is not None:  # a second clause of the same sentence (after a ';')
                     merged = prev.mentions + tuple(mentions)
-                    sentences[-1] = ParsedSentence(si, prev.text, prev.span, merged, "" if merged else prev.reason)
+                    why = "" if merged else prev.reason
+                    sentences[-1] = ParsedSentence(si, prev.text, prev.span, merged, why, prev.dropped + dropped)
                 else:
-                    sentences.append(
-                        ParsedSentence(si, " ".join(chunk.split()), (c0 + s, c0 + e), tuple(mentions), reason)
-                    )
-    return ParsedText(tuple(sentences))
+                    text_ = " ".join(chunk.split())
+                    sentences.append(ParsedSentence(si, text_, (c0 + s, c0 + e), tuple(mentions), reason, dropped))
+    return ParsedText(tuple(_report_dropped(x) for x in sentences))
+
+
+def _report_dropped(sentence: ParsedSentence) -> ParsedSentence:
+    """Dropped clauses matter only beside mentions: a sentence without any is reported whole."""
+    return sentence if sentence.mentions or not sentence.dropped else replace(sentence, dropped=())
+
+
+def _read_clause(piece: str, at: int, si: int) -> tuple[list[ObjectMention], str, tuple[DroppedClause, ...]]:
+    """One clause's mentions (its reason when none), reading asides in parentheses and "except ..., which is ..."
+    on their own: "The lamp (the one by the window) is brass" is the lamp; "The boxes are grey plastic, except the
+    first one, which is red enamel" is the boxes and the first box."""
+    main, asides = _without_asides(piece)
+    cut = _EXCEPT.search(main)
+    end = len(main.rstrip().rstrip(".!?"))  # the full stop stays: the tagger reads "grey" before it as it should
+    body = main[: cut.start()] + " " * (end - cut.start()) + main[end:] if cut else main
+    mentions, reason = _read_piece(body, at, si)
+    dropped: list[DroppedClause] = []
+    if cut:
+        got = _exception(main, cut, at, si, mentions)
+        if got:
+            mentions += got
+        else:
+            span = (at + cut.start(), at + len(main.rstrip(" .")))
+            why = "an exception names no object of the mentions before it"
+            dropped.append(DroppedClause(" ".join(main[cut.start() :].split()).strip(" ,."), span, why))
+    for a, b in asides:
+        inner, _ = _read_piece(piece[a:b], at + a, si)
+        look = [] if inner else [t for t in _tokens(piece[a:b], at + a) if t.low[:1].isalnum()]
+        if look and _only_look(look):
+            mentions = _aside_look(piece, a, at, si, look, mentions)  # "the vase is glass (frosted)"
+        elif look and all(_colour(t) or _finish(t.low) for t in look) and mentions:
+            mentions = _aside_look(piece, a, at, si, look, mentions)
+        else:
+            mentions += inner
+            if not inner and _has_material_word(piece[a:b]):
+                why = "an aside in parentheses names no object"
+                dropped.append(DroppedClause(piece[a:b], (at + a, at + b), why))
+    return mentions, "" if mentions else reason, tuple(dropped)
+
+
+def _aside_look(
+    piece: str, a: int, at: int, si: int, look: list[_Tok], mentions: list[ObjectMention]
+) -> list[ObjectMention]:
+    """An aside that is only a look: it describes the look of the mention just before it ("the vase is glass
+    (frosted)"), or gives the object just before it its look ("the handles (brushed brass) are on the doors")."""
+    words = " ".join(t.low for t in look)
+    before = [m for m in mentions if m.span[1] <= at + a]
+    if before and not _material_noun(look[-1].low):
+        last = before[-1]
+        return [replace(m, prompt=f"{words} {m.prompt}") if m is last else m for m in mentions]
+    toks = [t for t in _tokens(piece[: a - 1], at) if t.low[:1].isalnum()]
+    nouns = [t for t in toks if _is_noun(t)]
+    if not nouns or not _object_ok(nouns[-1:]):
+        return mentions
+    head = nouns[-1]
+    mention = ObjectMention(
+        head.low, singular(head.low), _prompt(look), (head.start, head.end), si, singular(head.low) != head.low
+    )
+    return [*mentions, mention]
+
+
+def _read_piece(piece: str, at: int, si: int) -> tuple[list[ObjectMention], str]:
+    toks = _tokens(piece, at)
+    mentions, reason = _mentions(toks, si)
+    labelled = _LABEL.match(piece) is not None
+    if not mentions or labelled or not _verb_tagged(toks):  # a catalogue line: "Spout: brushed copper."
+        listed = _catalogue(piece, at, si, toks)
+        if len(listed) > len(mentions) or (listed and labelled and len(listed) == len(mentions)):
+            mentions, reason = listed, ""
+    return mentions, reason
+
+
+_PAREN = re.compile(r"\(([^()]{1,300})\)")
+#: "except (for) X, which is Y", "apart from X - Y", "but the lid, which is brass": an exception and its own look.
+_EXCEPT = re.compile(
+    r",?\s*\b(?:except(?:\s+for)?|apart\s+from|other\s+than|save\s+for|but)\s+(?=the\b|for\b|its\b|their\b)", re.I
+)
+_EXCEPT_LOOK = re.compile(r"\s*(?:,\s*(?:which|that|who)\s+(?:is|are)|\s(?:is|are)|\s[-\u2013\u2014:])\s+", re.I)
+#: Words that stand for the object named before them ("the first one").
+_PRO_FORMS = {"one": False, "ones": True}
+
+
+def _without_asides(piece: str) -> tuple[str, list[tuple[int, int]]]:
+    """The piece with each parenthesised aside blanked (offsets kept), and where the asides' texts are."""
+    spans = [(m.start(1), m.end(1)) for m in _PAREN.finditer(piece)]
+    out = piece
+    for m in _PAREN.finditer(piece):
+        out = out[: m.start()] + " " * (m.end() - m.start()) + out[m.end() :]
+    return out, spans
+
+
+def _exception(main: str, cut: re.Match[str], at: int, si: int, before: Sequence[ObjectMention]) -> list[ObjectMention]:
+    """The mention of "except the first one, which is red enamel": the first of the objects just named (a pro-form
+    "one" stands for their head noun), with its own look."""
+    rest = main[cut.end() :]
+    if not before:
+        return []
+    look = _EXCEPT_LOOK.search(rest)
+    who, what = (rest[: look.start()], rest[look.end() :].rstrip(" .")) if look else (rest.rstrip(" ."), "")
+    owner = before[-1]
+    words = [
+        (owner.head + ("s" if _PRO_FORMS[w.lower()] else "")) if w.lower() in _PRO_FORMS else w for w in who.split()
+    ]
+    span = (at + cut.end(), at + cut.end() + len(rest.rstrip(" .")))
+    if what:
+        got, _ = _mentions(_tokens(f"{' '.join(words)} is {what}", at + cut.end()), si)
+        return [replace(m, span=span) for m in got]
+    toks = [t for t in _tokens(" ".join(words), at + cut.end()) if t.low[:1].isalnum() and t.low not in DETERMINERS]
+    nouns = [t for t in toks if _is_noun(t)]
+    if not nouns:
+        return []
+    head = singular(nouns[-1].low)
+    return [ObjectMention(_join(toks), head, "", span, si, head != nouns[-1].low, exclude=True)]
+
+
+def _has_material_word(text: str) -> bool:
+    nouns, colours, _ = _vocab()
+    return any(w in nouns or w in colours or _finish(w) for w in re.findall(r"[a-z]+", text.lower()))
 
 
 def _clauses(sentence: str) -> list[tuple[int, int]]:

@@ -314,6 +314,9 @@ def match_mentions(
         if not tier:
             report.unmatched.append(Unmatched(why_not[0], mention=m, nearest=why_not[1]))
             continue
+        if m.exclude:
+            _exclude(m, tier, claimed, report)
+            continue
         tiers.append((m, [path for _, path, _ in tier]))
         for score, path, why in tier:
             if path in claimed and claimed[path].score >= score:
@@ -326,8 +329,12 @@ def match_mentions(
     bound = {id(x.mention) for x in report.matches}
     for m, lost in tiers:
         if id(m) not in bound:
-            taken = ", ".join(f"{p.rsplit('/', 1)[-1]} (by {claimed[p].mention.object!r})" for p in lost[:3])
-            report.unmatched.append(Unmatched(f"every prim it matched went to another mention: {taken}", mention=m))
+            taken = ", ".join(
+                f"{p.rsplit('/', 1)[-1]} (by {claimed[p].mention.object!r})"
+                for p in [q for q in lost if q in claimed][:3]
+            )
+            why = f"went to another mention: {taken}" if taken else "was excluded by an 'except ...' of its sentence"
+            report.unmatched.append(Unmatched(f"every prim it matched {why}", mention=m))
     return report
 
 
@@ -342,6 +349,14 @@ def named_without_geometry(stage: Usd.Stage, m: ObjectMention) -> str | None:
             if not any(q.IsA(UsdGeom.Gprim) for q in Usd.PrimRange(p, Usd.TraverseInstanceProxies())):
                 return str(p.GetPath())
     return None
+
+
+def _exclude(m: ObjectMention, tier: Tier, claimed: dict[str, Match], report: MatchReport) -> None:
+    """ "... except the middle one": the prims the exception names drop the looks mentions before it gave them."""
+    for _, path, why in tier:
+        if path in claimed and claimed[path].mention.sentence == m.sentence:
+            report.conflicts.append(f"{path}: excluded from {claimed[path].mention.object!r} by {m.object!r} ({why})")
+            del claimed[path]
 
 
 Tier = list[tuple[float, str, str]]
@@ -387,6 +402,11 @@ def _best_tier(
         if inside or (x[2].path not in comps and has_descendant(x[2].path, paths)):
             continue  # a component and a part inside it: the component; a group and a match below: the match
         kept.append(x)
+    kept, picked = _by_position(m, kept)
+    if not kept:
+        return [], (picked, ())
+    if picked:  # the selecting word counts as a qualifier found: "the first box" outranks "the boxes"
+        return [(x[0] + QUALIFIER_BONUS, x[2].path, f"{x[3]}; {picked}") for x in kept], ("", ())
     if not m.plural and len(kept) > 1:
         parents = sorted({x[2].path.rsplit("/", 1)[0] for x in kept})
         if len(parents) > 1:
@@ -396,6 +416,70 @@ def _best_tier(
             why = f"ambiguous: {len(kept)} prims in {len(parents)} groups ({names}); name one: 'the {hint} {m.head}'"
             return [], (why, near)
     return [(x[0], x[2].path, x[3]) for x in kept], ("", ())
+
+
+#: Ordinals and the index they pick in reading order (``None``: the middle one).
+ORDINALS = {"first": 0, "second": 1, "third": 2, "fourth": 3, "fifth": 4, "last": -1, "middle": None}
+#: Position words and (axis, which end): axis 0 is x, "up" the stage's up axis, "depth" the axis a default camera
+#: looks along (+z toward it in a y-up stage, -y in a z-up one).
+POSITIONS = {
+    "left": ("x", min), "leftmost": ("x", min), "right": ("x", max), "rightmost": ("x", max),
+    "top": ("up", max), "upper": ("up", max), "topmost": ("up", max), "bottom": ("up", min), "lower": ("up", min),
+    "front": ("depth", max), "back": ("depth", min), "rear": ("depth", min),
+}  # fmt: skip
+
+Scored = tuple[float, float, "_Cand", str]
+
+
+def _by_position(m: ObjectMention, kept: list[Scored]) -> tuple[list[Scored], str]:
+    """ "the first box", "the last bolt", "the left chair": among several prims the head matched, the one an
+    ordinal picks in reading order (natural order of their paths) or a position word picks by the centres of their
+    world bounds, and why; nothing, and why, when the position does not tell them apart. Only a word no
+    candidate's name has (``FrontDoor`` is named so) and only among two or more."""
+    if len(kept) < 2:
+        return kept, ""
+    words = [q for q in m.qualifiers if q in ORDINALS or q in POSITIONS]
+    words = [q for q in words if not any(q in x[2].words for x in kept)]
+    if not words:
+        return kept, ""
+    q = words[0]
+    if q in ORDINALS:
+        order = sorted(kept, key=lambda x: _natural(x[2].path))
+        i = ORDINALS[q]
+        if i is not None and i >= len(order):
+            return kept, ""
+        pick = order[len(order) // 2 if i is None else i]
+        return [pick], f"{q!r}: {len(order)} in reading order"
+    axis, end = POSITIONS[q]
+    centres = _centres([x[2].prim for x in kept], axis)
+    if centres is None:
+        return kept, ""
+    best = end(centres)
+    if sum(1 for c in centres if abs(c - best) < 1e-6) > 1:
+        return [], f"ambiguous: {q!r} does not tell {len(kept)} prims apart (their centres are level)"
+    return [kept[centres.index(best)]], f"{q!r}: by the centres of {len(kept)} bounds"
+
+
+def _natural(path: str) -> list[object]:
+    return [int(t) if t.isdigit() else t.lower() for t in re.split(r"(\d+)", path)]
+
+
+def _centres(prims: Sequence[Usd.Prim], axis: str) -> list[float] | None:
+    if not prims:
+        return None
+    stage = prims[0].GetStage()
+    up = UsdGeom.GetStageUpAxis(stage)
+    index = {"x": 0, "up": 2 if up == UsdGeom.Tokens.z else 1, "depth": 1 if up == UsdGeom.Tokens.z else 2}[axis]
+    sign = -1.0 if axis == "depth" and up == UsdGeom.Tokens.z else 1.0
+    cache = UsdGeom.BBoxCache(Usd.TimeCode.Default(), [UsdGeom.Tokens.default_, UsdGeom.Tokens.render])
+    out = []
+    for p in prims:
+        target = p.GetParent() if p.IsA(UsdGeom.Subset) else p
+        box = cache.ComputeWorldBound(target).ComputeAlignedRange()
+        if box.IsEmpty():
+            return None
+        out.append(sign * float(box.GetMidpoint()[index]))
+    return out
 
 
 #: Part words and the whole they belong to, with how a TD tells that part among the whole's look-named parts:

@@ -221,6 +221,11 @@ def _matched(stage: Usd.Stage, parsed: ParsedText | None, result: ApplyResult) -
         note = missing.short()
         report.unmatched = [_without_geometry(stage, u, note) for u in report.unmatched]
     no_mention = [Unmatched(s.reason, sentence=s) for s in (parsed.without_mentions if parsed else [])]
+    no_mention += [
+        Unmatched(f"clause {d.text!r}: {d.reason}", sentence=s)
+        for s in (parsed.sentences if parsed else ())
+        for d in s.dropped
+    ]
     report.unmatched = sorted(
         no_mention + list(report.unmatched),
         key=lambda u: u.mention.sentence if u.mention else (u.sentence.index if u.sentence else 0),
