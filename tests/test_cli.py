@@ -298,3 +298,35 @@ def test_apply_summarises_a_look_bound_on_many_prims(capsys: pytest.CaptureFixtu
     assert code == 0
     assert "and 39 more prims  chairs" in out and "/World/Table" in out and len(out.splitlines()) < 10
     assert len(json.loads(report.read_text())["bindings"]) == 41
+
+
+def _stage_with_its_own_error(path: Path) -> Path:
+    """A stage whose input is invalid on its own: a material:binding relationship without MaterialBindingAPI."""
+    stage = Usd.Stage.CreateNew(str(path))
+    world = UsdGeom.Xform.Define(stage, "/World")
+    stage.SetDefaultPrim(world.GetPrim())
+    cube_mesh(stage, "/World/Vase")
+    cube_mesh(stage, "/World/Stool", offset=(3, 0, 0))
+    stage.GetPrimAtPath("/World/Stool").CreateRelationship("material:binding").SetTargets(["/World/Nothing"])
+    stage.GetRootLayer().Save()
+    return path
+
+
+def test_validate_layer_counts_only_what_the_layer_authors(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """Issue 30: validating an output fails on the input asset's own errors; --layer checks what our layer authors,
+    and apply's report keeps the input's errors apart from ours."""
+    src = _stage_with_its_own_error(tmp_path / "scene.usda")
+    out, report = tmp_path / "scene.looks.usda", tmp_path / "r.json"
+    argv = ["apply", str(src), "--text", "The vase is blue glass.", "-o", str(out), "--report", str(report)]
+    assert main([*argv, "--predictor", "retrieval"]) == 0
+    doc = json.loads(report.read_text())
+    assert doc["validation_errors"] == [] and doc["input_errors"], doc.get("input_errors")
+    capsys.readouterr()
+    assert main(["validate", str(out), "--json"]) == 8, "the whole stage has the input's error"
+    whole = json.loads(capsys.readouterr().out)
+    assert main(["validate", str(out), "--layer", "--json"]) == 0
+    only = json.loads(capsys.readouterr().out)
+    assert only["layer"] == str(out) and only["ok"] and only["input_findings"]
+    assert len(only["findings"]) + len(only["input_findings"]) == len(whole["findings"])
+    assert main(["validate", str(out), "--layer", str(tmp_path / "elsewhere.usda")]) == 4
+    assert "expected one of the layers the stage composes" in capsys.readouterr().err

@@ -154,13 +154,20 @@ def provenance(predictor: str, prompts: Sequence[str]) -> dict[str, Any]:
 
 def new_errors(stage: Any, baseline: Callable[[], list[Any]] | None) -> list[str]:
     """Validation errors of ``stage`` that ``baseline()`` (the input, validated only when needed) lacks."""
+    return split_errors(stage, baseline)[0]
+
+
+def split_errors(stage: Any, baseline: Callable[[], list[Any]] | None) -> tuple[list[str], list[str]]:
+    """(errors of ``stage`` that ``baseline()`` lacks - ours, errors that it has - the input's). The input is
+    validated only when the stage has errors at all."""
     from ..usd.validate import real_errors, validate_stage
 
     findings = real_errors(validate_stage(stage))
     if not findings:
-        return []
+        return [], []
     seen = {(f.rule, f.message) for f in (baseline() if baseline else [])}
-    return [f"{f.rule}: {f.message}" for f in findings if (f.rule, f.message) not in seen]
+    text = [(f"{f.rule}: {f.message}", (f.rule, f.message) in seen) for f in findings]
+    return [t for t, old in text if not old], [t for t, old in text if old]
 
 
 @dataclass(frozen=True)
@@ -265,7 +272,7 @@ def _write_looks(
         atomic_write_bytes(out, text.encode("utf-8"))
     elif write:
         save_layer(opened.layer, out, prov)  # .usd / .usdc: binary
-    report.validation_errors = new_errors(opened.stage, opened.validate_input)
+    report.validation_errors, report.input_errors = split_errors(opened.stage, opened.validate_input)
     report.mdl_modules = modules
     report.warnings += [f"validation: {p}" for p in report.validation_errors]
     # the looks this run authored, not the input's

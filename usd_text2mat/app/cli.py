@@ -248,10 +248,14 @@ def cmd_assign(args: argparse.Namespace) -> int:
 
 def cmd_validate(args: argparse.Namespace) -> int:
     from ..usd.layers import open_stage
-    from ..usd.validate import validate_stage
+    from ..usd.validate import by_layer, validate_stage
 
     src = open_stage(args.stage)
     findings = validate_stage(src.stage)
+    layer = _validated_layer(src.stage, args.layer)
+    theirs: list[Any] = []
+    if layer is not None:
+        findings, theirs = by_layer(findings, layer)
     real = [f for f in findings if not f.ignored and (f.level == "error" or args.strict)]
     physics = []
     if args.physics:
@@ -266,14 +270,16 @@ def cmd_validate(args: argparse.Namespace) -> int:
             "findings": [f.to_json_dict() for f in findings],
             "composition_warnings": src.warnings,
         }
+        if layer is not None:
+            doc.update(layer=layer.identifier, input_findings=[f.to_json_dict() for f in theirs])
         if args.physics:
             doc["physics"] = [f.to_json_dict() for f in physics]
         _emit_json(doc)
     else:
         for w in src.warnings:
             _warn(w)
-        for f in findings:
-            tag = f"ignored ({f.ignored})" if f.ignored else f.level
+        for f in findings + theirs:
+            tag = f"ignored ({f.ignored})" if f.ignored else f.level if f in findings else f"not counted: {f.level}"
             sites = ", ".join(f.sites[:3])
             print(f"[{tag}] {f.rule}: {f.message}" + (f"  @ {sites}" if sites else ""))
         for pf in physics:
@@ -281,6 +287,9 @@ def cmd_validate(args: argparse.Namespace) -> int:
             print(f"[{pf.severity}] physics {pf.rule}: {where}: {pf.message}; expected {pf.expected} ({pf.source})")
         ignored = sum(1 for f in findings if f.ignored)
         print(f"{len(real)} problem(s), {ignored} known usd-core false positive(s) ignored")
+        if layer is not None:
+            n_input = sum(1 for f in theirs if f.level == "error" and not f.ignored)
+            print(f"only what {layer.identifier} authors is counted; {n_input} error(s) elsewhere in the stage are not")
         if args.physics:
             n_check = sum(1 for f in physics if f.severity == "check")
             print(f"physics: {len(physics) - n_check} implausible value(s), {n_check} to check")
@@ -289,6 +298,24 @@ def cmd_validate(args: argparse.Namespace) -> int:
 
         return ValidationFailedError.exit_code
     return 0
+
+
+def _validated_layer(stage: Any, name: str | None) -> Any:
+    """The layer ``validate --layer`` checks: None without the option, the stage's root layer for a bare
+    ``--layer``, else the named layer, which must be one the stage composes."""
+    if name is None:
+        return None
+    if not name:
+        return stage.GetRootLayer()
+    from pxr import Sdf
+
+    from ..core.errors import InputError
+
+    layer = Sdf.Layer.Find(name) or Sdf.Layer.FindOrOpen(name)
+    if layer is None or layer not in stage.GetUsedLayers():
+        used = ", ".join(lyr.identifier for lyr in stage.GetUsedLayers() if not lyr.anonymous)
+        raise InputError(f"--layer {name!r}: expected one of the layers the stage composes ({used})")
+    return layer
 
 
 def cmd_apply(args: argparse.Namespace) -> int:
@@ -701,6 +728,14 @@ def _add_validate(sub: Subparsers) -> None:
     )
     p.add_argument("stage", metavar="STAGE")
     p.add_argument("--strict", action="store_true", help="treat warnings (and physics 'check' findings) as problems")
+    p.add_argument(
+        "--layer",
+        nargs="?",
+        const="",
+        metavar="LAYER",
+        help="count only findings at prims and properties LAYER authors (bare --layer: STAGE's own root layer, "
+        + "e.g. the looks layer apply wrote); the rest of the stage's findings are listed, not counted",
+    )
     p.add_argument(
         "--physics",
         action="store_true",

@@ -172,6 +172,7 @@ class ApplyReport(_Answer):
     warnings: list[str]
     composition_errors: list[str]
     validation_errors: list[str] | None = None
+    input_errors: list[str] | None = None
     mdl_modules: list[str] | None = None
     physics: list[PhysicsFinding] | None = None
     preview: str | None = None

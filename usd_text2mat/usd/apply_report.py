@@ -144,7 +144,7 @@ class ApplyReport:
 
 
 #: Keys of :class:`ApplyFileReport` written only when the step ran (a dry run validates and writes nothing).
-_WHEN_RUN = ("validation_errors", "mdl_modules", "physics")
+_WHEN_RUN = ("validation_errors", "input_errors", "mdl_modules", "physics")
 
 
 @dataclass
@@ -158,7 +158,8 @@ class ApplyFileReport:
     output: str | None  # None: a dry run or the service's apply without an output
     warnings: list[str] = field(default_factory=list)
     composition_errors: list[str] = field(default_factory=list)
-    validation_errors: list[str] | None = None
+    validation_errors: list[str] | None = None  # the written layer's errors that the input does not have
+    input_errors: list[str] | None = None  # the input's own errors (read only when the output has errors)
     mdl_modules: list[str] | None = None
     physics: list[PhysicsFinding] | None = None
     preview: str | None = None
@@ -192,6 +193,7 @@ class ApplyFileReport:
                 warnings=list(d.get("warnings", [])),
                 composition_errors=list(d.get("composition_errors", [])),
                 validation_errors=d.get("validation_errors"),
+                input_errors=d.get("input_errors"),
                 mdl_modules=d.get("mdl_modules"),
                 physics=None if physics is None else [PhysicsFinding(**f) for f in physics],
                 preview=d.get("preview"),

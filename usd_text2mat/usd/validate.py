@@ -16,9 +16,9 @@ from collections.abc import Iterator
 from dataclasses import asdict, dataclass
 from typing import Any
 
-from pxr import Usd, UsdValidation
+from pxr import Sdf, Usd, UsdValidation
 
-__all__ = ["KNOWN_NOISE", "Finding", "validate_stage"]
+__all__ = ["KNOWN_NOISE", "Finding", "by_layer", "validate_stage"]
 
 #: (validator name, message pattern, why it is noise with usd-core)
 KNOWN_NOISE: tuple[tuple[str, str, str], ...] = (
@@ -114,6 +114,17 @@ def validate_stage(stage: Usd.Stage) -> list[Finding]:
         out.append(Finding(level, str(rule), msg, tuple(sites), _noise(str(rule), msg)))
     out.sort(key=lambda f: (f.rule, f.sites, f.message))
     return out
+
+
+def by_layer(findings: list[Finding], layer: Sdf.Layer) -> tuple[list[Finding], list[Finding]]:
+    """(findings at a site ``layer`` authors - a prim or property it has a spec for, the input's - every other one,
+    site-less findings included): what ``validate --layer`` counts, and what it only lists."""
+    ours: list[Finding] = []
+    theirs: list[Finding] = []
+    for f in findings:
+        authored = any(layer.GetObjectAtPath(Sdf.Path(s)) for s in f.sites if Sdf.Path.IsValidPathString(s)[0])
+        (ours if authored else theirs).append(f)
+    return ours, theirs
 
 
 def real_errors(findings: list[Finding]) -> list[Finding]:
