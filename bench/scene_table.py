@@ -52,8 +52,24 @@ def read(path: Path) -> list[Row]:
     return out
 
 
-def bound_by_mention(asset: Path, paragraph: str) -> dict[str, set[str]]:
-    """Mention object -> the prims its look was bound on, for one paragraph applied in memory."""
+@dataclass
+class Applied:
+    """One paragraph applied: mention object -> the prims its look reached, and what ``unmatched`` reported
+    (mention objects, and the texts of sentences or clauses reported whole), lower case, with their reasons."""
+
+    bound: dict[str, set[str]]
+    reported: dict[str, str]
+
+    def reason_for(self, obj: str) -> str | None:
+        """Why the row's object bound nothing, when ``unmatched`` says; None: it was dropped silently."""
+        for said, why in self.reported.items():
+            if _same(said, obj) or f" {obj} " in f" {said} ":
+                return why
+        return None
+
+
+def bound_by_mention(asset: Path, paragraph: str) -> Applied:
+    """What one paragraph applied in memory bound, and what it reported unmatched."""
     from pxr import Usd
 
     from usd_text2mat import apply_text
@@ -63,14 +79,16 @@ def bound_by_mention(asset: Path, paragraph: str) -> dict[str, set[str]]:
     stage.SetEditTarget(stage.GetSessionLayer())
     try:
         res = apply_text(stage, paragraph, predictor="retrieval")
-    except NoMaterialPhraseError:
-        return {}
+    except NoMaterialPhraseError as e:
+        said = {str(u.get("mention") or u.get("text", "")).lower(): str(u.get("reason", "")) for u in e.unmatched}
+        return Applied({}, said)
     out: dict[str, set[str]] = defaultdict(set)
     for row in res.rows:
         if row.mention is not None and row.material:
             for path in reached(stage, row.prim, row.bound_on or row.prim):
                 out[row.mention.lower()] |= covered(stage, path, row.material)
-    return out
+    said = {(u.mention or u.text).lower(): u.reason for u in res.unmatched}
+    return Applied(out, said)
 
 
 def reached(stage: object, prim: str, bound_on: str) -> list[str]:
@@ -119,13 +137,16 @@ def _same(produced: str, written: str) -> bool:
 
 
 def score(rows: list[Row]) -> tuple[float, float, list[str]]:
+    """(precision, recall, misses); a miss of a row that bound nothing says the reason ``unmatched`` gave, or that
+    the mention was dropped silently."""
     by_paragraph: dict[tuple[str, str], list[Row]] = defaultdict(list)
     for r in rows:
         by_paragraph[(r.asset, r.pid)].append(r)
     produced = correct = recalled = 0
     misses: list[str] = []
     for (asset, pid), group in sorted(by_paragraph.items()):
-        bound = bound_by_mention(ROOT / asset if asset.startswith("tests/") else ASSETS / asset, group[0].paragraph)
+        applied = bound_by_mention(ROOT / asset if asset.startswith("tests/") else ASSETS / asset, group[0].paragraph)
+        bound = applied.bound
         for mention, prims in sorted(bound.items()):
             produced += 1
             row = next((r for r in group if _same(mention, r.obj)), None)
@@ -147,7 +168,9 @@ def score(rows: list[Row]) -> tuple[float, float, list[str]]:
             if got and not unmet and not wrong:
                 recalled += 1
             elif not got:
-                misses.append(f"{r.pid} {r.obj!r}: bound nothing (expected {r.expected})")
+                why = applied.reason_for(r.obj)
+                said = f"reported: {why}" if why is not None else "SILENTLY DROPPED"
+                misses.append(f"{r.pid} {r.obj!r}: bound nothing (expected {r.expected}; {said})")
             elif unmet:
                 misses.append(f"{r.pid} {r.obj!r}: nothing bound on {unmet}")
     precision = correct / produced if produced else 0.0
@@ -167,6 +190,7 @@ def main() -> int:
     print(f"mention precision {precision:.3f}, recall {recall:.3f}")
     for m in misses:
         print("  miss:", m)
+    print(f"{sum('SILENTLY DROPPED' in m for m in misses)} expected mention(s) dropped silently")
     return 0
 
 
