@@ -146,3 +146,68 @@ def test_a_connection_cut_short_by_shutdown_ends_quietly(tmp_path: Path) -> None
 
     asyncio.run(main())
     assert errors == []
+
+
+async def _raw(port: int, data: bytes) -> bytes:
+    reader, writer = await asyncio.open_connection("127.0.0.1", port)
+    writer.write(data)
+    await writer.drain()
+    out = await asyncio.wait_for(reader.read(), 5)
+    writer.close()
+    return out
+
+
+def test_a_smuggled_request_is_refused_and_never_reaches_the_application_or_the_answers(tmp_path: Path) -> None:
+    """Issue 32: an obs-fold line that h11 folds and a line reader takes for a Content-Length carried a second,
+    pipelined request whose answer the door kept for another client. Now: a JSON 400 before anything is
+    forwarded; the next client gets its own answer; a bare LF with no body no longer leaves h11 waiting."""
+    smuggled = b'POST /v1/predict HTTP/1.1\r\nHost: x\r\ncontent-length: 25\r\n\r\n{"prompts": ["pink rubber"]}'
+    fold = b"POST /v1/predict HTTP/1.1\r\nHost: x\r\nX-A: a\r\n Content-Length: %d\r\n\r\n%s" % (
+        len(smuggled),
+        smuggled,
+    )
+    bare_lf = b"POST /v1/predict HTTP/1.1\r\nHost: x\r\nX-A: a\nContent-Length: 19\r\n\r\n"
+
+    async def main() -> tuple[list[bytes], tuple[bytes, bytes], int]:
+        sock = str(tmp_path / "app.sock")
+        up = Upstream()
+        app = await asyncio.start_unix_server(up.handle, sock)
+        front = Front(sock, None, 65536, 4 * 1024 * 1024)
+        door = await asyncio.start_server(front.handle, "127.0.0.1", 0)
+        port = door.sockets[0].getsockname()[1]
+        refused = [await _raw(port, fold), await _raw(port, bare_lf)]
+        own = await exchange(port, b'{"prompts": ["polished brass"]}')
+        door.close()
+        app.close()
+        return refused, own, up.seen
+
+    refused, (head, body), seen = asyncio.run(main())
+    for answer in refused:
+        assert answer.startswith(b"HTTP/1.1 400") and b'"code": "bad_request"' in answer, answer[:200]
+    assert seen == 1 and b" 200 " in head and json.loads(body)["seen"] == 1, "only the plain request was forwarded"
+
+
+def test_the_body_budget_counts_bytes_that_arrive_not_declarations(tmp_path: Path) -> None:
+    """Issue 32: 64 connections that declared a 4 MiB body and sent nothing made every POST 503 for a minute."""
+
+    async def main() -> bytes:
+        sock = str(tmp_path / "app.sock")
+        app = await asyncio.start_unix_server(Upstream().handle, sock)
+        front = Front(sock, None, 65536, 4 * 1024 * 1024)
+        door = await asyncio.start_server(front.handle, "127.0.0.1", 0)
+        port = door.sockets[0].getsockname()[1]
+        idle = []
+        for _ in range(80):
+            _, w = await asyncio.open_connection("127.0.0.1", port)
+            w.write(b"POST /v1/predict HTTP/1.1\r\nHost: x\r\ncontent-length: 4194304\r\n\r\n")
+            await w.drain()
+            idle.append(w)
+        await asyncio.sleep(0.2)
+        head, _ = await exchange(port, b'{"prompts": ["oak"]}')
+        for w in idle:
+            w.close()
+        door.close()
+        app.close()
+        return head
+
+    assert b" 200 " in asyncio.run(main())

@@ -29,11 +29,14 @@ import socket
 from collections import OrderedDict
 from multiprocessing.connection import Connection
 
+from .http_head import BadHead, read_head
+
 __all__ = [
     "ANSWERS",
     "ANSWERS_BYTES",
     "ANSWER_MAX_BYTES",
     "BODY_BUDGET",
+    "ANSWER_TIMEOUT_S",
     "BODY_TIMEOUT_S",
     "HEADER_TIMEOUT_S",
     "MAX_IN_FLIGHT",
@@ -47,6 +50,9 @@ __all__ = [
 
 HEADER_TIMEOUT_S = 10.0
 BODY_TIMEOUT_S = 60.0
+#: The longest the door waits for the application's answer to begin (the service passes its request timeout plus
+#: the worker's margin): no wait at the door is unbounded.
+ANSWER_TIMEOUT_S = 3_700.0
 #: Connections held at once (each costs one file descriptor until its head arrives or its deadline passes).
 MAX_OPEN = 16_384
 #: Requests forwarded to the application at once.
@@ -69,8 +75,12 @@ _STORE = re.compile(rb"^" + STORE_HEADER + rb":[^\r\n]*\r\n", re.IGNORECASE | re
 _CONNECTION = re.compile(rb"^(connection|keep-alive|expect):[^\r\n]*\r\n", re.IGNORECASE | re.MULTILINE)
 
 
+class _Busy(Exception):
+    """The bodies arriving at once would pass :data:`BODY_BUDGET`."""
+
+
 def _fields(head: bytes) -> dict[bytes, bytes]:
-    """The header fields of a request or response head, names lower-cased."""
+    """The header fields of the application's response head (uvicorn's, well-formed), names lower-cased."""
     out = {}
     for line in head.split(b"\r\n")[1:]:
         name, sep, value = line.partition(b":")
@@ -136,8 +146,10 @@ class Front:
         max_header_bytes: int,
         max_body_bytes: int,
         header_timeout_s: float = HEADER_TIMEOUT_S,
+        answer_timeout_s: float = ANSWER_TIMEOUT_S,
     ) -> None:
         self.upstream, self.token, self.header_timeout_s = upstream, token, header_timeout_s
+        self.answer_timeout_s = answer_timeout_s
         self.max_header_bytes, self.max_body_bytes = max_header_bytes, max_body_bytes
         self.open = 0
         self.in_flight = 0
@@ -182,19 +194,19 @@ class Front:
             return
         except asyncio.IncompleteReadError:
             return  # the client went away before finishing its request
-        fields = _fields(head)
+        try:
+            parsed = read_head(head)  # h11's reading, and refused when two readers could frame it differently
+        except BadHead as e:
+            await self._reply(writer, 400, "bad_request", str(e))
+            return
+        fields, chunked = parsed.fields, parsed.chunked
         if self.token and not hmac.compare_digest(fields.get(b"authorization", b""), f"Bearer {self.token}".encode()):
             msg = "missing or wrong token; send the header 'Authorization: Bearer <token>'"
             await self._reply(writer, 401, "unauthorized", msg)
             return
         body = b""
-        chunked = b"chunked" in fields.get(b"transfer-encoding", b"").lower()
-        length = fields.get(b"content-length")
-        if length is not None and not chunked:
-            if not length.isdigit():
-                await self._reply(writer, 400, "bad_request", "Content-Length is not a number")
-                return
-            n = int(length)
+        if parsed.length is not None:
+            n = parsed.length
             if n > self.max_body_bytes:
                 if n <= 16 * self.max_body_bytes:  # read and dropped first: a client still sending sees the 413
                     with contextlib.suppress(TimeoutError, asyncio.IncompleteReadError):
@@ -202,21 +214,18 @@ class Front:
                 msg = f"request body of {n:,} bytes; at most {self.max_body_bytes:,}"
                 await self._reply(writer, 413, "body_too_large", msg)
                 return
-            if self.buffered + n > BODY_BUDGET:
-                await self._reply(writer, 503, "busy", "too many request bodies are arriving at once; retry shortly")
-                return
             if fields.get(b"expect", b"").lower() == b"100-continue":
                 writer.write(b"HTTP/1.1 100 Continue\r\n\r\n")  # (curl waits a second for it before a body)
-            self.buffered += n
             try:
-                body = await asyncio.wait_for(reader.readexactly(n), BODY_TIMEOUT_S)
+                body = await asyncio.wait_for(self._body(reader, n), BODY_TIMEOUT_S)
             except TimeoutError:
                 msg = f"the request body did not arrive within {BODY_TIMEOUT_S:g} s"
                 await self._reply(writer, 408, "request_timeout", msg)
                 return
-            finally:
-                self.buffered -= n
-        key = (head.split(b"\r\n", 1)[0], body)
+            except _Busy:
+                await self._reply(writer, 503, "busy", "too many request bodies are arriving at once; retry shortly")
+                return
+        key = (parsed.line, body)
         if not chunked and (answer := self.answers.get(key)) is not None:
             writer.write(answer)
             await asyncio.wait_for(writer.drain(), BODY_TIMEOUT_S)
@@ -234,6 +243,25 @@ class Front:
             await self._reply(writer, 503, "unavailable", "the service is starting or stopping; retry shortly")
         finally:
             self.in_flight -= 1
+
+    async def _body(self, reader: asyncio.StreamReader, n: int) -> bytes:
+        """A declared body of ``n`` bytes, counted against :data:`BODY_BUDGET` as its bytes arrive (a declaration
+        alone reserves nothing), released once it is whole."""
+        parts: list[bytes] = []
+        got = 0
+        try:
+            while got < n:
+                data = await reader.read(min(65536, n - got))
+                if not data:
+                    raise asyncio.IncompleteReadError(b"".join(parts), n)
+                if self.buffered + len(data) > BODY_BUDGET:
+                    raise _Busy
+                self.buffered += len(data)
+                got += len(data)
+                parts.append(data)
+        finally:
+            self.buffered -= got
+        return b"".join(parts)
 
     async def _upstream(self) -> tuple[asyncio.StreamReader, asyncio.StreamWriter, bool]:
         """An idle kept-alive connection to the application (reused: True), else a new one."""
@@ -255,9 +283,14 @@ class Front:
             up_reader, up_writer, reused = await self._upstream()
             try:
                 up_writer.write(request)
-                await up_writer.drain()
-                reply = await up_reader.readuntil(b"\r\n\r\n")
+                await asyncio.wait_for(up_writer.drain(), BODY_TIMEOUT_S)
+                reply = await asyncio.wait_for(up_reader.readuntil(b"\r\n\r\n"), self.answer_timeout_s)
                 break
+            except TimeoutError:
+                up_writer.close()
+                msg = f"the application did not answer within {self.answer_timeout_s:g} s"
+                await self._reply(writer, 504, "timeout", msg)
+                return
             except (ConnectionError, asyncio.IncompleteReadError):
                 up_writer.close()
                 if not reused or attempt:  # a kept-alive connection the application had closed: once more
@@ -363,11 +396,12 @@ def run_front(
     max_body_bytes: int,
     header_timeout_s: float = HEADER_TIMEOUT_S,
     started: Connection | None = None,
+    answer_timeout_s: float = ANSWER_TIMEOUT_S,
 ) -> None:
     """A front door's process: accept on ``sock`` (listening) and forward to ``upstream`` until the process that
     started this one ends, even by SIGKILL (no orphan keeps the port), or SIGINT/SIGTERM. ``started`` is sent
     "accepting" once the door accepts."""
-    front = Front(upstream, token, max_header_bytes, max_body_bytes, header_timeout_s)
+    front = Front(upstream, token, max_header_bytes, max_body_bytes, header_timeout_s, answer_timeout_s)
 
     async def main() -> None:
         loop = asyncio.get_running_loop()

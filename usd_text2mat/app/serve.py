@@ -415,7 +415,7 @@ def run(config: ServeConfig, ready: Callable[[str], None] | None = None) -> None
         door = ctx.Process(
             target=run_front,
             args=(sock, inner_path, cfg.token, MAX_HEADER_BYTES, cfg.max_body_bytes, cfg.header_timeout_s),
-            kwargs={"started": started_child},
+            kwargs={"started": started_child, "answer_timeout_s": cfg.timeout_s + WORKER_MARGIN_S + 30.0},
             name="usd-text2mat front door",
             daemon=True,
         )
