@@ -169,7 +169,9 @@ def score(rows: list[Row]) -> tuple[float, float, list[str]]:
                 recalled += 1
             elif not got:
                 why = applied.reason_for(r.obj)
-                said = f"reported: {why}" if why is not None else "SILENTLY DROPPED"
+                within = [m for m in bound if r.obj in m.split() or r.obj in m]
+                said = f"reported: {why}" if why is not None else f"read within {within[0]!r}" if within else ""
+                said = said or "SILENTLY DROPPED"
                 misses.append(f"{r.pid} {r.obj!r}: bound nothing (expected {r.expected}; {said})")
             elif unmet:
                 misses.append(f"{r.pid} {r.obj!r}: nothing bound on {unmet}")

@@ -174,3 +174,59 @@ def test_unresolved_references_say_the_prim_has_no_geometry(tmp_path: Path) -> N
 @pytest.mark.parametrize("name", ["mesh_0", "Mesh_012", "primitive_12", "Object001", "submesh", "node_3"])
 def test_generic_names_have_no_words(name: str) -> None:
     assert name_words(name) == ()
+
+
+def test_exact_names_with_numbers_and_materials_named_by_position() -> None:
+    """Found by the blind table: "Const066" is that prim, not every Const*; glTF boxes bound to materials named
+    `outer` / `inner` are "the outer box" / "the inner box" under a root read as a box (`BoxAnimated`)."""
+    stage, _ = new_stage()
+    for i, n in enumerate(["Const000", "Const033", "Const066"]):
+        cube_mesh(stage, f"/World/Const/{n}/Mesh_00{i}", offset=(2.0 * i, 0, 0))
+    assert _matched(stage, "Const066 is polished chrome.") == {"const066": ["/World/Const/Const066"]}
+    stage, _ = new_stage()
+    _bound_mesh(stage, "/World/BoxAnimated/Geom/node_3", "outer")
+    _bound_mesh(stage, "/World/BoxAnimated/Geom/node_0/node_1/node_2", "inner")
+    got = _matched(stage, "The outer box is blue plastic and the inner box is lavender plastic.")
+    assert got == {
+        "outer box": ["/World/BoxAnimated/Geom/node_3"],
+        "inner box": ["/World/BoxAnimated/Geom/node_0/node_1/node_2"],
+    }
+
+
+def test_a_generic_head_with_positions_is_placed_by_names_then_by_bounds() -> None:
+    stage, _ = new_stage()
+    for name, (x, y) in {"TopLeft": (0, 2), "TopRight": (2, 2), "BottomLeft": (0, 0), "BottomRight": (2, 0)}.items():
+        cube_mesh(stage, f"/World/{name}Obj/{name}Mesh/submesh", offset=(x, y, 0))
+    got = _matched(stage, "Give the upper left one a gold leaf look; the lower right one should be dark walnut.")
+    assert got == {
+        "upper left one": ["/World/TopLeftObj/TopLeftMesh/submesh"],
+        "lower right one": ["/World/BottomRightObj/BottomRightMesh/submesh"],
+    }
+    stage, _ = new_stage()
+    z_up = UsdGeom.GetStageUpAxis(stage) == UsdGeom.Tokens.z
+    for i, (x, up) in enumerate([(0, 2), (2, 2), (0, 0), (2, 0)]):
+        cube_mesh(stage, f"/World/Mesh_00{i}", offset=(x, 0, up) if z_up else (x, up, 0))
+    got = _matched(stage, "The top-left strip should be gold and the bottom-right strip natural rubber.")
+    assert got == {"top-left strip": ["/World/Mesh_000"], "bottom-right strip": ["/World/Mesh_003"]}
+
+
+def test_prims_that_are_only_overs_are_no_candidates() -> None:
+    """An override layer opened on its own: the teapots are `over`s that nothing defines - never drawn, never bound."""
+    stage, _ = new_stage()
+    cube_mesh(stage, "/World/Table")
+    over = stage.OverridePrim("/World/Teapot")
+    body = stage.OverridePrim("/World/Teapot/Body")
+    body.SetSpecifier(Sdf.SpecifierDef)
+    body.SetTypeName("Mesh")
+    assert not over.IsDefined() and not body.IsDefined()
+    report = match_mentions(stage, parse("The teapot is red enamel. The table is oak."), default_encoder())
+    assert [m.prim for m in report.matches] == ["/World/Table"]
+
+
+def test_colour_words_of_a_collective_noun_name_look_named_parts() -> None:
+    stage, _ = new_stage()
+    for i, n in enumerate(["_6_greyLightMax", "_1_greyMediumMax", "_2_redMax"]):
+        cube_mesh(stage, f"/World/tractor/geo/{n}", offset=(2.0 * i, 0, 0))
+    assert _matched(stage, "The light gray parts should be brushed aluminum.") == {
+        "light gray parts": ["/World/tractor/geo/_6_greyLightMax"]
+    }

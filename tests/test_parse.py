@@ -254,7 +254,7 @@ def test_session8_third_table_wordings(text: str, expected: list[tuple[str, str]
         ("The handles (brushed brass) are on the doors.", [("handles", "brushed brass")]),
         (
             "The boxes are matte grey plastic, except the first one, which is red enamel.",
-            [("boxes", "matte grey plastic"), ("first box", "red enamel")],
+            [("boxes", "matte grey plastic"), ("first one", "red enamel")],
         ),
         (
             "The teapots are red enamel, but the lids are brushed steel.",
@@ -273,7 +273,7 @@ def test_an_exception_without_a_look_excludes_and_one_that_names_nothing_is_repo
     (s,) = parse_text("All the bolts are steel except the middle one.").sentences
     assert [(m.object, m.prompt, m.exclude) for m in s.mentions] == [
         ("bolts", "steel", False),
-        ("middle bolt", "", True),
+        ("middle one", "", True),
     ]
     (s,) = parse_text("The vase is glass (quite old, really, and chipped marble).").sentences
     assert [m.object for m in s.mentions] == ["vase"] and [d.reason for d in s.dropped] == [
@@ -313,3 +313,34 @@ def test_every_generated_clause_with_a_material_is_read_or_reported(clauses: lis
         read = [x for x in sentence.mentions if material in x.prompt.split()]
         assert read, f"{sentence.text!r}: no mention of {material!r} ({sentence.reason or 'and no reason'})"
         assert all(x.head == singular(o) or x.object.endswith(o) for x in read), (sentence.text, read)
+
+
+@pytest.mark.parametrize(
+    ("text", "expected"),
+    [
+        ("Give the figure a red rubber look.", [("figure", "red rubber")]),
+        ("Give the van black rubber tyres and chrome rims.", [("van tyres", "black rubber"), ("rims", "chrome")]),
+        ("The table is oak and the chairs pine.", [("table", "oak"), ("chairs", "pine")]),
+        (
+            "The top-left strip should be gold and the bottom-right strip natural rubber.",
+            [("top-left strip", "gold"), ("bottom-right strip", "natural rubber")],
+        ),
+        ("The proxies should be see-through light blue glass.", []),
+        (
+            "The small inner block should look like frosted glass (slightly blue).",
+            [("small inner block", "slightly blue frosted glass")],
+        ),
+    ],
+)
+def test_blind_table_wordings(text: str, expected: list[tuple[str, str]]) -> None:
+    """Wordings of the blind scene table (development data since it was scored): "give X a Y look", a verb left out
+    after "and", a compound adjective, an aside of adverb and colour."""
+    assert [(m.object, m.prompt) for m in parse(text)] == expected
+
+
+def test_a_clause_without_a_mention_beside_one_with_is_reported() -> None:
+    (s,) = parse_text("The proxies should be see-through light blue glass, and the teapots are copper.").sentences
+    assert [m.object for m in s.mentions] == ["teapots"]
+    assert [(d.text, d.reason) for d in s.dropped] == [
+        ("The proxies should be see-through light blue glass", "no material phrase")
+    ]

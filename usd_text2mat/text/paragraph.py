@@ -65,7 +65,9 @@ MATERIAL_VERBS = {
 #: Of those, the verbs that are part of the look and stay in the prompt ("painted pale blue").
 KEEP_VERBS = {"painted", "lacquered", "varnished", "stained", "glazed", "enamelled", "enameled", "gilded", "dyed"}
 MATERIAL_PREPS = {"of", "from", "in", "with", "out"}
-IMPERATIVES = {"make", "paint", "colour", "color", "turn", "render", "finish", "do", "set"}
+IMPERATIVES = {"make", "paint", "colour", "color", "turn", "render", "finish", "do", "set", "give"}
+#: The noun that ends "give the X a red rubber look": the words before it are the look.
+LOOK_NOUNS = {"look", "finish", "colour", "color", "appearance", "coat", "coating", "sheen", "texture", "treatment"}
 FINISH_NOUNS = {"finish", "coat", "coating", "sheen", "look", "surface", "texture", "glaze", "patina"}
 #: Finish adjectives too generic to name a look on their own ("the room is quiet", "the table is old").
 WEAK_FINISHES = {
@@ -325,6 +327,13 @@ def _tokens(sentence: str, offset: int) -> list[_Tok]:
             t.tag = "VBZ" if t.low in COPULAS else "IN"
         elif t.low.isalpha() and not tag.startswith(("NN", "JJ")) and _unseen(t.low):
             t.tag = "NN"  # a word the tagger never saw is most likely a noun: "the bench is purpleheart"
+    for a, b in zip(out, out[1:], strict=False):
+        if "-" in a.low and not a.merged and a.tag.startswith(("VB", "NN")) and b.tag.startswith(("JJ", "NN")):
+            if not _material_noun(a.low):
+                a.tag = "JJ"  # "see-through light blue glass", "bone-white colour": a compound adjective
+    for a, b in zip(out, out[1:], strict=False):
+        if b.low in ("one", "ones") and (a.tag.startswith("JJ") or a.low in _PLACE_WORDS):
+            b.tag = "NN" if b.low == "one" else "NNS"  # "the upper left one": a pro-form that heads the phrase
     if out and out[0].low in IMPERATIVES:  # "paint the box walls off-white": "walls" is no verb there
         for a, b, c in zip(out, out[1:], out[2:], strict=False):
             if a.tag == "DT" and b.tag.startswith("NN") and c.tag == "VBZ" and c.low.endswith("s"):
@@ -338,6 +347,12 @@ def _tokens(sentence: str, offset: int) -> list[_Tok]:
                 b.tag = "NN"  # "... lid and handle are ...": the coordinated subject's second noun
     return out
 
+
+#: Ordinals and positions before a pro-form ("the first one", "the lower right one").
+_PLACE_WORDS = frozenset(
+    "first second third fourth fifth last middle left right top bottom front back upper lower leftmost".split()
+    + ["rightmost"]
+)
 
 #: Model codes that name an object ("4wd", "4x4", "f1"): nouns, though tagged as numbers.
 _CODE = re.compile(r"\d+[a-z]+\d*|[a-z]+\d+|\d+x\d+")
@@ -656,6 +671,15 @@ def _imperative(s: _Scan, gi: int, group: list[int]) -> tuple[str, int] | None:
     last = nps[group[-1]]
     if group[-1] + 1 < len(nps):
         nxt = nps[group[-1] + 1]
+        if toks[0].low == "give" and nxt.start == last.end:  # "give the figure a red rubber look"
+            if len(nxt.words) > 1 and nxt.words[-1].low in LOOK_NOUNS:
+                return (_prompt(nxt.words[:-1]), nxt.end)
+            if nxt.end < len(toks) and toks[nxt.end].low in LOOK_NOUNS:  # "look" tagged a verb
+                return (_prompt(nxt.words), nxt.end + 1)
+    if toks[0].low == "give":
+        return None  # "give the van black rubber tyres": the tyres' look, read as prenominal
+    if group[-1] + 1 < len(nps):
+        nxt = nps[group[-1] + 1]
         if nxt.start == last.end or _between(toks, last, nxt) in (["out", "of"], ["in"], ["into"]):
             if not (nxt.det and _split_prenominal(nxt) is not None):
                 return (_prompt(nxt.words, verb), nxt.end)
@@ -690,6 +714,25 @@ def _predicated(s: _Scan) -> None:
         gi = next((k2 for k2, np in enumerate(s.nps) if np.start >= end), len(s.nps))
 
 
+def _gapped(s: _Scan) -> None:
+    """A second subject whose verb is left out after "and": "the top-left strip should be gold and the
+    bottom-right strip natural rubber" - a phrase with a determiner, written object then look, after a mention."""
+    for k in range(1, len(s.nps)):
+        np = s.nps[k]
+        if k in s.found or k in s.used or not np.det or not (k - 1 in s.found or k - 1 in s.used):
+            continue
+        if s.joined(k - 1, k) not in (["and"], [",", "and"]) or s.imperative:
+            continue
+        split = _object_then_material(np.words, object_first=True)
+        nxt = s.nps[k + 1] if k + 1 < len(s.nps) else None
+        if split is None and nxt is not None and nxt.start == np.end and not nxt.det:
+            if all(_material_word(t) for t in nxt.words) and any(_known(t, strong_only=True) for t in nxt.words):
+                split = (np.words, nxt.words)  # "... and the chairs pine": a plural ends its own phrase
+                s.used.add(k + 1)
+        if split is not None and _object_ok(split[0]):
+            s.found[k] = (split[0], _prompt(split[1]))
+
+
 def _prenominal(s: _Scan) -> None:
     """Prenominal materials: "a worn oak table", and the bare nouns coordinated with it: "copper pots and pans"."""
     nps = s.nps
@@ -717,6 +760,7 @@ def _prenominal(s: _Scan) -> None:
 def _mentions(toks: list[_Tok], sent: int) -> tuple[list[ObjectMention], str]:
     s = _Scan(toks, _noun_phrases(toks))
     _predicated(s)
+    _gapped(s)
     _prenominal(s)
     nps = s.nps
     out = []
@@ -915,6 +959,9 @@ def parse_text(text: str) -> ParsedText:
                     continue
                 at = c0 + s + part_s
                 mentions, reason, dropped = _read_clause(piece, at, si)
+                if not mentions and _has_material_word(piece):  # kept when another clause has mentions
+                    span = (at, at + len(piece.rstrip()))
+                    dropped += (DroppedClause(" ".join(piece.split()).strip(" ,;."), span, reason or "no mention"),)
                 prev = sentences[-1] if sentences and sentences[-1].index == si else None
                 if prev is not None:  # a second clause of the same sentence (after a ';')
                     merged = prev.mentions + tuple(mentions)
@@ -954,7 +1001,7 @@ def _read_clause(piece: str, at: int, si: int) -> tuple[list[ObjectMention], str
         look = [] if inner else [t for t in _tokens(piece[a:b], at + a) if t.low[:1].isalnum()]
         if look and _only_look(look):
             mentions = _aside_look(piece, a, at, si, look, mentions)  # "the vase is glass (frosted)"
-        elif look and all(_colour(t) or _finish(t.low) for t in look) and mentions:
+        elif look and all(_colour(t) or _finish(t.low) or t.tag == "RB" for t in look) and mentions:
             mentions = _aside_look(piece, a, at, si, look, mentions)
         else:
             mentions += inner
@@ -1028,15 +1075,16 @@ def _exception(main: str, cut: re.Match[str], at: int, si: int, before: Sequence
         (owner.head + ("s" if _PRO_FORMS[w.lower()] else "")) if w.lower() in _PRO_FORMS else w for w in who.split()
     ]
     span = (at + cut.end(), at + cut.end() + len(rest.rstrip(" .")))
+    written = " ".join(w for w in who.split() if w.lower() not in DETERMINERS or w.lower() in _PRO_FORMS)
     if what:
         got, _ = _mentions(_tokens(f"{' '.join(words)} is {what}", at + cut.end()), si)
-        return [replace(m, span=span) for m in got]
+        return [replace(m, span=span, object=written.lower()) for m in got]  # "first one" as written
     toks = [t for t in _tokens(" ".join(words), at + cut.end()) if t.low[:1].isalnum() and t.low not in DETERMINERS]
     nouns = [t for t in toks if _is_noun(t)]
     if not nouns:
         return []
     head = singular(nouns[-1].low)
-    return [ObjectMention(_join(toks), head, "", span, si, head != nouns[-1].low, exclude=True)]
+    return [ObjectMention(written.lower(), head, "", span, si, head != nouns[-1].low, exclude=True)]
 
 
 def _has_material_word(text: str) -> bool:

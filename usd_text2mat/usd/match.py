@@ -76,6 +76,10 @@ POSITION_SYNONYMS = {
     "rear": ("back", "tail"),
     "back": ("rear", "tail"),
     "brake": ("back", "rear", "tail"),
+    "upper": ("top",),
+    "top": ("upper",),
+    "lower": ("bottom",),
+    "bottom": ("lower",),
 }
 #: Compound part words that are a position and a lamp ("headlights" ~ frontLight, "taillights" ~ backLight).
 _LAMP_COMPOUND = re.compile(r"^(head|tail|rear|back|brake|front)(light|lamp)$")
@@ -191,7 +195,8 @@ def candidate_prims(stage: Usd.Stage) -> list[Usd.Prim]:
             continue
         if prim.IsActive() and _is_light(prim):
             lights.append(prim)
-        if not prim.IsActive() or prim.IsAbstract() or _skip(prim):  # a class is not drawn: its inheritors are
+        if not prim.IsActive() or prim.IsAbstract() or not prim.IsDefined() or _skip(prim):
+            # a class is not drawn (its inheritors are), nor an over that nothing defines
             it.PruneChildren()
             continue
         if prim.IsA(UsdGeom.Gprim) or prim.IsA(UsdGeom.Subset):
@@ -252,7 +257,9 @@ def _index(stage: Usd.Stage) -> list[_Cand]:
         context[path] = ctx
         kind = Usd.ModelAPI(p).GetKind()
         comp = bool(kind) and Kind.Registry.IsA(kind, Kind.Tokens.component)
-        if not signals and own:  # a name that only describes a look: it qualifies and tells parts apart
+        if not signals and (own or is_drawn(p)):
+            # a name that only describes a look qualifies and tells parts apart; a generic gprim ("submesh") can
+            # still be placed ("the upper left one")
             out.append(_Cand(p, path, words, "", ctx, comp))
         for sig in signals:
             out.append(_Cand(p, path, words, sig.head, ctx, comp, sig))
@@ -297,13 +304,22 @@ def match_mentions(
             report.repeated += 1
             continue
         seen.add((m.object, m.prompt))
-        if m.head in COLLECTIVE:
-            tier, why_not = _collective(m, cands)
+        exact = _exact_name(m, cands)
+        why_not: WhyNot
+        if exact:
+            tier, why_not = exact, ("", ())
+        elif m.head in COLLECTIVE:
+            tier, why_not = _by_look_colour(m, [], cands), ("", ())
+            if not tier:
+                tier, why_not = _collective(m, cands)
+        elif m.head in GENERIC_HEADS and any(q in POSITIONS for q in m.qualifiers):
+            tier, why_not = _generic_by_position(m, cands)
         else:
             part = PART_OF.get(mention_terms(m.head, m.qualifiers)[0])
             # a part word never binds its whole ("the rims" are not the wheels)
             heads = {h: g for h, g in by_head.items() if h != part[0]} if part else by_head
             tier, why_not = _best_tier(m, heads, cos, threshold)
+            tier = _narrow_to_material(m, tier, cands)
             if not why_not[0].startswith("ambiguous"):
                 tier = _by_look_colour(m, tier, cands) or tier
             if not tier and not part and not why_not[0].startswith("ambiguous"):
@@ -349,6 +365,66 @@ def named_without_geometry(stage: Usd.Stage, m: ObjectMention) -> str | None:
             if not any(q.IsA(UsdGeom.Gprim) for q in Usd.PrimRange(p, Usd.TraverseInstanceProxies())):
                 return str(p.GetPath())
     return None
+
+
+#: Heads that name no kind of object, only a place in the scene: "the upper left one", "the top-left strip".
+GENERIC_HEADS = frozenset("one strip panel piece shape object square quad block slab card tile item".split())
+
+
+def _compact(text: str) -> str:
+    return re.sub(r"[^a-z0-9]", "", text.lower())
+
+
+def _exact_name(m: ObjectMention, cands: Sequence[_Cand]) -> Tier:
+    """A mention written as a prim's own name with its numbers ("Tex000:", "Const066 is ..."): that prim, before
+    any reading of words (which drops numbers). Only for names with a digit."""
+    want = _compact(m.object)
+    if not any(ch.isdigit() for ch in want):
+        return []
+    found = {c.path: c for c in cands if _compact(c.prim.GetName()) == want}
+    paths = sorted(found)
+    kept = [p for p in paths if not any(p.startswith(o + "/") for o in paths)]
+    return [(1.0 + 2 * QUALIFIER_BONUS, p, f"exact name {found[p].prim.GetName()!r}") for p in kept]
+
+
+def _generic_by_position(m: ObjectMention, cands: Sequence[_Cand]) -> tuple[Tier, WhyNot]:
+    """ "the upper left one", "the top-left strip": a head that names no kind, with position words - the drawn
+    prim (a gprim, or the subsets of one) whose bounds' centre lies furthest toward every position named."""
+    drawn = [c for c in {c.path: c for c in cands if c.prim.IsA(UsdGeom.Gprim)}.values()]
+    places = [q for q in m.qualifiers if q in POSITIONS]
+    named = [
+        c
+        for c in drawn
+        if all(q in c.context or any(s in c.context for s in POSITION_SYNONYMS.get(q, ())) for q in places)
+    ]
+    if len(named) == 1:  # TopLeftObj/TopLeftMesh/submesh for "the upper left one": its names place it
+        (c,) = named
+        return [(1.0 + QUALIFIER_BONUS, c.path, f"head {m.head!r} names no kind; {places} in its names")], ("", ())
+    scored: list[Scored] = [(1.0, 1.0, c, f"head {m.head!r} names no kind") for c in drawn]
+    picked, why = _by_position(m, scored)
+    if len(picked) != 1:
+        return [], (why or f"{m.head!r} with {', '.join(m.qualifiers)}: no one prim lies there", ())
+    (x,) = picked
+    return [(x[0] + QUALIFIER_BONUS, x[2].path, f"{x[3]}; {why}")], ("", ())
+
+
+def _narrow_to_material(m: ObjectMention, tier: Tier, cands: Sequence[_Cand]) -> Tier:
+    """A group matched by its head whose qualifier only the materials below it carry ("the outer box": the asset
+    BoxAnimated, whose meshes are bound to ``outer`` and ``inner``): the gprims below it bound to that material."""
+    by_path = {c.path: c for c in cands}
+    drawn = [c for c in by_path.values() if c.prim.IsA(UsdGeom.Gprim) or c.prim.IsA(UsdGeom.Subset)]
+    out: Tier = []
+    for score, path, why in tier:
+        c = by_path.get(path)
+        quals = [q for q in m.qualifiers if c is not None and q in c.below and q not in c.context]
+        below = (
+            [d for d in drawn if d.path.startswith(path + "/") and all(q in d.words for q in quals)] if quals else []
+        )
+        if not below:
+            out.append((score, path, why))
+            continue
+        out += [(score, d.path, f"{why}; {quals} name the material of {d.prim.GetName()!r}") for d in below]
+    return out
 
 
 def _exclude(m: ObjectMention, tier: Tier, claimed: dict[str, Match], report: MatchReport) -> None:
@@ -443,6 +519,9 @@ def _by_position(m: ObjectMention, kept: list[Scored]) -> tuple[list[Scored], st
     if not words:
         return kept, ""
     q = words[0]
+    places = [w for w in words if w in POSITIONS]
+    if len(places) > 1:  # "upper left", "bottom-right": furthest toward every one of them
+        return _by_places(places, kept)
     if q in ORDINALS:
         order = sorted(kept, key=lambda x: _natural(x[2].path))
         i = ORDINALS[q]
@@ -458,6 +537,25 @@ def _by_position(m: ObjectMention, kept: list[Scored]) -> tuple[list[Scored], st
     if sum(1 for c in centres if abs(c - best) < 1e-6) > 1:
         return [], f"ambiguous: {q!r} does not tell {len(kept)} prims apart (their centres are level)"
     return [kept[centres.index(best)]], f"{q!r}: by the centres of {len(kept)} bounds"
+
+
+def _by_places(places: Sequence[str], kept: list[Scored]) -> tuple[list[Scored], str]:
+    """The one candidate furthest toward several positions at once: each axis's centres scaled to 0..1 toward its
+    named end, summed."""
+    total = [0.0] * len(kept)
+    for q in places:
+        axis, end = POSITIONS[q]
+        centres = _centres([x[2].prim for x in kept], axis)
+        if centres is None:
+            return kept, ""
+        lo, hi = min(centres), max(centres)
+        span = (hi - lo) or 1.0
+        for i, c in enumerate(centres):
+            total[i] += (c - lo) / span if end is max else (hi - c) / span
+    best = max(total)
+    if sum(1 for t in total if best - t < 1e-6) > 1:
+        return [], f"ambiguous: {' '.join(places)!r} does not tell {len(kept)} prims apart"
+    return [kept[total.index(best)]], f"{' '.join(places)!r}: by the centres of {len(kept)} bounds"
 
 
 def _natural(path: str) -> list[object]:
@@ -524,7 +622,7 @@ def _part_of_whole(m: ObjectMention, by_head: dict[str, list[_Cand]], cands: Seq
     tier: Tier = []
     picked: set[str] = set()
     for w in wholes:
-        parts = [c for c in cands if c.path.startswith(w.path + "/") and not c.head]
+        parts = [c for c in cands if c.path.startswith(w.path + "/") and not c.head and c.words]
         if len(parts) < 2:
             continue
         # rubber and metal are neutral: a saturated part (the formula wheel's red) is neither the tyre nor the rim
@@ -575,7 +673,9 @@ def _by_look_colour(m: ObjectMention, tier: Tier, cands: Sequence[_Cand]) -> Tie
     colours = [q for q in m.qualifiers if q in cols]
     if not colours:
         return []
+    tones = [q for q in m.qualifiers if q in _TONE]  # "the light gray parts": greyLight, not greyMedium
     looks = [c for c in cands if not c.head and any(q in c.words for q in colours)]
+    looks = [c for c in looks if all(t in c.words for t in tones)]
     if not looks:
         return []
     if tier:

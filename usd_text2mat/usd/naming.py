@@ -109,7 +109,12 @@ def _english() -> frozenset[str]:
 
 @cache
 def _adjective(word: str) -> bool:
-    return tagger().tagdict.get(word, "").startswith(("JJ", "RB"))
+    """An adjective or adverb by the tagger's dictionary; a participle it lacks ("animated" of ``BoxAnimated``,
+    "rigged", "textured") by how it tags the word before a noun."""
+    tag = tagger().tagdict.get(word, "")
+    if not tag and len(word) >= 6 and word.endswith("ed"):
+        tag = tagger().tag(["the", word, "thing"])[1][1]
+    return tag.startswith(("JJ", "RB"))
 
 
 @cache
@@ -271,6 +276,8 @@ def material_signals(material_name: str) -> list[NameSignal]:
     while len(words) > 1 and words[-1] in nouns:
         words = words[:-1]
     cols = knowledge.colors()
+    if all(w in POSITION_WORDS for w in words):  # glTF's "outer" / "inner": a qualifier's head ("the outer box")
+        return [NameSignal("material", material_name, words, words[-1], SIGNAL_WEIGHTS["material"])]
     heads = [w for w in words if w not in cols and w not in POSITION_WORDS and finish_for(w) is None]
     heads = [w for w in heads if w not in nouns] or heads[:1]  # "Cesium_Man": the man; "tyreRubber": the tyre
     weight = SIGNAL_WEIGHTS["material"]
