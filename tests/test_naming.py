@@ -230,3 +230,17 @@ def test_colour_words_of_a_collective_noun_name_look_named_parts() -> None:
     assert _matched(stage, "The light gray parts should be brushed aluminum.") == {
         "light gray parts": ["/World/tractor/geo/_6_greyLightMax"]
     }
+
+
+def test_the_kitchen_root_layer_without_its_assets_says_the_fridge_has_no_geometry(tmp_path: Path) -> None:
+    """Issue 30's report: the sample's root layer downloaded alone said "no prim named like 'refrigerator'"."""
+    from usd_text2mat.core.errors import NoMaterialPhraseError
+
+    root = tmp_path / "kitchen.usda"
+    root.write_bytes((Path(__file__).parent.parent / "samples" / "kitchen" / "kitchen.usda").read_bytes())
+    opened = open_override_stage(root)
+    with pytest.raises(NoMaterialPhraseError) as e:
+        apply_text(opened.stage, "The fridge is brushed steel.", predictor="retrieval")
+    (row,) = e.value.unmatched
+    assert "Refridgerator_1' is named like 'fridge' but has no geometry" in row["reason"], row["reason"]
+    assert "file(s) the stage's layers name do not resolve" in row["reason"]

@@ -43,3 +43,38 @@ def test_a_crash_and_a_hang_cost_one_job_each() -> None:
         assert pool.run(_fail, (), 60) == ("raised", "ValueError: bad input")  # an exception keeps the worker
     finally:
         pool.close()
+
+
+def _pid() -> int:
+    return os.getpid()
+
+
+def _allocate(n_bytes: int) -> int:
+    return len(bytearray(n_bytes))
+
+
+def test_a_worker_killed_while_idle_is_replaced_before_the_next_job() -> None:
+    """Issue 32: kill an idle worker and every second /v1/apply answered 500 BrokenPipeError, forever."""
+    pool = ProcessWorkers(1)
+    try:
+        kind, pid = pool.run(_pid, (), 60)
+        os.kill(pid, signal.SIGKILL)
+        time.sleep(0.2)
+        for i in range(3):
+            kind, new_pid = pool.run(_pid, (), 60)
+            assert kind == "ok" and new_pid != pid, i
+    finally:
+        pool.close()
+
+
+def test_a_workers_memory_is_capped() -> None:
+    """Issue 32: a 200 MB array attribute took 13.9 GB in a service worker; the cap turns it into one job's
+    MemoryError, and the worker lives on."""
+    pool = ProcessWorkers(1, memory_bytes=512 * 1024**2)
+    try:
+        assert pool.run(_allocate, (64 * 1024**2,), 60) == ("ok", 64 * 1024**2)
+        kind, text = pool.run(_allocate, (1024**3,), 60)
+        assert (kind, text.split(":")[0]) == ("raised", "MemoryError")
+        assert pool.run(_double, (5,), 60) == ("ok", 10)
+    finally:
+        pool.close()

@@ -58,7 +58,7 @@ from .service_api import (
     status_of,
 )
 from .work_queue import WorkQueue
-from .workers import ProcessWorkers, WorkerCrashed, WorkerTimedOut
+from .workers import WORKER_MEMORY_BYTES, ProcessWorkers, WorkerCrashed, WorkerTimedOut
 
 if TYPE_CHECKING:  # fastapi loads with the service, not with the CLI
     from fastapi import FastAPI
@@ -357,6 +357,10 @@ def _in_worker(procs: ProcessWorkers, args: tuple[Any, ...], timeout_s: float) -
             f"reading the stage stopped its worker process ({e}): USD could not parse or compose it within the"
             + " worker's resources; the service keeps serving",
         ) from e
+    if kind != "ok" and str(value).startswith("MemoryError"):
+        mib = WORKER_MEMORY_BYTES // 1024**2
+        msg = f"the request needed more than the worker's {mib:,} MiB of memory; the service keeps serving"
+        raise ServiceError(413, "too_much_memory", msg)
     if kind != "ok":
         raise ServiceError(500, "internal", f"internal error ({str(value).split(':')[0]}); the service keeps serving")
     tag, payload = value

@@ -5,7 +5,10 @@ runs one job at a time - a top-level function and its arguments, both pickled - 
 returns. A new worker first loads what jobs need (``warm``); that time is not counted against a job's limit.
 When the child dies (a segfault in USD's parser on a 100,000-deep file, the kernel's OOM killer) the caller gets
 :class:`WorkerCrashed`; when the job outlives its time limit the child is killed and the caller gets
-:class:`WorkerTimedOut`. Either way a fresh child takes its place, so the pool keeps its size.
+:class:`WorkerTimedOut`. Either way a fresh child takes its place, so the pool keeps its size; a child found dead
+while idle (killed from outside) is replaced before it is given a job. Each child's data memory is capped
+(``RLIMIT_DATA``, :data:`WORKER_MEMORY_BYTES` by default), so one huge array costs its request, not the machine:
+Python's allocations past it raise ``MemoryError`` (the job's "raised" answer), USD's end the child.
 """
 
 from __future__ import annotations
@@ -13,16 +16,19 @@ from __future__ import annotations
 import contextlib
 import multiprocessing as mp
 import queue
+import resource
 import threading
 from collections.abc import Callable, Sequence
 from multiprocessing.connection import Connection
 from typing import Any
 
-__all__ = ["ProcessWorkers", "WorkerCrashed", "WorkerTimedOut"]
+__all__ = ["WORKER_MEMORY_BYTES", "ProcessWorkers", "WorkerCrashed", "WorkerTimedOut"]
 
 
 #: Seconds a new worker may take to start and load (imports, the predictor) before its first job.
 WARM_TIMEOUT_S = 300.0
+#: Data memory (heap and private mappings) one worker process may hold: 2 GiB.
+WORKER_MEMORY_BYTES = 2 * 1024**3
 
 
 class WorkerCrashed(RuntimeError):
@@ -38,9 +44,13 @@ class WorkerTimedOut(RuntimeError):
     """The job ran past its time limit; its worker process was killed."""
 
 
-def _serve(conn: Connection, warm: Callable[..., Any] | None, warm_args: Sequence[Any]) -> None:
-    """The child's process: :func:`_loop`, ended quietly by Ctrl-C (a terminal sends SIGINT to the service and
-    its workers alike; the service stops them itself)."""
+def _serve(
+    conn: Connection, warm: Callable[..., Any] | None, warm_args: Sequence[Any], memory_bytes: int | None
+) -> None:
+    """The child's process: its memory capped, then :func:`_loop`, ended quietly by Ctrl-C (a terminal sends SIGINT
+    to the service and its workers alike; the service stops them itself)."""
+    if memory_bytes is not None:  # this process is ours alone: a worker we started to be killed when it fails
+        resource.setrlimit(resource.RLIMIT_DATA, (memory_bytes, memory_bytes))
     with contextlib.suppress(KeyboardInterrupt):
         _loop(conn, warm, warm_args)
 
@@ -66,9 +76,11 @@ def _loop(conn: Connection, warm: Callable[..., Any] | None, warm_args: Sequence
 
 
 class _Child:
-    def __init__(self, ctx: Any, warm: Callable[..., Any] | None, warm_args: Sequence[Any]) -> None:
+    def __init__(
+        self, ctx: Any, warm: Callable[..., Any] | None, warm_args: Sequence[Any], memory_bytes: int | None
+    ) -> None:
         self.conn, child = ctx.Pipe()
-        self.proc = ctx.Process(target=_serve, args=(child, warm, tuple(warm_args)), daemon=True)
+        self.proc = ctx.Process(target=_serve, args=(child, warm, tuple(warm_args), memory_bytes), daemon=True)
         self.proc.start()
         child.close()
         self.ready = False
@@ -84,7 +96,11 @@ class _Child:
                 self.proc.join(timeout=5)
                 raise WorkerCrashed(self.proc.exitcode) from None
             self.ready = True
-        self.conn.send((fn, tuple(args)))
+        try:
+            self.conn.send((fn, tuple(args)))
+        except (BrokenPipeError, ConnectionError, OSError):
+            self.proc.join(timeout=5)
+            raise WorkerCrashed(self.proc.exitcode) from None
         if not self.conn.poll(timeout_s):
             self.kill()
             raise WorkerTimedOut(f"the job ran longer than {timeout_s:g} s; its worker was stopped")
@@ -106,9 +122,16 @@ class ProcessWorkers:
 
     ``warm(*warm_args)`` runs once in each new child before its first job (load a model, open a store)."""
 
-    def __init__(self, count: int, warm: Callable[..., Any] | None = None, warm_args: Sequence[Any] = ()) -> None:
+    def __init__(
+        self,
+        count: int,
+        warm: Callable[..., Any] | None = None,
+        warm_args: Sequence[Any] = (),
+        memory_bytes: int | None = WORKER_MEMORY_BYTES,
+    ) -> None:
         self._ctx = mp.get_context("spawn")
         self._warm, self._warm_args = warm, tuple(warm_args)
+        self._memory_bytes = memory_bytes
         self._idle: queue.Queue[_Child] = queue.Queue()
         self._lock = threading.Lock()
         self._children: list[_Child] = []
@@ -117,7 +140,7 @@ class ProcessWorkers:
             self._idle.put(self._spawn())
 
     def _spawn(self) -> _Child:
-        child = _Child(self._ctx, self._warm, self._warm_args)
+        child = _Child(self._ctx, self._warm, self._warm_args, self._memory_bytes)
         with self._lock:
             self._children.append(child)
         return child
@@ -126,16 +149,22 @@ class ProcessWorkers:
         """Run ``fn(*args)`` in a worker: ("ok", its result) or ("raised", "Type: message"); raises
         :class:`WorkerCrashed` or :class:`WorkerTimedOut` after replacing the worker."""
         child = self._idle.get()
+        if not child.proc.is_alive():  # killed while idle: a fresh one takes the job
+            child = self._replace(child)
         try:
             return child.call(fn, args, timeout_s)
         except (WorkerCrashed, WorkerTimedOut):
-            child.kill()
-            with self._lock:
-                self._children.remove(child)
-            child = self._spawn()
+            child = self._replace(child)
             raise
         finally:
             self._idle.put(child)
+
+    def _replace(self, child: _Child) -> _Child:
+        child.kill()
+        with self._lock:
+            if child in self._children:
+                self._children.remove(child)
+        return self._spawn()
 
     def close(self) -> None:
         with self._lock:

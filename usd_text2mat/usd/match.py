@@ -354,17 +354,22 @@ def match_mentions(
     return report
 
 
-def named_without_geometry(stage: Usd.Stage, m: ObjectMention) -> str | None:
-    """The first prim named like the mention's head that holds no geometry (its reference did not resolve, or it
-    is an empty group), or None. Only read when a mention found no candidate."""
+def named_without_geometry(stage: Usd.Stage, m: ObjectMention, encoder: TextEncoder | None = None) -> str | None:
+    """The best-named prim for the mention's head among those that hold no geometry (their reference did not
+    resolve, or they are empty groups), by the same head scores as candidates, or None. Only read when a mention
+    found no candidate."""
     head = mention_terms(m.head, m.qualifiers)[0]
+    empty: list[tuple[str, str]] = []  # (path, head)
     for p in stage.Traverse():
         if _skip(p) or p.IsA(UsdGeom.Gprim) or p.IsA(UsdGeom.Subset):
             continue
-        if any(head_score(head, s.head, 0.0)[0] >= BIND_THRESHOLD for s in prim_signals(p)):
-            if not any(q.IsA(UsdGeom.Gprim) for q in Usd.PrimRange(p, Usd.TraverseInstanceProxies())):
-                return str(p.GetPath())
-    return None
+        if any(q.IsA(UsdGeom.Gprim) for q in Usd.PrimRange(p, Usd.TraverseInstanceProxies())):
+            continue
+        empty += [(str(p.GetPath()), s.head) for s in prim_signals(p)]
+    cos = _cosines([head], sorted({h for _, h in empty}), encoder)
+    scored = [(head_score(head, h, cos.get((head, h), 0.0))[0], path) for path, h in empty]
+    best = max(scored, default=(0.0, ""))
+    return best[1] if best[0] >= BIND_THRESHOLD else None
 
 
 #: Heads that name no kind of object, only a place in the scene: "the upper left one", "the top-left strip".

@@ -238,7 +238,7 @@ def _without_geometry(stage: Usd.Stage, u: Unmatched, note: str) -> Unmatched:
     exists but has no geometry (or that it may be inside what did not load)."""
     if u.mention is None or not u.reason.startswith("no prim named like"):
         return u
-    named = named_without_geometry(stage, u.mention)
+    named = named_without_geometry(stage, u.mention, default_encoder())
     if named:
         why = f"{named!r} is named like {u.mention.head!r} but has no geometry: {note}"
     else:
