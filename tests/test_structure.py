@@ -50,6 +50,8 @@ def test_no_private_modules_of_dependencies_are_imported() -> None:
 
 #: The command-line entry point owns its process; it alone may set environment defaults (PYOPENGL_PLATFORM).
 ENTRY_POINTS = {PKG / "app" / "cli.py"}
+#: Processes that are ours alone may cap their memory: the console script's, and the service's worker children.
+RLIMIT_OWNERS = {PKG / "app" / "cli.py", PKG / "app" / "workers.py"}
 
 
 def test_no_process_wide_tricks_in_library_code() -> None:
@@ -79,6 +81,9 @@ def test_no_process_wide_tricks_in_library_code() -> None:
                     dotted = f"{f.value.value.id}.{f.value.attr}.{f.attr}"
                     if dotted.startswith("sys.modules.") and f.attr in {"pop", "update", "setdefault", "clear"}:
                         bad.append(f"{where}:{node.lineno}: {dotted}")
+                if isinstance(f.value, ast.Name) and f"{f.value.id}.{f.attr}" == "resource.setrlimit":
+                    if path not in RLIMIT_OWNERS:
+                        bad.append(f"{where}:{node.lineno}: resource.setrlimit")
                 env_write = f.attr in {"update", "setdefault", "pop"}
                 if isinstance(f.value, ast.Attribute) and f.value.attr == "environ" and env_write:
                     bad.append(f"{where}:{node.lineno}: writes os.environ")

@@ -14,6 +14,7 @@ import contextlib
 import json
 import os
 import re
+import resource
 import sys
 import traceback
 from collections.abc import Callable, Iterator, Sequence
@@ -1015,7 +1016,7 @@ def cmd_serve(args: argparse.Namespace) -> int:
 _STAGE_COMMANDS: set[Handler] = {cmd_material, cmd_assign, cmd_validate, cmd_apply, cmd_preview}
 
 
-def main(argv: Sequence[str] | None = None) -> int:
+def main(argv: Sequence[str] | None = None, memory_cap: int | None = None) -> int:
     _WARNED.clear()  # per run: one process (a test, a host's script) may call main() more than once
     # The command-line process is ours: previews render headless through EGL unless the user chose otherwise.
     # (Library code never writes the environment; API users set this themselves, see README.)
@@ -1040,10 +1041,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 2
     try:
         with _python_warnings(bool(getattr(args, "debug", False))):
-            if args.func in _STAGE_COMMANDS:
-                with _usd_warnings():
-                    return int(args.func(args))
-            return int(args.func(args))
+            with _capped(memory_cap if args.func in _CAPPED else None):
+                if args.func in _STAGE_COMMANDS:
+                    with _usd_warnings():
+                        return int(args.func(args))
+                return int(args.func(args))
     except Text2MatError as e:
         if args.debug:
             traceback.print_exc()
@@ -1061,5 +1063,43 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 1
 
 
+#: Data memory (heap and private mappings, ``RLIMIT_DATA``) the ``usd-text2mat`` command may hold while it reads
+#: stages: 2 GiB, or ``USD_TEXT2MAT_MEMORY_MB`` (0: no cap). Past it USD's parser fails its allocation and the
+#: command ends with one line (exit 4), not the machine's memory.
+CLI_MEMORY_BYTES = 2 * 1024**3
+_CAPPED: set[Handler] = {cmd_material, cmd_assign, cmd_validate, cmd_apply, cmd_preview, cmd_batch}
+
+
+def run() -> NoReturn:
+    """The ``usd-text2mat`` console script: :func:`main` in a process of its own, whose stage commands run under
+    :data:`CLI_MEMORY_BYTES` (the process is ours alone; ``main`` itself, called from a host's Python, caps nothing)."""
+    raise SystemExit(main(memory_cap=_memory_cap()))
+
+
+def _memory_cap() -> int | None:
+    raw = os.environ.get("USD_TEXT2MAT_MEMORY_MB", "")
+    if not raw.strip():
+        return CLI_MEMORY_BYTES
+    if not raw.strip().isdigit():
+        sys.stderr.write(f"Warning: USD_TEXT2MAT_MEMORY_MB={raw!r} is not a whole number of MiB; using 2048\n")
+        return CLI_MEMORY_BYTES
+    return int(raw) * 1024**2 or None
+
+
+@contextlib.contextmanager
+def _capped(limit: int | None) -> Iterator[None]:
+    """The soft data limit lowered to ``limit`` for one command, restored after."""
+    if limit is None:
+        yield
+        return
+    soft, hard = resource.getrlimit(resource.RLIMIT_DATA)
+    cap = limit if hard == resource.RLIM_INFINITY else min(limit, hard)
+    resource.setrlimit(resource.RLIMIT_DATA, (cap, hard))
+    try:
+        yield
+    finally:
+        resource.setrlimit(resource.RLIMIT_DATA, (soft, hard))
+
+
 if __name__ == "__main__":
-    raise SystemExit(main())
+    run()

@@ -3,11 +3,10 @@ stage composes (inside the roots, regular files, bounded size and nesting) befor
 
 from __future__ import annotations
 
-import re
-import stat
 from collections.abc import Sequence
 from pathlib import Path
 
+from ..core.errors import InputError, InputNotFoundError, InputTooLargeError
 from .service_api import ServiceError
 
 
@@ -42,51 +41,13 @@ def confine(path: str, roots: Sequence[Path], what: str, must_exist: bool = True
     return resolved
 
 
-#: Layers one request may compose (the pre-pass stops there) and the largest layer file it opens.
-MAX_LAYERS = 10_000
-MAX_LAYER_BYTES = 512 * 1024 * 1024
-
-
-#: What a text layer may hold before USD's parser sees it: brace nesting (prims, dictionaries) and prim specs.
-#: (100,000 nested prims crash the parser; 10,000 take gigabytes.) Binary layers are read in the worker process.
-MAX_NESTING = 1_000
-MAX_PRIM_SPECS = 1_000_000
-_USDA_TOKENS = re.compile(
-    rb'"""[\s\S]*?"""|\'\'\'[\s\S]*?\'\'\'|"(?:\\.|[^"\\\n])*"|\'(?:\\.|[^\'\\\n])*\'|#[^\n]*|[{}]|\b(?:def|over|class)\b'
-)
-
-
-def _scan_text_layer(path: Path, shown: str) -> None:
-    """Refuse a ``#usda`` layer nested deeper than :data:`MAX_NESTING` or with more than :data:`MAX_PRIM_SPECS`
-    prim specs, from its text (strings and comments skipped), before USD parses it."""
-    with path.open("rb") as fh:
-        if not fh.read(5) == b"#usda":
-            return
-        data = fh.read()
-    depth = deepest = prims = 0
-    for m in _USDA_TOKENS.finditer(data):
-        tok = m.group()
-        if tok == b"{":
-            depth += 1
-            if depth > deepest:
-                deepest = depth
-                if deepest > MAX_NESTING:
-                    raise ServiceError(413, "layer_too_deep", f"{shown} nests more than {MAX_NESTING:,} levels")
-        elif tok == b"}":
-            depth -= 1
-        elif tok[:1].isalpha():
-            prims += 1
-            if prims > MAX_PRIM_SPECS:
-                raise ServiceError(413, "too_many_prims", f"{shown} holds more than {MAX_PRIM_SPECS:,} prim specs")
-
-
 def confine_composition(stage: Path, roots: Sequence[Path]) -> None:
-    """Before the stage is composed: every layer it composes (sublayers, references, payloads, whatever
-    variant they sit in) must be a regular file inside the roots - a layer outside them is not opened, nor a FIFO
-    or device (which would hang a worker), nor a file over :data:`MAX_LAYER_BYTES`. A pre-pass over each layer's
-    own asset paths (``Sdf.Layer.GetCompositionAssetDependencies``), opening only what passed; errors name the
-    paths as authored and relative to the root, never a file's contents."""
-    from pxr import Sdf, Tf
+    """Before the stage is composed: every layer it composes (sublayers, references, payloads, value clips,
+    whatever variant they sit in) must be a regular file inside the roots, within the limits of
+    :mod:`usd_text2mat.usd.prescan` (the same pre-pass the CLI runs) - a layer outside them is not opened, nor a
+    FIFO or device (which would hang a worker). Errors name the paths as authored and relative to the root, never
+    a file's contents; a layer inside a ``.usdz`` is checked as its package."""
+    from ..usd.prescan import prescan  # pxr: only in the worker process that composes the stage
 
     def rel(p: Path) -> str:
         for r in roots:
@@ -94,37 +55,18 @@ def confine_composition(stage: Path, roots: Sequence[Path]) -> None:
                 return str(p.relative_to(r))
         return p.name
 
-    todo, seen = [stage], set()
-    while todo:
-        path = todo.pop()
-        if path in seen:
-            continue
-        seen.add(path)
-        if len(seen) > MAX_LAYERS:
-            raise ServiceError(413, "too_many_layers", f"the stage composes more than {MAX_LAYERS:,} layers")
-        try:
-            st = path.stat()
-        except OSError as e:
-            raise ServiceError(404, "not_found", f"{rel(path)}: a layer the stage composes is missing") from e
-        if not stat.S_ISREG(st.st_mode):
-            raise ServiceError(403, "not_a_file", f"{rel(path)}: a layer the stage composes is not a regular file")
-        if st.st_size > MAX_LAYER_BYTES:
-            msg = f"{rel(path)} is {st.st_size:,} bytes; at most {MAX_LAYER_BYTES:,}"
-            raise ServiceError(413, "layer_too_large", msg)
-        _scan_text_layer(path, rel(path))
-        try:
-            layer = Sdf.Layer.FindOrOpen(str(path))
-        except Tf.ErrorException:
-            layer = None
-        if layer is None:
-            continue  # not USD: composing reports it (a composition error), nothing of it is read here
-        for dep in layer.GetCompositionAssetDependencies():
-            target = Path(layer.ComputeAbsolutePath(dep)).resolve()
-            if not any(target == r or target.is_relative_to(r) for r in roots):
-                raise ServiceError(
-                    403, "path_outside_roots", f"{rel(path)} composes {dep!r}, which is outside the --root folders"
-                )
-            todo.append(target)
+    def inside(target: Path, by: str, dep: str) -> None:
+        if not any(target == r or target.is_relative_to(r) for r in roots):
+            raise ServiceError(403, "path_outside_roots", f"{by} composes {dep!r}, which is outside the --root folders")
+
+    try:
+        prescan(stage, inside, rel)
+    except InputTooLargeError as e:
+        raise ServiceError(413, e.code, str(e)) from e
+    except InputNotFoundError as e:
+        raise ServiceError(404, "not_found", str(e)) from e
+    except InputError as e:
+        raise ServiceError(403, "not_a_file", str(e)) from e
 
 
 def confine_assets(stage: Path, roots: Sequence[Path]) -> None:

@@ -8,7 +8,7 @@ from typing import Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
-from ..core.errors import InputNotFoundError, OutputError, PrimNotFoundError, Text2MatError
+from ..core.errors import InputNotFoundError, InputTooLargeError, OutputError, PrimNotFoundError, Text2MatError
 from ..usd.apply_report import BindingRow, NearestPrim
 from ..usd.author import KeptPart, MainSurface
 from ..usd.plausibility import PhysicsFinding
@@ -31,6 +31,8 @@ def status_of(e: Text2MatError) -> tuple[int, str]:
         return 404, "prim_not_found"
     if isinstance(e, OutputError):
         return 409, "output_refused"
+    if isinstance(e, InputTooLargeError):
+        return 413, e.code
     return 422, type(e).__name__.removesuffix("Error").lower() or "invalid"
 
 

@@ -16,6 +16,7 @@ __all__ = [
     "EncoderError",
     "InputError",
     "InputNotFoundError",
+    "InputTooLargeError",
     "NoMaterialPhraseError",
     "OutputError",
     "ParameterRangeError",
@@ -42,6 +43,15 @@ class InputError(Text2MatError):
     """An input exists but is invalid: corrupt stage, empty prompt, undecodable text. Exit code 4."""
 
     exit_code = 4
+
+
+class InputTooLargeError(InputError):
+    """An input exceeds a documented limit (nesting, prim specs, array or file size, layer count) checked before
+    USD parses it. Exit code 4; ``code`` names the limit (``layer_too_deep``, ``array_too_large``...)."""
+
+    def __init__(self, code: str, message: str) -> None:
+        super().__init__(message)
+        self.code = code
 
 
 class ParameterRangeError(InputError, ValueError):

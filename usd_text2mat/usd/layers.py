@@ -23,6 +23,7 @@ from pxr import Sdf, Tf, Usd, UsdGeom, UsdUtils, Vt
 
 from ..core.errors import InputError, OutputError
 from ..core.files import atomic_write_bytes, check_input_file, os_error_text, remove_if_present
+from .prescan import prescan
 
 __all__ = [
     "OpenedStage",
@@ -55,10 +56,14 @@ def _open_layer(path: str | os.PathLike[str]) -> tuple[Path, Sdf.Layer]:
         )
     if p.stat().st_size == 0:
         raise InputError(f"stage {str(path)!r} is empty (0 bytes)")
+    prescan(p.resolve(), shown=str)  # nesting, prim specs, arrays, file sizes of every layer it composes, first
     try:
         layer = Sdf.Layer.FindOrOpen(str(p))
     except Tf.ErrorException as e:
-        raise InputError(f"stage {str(path)!r} could not be parsed as USD: {_first_line(e)}") from e
+        why = _first_line(e)
+        if "bad_alloc" in why:
+            raise InputError(f"stage {str(path)!r}: USD ran out of the memory this process may use reading it") from e
+        raise InputError(f"stage {str(path)!r} could not be parsed as USD: {why}") from e
     if layer is None:
         raise InputError(f"stage {str(path)!r} could not be parsed as USD")
     return p, layer

@@ -1,0 +1,157 @@
+"""Before USD parses a stage: every layer it composes read as bytes first, so no input can crash or exhaust the
+process that opens it - the CLI and the service's workers alike.
+
+Each layer the stage composes (sublayers, references, payloads, value clips, whatever variant they sit in:
+``Sdf.Layer.GetCompositionAssetDependencies`` of each layer, and the ``clips`` metadata's asset paths) must be a
+regular file of at most :data:`MAX_LAYER_BYTES`; a text (``#usda``) layer may nest at most :data:`MAX_NESTING`
+levels, hold at most :data:`MAX_PRIM_SPECS` prim specs and no array literal over :data:`MAX_ARRAY_BYTES` - USD's
+text parser segfaults on 100,000 nested prims and takes gigabytes on 10,000, or on a 200 MB array. A layer is
+opened with Sdf only after its bytes passed. ``allowed`` (the service's ``--root`` confinement) is asked about
+every file before it is read. Refusals are :class:`~usd_text2mat.core.errors.InputTooLargeError` (what and how
+much) or :class:`~usd_text2mat.core.errors.InputError` (not a regular file); a refused file's content is never
+quoted.
+"""
+
+from __future__ import annotations
+
+import re
+import stat
+from collections.abc import Callable
+from functools import lru_cache
+from pathlib import Path
+
+from pxr import Sdf, Tf
+
+from ..core.errors import InputError, InputNotFoundError, InputTooLargeError
+
+__all__ = [
+    "MAX_ARRAY_BYTES",
+    "MAX_LAYERS",
+    "MAX_LAYER_BYTES",
+    "MAX_NESTING",
+    "MAX_PRIM_SPECS",
+    "prescan",
+    "scan_text_layer",
+]
+
+#: Layers one stage may compose (the walk stops there) and the largest layer file read.
+MAX_LAYERS = 10_000
+MAX_LAYER_BYTES = 512 * 1024 * 1024
+#: What a text layer may hold before USD's parser sees it: brace nesting (prims, dictionaries), prim specs, and
+#: the bytes of one array literal (``[...]``: 64 MiB of text is some 5 million points).
+MAX_NESTING = 1_000
+MAX_PRIM_SPECS = 1_000_000
+MAX_ARRAY_BYTES = 64 * 1024 * 1024
+_USDA_TOKENS = re.compile(
+    rb'"""[\s\S]*?"""|\'\'\'[\s\S]*?\'\'\'|"(?:\\.|[^"\\\n])*"|\'(?:\\.|[^\'\\\n])*\'|#[^\n]*|[{}\[\]]'
+    + rb"|\b(?:def|over|class)\b"
+)
+
+#: Called with each file the walk would read and the layer and asset path that name it; raises to refuse it.
+Allowed = Callable[[Path, str, str], None]
+
+
+def scan_text_layer(path: Path, shown: str) -> None:
+    """Refuse a ``#usda`` layer nested deeper than :data:`MAX_NESTING`, with more than :data:`MAX_PRIM_SPECS`
+    prim specs or an array literal over :data:`MAX_ARRAY_BYTES`, from its text (strings and comments skipped)."""
+    st = path.stat()
+    _scan(str(path), st.st_mtime_ns, st.st_size, shown)
+
+
+@lru_cache(maxsize=4096)
+def _scan(path: str, _mtime_ns: int, _size: int, shown: str) -> None:
+    """One scan per file version (the service's confinement walk and the open that follows read it once)."""
+    with open(path, "rb") as fh:
+        if fh.read(5) != b"#usda":
+            return
+        data = fh.read()
+    depth = deepest = prims = 0
+    array_at = -1
+    for m in _USDA_TOKENS.finditer(data):
+        tok = m.group()
+        if tok == b"{":
+            depth += 1
+            if depth > deepest:
+                deepest = depth
+                if deepest > MAX_NESTING:
+                    raise InputTooLargeError("layer_too_deep", f"{shown} nests more than {MAX_NESTING:,} levels")
+        elif tok == b"}":
+            depth -= 1
+        elif tok == b"[":
+            if array_at < 0:
+                array_at = m.start()
+        elif tok == b"]":
+            if array_at >= 0 and m.end() - array_at > MAX_ARRAY_BYTES:
+                msg = f"{shown} holds an array of {m.end() - array_at:,} bytes of text; at most {MAX_ARRAY_BYTES:,}"
+                raise InputTooLargeError("array_too_large", msg)
+            array_at = -1
+        elif tok[:1].isalpha():
+            prims += 1
+            if prims > MAX_PRIM_SPECS:
+                raise InputTooLargeError("too_many_prims", f"{shown} holds more than {MAX_PRIM_SPECS:,} prim specs")
+    if array_at >= 0 and len(data) - array_at > MAX_ARRAY_BYTES:
+        raise InputTooLargeError("array_too_large", f"{shown} holds an unclosed array over {MAX_ARRAY_BYTES:,} bytes")
+
+
+def _clip_assets(layer: Sdf.Layer) -> list[str]:
+    """Asset paths of every prim's value clips (``clips`` metadata: assetPaths and manifestAssetPath)."""
+    out: list[str] = []
+
+    def visit(path: Sdf.Path) -> None:
+        spec = layer.GetPrimAtPath(path)
+        if spec is None or not spec.HasInfo("clips"):
+            return
+        for clip_set in dict(spec.GetInfo("clips")).values():
+            for key in ("assetPaths", "manifestAssetPath", "templateAssetPath"):
+                value = dict(clip_set).get(key)
+                if value is None:
+                    continue
+                for a in [value] if isinstance(value, Sdf.AssetPath | str) else list(value):
+                    path = a.path if isinstance(a, Sdf.AssetPath) else str(a)
+                    if path:
+                        out.append(path)
+
+    layer.Traverse(Sdf.Path.absoluteRootPath, visit)
+    return out
+
+
+def prescan(stage: Path, allowed: Allowed | None = None, shown: Callable[[Path], str] = lambda p: p.name) -> None:
+    """Walk every layer ``stage`` composes, reading each only after :func:`scan_text_layer` and ``allowed``
+    passed it (see the module docstring). ``shown`` names a file in messages."""
+    todo, seen = [(stage, "", "")], set()
+    while todo:
+        path, by, dep = todo.pop()
+        if path in seen:
+            continue
+        seen.add(path)
+        if len(seen) > MAX_LAYERS:
+            raise InputTooLargeError("too_many_layers", f"the stage composes more than {MAX_LAYERS:,} layers")
+        outer = Path(str(path).split("[", 1)[0])  # a layer inside a .usdz: the package is the file
+        if allowed is not None:
+            allowed(outer, by, dep)
+        try:
+            st = outer.stat()
+        except OSError as e:
+            if not by:
+                raise InputNotFoundError(f"{shown(path)}: no such stage") from e
+            continue  # a file that does not resolve (or a clip template): composing reports it
+        if not stat.S_ISREG(st.st_mode):
+            raise InputError(f"{shown(outer)}: a layer the stage composes is not a regular file")
+        if st.st_size > MAX_LAYER_BYTES:
+            msg = f"{shown(outer)} is {st.st_size:,} bytes; at most {MAX_LAYER_BYTES:,}"
+            raise InputTooLargeError("layer_too_large", msg)
+        if outer == path:
+            scan_text_layer(path, shown(path))
+        try:
+            layer = Sdf.Layer.FindOrOpen(str(path))
+        except (Tf.ErrorException, UnicodeDecodeError):  # USD's message may quote bytes that are not UTF-8
+            layer = None
+        if layer is None:
+            continue  # not USD: composing reports it, nothing of it is read here
+        for asset in [*layer.GetCompositionAssetDependencies(), *_clip_assets(layer)]:
+            target = layer.ComputeAbsolutePath(asset)
+            if "[" in target:  # "/abs/pkg.usdz[inner.usd]": the package resolved, the inner path kept
+                head, _, inner = target.partition("[")
+                todo.append((Path(f"{Path(head).resolve()}[{inner}"), shown(path), asset))
+            else:
+                todo.append((Path(target).resolve(), shown(path), asset))
