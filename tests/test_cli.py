@@ -330,3 +330,24 @@ def test_validate_layer_counts_only_what_the_layer_authors(tmp_path: Path, capsy
     assert len(only["findings"]) + len(only["input_findings"]) == len(whole["findings"])
     assert main(["validate", str(out), "--layer", str(tmp_path / "elsewhere.usda")]) == 4
     assert "expected one of the layers the stage composes" in capsys.readouterr().err
+
+
+def test_an_output_over_another_stages_looks_layer_or_a_forged_one_is_refused(tmp_path: Path) -> None:
+    """Issue 32: an output over another stage's looks layer (one we wrote) was replaced without a word, and a
+    hand-made layer carrying our provenance key was treated as ours."""
+    a, b = tmp_path / "a.usda", tmp_path / "b.usda"
+    for p in (a, b):
+        stage = Usd.Stage.CreateNew(str(p))
+        stage.SetDefaultPrim(UsdGeom.Xform.Define(stage, "/World").GetPrim())
+        cube_mesh(stage, "/World/Vase")
+        stage.GetRootLayer().Save()
+    out = tmp_path / "looks.usda"
+    run = ["--text", "The vase is blue glass.", "-o", str(out), "--predictor", "retrieval"]
+    assert main(["apply", str(a), *run]) == 0
+    assert main(["apply", str(a), *run]) == 0, "a re-run over its own looks layer"
+    assert main(["apply", str(b), *run]) == 6, "another stage's looks layer"
+    assert main(["apply", str(b), *run, "--overwrite"]) == 0
+    forged = out.read_text().replace("Blue_Glass", "Red_Glass")  # hand-edited: our key, a stale digest
+    out.write_text(forged)
+    assert main(["apply", str(b), *run]) == 6
+    assert out.read_text() == forged

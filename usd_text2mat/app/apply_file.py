@@ -60,6 +60,9 @@ class ApplyOptions:
     #: write the HTML review report here (:mod:`usd_text2mat.render.report`); ``html_inline``: return its text too
     html: str | None = None
     html_inline: bool = False
+    #: the folders the layer must land in, checked on the folder as opened (the service's roots: a folder swapped
+    #: for a symlink between its check and the write is refused)
+    output_within: tuple[str, ...] = ()
 
     def look(self, mdl_module_dir: str | None) -> LookOptions:
         """The options that make and bind the looks (``mdl_module_dir``: ``mdl_dir`` relative to the layer)."""
@@ -196,7 +199,11 @@ def _outputs(opts: ApplyOptions, src: Path) -> _Outputs:
     from ..usd.layers import check_output_path, composed_inputs
 
     inputs = [src, *composed_inputs(src)]
-    out = check_output_path(opts.output, inputs) if opts.output is not None else src.with_suffix(".looks.usda")
+    out = (
+        check_output_path(opts.output, inputs, stage=src, overwrite=opts.overwrite)
+        if opts.output is not None
+        else src.with_suffix(".looks.usda")
+    )
     mdl_dir, mdl_rel = mdl_dir_arg(opts.mdl_dir, out)
     return _Outputs(
         layer=out,
@@ -268,10 +275,11 @@ def _write_looks(
     text = None
     if not write or out.suffix.lower() == ".usda":
         text = layer_text(opened.layer, out, prov)
+    within = tuple(Path(r) for r in opts.output_within)
     if write and text is not None:
-        atomic_write_bytes(out, text.encode("utf-8"))
+        atomic_write_bytes(out, text.encode("utf-8"), within)
     elif write:
-        save_layer(opened.layer, out, prov)  # .usd / .usdc: binary
+        save_layer(opened.layer, out, prov, within)  # .usd / .usdc: binary
     report.validation_errors, report.input_errors = split_errors(opened.stage, opened.validate_input)
     report.mdl_modules = modules
     report.warnings += [f"validation: {p}" for p in report.validation_errors]

@@ -44,7 +44,8 @@ def assign_file(opts: AssignOptions) -> AssignFileResult:
     """Raises ``Text2MatError`` subclasses on bad input; writes nothing then."""
 
     opened = open_override_stage(opts.stage)  # the input composed once, as in apply
-    out = check_output_path(opts.output, [opened.source_path, *composed_inputs(opened.source_path)])
+    inputs = [opened.source_path, *composed_inputs(opened.source_path)]
+    out = check_output_path(opts.output, inputs, stage=opened.source_path, overwrite=opts.overwrite)
     mdl_dir, mdl_rel = mdl_dir_arg(opts.mdl_dir, out)
     look = LookOptions.of(opts.predictor, opts.purpose, opts.mdl, mdl_rel, opts.override, opts.looks)
     res = assign_looks(opened.stage, list(opts.pairs), look)

@@ -646,7 +646,11 @@ def _authoring(p: argparse.ArgumentParser) -> None:
         metavar="DIR",
         help="also write one standalone .mdl module per look into DIR and point the MDL shaders at them",
     )
-    p.add_argument("--overwrite", action="store_true", help="with --mdl-dir: replace modules already in DIR")
+    p.add_argument(
+        "--overwrite",
+        action="store_true",
+        help="replace MDL modules already in --mdl-dir, and an output that is another stage's looks layer",
+    )
 
 
 def _purpose_option(p: argparse.ArgumentParser, text: str = "binding purpose (default all)") -> None:

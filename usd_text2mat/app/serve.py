@@ -221,6 +221,7 @@ class _Service:
             variants=req.variants,
             override=req.override,
             html_inline=req.html,
+            output_within=tuple(str(r) for r in cfg.roots),
         )
         args = (str(stage), tuple(str(r) for r in cfg.roots), opts)
         # the worker stops the job at timeout_s; the margin lets its 504 (and the fresh worker) come first

@@ -9,6 +9,7 @@ from __future__ import annotations
 import errno
 import os
 import uuid
+from collections.abc import Sequence
 from pathlib import Path
 
 from .errors import InputNotFoundError, OutputError
@@ -40,26 +41,53 @@ def check_output_dir(out: str | os.PathLike[str]) -> Path:
     return p.resolve()
 
 
-def atomic_write_bytes(path: Path, data: bytes) -> None:
+def atomic_write_bytes(path: Path, data: bytes, within: Sequence[Path] = ()) -> None:
     """Write ``data`` to ``path`` via a temporary file in the same folder and ``os.replace``.
 
-    The temporary file is created with mode 0o666, which the OS narrows by the process umask, so the
-    result has the user's normal permissions (nothing here reads or changes the umask).
+    The folder is opened once and the temporary file is created, renamed and (on any failure) removed relative
+    to that open folder, never through a path again: a folder swapped for a symlink after the open changes
+    nothing, a symlink in the temporary's name is not followed, and no ``.tmp`` is left on failure. With
+    ``within`` (the service's roots), the folder as opened must lie inside one of them. The temporary file is
+    created with mode 0o666, which the OS narrows by the process umask (nothing here reads or changes it).
     """
-    tmp = str(path.parent / f".{path.name}.{uuid.uuid4().hex}.tmp")
     try:
-        fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_BINARY", 0), 0o666)
+        dfd = os.open(path.parent, os.O_RDONLY | getattr(os, "O_DIRECTORY", 0))
+    except OSError as e:
+        raise OutputError(f"could not write {str(path)!r}: {os_error_text(e)}") from e
+    tmp = f".{path.name}.{uuid.uuid4().hex}.tmp"
+    try:
+        if within:
+            _check_within(dfd, path, within)
+        fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_NOFOLLOW", 0), 0o666, dir_fd=dfd)
         with os.fdopen(fd, "wb") as fh:
             fh.write(data)
             fh.flush()
             os.fsync(fh.fileno())
-        os.replace(tmp, path)
+        os.replace(tmp, path.name, src_dir_fd=dfd, dst_dir_fd=dfd)
     except OSError as e:
-        remove_if_present(tmp)
+        _unlink_at(tmp, dfd)
         raise OutputError(f"could not write {str(path)!r}: {os_error_text(e)}") from e
     except BaseException:
-        remove_if_present(tmp)
+        _unlink_at(tmp, dfd)
         raise
+    finally:
+        os.close(dfd)
+
+
+def _check_within(dfd: int, path: Path, within: Sequence[Path]) -> None:
+    """The folder open as ``dfd`` (its real path, read from the descriptor) lies inside one of ``within``."""
+    link = f"/proc/self/fd/{dfd}"
+    real = Path(os.readlink(link)) if os.path.exists(link) else path.parent.resolve()
+    roots = [Path(r).resolve() for r in within]
+    if not any(real == r or real.is_relative_to(r) for r in roots):
+        raise OutputError(f"output {str(path)!r}: its folder resolves outside the allowed folders; nothing written")
+
+
+def _unlink_at(name: str, dfd: int) -> None:
+    try:
+        os.unlink(name, dir_fd=dfd)
+    except FileNotFoundError:
+        pass
 
 
 def remove_if_present(p: str) -> None:

@@ -11,9 +11,10 @@ written with :mod:`usd_text2mat.core.files`).
 
 from __future__ import annotations
 
+import hashlib
 import os
 import re
-import uuid
+import tempfile
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -22,7 +23,7 @@ from typing import Any
 from pxr import Sdf, Tf, Usd, UsdGeom, UsdUtils, Vt
 
 from ..core.errors import InputError, OutputError
-from ..core.files import atomic_write_bytes, check_input_file, os_error_text, remove_if_present
+from ..core.files import atomic_write_bytes, check_input_file
 from .prescan import prescan
 
 __all__ = [
@@ -240,8 +241,15 @@ def composed_inputs(stage_file: Path) -> list[Path]:
     return sorted(out)
 
 
-def check_output_path(out: str | os.PathLike[str], inputs: Iterable[Path] = (), exts: set[str] | None = None) -> Path:
-    """Validate an output path before any work: parent is a folder, not an input, right extension."""
+def check_output_path(
+    out: str | os.PathLike[str],
+    inputs: Iterable[Path] = (),
+    exts: set[str] | None = None,
+    stage: Path | None = None,
+    overwrite: bool = False,
+) -> Path:
+    """Validate an output path before any work: parent is a folder, not an input, right extension; an existing
+    USD layer there must be one usd_text2mat wrote, unchanged since, and (unless ``overwrite``) for ``stage``."""
     p = Path(out)
     exts = USD_EXTS - {".usdz"} if exts is None else exts
     if p.suffix.lower() not in exts:
@@ -269,20 +277,59 @@ def check_output_path(out: str | os.PathLike[str], inputs: Iterable[Path] = (), 
             raise OutputError(f"output {str(out)!r} exists and is not a regular file; expected a new or our own file")
         if not written_by_us(resolved):
             raise OutputError(
-                f"output {str(out)!r} is an existing USD layer that usd_text2mat did not write; other layers are"
-                + " never overwritten - remove it first or write to a new file"
+                f"output {str(out)!r} is an existing USD layer that usd_text2mat did not write (or that was changed"
+                + " since); other layers are never overwritten - remove it first or write to a new file"
+            )
+        other = looks_layer_of(resolved)
+        if stage is not None and not overwrite and other is not None and other != stage.resolve():
+            raise OutputError(
+                f"output {str(out)!r} is the looks layer of another stage ({other.name}); pass --overwrite to replace"
+                + " it, or write to a new file"
             )
     return resolved
 
 
+#: The provenance field that holds the layer's own digest: a hand-made layer carrying our key is not ours.
+DIGEST_KEY = "digest"
+
+
 def written_by_us(path: Path) -> bool:
-    """Whether the USD layer at ``path`` carries our provenance (``customLayerData["usd_text2mat"]``): a layer an
-    earlier run wrote, which a re-run may replace. Unreadable or not USD: False."""
+    """Whether the USD layer at ``path`` is one an earlier run wrote and nobody changed since, which a re-run may
+    replace: it carries our provenance (``customLayerData["usd_text2mat"]``) whose digest is the SHA-256 of its
+    own text with the digest blank. Unreadable or not USD: False."""
+    try:
+        layer = Sdf.Layer.OpenAsAnonymous(str(path))
+    except (Tf.ErrorException, UnicodeDecodeError):
+        return False
+    if layer is None:
+        return False
+    prov = dict(layer.customLayerData).get("usd_text2mat")
+    if not isinstance(prov, dict) or not isinstance(prov.get(DIGEST_KEY), str):
+        return False
+    return bool(prov[DIGEST_KEY]) and _digest(layer) == prov[DIGEST_KEY]
+
+
+def looks_layer_of(path: Path) -> Path | None:
+    """The stage a looks layer we wrote sublayers (its first sublayer, resolved), or None."""
     try:
         layer = Sdf.Layer.OpenAsAnonymous(str(path), metadataOnly=True)
-    except Tf.ErrorException:
-        return False
-    return layer is not None and "usd_text2mat" in dict(layer.customLayerData)
+    except (Tf.ErrorException, UnicodeDecodeError):
+        return None
+    if layer is None or not layer.subLayerPaths:
+        return None
+    return (path.parent / layer.subLayerPaths[0]).resolve()
+
+
+def _digest(layer: Sdf.Layer) -> str:
+    """SHA-256 of ``layer``'s text with its provenance digest blank."""
+    copy = Sdf.Layer.CreateAnonymous(".usda")
+    copy.TransferContent(layer)
+    data = dict(copy.customLayerData)
+    prov = dict(data.get("usd_text2mat", {}))
+    prov[DIGEST_KEY] = ""
+    data["usd_text2mat"] = prov
+    copy.customLayerData = data
+    return hashlib.sha256(str(copy.ExportToString()).encode("utf-8")).hexdigest()
 
 
 def _relative(asset: str, out_dir: Path) -> str:
@@ -311,7 +358,9 @@ def _copy_for(layer: Sdf.Layer, out: Path, provenance: dict[str, Any] | None) ->
     copy.subLayerPaths = [_relative(s, out.parent) for s in layer.subLayerPaths]
     if provenance is not None:
         data = dict(copy.customLayerData)
-        data["usd_text2mat"] = _vt(provenance)
+        data["usd_text2mat"] = _vt({**provenance, DIGEST_KEY: ""})
+        copy.customLayerData = data
+        data["usd_text2mat"] = _vt({**provenance, DIGEST_KEY: _digest(copy)})
         copy.customLayerData = data
     return copy
 
@@ -321,27 +370,22 @@ def layer_text(layer: Sdf.Layer, out: Path, provenance: dict[str, Any] | None = 
     return str(_copy_for(layer, out.with_suffix(".usda"), provenance).ExportToString())
 
 
-def save_layer(layer: Sdf.Layer, out: Path, provenance: dict[str, Any] | None = None) -> None:
-    """Write ``layer`` to ``out`` atomically; absolute sublayer paths become relative to ``out``.
+def save_layer(
+    layer: Sdf.Layer, out: Path, provenance: dict[str, Any] | None = None, within: Sequence[Path] = ()
+) -> None:
+    """Write ``layer`` to ``out`` atomically (:func:`~usd_text2mat.core.files.atomic_write_bytes`, ``within`` its
+    allowed folders); absolute sublayer paths become relative to ``out``. A binary layer is exported into a
+    private temporary folder first and its bytes written like text.
 
     ``layer`` itself is left unchanged (a copy is written), so a stage built on it keeps composing.
     """
     copy = _copy_for(layer, out, provenance)
     if out.suffix.lower() == ".usda":
-        atomic_write_bytes(out, copy.ExportToString().encode("utf-8"))
+        atomic_write_bytes(out, copy.ExportToString().encode("utf-8"), within)
         return
-    # created 0o666 (narrowed by the umask, as for .usda) before USD writes into it: mkstemp's 0o600 made .usdc
-    # outputs unreadable to the user's group
-    tmp = str(out.parent / f".{out.name}.{uuid.uuid4().hex}.tmp{out.suffix}")
-    try:
-        os.close(os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_BINARY", 0), 0o666))
-    except OSError as e:
-        raise OutputError(f"could not write {str(out)!r}: {os_error_text(e)}") from e
-    try:
-        if not copy.Export(tmp):
+    with tempfile.TemporaryDirectory(prefix="usd-text2mat-") as d:
+        tmp = Path(d) / f"layer{out.suffix}"
+        if not copy.Export(str(tmp)):
             raise OutputError(f"could not write {str(out)!r}")
-        os.replace(tmp, out)
-    except OSError as e:
-        raise OutputError(f"could not write {str(out)!r}: {os_error_text(e)}") from e
-    finally:
-        remove_if_present(tmp)
+        data = tmp.read_bytes()
+    atomic_write_bytes(out, data, within)

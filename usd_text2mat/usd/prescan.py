@@ -135,6 +135,8 @@ def prescan(stage: Path, allowed: Allowed | None = None, shown: Callable[[Path],
             if not by:
                 raise InputNotFoundError(f"{shown(path)}: no such stage") from e
             continue  # a file that does not resolve (or a clip template): composing reports it
+        if stat.S_ISDIR(st.st_mode) and by:
+            continue  # a folder named as a layer: composing reports it; nothing hangs on it
         if not stat.S_ISREG(st.st_mode):
             raise InputError(f"{shown(outer)}: a layer the stage composes is not a regular file")
         if st.st_size > MAX_LAYER_BYTES:
@@ -149,6 +151,8 @@ def prescan(stage: Path, allowed: Allowed | None = None, shown: Callable[[Path],
         if layer is None:
             continue  # not USD: composing reports it, nothing of it is read here
         for asset in [*layer.GetCompositionAssetDependencies(), *_clip_assets(layer)]:
+            if not asset:
+                continue  # an internal reference or payload (@@): no file
             target = layer.ComputeAbsolutePath(asset)
             if "[" in target:  # "/abs/pkg.usdz[inner.usd]": the package resolved, the inner path kept
                 head, _, inner = target.partition("[")
