@@ -351,3 +351,26 @@ def test_an_output_over_another_stages_looks_layer_or_a_forged_one_is_refused(tm
     out.write_text(forged)
     assert main(["apply", str(b), *run]) == 6
     assert out.read_text() == forged
+
+
+def test_apply_root_confines_every_composed_file_and_output(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """Issue 32: one confinement check for the CLI's --root and the service - a clip, reference or output outside
+    the root is refused before USD reads anything."""
+    root, outside = tmp_path / "root", tmp_path / "outside"
+    root.mkdir()
+    outside.mkdir()
+    (outside / "secret.usda").write_text('#usda 1.0\ndef Mesh "Leak" {}\n')
+    stage = Usd.Stage.CreateNew(str(root / "scene.usda"))
+    stage.SetDefaultPrim(UsdGeom.Xform.Define(stage, "/World").GetPrim())
+    cube_mesh(stage, "/World/Vase")
+    stage.GetRootLayer().Save()
+    ok = ["apply", str(root / "scene.usda"), "--text", "The vase is glass.", "--predictor", "retrieval"]
+    assert main([*ok, "-o", str(root / "looks.usda"), "--root", str(root)]) == 0
+    assert main([*ok, "-o", str(outside / "looks.usda"), "--root", str(root)]) == 4
+    assert "--output" in capsys.readouterr().err and not (outside / "looks.usda").exists()
+    clips = '#usda 1.0\ndef "A" (clips = {dictionary default = {asset[] assetPaths = [@../outside/secret.usda@]}}) {}\n'
+    (root / "clipped.usda").write_text(clips)
+    argv = ["apply", str(root / "clipped.usda"), "--text", "The leak is oak.", "-o", str(root / "c.usda")]
+    assert main([*argv, "--root", str(root)]) == 4
+    err = capsys.readouterr().err
+    assert "'../outside/secret.usda', which is outside the --root folders" in err and "Leak" not in err

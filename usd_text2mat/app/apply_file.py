@@ -63,6 +63,8 @@ class ApplyOptions:
     #: the folders the layer must land in, checked on the folder as opened (the service's roots: a folder swapped
     #: for a symlink between its check and the write is refused)
     output_within: tuple[str, ...] = ()
+    #: ``--root``: every file the stage composes, and every output, must lie inside these folders
+    roots: tuple[str, ...] = ()
 
     def look(self, mdl_module_dir: str | None) -> LookOptions:
         """The options that make and bind the looks (``mdl_module_dir``: ``mdl_dir`` relative to the layer)."""
@@ -216,6 +218,26 @@ def _outputs(opts: ApplyOptions, src: Path) -> _Outputs:
     )
 
 
+def _confine(opts: ApplyOptions) -> None:
+    """``--root``: the stage and every file it composes (the pre-pass of :mod:`usd_text2mat.usd.prescan`, the
+    service's check), and every output path, inside the roots - before anything is opened by USD or written."""
+    from ..core.errors import OutsideRootsError
+    from ..usd.prescan import inside, prescan  # pxr: the USD side loads on first apply (module docstring)
+
+    roots = [Path(r) for r in opts.roots]
+    for r in roots:
+        if not r.is_dir():
+            raise InputError(f"--root {str(r)!r}: expected an existing folder")
+    prescan(Path(opts.stage).resolve(), inside(roots), str)
+    check = inside(roots)
+    for what, p in (("output", opts.output), ("report", opts.report), ("preview", opts.preview), ("html", opts.html)):
+        if p is not None:
+            try:
+                check(Path(p).parent.resolve() / Path(p).name, "", "")
+            except OutsideRootsError:
+                raise OutsideRootsError(f"--{what} {p!r} is outside the --root folders") from None
+
+
 def apply_file(opts: ApplyOptions) -> ApplyFileResult:
     """Run ``apply`` on files. Raises :class:`~usd_text2mat.core.errors.Text2MatError` subclasses on bad input."""
     from ..usd.apply_report import ApplyFileReport
@@ -223,6 +245,8 @@ def apply_file(opts: ApplyOptions) -> ApplyFileResult:
     from ..usd.pipeline import apply_looks
 
     _check_options(opts)
+    if opts.roots:
+        _confine(opts)
     opened = open_override_stage(opts.stage, load_payloads=opts.load == Load.ALL)
     outs = _outputs(opts, opened.source_path)
     warnings = list(opened.warnings)
@@ -275,7 +299,7 @@ def _write_looks(
     text = None
     if not write or out.suffix.lower() == ".usda":
         text = layer_text(opened.layer, out, prov)
-    within = tuple(Path(r) for r in opts.output_within)
+    within = tuple(Path(r) for r in (*opts.output_within, *opts.roots))
     if write and text is not None:
         atomic_write_bytes(out, text.encode("utf-8"), within)
     elif write:

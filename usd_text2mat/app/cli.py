@@ -343,6 +343,7 @@ def cmd_apply(args: argparse.Namespace) -> int:
         looks=args.looks,
         load=args.load,
         html=args.html,
+        roots=tuple(args.root),
     )
     res = apply_file(opts)
     for w in res.warnings:
@@ -786,6 +787,14 @@ def _add_apply(sub: Subparsers) -> None:
         help="load payloads (default all); none matches outside them",
     )
     _purpose_option(p)
+    p.add_argument(
+        "--root",
+        action="append",
+        default=[],
+        metavar="DIR",
+        help="confine the run to DIR (repeatable): every file the stage composes and every output must lie inside "
+        + "(the service's --root check), else exit 4 before USD reads anything",
+    )
     p.add_argument("--preview", metavar="OUT.png", help="render the result to a PNG (needs EGL)")
     p.add_argument("--before-after", action="store_true", help="with --preview: unshaded and shaded side by side")
     _size_option(p, "preview")

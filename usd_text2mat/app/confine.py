@@ -6,7 +6,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from pathlib import Path
 
-from ..core.errors import InputError, InputNotFoundError, InputTooLargeError
+from ..core.errors import InputError, InputNotFoundError, InputTooLargeError, OutsideRootsError
 from .service_api import ServiceError
 
 
@@ -47,7 +47,7 @@ def confine_composition(stage: Path, roots: Sequence[Path]) -> None:
     :mod:`usd_text2mat.usd.prescan` (the same pre-pass the CLI runs) - a layer outside them is not opened, nor a
     FIFO or device (which would hang a worker). Errors name the paths as authored and relative to the root, never
     a file's contents; a layer inside a ``.usdz`` is checked as its package."""
-    from ..usd.prescan import prescan  # pxr: only in the worker process that composes the stage
+    from ..usd.prescan import inside, prescan  # pxr: only in the worker process that composes the stage
 
     def rel(p: Path) -> str:
         for r in roots:
@@ -55,12 +55,10 @@ def confine_composition(stage: Path, roots: Sequence[Path]) -> None:
                 return str(p.relative_to(r))
         return p.name
 
-    def inside(target: Path, by: str, dep: str) -> None:
-        if not any(target == r or target.is_relative_to(r) for r in roots):
-            raise ServiceError(403, "path_outside_roots", f"{by} composes {dep!r}, which is outside the --root folders")
-
     try:
-        prescan(stage, inside, rel)
+        prescan(stage, inside(roots), rel)
+    except OutsideRootsError as e:
+        raise ServiceError(403, "path_outside_roots", str(e)) from e
     except InputTooLargeError as e:
         raise ServiceError(413, e.code, str(e)) from e
     except InputNotFoundError as e:

@@ -19,6 +19,7 @@ __all__ = [
     "InputTooLargeError",
     "NoMaterialPhraseError",
     "OutputError",
+    "OutsideRootsError",
     "ParameterRangeError",
     "PreviewError",
     "PrimNotFoundError",
@@ -52,6 +53,11 @@ class InputTooLargeError(InputError):
     def __init__(self, code: str, message: str) -> None:
         super().__init__(message)
         self.code = code
+
+
+class OutsideRootsError(InputError):
+    """A file the stage composes, or an output, lies outside the folders the run is confined to (``--root``, the
+    service's roots). Exit code 4; the service answers 403 ``path_outside_roots``."""
 
 
 class ParameterRangeError(InputError, ValueError):

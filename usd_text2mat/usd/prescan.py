@@ -16,13 +16,13 @@ from __future__ import annotations
 
 import re
 import stat
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from functools import lru_cache
 from pathlib import Path
 
 from pxr import Sdf, Tf
 
-from ..core.errors import InputError, InputNotFoundError, InputTooLargeError
+from ..core.errors import InputError, InputNotFoundError, InputTooLargeError, OutsideRootsError
 
 __all__ = [
     "MAX_ARRAY_BYTES",
@@ -30,6 +30,7 @@ __all__ = [
     "MAX_LAYER_BYTES",
     "MAX_NESTING",
     "MAX_PRIM_SPECS",
+    "inside",
     "prescan",
     "scan_text_layer",
 ]
@@ -49,6 +50,20 @@ _USDA_TOKENS = re.compile(
 
 #: Called with each file the walk would read and the layer and asset path that name it; raises to refuse it.
 Allowed = Callable[[Path, str, str], None]
+
+
+def inside(roots: Sequence[Path]) -> Allowed:
+    """The confinement check the CLI's ``--root`` and the service share: every file the stage composes lies
+    inside one of ``roots`` (resolved, symlinks followed), else :class:`OutsideRootsError` naming the path as
+    authored, before the file is read."""
+    resolved = [Path(r).resolve() for r in roots]
+
+    def check(target: Path, by: str, dep: str) -> None:
+        if not any(target == r or target.is_relative_to(r) for r in resolved):
+            where = f"{by} composes {dep!r}, which" if by else f"the stage {target.name!r}"
+            raise OutsideRootsError(f"{where} is outside the --root folders")
+
+    return check
 
 
 def scan_text_layer(path: Path, shown: str) -> None:
