@@ -48,7 +48,8 @@ def read(path: Path) -> list[Row]:
     out = []
     for r in csv.DictReader(lines, delimiter="\t"):
         expected = () if r["expected"] == "-" else tuple(r["expected"].split("|"))
-        out.append(Row(r["asset"], r["id"], r["paragraph"], r["object"].lower(), expected))
+        # "Pyramid_EdgeCreases" as written: the parser reads it as words ("pyramid edgecreases")
+        out.append(Row(r["asset"], r["id"], r["paragraph"], r["object"].lower().replace("_", " "), expected))
     return out
 
 

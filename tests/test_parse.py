@@ -344,3 +344,26 @@ def test_a_clause_without_a_mention_beside_one_with_is_reported() -> None:
     assert [(d.text, d.reason) for d in s.dropped] == [
         ("The proxies should be see-through light blue glass", "no material phrase")
     ]
+
+
+@pytest.mark.parametrize(
+    ("text", "expected"),
+    [
+        (
+            "The green panels on the 4wd are olive drab, the back lights amber, and the roof rack matte black.",
+            [("green panels on the 4wd", "olive drab"), ("back lights", "amber"), ("roof rack", "matte black")],
+        ),
+        ("The floor is an oily concrete slab.", [("floor", "oily concrete")]),
+        ("The gift is a brass lamp.", [("lamp", "brass")]),
+        (
+            "The whole box is cast iron — the inside piece too.",
+            [("whole box", "cast iron"), ("inside piece", "cast iron")],
+        ),
+        ("The teapot is red enamel; the lid too.", [("teapot", "red enamel"), ("lid", "red enamel")]),
+        ("The table is oak - the chairs are pine.", [("table", "oak"), ("chairs", "pine")]),
+    ],
+)
+def test_second_blind_table_wordings(text: str, expected: list[tuple[str, str]]) -> None:
+    """Wordings of the second blind table (development data since it was scored): a verb left out after a comma,
+    a form of a material after 'is a', 'the X too' after a dash or a semicolon."""
+    assert [(m.object, m.prompt) for m in parse(text)] == expected

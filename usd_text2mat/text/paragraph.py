@@ -33,6 +33,7 @@ from functools import cache
 from ..core.errors import InputError
 from ..materials import knowledge
 from ..materials.finishes import finish_for
+from ..materials.lexicon import FORMS
 from .tagger import sentence_spans, tagger
 
 __all__ = [
@@ -497,7 +498,10 @@ def _predicate(toks: list[_Tok], i: int, nps_at: dict[int, _NP]) -> tuple[str, i
     if np is not None:
         if np.det:
             known = [w for w in np.words if _known(w, strong_only=True)]
-            if not known or _split_prenominal(np) is not None:
+            split = _split_prenominal(np)
+            if split is not None and split[0] and split[0][-1].low in FORMS:
+                return _prompt(np.words[:-1]), np.end  # "an oily concrete slab": a form of the material
+            if not known or split is not None:
                 return None  # "a gift from my aunt", "a brass lamp" (an object, not a material)
             return _prompt(np.words), np.end
         if not any(_is_noun(w) for w in np.words):
@@ -721,7 +725,7 @@ def _gapped(s: _Scan) -> None:
         np = s.nps[k]
         if k in s.found or k in s.used or not np.det or not (k - 1 in s.found or k - 1 in s.used):
             continue
-        if s.joined(k - 1, k) not in (["and"], [",", "and"]) or s.imperative:
+        if s.joined(k - 1, k) not in (["and"], [","], [",", "and"]) or s.imperative:
             continue
         split = _object_then_material(np.words, object_first=True)
         nxt = s.nps[k + 1] if k + 1 < len(s.nps) else None
@@ -959,6 +963,9 @@ def parse_text(text: str) -> ParsedText:
                     continue
                 at = c0 + s + part_s
                 mentions, reason, dropped = _read_clause(piece, at, si)
+                prev = sentences[-1] if sentences and sentences[-1].index == si else None
+                if not mentions and prev is not None and prev.mentions:
+                    mentions = _same_look(piece, at, si, prev.mentions[-1])  # "- the inside piece too"
                 if not mentions and _has_material_word(piece):  # kept when another clause has mentions
                     span = (at, at + len(piece.rstrip()))
                     dropped += (DroppedClause(" ".join(piece.split()).strip(" ,;."), span, reason or "no mention"),)
@@ -1098,6 +1105,9 @@ def _clauses(sentence: str) -> list[tuple[int, int]]:
     make the back wall red"): each part is read on its own (a single line break is not a break: descriptions
     wrap; "the cups, and the plates are white" is one clause: its first part has no verb)."""
     cuts = [(m.start(), m.end()) for m in re.finditer(r";|\n\s*\n", sentence)]
+    for m in _DASH_CLAUSE.finditer(sentence):  # "The box is cast iron - the inside piece too"
+        if _has_verb(sentence[: m.start()]):
+            cuts.append((m.start(), m.end()))
     for m in _AND_IMPERATIVE.finditer(sentence):  # "paint the ambulance yellow and make its windows frosted glass"
         if _has_verb(sentence[: m.start()]):
             cuts.append((m.start(), m.end()))
@@ -1112,6 +1122,25 @@ def _clauses(sentence: str) -> list[tuple[int, int]]:
         start = b
     out.append((start, len(sentence)))
     return out
+
+
+#: A spaced dash before a phrase with a determiner: a clause of its own when the part before it has a verb.
+_DASH_CLAUSE = re.compile(r"\s[-\u2013\u2014]\s+(?=(?:the|its|their|and)\b)", re.IGNORECASE)
+_TOO = re.compile(r"^\W*(?:and\s+)?(?:the|its|their)?\s*(?P<obj>[A-Za-z][\w' -]*?)\s+(?:too|as well)\b", re.IGNORECASE)
+
+
+def _same_look(piece: str, at: int, si: int, before: ObjectMention) -> list[ObjectMention]:
+    """ "..., the lid too", "- and the inside piece too": the object takes the look just named."""
+    m = _TOO.match(piece)
+    if m is None:
+        return []
+    toks = [t for t in _tokens(m.group("obj"), at + m.start("obj")) if t.low[:1].isalnum()]
+    nouns = [t for t in toks if _is_noun(t)]
+    if not nouns or not _object_ok(nouns[-1:]):
+        return []
+    head = singular(nouns[-1].low)
+    span = (toks[0].start, toks[-1].end)
+    return [ObjectMention(_join(toks), head, before.prompt, span, si, head != nouns[-1].low)]
 
 
 _AND_IMPERATIVE = re.compile(r"\s+and\s+(?=(?:make|paint|colour|color|turn|give|set)\s)", re.IGNORECASE)

@@ -381,10 +381,11 @@ def _compact(text: str) -> str:
 
 
 def _exact_name(m: ObjectMention, cands: Sequence[_Cand]) -> Tier:
-    """A mention written as a prim's own name with its numbers ("Tex000:", "Const066 is ..."): that prim, before
-    any reading of words (which drops numbers). Only for names with a digit."""
+    """A mention written as a prim's own name ("Tex000:", "Const066 is ...", "Pyramid_EdgeCreases:"): that prim,
+    before any reading of words (which drops numbers and reads siblings' shared kind). Only for names with a digit
+    or of more than one word: "the table" still reads every table."""
     want = _compact(m.object)
-    if not any(ch.isdigit() for ch in want):
+    if not any(ch.isdigit() for ch in want) and len(m.object.split()) < 2:
         return []
     found = {c.path: c for c in cands if _compact(c.prim.GetName()) == want}
     paths = sorted(found)
