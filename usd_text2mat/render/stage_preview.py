@@ -24,7 +24,7 @@ import numpy as np
 from ..core.errors import InputError, PreviewError
 from ..core.files import atomic_write_bytes
 from ..core.params import KIND_THRESHOLD
-from ..usd.geometry import triangulate
+from ..usd.geometry import gprim_geometry
 
 __all__ = ["GL_PACKAGES", "PreviewResult", "gl_available", "render_stage", "render_to_png", "render_swatches"]
 
@@ -249,42 +249,6 @@ def _display_look(prim: Any) -> _Look:
     return _Look((0.5, 0.5, 0.5), 0.0, 0.6, 1.0)
 
 
-def _mesh_normals(mesh: Any, tris: np.ndarray, face: np.ndarray, corners: np.ndarray) -> np.ndarray | None:
-    """Authored normals per triangle corner ``(T, 3, 3)``, honouring their interpolation, or None."""
-    from pxr import UsdGeom
-
-    pv = UsdGeom.PrimvarsAPI(mesh.GetPrim()).GetPrimvar("normals")
-    if pv and pv.HasAuthoredValue():
-        values, interp = pv.ComputeFlattened(), pv.GetInterpolation()
-    else:
-        attr = mesh.GetNormalsAttr()
-        values, interp = (attr.Get(), mesh.GetNormalsInterpolation()) if attr.HasAuthoredValue() else (None, "")
-    if values is None or not len(values):
-        return None
-    n = np.asarray(values, np.float64)
-    pick = {
-        UsdGeom.Tokens.faceVarying: corners,
-        UsdGeom.Tokens.vertex: tris,
-        UsdGeom.Tokens.varying: tris,
-        UsdGeom.Tokens.uniform: np.repeat(face[:, None], 3, 1),
-    }.get(interp)
-    if pick is None or not len(pick) or pick.max() >= len(n):
-        return None
-    return n[pick]
-
-
-def _smooth_normals(points: np.ndarray, tris: np.ndarray) -> np.ndarray:
-    """Area-weighted vertex normals, per triangle corner ``(T, 3, 3)``: how a subdivision surface's control
-    cage is shaded smooth (the limit surface's normals, approximately; silhouettes keep the cage's polygons)."""
-    p = points[tris]
-    fn = np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0])  # length = 2 x area: the weighting
-    vn = np.zeros_like(points)
-    for k in range(3):
-        np.add.at(vn, tris[:, k], fn)
-    vn /= np.maximum(np.linalg.norm(vn, axis=1, keepdims=True), 1e-12)
-    return vn[tris]
-
-
 #: Lowest roughness a metal is drawn with. Without an environment map a mirror-like metal only shows pinpoint
 #: highlights of the directional rig and reads as flat tinted grey; broader highlights show its colour.
 METAL_PREVIEW_ROUGHNESS = 0.3
@@ -308,37 +272,6 @@ def stage_camera(stage: Any) -> str | None:
         if prim.IsA(UsdGeom.Camera):
             return str(prim.GetPath())
     return None
-
-
-def _gprim_mesh(prim: Any) -> tuple[np.ndarray, np.ndarray] | None:
-    import trimesh
-    from pxr import UsdGeom
-
-    t = prim.GetTypeName()
-    if t == "Cube":
-        s = UsdGeom.Cube(prim).GetSizeAttr().Get() or 2.0
-        m = trimesh.creation.box(extents=(s, s, s))
-    elif t == "Sphere":
-        m = trimesh.creation.icosphere(subdivisions=3, radius=UsdGeom.Sphere(prim).GetRadiusAttr().Get() or 1.0)
-    elif t in ("Cylinder", "Cone", "Capsule"):
-        g = {"Cylinder": UsdGeom.Cylinder, "Cone": UsdGeom.Cone, "Capsule": UsdGeom.Capsule}[t](prim)
-        r, h = g.GetRadiusAttr().Get() or 1.0, g.GetHeightAttr().Get() or 2.0
-        axis = g.GetAxisAttr().Get() or "Z"
-        maker = {
-            "Cylinder": trimesh.creation.cylinder,
-            "Cone": trimesh.creation.cone,
-            "Capsule": trimesh.creation.capsule,
-        }[t]
-        m = maker(radius=r, height=h)  # type: ignore[operator]
-        if t == "Cone":
-            m.apply_translation((0, 0, -h / 2))
-        if axis == "X":
-            m.apply_transform(trimesh.transformations.rotation_matrix(math.pi / 2, (0, 1, 0)))
-        elif axis == "Y":
-            m.apply_transform(trimesh.transformations.rotation_matrix(-math.pi / 2, (1, 0, 0)))
-    else:
-        return None
-    return np.asarray(m.vertices, np.float64), np.asarray(m.faces, np.int64)
 
 
 @dataclass
@@ -375,33 +308,6 @@ def _corner_uvs(prim: Any, name: str, tris: np.ndarray, face_of: np.ndarray, cor
 
 #: Upper bound on PointInstancer instances drawn per instancer (a preview, not a final render).
 MAX_INSTANCES = 100_000
-
-
-def _gprim_geometry(prim: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray | None, np.ndarray] | None:
-    """Local points, triangles, face id per triangle, corner normals and corner face-vertex indices of a Mesh or
-    implicit gprim."""
-    from pxr import UsdGeom
-
-    if prim.IsA(UsdGeom.Mesh):
-        mesh = UsdGeom.Mesh(prim)
-        pts = mesh.GetPointsAttr().Get()
-        counts = mesh.GetFaceVertexCountsAttr().Get()
-        idx = mesh.GetFaceVertexIndicesAttr().Get()
-        if not pts or not counts or not idx:
-            return None
-        tris, face_of, corners = triangulate(np.asarray(counts), np.asarray(idx))
-        points = np.asarray(pts, np.float64)
-        if not len(tris) or tris.max() >= len(points):
-            return None
-        normals = _mesh_normals(mesh, tris, face_of, corners)
-        if normals is None and mesh.GetSubdivisionSchemeAttr().Get() != UsdGeom.Tokens.none:
-            normals = _smooth_normals(points, tris)  # a subdivision surface (USD's default): smooth, not faceted
-        return points, tris, face_of, normals, corners
-    g = _gprim_mesh(prim)
-    if g is None:
-        return None
-    points, tris = g
-    return points, tris, np.arange(len(tris)), None, tris
 
 
 def _emit(
@@ -494,7 +400,7 @@ def _expand_instancer(batches: list[_Batch], inst: Any, xc: Any, purpose: str) -
         for prim in Usd.PrimRange(root, Usd.TraverseInstanceProxies(Usd.PrimDefaultPredicate)):
             if not prim.IsA(UsdGeom.Gprim) or not _drawable(prim):
                 continue
-            geo = _gprim_geometry(prim)
+            geo = gprim_geometry(prim)
             if geo is None:
                 continue
             local = np.asarray(xc.GetLocalToWorldTransform(prim), np.float64) @ parent_inv
@@ -528,7 +434,7 @@ def _collect(stage: Any, purpose: str) -> list[_Batch]:
             key: tuple[Any, ...] = (str(prim.GetPrimInPrototype().GetPath()), _look_key(look))
             key += tuple((len(ids), int(ids.sum()), _look_key(sub)) for ids, sub in parts)
             if key not in shared:
-                geo = _gprim_geometry(prim)
+                geo = gprim_geometry(prim)
                 if geo is None:
                     continue
                 local: list[_Batch] = []
@@ -536,7 +442,7 @@ def _collect(stage: Any, purpose: str) -> list[_Batch]:
                 shared[key] = (local, [])
             shared[key][1].append(world)
             continue
-        geo = _gprim_geometry(prim)
+        geo = gprim_geometry(prim)
         if geo is None:
             continue
         _emit(batches, prim, geo, world, purpose)

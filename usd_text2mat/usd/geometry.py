@@ -1,11 +1,34 @@
-"""Mesh geometry shared by the preview renderer, the visibility ID buffer and the binding rules' part areas."""
+"""Mesh geometry shared by the preview renderer, the lookdev page's scene, the visibility ID buffer and the
+binding rules' part areas."""
 
 from __future__ import annotations
+
+from typing import NamedTuple
 
 import numpy as np
 from pxr import Usd, UsdGeom
 
-__all__ = ["triangle_area", "triangulate", "world_triangles"]
+__all__ = [
+    "GprimGeometry",
+    "gprim_geometry",
+    "implicit_mesh",
+    "mesh_normals",
+    "smooth_normals",
+    "triangle_area",
+    "triangulate",
+    "world_triangles",
+]
+
+
+class GprimGeometry(NamedTuple):
+    """A gprim's local triangles: points ``(P, 3)``, triangles ``(T, 3)``, the face each came from, authored or
+    smooth normals per corner ``(T, 3, 3)`` (None: faceted), and corners' face-vertex indices ``(T, 3)``."""
+
+    points: np.ndarray
+    tris: np.ndarray
+    face_of: np.ndarray
+    normals: np.ndarray | None
+    corners: np.ndarray
 
 
 def triangulate(counts: np.ndarray, indices: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -64,3 +87,93 @@ def world_triangles(prim: Usd.Prim, cache: UsdGeom.XformCache) -> np.ndarray:
 def triangle_area(tris: np.ndarray) -> float:
     """Total area of triangles ``(T, 3, 3)``."""
     return float(0.5 * np.linalg.norm(np.cross(tris[:, 1] - tris[:, 0], tris[:, 2] - tris[:, 0]), axis=1).sum())
+
+
+def mesh_normals(mesh: UsdGeom.Mesh, tris: np.ndarray, face: np.ndarray, corners: np.ndarray) -> np.ndarray | None:
+    """Authored normals per triangle corner ``(T, 3, 3)``, honouring their interpolation, or None."""
+    pv = UsdGeom.PrimvarsAPI(mesh.GetPrim()).GetPrimvar("normals")
+    if pv and pv.HasAuthoredValue():
+        values, interp = pv.ComputeFlattened(), pv.GetInterpolation()
+    else:
+        attr = mesh.GetNormalsAttr()
+        values, interp = (attr.Get(), mesh.GetNormalsInterpolation()) if attr.HasAuthoredValue() else (None, "")
+    if values is None or not len(values):
+        return None
+    n = np.asarray(values, np.float64)
+    pick = {
+        UsdGeom.Tokens.faceVarying: corners,
+        UsdGeom.Tokens.vertex: tris,
+        UsdGeom.Tokens.varying: tris,
+        UsdGeom.Tokens.uniform: np.repeat(face[:, None], 3, 1),
+    }.get(interp)
+    if pick is None or not len(pick) or pick.max() >= len(n):
+        return None
+    return n[pick]
+
+
+def smooth_normals(points: np.ndarray, tris: np.ndarray) -> np.ndarray:
+    """Area-weighted vertex normals, per triangle corner ``(T, 3, 3)``: how a subdivision surface's control
+    cage is shaded smooth (the limit surface's normals, approximately; silhouettes keep the cage's polygons)."""
+    p = points[tris]
+    fn = np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0])  # length = 2 x area: the weighting
+    vn = np.zeros_like(points)
+    for k in range(3):
+        np.add.at(vn, tris[:, k], fn)
+    vn /= np.maximum(np.linalg.norm(vn, axis=1, keepdims=True), 1e-12)
+    return vn[tris]
+
+
+def implicit_mesh(prim: Usd.Prim) -> tuple[np.ndarray, np.ndarray] | None:
+    import trimesh  # ~0.3 s: only for implicit gprims (Cube, Sphere...), which few stages have
+
+    t = prim.GetTypeName()
+    if t == "Cube":
+        s = UsdGeom.Cube(prim).GetSizeAttr().Get() or 2.0
+        m = trimesh.creation.box(extents=(s, s, s))
+    elif t == "Sphere":
+        m = trimesh.creation.icosphere(subdivisions=3, radius=UsdGeom.Sphere(prim).GetRadiusAttr().Get() or 1.0)
+    elif t in ("Cylinder", "Cone", "Capsule"):
+        g = {"Cylinder": UsdGeom.Cylinder, "Cone": UsdGeom.Cone, "Capsule": UsdGeom.Capsule}[t](prim)
+        r, h = g.GetRadiusAttr().Get() or 1.0, g.GetHeightAttr().Get() or 2.0
+        axis = g.GetAxisAttr().Get() or "Z"
+        maker = {
+            "Cylinder": trimesh.creation.cylinder,
+            "Cone": trimesh.creation.cone,
+            "Capsule": trimesh.creation.capsule,
+        }[t]
+        m = maker(radius=r, height=h)  # type: ignore[operator]
+        if t == "Cone":
+            m.apply_translation((0, 0, -h / 2))
+        if axis == "X":
+            m.apply_transform(np.array([[0, 0, 1, 0], [0, 1, 0, 0], [-1, 0, 0, 0], [0, 0, 0, 1]], float))  # +90 deg, y
+        elif axis == "Y":
+            m.apply_transform(np.array([[1, 0, 0, 0], [0, 0, 1, 0], [0, -1, 0, 0], [0, 0, 0, 1]], float))  # -90 deg, x
+    else:
+        return None
+    return np.asarray(m.vertices, np.float64), np.asarray(m.faces, np.int64)
+
+
+def gprim_geometry(prim: Usd.Prim) -> GprimGeometry | None:
+    """Local points, triangles, face id per triangle, corner normals and corner face-vertex indices of a Mesh or
+    implicit gprim."""
+
+    if prim.IsA(UsdGeom.Mesh):
+        mesh = UsdGeom.Mesh(prim)
+        pts = mesh.GetPointsAttr().Get()
+        counts = mesh.GetFaceVertexCountsAttr().Get()
+        idx = mesh.GetFaceVertexIndicesAttr().Get()
+        if not pts or not counts or not idx:
+            return None
+        tris, face_of, corners = triangulate(np.asarray(counts), np.asarray(idx))
+        points = np.asarray(pts, np.float64)
+        if not len(tris) or tris.max() >= len(points):
+            return None
+        normals = mesh_normals(mesh, tris, face_of, corners)
+        if normals is None and mesh.GetSubdivisionSchemeAttr().Get() != UsdGeom.Tokens.none:
+            normals = smooth_normals(points, tris)  # a subdivision surface (USD's default): smooth, not faceted
+        return GprimGeometry(points, tris, face_of, normals, corners)
+    g = implicit_mesh(prim)
+    if g is None:
+        return None
+    points, tris = g
+    return GprimGeometry(points, tris, np.arange(len(tris)), None, tris)
