@@ -29,6 +29,8 @@ class AssignOptions:
     overwrite: bool = False
     override: str = Override.MAIN.value
     looks: str | None = None
+    #: the folders the layer must land in, checked on the folder as opened (the service's roots)
+    output_within: tuple[str, ...] = ()
 
 
 @dataclass
@@ -50,6 +52,7 @@ def assign_file(opts: AssignOptions) -> AssignFileResult:
     look = LookOptions.of(opts.predictor, opts.purpose, opts.mdl, mdl_rel, opts.override, opts.looks)
     res = assign_looks(opened.stage, list(opts.pairs), look)
     modules = write_mdl_modules(mdl_dir, res.predictions, res.materials, opts.overwrite) if mdl_dir else []
-    save_layer(opened.layer, out, provenance(opts.predictor or DEFAULT_PREDICTOR, list(res.predictions)))
+    prov = provenance(opts.predictor or DEFAULT_PREDICTOR, list(res.predictions))
+    save_layer(opened.layer, out, prov, tuple(Path(r) for r in opts.output_within))
     problems = new_errors(opened.stage, opened.validate_input)
     return AssignFileResult(res, out, modules, list(opened.warnings), problems)

@@ -873,6 +873,27 @@ def _add_serve(sub: Subparsers) -> None:
     p.set_defaults(func=cmd_serve)
 
 
+def _add_lookdev(sub: Subparsers) -> None:
+    p = sub.add_parser(
+        "lookdev",
+        help="open a stage in the live lookdev page: click an object, type what it is made of, see it lit",
+        description="Start the material service on loopback for STAGE and print the lookdev page's address "
+        + "(three.js in the browser, served from the package; no network needed). Save writes a looks layer "
+        + "beside the stage (docs/lookdev.md).",
+    )
+    p.add_argument("stage", metavar="STAGE")
+    p.add_argument(
+        "--root", action="append", metavar="DIR", help="folders the page may read and write (default: the stage's)"
+    )
+    p.add_argument("--port", type=int, default=8765, help="port (default 8765; 0 picks a free one)")
+    p.add_argument("--open", action="store_true", help="open the page in the default browser")
+    p.add_argument(
+        "--predictor", default=None, help="predictor for the live looks: learned (default), paper, retrieval"
+    )
+    _common(p, predictor=False)
+    p.set_defaults(func=cmd_lookdev)
+
+
 def _add_finishes(sub: Subparsers) -> None:
     p = sub.add_parser("finishes", help="list the finish adjectives and what each does")
     p.add_argument("--markdown", action="store_true", help="print a Markdown table")
@@ -960,6 +981,7 @@ COMMANDS = (
     _add_preview,
     _add_swatch,
     _add_serve,
+    _add_lookdev,
     _add_finishes,
     _add_batch,
     _add_train,
@@ -1020,6 +1042,40 @@ def cmd_serve(args: argparse.Namespace) -> int:
     try:
         run(cfg, ready)
     except KeyboardInterrupt:  # Ctrl-C is how a service stops: uvicorn finished its requests and closed
+        pass
+    sys.stderr.write("stopped\n")
+    return 0
+
+
+def cmd_lookdev(args: argparse.Namespace) -> int:
+    """``serve`` on loopback for one stage, printing (or opening) the lookdev page's address."""
+    from urllib.parse import quote
+
+    from .serve import ServeConfig, run
+
+    stage = check_input_file(args.stage, "stage")
+    roots = tuple(Path(r) for r in args.root) if args.root else (stage.parent,)
+    cfg = ServeConfig(host="127.0.0.1", port=args.port, roots=roots, predictor=args.predictor).check()
+    rel = next((str(stage.relative_to(r)) for r in cfg.roots if stage.is_relative_to(r)), None)
+    if rel is None:
+        raise InputError(f"stage {args.stage!r} is outside every --root ({', '.join(map(str, cfg.roots))})")
+    _raise_open_files_limit()
+
+    def ready(url: str) -> None:
+        page = f"{url}/lookdev#stage={quote(rel)}"
+        if args.json:
+            sys.stdout.write(json.dumps({"url": url, "page": page, "roots": [str(r) for r in cfg.roots]}) + "\n")
+        else:
+            print(f"lookdev page: {page}  (Ctrl-C stops)")
+        sys.stdout.flush()
+        if args.open:
+            import webbrowser  # stdlib; only when asked to open a browser
+
+            webbrowser.open(page)
+
+    try:
+        run(cfg, ready)
+    except KeyboardInterrupt:
         pass
     sys.stderr.write("stopped\n")
     return 0

@@ -42,6 +42,7 @@ from .apply_file import ApplyOptions, apply_file
 from .body_guard import BodyGuard
 from .confine import confine, confine_assets, confine_composition
 from .front import MAX_IN_FLIGHT, POOL_SIZE, STORE_HEADER, run_front
+from .lookdev_routes import add_lookdev_routes
 from .material_file import MaterialOptions, material_file
 from .service_api import (
     API,
@@ -301,6 +302,7 @@ def create_app(config: ServeConfig) -> Any:
     app.add_api_route(f"{API}/predict", svc.predict, methods=["POST"], response_model=PredictAnswer)
     app.add_api_route(f"{API}/looks", svc.looks, methods=["POST"], response_model=LooksAnswer)
     app.add_api_route(f"{API}/apply", svc.apply, methods=["POST"], response_model=ApplyAnswer)
+    add_lookdev_routes(app, svc.cfg, functools.partial(_in_worker, svc.procs), svc.work, API)
     return app
 
 
@@ -344,10 +346,13 @@ def _apply_job(stage: str, roots: tuple[str, ...], opts: Any) -> tuple[str, Any]
     }
 
 
-def _in_worker(procs: ProcessWorkers, args: tuple[Any, ...], timeout_s: float) -> dict[str, Any]:
-    """Run :func:`_apply_job` in a worker process; its failures as the documented JSON errors."""
+def _in_worker(
+    procs: ProcessWorkers, args: tuple[Any, ...], timeout_s: float, job: Callable[..., Any] | None = None
+) -> dict[str, Any]:
+    """Run ``job`` (:func:`_apply_job` by default: a top-level function returning ("ok", payload) or ("error",
+    (status, code, message, details))) in a worker process; its failures as the documented JSON errors."""
     try:
-        kind, value = procs.run(_apply_job, args, timeout_s)
+        kind, value = procs.run(job or _apply_job, args, timeout_s)
     except WorkerTimedOut as e:
         msg = f"the request took longer than {timeout_s:g} s (its worker was stopped)"
         raise ServiceError(504, "timeout", msg) from e

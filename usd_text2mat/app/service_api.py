@@ -86,6 +86,19 @@ class ApplyRequest(_Body):
     html: bool = Field(False, description="also return the HTML review report")
 
 
+class Assignment(_Body):
+    prim: str = Field(description="an absolute prim path on the stage, e.g. /World/Chair or /World/Pot/Lid")
+    prompt: str = Field(min_length=1, max_length=1000)
+
+
+class AssignRequest(_Body):
+    stage: str = Field(description="a stage file inside a --root (relative to the first root, or absolute)")
+    assignments: list[Assignment] = Field(min_length=1, max_length=512)
+    output: str = Field(description="write the looks layer here (inside a root)")
+    predictor: str | None = None
+    overwrite: bool = Field(False, description="replace an output that is another stage's looks layer")
+
+
 class _Answer(BaseModel):
     """A response body: exactly these fields (the tests validate real answers against them)."""
 

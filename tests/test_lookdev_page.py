@@ -1,0 +1,148 @@
+"""The live lookdev page (app/lookdev_routes.py, app/static/lookdev.js) in a real browser: Debian's Chromium,
+headless, WebGL 2 through SwiftShader, driven by Playwright against ``usd-text2mat lookdev`` - pick a prim by
+clicking where it is drawn, type a prompt and see its pixels change, apply, save, and compare the saved layer
+with what ``assign`` writes for the same prim and prompt (issue 33)."""
+
+from __future__ import annotations
+
+import json
+import shutil
+import signal
+import subprocess
+import sys
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any
+
+import pytest
+from pxr import Usd, UsdGeom, UsdShade
+
+from usd_text2mat.app.cli import main
+
+from .helpers import bound, cube_mesh
+
+EXE = Path(sys.executable).with_name("usd-text2mat")
+
+
+def _browser() -> Any:
+    exe = shutil.which("chromium") or shutil.which("chromium-browser")
+    if exe is None:
+        pytest.skip("no headless browser: install Debian's 'chromium' package (make test does, as root)")
+    sync_api = pytest.importorskip("playwright.sync_api", reason="the dev extra installs playwright")
+    return sync_api, exe
+
+
+@pytest.fixture(scope="module")
+def stage_dir(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    d = tmp_path_factory.mktemp("lookdev")
+    stage = Usd.Stage.CreateNew(str(d / "room.usda"))
+    UsdGeom.SetStageUpAxis(stage, "Y")
+    stage.SetDefaultPrim(UsdGeom.Xform.Define(stage, "/World").GetPrim())
+    cube_mesh(stage, "/World/Vase", size=1.0, offset=(-1.2, 0, 0))
+    cube_mesh(stage, "/World/Lamp", size=1.0, offset=(1.2, 0, 0))
+    stage.GetRootLayer().Save()
+    return d
+
+
+@pytest.fixture(scope="module")
+def lookdev(stage_dir: Path) -> Iterator[str]:
+    proc = subprocess.Popen(
+        [str(EXE), "lookdev", str(stage_dir / "room.usda"), "--port", "0", "--json", "--predictor", "retrieval"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    assert proc.stdout is not None
+    line = proc.stdout.readline()
+    if not line:
+        raise RuntimeError(f"lookdev did not start: {proc.stderr.read() if proc.stderr else ''}")
+    try:
+        yield json.loads(line)["page"]
+    finally:
+        proc.send_signal(signal.SIGINT)
+        proc.communicate(timeout=30)
+
+
+def _pixel(page: Any, x: float, y: float) -> list[int]:
+    return page.evaluate(
+        """([x, y]) => { const c = document.getElementById('view'); const gl = c.getContext('webgl2');
+        const r = c.width / c.clientWidth; const px = new Uint8Array(4);
+        gl.readPixels(Math.round(x * r), Math.round(c.height - y * r), 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, px);
+        return Array.from(px.slice(0, 3)); }""",
+        [x, y],
+    )
+
+
+def test_pick_type_apply_save_in_a_real_browser(lookdev: str, stage_dir: Path, tmp_path: Path) -> None:
+    sync_api, exe = _browser()
+    before = (stage_dir / "room.usda").read_bytes()
+    requests: list[str] = []
+    with sync_api.sync_playwright() as p:
+        browser = p.chromium.launch(
+            executable_path=exe, args=["--use-angle=swiftshader", "--enable-unsafe-swiftshader", "--no-sandbox"]
+        )
+        page = browser.new_page(viewport={"width": 1000, "height": 700})
+        page.on("request", lambda r: requests.append(r.url))
+        page.goto(lookdev)
+        page.wait_for_function("() => window.lookdev && (window.lookdev.ready || window.lookdev.error)", timeout=60_000)
+        assert page.evaluate("window.lookdev.error") is None
+        where = page.evaluate("window.lookdev.screenOf('/World/Vase')")
+        grey = _pixel(page, where["x"], where["y"])
+        page.mouse.click(where["x"], where["y"])
+        assert page.text_content("#path") == "/World/Vase"
+        page.fill("#prompt", "glossy red plastic")
+        page.wait_for_function("() => window.lookdev.prompt === 'glossy red plastic'", timeout=30_000)
+        red = _pixel(page, where["x"], where["y"])
+        assert red[0] > red[2] + 40 and red != grey, (grey, red)
+        lamp = page.evaluate("window.lookdev.screenOf('/World/Lamp')")
+        assert page.evaluate("([x, y]) => window.lookdev.pathAt(x, y)", [lamp["x"], lamp["y"]]) == "/World/Lamp"
+        page.click("#apply")
+        page.click("#undo")
+        assert _pixel(page, where["x"], where["y"]) == grey, "undo restores the look"
+        page.click("#redo")
+        page.click("#save")
+        page.wait_for_function("() => window.lookdev.saved !== null", timeout=60_000)
+        saved = page.evaluate("window.lookdev.saved")
+        browser.close()
+    assert "error" not in saved, saved
+    assert all(u.startswith(lookdev.split("/lookdev")[0]) for u in requests), "no request leaves the service"
+    out = stage_dir / "room.looks.usda"
+    assert Path(saved["output"]) == out and (stage_dir / "room.usda").read_bytes() == before
+    stage = Usd.Stage.Open(str(out))
+    assert bound(stage, "/World/Vase") and not bound(stage, "/World/Lamp")
+    # the same layer as `assign` writes for that prim and prompt
+    ref = tmp_path / "assign.looks.usda"
+    argv = ["assign", str(stage_dir / "room.usda"), "--assign", "/World/Vase=glossy red plastic", "-o", str(ref)]
+    assert main([*argv, "--predictor", "retrieval"]) == 0
+    assert _looks(out) == _looks(ref)
+
+
+def _looks(path: Path) -> dict[str, Any]:
+    """What a looks layer binds, and the UsdPreviewSurface values of each bound look."""
+    stage = Usd.Stage.Open(str(path))
+    out: dict[str, Any] = {}
+    for name in ("Vase", "Lamp"):
+        mat, _ = UsdShade.MaterialBindingAPI(stage.GetPrimAtPath(f"/World/{name}")).ComputeBoundMaterial()
+        if not mat:
+            continue
+        shader = mat.ComputeSurfaceSource()[0]
+        values = {i.GetBaseName(): i.Get() for i in shader.GetInputs() if i.Get() is not None}
+        out[name] = (str(mat.GetPath()), {k: str(v) for k, v in sorted(values.items())})
+    return out
+
+
+def test_the_page_is_served_from_the_package_under_a_strict_policy(lookdev: str) -> None:
+    from urllib.request import urlopen
+
+    base = lookdev.split("#")[0]
+    with urlopen(base) as r:
+        csp = r.headers["content-security-policy"]
+        html = r.read().decode()
+    assert "default-src 'none'" in csp and "script-src 'self'" in csp and "http" not in csp
+    assert '<script type="module" src="/lookdev/static/lookdev.js">' in html and "https://" not in html
+    with urlopen(base.replace("/lookdev", "/lookdev/static/three/three.module.js")) as r:
+        assert r.headers["content-type"].startswith("text/javascript")
+    for bad in ("../serve.py", "three/LICENSE", "%2e%2e/serve.py"):
+        with pytest.raises(Exception) as e:
+            urlopen(base.replace("/lookdev", f"/lookdev/static/{bad}"))
+        assert getattr(e.value, "code", None) == 404, bad
