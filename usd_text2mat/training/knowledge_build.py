@@ -429,7 +429,7 @@ ALBEDO_RANGE = (0.03, 0.90)
 #: F0 lightness (CIELAB L*) of measured metals (physicallybased.info: silicon 67 ... silver 99).
 METAL_L_RANGE = (68.0, 97.0)
 #: A colour word darker than this (L* of its reflectance) cannot tint a bare metal: it is an oxide, a paint or
-#: a coating over it (the look becomes a dark dielectric).
+#: a coating over it (limits.compose tints a coat over the metal, which stays a metal).
 METAL_TINT_MIN_L = 50.0
 
 

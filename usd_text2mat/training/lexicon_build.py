@@ -28,18 +28,25 @@ import re
 import shutil
 import sys
 from collections import deque
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
+from ..core.params import MaterialParams
 from ..materials import knowledge
-from ..materials.finishes import FINISHES
-from ..materials.limits import plausible
+from ..materials.finishes import FINISHES, finish_for
+from ..materials.limits import compose, plausible
 from ..predictors.prompt import STOPWORDS
+from .appearance_build import Look, Named, look_of
+from .optics_build import Optics, optics_for
+from .relations_build import colour_nouns, object_rows
+from .wordnet import Synsets, clean, colour_adjectives, read_wordnet
 
 KNOWLEDGE = Path(knowledge.__file__).resolve().parent  # the data is written into the installed package
 OUT = KNOWLEDGE / "data" / "lexicon.tsv"
 CURATED = KNOWLEDGE / "curated_lexicon.tsv"
 LICENSE_OUT = KNOWLEDGE / "data" / "licenses" / "wordnet_LICENSE.txt"
+COLOUR_NOUNS_OUT = KNOWLEDGE / "data" / "colour_nouns.tsv"
+OBJECTS_OUT = KNOWLEDGE / "data" / "objects.tsv"
 
 #: (WordNet synset offset, its lemma, the knowledge-base noun a name under it takes when no nearer one is found).
 ROOTS = (
@@ -98,54 +105,19 @@ class Entry:
     role: str
     ior: str
     source: str
+    gloss: str = ""  # the WordNet gloss (its look's third source)
+    plant: bool = False  # a tree's synset (its gloss's colours are its flowers' unless they qualify its wood)
+    optics: str = ""  # the refractiveindex.info book name it takes its optics from ("": its own names)
+    finishes: tuple[str, ...] = ()  # curated finishes that are part of the name's look
+    own_colour: str = ""  # a name of it that is a colour-table name and means this material first
+    colour_gloss: str = ""  # the WordNet colour adjective's gloss of such a name ("of a vivid red ... color")
 
 
-def read_wordnet(
-    folder: Path,
-) -> tuple[dict[str, tuple[int, list[str], list[str], list[str], str]], dict[str, str], frozenset[str]]:
-    """Noun synsets (offset -> lexname, lemmas, hypernyms, hyponyms, gloss), each noun lemma's first sense, and
-    every lemma that is also an adjective or a verb."""
-    syn: dict[str, tuple[int, list[str], list[str], list[str], str]] = {}
-    for line in (folder / "data.noun").read_text(encoding="latin-1").splitlines():
-        if line.startswith(" "):
-            continue
-        head, _, gloss = line.partition(" | ")
-        f = head.split()
-        n = int(f[3], 16)
-        lemmas = [re.sub(r"\(.*\)$", "", f[4 + 2 * i]) for i in range(n)]
-        i = 4 + 2 * n
-        hyper, hypo = [], []
-        for _ in range(int(f[i])):
-            sym, off, pos = f[i + 1], f[i + 2], f[i + 3]
-            if pos == "n" and sym in ("@", "@i"):
-                hyper.append(off)
-            elif pos == "n" and sym in ("~", "~i"):
-                hypo.append(off)
-            i += 4
-        syn[f[0]] = (int(f[1]), lemmas, hyper, hypo, gloss.split(";")[0].strip())
-    first: dict[str, str] = {}
-    for line in (folder / "index.noun").read_text(encoding="latin-1").splitlines():
-        if line.startswith(" "):
-            continue
-        f = line.split()
-        offsets = f[4 + int(f[3]) + 2 :]
-        if offsets:
-            first[f[0]] = offsets[0]
-    other: set[str] = set()
-    for pos in ("adj", "verb"):
-        for line in (folder / f"index.{pos}").read_text(encoding="latin-1").splitlines():
-            if not line.startswith(" "):
-                other.add(line.split(" ", 1)[0])
-    return syn, first, frozenset(other)
-
-
-def _clean(lemma: str) -> str:
-    return lemma.replace("_", " ").lower()
-
-
-def wordnet_entries(folder: Path, kb: set[str], excluded: set[str]) -> list[Entry]:
-    """Entries under :data:`ROOTS`; ``excluded`` single words (colour and finish words) never name one alone."""
+def wordnet_entries(folder: Path, kb: set[str], excluded: set[str], colours: set[str]) -> list[Entry]:
+    """Entries under :data:`ROOTS`; ``excluded`` single words (finish words) never name one alone, nor a
+    ``colours`` word unless this material is its first noun sense ("cinnabar" is the mineral first)."""
     syn, first, other = read_wordnet(folder)
+    colour_adj = colour_adjectives(folder)
     under: dict[str, str] = {}  # synset -> root offset
     for off, _, _ in ROOTS:
         todo = [off]
@@ -164,7 +136,7 @@ def wordnet_entries(folder: Path, kb: set[str], excluded: set[str]) -> list[Entr
             continue  # WordNet files timbers under noun.plant ("oak: the hard durable wood of any oak")
         names = []
         for lemma in lemmas:
-            name = _clean(lemma)
+            name = clean(lemma)
             if name in SKIP or not re.fullmatch(r"[a-z][a-z' -]*[a-z]", name):
                 continue
             if set(re.split(r"[ -]", name)) & PHRASE_WORDS:
@@ -174,7 +146,9 @@ def wordnet_entries(folder: Path, kb: set[str], excluded: set[str]) -> list[Entr
                 # not also an adjective or verb ("bitter", "render"), colour or finish ("rose", "pale"), and this
                 # sense (or its tree) is the word's first
                 sense = first.get(lemma.lower())
-                if len(name) < 4 or name in other or name in excluded:
+                if (name in colours or name in colour_adj) and name not in excluded and sense == off:
+                    pass  # a colour name whose first sense is this material ("cinnabar"): the thing itself
+                elif len(name) < 4 or name in other or name in excluded or name in colours:
                     continue
                 if sense is None or not (sense in under or syn[sense][0] == PLANT_LEXNAME):
                     continue
@@ -183,11 +157,15 @@ def wordnet_entries(folder: Path, kb: set[str], excluded: set[str]) -> list[Entr
             continue
         material, via = _nearest_kb(off, syn, first, kb, under, default[root])
         source = f"WordNet 3.1 noun {lemmas[0]} ({off}): {gloss[:90]}; under {root_name[root]}; values: {via}"
-        out.append(Entry(names[0], names[1:], material, "", "material", "", source))
+        own = [n for n in names if first.get(n.replace(" ", "_")) == off]
+        colour = next((n for n in own if n in colours), "")
+        adj = next((colour_adj[n] for n in own if n in colour_adj), "")
+        out.append(Entry(names[0], names[1:], material, "", "material", "", source, gloss, lex == PLANT_LEXNAME,
+                         own_colour=colour, colour_gloss=adj))  # fmt: skip
     return out
 
 
-def _nearest_kb(off: str, syn: dict[str, tuple[int, list[str], list[str], list[str], str]], first: dict[str, str],
+def _nearest_kb(off: str, syn: Synsets, first: dict[str, str],
                 kb: set[str], under: dict[str, str], fallback: str) -> tuple[str, str]:  # fmt: skip
     """The first knowledge-base name among the synset's lemmas, then its hypernyms' (breadth first). A word whose
     usual sense is a plant names a material only as a substance (oak timber): the "leaf" of a book is not the
@@ -198,8 +176,8 @@ def _nearest_kb(off: str, syn: dict[str, tuple[int, list[str], list[str], list[s
         for lemma in syn[o][1]:
             sense = first.get(lemma.lower())
             plant_word = sense is not None and sense != o and syn[sense][0] == PLANT_LEXNAME
-            if _clean(lemma) in kb and not (plant_word and syn[o][0] not in (SUBSTANCE_LEXNAME, PLANT_LEXNAME)):
-                return _clean(lemma), f"knowledge-base '{_clean(lemma)}'" + ("" if o == off else " (a hypernym)")
+            if clean(lemma) in kb and not (plant_word and syn[o][0] not in (SUBSTANCE_LEXNAME, PLANT_LEXNAME)):
+                return clean(lemma), f"knowledge-base '{clean(lemma)}'" + ("" if o == off else " (a hypernym)")
         for h in syn[o][2]:
             if h in under and h not in seen:
                 seen.add(h)
@@ -218,6 +196,8 @@ def curated_entries() -> list[Entry]:
             r["role"],
             r["ior"],
             "curated (curated_lexicon.tsv): " + r["source"],
+            optics=(r.get("optics") or "").strip().lower(),
+            finishes=tuple(w for w in (r.get("finishes") or "").split("|") if w),
         )
         for r in csv.DictReader(lines, delimiter="\t")
     ]
@@ -243,7 +223,30 @@ def variants(name: str) -> list[str]:
     return sorted(out)
 
 
-def build(folder: Path) -> list[list[str]]:
+COLUMNS = ["name", "aliases", "material", "color", "role", "ior", "kind", "source", "f0", "finishes",
+           "kind_source", "color_source", "ior_source", "finish_source"]  # fmt: skip
+#: The parent a name takes when its measured optics give it the other kind (boron nitride: no metal).
+KIND_PARENT = {"metal": "metal", "dielectric": "ceramic"}
+KB_SOURCE = "knowledge base (the name's own materials.json row)"
+#: Crystals that "X glass" names as the synthetic crystal ("sapphire glass": watch crystals are corundum).
+CRYSTALS = frozenset("sapphire quartz diamond spinel corundum".split())
+#: Last words that name a chemical compound: never a metal, whatever WordNet's nearest material is (an oxide,
+#: a nitride, a salt is an ionic or covalent solid - a dielectric).
+_COMPOUND_WORDS = "oxide nitride carbide sulfide sulphide chloride fluoride bromide iodide sulfate sulphate carbonate"
+COMPOUND = re.compile("(" + "|".join((_COMPOUND_WORDS + " silicate phosphate nitrate hydroxide boride").split()) + ")$")
+
+
+def _optics_names(e: Entry) -> list[str]:
+    """The names to look a lexicon entry up by in the refractiveindex.info catalogue: its curated book name, else
+    its names and spelling variants, and for "X glass" the crystal X (a crystal named with glass is the synthetic
+    crystal: sapphire glass)."""
+    if e.optics:
+        return [e.optics]
+    names = [n for n in (e.name, *e.aliases) for n in (n, *variants(n))]
+    return names + [n.removesuffix(" glass") for n in names if n.removesuffix(" glass") in CRYSTALS]
+
+
+def build(folder: Path, optics_db: Path) -> list[list[str]]:
     entries = knowledge.index_entries()
     kb_params = {e.name: e.params for e in entries}
     kb_names = {n: e.name for e in entries for n in (e.name, *e.aliases)}
@@ -251,43 +254,146 @@ def build(folder: Path) -> list[list[str]]:
     taken: set[str] = set()
     colors = knowledge.colors()
     finish_words = {w for f in FINISHES for w in (f.word, *f.synonyms)}
-    excluded = (set(colors) | finish_words) - set(kb_names)
-    for e in curated_entries() + wordnet_entries(folder, set(kb_names), excluded):
+    excluded = finish_words - set(kb_names)
+    lexicon = curated_entries() + wordnet_entries(folder, set(kb_names), excluded, set(colors) - set(kb_names))
+    measured = optics_for(optics_db, sorted({n for e in lexicon for n in _optics_names(e)}))
+    for e in lexicon:
         if e.material not in kb_params:
             e.material = kb_names.get(e.material, e.material)
         if e.material not in kb_params:
             raise SystemExit(f"lexicon row {e.name!r}: material {e.material!r} is not a knowledge-base name")
         if e.color and e.color not in colors:
             raise SystemExit(f"lexicon row {e.name!r}: colour {e.color!r} is not in the colour table")
-        if e.color and kb_params[e.material].is_metal and e.color not in knowledge.metal_tints():
-            raise SystemExit(f"lexicon row {e.name!r}: colour {e.color!r} cannot tint a metal (no metal tint)")
         names = [n for n in dict.fromkeys([e.name, *e.aliases]) if n not in taken]
         names += [v for n in list(names) for v in variants(n) if v not in taken and v not in names]
         names = list(dict.fromkeys(names))
         if not names:
             continue
         taken.update(names)
-        kind = plausible(kb_params[e.material]).kind if e.role == "material" else "pigment"
-        rows.append([names[0], "|".join(names[1:]), e.material, e.color, e.role, e.ior, kind, e.source])
+        if e.role != "material":
+            rows.append([names[0], "|".join(names[1:]), e.material, e.color, e.role, e.ior, "pigment", e.source]
+                        + [""] * 6)  # fmt: skip
+            continue
+        rows.append(_row(e, names, kb_params, measured))
     return rows
 
 
+def _row(e: Entry, names: list[str], kb_params: dict[str, MaterialParams], measured: dict[str, Optics]) -> list[str]:
+    """One material row: names, the parent, and the name's own look with each value's source."""
+    own = [measured[n] for n in _optics_names(e) if n in measured]
+    # "X glass" names the crystal X only when X is a dielectric ("cobalt glass" is glass tinted by cobalt)
+    optics = next((o for o in own if o.kind == "dielectric" or o.name in (e.name, *e.aliases, e.optics)), None)
+    material = e.material
+    if optics is not None and (optics.kind == "metal") != kb_params[material].is_metal:
+        material = KIND_PARENT[optics.kind]  # the measured optics type the name, not its nearest neighbour
+    elif optics is None and kb_params[material].is_metal and COMPOUND.search(e.name):
+        material = KIND_PARENT["dielectric"]
+    if material in names:  # a knowledge-base name: its own row is its look
+        look = Look(plausible(kb_params[material]).kind, e.color, None, e.ior, e.finishes, *[KB_SOURCE] * 4)
+    else:
+        named = Named(kb_params[material], e.color, e.source.removeprefix("curated (curated_lexicon.tsv): "), e.ior,
+                      e.finishes, e.gloss, e.plant, e.own_colour, e.colour_gloss)  # fmt: skip
+        look = look_of(named, optics)
+    if material != e.material and look.kind_source == "parent":
+        look = replace(look, kind_source=f"the name: a chemical compound, not a metal (was '{e.material}')")
+    if e.color and not _compose_keeps_kind(kb_params[material], e.color, e.finishes):
+        raise SystemExit(f"lexicon row {e.name!r}: colour {e.color!r} would change its kind ({look.kind})")
+    f0 = " ".join(f"{x:g}" for x in look.f0) if look.f0 else ""
+    sources = [look.kind_source, look.color_source, look.ior_source, look.finish_source]
+    return [names[0], "|".join(names[1:]), material, look.color, e.role, look.ior, look.kind, e.source, f0,
+            "|".join(look.finishes), *sources]  # fmt: skip
+
+
+def _compose_keeps_kind(parent: MaterialParams, color: str, finishes: tuple[str, ...]) -> bool:
+    fins = [f for f in (finish_for(w) for w in finishes) if f is not None]
+    return compose(parent, color, fins).kind == compose(parent, None, fins).kind
+
+
+#: The sources a look value can come from, most specific first (``docs/lexicon.md``'s coverage table).
+SOURCE_KINDS = ("refractiveindex.info", "curated", "colour table", "WordNet colour adjective", "WordNet gloss",
+                "the name", "knowledge base", "parent")  # fmt: skip
+
+
+def source_kind(source: str) -> str:
+    """Which of :data:`SOURCE_KINDS` a look value's source is."""
+    return next((k for k in SOURCE_KINDS if source.startswith(k)), source)
+
+
+def coverage(rows: list[list[str]]) -> dict[str, dict[str, int]]:
+    """Per look value (kind, colour, IOR, finishes): how many material entries take it from each source."""
+    col = {c: i for i, c in enumerate(COLUMNS)}
+    out: dict[str, dict[str, int]] = {}
+    for value in ("kind", "color", "ior", "finish"):
+        counts = dict.fromkeys(SOURCE_KINDS, 0)
+        for r in rows:
+            if r[col["role"]] == "material":
+                counts[source_kind(r[col[f"{value}_source"]])] += 1
+        out[value] = {k: v for k, v in counts.items() if v}
+    return out
+
+
+def coverage_table(rows: list[list[str]]) -> str:
+    """docs/lexicon.md's coverage table: material entries per look value and source, and the names with a value
+    of their own from a WordNet gloss (colour or surface)."""
+    cov = coverage(rows)
+    lines = ["| source | " + " | ".join(cov) + " |", "|---" * (len(cov) + 1) + "|"]
+    for kind in SOURCE_KINDS:
+        lines.append(f"| {kind} | " + " | ".join(str(cov[v].get(kind, 0)) for v in cov) + " |")
+    col = {c: i for i, c in enumerate(COLUMNS)}
+    mats = [r for r in rows if r[col["role"]] == "material"]
+    gloss = [r for r in mats if "WordNet" in r[col["color_source"]] or "WordNet" in r[col["finish_source"]]]
+    own = [r for r in mats if any(source_kind(r[col[f"{v}_source"]]) not in ("parent", "knowledge base")
+                                  for v in ("kind", "color", "ior", "finish"))]  # fmt: skip
+    lines.append("")
+    lines.append(f"{len(mats)} material entries; {len(own)} with a value of their own (not the parent's or their own")
+    lines.append(f"knowledge-base row's); {len(gloss)} ({100 * len(gloss) / len(mats):.0f} %) with a colour or surface")
+    lines.append("from a WordNet gloss.")
+    return "\n".join(lines)
+
+
+def read_rows() -> list[list[str]]:
+    """The packaged lexicon's rows (after its comment and header lines)."""
+    lines = [ln for ln in OUT.read_text(encoding="utf-8").splitlines() if not ln.startswith("#")]
+    return [r for r in csv.reader(lines[1:], delimiter="\t")]
+
+
 def main(argv: list[str]) -> int:
-    if len(argv) != 1 or not (Path(argv[0]) / "data.noun").is_file():
-        print("usage: python -m usd_text2mat.training.lexicon_build WORDNET_DICT  (a folder with data.noun)")
+    if argv == ["--coverage"]:
+        print(coverage_table(read_rows()))
+        return 0
+    if len(argv) not in (1, 2) or not (Path(argv[0]) / "data.noun").is_file():
+        print("usage: python -m usd_text2mat.training.lexicon_build WORDNET_DICT [SHARED_DATA]")
+        print("  WORDNET_DICT: a folder with data.noun; SHARED_DATA: holds refractiveindex/database (../shared/data)")
         return 2
     folder = Path(argv[0])
-    rows = build(folder)
+    db = Path(argv[1] if len(argv) == 2 else "../shared/data") / "refractiveindex" / "database"
+    if not (db / "catalog-nk.yml").is_file():
+        print(f"no refractiveindex.info database at {db}: expected catalog-nk.yml there")
+        return 2
+    rows = build(folder, db)
     with OUT.open("w", encoding="utf-8", newline="") as fh:
         fh.write("# Material lexicon, built by python -m usd_text2mat.training.lexicon_build (see SOURCES.md)\n")
         w = csv.writer(fh, delimiter="\t", lineterminator="\n")
-        w.writerow(["name", "aliases", "material", "color", "role", "ior", "kind", "source"])
+        w.writerow(COLUMNS)
         w.writerows(rows)
+    with COLOUR_NOUNS_OUT.open("w", encoding="utf-8", newline="") as fh:
+        fh.write("# Colour names that name a thing first (WordNet 3.1 first noun sense; lexicon_build.colour_nouns)\n")
+        w = csv.writer(fh, delimiter="\t", lineterminator="\n")
+        w.writerow(["word", "lexname", "synset", "gloss"])
+        w.writerows(colour_nouns(folder, set(knowledge.colors())))
+    names = set(knowledge.material_nouns()) | {n for r in rows if r[4] == "material" for n in (r[0], *r[1].split("|"))}
+    with OBJECTS_OUT.open("w", encoding="utf-8", newline="") as fh:
+        fh.write("# Objects and the material they are usually made of (lexicon_build.object_rows; see SOURCES.md)\n")
+        w = csv.writer(fh, delimiter="\t", lineterminator="\n")
+        w.writerow(["object", "material", "color", "source"])
+        w.writerows(object_rows(folder, names - {""}))
     lic = folder.parent / "LICENSE"
     if lic.is_file():
         shutil.copyfile(lic, LICENSE_OUT)
+    shutil.copyfile(db.parent / "LICENSE", KNOWLEDGE / "data" / "licenses" / "refractiveindex_LICENSE.txt")
     n = sum(1 + (len(r[1].split("|")) if r[1] else 0) for r in rows)
     print(f"wrote {OUT}: {len(rows)} entries, {n} names")
+    print(coverage_table(rows))
     return 0
 
 

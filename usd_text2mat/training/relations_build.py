@@ -1,0 +1,84 @@
+"""Colour nouns and objects' usual materials, from WordNet 3.1 and cited rows (developer tool, called by
+:mod:`.lexicon_build`; the product reads what it writes: ``knowledge/data/colour_nouns.tsv`` through
+:func:`usd_text2mat.materials.lexicon.colour_nouns`, ``knowledge/data/objects.tsv`` through
+:mod:`usd_text2mat.materials.objects`)."""
+
+from __future__ import annotations
+
+import csv
+import re
+from pathlib import Path
+
+from ..materials import knowledge
+from .wordnet import clean, read_wordnet, substance_meronyms
+
+__all__ = ["BASIC_COLOURS", "THING_LEXNAMES", "colour_nouns", "object_rows"]
+
+KNOWLEDGE = Path(knowledge.__file__).resolve().parent
+CURATED_OBJECTS = KNOWLEDGE / "curated_objects.tsv"
+#: WordNet lexicographer file of man-made objects (noun.artifact): names a prompt may give without a material.
+ARTIFACT_LEXNAME = 6
+
+
+#: WordNet lexicographer files of things (noun.animal, artifact, food, object, plant, substance): a colour name
+#: whose first noun sense is filed there names the thing first ("olive", "rust", "slate", "salmon").
+THING_LEXNAMES = frozenset({5, 6, 13, 17, 20, 27})
+#: The basic colour terms of English (Berlin & Kay, *Basic Color Terms*, 1969): colours first, whatever else
+#: they name ("orange", "white").
+BASIC_COLOURS = frozenset("white black red green yellow blue brown purple pink orange grey gray".split())
+
+
+def colour_nouns(folder: Path, colours: set[str]) -> list[list[str]]:
+    """Rows (word, lexicographer file, synset, gloss) of the one-word colour names that name a thing first: its
+    first WordNet noun sense is in :data:`THING_LEXNAMES`, and it is no basic colour term."""
+    syn, first, _ = read_wordnet(folder)
+    rows = []
+    for word in sorted(c for c in colours if re.fullmatch(r"[a-z]+", c) and c not in BASIC_COLOURS):
+        off = first.get(word)
+        if off is not None and syn[off][0] in THING_LEXNAMES:
+            rows.append([word, str(syn[off][0]), off, syn[off][4][:100]])
+    return rows
+
+
+def object_rows(folder: Path, names: set[str]) -> list[list[str]]:
+    """Rows (object, material, colour, source): every one-sense-first WordNet artifact noun with the material it
+    is usually made of - a substance meronym that is a material name, else the first material name in the leading
+    clause of its gloss ("sneaker: a canvas shoe with a pliable rubber sole" -> canvas) - or no material (blank:
+    a neutral dielectric); curated rows (``curated_objects.tsv``, cited) first. Material names are never objects."""
+    syn, first, _ = read_wordnet(folder)
+    meronyms = substance_meronyms(folder)
+    lines = [ln for ln in CURATED_OBJECTS.read_text(encoding="utf-8").splitlines() if ln and not ln.startswith("#")]
+    rows = {r["object"]: [r["object"], r["material"], r["color"], "curated (curated_objects.tsv): " + r["source"]]
+            for r in csv.DictReader(lines, delimiter="\t")}  # fmt: skip
+    for lemma, off in sorted(first.items()):
+        obj = clean(lemma)
+        if syn[off][0] != ARTIFACT_LEXNAME or obj in rows or obj in names or not re.fullmatch(r"[a-z][a-z -]*", obj):
+            continue
+        made = next((clean(m) for o in meronyms.get(off, ()) for m in syn[o][1] if clean(m) in names), "")
+        source = f"WordNet 3.1 substance meronym of {lemma} ({off})" if made else ""
+        if not made:
+            made = _gloss_material(syn[off][4], names)
+            source = f"WordNet 3.1 gloss of {lemma} ({off}): {syn[off][4][:80]}" if made else ""
+        rows[obj] = [obj, made, "", source or f"artifact {off}"]  # short: most of the ~12,000 rows name none
+    return [rows[k] for k in sorted(rows)]
+
+
+#: Words that end a gloss's leading clause: what follows is a part or a use, not what the object is made of.
+GLOSS_CLAUSE_END = frozenset("with having used for that which when in on to by at as or and".split())
+
+
+def _gloss_material(gloss: str, names: set[str]) -> str:
+    """The first material name (of up to 3 words) in a gloss's leading clause, or ""."""
+    toks = re.findall(r"[a-z]+(?:-[a-z]+)*", gloss.lower())
+    for i, t in enumerate(toks):
+        if t in GLOSS_CLAUSE_END:
+            return ""
+        for n in (3, 2, 1):
+            phrase = " ".join(toks[i : i + n])
+            if phrase in names and phrase not in SKIP_OBJECT_WORDS:
+                return phrase
+    return ""
+
+
+#: Material names that a gloss uses for other things ("a piece of", "a set of", "a device").
+SKIP_OBJECT_WORDS = frozenset("piece set device thing part structure member".split())
