@@ -51,7 +51,9 @@ def test_colour_words_on_metals() -> None:
     assert not metal and rgb == knowledge.colors()["black"]
     iron = next(e for e in knowledge.index_entries() if e.name == "iron")
     dark = compose(iron.params, "black", [])
-    assert dark.base_metalness == 0.0 and dark.specular_roughness >= 0.3  # an oxide / paint over iron
+    # a colour no metal has tints a film over the metal (issue 31: the colour word never decides the kind)
+    assert dark.base_metalness == 1.0 and dark.coat_weight >= 0.5 and lum(dark.coat_color) < 0.05
+    assert dark.base_color == iron.params.base_color
     shiny = compose(iron.params, "white", [])
     assert shiny.base_metalness == 1.0 and lum(shiny.base_color) > 0.6
 

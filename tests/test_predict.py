@@ -32,7 +32,7 @@ def test_parse_colour_finish_noun() -> None:
     ("prompt", "noun"),
     [
         ("red wool coat", "wool"),  # not car paint through a 'coat' tag
-        ("audio speaker grille", "grille"),  # no material noun: not brick through an 'audio' tag
+        ("audio speaker grille", "paint"),  # an object with no sourced material: the neutral dielectric, not brick
         ("grey slate", "slate"),  # 'grey' is a colour, not gray card
         ("worn leather armchair", "leather"),
         ("terracotta pot", "terracotta"),
@@ -111,7 +111,7 @@ def test_a_trailing_number_does_not_become_the_material() -> None:
         ("copper kettle", "copper", None),  # a material word before an object word is the material
         ("silver spoon", "silver", None),
         ("gold paint", "paint", "gold"),  # ... before another material it is a colour
-        ("red kettle", "kettle", "red"),
+        ("red kettle", "metal", "red"),  # an object alone: what it is made of (WordNet: "a metal pot")
     ],
 )
 def test_material_word_or_colour(prompt: str, material: str, color: str | None) -> None:

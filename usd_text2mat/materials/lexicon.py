@@ -4,8 +4,12 @@
 ``knowledge/data/SOURCES.md``) maps every name, alias and spelling variant - "pink gold", "zebrawood", "carbon
 steel", "perspex", "silver fir", "ivory black" - to the knowledge-base material whose values it takes, the
 colour word it implies ("pink gold" is gold tinted pink; blank: the material's own colour), its role
-(``material``, or ``pigment``: a colour name that colours the material it is written with) and, for a few
-high-index media, its own IOR. Each row keeps its source.
+(``material``, or ``pigment``: a colour name that colours the material it is written with) and the name's own
+look over its material's values - a colour word, a metal's measured F0 and a dielectric's IOR
+(refractiveindex.info), finishes that are part of the name (a treated metal's film) - each with its source
+(``training/appearance_build.py``; a value no source gives is the material's, and says so).
+:func:`reads_as_colour` is the one reading of colour words that are also nouns ("olive", "rust", "ash"): the
+prompt parser and the matcher's look-name rule share it.
 
 :func:`neutral_words` finds the tokens that never change what a material *is* - grades and alloy numbers
 ("14k", "304", "6061-T6"), brands ("IKEA"), quantities and containers ("a sheet of", "10 kg of"), articles
@@ -28,8 +32,11 @@ __all__ = [
     "FORMS",
     "Lexicon",
     "LexiconEntry",
+    "LookSources",
+    "colour_nouns",
     "lexicon",
     "neutral_words",
+    "reads_as_colour",
 ]
 
 #: Condition words: the state a surface is in (wet, rusty, tarnished...), read as the finish of that name
@@ -86,8 +93,20 @@ _DIGIT = re.compile(r"\d")
 
 
 @dataclass(frozen=True, slots=True)
+class LookSources:
+    """Where each value of a name's own look comes from (``parent``: the knowledge-base material's value)."""
+
+    kind: str = "parent"
+    color: str = "parent"
+    ior: str = "parent"
+    finishes: str = "parent"
+
+
+@dataclass(frozen=True, slots=True)
 class LexiconEntry:
-    """One lexicon name: the knowledge-base ``material`` it takes its values from, and where that comes from."""
+    """One lexicon name: the knowledge-base ``material`` it takes its values from, its own look over them (a
+    colour word, a metal's measured ``f0``, an ``ior``, ``finishes`` that are part of the name) and where each
+    comes from (``look``; ``training/appearance_build.py``)."""
 
     name: str
     material: str
@@ -96,6 +115,9 @@ class LexiconEntry:
     ior: float | None
     kind: str  # "metal", "dielectric", "transparent" or "pigment"
     source: str
+    f0: tuple[float, float, float] | None = None
+    finishes: tuple[str, ...] = ()
+    look: LookSources = LookSources()
 
 
 @dataclass(frozen=True)
@@ -145,10 +167,53 @@ def lexicon() -> Lexicon:
             float(r["ior"]) if r["ior"] else None,
             r["kind"],
             r["source"],
+            _rgb(r.get("f0") or ""),
+            tuple(w for w in (r.get("finishes") or "").split("|") if w),
+            LookSources(
+                r.get("kind_source") or "parent",
+                r.get("color_source") or "parent",
+                r.get("ior_source") or "parent",
+                r.get("finish_source") or "parent",
+            ),
         )
         for name in (r["name"], *(a for a in r["aliases"].split("|") if a)):
             out.setdefault(name, entry)
     return Lexicon(out)
+
+
+@cache
+def colour_nouns() -> frozenset[str]:
+    """One-word colour names that name a thing first - "olive", "lime", "salmon", "slate", "rust", "ash",
+    "plum", "cream" (``knowledge/data/colour_nouns.tsv``: WordNet 3.1's first noun sense is a substance, food,
+    plant, animal, artifact or object, and the word is no basic colour term)."""
+    lines = knowledge.data_path("colour_nouns.tsv").read_text(encoding="utf-8").splitlines()
+    return frozenset(ln.split("\t", 1)[0] for ln in lines[2:] if ln)
+
+
+def reads_as_colour(words: Sequence[str], i: int, names: frozenset[str] | None = None) -> bool:
+    """Whether ``words[i]``, a colour-table word, names a colour here (the prompt parser and the matcher's
+    look-name rule share this reading). A colour noun (:func:`colour_nouns`) is a colour only where it modifies
+    a material: the next word begins a material name of ``names`` (default: the knowledge base's and the
+    lexicon's), or is another colour word ("olive green leather"). Heading a phrase or naming a prim, it is
+    the thing itself: "rust streaked chrome", "ash covered steel", a prim called ``Olive_tree``. Any other
+    colour word is a colour wherever it stands."""
+    word = words[i]
+    if word not in colour_nouns():
+        return word in knowledge.colors()
+    if i + 1 >= len(words):
+        return False
+    nxt = words[i + 1]
+    vocab = names if names is not None else lexicon().vocabulary(knowledge.material_nouns())
+    if any(" ".join(words[i + 1 : i + 1 + k]) in vocab for k in range(1, min(4, len(words) - i - 1) + 1)):
+        return True
+    return nxt in knowledge.colors() and nxt not in colour_nouns()
+
+
+def _rgb(text: str) -> tuple[float, float, float] | None:
+    if not text:
+        return None
+    r, g, b = (float(x) for x in text.split())
+    return (r, g, b)
 
 
 def neutral_words(toks: Sequence[str], protected: Iterable[int] = ()) -> dict[int, str]:

@@ -4,10 +4,10 @@ training targets alike), so what a predictor returns is a material, not a displa
 * A colour word on a dielectric gives its **reflectance** (``knowledge.colors()``: the colour name mapped into
   the albedo range of real surfaces and into Pointer's gamut at build time, ``knowledge/build.py``).
 * A colour word on a metal gives a **metal tint** (the colour's hue projected onto the hull of measured metals'
-  F0 colours, at metal lightness: "pink gold" is a rose alloy, not a saturated pink). A dark colour word cannot
-  tint a bare metal - "black cast iron", "dark bronze" - it is an oxide, a paint or a coating: the look becomes a
-  dark dielectric with at least moderate roughness - unless the look has a coat (anodising, a tinted lacquer):
-  then the colour tints the coat (``coat_color``) and the metal keeps its F0 ("red anodized aluminium").
+  F0 colours, at metal lightness: "pink gold" is a rose alloy, not a saturated pink). A colour no metal has - a
+  dark one ("black cast iron", "blued steel"), a saturated one ("purple metallic paint") - tints a coat over the
+  metal (``coat_color``, coat weight at least :data:`COATED`: an oxide film, a dyed anodic layer, a tinted lacquer)
+  and the metal keeps its F0: a colour word never changes what a material is.
 * A colour word names the body's colour: a medium's tint, its scatter and its fuzz follow it (the entry's own
   ``transmission_color``/``subsurface_color``/``fuzz_color`` give way to the word).
 * :func:`plausible` keeps the rest in range: metals transmit nothing and have F0 luminance >= 0.30 (else they are
@@ -90,20 +90,20 @@ def dielectric_ior(p: MaterialParams, base: MaterialParams) -> MaterialParams:
 
 
 def _compose(base: MaterialParams, color: str | None, finishes: Sequence[Finish]) -> MaterialParams:
+    base = plausible(base)  # the kind is the plain material's, before any colour word (a too-dark "metal" is none)
     p = base
     if color:
         finished = apply_finishes(base, list(finishes))
         metal = finished.is_metal  # e.g. "anodized" makes a metal
         rgb, stays_metal = colour_of(color, metal)
-        if metal and not stays_metal and finished.coat_weight >= COATED:
-            # a dyed anodic layer or tinted lacquer over the metal; a material made a metal by its finish
-            # ("anodized lemon") is anodised aluminium
-            f0 = finished.base_color if base.is_metal else ANODIZED_F0
-            return plausible(finished.with_(coat_color=rgb, base_color=f0))
-        p = p.with_(base_color=rgb, transmission_color=None, subsurface_color=None, fuzz_color=None)
         if metal and not stays_metal:
-            p = p.with_(base_metalness=0.0, specular_roughness=max(p.specular_roughness, COATING_ROUGHNESS))
-            return plausible(apply_finishes(p, list(finishes)).with_(base_metalness=0.0))
+            # a colour no metal has: a dyed anodic layer, a tinted lacquer or an oxide film over the metal, which
+            # stays a metal (the colour word never decides the kind); a material made a metal by its finish
+            # ("anodized lemon", "purple metallic paint") is aluminium under the tint
+            f0 = finished.base_color if base.is_metal else ANODIZED_F0
+            coat = max(finished.coat_weight, COATED)
+            return plausible(finished.with_(coat_color=rgb, base_color=f0, coat_weight=coat))
+        p = p.with_(base_color=rgb, transmission_color=None, subsurface_color=None, fuzz_color=None)
         if stays_metal:
             return plausible(keep_tint(apply_finishes(p, list(finishes)), rgb))
     return plausible(apply_finishes(p, list(finishes)))

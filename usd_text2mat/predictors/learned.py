@@ -47,7 +47,6 @@ from ..materials.lexicon import Lexicon
 from ..materials.limits import (
     ANODIZED_F0,
     COATED,
-    COATING_ROUGHNESS,
     HIGH_INDEX_IOR,
     colour_of,
     dielectric_ior,
@@ -407,12 +406,12 @@ class LearnedPredictor(KnowledgePredictor):
     def _base_colour(
         self, color_word: str | None, metal_latent: bool, hits: Sequence[Hit], weights: Sequence[float]
     ) -> tuple[tuple[float, float, float], bool, dict[str, Any]]:
-        """(base colour, whether a colour word on a metal makes it a coating, where the colour came from): the
+        """(base colour, whether a colour word on a metal tints a coat over it, where the colour came from): the
         colour word (a metal tint or a reflectance), else the nearest materials' colours."""
         if color_word:
             color, stays_metal = colour_of(color_word, metal_latent)
             how = "metal tint" if stays_metal else "reflectance"
-            # a dark colour word on a metal: oxide / paint
+            # a colour no metal has, on a metal: a tinted film over it (the metal stays a metal)
             return color, metal_latent and not stays_metal, {"color_word": color_word, "as": how}
         nearest = [{"matched": h.document, "weight": round(w, 4)} for h, w in zip(hits, weights, strict=True)]
         return self._nearest_colour(hits, weights), False, {"nearest": nearest}
@@ -433,6 +432,8 @@ class LearnedPredictor(KnowledgePredictor):
             guarded = rule_values(reference) if ruled and reference else keep_identity(latent[i], reference)
             metal_latent = float(guarded[LEARNED_FIELDS.index("base_metalness")]) >= KIND_THRESHOLD
             color, coated, color_src = self._base_colour(color_word, metal_latent, mats[i], wm)
+            if pp.entry is not None and pp.entry.f0 is not None and not color_word and metal_latent:
+                color, color_src = pp.entry.f0, {"f0": pp.entry.look.color}  # the name's measured F0
             coat_tinted = False
             t = sum(w * float(h.metadata["transmission"]) for h, w in zip(trans[i], wt, strict=True))
             ior = sum(w * float(h.metadata["ior"]) for h, w in zip(iors[i], wi, strict=True))
@@ -448,15 +449,11 @@ class LearnedPredictor(KnowledgePredictor):
             if patina:  # an oxidised copper alloy is its verdigris (finishes.patinate)
                 patinate(values)
                 color_src = {"patina": "verdigris (an oxidising finish on a copper alloy)"}
-            if coated and values["coat_weight"] >= COATED:  # a dyed anodic layer or tinted lacquer
+            if coated:  # a colour no metal has: a film, dyed anodic layer or tinted lacquer over the metal
                 f0 = self._nearest_colour(mats[i], wm) if top.params.is_metal else ANODIZED_F0
-                values.update(coat_color=color, base_color=f0)
-                color_src["as"] = "coat tint (a colour no metal has, over a coated metal)"
+                values.update(coat_color=color, base_color=f0, coat_weight=max(values["coat_weight"], COATED))
+                color_src["as"] = "coat tint (a colour no metal has, over the metal)"
                 coated, coat_tinted = False, True
-            elif coated:
-                rough = max(values["specular_roughness"], COATING_ROUGHNESS)
-                values.update(base_metalness=0.0, specular_roughness=rough)
-                color_src["as"] = "coating (a dark colour cannot tint a bare metal)"
             params = MaterialParams.clamped(**values)
             looked_up = _only(
                 [f for f in fins if not (patina and f.oxide)], {"base_color", "transmission_weight", *LOBE_FIELDS}

@@ -10,7 +10,17 @@ from dataclasses import dataclass
 from ..core.errors import InputError
 from ..materials import knowledge
 from ..materials.finishes import Finish, finish_for
-from ..materials.lexicon import CONDITIONS, FORMS, Lexicon, LexiconEntry, lexicon, neutral_words
+from ..materials.lexicon import (
+    CONDITIONS,
+    FORMS,
+    Lexicon,
+    LexiconEntry,
+    colour_nouns,
+    lexicon,
+    neutral_words,
+    reads_as_colour,
+)
+from ..materials.objects import NEUTRAL, object_materials
 
 __all__ = [
     "GENERIC_NOUN",
@@ -117,7 +127,8 @@ def parse_prompt(
     * colour: the longest colour-table or pigment phrase that is not a lone finish word ("dark", "pale"), unless
       it is a material noun in head position ("lustrous copper", "orange") or before an object word ("copper
       kettle"), or lies inside a longer material name ("pink gold", "silver fir", "olive oil", "red wine");
-      before another material ("gold paint") it names a colour;
+      before another material ("gold paint") it names a colour. A colour noun ("olive", "rust", "ash") is a
+      colour only where it modifies a material (:func:`usd_text2mat.materials.lexicon.reads_as_colour`);
     * material: the longest known name ending the prompt ("cast iron"), else the rightmost known name anywhere
       ("copper kettle", "glass 108"), else the last word with a letter in it; colour- or finish-only prompts
       ("shiny red") describe paint. "X-plated Y" shows X. A lexicon name takes its material's values and
@@ -137,8 +148,14 @@ def parse_prompt(
     color, used = _colour_phrase(toks, vocab, lex, finish_lookup, reading)
     rest = [t for j, t in enumerate(toks) if not used[j]] or ([] if color else toks)
     noun, mods, after, named = _material_name(rest, vocab, finish_lookup)
+    if not named and noun != GENERIC_NOUN:
+        noun, mods, after, named, color = _object(rest, vocab, color, reading, noun, mods, after)
     if color is None:  # a colour word left beside a longer name ("pink gold leaf": leaf of pink gold)
-        left = [m for m in mods if m in knowledge.colors() and finish_lookup(m) is None and m not in vocab]
+        left = [
+            m
+            for m in mods
+            if m in knowledge.colors() and finish_lookup(m) is None and m not in vocab and m not in colour_nouns()
+        ]
         if left:
             color = left[0]
             mods = [m for m in mods if m != color]
@@ -152,6 +169,8 @@ def parse_prompt(
     _read_material(name, noun, named, entry, color, reading)
     _read_after(after, plated, finish_lookup, reading)
     fins, kept_mods = _modifiers(mods, finish_lookup, reading)
+    if entry is not None:  # finishes that are part of the name's look ("blued steel": a coat over the steel)
+        fins += [f for f in map(finish_lookup, entry.finishes) if f is not None and f not in fins]
     # what the learned model embeds: the prompt without its neutral words and without the object the material is
     # on ("a 3 mm velvet panel" -> "velvet"); the prompt itself when it has neither
     dropped = {t for t in after if finish_lookup(t) is None}
@@ -191,6 +210,8 @@ def _colour_phrase(
             if (phrase in cols or phrase in pigments) and not any(used[i : i + n]):
                 if phrase in vocab and not any(t in vocab for t in toks[i + n :]):
                     continue
+                if n == 1 and phrase in colour_nouns() and not reads_as_colour(toks, i, vocab):
+                    continue  # "rust streaked chrome", "ash covered steel": the thing, not its colour
                 if n == 1 and finish_lookup(phrase) is not None:
                     continue  # "dark", "pale", "light": a finish on the material, not the colour of that name
                 if _in_material_name(toks, i, i + n, vocab):
@@ -231,6 +252,29 @@ def _material_name(
     return noun, mods, after, named
 
 
+def _object(
+    rest: list[str],
+    vocab: frozenset[str],
+    color: str | None,
+    reading: list[WordReading],
+    noun: str,
+    mods: list[str],
+    after: list[str],
+) -> tuple[str, list[str], list[str], bool, str | None]:
+    """An object named without a material word ("tennis ball", "old sneaker"): the material it is usually made of
+    (:mod:`usd_text2mat.materials.objects`), else the neutral dielectric; anything else as it was."""
+    table = object_materials()
+    for n in (3, 2, 1):
+        phrase = " ".join(rest[-n:])
+        obj = table.get(phrase) if len(rest) >= n else None
+        if obj is None:
+            continue
+        material = obj.material if obj.material in vocab else NEUTRAL
+        reading.append(WordReading(phrase, "object", obj.why))
+        return material, rest[:-n], [], True, color or obj.color
+    return noun, mods, after, False, color
+
+
 def _read_material(
     name: str, noun: str, named: bool, entry: LexiconEntry | None, color: str | None, reading: list[WordReading]
 ) -> None:
@@ -242,7 +286,28 @@ def _read_material(
     else:
         reading.append(WordReading(name, "material", "not a known name: the nearest knowledge-base material"))
     if entry and entry.color and color == entry.color:
-        reading.append(WordReading(name, "colour", f"colour {color!r} implied by the name"))
+        reading.append(WordReading(name, "colour", f"colour {color!r} implied by the name ({entry.look.color})"))
+    if entry is not None:
+        look = _look_why(entry, noun)
+        if look:
+            reading.append(WordReading(name, "look", look))
+
+
+def _look_why(entry: LexiconEntry, noun: str) -> str:
+    """Where the name's own look comes from, value by value (empty when it is all the parent's)."""
+    src = entry.look
+    parts = []
+    if src.kind != "parent":
+        parts.append(f"kind {entry.kind}: {src.kind}")
+    if entry.f0 is not None:
+        parts.append(f"F0 {tuple(round(x, 3) for x in entry.f0)}: {src.color}")
+    if entry.ior is not None and src.ior != "parent":
+        parts.append(f"IOR {entry.ior:g}: {src.ior}")
+    if entry.finishes:
+        parts.append(f"finishes {', '.join(entry.finishes)}: {src.finishes}")
+    if not parts and entry.color is None:
+        return ""
+    return "; ".join(parts + [f"the rest: values of {noun!r}"])
 
 
 def _read_after(after: list[str], plated: list[str], finish_lookup: FinishLookup, reading: list[WordReading]) -> None:

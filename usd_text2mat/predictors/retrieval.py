@@ -33,7 +33,10 @@ class Predictor(Protocol):
 
 def named_values(base: MaterialParams, part: PromptParts) -> MaterialParams:
     """A material's values with a prompt's colour and finishes (:func:`usd_text2mat.materials.limits.compose`) and the
-    IOR of the name when the lexicon gives one ("rutile", "moissanite")."""
+    name's own look when the lexicon gives one: a metal's measured F0 ("zirconium"), its IOR ("rutile", "sapphire
+    glass"); its colour word and finishes are the prompt's already (:func:`.prompt.parse_prompt`)."""
+    if part.entry is not None and part.entry.f0 is not None and base.is_metal:
+        base = base.with_(base_color=part.entry.f0)
     params = compose(base, part.color, part.finishes)
     if part.entry is not None and part.entry.ior is not None and not params.is_metal:
         params = params.with_(specular_ior=part.entry.ior)
@@ -105,7 +108,8 @@ class KnowledgePredictor:
         when the prompt names no known material."""
         if not part.named or part.noun not in self._by_name:
             return None
-        key = (part.noun, part.color, tuple(f.word for f in part.finishes), part.entry.ior if part.entry else None)
+        own = (part.entry.ior, part.entry.f0) if part.entry else None
+        key = (part.noun, part.color, tuple(f.word for f in part.finishes), own)
         got = self._references.get(key)
         if got is None:
             got = self._references[key] = named_values(self._by_name[part.noun].params, part)

@@ -20,6 +20,7 @@ TRAINING_CODE = (
     "core/params.py",
     "materials/limits.py",
     "materials/lexicon.py",
+    "materials/objects.py",
     "training/tower.py",
 )
 

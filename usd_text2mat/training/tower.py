@@ -198,7 +198,10 @@ def tower_samples(tsplit: TowerSplit, n: int, seed: int, extra: bool = True) -> 
     for name, e in sorted(lex.entries.items()):
         if e.role == "material" and not dataset.has_banned(name, tsplit.banned):
             colour = e.color if e.color in colours else None
-            out.append(dataset.Sample(name, compose(entries[e.material].params, colour, ()), e.material))
+            base = entries[e.material].params
+            if e.f0 is not None and base.is_metal:  # the name's measured F0 (training/appearance_build.py)
+                base = base.with_(base_color=e.f0)
+            out.append(dataset.Sample(name, compose(base, colour, ()), e.material))
     rng = random.Random(seed)
     trained = [entries[m].params for m in tsplit.train_nouns]
     plain = [p for p in trained if not p.is_metal and p.transmission_weight < KIND_THRESHOLD]

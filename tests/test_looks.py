@@ -1,0 +1,148 @@
+"""Every name looks like itself (issue 31): each lexicon name's own look with its sources, one kind per name
+whatever the colour word, colour nouns read as colours only where they colour, objects read as what they are
+usually made of. The tests read values, not wording."""
+
+from __future__ import annotations
+
+import pytest
+
+from usd_text2mat.core.params import MaterialParams
+from usd_text2mat.materials import knowledge
+from usd_text2mat.materials.colour import luminance
+from usd_text2mat.materials.lexicon import lexicon, reads_as_colour
+from usd_text2mat.predictors.prompt import parse_prompt
+from usd_text2mat.predictors.registry import predict
+from usd_text2mat.predictors.retrieval import named_values
+
+PREDICTORS = ["learned", "retrieval"]
+
+ISSUE_ROWS = [
+    "holly wood", "zebrawood", "padauk", "purpleheart", "malachite", "lapis lazuli", "cinnabar",
+    "purple metallic paint", "orange metallic paint", "blued steel", "oil-blackened steel", "sapphire glass",
+    "boron nitride", "tennis ball", "ash covered steel", "rust streaked chrome",
+]  # fmt: skip
+
+
+def hue(c: tuple[float, float, float]) -> str:
+    """The dominant channel order, e.g. "rgb" for an orange-red (r > g > b)."""
+    return "".join(k for _, k in sorted(zip(c, "rgb", strict=True), reverse=True))
+
+
+@pytest.fixture(scope="module", params=PREDICTORS)
+def rows(request: pytest.FixtureRequest) -> dict[str, MaterialParams]:
+    return {p.prompt: p.params for p in predict(ISSUE_ROWS, predictor=request.param)}
+
+
+def test_woods_have_their_own_colours(rows: dict[str, MaterialParams]) -> None:
+    holly, zebra, padauk, purple = (rows[n].base_color for n in ("holly wood", "zebrawood", "padauk", "purpleheart"))
+    assert luminance(holly) > 0.6  # near-white
+    assert luminance(zebra) > 0.4 and zebra != padauk  # pale (its dark stripes are a texture)
+    assert padauk[0] > 3 * padauk[1] > 3 * padauk[2] and hue(padauk) == "rgb"  # orange-red
+    assert purple[2] > purple[1] and purple[0] > purple[1]  # purple: red and blue over green
+    for n in ("holly wood", "zebrawood", "padauk", "purpleheart"):
+        assert rows[n].kind == "dielectric" and rows[n].transmission_weight == 0.0
+
+
+def test_minerals_have_their_own_colours(rows: dict[str, MaterialParams]) -> None:
+    malachite, lapis, cinnabar = (rows[n].base_color for n in ("malachite", "lapis lazuli", "cinnabar"))
+    assert malachite[1] > 2 * max(malachite[0], malachite[2])  # green
+    assert lapis[2] > 2 * lapis[0] and lapis[2] > lapis[1]  # deep blue
+    assert cinnabar[0] > 5 * max(cinnabar[1], cinnabar[2])  # vermilion
+    assert all(rows[n].kind == "dielectric" for n in ("malachite", "lapis lazuli", "cinnabar"))
+
+
+def test_metallic_paints_are_metallic_whatever_the_colour(rows: dict[str, MaterialParams]) -> None:
+    purple, orange = rows["purple metallic paint"], rows["orange metallic paint"]
+    assert purple.is_metal and orange.is_metal
+    assert purple.coat_color[2] > purple.coat_color[1]  # the purple shows in the tinted coat over the flakes
+
+
+def test_treated_steels_stay_dark_metals(rows: dict[str, MaterialParams]) -> None:
+    for name in ("blued steel", "oil-blackened steel"):
+        p = rows[name]
+        assert p.is_metal and p.coat_weight >= 0.5, name  # a thin oxide film over the metal
+        assert luminance(p.coat_color) < 0.06, name  # blue-black / black
+    assert rows["blued steel"].coat_color[2] > 2 * rows["blued steel"].coat_color[0]
+
+
+def test_crystals_and_ceramics_are_typed_from_their_source(rows: dict[str, MaterialParams]) -> None:
+    sapphire = rows["sapphire glass"]
+    assert sapphire.kind == "transparent" and abs(sapphire.specular_ior - 1.768) < 0.01  # refractiveindex.info
+    assert min(sapphire.resolved_transmission_color) > 0.8  # clear, not blue
+    bn = rows["boron nitride"]
+    assert bn.kind == "dielectric" and luminance(bn.base_color) > 0.7 and 2.0 < bn.specular_ior < 2.2
+
+
+def test_a_tennis_ball_is_yellow_green_felt(rows: dict[str, MaterialParams]) -> None:
+    ball = rows["tennis ball"]
+    assert ball.kind == "dielectric" and ball.fuzz_weight > 0.3 and ball.specular_roughness > 0.7
+    assert ball.base_color[1] > ball.base_color[0] > ball.base_color[2]  # yellow-green
+
+
+def test_colour_nouns_heading_a_phrase_keep_the_metal(rows: dict[str, MaterialParams]) -> None:
+    assert rows["ash covered steel"].is_metal and rows["rust streaked chrome"].is_metal
+
+
+COLOUR_WORDS = (
+    "red orange yellow green blue purple pink brown black white grey navy olive lime salmon mint slate cream"
+    + " plum rust ivory gold silver copper teal maroon beige turquoise lavender charcoal"
+).split()
+
+
+def test_kind_never_changes_with_the_colour_word() -> None:
+    """Each knowledge-base material x 30 colour words: one kind (the rules' answer every predictor keeps)."""
+    assert len(COLOUR_WORDS) == 30
+    bad = []
+    for e in knowledge.index_entries():
+        plain = parse_prompt(e.name)
+        kind = named_values(e.params, plain).kind
+        for c in COLOUR_WORDS:
+            part = parse_prompt(f"{c} {e.name}")
+            got = named_values(e.params, part).kind
+            if part.noun == e.name and got != kind:
+                bad.append(f"{c} {e.name}: {got}, bare {kind}")
+    assert bad == []
+
+
+@pytest.mark.parametrize("predictor", PREDICTORS)
+def test_kind_never_changes_with_the_colour_word_through_predict(predictor: str) -> None:
+    names = ["steel", "gold", "cast iron", "glass", "water", "oak", "copper", "aluminum", "diamond", "rubber"]
+    prompts = [f"{c} {n}" for n in names for c in COLOUR_WORDS[:12]]
+    bare = {p.prompt: p.params.kind for p in predict(names, predictor=predictor)}
+    got = predict(prompts, predictor=predictor)
+    assert [p.params.kind for p in got] == [bare[n] for n in names for _ in COLOUR_WORDS[:12]]
+
+
+def test_colour_nouns_are_colours_only_where_they_colour() -> None:
+    assert parse_prompt("olive leather").color == "olive"
+    assert parse_prompt("rust streaked chrome").color is None
+    assert parse_prompt("ash covered steel").color is None
+    assert parse_prompt("slate grey tile").color == "slate grey"
+    assert reads_as_colour(["olive", "leather"], 0) and not reads_as_colour(["olive", "tree"], 0)
+    assert not reads_as_colour(["salmon"], 0) and reads_as_colour(["red"], 0)  # a prim named "Salmon"
+
+
+def test_every_look_value_has_a_source() -> None:
+    """A name with its own value says where it comes from; one without keeps its parent's and says so."""
+    lex = lexicon()
+    for name, e in lex.entries.items():
+        if e.role != "material":
+            continue
+        src = e.look
+        assert (e.f0 is not None) == src.color.startswith("refractiveindex.info") or e.color is not None, name
+        if e.color is None and e.f0 is None:
+            assert src.color.startswith(("parent", "knowledge base")), name
+        if e.f0 is not None:
+            assert e.kind == "metal" and src.color.startswith("refractiveindex.info"), name
+        if e.ior is not None:
+            assert src.ior != "parent", name
+    own = [e for e in set(lex.entries.values()) if e.role == "material" and e.color and "gloss" in e.look.color]
+    assert len(own) >= 150  # WordNet glosses colour a share of the names (docs/lexicon.md gives the coverage)
+
+
+def test_explain_names_each_value_s_source() -> None:
+    p = predict(["sapphire glass"], predictor="retrieval")[0]
+    look = [w for w in p.explain["reading"] if w["role"] == "look"]
+    assert look and "refractiveindex.info" in look[0]["why"] and "IOR 1.768" in look[0]["why"]  # 1.7681
+    ball = predict(["a tennis ball"], predictor="retrieval")[0]
+    assert [w["words"] for w in ball.explain["reading"] if w["role"] == "object"] == ["tennis ball"]

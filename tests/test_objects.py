@@ -1,0 +1,32 @@
+"""materials/objects.py: objects named without a material word take what they are usually made of (issue 31)."""
+
+from __future__ import annotations
+
+from usd_text2mat.materials.objects import NEUTRAL, object_materials
+from usd_text2mat.predictors.prompt import parse_prompt
+from usd_text2mat.predictors.registry import predict
+
+
+def test_objects_have_sourced_materials() -> None:
+    table = object_materials()
+    assert table["tennis ball"].material == "felt" and table["tennis ball"].source.startswith("curated")
+    assert table["sneaker"].material == "canvas" and "canvas shoe" in table["sneaker"].source  # WordNet gloss
+    assert table["chair"].material == "" and "WordNet 3.1 artifact" in table["chair"].source
+    assert sum(bool(o.material) for o in table.values()) > 1000
+
+
+def test_an_object_alone_reads_as_its_material() -> None:
+    ball = parse_prompt("a tennis ball")
+    assert (ball.noun, ball.named, ball.color) == ("felt", True, "yellow green")
+    assert [w.role for w in ball.reading if w.words == "tennis ball"] == ["object"]
+    assert parse_prompt("an old sneaker").noun == "canvas"
+    doormat = parse_prompt("a doormat")
+    assert (doormat.name, doormat.noun, doormat.color) == ("coir", "burlap", "tan")  # coir takes burlap's values
+    assert parse_prompt("a chair").noun == NEUTRAL  # no source names one: a neutral dielectric
+    assert parse_prompt("copper kettle").noun == "copper"  # a material word wins
+    assert parse_prompt("lustrous mithril").named is False  # no object: the learned model reads it
+
+
+def test_no_object_becomes_a_metal_by_an_embedding_accident() -> None:
+    for p in predict(["a chair", "a doormat", "a tennis ball", "a sofa", "an old sneaker"], predictor="learned"):
+        assert not p.params.is_metal, p.prompt

@@ -1,0 +1,54 @@
+"""Objects named without a material word ("a tennis ball", "a doormat", "an old sneaker") and the material they
+are usually made of.
+
+``knowledge/data/objects.tsv`` (built by ``python -m usd_text2mat.training.lexicon_build``) lists WordNet 3.1's
+artifact nouns, each with the material it is usually made of where a source names one - cited curated rows
+(``knowledge/curated_objects.tsv``: a tennis ball is yellow felt), then WordNet's substance meronyms, then the
+first material name in the leading clause of its gloss ("sneaker: a canvas shoe ...") - and none otherwise. The
+prompt parser reads an object with a material as that material and one without as a neutral dielectric
+(:data:`NEUTRAL`), never as whatever material its embedding happens to be nearest.
+"""
+
+from __future__ import annotations
+
+import csv
+from dataclasses import dataclass
+from functools import cache
+
+from . import knowledge
+
+__all__ = ["NEUTRAL", "ObjectMaterial", "object_materials"]
+
+#: What an object with no sourced material is read as: paint, the knowledge base's plain opaque dielectric (the
+#: same noun a colour-only prompt describes).
+NEUTRAL = "paint"
+
+
+@dataclass(frozen=True, slots=True)
+class ObjectMaterial:
+    """An object's usual ``material`` (a lexicon or knowledge-base name; "" when no source names one), the
+    colour word it usually has (or None), and the source."""
+
+    name: str
+    material: str
+    color: str | None
+    source: str
+
+    @property
+    def why(self) -> str:
+        if not self.material:
+            return f"an object with no material word and no sourced material ({self.source}): a neutral dielectric"
+        colour = f", {self.color}" if self.color else ""
+        return f"an object with no material word: usually {self.material}{colour} ({self.source})"
+
+
+@cache
+def object_materials() -> dict[str, ObjectMaterial]:
+    """Object name -> :class:`ObjectMaterial` (``knowledge/data/objects.tsv``)."""
+    out: dict[str, ObjectMaterial] = {}
+    lines = knowledge.data_path("objects.tsv").read_text(encoding="utf-8").splitlines()
+    for name, material, color, source in csv.reader(lines[2:], delimiter="\t"):  # a comment line, the header
+        if source.startswith("artifact "):
+            source = f"WordNet 3.1 artifact noun, synset {source.removeprefix('artifact ')}"
+        out[name] = ObjectMaterial(name, material, color or None, source)
+    return out
