@@ -29,8 +29,8 @@ from .optics_build import Optics
 __all__ = ["Look", "SURFACE_WORDS", "gloss_colour", "gloss_finishes", "look_of"]
 
 #: Gloss words that describe a surface and are finish words (not "soft", "light", "hard": in a gloss they
-#: are hardness and weight).
-SURFACE_WORDS = frozenset("glossy shiny translucent transparent dull waxy silky velvety matte".split())
+#: are hardness and weight); "dark" and "pale" are the finish table's lightness edits ("very dark wood").
+SURFACE_WORDS = frozenset("glossy shiny translucent transparent dull waxy silky velvety matte dark pale".split())
 #: Basic colour terms: a gloss phrase is a colour only when its last word is one (or its -ish form).
 HUES = frozenset(
     (
@@ -46,9 +46,10 @@ _CLAUSE_END = frozenset("with having used of from for that which when in contain
 #: Material heads: a colour directly before one of these describes the material anywhere in a gloss.
 _HEADS = frozenset(
     (
-        "wood woods timber heartwood hardwood softwood metal mineral stone rock gem gemstone crystal fabric cloth"
-        + " leather glass resin clay paper cheese wine beer marble granite beryl garnet agate opal diamond quartz"
-        + " jasper chalcedony corundum silk wool cotton enamel porcelain pottery sandstone limestone"
+        "color colour colored coloured wood woods timber heartwood hardwood softwood metal mineral stone rock gem"
+        + " gemstone crystal fabric cloth leather glass resin clay paper cheese wine beer marble granite"
+        + " beryl garnet agate opal diamond quartz jasper chalcedony corundum silk wool cotton enamel porcelain"
+        + " pottery sandstone limestone"
     ).split()
 )
 
@@ -89,7 +90,7 @@ def gloss_colour(gloss: str, plant: bool, clause: bool = True) -> str | None:
                 break
     for end, phrase in found:
         nxt = toks[end : end + 3]
-        if any(t in _HEADS for t in nxt):
+        if any(t in (_WOOD if plant else _HEADS) for t in nxt):
             return phrase
     if plant:
         return None
@@ -98,15 +99,22 @@ def gloss_colour(gloss: str, plant: bool, clause: bool = True) -> str | None:
     return first[0] if first else None
 
 
-def gloss_finishes(gloss: str) -> tuple[str, ...]:
-    """Surface words of the gloss that are finish words (:data:`SURFACE_WORDS`), in order."""
+def gloss_finishes(gloss: str, plant: bool = False) -> tuple[str, ...]:
+    """Surface words of the gloss that are finish words (:data:`SURFACE_WORDS`), in order; in a plant's gloss
+    only those directly before its wood ("pale soft wood", not "dark brown seed")."""
     toks = re.findall(r"[a-z]+", gloss.lower())
-    return tuple(dict.fromkeys(t for t in toks if t in SURFACE_WORDS and finish_for(t) is not None))
+    words = [t for i, t in enumerate(toks) if not plant or any(w in _WOOD for w in toks[i + 1 : i + 4])]
+    return tuple(dict.fromkeys(t for t in words if t in SURFACE_WORDS and finish_for(t) is not None))
+
+
+_WOOD = frozenset("wood woods timber heartwood hardwood softwood".split())
 
 
 def _keeps_kind(parent: MaterialParams, color: str, finishes: tuple[str, ...]) -> bool:
+    """Whether the colour leaves the kind the name has with its own finishes ("a green transparent form of
+    spodumene" is a green transparent gem)."""
     fins = [f for f in (finish_for(w) for w in finishes) if f is not None]
-    return compose(parent, color or None, fins).kind == plausible(parent).kind
+    return compose(parent, color or None, fins).kind == compose(parent, None, fins).kind
 
 
 @dataclass(frozen=True, slots=True)
@@ -140,7 +148,7 @@ def look_of(entry: Named, optics: Optics | None) -> Look:
             ior, ior_src = f"{optics.ior:g}", optics.page
     fins, fin_src = entry.finishes, "curated (curated_lexicon.tsv)" if entry.finishes else "parent"
     if not fins and entry.gloss:
-        fins = gloss_finishes(entry.gloss)
+        fins = gloss_finishes(entry.gloss, entry.plant)
         fin_src = f"WordNet gloss: {entry.gloss[:80]}" if fins else "parent"
     if f0 is None:
         own = entry.own_colour
@@ -159,4 +167,7 @@ def look_of(entry: Named, optics: Optics | None) -> Look:
             color, color_src = "", "parent (the colour would change the kind)"
         elif color and not entry.color and entry.parent.is_metal and color not in knowledge.metal_tints():
             color, color_src = "", "parent (no metal has that colour)"
+    if color and fin_src.startswith("WordNet"):  # "a pale yellow color" is one colour, not pale twice
+        fins = tuple(w for w in fins if w not in color.split())
+        fin_src = fin_src if fins else "parent"
     return Look(kind, color, f0, ior, fins, kind_src, color_src, ior_src, fin_src)
