@@ -244,3 +244,19 @@ def test_the_kitchen_root_layer_without_its_assets_says_the_fridge_has_no_geomet
     (row,) = e.value.unmatched
     assert "Refridgerator_1' is named like 'fridge' but has no geometry" in row["reason"], row["reason"]
     assert "file(s) the stage's layers name do not resolve" in row["reason"]
+
+
+def test_a_colour_noun_naming_a_prim_is_the_thing_not_a_look_tag() -> None:
+    """Issue 31, item 3, in the matcher: a prim named after a plant or stone that is also a colour name is that
+    thing ("Olive", "Lavender_1", "Olive_Tree"); colour words before a shader tag or another colour still
+    describe a look ("rustMaterial", "SlateGrey", "_9_greyLightMax")."""
+    from usd_text2mat.usd.naming import describes_look
+
+    for thing, head in (("Olive", "olive"), ("Lavender_1", "lavender"), ("Olive_Tree", "tree"), ("LimeBowl", "bowl")):
+        assert not describes_look(name_words(thing)) and prim_head(thing) == head, thing
+    for look in ("rustMaterial", "SlateGrey", "_9_greyLightMax", "_3_redMax"):
+        assert describes_look(name_words(look)) and prim_head(look) == "", look
+    stage, _ = new_stage()
+    cube_mesh(stage, "/World/Olive")
+    cube_mesh(stage, "/World/Pot", offset=(2, 0, 0))
+    assert _matched(stage, "The olive is glossy green wax.") == {"olive": ["/World/Olive"]}

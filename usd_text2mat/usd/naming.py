@@ -42,6 +42,7 @@ from pxr import Sdf, Usd, UsdGeom, UsdShade
 
 from ..materials import knowledge
 from ..materials.finishes import finish_for
+from ..materials.lexicon import reads_as_colour
 from ..text.paragraph import singular, visual_norms
 from ..text.tagger import tagger
 
@@ -153,15 +154,24 @@ POSITION_WORDS = frozenset(
 )
 
 
+def colour_at(words: Sequence[str], i: int) -> bool:
+    """Whether ``words[i]`` of a prim name names a colour there - the prompt parser's reading
+    (:func:`~usd_text2mat.materials.lexicon.reads_as_colour`: a colour noun such as olive, rust or slate is the
+    thing itself unless it modifies a material or another colour), and a colour noun before a shader tag
+    (``rustMaterial``) is a colour too."""
+    if reads_as_colour(words, i):
+        return True
+    return words[i] in knowledge.colors() and i + 1 < len(words) and words[i + 1] in LOOK_TAGS
+
+
 def name_head(words: Sequence[str]) -> str:
     """The head word of a prim name: the last word that is not a colour, finish or adjective - unless a position
     word comes before it ("frontLight" is a light, "greyLight" a grey-light material)."""
-    cols = knowledge.colors()
     for i in range(len(words) - 1, -1, -1):
         w = words[i]
         if i > 0 and words[i - 1] in POSITION_WORDS:
             return w
-        if w not in cols and finish_for(w) is None and not _adjective(w):
+        if not colour_at(words, i) and finish_for(w) is None and not _adjective(w):
             return w
     return words[-1]
 
@@ -188,10 +198,9 @@ def describes_look(words: Sequence[str]) -> bool:
     """Whether a prim name's words only describe a look - colours, finishes, lightness, shader tags
     (`_7_redMax`, `_9_greyLightMax`, `Material_003`, `lambert2SG`): such a name has no part word, so no part
     mention matches it ("the tail lights" never bind a grey-light trim)."""
-    cols = knowledge.colors()
     if not words or any(w in POSITION_WORDS for w in words):
         return False
-    return all(w in cols or finish_for(w) is not None or w in LOOK_TAGS for w in words)
+    return all(colour_at(words, i) or finish_for(w) is not None or w in LOOK_TAGS for i, w in enumerate(words))
 
 
 Variants = dict[str, dict[str, set[str]]]
