@@ -118,14 +118,17 @@ def main() -> int:
         client = Client(url)
         client.predict(["warm"])
         body = b'{"prompts": ["pink rubber"]}'
-        inner = b"POST /v1/predict HTTP/1.1\r\nHost: x\r\ncontent-length: %d\r\n\r\n%s" % (len(body), body)
-        fold = b"POST /v1/predict HTTP/1.1\r\nHost: x\r\nX-A: a\r\n Content-Length: %d\r\n\r\n%s" % (len(inner), inner)
+        inner = b"POST /v1/predict HTTP/1.1\r\nHost: 127.0.0.1\r\ncontent-length: %d\r\n\r\n%s" % (len(body), body)
+        fold = b"POST /v1/predict HTTP/1.1\r\nHost: 127.0.0.1\r\nX-A: a\r\n Content-Length: %d\r\n\r\n%s" % (
+            len(inner),
+            inner,
+        )
         out["smuggle: door answers"] = _raw(url, fold).split(b"\r\n", 1)[0].decode()
         got = [client.predict(["polished brass"])[0]["prompt"] for _ in range(2)]
         out["smuggle: a client's own prompt comes back"] = got == ["polished brass"] * 2
-        held = _held(url, 256, b"POST /v1/predict HTTP/1.1\r\nHost: x\r\nX-A: a\nContent-Length: 19\r\n\r\n")
+        held = _held(url, 256, b"POST /v1/predict HTTP/1.1\r\nHost: 127.0.0.1\r\nX-A: a\nContent-Length: 19\r\n\r\n")
         out["bare LF x256: health max ms during"] = round(_health_ms(client), 1)
-        declared = _held(url, 64, b"POST /v1/predict HTTP/1.1\r\nHost: x\r\ncontent-length: 4194304\r\n\r\n")
+        declared = _held(url, 64, b"POST /v1/predict HTTP/1.1\r\nHost: 127.0.0.1\r\ncontent-length: 4194304\r\n\r\n")
         try:
             out["declared bodies x64: a POST answers"] = client.predict(["oak"])[0]["prompt"] == "oak"
             out["declared bodies x64: health max ms during"] = round(_health_ms(client), 1)

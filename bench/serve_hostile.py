@@ -194,7 +194,7 @@ def half_open(url: str, limit: int) -> dict[str, float]:
     for _ in range(want):
         try:
             s = socket.create_connection((host.strip("[]"), int(port)), timeout=5)
-            s.sendall(b"GET /v1/health HTTP/1.1\r\nHost: x\r\n")  # never finished
+            s.sendall(b"GET /v1/health HTTP/1.1\r\nHost: 127.0.0.1\r\n")  # never finished
             socks.append(s)
         except OSError:
             break

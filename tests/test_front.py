@@ -211,3 +211,56 @@ def test_the_body_budget_counts_bytes_that_arrive_not_declarations(tmp_path: Pat
         return head
 
     assert b" 200 " in asyncio.run(main())
+
+
+def test_chunked_bodies_are_read_by_h11_and_malformed_ones_get_a_json_400(tmp_path: Path) -> None:
+    """Issue 32: uvicorn's own 400s were plain text - a malformed chunked body reached it. The door now reads a
+    chunked body whole, as h11 reads it, and forwards it with a length; framing errors are its JSON 400."""
+    good = (
+        b'POST /v1/predict HTTP/1.1\r\nHost: x\r\nTransfer-Encoding: chunked\r\n\r\n5\r\n{"a":\r\n2\r\n1}\r\n0\r\n\r\n'
+    )
+    bad = b"POST /v1/predict HTTP/1.1\r\nHost: x\r\nTransfer-Encoding: chunked\r\n\r\nZZ\r\nxx\r\n0\r\n\r\n"
+
+    async def main() -> tuple[bytes, bytes, int]:
+        sock = str(tmp_path / "app.sock")
+        up = Upstream(mark=False)
+        app = await asyncio.start_unix_server(up.handle, sock)
+        front = Front(sock, None, 65536, 4 * 1024 * 1024)
+        door = await asyncio.start_server(front.handle, "127.0.0.1", 0)
+        port = door.sockets[0].getsockname()[1]
+        answers = (await _raw(port, good), await _raw(port, bad))
+        door.close()
+        app.close()
+        return answers[0], answers[1], up.seen
+
+    ok, refused, seen = asyncio.run(main())
+    assert ok.startswith(b"HTTP/1.1 200") and seen == 1, ok[:100]
+    assert refused.startswith(b"HTTP/1.1 400") and b'"code": "bad_request"' in refused and b"chunked" in refused
+
+
+def test_without_a_token_the_door_answers_only_to_its_loopback_names(tmp_path: Path) -> None:
+    """Review finding: a DNS-rebinding page (its own domain resolving to 127.0.0.1) could call the token-less
+    lookdev service; a request must name the service by a loopback name, and a cross-site Origin is refused."""
+    from usd_text2mat.app.front import LOOPBACK_HOSTS
+
+    asks = {
+        "own name": b"GET /v1/health HTTP/1.1\r\nHost: 127.0.0.1:8765\r\n\r\n",
+        "localhost": b"GET /v1/health HTTP/1.1\r\nHost: localhost:8765\r\nOrigin: http://localhost:8765\r\n\r\n",
+        "rebound": b"GET /v1/health HTTP/1.1\r\nHost: evil.example:8765\r\n\r\n",
+        "cross-site": b"GET /v1/health HTTP/1.1\r\nHost: 127.0.0.1:8765\r\nOrigin: https://evil.example\r\n\r\n",
+    }
+
+    async def main() -> dict[str, bytes]:
+        sock = str(tmp_path / "app.sock")
+        app = await asyncio.start_unix_server(Upstream(mark=False).handle, sock)
+        front = Front(sock, None, 65536, 4 * 1024 * 1024, hosts=LOOPBACK_HOSTS)
+        door = await asyncio.start_server(front.handle, "127.0.0.1", 0)
+        port = door.sockets[0].getsockname()[1]
+        out = {k: (await _raw(port, v)).split(b"\r\n", 1)[0] for k, v in asks.items()}
+        door.close()
+        app.close()
+        return out
+
+    got = asyncio.run(main())
+    assert got["own name"].startswith(b"HTTP/1.1 200") and got["localhost"].startswith(b"HTTP/1.1 200")
+    assert got["rebound"].startswith(b"HTTP/1.1 421") and got["cross-site"].startswith(b"HTTP/1.1 421"), got

@@ -226,3 +226,20 @@ def test_ordinals_and_positions_pick_one_of_several_and_exceptions_exclude() -> 
     assert got == {"/World/Box_1", "/World/Box_3"}
     report = match_mentions(stage, parse("The top box is oak."), default_encoder())
     assert not report.matches and report.unmatched[0].reason.startswith("ambiguous: 'top' does not tell 3 prims")
+
+
+def test_two_exceptions_in_a_paragraph_are_both_applied_and_an_exact_name_in_two_groups_is_ambiguous() -> None:
+    """Review findings: a second "except the middle one" was taken for a repeat of the first; a two-word mention
+    that is a prim's name in two groups bound both."""
+    from usd_text2mat import apply_text
+
+    stage = _stage()
+    for kind in ("Chair", "Table"):
+        for i in range(3):
+            cube_mesh(stage, f"/World/{kind}_{i + 1}", offset=(2.0 * i, 3.0 if kind == "Table" else 0.0, 0))
+    text = "The chairs are red oak except the middle one. The tables are brushed steel except the middle one."
+    got = {r.prim for r in apply_text(stage, text, predictor="retrieval", dry_run=True).rows}
+    assert "/World/Chair_2" not in got and "/World/Table_2" not in got and len(got) == 4, got
+    stage = _stage("/World/Kitchen/DiningTable", "/World/Hall/DiningTable")
+    report = match_mentions(stage, parse("The dining table is oak."), default_encoder())
+    assert not report.matches and report.unmatched[0].reason.startswith("ambiguous"), report.unmatched

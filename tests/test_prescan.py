@@ -10,7 +10,7 @@ from pathlib import Path
 
 import pytest
 
-from usd_text2mat.core.errors import InputError, InputTooLargeError
+from usd_text2mat.core.errors import InputError, InputTooLargeError, OutsideRootsError
 from usd_text2mat.usd import prescan as ps
 
 
@@ -99,3 +99,54 @@ def test_the_cli_cannot_be_crashed_by_a_deep_or_huge_stage(tmp_path: Path, case:
     want = "nests more than 1,000 levels" if case == "deep" else "ran out of the memory this process may use"
     assert want in lines[0]
     assert not (tmp_path / "o.usda").exists()
+
+
+def test_asset_paths_cannot_hide_braces_or_brackets_from_the_scan(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """Review finding: '}' inside @...@ lowered the counted depth; ']' inside one ended an array early."""
+    text = (
+        "#usda 1.0\n"
+        + "".join(f"asset a{i} = @}}@\n" for i in range(1_500))
+        + "".join(f'def Xform "p{i}" {{\n' for i in range(1_200))
+        + "}\n" * 1_200
+    )
+    (tmp_path / "hidden.usda").write_text(text)
+    with pytest.raises(InputTooLargeError, match="nests more than"):
+        ps.prescan(tmp_path / "hidden.usda")
+    monkeypatch.setattr(ps, "MAX_ARRAY_BYTES", 1_000)
+    arr = '#usda 1.0\ndef X "A" {\n asset[] a = [@]@, ' + ", ".join(["@x@"] * 2_000) + "]\n}\n"
+    (tmp_path / "arr.usda").write_text(arr)
+    with pytest.raises(InputTooLargeError, match="an array of"):
+        ps.prescan(tmp_path / "arr.usda")
+
+
+def test_layers_inside_a_package_and_clip_templates_are_scanned_and_confined(tmp_path: Path) -> None:
+    """Review findings: a .usdz's text layers were never scanned; files a clip template names were never
+    checked - a template could read a file outside the roots through a symlink."""
+    from pxr import UsdUtils
+
+    _deep(tmp_path / "deep.usda", 1_200)
+    assert UsdUtils.CreateNewUsdzPackage(str(tmp_path / "deep.usda"), str(tmp_path / "deep.usdz"))
+    with pytest.raises(InputTooLargeError, match="nests more than"):
+        ps.prescan(tmp_path / "deep.usdz")
+    root, outside = tmp_path / "root", tmp_path / "outside"
+    (root / "clips").mkdir(parents=True)
+    outside.mkdir()
+    (outside / "secret.usda").write_text("#usda 1.0\n")
+    (root / "clips" / "clip.1.usda").symlink_to(outside / "secret.usda")
+    clip = '{dictionary default = {string templateAssetPath = "./clips/clip.#.usda"}}'
+    (root / "scene.usda").write_text(f'#usda 1.0\ndef "A" (clips = {clip}) {{}}\n')
+    with pytest.raises(OutsideRootsError, match="clip.1.usda"):
+        ps.prescan(root / "scene.usda", ps.inside([root]))
+
+
+def test_an_existing_output_is_scanned_before_it_is_read(tmp_path: Path) -> None:
+    """Review finding: whatever sat at the output path was parsed whole to read its provenance (a 100,000-deep
+    file there crashed the CLI); now it is scanned first, refused as not ours."""
+    from usd_text2mat.core.errors import OutputError
+    from usd_text2mat.usd.layers import check_output_path
+
+    out = _deep(tmp_path / "out.usda", 100_000)
+    with pytest.raises(OutputError, match="did not write"):
+        check_output_path(out)

@@ -402,7 +402,9 @@ def test_issue23_oversized_headers_are_refused_and_health_answers(server: Server
 
     u = urlparse(server.url)
     with socket.create_connection((u.hostname, u.port), timeout=10) as s:
-        s.sendall(b"GET /v1/health HTTP/1.1\r\nHost: x\r\nX-Big: " + b"a" * (3 * MAX_HEADER_BYTES) + b"\r\n\r\n")
+        s.sendall(
+            b"GET /v1/health HTTP/1.1\r\nHost: 127.0.0.1\r\nX-Big: " + b"a" * (3 * MAX_HEADER_BYTES) + b"\r\n\r\n"
+        )
         status = s.recv(64).split(b" ")[1]
     assert status in (b"400", b"431")
     assert Client(server.url).health()["status"] == "ok"
@@ -501,7 +503,7 @@ def test_issue23_unfinished_request_heads_cannot_exhaust_the_service(root: Path)
         held = []
         for _ in range(2_000):
             c = socketlib.create_connection((host, int(port)), timeout=5)
-            c.sendall(b"GET /v1/health HTTP/1.1\r\nHost: x\r\n")  # never finished
+            c.sendall(b"GET /v1/health HTTP/1.1\r\nHost: 127.0.0.1\r\n")  # never finished
             held.append(c)
         client = Client(s.url, token="t" * 16)
         times = []
@@ -517,7 +519,7 @@ def test_issue23_unfinished_request_heads_cannot_exhaust_the_service(root: Path)
             c.close()
         # the token is checked on the head: a huge declared body is never waited for
         c = socketlib.create_connection((host, int(port)), timeout=10)
-        c.sendall(b"POST /v1/predict HTTP/1.1\r\nHost: x\r\nContent-Length: 1000000\r\n\r\n")
+        c.sendall(b"POST /v1/predict HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Length: 1000000\r\n\r\n")
         answer = c.recv(4096)
         c.close()
         assert b" 401 " in answer.split(b"\r\n")[0] and b'"unauthorized"' in answer
@@ -557,7 +559,8 @@ def test_issue23_the_front_door_answers_expect_100_continue(server: Server) -> N
     host, port = server.url.removeprefix("http://").rsplit(":", 1)
     body = json.dumps({"prompts": ["worn oak"] * 200}).encode()
     c = socketlib.create_connection((host, int(port)), timeout=10)
-    head = f"POST /v1/predict HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\nContent-Length: {len(body)}\r\n"
+    head = "POST /v1/predict HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Type: application/json\r\n"
+    head += f"Content-Length: {len(body)}\r\n"
     c.sendall((head + "Expect: 100-continue\r\n\r\n").encode())
     t = time.perf_counter()
     first = c.recv(64)
@@ -579,7 +582,8 @@ def test_issue23_the_front_door_answers_expect_100_continue(server: Server) -> N
         b"POST /v1/predict HTTP/1.1\r\nContent-Length: -5\r\n\r\n",
         b"POST /v1/predict HTTP/1.1\r\nContent-Length: 99999999999999999999\r\n\r\n",
         b"GET /v1/health HTTP/1.0\r\n\r\n",
-        b"GET /v1/health HTTP/1.1\r\nHost: x\r\n\r\nGET /v1/health HTTP/1.1\r\nHost: x\r\n\r\n",  # pipelined
+        b"GET /v1/health HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n"
+        + b"GET /v1/health HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n",  # pipelined
         b"GET /v1/health HTTP/1.1\r\nX-\xc3\x28: \xff\r\n\r\n",  # bytes that are not UTF-8 in a header
     ],
 )

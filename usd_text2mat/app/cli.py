@@ -1162,7 +1162,7 @@ def _capped(limit: int | None) -> Iterator[None]:
         yield
         return
     soft, hard = resource.getrlimit(resource.RLIMIT_DATA)
-    cap = limit if hard == resource.RLIM_INFINITY else min(limit, hard)
+    cap = min(x for x in (limit, soft, hard) if x != resource.RLIM_INFINITY)  # never above the user's own limit
     resource.setrlimit(resource.RLIMIT_DATA, (cap, hard))
     try:
         yield

@@ -29,6 +29,8 @@ import socket
 from collections import OrderedDict
 from multiprocessing.connection import Connection
 
+import h11
+
 from .http_head import BadHead, read_head
 
 __all__ = [
@@ -62,7 +64,8 @@ POOL_SIZE = 64
 #: Bytes of request bodies held at once while they arrive (past it: 503), so many slow uploads cannot fill memory.
 BODY_BUDGET = 256 * 1024 * 1024
 _REASONS = {400: "Bad Request", 401: "Unauthorized", 408: "Request Timeout", 411: "Length Required",
-            413: "Content Too Large", 431: "Request Header Fields Too Large", 503: "Service Unavailable"}  # fmt: skip
+            413: "Content Too Large", 421: "Misdirected Request", 431: "Request Header Fields Too Large",
+            503: "Service Unavailable"}  # fmt: skip
 #: Answers kept at the door, the bytes they may hold together, and the largest kept (a one-prompt answer is
 #: ~1 KB): at most 32 MiB however the requests are shaped.
 ANSWERS = 4_096
@@ -72,11 +75,42 @@ ANSWER_MAX_BYTES = 64 * 1024
 STORE_HEADER = b"x-usd-text2mat-answer"
 _STORE = re.compile(rb"^" + STORE_HEADER + rb":[^\r\n]*\r\n", re.IGNORECASE | re.MULTILINE)
 #: Hop-by-hop fields this door answers itself, never forwarded (``Expect``: it sends the 100 Continue).
+_CHUNKED = re.compile(rb"^transfer-encoding:[^\r\n]*\r\n", re.IGNORECASE | re.MULTILINE)
 _CONNECTION = re.compile(rb"^(connection|keep-alive|expect):[^\r\n]*\r\n", re.IGNORECASE | re.MULTILINE)
+
+
+#: The names a service without a token answers to: its loopback addresses.
+LOOPBACK_HOSTS = frozenset({"127.0.0.1", "localhost", "::1"})
+
+
+def _host(value: bytes) -> str:
+    """The host of a Host field or an Origin's authority, without port or brackets, lower case."""
+    text = value.decode("latin-1").strip().lower()
+    if "://" in text:
+        text = text.split("://", 1)[1].split("/", 1)[0]
+    if text.startswith("["):
+        return text[1:].split("]", 1)[0]
+    return text.rsplit(":", 1)[0] if text.count(":") == 1 else text
+
+
+def _foreign(fields: dict[bytes, bytes], hosts: frozenset[str]) -> str:
+    """Why a request names this service by another name (its Host, or the Origin of the page that sent it), or "":
+    a page served from elsewhere reaches a loopback service only by DNS rebinding or a cross-site request."""
+    host = _host(fields.get(b"host", b""))
+    if b"host" in fields and host not in hosts:  # (an HTTP/1.0 client without Host is no browser)
+        return f"Host {host!r} is not this service's name ({', '.join(sorted(hosts))}); refused (DNS rebinding guard)"
+    origin = fields.get(b"origin")
+    if origin is not None and origin.strip().lower() != b"null" and _host(origin) not in hosts:
+        return f"Origin {origin.decode('latin-1')!r} is another site; refused"
+    return ""
 
 
 class _Busy(Exception):
     """The bodies arriving at once would pass :data:`BODY_BUDGET`."""
+
+
+class _TooLarge(Exception):
+    """A chunked body past the service's body limit."""
 
 
 def _fields(head: bytes) -> dict[bytes, bytes]:
@@ -147,9 +181,13 @@ class Front:
         max_body_bytes: int,
         header_timeout_s: float = HEADER_TIMEOUT_S,
         answer_timeout_s: float = ANSWER_TIMEOUT_S,
+        hosts: frozenset[str] | None = None,
     ) -> None:
         self.upstream, self.token, self.header_timeout_s = upstream, token, header_timeout_s
         self.answer_timeout_s = answer_timeout_s
+        #: without a token, the only names a request may call this service by (a DNS-rebinding page calls it by
+        #: its own domain, which resolves here): None accepts any
+        self.hosts = hosts
         self.max_header_bytes, self.max_body_bytes = max_header_bytes, max_body_bytes
         self.open = 0
         self.in_flight = 0
@@ -200,6 +238,9 @@ class Front:
             await self._reply(writer, 400, "bad_request", str(e))
             return
         fields, chunked = parsed.fields, parsed.chunked
+        if self.hosts is not None and (why := _foreign(fields, self.hosts)):
+            await self._reply(writer, 421, "wrong_host", why)
+            return
         if self.token and not hmac.compare_digest(fields.get(b"authorization", b""), f"Bearer {self.token}".encode()):
             msg = "missing or wrong token; send the header 'Authorization: Bearer <token>'"
             await self._reply(writer, 401, "unauthorized", msg)
@@ -225,8 +266,27 @@ class Front:
             except _Busy:
                 await self._reply(writer, 503, "busy", "too many request bodies are arriving at once; retry shortly")
                 return
+        elif chunked:  # read whole, as h11 reads it, and forwarded with a length: one framing, JSON errors
+            try:
+                body = await asyncio.wait_for(self._chunked(reader, head), BODY_TIMEOUT_S)
+            except TimeoutError:
+                msg = f"the request body did not arrive within {BODY_TIMEOUT_S:g} s"
+                await self._reply(writer, 408, "request_timeout", msg)
+                return
+            except _Busy:
+                await self._reply(writer, 503, "busy", "too many request bodies are arriving at once; retry shortly")
+                return
+            except _TooLarge:  # read and dropped first (at most 16 times the limit): a client still sending sees it
+                with contextlib.suppress(TimeoutError, asyncio.IncompleteReadError, ConnectionError):
+                    await asyncio.wait_for(_discard(reader, 16 * self.max_body_bytes), 5)
+                await self._reply(writer, 413, "body_too_large", f"request body over {self.max_body_bytes:,} bytes")
+                return
+            except h11.RemoteProtocolError as e:
+                await self._reply(writer, 400, "bad_request", f"malformed chunked body: {e}")
+                return
+            head = _CHUNKED.sub(b"", head[:-2]) + b"content-length: %d\r\n\r\n" % len(body)
         key = (parsed.line, body)
-        if not chunked and (answer := self.answers.get(key)) is not None:
+        if (answer := self.answers.get(key)) is not None:
             writer.write(answer)
             await asyncio.wait_for(writer.drain(), BODY_TIMEOUT_S)
             return
@@ -235,14 +295,41 @@ class Front:
             return
         self.in_flight += 1
         try:
-            if chunked:
-                await self._stream(head, reader, writer)
-            else:
-                await self._exchange(_CONNECTION.sub(b"", head[:-2]) + b"\r\n" + body, head, writer, key)
+            await self._exchange(_CONNECTION.sub(b"", head[:-2]) + b"\r\n" + body, head, writer, key)
         except OSError:
             await self._reply(writer, 503, "unavailable", "the service is starting or stopping; retry shortly")
         finally:
             self.in_flight -= 1
+
+    async def _chunked(self, reader: asyncio.StreamReader, head: bytes) -> bytes:
+        """A chunked body read by h11 (the application's parser), counted against :data:`BODY_BUDGET` as it arrives
+        and refused past ``max_body_bytes`` (:class:`_TooLarge`); malformed framing raises h11's error."""
+        conn = h11.Connection(h11.SERVER)
+        conn.receive_data(head)
+        conn.next_event()  # the Request, already read by read_head
+        parts: list[bytes] = []
+        got = held = 0
+        try:
+            while True:
+                event = conn.next_event()
+                if isinstance(event, h11.Data):
+                    got += len(event.data)
+                    if got > self.max_body_bytes:
+                        raise _TooLarge
+                    parts.append(bytes(event.data))
+                elif isinstance(event, h11.EndOfMessage):
+                    return b"".join(parts)
+                elif event is h11.NEED_DATA:
+                    data = await reader.read(65536)
+                    if self.buffered + len(data) > BODY_BUDGET:
+                        raise _Busy
+                    self.buffered += len(data)
+                    held += len(data)
+                    conn.receive_data(data)  # b"" at the end of the stream: h11 raises on a cut body
+                else:
+                    raise h11.RemoteProtocolError(f"unexpected {type(event).__name__}")
+        finally:
+            self.buffered -= held
 
     async def _body(self, reader: asyncio.StreamReader, n: int) -> bytes:
         """A declared body of ``n`` bytes, counted against :data:`BODY_BUDGET` as its bytes arrive (a declaration
@@ -353,40 +440,6 @@ class Front:
         await asyncio.wait_for(writer.drain(), BODY_TIMEOUT_S)
         return reusable
 
-    async def _stream(self, head: bytes, reader: asyncio.StreamReader, writer: asyncio.StreamWriter) -> None:
-        """A chunked upload: its own connection, the body forwarded as it arrives, the response until close."""
-        up_reader, up_writer = await asyncio.open_unix_connection(self.upstream)
-        try:
-            up_writer.write(_CONNECTION.sub(b"", head[:-2]) + b"connection: close\r\n\r\n")
-            await up_writer.drain()
-            feed = asyncio.ensure_future(self._feed(reader, up_writer))
-            try:
-                while data := await up_reader.read(65536):
-                    writer.write(data)
-                    await asyncio.wait_for(writer.drain(), BODY_TIMEOUT_S)
-            finally:
-                feed.cancel()
-        finally:
-            up_writer.close()
-
-    async def _feed(self, reader: asyncio.StreamReader, up_writer: asyncio.StreamWriter) -> None:
-        """A chunked request body, forwarded as it arrives; it must end (``0\\r\\n\\r\\n``) within BODY_TIMEOUT_S."""
-        tail = b""
-
-        async def pump() -> None:
-            nonlocal tail
-            while data := await reader.read(65536):
-                up_writer.write(data)
-                await up_writer.drain()
-                tail = (tail + data)[-5:]
-                if tail == b"0\r\n\r\n":
-                    return
-
-        try:
-            await asyncio.wait_for(pump(), BODY_TIMEOUT_S)
-        except (TimeoutError, ConnectionError):
-            up_writer.close()  # the application sees the client gone and stops waiting for the rest
-
 
 def run_front(
     sock: socket.socket,
@@ -401,7 +454,8 @@ def run_front(
     """A front door's process: accept on ``sock`` (listening) and forward to ``upstream`` until the process that
     started this one ends, even by SIGKILL (no orphan keeps the port), or SIGINT/SIGTERM. ``started`` is sent
     "accepting" once the door accepts."""
-    front = Front(upstream, token, max_header_bytes, max_body_bytes, header_timeout_s, answer_timeout_s)
+    hosts = None if token else LOOPBACK_HOSTS  # with a token, the token is the guard (and off-loopback hosts vary)
+    front = Front(upstream, token, max_header_bytes, max_body_bytes, header_timeout_s, answer_timeout_s, hosts)
 
     async def main() -> None:
         loop = asyncio.get_running_loop()

@@ -548,7 +548,7 @@ def _with_finish(toks: list[_Tok], j: int) -> list[str]:
     if j >= len(toks) or toks[j].low != "with":
         return []
     k, words = j + 1, list[str]()
-    while k < len(toks) and toks[k].low not in FINISH_NOUNS and len(words) <= 4:
+    while k < len(toks) and toks[k].low not in FINISH_NOUNS and len(words) < 4:
         t = toks[k]
         if not t.low[:1].isalnum() or t.low in _LINK_WORDS or t.low in COPULAS:
             return []

@@ -296,10 +296,12 @@ DIGEST_KEY = "digest"
 def written_by_us(path: Path) -> bool:
     """Whether the USD layer at ``path`` is one an earlier run wrote and nobody changed since, which a re-run may
     replace: it carries our provenance (``customLayerData["usd_text2mat"]``) whose digest is the SHA-256 of its
-    own text with the digest blank. Unreadable or not USD: False."""
+    own text with the digest blank. Unreadable or not USD: False. Its bytes pass the pre-scan first (whatever sits
+    at an output path is read as carefully as an input)."""
     try:
+        prescan(path, shown=str)
         layer = Sdf.Layer.OpenAsAnonymous(str(path))
-    except (Tf.ErrorException, UnicodeDecodeError):
+    except (Tf.ErrorException, UnicodeDecodeError, InputError):
         return False
     if layer is None:
         return False

@@ -297,13 +297,14 @@ def match_mentions(
     cos = _cosines(mention_heads, sorted(by_head), encoder)
     report = MatchReport()
     claimed: dict[str, Match] = {}
-    seen: set[tuple[str, str]] = set()
+    seen: set[tuple[str, str, str, int]] = set()
     tiers: list[tuple[ObjectMention, list[str]]] = []
     for m in mentions:
-        if (m.object, m.prompt) in seen:  # scores equal the first one's, which keeps every tie
+        same = (m.object, m.head, m.prompt, m.sentence if m.exclude else -1)
+        if same in seen:  # scores equal the first one's, which keeps every tie
             report.repeated += 1
             continue
-        seen.add((m.object, m.prompt))
+        seen.add(same)
         exact = _exact_name(m, cands)
         why_not: WhyNot
         if exact:
@@ -390,6 +391,8 @@ def _exact_name(m: ObjectMention, cands: Sequence[_Cand]) -> Tier:
     found = {c.path: c for c in cands if _compact(c.prim.GetName()) == want}
     paths = sorted(found)
     kept = [p for p in paths if not any(p.startswith(o + "/") for o in paths)]
+    if not m.plural and len({p.rsplit("/", 1)[0] for p in kept}) > 1:
+        return []  # one name in several groups: the words' reading says which, or that it is ambiguous
     return [(1.0 + 2 * QUALIFIER_BONUS, p, f"exact name {found[p].prim.GetName()!r}") for p in kept]
 
 

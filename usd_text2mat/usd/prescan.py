@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import re
 import stat
+import zipfile
 from collections.abc import Callable, Sequence
 from functools import lru_cache
 from pathlib import Path
@@ -44,9 +45,9 @@ MAX_NESTING = 1_000
 MAX_PRIM_SPECS = 1_000_000
 MAX_ARRAY_BYTES = 64 * 1024 * 1024
 _USDA_TOKENS = re.compile(
-    rb'"""[\s\S]*?"""|\'\'\'[\s\S]*?\'\'\'|"(?:\\.|[^"\\\n])*"|\'(?:\\.|[^\'\\\n])*\'|#[^\n]*|[{}\[\]]'
-    + rb"|\b(?:def|over|class)\b"
-)
+    rb'"""[\s\S]*?"""|\'\'\'[\s\S]*?\'\'\'|"(?:\\.|[^"\\\n])*"|\'(?:\\.|[^\'\\\n])*\'|@@@[\s\S]*?@@@|@[^@\n]*@'
+    + rb"|#[^\n]*|[{}\[\]]|\b(?:def|over|class)\b"
+)  # strings, asset paths (@...@, @@@...@@@) and comments are skipped whole: a brace inside one counts for nothing
 
 #: Called with each file the walk would read and the layer and asset path that name it; raises to refuse it.
 Allowed = Callable[[Path, str, str], None]
@@ -75,11 +76,24 @@ def scan_text_layer(path: Path, shown: str) -> None:
 
 @lru_cache(maxsize=4096)
 def _scan(path: str, _mtime_ns: int, _size: int, shown: str) -> None:
-    """One scan per file version (the service's confinement walk and the open that follows read it once)."""
+    """One scan per file version (the service's confinement walk and the open that follows read it once); a
+    ``.usdz`` package's text layers are scanned entry by entry (a package stores them uncompressed)."""
+    if zipfile.is_zipfile(path):
+        with zipfile.ZipFile(path) as z:
+            for info in z.infolist():
+                if info.filename.lower().endswith((".usda", ".usd")) and info.file_size <= MAX_LAYER_BYTES:
+                    with z.open(info) as fh:
+                        if fh.read(5) == b"#usda":
+                            _scan_text(fh.read(), f"{shown}[{info.filename}]")
+        return
     with open(path, "rb") as fh:
         if fh.read(5) != b"#usda":
             return
         data = fh.read()
+    _scan_text(data, shown)
+
+
+def _scan_text(data: bytes, shown: str) -> None:
     depth = deepest = prims = 0
     array_at = -1
     for m in _USDA_TOKENS.finditer(data):
@@ -117,6 +131,9 @@ def _clip_assets(layer: Sdf.Layer) -> list[str]:
         if spec is None or not spec.HasInfo("clips"):
             return
         for clip_set in dict(spec.GetInfo("clips")).values():
+            template = dict(clip_set).get("templateAssetPath")
+            if isinstance(template, str) and template:
+                out.extend(_template_matches(layer, template))
             for key in ("assetPaths", "manifestAssetPath", "templateAssetPath"):
                 value = dict(clip_set).get(key)
                 if value is None:
@@ -128,6 +145,18 @@ def _clip_assets(layer: Sdf.Layer) -> list[str]:
 
     layer.Traverse(Sdf.Path.absoluteRootPath, visit)
     return out
+
+
+def _template_matches(layer: Sdf.Layer, template: str) -> list[str]:
+    """The files a clip template (``./clips/clip.###.usda``) can name: every file in its folder that matches it -
+    each is then checked like any other layer (USD generates their names from the template's times)."""
+    folder, _, name = template.replace("\\", "/").rpartition("/")
+    base = Path(layer.ComputeAbsolutePath(folder or "."))
+    if "#" not in name or not base.is_dir():
+        return []
+    parts = re.split(r"(#+(?:\.#+)?)", name)  # "clip.###.usda" -> the digits USD puts in place of the #s
+    pattern = re.compile("".join(r"-?\d+(?:\.\d+)?" if p.startswith("#") else re.escape(p) for p in parts) + "$")
+    return [f"{folder}/{p.name}" if folder else p.name for p in sorted(base.iterdir()) if pattern.match(p.name)]
 
 
 def prescan(stage: Path, allowed: Allowed | None = None, shown: Callable[[Path], str] = lambda p: p.name) -> None:

@@ -283,10 +283,19 @@ $('redo').addEventListener('click', () => {
   draw();
   refreshEdits();
 });
+async function save(overwrite) {
+  return call('/v1/assign', { stage: stagePath, output: outputPath, overwrite,
+    assignments: state.edits.map((e) => ({ prim: e.prim, prompt: e.prompt })) });
+}
 $('save').addEventListener('click', async () => {
   try {
-    const doc = await call('/v1/assign', { stage: stagePath, output: outputPath, overwrite: true,
-      assignments: state.edits.map((e) => ({ prim: e.prim, prompt: e.prompt })) });
+    let doc;
+    try {
+      doc = await save(false);
+    } catch (err) { // another stage's looks layer is there: only replaced when the user says so
+      if (!/another stage/.test(err.message) || !window.confirm(`${err.message}\n\nReplace it?`)) throw err;
+      doc = await save(true);
+    }
     state.saved = doc;
     $('output').textContent = `wrote ${doc.output} (${doc.bindings.length} binding(s))`;
   } catch (err) {
