@@ -149,9 +149,9 @@ class ProcessWorkers:
         """Run ``fn(*args)`` in a worker: ("ok", its result) or ("raised", "Type: message"); raises
         :class:`WorkerCrashed` or :class:`WorkerTimedOut` after replacing the worker."""
         child = self._idle.get()
-        if not child.proc.is_alive():  # killed while idle: a fresh one takes the job
-            child = self._replace(child)
-        try:
+        try:  # the slot always goes back, even if a replacement cannot start (the pool never shrinks)
+            if not child.proc.is_alive():  # killed while idle: a fresh one takes the job
+                child = self._replace(child)
             return child.call(fn, args, timeout_s)
         except (WorkerCrashed, WorkerTimedOut):
             child = self._replace(child)
@@ -164,10 +164,13 @@ class ProcessWorkers:
         with self._lock:
             if child in self._children:
                 self._children.remove(child)
+            if self._closed:
+                return child  # the pool is closing: nothing new is started
         return self._spawn()
 
     def close(self) -> None:
         with self._lock:
+            self._closed = True
             children, self._children = self._children, []
         for c in children:
             c.kill()
