@@ -31,7 +31,7 @@ from multiprocessing.connection import Connection
 
 import h11
 
-from .http_head import BadHead, read_head
+from .http_head import BadHead, RequestHead, read_head
 
 __all__ = [
     "ANSWERS",
@@ -237,7 +237,7 @@ class Front:
         except BadHead as e:
             await self._reply(writer, 400, "bad_request", str(e))
             return
-        fields, chunked = parsed.fields, parsed.chunked
+        fields = parsed.fields
         if self.hosts is not None and (why := _foreign(fields, self.hosts)):
             await self._reply(writer, 421, "wrong_host", why)
             return
@@ -245,46 +245,10 @@ class Front:
             msg = "missing or wrong token; send the header 'Authorization: Bearer <token>'"
             await self._reply(writer, 401, "unauthorized", msg)
             return
-        body = b""
-        if parsed.length is not None:
-            n = parsed.length
-            if n > self.max_body_bytes:
-                if n <= 16 * self.max_body_bytes:  # read and dropped first: a client still sending sees the 413
-                    with contextlib.suppress(TimeoutError, asyncio.IncompleteReadError):
-                        await asyncio.wait_for(_discard(reader, n), BODY_TIMEOUT_S)
-                msg = f"request body of {n:,} bytes; at most {self.max_body_bytes:,}"
-                await self._reply(writer, 413, "body_too_large", msg)
-                return
-            if fields.get(b"expect", b"").lower() == b"100-continue":
-                writer.write(b"HTTP/1.1 100 Continue\r\n\r\n")  # (curl waits a second for it before a body)
-            try:
-                body = await asyncio.wait_for(self._body(reader, n), BODY_TIMEOUT_S)
-            except TimeoutError:
-                msg = f"the request body did not arrive within {BODY_TIMEOUT_S:g} s"
-                await self._reply(writer, 408, "request_timeout", msg)
-                return
-            except _Busy:
-                await self._reply(writer, 503, "busy", "too many request bodies are arriving at once; retry shortly")
-                return
-        elif chunked:  # read whole, as h11 reads it, and forwarded with a length: one framing, JSON errors
-            try:
-                body = await asyncio.wait_for(self._chunked(reader, head), BODY_TIMEOUT_S)
-            except TimeoutError:
-                msg = f"the request body did not arrive within {BODY_TIMEOUT_S:g} s"
-                await self._reply(writer, 408, "request_timeout", msg)
-                return
-            except _Busy:
-                await self._reply(writer, 503, "busy", "too many request bodies are arriving at once; retry shortly")
-                return
-            except _TooLarge:  # read and dropped first (at most 16 times the limit): a client still sending sees it
-                with contextlib.suppress(TimeoutError, asyncio.IncompleteReadError, ConnectionError):
-                    await asyncio.wait_for(_discard(reader, 16 * self.max_body_bytes), 5)
-                await self._reply(writer, 413, "body_too_large", f"request body over {self.max_body_bytes:,} bytes")
-                return
-            except h11.RemoteProtocolError as e:
-                await self._reply(writer, 400, "bad_request", f"malformed chunked body: {e}")
-                return
-            head = _CHUNKED.sub(b"", head[:-2]) + b"content-length: %d\r\n\r\n" % len(body)
+        got = await self._request_body(reader, writer, parsed, head)
+        if got is None:
+            return  # refused, with its answer
+        head, body = got
         key = (parsed.line, body)
         if (answer := self.answers.get(key)) is not None:
             writer.write(answer)
@@ -300,6 +264,54 @@ class Front:
             await self._reply(writer, 503, "unavailable", "the service is starting or stopping; retry shortly")
         finally:
             self.in_flight -= 1
+
+    async def _request_body(
+        self, reader: asyncio.StreamReader, writer: asyncio.StreamWriter, parsed: RequestHead, head: bytes
+    ) -> tuple[bytes, bytes] | None:
+        """(the head to forward, the body), or None when the body was refused (the answer sent): a declared length
+        read within the limit and budget, a chunked body read by h11 and forwarded with its length."""
+        fields, chunked = parsed.fields, parsed.chunked
+        body = b""
+        if parsed.length is not None:
+            n = parsed.length
+            if n > self.max_body_bytes:
+                if n <= 16 * self.max_body_bytes:  # read and dropped first: a client still sending sees the 413
+                    with contextlib.suppress(TimeoutError, asyncio.IncompleteReadError):
+                        await asyncio.wait_for(_discard(reader, n), BODY_TIMEOUT_S)
+                msg = f"request body of {n:,} bytes; at most {self.max_body_bytes:,}"
+                await self._reply(writer, 413, "body_too_large", msg)
+                return None
+            if fields.get(b"expect", b"").lower() == b"100-continue":
+                writer.write(b"HTTP/1.1 100 Continue\r\n\r\n")  # (curl waits a second for it before a body)
+            try:
+                body = await asyncio.wait_for(self._body(reader, n), BODY_TIMEOUT_S)
+            except TimeoutError:
+                msg = f"the request body did not arrive within {BODY_TIMEOUT_S:g} s"
+                await self._reply(writer, 408, "request_timeout", msg)
+                return None
+            except _Busy:
+                await self._reply(writer, 503, "busy", "too many request bodies are arriving at once; retry shortly")
+                return None
+        elif chunked:  # read whole, as h11 reads it, and forwarded with a length: one framing, JSON errors
+            try:
+                body = await asyncio.wait_for(self._chunked(reader, head), BODY_TIMEOUT_S)
+            except TimeoutError:
+                msg = f"the request body did not arrive within {BODY_TIMEOUT_S:g} s"
+                await self._reply(writer, 408, "request_timeout", msg)
+                return None
+            except _Busy:
+                await self._reply(writer, 503, "busy", "too many request bodies are arriving at once; retry shortly")
+                return None
+            except _TooLarge:  # read and dropped first (at most 16 times the limit): a client still sending sees it
+                with contextlib.suppress(TimeoutError, asyncio.IncompleteReadError, ConnectionError):
+                    await asyncio.wait_for(_discard(reader, 16 * self.max_body_bytes), 5)
+                await self._reply(writer, 413, "body_too_large", f"request body over {self.max_body_bytes:,} bytes")
+                return None
+            except h11.RemoteProtocolError as e:
+                await self._reply(writer, 400, "bad_request", f"malformed chunked body: {e}")
+                return None
+            head = _CHUNKED.sub(b"", head[:-2]) + b"content-length: %d\r\n\r\n" % len(body)
+        return head, body
 
     async def _chunked(self, reader: asyncio.StreamReader, head: bytes) -> bytes:
         """A chunked body read by h11 (the application's parser), counted against :data:`BODY_BUDGET` as it arrives
