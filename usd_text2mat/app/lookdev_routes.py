@@ -34,8 +34,10 @@ CSP = (
     + "base-uri 'none'; form-action 'none'; frame-ancestors 'none'"
 )
 _TYPES = {".html": "text/html; charset=utf-8", ".js": "text/javascript; charset=utf-8", ".css": "text/css"}
-#: Scenes kept in the service process, by (stage file, its modification time and size).
+#: Scenes kept in the service process, by (stage file, its modification time and size): at most this many, and
+#: at most this many bytes of their buffers together (the oldest dropped first).
 SCENES_KEPT = 8
+SCENES_BYTES = 256 * 1024 * 1024
 
 
 def _scene_job(stage: str, roots: tuple[str, ...]) -> tuple[str, Any]:
@@ -89,6 +91,11 @@ def _assign_job(stage: str, roots: tuple[str, ...], req: dict[str, Any]) -> tupl
     }
 
 
+def _size(doc: dict[str, Any]) -> int:
+    """The bytes a kept scene's buffers take (base64 text)."""
+    return sum(len(m["positions"]) + len(m["normals"] or "") for m in doc.get("meshes", []))
+
+
 def add_lookdev_routes(app: Any, cfg: Any, in_worker: Callable[..., dict[str, Any]], work: Any, api: str) -> None:
     """Wire the page, its static files, ``/v1/scene`` and ``/v1/assign`` to ``app`` (the service's FastAPI app;
     ``in_worker(args, timeout_s, job)`` runs a job in its worker processes, ``work`` is its work queue)."""
@@ -116,7 +123,7 @@ def add_lookdev_routes(app: Any, cfg: Any, in_worker: Callable[..., dict[str, An
         if key not in kept:
             job = partial(in_worker, (str(path), tuple(str(r) for r in cfg.roots)), cfg.timeout_s, _scene_job)
             kept[key] = await work.run(job, cfg.timeout_s + 10.0)
-            while len(kept) > SCENES_KEPT:
+            while len(kept) > 1 and (len(kept) > SCENES_KEPT or sum(map(_size, kept.values())) > SCENES_BYTES):
                 kept.pop(next(iter(kept)))
         return JSONResponse(kept[key])
 

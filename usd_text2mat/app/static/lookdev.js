@@ -181,6 +181,20 @@ state.screenOf = (path) => {
   return { x: (v.x + 1) / 2 * canvas.clientWidth, y: (1 - v.y) / 2 * canvas.clientHeight };
 };
 state.pathAt = pathAt;
+// Milliseconds one frame of the whole scene takes to draw (median of n), for bench/lookdev_speed.py.
+state.frameMs = (n = 20) => {
+  const gl = renderer.getContext();
+  const times = [];
+  for (let i = 0; i < n; i++) {
+    const t = performance.now();
+    controls.rotateLeft?.(0.01);
+    draw();
+    gl.finish();
+    times.push(performance.now() - t);
+  }
+  times.sort((a, b) => a - b);
+  return times[Math.floor(n / 2)];
+};
 state.colorOf = (path) => {
   const where = state.parts.get(path);
   return where ? where.obj.material[where.index].color.toArray() : null;
@@ -223,26 +237,41 @@ canvas.addEventListener('pointerup', (e) => {
 
 let timer = null;
 let asked = 0;
+let typedAt = 0;
+//: Milliseconds after the last keystroke before the look is asked for (typing faster than this asks once).
+const DEBOUNCE_MS = 25;
+//: Looks already asked for, by prompt: a prompt seen before is shown at once, with no request and no debounce.
+const looks = new Map();
+
 async function preview(text) {
   const n = ++asked;
   const t0 = performance.now();
-  const doc = await call('/v1/predict', { prompts: [text], explain: true });
+  let p = looks.get(text);
+  if (p === undefined) {
+    const doc = await call('/v1/predict', { prompts: [text], explain: true });
+    p = doc.predictions[0];
+    looks.set(text, p);
+  }
   if (n !== asked || !state.picked) return; // a newer keystroke won
-  const p = doc.predictions[0];
   state.lastLook = p;
   for (const mat of materialsUnder(state.picked)) applyParams(mat, p.params);
   previewing = true;
   draw();
+  renderer.getContext().finish(); // the new look is on screen, not only queued
   state.lastPaintMs = performance.now() - t0;
+  state.keyToPixelsMs = performance.now() - typedAt;
   state.prompt = text;
   $('reading').textContent = (p.explain && p.explain.reading ? p.explain.reading.map((r) => `${r.words}: ${r.role}`).join(' · ') : p.source);
   $('apply').disabled = false;
 }
 $('prompt').addEventListener('input', (e) => {
   clearTimeout(timer);
+  typedAt = performance.now();
   const text = e.target.value.trim();
   if (!text) return;
-  timer = setTimeout(() => preview(text).catch((err) => { $('status').textContent = err.message; }), 120);
+  const show = () => preview(text).catch((err) => { $('status').textContent = err.message; });
+  if (looks.has(text)) show(); // seen before: no request to wait for
+  else timer = setTimeout(show, DEBOUNCE_MS);
 });
 
 function refreshEdits() {

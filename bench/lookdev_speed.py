@@ -1,0 +1,130 @@
+"""The lookdev page's speed, measured in a real browser (issue 33): Debian's Chromium, headless, WebGL 2 through
+SwiftShader (software, on the CPU), driven by Playwright against ``usd-text2mat lookdev``.
+
+    .venv/bin/python bench/lookdev_speed.py              # ~2 minutes; prints a Markdown table
+
+For each stage - the kitchen sample, the intent-vfx teapot layout (../shared, when present) and a generated
+10,000-mesh stage (bench/synthetic.py) - the seconds from opening the page to its first frame in a service whose
+workers have started (the scene read, sent and built), and the median milliseconds one frame takes (as the page
+measures it; a software GL's frame may finish in the GPU process after the call returns). On the kitchen
+sample, a part is picked and prompts are typed into the page: the
+milliseconds from the last keystroke to the new look on screen (for a new prompt the page's 25 ms debounce and the
+request; a prompt seen before is shown at once from the page's own answers), median of 15 prompts never asked
+before and of the same 15 asked again.
+"""
+
+from __future__ import annotations
+
+import json
+import shutil
+import signal
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+from typing import Any
+from urllib.error import HTTPError
+from urllib.request import Request, urlopen
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT / "bench"))
+
+from synthetic import write_stage  # noqa: E402
+
+EXE = Path(sys.executable).with_name("usd-text2mat")
+PROMPTS = [
+    "brushed copper", "glossy red enamel", "worn oak", "frosted glass", "matte black rubber", "polished brass",
+    "green velvet", "white marble", "rough concrete", "blue ceramic", "chrome", "dark walnut", "pink silk",
+    "rusty iron", "clear acrylic",
+]  # fmt: skip
+
+
+def _serve(stage: Path, root: Path) -> tuple[subprocess.Popen[str], str]:
+    argv = [str(EXE), "lookdev", str(stage), "--root", str(root), "--port", "0", "--json"]
+    proc = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    assert proc.stdout is not None
+    return proc, json.loads(proc.stdout.readline())["page"]
+
+
+def _warm(page_url: str, stage: str) -> None:
+    """Wait until the service's worker processes have loaded (a dry-run apply): the page's first frame then
+    measures the scene, not the service's start."""
+    base = page_url.split("/lookdev")[0]
+    body = json.dumps({"stage": stage, "text": "The table is oak.", "dry_run": True}).encode()
+    req = Request(base + "/v1/apply", data=body, headers={"content-type": "application/json"}, method="POST")
+    try:
+        urlopen(req, timeout=300).read()
+    except HTTPError:
+        pass  # "nothing to bind" is an answer too: the worker is warm
+
+
+def _open(browser: Any, page_url: str) -> tuple[Any, float]:
+    page = browser.new_page(viewport={"width": 1280, "height": 760})
+    t = time.perf_counter()
+    page.goto(page_url)
+    page.wait_for_function("() => window.lookdev && (window.lookdev.ready || window.lookdev.error)", timeout=300_000)
+    first = time.perf_counter() - t
+    error = page.evaluate("window.lookdev.error")
+    if error:
+        raise RuntimeError(error)
+    return page, first
+
+
+def _type(page: Any, text: str) -> float:
+    page.fill("#prompt", text)
+    page.wait_for_function("(t) => window.lookdev.prompt === t", arg=text, timeout=60_000)
+    return float(page.evaluate("window.lookdev.keyToPixelsMs"))
+
+
+def main() -> int:
+    from playwright.sync_api import sync_playwright
+
+    tmp = Path(tempfile.mkdtemp(prefix="t2m-lookdev-"))
+    big = tmp / "set_10000.usdc"
+    write_stage(big, 10_000)
+    stages = {"kitchen sample": ROOT / "samples" / "kitchen" / "kitchen.usda"}
+    layout = ROOT.parent / "shared" / "usd_assets" / "intent-vfx" / "scenes" / "teapotScene_layout.usd"
+    if layout.exists():
+        stages["teapot layout (494 instances)"] = layout
+    stages["10,000 meshes"] = big
+    rows: list[tuple[str, str]] = []
+    with sync_playwright() as p:
+        args = ["--use-angle=swiftshader", "--enable-unsafe-swiftshader", "--no-sandbox"]
+        browser = p.chromium.launch(executable_path=shutil.which("chromium"), args=args)
+        for name, stage in stages.items():
+            # the layout composes ../assets: its root is the folder above its own
+            root = stage.parent.parent if stage == layout else stage.parent
+            proc, url = _serve(stage, root)
+            _warm(url, str(stage.relative_to(root)))
+            try:
+                page, first = _open(browser, url)
+                prims = page.evaluate("window.lookdev.parts.size")
+                rows.append((f"{name}: page opened to first frame ({prims:,} parts)", f"{first:.2f} s"))
+                rows.append(
+                    (f"{name}: one frame (median of 20)", f"{page.evaluate('window.lookdev.frameMs(20)'):.1f} ms")
+                )
+                if name == "kitchen sample":
+                    path = next(k for k in page.evaluate("[...window.lookdev.parts.keys()]") if "Refridgerator" in k)
+                    where = page.evaluate("(p) => window.lookdev.screenOf(p)", path)
+                    page.mouse.click(where["x"], where["y"])
+                    new = [_type(page, t) for t in PROMPTS]
+                    seen = [_type(page, t) for t in PROMPTS]
+                    rows.append(("keystroke to pixels, new prompt (median of 15)", f"{statistics.median(new):.1f} ms"))
+                    rows.append(
+                        ("keystroke to pixels, seen prompt (median of 15)", f"{statistics.median(seen):.1f} ms")
+                    )
+                page.close()
+            finally:
+                proc.send_signal(signal.SIGINT)
+                proc.communicate(timeout=60)
+        browser.close()
+    print("| measurement | value |\n|---|---|")
+    for k, v in rows:
+        print(f"| {k} | {v} |")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
