@@ -60,6 +60,7 @@ __all__ = [
     "candidate_prims",
     "head_score",
     "match_mentions",
+    "geometryless_names",
     "named_without_geometry",
 ]
 
@@ -355,18 +356,30 @@ def match_mentions(
     return report
 
 
-def named_without_geometry(stage: Usd.Stage, m: ObjectMention, encoder: TextEncoder | None = None) -> str | None:
-    """The best-named prim for the mention's head among those that hold no geometry (their reference did not
-    resolve, or they are empty groups), by the same head scores as candidates, or None. Only read when a mention
-    found no candidate."""
+def geometryless_names(stage: Usd.Stage) -> list[tuple[str, str]]:
+    """(path, head) of every name of every prim that holds no geometry (its reference did not resolve, or an empty
+    group), in one walk of the stage."""
+    holders: set[str] = set()
+    prims: list[Usd.Prim] = []
+    for p in Usd.PrimRange(stage.GetPseudoRoot(), Usd.TraverseInstanceProxies()):
+        if p.IsPseudoRoot():
+            continue
+        if p.IsA(UsdGeom.Gprim):
+            path = str(p.GetPath())
+            while path and path != "/" and path not in holders:
+                holders.add(path)
+                path = path.rsplit("/", 1)[0]
+        elif not p.IsA(UsdGeom.Subset) and not _skip(p):
+            prims.append(p)
+    return [(str(p.GetPath()), s.head) for p in prims if str(p.GetPath()) not in holders for s in prim_signals(p)]
+
+
+def named_without_geometry(
+    m: ObjectMention, empty: Sequence[tuple[str, str]], encoder: TextEncoder | None = None
+) -> str | None:
+    """The best-named prim for the mention's head among ``empty`` (:func:`geometryless_names`), by the same head
+    scores as candidates, or None. Only read when a mention found no candidate."""
     head = mention_terms(m.head, m.qualifiers)[0]
-    empty: list[tuple[str, str]] = []  # (path, head)
-    for p in stage.Traverse():
-        if _skip(p) or p.IsA(UsdGeom.Gprim) or p.IsA(UsdGeom.Subset):
-            continue
-        if any(q.IsA(UsdGeom.Gprim) for q in Usd.PrimRange(p, Usd.TraverseInstanceProxies())):
-            continue
-        empty += [(str(p.GetPath()), s.head) for s in prim_signals(p)]
     cos = _cosines([head], sorted({h for _, h in empty}), encoder)
     scored = [(head_score(head, h, cos.get((head, h), 0.0))[0], path) for path, h in empty]
     best = max(scored, default=(0.0, ""))

@@ -18,7 +18,7 @@ from .author import AssignResult, Binding, author_looks, bind_object, looks_scop
 from .instancing import ClassRoute, InstancePlan, create_class, plan_instances, prototype_count
 from .layers import unresolved_assets
 from .lookdev import add_lookdev_variants
-from .match import MatchReport, Unmatched, match_mentions, named_without_geometry
+from .match import MatchReport, Unmatched, geometryless_names, match_mentions, named_without_geometry
 
 __all__ = ["ApplyResult", "apply_looks", "apply_text", "assign", "assign_looks"]
 
@@ -219,7 +219,8 @@ def _matched(stage: Usd.Stage, parsed: ParsedText | None, result: ApplyResult) -
     missing = unresolved_assets(stage)
     if missing.count:
         note = missing.short()
-        report.unmatched = [_without_geometry(stage, u, note) for u in report.unmatched]
+        empty = geometryless_names(stage)  # one walk for every mention that found no prim
+        report.unmatched = [_without_geometry(u, empty, note) for u in report.unmatched]
     no_mention = [Unmatched(s.reason, sentence=s) for s in (parsed.without_mentions if parsed else [])]
     no_mention += [
         Unmatched(f"clause {d.text!r}: {d.reason}", sentence=s)
@@ -233,12 +234,12 @@ def _matched(stage: Usd.Stage, parsed: ParsedText | None, result: ApplyResult) -
     return report
 
 
-def _without_geometry(stage: Usd.Stage, u: Unmatched, note: str) -> Unmatched:
+def _without_geometry(u: Unmatched, empty: Sequence[tuple[str, str]], note: str) -> Unmatched:
     """A mention that found no prim, on a stage whose references do not resolve: say that the prim it names
     exists but has no geometry (or that it may be inside what did not load)."""
     if u.mention is None or not u.reason.startswith("no prim named like"):
         return u
-    named = named_without_geometry(stage, u.mention, default_encoder())
+    named = named_without_geometry(u.mention, empty, default_encoder())
     if named:
         why = f"{named!r} is named like {u.mention.head!r} but has no geometry: {note}"
     else:
