@@ -270,46 +270,38 @@ class Front:
     ) -> tuple[bytes, bytes] | None:
         """(the head to forward, the body), or None when the body was refused (the answer sent): a declared length
         read within the limit and budget, a chunked body read by h11 and forwarded with its length."""
-        fields, chunked = parsed.fields, parsed.chunked
-        body = b""
-        if parsed.length is not None:
-            n = parsed.length
-            if n > self.max_body_bytes:
-                if n <= 16 * self.max_body_bytes:  # read and dropped first: a client still sending sees the 413
-                    with contextlib.suppress(TimeoutError, asyncio.IncompleteReadError):
-                        await asyncio.wait_for(_discard(reader, n), BODY_TIMEOUT_S)
-                msg = f"request body of {n:,} bytes; at most {self.max_body_bytes:,}"
-                await self._reply(writer, 413, "body_too_large", msg)
-                return None
-            if fields.get(b"expect", b"").lower() == b"100-continue":
-                writer.write(b"HTTP/1.1 100 Continue\r\n\r\n")  # (curl waits a second for it before a body)
-            try:
-                body = await asyncio.wait_for(self._body(reader, n), BODY_TIMEOUT_S)
-            except TimeoutError:
-                msg = f"the request body did not arrive within {BODY_TIMEOUT_S:g} s"
-                await self._reply(writer, 408, "request_timeout", msg)
-                return None
-            except _Busy:
-                await self._reply(writer, 503, "busy", "too many request bodies are arriving at once; retry shortly")
-                return None
-        elif chunked:  # read whole, as h11 reads it, and forwarded with a length: one framing, JSON errors
-            try:
-                body = await asyncio.wait_for(self._chunked(reader, head), BODY_TIMEOUT_S)
-            except TimeoutError:
-                msg = f"the request body did not arrive within {BODY_TIMEOUT_S:g} s"
-                await self._reply(writer, 408, "request_timeout", msg)
-                return None
-            except _Busy:
-                await self._reply(writer, 503, "busy", "too many request bodies are arriving at once; retry shortly")
-                return None
-            except _TooLarge:  # read and dropped first (at most 16 times the limit): a client still sending sees it
-                with contextlib.suppress(TimeoutError, asyncio.IncompleteReadError, ConnectionError):
-                    await asyncio.wait_for(_discard(reader, 16 * self.max_body_bytes), 5)
-                await self._reply(writer, 413, "body_too_large", f"request body over {self.max_body_bytes:,} bytes")
-                return None
-            except h11.RemoteProtocolError as e:
-                await self._reply(writer, 400, "bad_request", f"malformed chunked body: {e}")
-                return None
+        n = parsed.length
+        if n is None and not parsed.chunked:
+            return head, b""
+        if n is not None and n > self.max_body_bytes:
+            if n <= 16 * self.max_body_bytes:  # read and dropped first: a client still sending sees the 413
+                with contextlib.suppress(TimeoutError, asyncio.IncompleteReadError):
+                    await asyncio.wait_for(_discard(reader, n), BODY_TIMEOUT_S)
+            msg = f"request body of {n:,} bytes; at most {self.max_body_bytes:,}"
+            await self._reply(writer, 413, "body_too_large", msg)
+            return None
+        if n is not None and parsed.fields.get(b"expect", b"").lower() == b"100-continue":
+            writer.write(b"HTTP/1.1 100 Continue\r\n\r\n")  # (curl waits a second for it before a body)
+        # a chunked body is read whole, as h11 reads it, and forwarded with a length: one framing, JSON errors
+        read = self._body(reader, n) if n is not None else self._chunked(reader, head)
+        try:
+            body = await asyncio.wait_for(read, BODY_TIMEOUT_S)
+        except TimeoutError:
+            msg = f"the request body did not arrive within {BODY_TIMEOUT_S:g} s"
+            await self._reply(writer, 408, "request_timeout", msg)
+            return None
+        except _Busy:
+            await self._reply(writer, 503, "busy", "too many request bodies are arriving at once; retry shortly")
+            return None
+        except _TooLarge:  # read and dropped first (at most 16 times the limit): a client still sending sees it
+            with contextlib.suppress(TimeoutError, asyncio.IncompleteReadError, ConnectionError):
+                await asyncio.wait_for(_discard(reader, 16 * self.max_body_bytes), 5)
+            await self._reply(writer, 413, "body_too_large", f"request body over {self.max_body_bytes:,} bytes")
+            return None
+        except h11.RemoteProtocolError as e:
+            await self._reply(writer, 400, "bad_request", f"malformed chunked body: {e}")
+            return None
+        if parsed.chunked:
             head = _CHUNKED.sub(b"", head[:-2]) + b"content-length: %d\r\n\r\n" % len(body)
         return head, body
 

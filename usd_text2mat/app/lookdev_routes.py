@@ -22,7 +22,7 @@ from typing import Any
 
 from ..core.errors import Text2MatError
 from .confine import confine, confine_composition
-from .service_api import AssignRequest, ServiceError, status_of
+from .service_api import AssignRequest, ServiceError, job_error
 
 __all__ = ["CSP", "STATIC", "add_lookdev_routes"]
 
@@ -49,11 +49,8 @@ def _scene_job(stage: str, roots: tuple[str, ...]) -> tuple[str, Any]:
         confine_composition(Path(stage), [Path(r) for r in roots])
         opened = open_stage(stage)
         buffers = scene_buffers(opened.stage)
-    except ServiceError as e:
-        return "error", (e.status, e.code, e.message, e.details)
-    except Text2MatError as e:
-        status, code = status_of(e)
-        return "error", (status, code, str(e), None)
+    except (ServiceError, Text2MatError) as e:
+        return job_error(e)
     doc = buffers.to_json_dict()
     doc["stage"] = stage
     doc["default_prim"] = str(opened.stage.GetDefaultPrim().GetPath()) if opened.stage.GetDefaultPrim() else None
@@ -76,11 +73,8 @@ def _assign_job(stage: str, roots: tuple[str, ...], req: dict[str, Any]) -> tupl
             output_within=roots,
         )
         res = assign_file(opts)
-    except ServiceError as e:
-        return "error", (e.status, e.code, e.message, e.details)
-    except Text2MatError as e:
-        status, code = status_of(e)
-        return "error", (status, code, str(e), None)
+    except (ServiceError, Text2MatError) as e:
+        return job_error(e)
     return "ok", {
         "output": str(res.output),
         "bindings": [

@@ -56,6 +56,7 @@ from .service_api import (
     PredictRequest,
     ServiceError,
     error_response,
+    job_error,
     status_of,
 )
 from .work_queue import WorkQueue
@@ -333,11 +334,8 @@ def _apply_job(stage: str, roots: tuple[str, ...], opts: Any) -> tuple[str, Any]
         if opts.html_inline:
             confine_assets(Path(stage), [Path(r) for r in roots])
         res = apply_file(opts)
-    except ServiceError as e:
-        return "error", (e.status, e.code, e.message, e.details)
-    except Text2MatError as e:
-        status, code = status_of(e)
-        return "error", (status, code, str(e), None)
+    except (ServiceError, Text2MatError) as e:
+        return job_error(e)
     return "ok", {
         "report": res.report.to_json_dict(),
         "layer": res.layer_text,

@@ -36,6 +36,15 @@ def status_of(e: Text2MatError) -> tuple[int, str]:
     return 422, type(e).__name__.removesuffix("Error").lower() or "invalid"
 
 
+def job_error(e: ServiceError | Text2MatError) -> tuple[str, tuple[int, str, str, Any]]:
+    """A worker job's failure as the plain data that crosses the pipe: ("error", (status, code, message,
+    details)), the answer the service then gives."""
+    if isinstance(e, ServiceError):
+        return "error", (e.status, e.code, e.message, e.details)
+    status, code = status_of(e)
+    return "error", (status, code, str(e), None)
+
+
 def error_response(status: int, code: str, message: str, details: Any = None) -> Any:
     from starlette.responses import JSONResponse
 

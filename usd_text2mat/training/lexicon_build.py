@@ -361,12 +361,12 @@ def main(argv: list[str]) -> int:
     if argv == ["--coverage"]:
         print(coverage_table(read_rows()))
         return 0
-    if len(argv) not in (1, 2) or not (Path(argv[0]) / "data.noun").is_file():
-        print("usage: python -m usd_text2mat.training.lexicon_build WORDNET_DICT [SHARED_DATA]")
-        print("  WORDNET_DICT: a folder with data.noun; SHARED_DATA: holds refractiveindex/database (../shared/data)")
+    if len(argv) != 2 or not (Path(argv[0]) / "data.noun").is_file():
+        print("usage: python -m usd_text2mat.training.lexicon_build WORDNET_DICT DATA")
+        print("  WORDNET_DICT: a folder with data.noun; DATA: a folder holding refractiveindex/database")
         return 2
     folder = Path(argv[0])
-    db = Path(argv[1] if len(argv) == 2 else "../shared/data") / "refractiveindex" / "database"
+    db = Path(argv[1]) / "refractiveindex" / "database"
     if not (db / "catalog-nk.yml").is_file():
         print(f"no refractiveindex.info database at {db}: expected catalog-nk.yml there")
         return 2
