@@ -16,7 +16,8 @@ def test_lexicon_has_1200_sourced_names_leading_to_knowledge_materials() -> None
     assert len(lex.names) >= 1200
     for name, e in lex.entries.items():
         assert e.material in kb, name
-        assert e.source.startswith(("WordNet 3.1 noun", "curated (curated_lexicon.tsv): ")), name
+        sources = ("WordNet 3.1 noun", "curated (curated_lexicon.tsv): ", "refractiveindex.info catalogue: ")
+        assert e.source.startswith(sources), name
         assert e.kind in {"metal", "dielectric", "transparent", "pigment"}
         assert e.color is None or e.color in knowledge.colors()
     # spelling variants: British/American and hyphenated / spaced / closed

@@ -146,3 +146,39 @@ def test_explain_names_each_value_s_source() -> None:
     assert look and "refractiveindex.info" in look[0]["why"] and "IOR 1.768" in look[0]["why"]  # 1.7681
     ball = predict(["a tennis ball"], predictor="retrieval")[0]
     assert [w["words"] for w in ball.explain["reading"] if w["role"] == "object"] == ["tennis ball"]
+
+
+COMPOUNDS = ["zinc oxide", "titanium dioxide", "calcium fluoride", "magnesium fluoride", "titanium nitride",
+             "silicon carbide", "zirconia", "cubic zirconia", "garnet", "peridot", "pink tourmaline", "jasper",
+             "solder"]  # fmt: skip
+
+
+@pytest.mark.parametrize("predictor", PREDICTORS)
+def test_compounds_gems_and_alloys_are_typed_from_their_sources(predictor: str) -> None:
+    """Compounds WordNet defines as a solid and the refractiveindex.info catalogue's compounds are names of their
+    own, typed by their source, never by a nearest metal; a mineral WordNet defines as used as a gemstone is a
+    transparent gem; an alloy whose name is also a verb is still the alloy."""
+    rows = {p.prompt: p.params for p in predict(COMPOUNDS, predictor=predictor)}
+    for white in ("zinc oxide", "titanium dioxide", "zirconia"):  # "a white powder used as a pigment"
+        assert rows[white].kind == "dielectric" and luminance(rows[white].base_color) > 0.6, white
+    assert abs(rows["titanium dioxide"].specular_ior - 2.61) < 0.05  # refractiveindex.info TiO2
+    for clear in ("calcium fluoride", "magnesium fluoride"):  # measured clear crystals (k = 0 at 550 nm)
+        assert rows[clear].kind == "transparent" and 1.35 < rows[clear].specular_ior < 1.45, clear
+    assert rows["titanium nitride"].is_metal and hue(rows["titanium nitride"].base_color)[0] in "rg"  # gold-coloured
+    sic = rows["silicon carbide"]  # "an extremely hard blue-black crystalline compound"
+    assert sic.kind == "dielectric" and luminance(sic.base_color) < 0.1 and sic.specular_ior > 2.5
+    assert rows["cubic zirconia"].kind == "transparent" and rows["cubic zirconia"].specular_ior > 2.1
+    for gem in ("garnet", "peridot", "pink tourmaline"):
+        assert rows[gem].kind == "transparent", gem
+    assert rows["jasper"].kind == "dielectric"  # "an opaque form of quartz"
+    assert rows["solder"].is_metal
+
+
+def test_gem_definitions() -> None:
+    from usd_text2mat.training.lexicon_build import is_gem
+
+    assert is_gem("any of a group of hard glassy minerals (silicates of various metals) used as gemstones")
+    assert is_gem("a pale green variety of chrysolite; used as a gemstone")
+    assert not is_gem("an opaque form of quartz; red or yellow or brown or dark green in color; used as a gemstone")
+    assert not is_gem("a translucent mineral consisting of hydrated silica of variable color; used as gemstones")
+    assert not is_gem("a blue to grey green mineral consisting of copper aluminum phosphate")

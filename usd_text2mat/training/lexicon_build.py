@@ -37,9 +37,9 @@ from ..materials.finishes import FINISHES, finish_for
 from ..materials.limits import compose, plausible
 from ..predictors.prompt import STOPWORDS
 from .appearance_build import Look, Named, look_of
-from .optics_build import Optics, optics_for
+from .optics_build import Optics, optics_for, read_catalog
 from .relations_build import colour_nouns, object_rows
-from .wordnet import Synsets, clean, colour_adjectives, read_wordnet
+from .wordnet import Synsets, clean, colour_adjectives, definitions, read_wordnet
 
 KNOWLEDGE = Path(knowledge.__file__).resolve().parent  # the data is written into the installed package
 OUT = KNOWLEDGE / "data" / "lexicon.tsv"
@@ -111,13 +111,20 @@ class Entry:
     finishes: tuple[str, ...] = ()  # curated finishes that are part of the name's look
     own_colour: str = ""  # a name of it that is a colour-table name and means this material first
     colour_gloss: str = ""  # the WordNet colour adjective's gloss of such a name ("of a vivid red ... color")
+    kind_note: str = ""  # why its parent is not its nearest knowledge-base material (the kind's source)
 
 
-def wordnet_entries(folder: Path, kb: set[str], excluded: set[str], colours: set[str]) -> list[Entry]:
-    """Entries under :data:`ROOTS`; ``excluded`` single words (finish words) never name one alone, nor a
-    ``colours`` word unless this material is its first noun sense ("cinnabar" is the mineral first)."""
+def wordnet_entries(
+    folder: Path, kb_params: dict[str, MaterialParams], kb: set[str], excluded: set[str], colours: set[str]
+) -> list[Entry]:
+    """Entries under :data:`ROOTS`, then the chemical compounds (:func:`compound_entries`); ``excluded`` single
+    words (finish words) never name one alone, nor a ``colours`` word unless this material is its first noun
+    sense ("cinnabar" is the mineral first). A mineral whose definition makes it a gem (:func:`is_gem`) is a
+    transparent gem, whatever its nearest knowledge-base material."""
     syn, first, other = read_wordnet(folder)
+    defs = definitions(folder)
     colour_adj = colour_adjectives(folder)
+    opaque = {n for n, p in kb_params.items() if plausible(p).kind == "dielectric"}
     under: dict[str, str] = {}  # synset -> root offset
     for off, _, _ in ROOTS:
         todo = [off]
@@ -148,20 +155,109 @@ def wordnet_entries(folder: Path, kb: set[str], excluded: set[str], colours: set
                 sense = first.get(lemma.lower())
                 if (name in colours or name in colour_adj) and name not in excluded and sense == off:
                     pass  # a colour name whose first sense is this material ("cinnabar"): the thing itself
-                elif len(name) < 4 or name in other or name in excluded or name in colours:
+                elif len(name) < 4 or name in excluded or name in colours:
                     continue
+                elif name in other and not (root in METAL_ROOTS and sense == off):
+                    continue  # a verb made from a metal's name keeps the name ("solder")
                 if sense is None or not (sense in under or syn[sense][0] == PLANT_LEXNAME):
                     continue
             names.append(name)
         if not names:
             continue
         material, via = _nearest_kb(off, syn, first, kb, under, default[root])
+        note = ""
+        if root in GEM_ROOTS and material in opaque and material not in names and is_gem(defs[off]):
+            material, via = GEM_PARENT, f"knowledge-base '{GEM_PARENT}' (a gem: transparent)"
+            note = f"WordNet definition: {defs[off][:100]} (a gem: transparent)"
         source = f"WordNet 3.1 noun {lemmas[0]} ({off}): {gloss[:90]}; under {root_name[root]}; values: {via}"
         own = [n for n in names if first.get(n.replace(" ", "_")) == off]
         colour = next((n for n in own if n in colours), "")
         adj = next((colour_adj[n] for n in own if n in colour_adj), "")
         out.append(Entry(names[0], names[1:], material, "", "material", "", source, gloss, lex == PLANT_LEXNAME,
-                         own_colour=colour, colour_gloss=adj))  # fmt: skip
+                         own_colour=colour, colour_gloss=adj, kind_note=note))  # fmt: skip
+    out += compound_entries(syn, first, defs, under, other, colours)
+    return out
+
+
+#: Metal and alloy roots: a lone word that is also a verb still names the metal when that is its first sense.
+METAL_ROOTS = frozenset({"14649636", "14610949"})
+#: Roots whose names a definition may make a gem ("a pale green variety of chrysolite; used as a gemstone").
+GEM_ROOTS = frozenset({"14720954", "14723913", "14686753"})  # rock, gem, mineral
+#: The parent of a gem a definition names as one (the gem root's default), and of a clear compound or crystal.
+GEM_PARENT = "quartz"
+CRYSTAL_PARENT = "crystal"
+_GEM = re.compile(r"\bgem(stone)?s?\b")
+_NOT_CLEAR = re.compile(r"\b(opaque|translucent)\b")
+_CLEAR = re.compile(r"\b(transparent|colorless|colourless)\b")
+_FLUID = re.compile(r"\b(gas|gaseous|liquid|solution)\b")
+#: A compound's definition must name a solid form for the compound to name a surface.
+_SOLID = re.compile(r"\b(powder|crystals?|crystalline|solid|pigment|abrasive|ceramic|refractory|mineral)\b")
+
+
+def is_gem(definition: str) -> bool:
+    """Whether a mineral's WordNet definition makes it a transparent gem: it is used or valued as a gem(stone),
+    and nothing in it says opaque or translucent (jasper: "an opaque form of quartz"; opal: "a translucent
+    mineral"; turquoise's gem is only in a quoted example, which :func:`~.wordnet.definitions` drops)."""
+    return bool(_GEM.search(definition)) and not _NOT_CLEAR.search(definition)
+
+
+def compound_entries(
+    syn: Synsets, first: dict[str, str], defs: dict[str, str], under: dict[str, str], other: frozenset[str],
+    colours: set[str],
+) -> list[Entry]:  # fmt: skip
+    """Chemical compounds WordNet files as substances under no material root ("zinc oxide: a white powder used as
+    a pigment"), named by their compound name (:data:`COMPOUND`) where that sense is the name's first: a
+    dielectric - clear (:data:`CRYSTAL_PARENT`) when the definition says transparent or colourless, else the
+    opaque ceramic - with its gloss's colour. Only a compound its definition names as a solid (a powder, a
+    crystal, a pigment...) names a surface; gases, liquids and solutions are left out."""
+    out: list[Entry] = []
+    for off, (lex, lemmas, _, _, gloss) in syn.items():
+        if lex != SUBSTANCE_LEXNAME or off in under or _FLUID.search(defs[off]) or not _SOLID.search(defs[off]):
+            continue
+        own = [clean(lem) for lem in lemmas if first.get(lem.lower()) == off]
+        own = [n for n in own if re.fullmatch(r"[a-z][a-z -]*[a-z]", n)]
+        if not any(" " in n and COMPOUND.search(n) for n in own):
+            continue
+        # its other names too ("zirconia"), a lone word only when it is no colour, adjective or verb
+        names = [n for n in own if " " in n or (len(n) >= 4 and n not in colours and n not in other)]
+        names = [n for n in names if not set(re.split(r"[ -]", n)) & PHRASE_WORDS]  # "flowers of zinc"
+        material = CRYSTAL_PARENT if _CLEAR.search(defs[off]) else KIND_PARENT["dielectric"]
+        note = f"WordNet definition: {defs[off][:100]} (a chemical compound: a dielectric)"
+        source = f"WordNet 3.1 noun {lemmas[0]} ({off}): {gloss[:90]}; a chemical compound; values: '{material}'"
+        # its look comes from the part of the definition that names the solid ("oxide of zinc; a white powder")
+        solid = next(p for p in defs[off].split("; ") if _SOLID.search(p))
+        out.append(Entry(names[0], names[1:], material, "", "material", "", source, solid, kind_note=note))
+    return out
+
+
+def fluid_names(folder: Path) -> frozenset[str]:
+    """Names whose first WordNet sense's definition makes them a gas, a liquid or a solution ("carbon dioxide")."""
+    syn, first, _ = read_wordnet(folder)
+    defs = definitions(folder)
+    return frozenset(clean(lemma) for lemma, off in first.items() if off in syn and _FLUID.search(defs[off]))
+
+
+def catalogue_entries(db: Path, fluids: frozenset[str]) -> list[Entry]:
+    """The refractiveindex.info catalogue's compounds (``main`` shelf books named by a compound name:
+    "calcium fluoride", "aluminium nitride", "titanium nitride") as names of their own, typed by their measured
+    optics: a metal's page makes a metal; a dielectric whose ``k`` at 550 nm is below 0.001 is the clear crystal
+    the database measured (:data:`CRYSTAL_PARENT`), else the opaque ceramic. A name WordNet defines as a gas or a
+    liquid (``fluids``: "carbon dioxide") names no surface."""
+    books, _ = read_catalog(db)
+    names = [n for b in books if b.shelf == "main" for n in b.names]
+    names = [n for n in names if COMPOUND.search(n) and re.fullmatch(r"[a-z][a-z -]*[a-z]", n) and n not in fluids]
+    measured = optics_for(db, names)
+    out: list[Entry] = []
+    for name in names:
+        o = measured.get(name)
+        if o is None:
+            continue
+        clear = o.kind == "dielectric" and o.k550 < 1e-3
+        material = "metal" if o.kind == "metal" else CRYSTAL_PARENT if clear else KIND_PARENT["dielectric"]
+        how = "a metal" if o.kind == "metal" else "a clear crystal" if clear else f"absorbing, k {o.k550:g}"
+        note = f"{o.page}: measured {how}"
+        source = "refractiveindex.info catalogue: " + o.page.removeprefix("refractiveindex.info ")
+        out.append(Entry(name, [], material, "", "material", "", source, optics=name, kind_note=note))
     return out
 
 
@@ -255,7 +351,9 @@ def build(folder: Path, optics_db: Path) -> list[list[str]]:
     colors = knowledge.colors()
     finish_words = {w for f in FINISHES for w in (f.word, *f.synonyms)}
     excluded = finish_words - set(kb_names)
-    lexicon = curated_entries() + wordnet_entries(folder, set(kb_names), excluded, set(colors) - set(kb_names))
+    colour_words = set(colors) - set(kb_names)
+    lexicon = curated_entries() + wordnet_entries(folder, kb_params, set(kb_names), excluded, colour_words)
+    lexicon += catalogue_entries(optics_db, fluid_names(folder))
     measured = optics_for(optics_db, sorted({n for e in lexicon for n in _optics_names(e)}))
     for e in lexicon:
         if e.material not in kb_params:
@@ -296,6 +394,8 @@ def _row(e: Entry, names: list[str], kb_params: dict[str, MaterialParams], measu
         look = look_of(named, optics)
     if material != e.material and look.kind_source == "parent":
         look = replace(look, kind_source=f"the name: a chemical compound, not a metal (was '{e.material}')")
+    elif e.kind_note and look.kind_source == "parent":
+        look = replace(look, kind_source=e.kind_note)
     if e.color and not _compose_keeps_kind(kb_params[material], e.color, e.finishes):
         raise SystemExit(f"lexicon row {e.name!r}: colour {e.color!r} would change its kind ({look.kind})")
     f0 = " ".join(f"{x:g}" for x in look.f0) if look.f0 else ""
@@ -311,6 +411,7 @@ def _compose_keeps_kind(parent: MaterialParams, color: str, finishes: tuple[str,
 
 #: The sources a look value can come from, most specific first (``docs/lexicon.md``'s coverage table).
 SOURCE_KINDS = ("refractiveindex.info", "curated", "colour table", "WordNet colour adjective", "WordNet gloss",
+                "WordNet definition",
                 "the name", "knowledge base", "parent")  # fmt: skip
 
 

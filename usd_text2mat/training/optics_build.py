@@ -63,7 +63,7 @@ class Book:
 @dataclass(frozen=True, slots=True)
 class Optics:
     """A material's measured optics: ``kind`` metal or dielectric, F0 (R, G, B) for a metal, IOR for a
-    dielectric, and the page they come from (``shelf/book/page`` and its first reference)."""
+    dielectric, ``k`` at 550 nm, and the page they come from (``shelf/book/page`` and its first reference)."""
 
     name: str
     kind: str
@@ -71,6 +71,7 @@ class Optics:
     ior: float | None
     page: str
     reference: str
+    k550: float = 0.0  # extinction coefficient at 550 nm (0: a clear medium)
 
 
 def book_names(title: str) -> tuple[str, ...]:
@@ -198,11 +199,11 @@ def optics_of(db: Path, name: str, page: Page) -> Optics | None:
     n550, k550 = samples[1]
     cite = f"refractiveindex.info {page.shelf}/{page.book}/{page.page} ({_page(path)[1]})"
     if k550 >= 1.0 or f0[1] >= MIN_METAL_F0:
-        return Optics(name, "metal", (f0[0], f0[1], f0[2]), None, cite, _page(path)[1])
+        return Optics(name, "metal", (f0[0], f0[1], f0[2]), None, cite, _page(path)[1], k550)
     n589, _ = page_nk(path, IOR_UM)
     if n589 is None:
         return None
-    return Optics(name, "dielectric", None, round(min(n589, 3.0), 4), cite, _page(path)[1])
+    return Optics(name, "dielectric", None, round(min(n589, 3.0), 4), cite, _page(path)[1], k550)
 
 
 def optics_for(db: Path, names: list[str]) -> dict[str, Optics]:

@@ -7,7 +7,7 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
-__all__ = ["CHROMATIC", "clean", "colour_adjectives", "read_wordnet", "substance_meronyms"]
+__all__ = ["CHROMATIC", "clean", "colour_adjectives", "definitions", "read_wordnet", "substance_meronyms"]
 
 Synsets = dict[str, tuple[int, list[str], list[str], list[str], str]]
 
@@ -85,4 +85,17 @@ def substance_meronyms(folder: Path) -> dict[str, list[str]]:
             sym, off, pos = f[i + 1 + 4 * j], f[i + 2 + 4 * j], f[i + 3 + 4 * j]
             if sym == "%s" and pos == "n":
                 out.setdefault(f[0], []).append(off)
+    return out
+
+
+def definitions(folder: Path) -> dict[str, str]:
+    """Noun synset -> its whole definition: every ``;``-separated part of its gloss but the quoted examples
+    (:func:`read_wordnet` keeps only the first part: "a pale green variety of chrysolite; used as a gemstone")."""
+    out: dict[str, str] = {}
+    for line in (folder / "data.noun").read_text(encoding="latin-1").splitlines():
+        if line.startswith(" "):
+            continue
+        head, _, gloss = line.partition(" | ")
+        parts = [p.strip() for p in gloss.split(";") if p.strip() and not p.strip().startswith('"')]
+        out[head.split(" ", 1)[0]] = "; ".join(parts)
     return out
