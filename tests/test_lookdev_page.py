@@ -146,3 +146,158 @@ def test_the_page_is_served_from_the_package_under_a_strict_policy(lookdev: str)
         with pytest.raises(Exception) as e:
             urlopen(base.replace("/lookdev", f"/lookdev/static/{bad}"))
         assert getattr(e.value, "code", None) == 404, bad
+
+
+def _serve(stage: Path, root: Path, *extra: str) -> tuple[subprocess.Popen[str], str]:
+    """``usd-text2mat lookdev STAGE --root ROOT`` on a free port: the process and the page's address."""
+    proc = subprocess.Popen(
+        [str(EXE), "lookdev", str(stage), "--root", str(root), "--port", "0", "--json", "--predictor", "retrieval",
+         *extra],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )  # fmt: skip
+    assert proc.stdout is not None
+    line = proc.stdout.readline()
+    if not line:
+        raise RuntimeError(f"lookdev did not start: {proc.stderr.read() if proc.stderr else ''}")
+    return proc, json.loads(line)["page"]
+
+
+#: The first part of the scene whose middle is drawn on screen, 9 x 9 pixels of it, hidden by no other prim.
+_VISIBLE = """() => { const c = document.getElementById('view'); const ld = window.lookdev;
+  const d = [-4, 0, 4];
+  const covers = (path, s) => d.every((dx) => d.every((dy) => ld.pathAt(s.x + dx, s.y + dy) === path));
+  for (const path of ld.parts.keys()) {
+    const s = ld.screenOf(path);
+    if (s && s.x > 10 && s.y > 10 && s.x < c.clientWidth - 10 && s.y < c.clientHeight - 10 && covers(path, s))
+      return { path, x: s.x, y: s.y };
+  }
+  return null; }"""
+
+#: Frame the object (the placed instance or gprim) the scene's first part belongs to.
+_FRAME_ONE = """() => { const [path, where] = window.lookdev.parts.entries().next().value;
+  const inst = where.obj.userData.instances.find((i) => path === i.path || path.startsWith(i.path + '/'));
+  return window.lookdev.frame(inst.path); }"""
+
+REAL_STAGES = {
+    "kitchen sample": (None, "kitchen", "kitchen.usda", ""),
+    "Teapot": ("Teapot", "Teapot", "Teapot.usd", ""),
+    "Mini Car Kit": ("USD_Mini_Car_Kit", "USD_Mini_Car_Kit", "assets/vehicles/vehicleVariants.usda", ""),
+    "teapot layout": ("intent-vfx", "intent-vfx", "scenes/teapotScene_layout.usd", ""),
+}
+
+
+@pytest.mark.parametrize("name", list(REAL_STAGES))
+def test_pick_type_apply_save_on_real_stages(name: str, tmp_path: Path) -> None:
+    """On the kitchen sample and the third-party Teapot, Mini Car Kit and instanced teapot layout: click a prim
+    drawn on screen, type a look and see its pixels change, apply, save; the saved layer binds what ``assign``
+    binds for that prim and prompt, and no input file changes."""
+    shared, folder, rel, _ = REAL_STAGES[name]
+    if shared is None:
+        src = Path(__file__).resolve().parent.parent / "samples" / folder
+    else:
+        src = Path(__file__).resolve().parent.parent.parent / "shared" / "usd_assets" / shared
+        if not src.is_dir():
+            pytest.skip(f"integration tier: {src} is absent")
+    root = tmp_path / folder
+    shutil.copytree(src, root)
+    stage = root / rel
+    before = {p: p.read_bytes() for p in root.rglob("*") if p.is_file()}
+    sync_api, exe = _browser()
+    proc, url = _serve(stage, root)
+    try:
+        with sync_api.sync_playwright() as p:
+            browser = p.chromium.launch(
+                executable_path=exe, args=["--use-angle=swiftshader", "--enable-unsafe-swiftshader", "--no-sandbox"]
+            )
+            page = browser.new_page(viewport={"width": 1000, "height": 700})
+            page.goto(url)
+            page.wait_for_function("() => window.lookdev && (window.lookdev.ready || window.lookdev.error)",
+                                   timeout=90_000)  # fmt: skip
+            assert page.evaluate("window.lookdev.error") is None
+            hit = page.evaluate(_VISIBLE)
+            if hit is None:  # every prim is small on screen (494 teapots): frame one object, as the F key does
+                assert page.evaluate(_FRAME_ONE)
+                hit = page.evaluate(_VISIBLE)
+            assert hit is not None, "no prim drawn on screen"
+            old = _pixel(page, hit["x"], hit["y"])
+            page.mouse.click(hit["x"], hit["y"])
+            assert page.text_content("#path") == hit["path"]
+            page.fill("#prompt", "glossy red plastic")
+            page.wait_for_function("() => window.lookdev.prompt === 'glossy red plastic'", timeout=30_000)
+            red = _pixel(page, hit["x"], hit["y"])
+            assert red != old and red[0] > red[2] + 30, (old, red)
+            page.click("#apply")
+            page.click("#save")
+            page.wait_for_function("() => window.lookdev.saved !== null", timeout=90_000)
+            saved = page.evaluate("window.lookdev.saved")
+            browser.close()
+    finally:
+        proc.send_signal(signal.SIGINT)
+        proc.communicate(timeout=30)
+    assert "error" not in saved, saved
+    assert {p: p.read_bytes() for p in before} == before, "an input file changed"
+    ref = tmp_path / "assign.looks.usda"
+    argv = ["assign", str(stage), "--assign", f"{hit['path']}=glossy red plastic", "-o", str(ref)]
+    assert main([*argv, "--predictor", "retrieval"]) == 0
+    out = Path(saved["output"])
+    assert _bindings(out, hit["path"]) == _bindings(ref, hit["path"]) != {}
+
+
+def _bindings(path: Path, prim: str) -> dict[str, Any]:
+    """The looks layer's bindings at and under ``prim``: the bound material and its UsdPreviewSurface values."""
+    stage = Usd.Stage.Open(str(path))
+    out: dict[str, Any] = {}
+    start = stage.GetPrimAtPath(prim)
+    for p in Usd.PrimRange(start, Usd.TraverseInstanceProxies()):
+        mat, _ = UsdShade.MaterialBindingAPI(p).ComputeBoundMaterial()
+        if not mat or not (p.IsA(UsdGeom.Gprim) or p.IsA(UsdGeom.Subset)):
+            continue
+        shader = mat.ComputeSurfaceSource()[0]
+        values = {i.GetBaseName(): str(i.Get()) for i in shader.GetInputs() if i.Get() is not None}
+        out[str(p.GetPath())] = (mat.GetPrim().GetName(), dict(sorted(values.items())))
+    return out
+
+
+def test_with_a_token_the_browser_signs_in_once_and_the_token_is_in_no_url(stage_dir: Path) -> None:
+    """``lookdev --token``: the page answers 401 with a Basic challenge; signed in (any user name, the token as the
+    password) the page loads the stage and previews a look - every request carrying the token in its header,
+    none in its URL; a wrong password is refused."""
+    from urllib.error import HTTPError
+    from urllib.request import urlopen
+
+    sync_api, exe = _browser()
+    token = "lookdev-test-token-42"
+    proc, url = _serve(stage_dir / "room.usda", stage_dir, "--token", token)
+    requests: list[str] = []
+    try:
+        with pytest.raises(HTTPError) as refused:
+            urlopen(url.split("#")[0])
+        assert refused.value.code == 401 and refused.value.headers["www-authenticate"].startswith("Basic realm=")
+        with sync_api.sync_playwright() as p:
+            browser = p.chromium.launch(
+                executable_path=exe, args=["--use-angle=swiftshader", "--enable-unsafe-swiftshader", "--no-sandbox"]
+            )
+            for credentials in (None, {"username": "me", "password": token + "x"}):  # no sign-in, a wrong one
+                try:  # Chromium either shows the 401 or gives up on the challenge
+                    got = browser.new_context(http_credentials=credentials).new_page().goto(url)
+                    assert got is not None and got.status == 401, credentials
+                except sync_api.Error as e:
+                    assert "ERR_INVALID_AUTH_CREDENTIALS" in str(e), e
+            page = browser.new_context(http_credentials={"username": "me", "password": token}).new_page()
+            page.on("request", lambda r: requests.append(r.url))
+            page.goto(url)
+            page.wait_for_function("() => window.lookdev && (window.lookdev.ready || window.lookdev.error)",
+                                   timeout=60_000)  # fmt: skip
+            assert page.evaluate("window.lookdev.error") is None
+            where = page.evaluate("window.lookdev.screenOf('/World/Lamp')")
+            page.mouse.click(where["x"], where["y"])
+            page.fill("#prompt", "brushed copper")
+            page.wait_for_function("() => window.lookdev.prompt === 'brushed copper'", timeout=30_000)
+            browser.close()
+    finally:
+        proc.send_signal(signal.SIGINT)
+        proc.communicate(timeout=30)
+    assert any("/v1/predict" in u for u in requests) and any("/v1/scene" in u for u in requests)
+    assert not any(token in u for u in requests), "the token is in no URL"

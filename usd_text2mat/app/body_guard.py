@@ -1,10 +1,10 @@
-"""ASGI middleware in front of the application: the bearer token on every request, and the body limit."""
+"""ASGI middleware in front of the application: the token on every request, and the body limit."""
 
 from __future__ import annotations
 
-import hmac
 from typing import Any
 
+from .auth import CHALLENGE, token_matches
 from .service_api import error_response
 
 
@@ -16,9 +16,9 @@ async def _drain(receive: Any) -> None:
 
 
 class BodyGuard:
-    """ASGI middleware: the token on every request, and the body limit (the declared length, or the bytes of a
-    chunked upload counted as they arrive). An oversize body is read (up to 16x the limit) before the 413, so
-    a client still sending reads the answer instead of a reset connection."""
+    """ASGI middleware: the token on every request (:func:`~.auth.token_matches`), and the body limit (the declared
+    length, or the bytes of a chunked upload counted as they arrive). An oversize body is read (up to 16x the
+    limit) before the 413, so a client still sending reads the answer instead of a reset connection."""
 
     def __init__(self, app: Any, token: str | None, limit: int) -> None:
         self.app, self.token, self.limit = app, token, limit
@@ -28,12 +28,13 @@ class BodyGuard:
             await self.app(scope, receive, send)
             return
         headers = {k.lower(): v for k, v in scope.get("headers", [])}
-        if self.token:
-            got = headers.get(b"authorization", b"")
-            if not hmac.compare_digest(got, f"Bearer {self.token}".encode()):
-                msg = "missing or wrong token; send the header 'Authorization: Bearer <token>'"
-                await error_response(401, "unauthorized", msg)(scope, receive, send)
-                return
+        if self.token and not token_matches(headers.get(b"authorization", b""), self.token):
+            msg = "missing or wrong token; send the header 'Authorization: Bearer <token>'"
+            answer = error_response(401, "unauthorized", msg)
+            if str(scope.get("path", "")).startswith("/lookdev"):  # a browser opening the page asks for it
+                answer.headers["www-authenticate"] = CHALLENGE
+            await answer(scope, receive, send)
+            return
         length = headers.get(b"content-length")
         if length is not None and (not length.isdigit() or int(length) > self.limit):
             if length.isdigit() and int(length) <= 16 * self.limit:

@@ -890,6 +890,11 @@ def _add_lookdev(sub: Subparsers) -> None:
     p.add_argument(
         "--predictor", default=None, help="predictor for the live looks: learned (default), paper, retrieval"
     )
+    p.add_argument(
+        "--token",
+        help="require the token (env USD_TEXT2MAT_TOKEN): the browser asks for it once - any user name, the token "
+        + "as the password - and the API takes it as 'Authorization: Bearer TOKEN'; never in a URL",
+    )
     _common(p, predictor=False)
     p.set_defaults(func=cmd_lookdev)
 
@@ -1051,11 +1056,12 @@ def cmd_lookdev(args: argparse.Namespace) -> int:
     """``serve`` on loopback for one stage, printing (or opening) the lookdev page's address."""
     from urllib.parse import quote
 
-    from .serve import ServeConfig, run
+    from .serve import TOKEN_ENV, ServeConfig, run
 
     stage = check_input_file(args.stage, "stage")
     roots = tuple(Path(r) for r in args.root) if args.root else (stage.parent,)
-    cfg = ServeConfig(host="127.0.0.1", port=args.port, roots=roots, predictor=args.predictor).check()
+    token = args.token or os.environ.get(TOKEN_ENV) or None
+    cfg = ServeConfig(host="127.0.0.1", port=args.port, roots=roots, predictor=args.predictor, token=token).check()
     rel = next((str(stage.relative_to(r)) for r in cfg.roots if stage.is_relative_to(r)), None)
     if rel is None:
         raise InputError(f"stage {args.stage!r} is outside every --root ({', '.join(map(str, cfg.roots))})")
@@ -1066,7 +1072,8 @@ def cmd_lookdev(args: argparse.Namespace) -> int:
         if args.json:
             sys.stdout.write(json.dumps({"url": url, "page": page, "roots": [str(r) for r in cfg.roots]}) + "\n")
         else:
-            print(f"lookdev page: {page}  (Ctrl-C stops)")
+            signin = "  (sign in with any user name and the token as the password)" if token else ""
+            print(f"lookdev page: {page}{signin}  (Ctrl-C stops)")
         sys.stdout.flush()
         if args.open:
             import webbrowser  # stdlib; only when asked to open a browser

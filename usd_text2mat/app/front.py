@@ -21,7 +21,6 @@ from __future__ import annotations
 
 import asyncio
 import contextlib
-import hmac
 import json
 import multiprocessing as mp
 import re
@@ -31,6 +30,7 @@ from multiprocessing.connection import Connection
 
 import h11
 
+from .auth import CHALLENGE, token_matches
 from .http_head import BadHead, RequestHead, read_head
 
 __all__ = [
@@ -132,10 +132,11 @@ async def _discard(reader: asyncio.StreamReader, n: int) -> None:
         n -= len(data)
 
 
-def _error(status: int, code: str, message: str) -> bytes:
+def _error(status: int, code: str, message: str, challenge: str | None = None) -> bytes:
     body = json.dumps({"error": {"code": code, "message": message, "details": None}}).encode()
     head = (
         f"HTTP/1.1 {status} {_REASONS.get(status, 'Error')}\r\ncontent-type: application/json\r\n"
+        + (f"www-authenticate: {challenge}\r\n" if challenge else "")
         + f"content-length: {len(body)}\r\nconnection: close\r\n\r\n"
     )
     return head.encode() + body
@@ -241,9 +242,12 @@ class Front:
         if self.hosts is not None and (why := _foreign(fields, self.hosts)):
             await self._reply(writer, 421, "wrong_host", why)
             return
-        if self.token and not hmac.compare_digest(fields.get(b"authorization", b""), f"Bearer {self.token}".encode()):
+        if self.token and not token_matches(fields.get(b"authorization", b""), self.token):
             msg = "missing or wrong token; send the header 'Authorization: Bearer <token>'"
-            await self._reply(writer, 401, "unauthorized", msg)
+            page = parsed.line.split(b" ")[1:2] == [b"/lookdev"] or parsed.line.startswith(b"GET /lookdev/")
+            writer.write(_error(401, "unauthorized", msg, CHALLENGE if page else None))
+            with contextlib.suppress(Exception):
+                await asyncio.wait_for(writer.drain(), 5)
             return
         got = await self._request_body(reader, writer, parsed, head)
         if got is None:

@@ -181,6 +181,44 @@ state.screenOf = (path) => {
   return { x: (v.x + 1) / 2 * canvas.clientWidth, y: (1 - v.y) / 2 * canvas.clientHeight };
 };
 state.pathAt = pathAt;
+
+// The world-space box of a prim's drawn triangles (every part at or below the path, in every instance drawn).
+function boxOf(path) {
+  const box = new THREE.Box3();
+  const v = new THREE.Vector3();
+  const m = new THREE.Matrix4();
+  for (const [p, where] of state.parts) {
+    if (p !== path && !p.startsWith(path + '/')) continue;
+    const { obj } = where;
+    const part = obj.userData.parts[where.index];
+    const k = obj.userData.instances.findIndex((i) => p === i.path || p.startsWith(i.path + '/'));
+    if (obj.isInstancedMesh) obj.getMatrixAt(k, m); else m.copy(obj.matrix);
+    m.premultiply(root.matrixWorld);
+    const pos = obj.geometry.attributes.position;
+    for (let t = part.start * 3; t < (part.start + part.count) * 3; t++) box.expandByPoint(v.fromBufferAttribute(pos, t).applyMatrix4(m));
+  }
+  return box;
+}
+
+// Frame a prim: the camera looks at it from where it looks now, close enough that it fills the view (key F).
+function frame(path) {
+  const box = boxOf(path);
+  if (box.isEmpty()) return false;
+  const sphere = box.getBoundingSphere(new THREE.Sphere());
+  const radius = Math.max(sphere.radius, 1e-6);
+  const half = THREE.MathUtils.degToRad(camera.fov / 2) * Math.min(camera.aspect, 1);
+  const dir = camera.position.clone().sub(controls.target).normalize();
+  controls.target.copy(sphere.center);
+  camera.position.copy(sphere.center).add(dir.multiplyScalar((1.2 * radius) / Math.sin(half)));
+  camera.near = radius / 100; camera.updateProjectionMatrix();
+  controls.update();
+  draw();
+  return true;
+}
+state.frame = frame;
+window.addEventListener('keydown', (e) => {
+  if (e.key === 'f' && state.picked && document.activeElement !== $('prompt')) frame(state.picked);
+});
 // Milliseconds one frame of the whole scene takes to draw (median of n), for bench/lookdev_speed.py.
 state.frameMs = (n = 20) => {
   const gl = renderer.getContext();
