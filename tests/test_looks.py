@@ -174,6 +174,31 @@ def test_compounds_gems_and_alloys_are_typed_from_their_sources(predictor: str) 
     assert rows["solder"].is_metal
 
 
+CLARITY = ["agate", "carnelian", "rose quartz", "moonstone", "amethyst", "silicon nitride", "calcium fluoride",
+           "chromium oxide", "red iron oxide", "metallic blue car paint", "light blue paint"]  # fmt: skip
+
+
+@pytest.mark.parametrize("predictor", PREDICTORS)
+def test_translucent_stones_compounds_and_metallic_paints(predictor: str) -> None:
+    """A stone WordNet calls translucent or opaque (itself or up its hypernyms: agate is banded chalcedony, "a
+    milky or greyish translucent to transparent quartz") is not clear; a catalogue oxide or nitride is a ceramic,
+    a halide the clear crystal; a named metal followed by a compound word is that compound, a dielectric; a
+    colour phrase led by "metallic" leaves a metallic paint."""
+    rows = {p.prompt: p.params for p in predict(CLARITY, predictor=predictor)}
+    for stone in ("agate", "carnelian", "rose quartz", "moonstone"):
+        assert rows[stone].kind == "dielectric", stone
+    assert rows["amethyst"].kind == "transparent"  # "a transparent purple variety of quartz"
+    assert rows["silicon nitride"].kind == "dielectric" and rows["calcium fluoride"].kind == "transparent"
+    for oxide in ("chromium oxide", "red iron oxide"):
+        assert rows[oxide].kind == "dielectric" and rows[oxide].specular_ior <= 2.0, oxide
+    red = rows["red iron oxide"].base_color
+    assert red[0] > 5 * max(red[1], red[2])
+    paint = rows["metallic blue car paint"]
+    assert paint.is_metal and paint.coat_color[2] > 3 * paint.coat_color[0]  # blue over the flakes
+    light = rows["light blue paint"]
+    assert light.kind == "dielectric" and light.base_color[2] > light.base_color[0]
+
+
 def test_gem_definitions() -> None:
     from usd_text2mat.training.lexicon_build import is_gem
 
@@ -182,3 +207,16 @@ def test_gem_definitions() -> None:
     assert not is_gem("an opaque form of quartz; red or yellow or brown or dark green in color; used as a gemstone")
     assert not is_gem("a translucent mineral consisting of hydrated silica of variable color; used as gemstones")
     assert not is_gem("a blue to grey green mineral consisting of copper aluminum phosphate")
+
+
+@pytest.mark.parametrize("predictor", PREDICTORS)
+def test_treatments_written_apart_and_weathering_steel(predictor: str) -> None:
+    """Two words that are one finish word ("sand blasted", "powder coated") read as it; weathering steel is the
+    rust patina seen on it (its curated treatment), a dielectric."""
+    names = ["sand blasted steel", "powder coated steel", "corten steel", "steel"]
+    rows = {p.prompt: p.params for p in predict(names, predictor=predictor)}
+    assert rows["sand blasted steel"].is_metal
+    assert rows["sand blasted steel"].specular_roughness > rows["steel"].specular_roughness + 0.2
+    assert rows["powder coated steel"].kind == "dielectric"
+    corten = rows["corten steel"]
+    assert corten.kind == "dielectric" and corten.base_color[0] > corten.base_color[2] * 1.5  # rust brown

@@ -265,6 +265,14 @@ FINISHES: tuple[Finish, ...] = (
         specular_roughness=("mul", 0.5),
     ),
     _f(
+        "powder-coated",
+        "a polyester or epoxy powder fused into an opaque paint film over metal: dielectric, satin",
+        ("powdercoated",),
+        base_metalness=("set", 0.0),
+        specular_roughness=("toward", 0.4, 0.6),
+        transmission_weight=("set", 0.0),
+    ),
+    _f(
         "enamelled",
         "fused glass over metal or ceramic: dielectric, glossy",
         ("enameled",),

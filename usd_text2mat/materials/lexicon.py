@@ -28,6 +28,7 @@ from functools import cache, cached_property
 from . import knowledge
 
 __all__ = [
+    "COMPOUND",
     "CONDITIONS",
     "FORMS",
     "Lexicon",
@@ -55,6 +56,13 @@ FORMS = frozenset(
         + " tubing pipe pipes extrusion bar bars rod rods thread yarn cube cubes bead beads strip strips panel panels"
         + " offcut block blocks ingot nugget nuggets powder flakes flake chips granules pellets grain"
     ).split()
+)
+
+#: A word that names a chemical compound ("oxide", "dioxide", "nitride", "chloride"...): a name ending in one is
+#: an ionic or covalent solid - a dielectric - never the metal it is made of ("chromium oxide", "zinc oxide").
+COMPOUND = re.compile(
+    r"[a-z]*(oxide|nitride|carbide|sulfide|sulphide|chloride|fluoride|bromide|iodide|sulfate|sulphate|carbonate"
+    + r"|silicate|phosphate|nitrate|hydroxide|boride)"
 )
 
 _ARTICLES = frozenset("a an the some any this that these those my our your their its one".split())

@@ -11,6 +11,7 @@ from ..core.errors import InputError
 from ..materials import knowledge
 from ..materials.finishes import Finish, finish_for
 from ..materials.lexicon import (
+    COMPOUND,
     CONDITIONS,
     FORMS,
     Lexicon,
@@ -44,6 +45,9 @@ STOPWORDS = frozenset(
 )
 #: Noun used when a prompt names only colours and finishes ("shiny red").
 GENERIC_NOUN = "paint"
+#: The knowledge-base material a chemical compound of a named material takes ("chromium oxide", "iron oxide"):
+#: an ionic or covalent solid, a dielectric - never the metal it is made of.
+COMPOUND_MATERIAL = "ceramic"
 
 
 @dataclass(frozen=True, slots=True)
@@ -132,7 +136,9 @@ def parse_prompt(
     * material: the longest known name ending the prompt ("cast iron"), else the rightmost known name anywhere
       ("copper kettle", "glass 108"), else the last word with a letter in it; colour- or finish-only prompts
       ("shiny red") describe paint. "X-plated Y" shows X. A lexicon name takes its material's values and
-      the colour it implies;
+      the colour it implies; a name followed by a compound word ("chromium oxide") is that compound, a
+      dielectric (:data:`COMPOUND_MATERIAL`'s values). A colour phrase led by a finish that makes a surface
+      metallic ("metallic blue") is that finish and the colour ("metallic blue car paint": blue metallic paint);
     * modifiers: the other words, except forms ("leaf", "veneer") and object words after the material noun
       ("kettle" in "copper kettle"): only finish words there count; finishes: the known finishes among them.
     """
@@ -144,6 +150,7 @@ def parse_prompt(
     reading: list[WordReading] = []
     kept = _without_neutral(raw, vocab, reading)
     toks = [t for t in kept if t not in STOPWORDS] or kept
+    toks = _joined_finishes(toks, finish_lookup)
     toks, plated = _plating(toks, vocab, finish_lookup, reading)
     color, used = _colour_phrase(toks, vocab, lex, finish_lookup, reading)
     rest = [t for j, t in enumerate(toks) if not used[j]] or ([] if color else toks)
@@ -161,12 +168,18 @@ def parse_prompt(
             mods = [m for m in mods if m != color]
             reading.append(WordReading(color, "colour", f"colour table: {knowledge.color_sources()[color]}"))
     name, entry = noun, None
-    if noun not in kb_vocab and noun in lex.entries:
-        entry = lex.entries[noun]
-        noun = entry.material
-        if entry.color and color is None:
-            color = entry.color
-    _read_material(name, noun, named, entry, color, reading)
+    if named and after and COMPOUND.fullmatch(after[0]) and COMPOUND_MATERIAL in kb_vocab:
+        # "chromium oxide", "red iron oxide": a compound of the named material, a dielectric
+        name, noun, after = f"{noun} {after[0]}", COMPOUND_MATERIAL, after[1:]
+        why = f"a chemical compound of {name.rsplit(' ', 1)[0]!r}: a dielectric, never the metal - values of {noun!r}"
+        reading.append(WordReading(name, "material", why))
+    else:
+        if noun not in kb_vocab and noun in lex.entries:
+            entry = lex.entries[noun]
+            noun = entry.material
+            if entry.color and color is None:
+                color = entry.color
+        _read_material(name, noun, named, entry, color, reading)
     _read_after(after, plated, finish_lookup, reading)
     fins, kept_mods = _modifiers(mods, finish_lookup, reading)
     if entry is not None:  # finishes that are part of the name's look ("blued steel": a coat over the steel)
@@ -214,6 +227,8 @@ def _colour_phrase(
                     continue  # "rust streaked chrome", "ash covered steel": the thing, not its colour
                 if n == 1 and finish_lookup(phrase) is not None:
                     continue  # "dark", "pale", "light": a finish on the material, not the colour of that name
+                if n > 1 and _makes_metal(finish_lookup(toks[i])) and " ".join(toks[i + 1 : i + n]) in cols:
+                    continue  # "metallic blue car paint": the colour blue, and a metallic finish on the paint
                 if _in_material_name(toks, i, i + n, vocab):
                     continue  # part of a material name ("pink gold", "olive oil", "red wine"), not a colour
                 if phrase in pigments and phrase not in cols:
@@ -226,6 +241,26 @@ def _colour_phrase(
                     used[j] = True
                 return color, used
     return None, used
+
+
+def _joined_finishes(toks: list[str], finish_lookup: FinishLookup) -> list[str]:
+    """Two words written apart that are one finish word closed or hyphenated ("sand blasted" -> "sandblasted",
+    "powder coated" -> "powder-coated") as that word."""
+    out: list[str] = []
+    i = 0
+    while i < len(toks):
+        pair = toks[i : i + 2]
+        joined = next((w for w in ("".join(pair), "-".join(pair)) if len(pair) == 2 and finish_lookup(w)), None)
+        out.append(joined or toks[i])
+        i += 2 if joined else 1
+    return out
+
+
+def _makes_metal(finish: Finish | None) -> bool:
+    """Whether a finish turns a surface metallic ("metallic": its metalness edit goes toward 1)."""
+    if finish is None:
+        return False
+    return any(op == "toward" and args[0] >= 0.5 for op, *args in finish.edits.get("base_metalness", ()))
 
 
 def _material_name(

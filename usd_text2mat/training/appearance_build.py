@@ -101,10 +101,14 @@ def gloss_colour(gloss: str, plant: bool, clause: bool = True) -> str | None:
 
 def gloss_finishes(gloss: str, plant: bool = False) -> tuple[str, ...]:
     """Surface words of the gloss that are finish words (:data:`SURFACE_WORDS`), in order; in a plant's gloss
-    only those directly before its wood ("pale soft wood", not "dark brown seed")."""
+    only those directly before its wood ("pale soft wood", not "dark brown seed"). A gloss that says both
+    translucent and transparent gives a range, and the name is the translucent one."""
     toks = re.findall(r"[a-z]+", gloss.lower())
     words = [t for i, t in enumerate(toks) if not plant or any(w in _WOOD for w in toks[i + 1 : i + 4])]
-    return tuple(dict.fromkeys(t for t in words if t in SURFACE_WORDS and finish_for(t) is not None))
+    found = tuple(dict.fromkeys(t for t in words if t in SURFACE_WORDS and finish_for(t) is not None))
+    if "translucent" in found:  # "transparent or translucent", "translucent to transparent": a range - the
+        found = tuple(t for t in found if t != "transparent")  # typical piece is the translucent one
+    return found
 
 
 _WOOD = frozenset("wood woods timber heartwood hardwood softwood".split())
@@ -170,4 +174,9 @@ def look_of(entry: Named, optics: Optics | None) -> Look:
     if color and fin_src.startswith("WordNet"):  # "a pale yellow color" is one colour, not pale twice
         fins = tuple(w for w in fins if w not in color.split())
         fin_src = fin_src if fins else "parent"
+    treated = compose(entry.parent, None, [f for f in map(finish_for, fins) if f is not None]).kind
+    # a curated treatment that is what is seen (weathering steel's rust), or a gloss that says the name is clear
+    # ("a net of transparent fabric"); a gloss's lightness word never turns a metal into anything else
+    if f0 is None and fins and treated != kind and (fin_src.startswith("curated") or treated == "transparent"):
+        kind, kind_src = treated, f"its finishes ({', '.join(fins)}): {fin_src}"
     return Look(kind, color, f0, ior, fins, kind_src, color_src, ior_src, fin_src)

@@ -34,6 +34,7 @@ from pathlib import Path
 from ..core.params import MaterialParams
 from ..materials import knowledge
 from ..materials.finishes import FINISHES, finish_for
+from ..materials.lexicon import COMPOUND
 from ..materials.limits import compose, plausible
 from ..predictors.prompt import STOPWORDS
 from .appearance_build import Look, Named, look_of
@@ -169,6 +170,11 @@ def wordnet_entries(
         if root in GEM_ROOTS and material in opaque and material not in names and is_gem(defs[off]):
             material, via = GEM_PARENT, f"knowledge-base '{GEM_PARENT}' (a gem: transparent)"
             note = f"WordNet definition: {defs[off][:100]} (a gem: transparent)"
+        elif root in GEM_ROOTS and material not in opaque and material not in names:
+            said = _clarity(off, syn, defs, under)
+            if said is not None and said[1] != "transparent":  # "a translucent red variety of chalcedony"
+                material, via = STONE_PARENT, f"knowledge-base '{STONE_PARENT}' ({said[1]}: not clear)"
+                note = f"WordNet definition: {said[0][:100]} ({said[1]}: not clear)"
         source = f"WordNet 3.1 noun {lemmas[0]} ({off}): {gloss[:90]}; under {root_name[root]}; values: {via}"
         own = [n for n in names if first.get(n.replace(" ", "_")) == off]
         colour = next((n for n in own if n in colours), "")
@@ -194,6 +200,30 @@ _FLUID = re.compile(r"\b(gas|gaseous|liquid|solution)\b")
 _SOLID = re.compile(r"\b(powder|crystals?|crystalline|solid|pigment|abrasive|ceramic|refractory|mineral)\b")
 
 
+#: The parent of a stone a definition calls translucent or opaque (the mineral and rock roots' default).
+STONE_PARENT = "stone"
+_CLARITY = re.compile(r"\b(opaque|translucent|transparent)\b")
+
+
+def _clarity(off: str, syn: Synsets, defs: dict[str, str], under: dict[str, str]) -> tuple[str, str] | None:
+    """The first definition up the synset's hypernyms (itself first, within the material roots) that says how
+    clear the stone is, and what it says: ``opaque`` or ``translucent`` when it says either ("a milky or greyish
+    translucent to transparent quartz": the typical piece is translucent), else ``transparent``; None when none
+    says. Agate ("banded chalcedony") is translucent through chalcedony; amethyst ("a transparent purple variety
+    of quartz") is clear."""
+    seen, queue = {off}, deque([off])
+    while queue:
+        o = queue.popleft()
+        words = set(_CLARITY.findall(defs[o]))
+        if words:
+            return defs[o], next((w for w in ("opaque", "translucent") if w in words), "transparent")
+        for h in syn[o][2]:
+            if h in under and h not in seen:
+                seen.add(h)
+                queue.append(h)
+    return None
+
+
 def is_gem(definition: str) -> bool:
     """Whether a mineral's WordNet definition makes it a transparent gem: it is used or valued as a gem(stone),
     and nothing in it says opaque or translucent (jasper: "an opaque form of quartz"; opal: "a translucent
@@ -206,7 +236,7 @@ def compound_entries(
     colours: set[str],
 ) -> list[Entry]:  # fmt: skip
     """Chemical compounds WordNet files as substances under no material root ("zinc oxide: a white powder used as
-    a pigment"), named by their compound name (:data:`COMPOUND`) where that sense is the name's first: a
+    a pigment"), named by their compound name (:func:`is_compound`) where that sense is the name's first: a
     dielectric - clear (:data:`CRYSTAL_PARENT`) when the definition says transparent or colourless, else the
     opaque ceramic - with its gloss's colour. Only a compound its definition names as a solid (a powder, a
     crystal, a pigment...) names a surface; gases, liquids and solutions are left out."""
@@ -216,7 +246,7 @@ def compound_entries(
             continue
         own = [clean(lem) for lem in lemmas if first.get(lem.lower()) == off]
         own = [n for n in own if re.fullmatch(r"[a-z][a-z -]*[a-z]", n)]
-        if not any(" " in n and COMPOUND.search(n) for n in own):
+        if not any(" " in n and is_compound(n) for n in own):
             continue
         # its other names too ("zirconia"), a lone word only when it is no colour, adjective or verb
         names = [n for n in own if " " in n or (len(n) >= 4 and n not in colours and n not in other)]
@@ -237,24 +267,30 @@ def fluid_names(folder: Path) -> frozenset[str]:
     return frozenset(clean(lemma) for lemma, off in first.items() if off in syn and _FLUID.search(defs[off]))
 
 
+#: Halides: the catalogue's clear crystals (calcium fluoride, sodium chloride, potassium bromide: the optical
+#: window crystals). Its other compounds - oxides, nitrides, carbides, sulfides - are seen as ceramics and
+#: powders (silicon nitride, aluminium nitride), whatever the clear films the database measured.
+HALIDE = re.compile(r"[a-z]*(fluoride|chloride|bromide|iodide)")
+
+
 def catalogue_entries(db: Path, fluids: frozenset[str]) -> list[Entry]:
     """The refractiveindex.info catalogue's compounds (``main`` shelf books named by a compound name:
     "calcium fluoride", "aluminium nitride", "titanium nitride") as names of their own, typed by their measured
-    optics: a metal's page makes a metal; a dielectric whose ``k`` at 550 nm is below 0.001 is the clear crystal
-    the database measured (:data:`CRYSTAL_PARENT`), else the opaque ceramic. A name WordNet defines as a gas or a
-    liquid (``fluids``: "carbon dioxide") names no surface."""
+    optics: a metal's page makes a metal; a halide (:data:`HALIDE`) whose ``k`` at 550 nm is below 0.001 is the
+    clear crystal the database measured (:data:`CRYSTAL_PARENT`), any other compound the opaque ceramic. A name
+    WordNet defines as a gas or a liquid (``fluids``: "carbon dioxide") names no surface."""
     books, _ = read_catalog(db)
     names = [n for b in books if b.shelf == "main" for n in b.names]
-    names = [n for n in names if COMPOUND.search(n) and re.fullmatch(r"[a-z][a-z -]*[a-z]", n) and n not in fluids]
+    names = [n for n in names if is_compound(n) and re.fullmatch(r"[a-z][a-z -]*[a-z]", n) and n not in fluids]
     measured = optics_for(db, names)
     out: list[Entry] = []
     for name in names:
         o = measured.get(name)
         if o is None:
             continue
-        clear = o.kind == "dielectric" and o.k550 < 1e-3
+        clear = o.kind == "dielectric" and o.k550 < 1e-3 and bool(HALIDE.fullmatch(name.split()[-1]))
         material = "metal" if o.kind == "metal" else CRYSTAL_PARENT if clear else KIND_PARENT["dielectric"]
-        how = "a metal" if o.kind == "metal" else "a clear crystal" if clear else f"absorbing, k {o.k550:g}"
+        how = "a metal" if o.kind == "metal" else "a clear halide crystal" if clear else "a ceramic compound"
         note = f"{o.page}: measured {how}"
         source = "refractiveindex.info catalogue: " + o.page.removeprefix("refractiveindex.info ")
         out.append(Entry(name, [], material, "", "material", "", source, optics=name, kind_note=note))
@@ -326,10 +362,10 @@ KIND_PARENT = {"metal": "metal", "dielectric": "ceramic"}
 KB_SOURCE = "knowledge base (the name's own materials.json row)"
 #: Crystals that "X glass" names as the synthetic crystal ("sapphire glass": watch crystals are corundum).
 CRYSTALS = frozenset("sapphire quartz diamond spinel corundum".split())
-#: Last words that name a chemical compound: never a metal, whatever WordNet's nearest material is (an oxide,
-#: a nitride, a salt is an ionic or covalent solid - a dielectric).
-_COMPOUND_WORDS = "oxide nitride carbide sulfide sulphide chloride fluoride bromide iodide sulfate sulphate carbonate"
-COMPOUND = re.compile("(" + "|".join((_COMPOUND_WORDS + " silicate phosphate nitrate hydroxide boride").split()) + ")$")
+def is_compound(name: str) -> bool:
+    """Whether a name's last word names a chemical compound (:data:`~usd_text2mat.materials.lexicon.COMPOUND`):
+    never a metal, whatever WordNet's nearest material is (an oxide, a nitride, a salt is a dielectric)."""
+    return bool(COMPOUND.fullmatch(name.split()[-1])) if name.split() else False
 
 
 def _optics_names(e: Entry) -> list[str]:
@@ -384,7 +420,7 @@ def _row(e: Entry, names: list[str], kb_params: dict[str, MaterialParams], measu
     material = e.material
     if optics is not None and (optics.kind == "metal") != kb_params[material].is_metal:
         material = KIND_PARENT[optics.kind]  # the measured optics type the name, not its nearest neighbour
-    elif optics is None and kb_params[material].is_metal and COMPOUND.search(e.name):
+    elif optics is None and kb_params[material].is_metal and is_compound(e.name):
         material = KIND_PARENT["dielectric"]
     if material in names:  # a knowledge-base name: its own row is its look
         look = Look(plausible(kb_params[material]).kind, e.color, None, e.ior, e.finishes, *[KB_SOURCE] * 4)
@@ -411,7 +447,7 @@ def _compose_keeps_kind(parent: MaterialParams, color: str, finishes: tuple[str,
 
 #: The sources a look value can come from, most specific first (``docs/lexicon.md``'s coverage table).
 SOURCE_KINDS = ("refractiveindex.info", "curated", "colour table", "WordNet colour adjective", "WordNet gloss",
-                "WordNet definition",
+                "WordNet definition", "its finishes",
                 "the name", "knowledge base", "parent")  # fmt: skip
 
 
