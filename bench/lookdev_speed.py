@@ -3,9 +3,10 @@ SwiftShader (software, on the CPU), driven by Playwright against ``usd-text2mat 
 
     .venv/bin/python bench/lookdev_speed.py              # ~2 minutes; prints a Markdown table
 
-For each stage - the kitchen sample, the intent-vfx teapot layout (../shared, when present) and a generated
-10,000-mesh stage (bench/synthetic.py) - the seconds from opening the page to its first frame in a service whose
-workers have started (the scene read, sent and built), and the median milliseconds one frame takes (as the page
+For each stage - a one-cube stage (the same-run baseline: the page's fixed cost), the kitchen sample, the intent-vfx
+teapot layout (../shared, when present) and a generated 10,000-mesh stage (bench/synthetic.py) - the seconds from
+opening the page to its first frame in a service whose workers have started (the scene read, sent and built, and
+its ratio to the baseline's), and the median milliseconds one frame takes (as the page
 measures it; a software GL's frame may finish in the GPU process after the call returns). On the kitchen
 sample, a part is picked and prompts are typed into the page: the
 milliseconds from the last keystroke to the new look on screen (for a new prompt the page's 25 ms debounce and the
@@ -78,17 +79,25 @@ def _type(page: Any, text: str) -> float:
     return float(page.evaluate("window.lookdev.keyToPixelsMs"))
 
 
+BASELINE = "baseline: one-cube stage"
+
+
 def main() -> int:
     from playwright.sync_api import sync_playwright
 
     tmp = Path(tempfile.mkdtemp(prefix="t2m-lookdev-"))
     big = tmp / "set_10000.usdc"
     write_stage(big, 10_000)
-    stages = {"kitchen sample": ROOT / "samples" / "kitchen" / "kitchen.usda"}
+    one = tmp / "one_cube.usdc"
+    write_stage(one, 1)
+    # the same-run baseline: a one-cube stage's first frame is the page's fixed cost (three.js, the environment
+    # prefiltered in software GL), which every other first frame below is measured against
+    stages = {BASELINE: one, "kitchen sample": ROOT / "samples" / "kitchen" / "kitchen.usda"}
     layout = ROOT.parent / "shared" / "usd_assets" / "intent-vfx" / "scenes" / "teapotScene_layout.usd"
     if layout.exists():
-        stages["teapot layout (494 instances)"] = layout
+        stages["teapot layout (1,000 teapots: native instances and PointInstancer points)"] = layout
     stages["10,000 meshes"] = big
+    firsts: dict[str, float] = {}
     rows: list[tuple[str, str]] = []
     with sync_playwright() as p:
         args = ["--use-angle=swiftshader", "--enable-unsafe-swiftshader", "--no-sandbox"]
@@ -101,7 +110,11 @@ def main() -> int:
             try:
                 page, first = _open(browser, url)
                 prims = page.evaluate("window.lookdev.parts.size")
-                rows.append((f"{name}: page opened to first frame ({prims:,} parts)", f"{first:.2f} s"))
+                firsts[name] = first
+                ratio = f" ({first / firsts[BASELINE]:.2f}x the baseline)" if name != BASELINE else ""
+                rows.append((f"{name}: page opened to first frame ({prims:,} parts)", f"{first:.2f} s{ratio}"))
+                env = page.evaluate("window.lookdev.envMs")
+                rows.append((f"{name}: of which the studio environment prefiltered (PMREM)", f"{env / 1000:.2f} s"))
                 rows.append(
                     (f"{name}: one frame (median of 20)", f"{page.evaluate('window.lookdev.frameMs(20)'):.1f} ms")
                 )

@@ -5,13 +5,15 @@ Every gprim the default predicate reaches (instance proxies included, guide purp
 out) becomes triangles de-indexed per corner (positions, and normals where the mesh has them or is a
 subdivision surface), grouped by part: the whole gprim, or its bound GeomSubsets and the rest. Gprims inside
 native instances are read once per prototype gprim and listed with every instance's proxy path and matrix, so
-the page draws one mesh many times (a 494-teapot layout is one teapot). Each part carries the look it resolves
+the page draws one mesh many times (a 494-teapot layout is one teapot); a PointInstancer's prototype gprims are
+drawn at each of its points, with the prototype gprim's path. Each part carries the look it resolves
 to now - UsdPreviewSurface's constants, else ``displayColor`` - as the page's starting material.
 """
 
 from __future__ import annotations
 
 import base64
+from collections.abc import Iterator
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -119,11 +121,25 @@ def part_look(prim: Usd.Prim) -> PartLook:
     return PartLook()
 
 
-def _drawn(prim: Usd.Prim) -> bool:
+def _hidden_here(prim: Usd.Prim) -> bool:
+    """Whether ``prim`` itself makes its subtree undrawn: its own visibility is invisible, or its own purpose guide
+    or proxy. Both are inherited, so a walk that prunes at the first such prim needs no ancestor lookups."""
     img = UsdGeom.Imageable(prim)
-    if img.ComputeVisibility() == UsdGeom.Tokens.invisible:
-        return False
-    return img.ComputePurpose() not in (UsdGeom.Tokens.guide, UsdGeom.Tokens.proxy)
+    if img.GetVisibilityAttr().Get() == UsdGeom.Tokens.invisible:
+        return True
+    return img.GetPurposeAttr().Get() in (UsdGeom.Tokens.guide, UsdGeom.Tokens.proxy)
+
+
+def _walk(root: Usd.Prim) -> Iterator[Usd.Prim]:
+    """The imageable prims under ``root`` (itself included, instance proxies too) that are drawn."""
+    it = iter(Usd.PrimRange(root, Usd.TraverseInstanceProxies(Usd.PrimDefaultPredicate)))
+    for prim in it:
+        if prim.IsA(UsdGeom.Imageable) and _hidden_here(prim):
+            it.PruneChildren()
+            continue
+        yield prim
+        if prim.IsA(UsdGeom.PointInstancer):
+            it.PruneChildren()  # its prototypes are drawn where its points place them, not where they are defined
 
 
 def _mesh(prim: Usd.Prim) -> SceneMesh | None:
@@ -161,22 +177,48 @@ def _part(subset: UsdGeom.Subset) -> bool:
 
 
 def scene_buffers(stage: Usd.Stage) -> SceneBuffers:
-    """The drawable geometry of ``stage`` (see the module docstring). PointInstancers are not drawn yet."""
+    """The drawable geometry of ``stage`` (see the module docstring)."""
     xc = UsdGeom.XformCache(Usd.TimeCode.Default())
     by_key: dict[str, SceneMesh | None] = {}
-    it = iter(Usd.PrimRange(stage.GetPseudoRoot(), Usd.TraverseInstanceProxies(Usd.PrimDefaultPredicate)))
-    for prim in it:
-        if prim.IsA(UsdGeom.PointInstancer) or (prim.IsA(UsdGeom.Imageable) and not _drawn(prim)):
-            it.PruneChildren()
-            continue
-        if not prim.IsA(UsdGeom.Gprim):
-            continue
-        key = str(prim.GetPrimInPrototype().GetPath()) if prim.IsInstanceProxy() else str(prim.GetPath())
-        if key not in by_key:
-            by_key[key] = _mesh(prim)
-        mesh = by_key[key]
-        if mesh is not None:
+    for prim in _walk(stage.GetPseudoRoot()):
+        if prim.IsA(UsdGeom.PointInstancer):
+            _point_instances(UsdGeom.PointInstancer(prim), xc, by_key)
+        elif prim.IsA(UsdGeom.Gprim):
             world = np.asarray(xc.GetLocalToWorldTransform(prim), np.float64)
-            mesh.instances.append((str(prim.GetPath()), [float(v) for v in world.reshape(-1)]))
+            _place(prim, world, by_key)
     up = "Z" if UsdGeom.GetStageUpAxis(stage) == UsdGeom.Tokens.z else "Y"
     return SceneBuffers(up, [m for m in by_key.values() if m is not None])
+
+
+def _place(prim: Usd.Prim, world: np.ndarray, by_key: dict[str, SceneMesh | None]) -> None:
+    """Draw gprim ``prim`` at ``world`` (its 4x4 matrix), reading its mesh once per prototype gprim."""
+    key = str(prim.GetPrimInPrototype().GetPath()) if prim.IsInstanceProxy() else str(prim.GetPath())
+    if key not in by_key:
+        by_key[key] = _mesh(prim)
+    mesh = by_key[key]
+    if mesh is not None:
+        mesh.instances.append((str(prim.GetPath()), [float(v) for v in world.reshape(-1)]))
+
+
+def _point_instances(pi: UsdGeom.PointInstancer, xc: UsdGeom.XformCache, by_key: dict[str, SceneMesh | None]) -> None:
+    """Every gprim of every prototype of a PointInstancer, drawn at each of its points: the gprim's transform
+    below its prototype root, then the point's (which holds the prototype root's own, USD's default
+    ``IncludeProtoXform``), then the instancer's. The path of each place is the prototype gprim's - a point has
+    no prim of its own, so a look bound there shows at every point (nested instancers are not drawn)."""
+    now = Usd.TimeCode.Default()
+    xforms = pi.ComputeInstanceTransformsAtTime(now, now)
+    indices = pi.GetProtoIndicesAttr().Get()
+    if not xforms or indices is None:
+        return
+    base = np.asarray(xc.GetLocalToWorldTransform(pi.GetPrim()), np.float64)
+    stage = pi.GetPrim().GetStage()
+    for j, target in enumerate(pi.GetPrototypesRel().GetForwardedTargets()):
+        proto = stage.GetPrimAtPath(target)
+        points = [np.asarray(xforms[k], np.float64) @ base for k in range(len(indices)) if indices[k] == j]
+        if not proto or not points:
+            continue
+        for prim in _walk(proto):
+            if prim.IsA(UsdGeom.Gprim):
+                local = np.asarray(xc.ComputeRelativeTransform(prim, proto)[0], np.float64)
+                for point in points:
+                    _place(prim, local @ point, by_key)

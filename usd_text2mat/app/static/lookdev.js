@@ -9,6 +9,12 @@ const $ = (id) => document.getElementById(id);
 const hash = new URLSearchParams(location.hash.slice(1));
 const stagePath = hash.get('stage') || '';
 const outputPath = hash.get('output') || stagePath.replace(/\.(usd|usda|usdc|usdz)$/i, '') + '.looks.usda';
+// Asked for first: the service reads the stage while this page prefilters its environment (below).
+const sceneRequest = stagePath ? call('/v1/scene?stage=' + encodeURIComponent(stagePath)) : null;
+sceneRequest?.catch(() => {}); // handled where main() awaits it
+
+//: Cube face size of the studio environment before it is prefiltered (three's default is 256).
+const ENV_SIZE = 64;
 
 const state = {
   ready: false, error: null, picked: null, prompt: '', lastLook: null, edits: [], undone: [], saved: null,
@@ -24,7 +30,10 @@ renderer.outputColorSpace = THREE.SRGBColorSpace;
 const scene = new THREE.Scene();
 scene.background = new THREE.Color(0x3a3b3f);
 const pmrem = new THREE.PMREMGenerator(renderer);
+const envStart = performance.now();
 scene.environment = pmrem.fromScene(new RoomEnvironment(), 0.04).texture;
+renderer.getContext().finish();
+state.envMs = performance.now() - envStart; // the environment prefiltered (software GL: mostly shader compiles)
 const camera = new THREE.PerspectiveCamera(40, 1, 0.01, 1e6);
 const controls = new OrbitControls(camera, canvas);
 const root = new THREE.Group();
@@ -400,7 +409,7 @@ async function main() {
   resize();
   if (!stagePath) throw new Error('no stage: open /lookdev#stage=PATH (usd-text2mat lookdev STAGE prints it)');
   const t0 = performance.now();
-  const doc = await call('/v1/scene?stage=' + encodeURIComponent(stagePath));
+  const doc = await sceneRequest;
   build(doc);
   draw();
   state.firstFrameMs = performance.now() - t0;
