@@ -191,3 +191,59 @@ def test_the_main_surface_choice_and_its_runner_up_are_shown() -> None:
     html = report_html(doc, ReportImages())
     section = html[html.index("<h2>Main surfaces</h2>") : html.index("<h2>Parts kept</h2>")]
     assert all(x in section for x in ("/Car/mtl/red", "55%", "/Car/mtl/grey", "17%"))
+
+
+def test_report_3d_view_opens_offline_and_shows_a_binding_in_a_real_browser(
+    kitchen_report: tuple[Path, dict[str, Any]],
+) -> None:
+    """The report's 3D view draws the stage with its new looks in Chromium (SwiftShader WebGL 2) from the file
+    alone - every request it makes is to the file itself or a data: URL - and a click on a bound prim shows the
+    look bound there and why."""
+    page_path, doc = kitchen_report
+    exe = chromium()
+    sync_api = pytest.importorskip("playwright.sync_api", reason="the dev extra installs playwright")
+    requests: list[str] = []
+    with sync_api.sync_playwright() as p:
+        args = ["--use-angle=swiftshader", "--enable-unsafe-swiftshader", "--no-sandbox"]
+        browser = p.chromium.launch(executable_path=exe, args=args)
+        page = browser.new_page(viewport={"width": 1200, "height": 900})
+        page.on("request", lambda r: requests.append(r.url))
+        page.goto(page_path.as_uri())
+        page.wait_for_function("() => window.report3d && (window.report3d.ready || window.report3d.error)",
+                               timeout=90_000)  # fmt: skip
+        assert page.evaluate("window.report3d.error") is None
+        page.evaluate("document.getElementById('view3d').scrollIntoView()")
+        hit = page.evaluate(
+            """(prims) => { const v = window.report3d; const c = document.getElementById('view3d');
+            for (const prim of prims) for (const path of v.parts.keys()) {
+              if (path !== prim && !path.startsWith(prim + '/')) continue;
+              const s = v.screenOf(path);
+              if (s && s.x > 4 && s.y > 4 && s.x < c.clientWidth - 4 && s.y < c.clientHeight - 4
+                  && v.pathAt(s.x, s.y) === path) return { prim, path, x: s.x, y: s.y };
+            } return null; }""",
+            [b["prim"] for b in doc["bindings"] if b["material"]],
+        )
+        assert hit is not None, "no bound prim drawn on screen"
+        box = page.locator("#view3d").bounding_box()
+        assert box is not None
+        page.mouse.click(box["x"] + hit["x"], box["y"] + hit["y"])
+        info = page.evaluate("window.report3d.info")
+        text = page.text_content("#picked3d") or ""
+        browser.close()
+    assert all(u.startswith(("file:", "data:")) for u in requests), [u[:80] for u in requests]
+    bound = {b["prim"]: b for b in doc["bindings"] if b["material"]}
+    deepest = max((p for p in bound if hit["path"] == p or hit["path"].startswith(p + "/")), key=len)
+    assert info["prim"] == deepest and info["material"] == bound[deepest]["material"]
+    assert hit["path"] in text and bound[deepest]["material"] in text
+
+
+def test_the_3d_view_is_left_out_over_its_budget() -> None:
+    from usd_text2mat.render.report import SCENE_BUDGET_BYTES, view3d_html
+
+    small = {"meshes": [{"positions": "AAAA", "normals": None, "parts": [], "instances": []}], "up": "Y"}
+    html = view3d_html(small)
+    assert '<script type="importmap">' in html and 'id="scene-data"' in html and "t2m-three-core" in html
+    big = {"meshes": [{"positions": "A" * (SCENE_BUDGET_BYTES + 4), "normals": None, "parts": [], "instances": []}]}
+    html = view3d_html(big)
+    assert "3D view left out" in html and "importmap" not in html
+    assert "no 3D view" in view3d_html(None)

@@ -335,7 +335,9 @@ def _html_report(report: ApplyFileReport, opened: OverrideStage, preview_png: Pa
     from pxr import Usd
 
     from ..render.report import report_html, report_images
+    from ..usd.scene_buffers import scene_buffers
 
+    scene = scene_buffers(opened.stage).to_json_dict()  # the stage with this run's looks, for the 3D view
     if preview_png is not None and preview_png.is_file():
         images = report_images(report)
         images.preview = preview_png.read_bytes()
@@ -345,4 +347,4 @@ def _html_report(report: ApplyFileReport, opened: OverrideStage, preview_png: Pa
     else:
         before = Usd.Stage.Open(str(opened.source_path), Usd.Stage.LoadAll)
         images = report_images(report, before=before, after=opened.stage)
-    return report_html(report, images)
+    return report_html(report, images, scene=scene)

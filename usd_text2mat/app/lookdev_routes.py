@@ -21,13 +21,14 @@ from pathlib import Path
 from typing import Any
 
 from ..core.errors import Text2MatError
+from ..core.resources import WEB_DIR
 from .confine import confine, confine_composition
 from .service_api import AssignRequest, ServiceError, job_error
 
 __all__ = ["CSP", "STATIC", "add_lookdev_routes"]
 
 #: The package folder the page and its scripts are served from.
-STATIC = Path(__file__).parent / "static"
+STATIC = WEB_DIR
 #: The page's Content-Security-Policy: its own scripts and styles only, data only from this service.
 CSP = (
     "default-src 'none'; script-src 'self'; style-src 'self'; img-src 'self' data:; connect-src 'self'; "

@@ -11,10 +11,12 @@ from pathlib import Path
 
 from .errors import AuthoringError
 
-__all__ = ["MODELS_DIR", "shader_text"]
+__all__ = ["MODELS_DIR", "WEB_DIR", "shader_text"]
 
 #: The shipped trained models, one folder each (``usd_text2mat/models/<name>``).
 MODELS_DIR = Path(__file__).resolve().parent.parent / "models"
+#: The browser files: the lookdev page, the 3D view's modules and the vendored three.js (``docs/lookdev.md``).
+WEB_DIR = Path(__file__).resolve().parent.parent / "app" / "static"
 
 
 def shader_text(name: str) -> str:

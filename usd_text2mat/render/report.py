@@ -1,9 +1,12 @@
 """The HTML review report of one ``apply`` run (``apply --html``, ``/v1/apply`` with ``"html": true``).
 
 One self-contained file: images are inlined as ``data:`` URIs, the script and styles are inline, nothing is
-fetched (it opens offline). It shows the before/after preview, a table of every binding (prim, mention,
-prompt, look, swatch, key values, why this prim) that filters by text and sorts by column, every unmatched
-sentence and mention with its reason, conflicts, parts kept, notes and validation findings.
+fetched (it opens offline). It shows a 3D view of the stage with its new looks (the lookdev page's three.js
+modules inlined as ``data:`` URLs behind an import map, the scene as a data island: click a prim to see its
+binding and why; left out above :data:`SCENE_BUDGET_BYTES` of geometry), the before/after preview, a table of
+every binding (prim, mention, prompt, look, swatch, key values, why this prim) that filters by text and sorts by
+column, every unmatched sentence and mention with its reason, conflicts, parts kept, notes and validation
+findings.
 
 A filter can be given in the address (``report.html#filter=copper``), so a link can open it pre-filtered.
 """
@@ -22,10 +25,32 @@ import numpy as np
 
 from ..core.errors import Text2MatError
 from ..core.params import KIND_THRESHOLD
+from ..core.resources import WEB_DIR
 from ..usd.apply_report import ApplyFileReport
 from .stage_preview import render_stage, swatch_tiles
 
-__all__ = ["ReportImages", "report_html", "report_images"]
+__all__ = ["SCENE_BUDGET_BYTES", "ReportImages", "report_html", "report_images", "view3d_html"]
+
+#: The most geometry (base64 bytes of positions and normals) a report's 3D view inlines; above it the view is left
+#: out and the report says so. The view's modules (three.js) add about 2.9 MB to every report that has one.
+SCENE_BUDGET_BYTES = 24 * 1024 * 1024
+#: The modules of the 3D view: import-map name -> (file under ``app/static``, its relative imports -> their names).
+_MODULES = {
+    "t2m-three-core": ("three/three.core.js", {}),
+    "t2m-three": ("three/three.module.js", {"./three.core.js": "t2m-three-core"}),
+    "t2m-orbit": ("three/addons/OrbitControls.js", {"../three.module.js": "t2m-three"}),
+    "t2m-room": ("three/addons/RoomEnvironment.js", {"../three.module.js": "t2m-three"}),
+    "t2m-looks": ("looks.js", {"./three/three.module.js": "t2m-three"}),
+    "t2m-scene": (
+        "scene.js",
+        {
+            "./three/three.module.js": "t2m-three",
+            "./three/addons/OrbitControls.js": "t2m-orbit",
+            "./three/addons/RoomEnvironment.js": "t2m-room",
+        },
+    ),
+    "t2m-report3d": ("report3d.js", {"./looks.js": "t2m-looks", "./scene.js": "t2m-scene"}),
+}
 
 
 @dataclass
@@ -122,7 +147,9 @@ def _table(headers: Sequence[str], rows: Sequence[Sequence[str]], table_id: str,
 _STYLE = """
 body{font:14px/1.45 system-ui,-apple-system,Segoe UI,sans-serif;margin:24px;color:#1d1f23;background:#fafafb}
 h1{font-size:20px;margin:0 0 4px}h2{font-size:16px;margin:28px 0 8px}.meta{color:#555;margin-bottom:12px}
-.preview{max-width:100%;border:1px solid #ccc}.sw{width:48px;height:48px;border-radius:4px;vertical-align:middle}
+.preview{max-width:100%;border:1px solid #ccc}
+#view3d{width:100%;height:480px;display:block;border:1px solid #ccc}
+.sw{width:48px;height:48px;border-radius:4px;vertical-align:middle}
 table{border-collapse:collapse;width:100%;background:#fff}th,td{border:1px solid #ddd;padding:4px 6px;text-align:left;
 vertical-align:top}th{background:#eef0f3;cursor:pointer;user-select:none}th.asc:after{content:" \\25B2"}
 th.desc:after{content:" \\25BC"}.path{font-family:ui-monospace,Menlo,monospace;font-size:12px;word-break:break-all}
@@ -232,8 +259,51 @@ def _findings(report: ApplyFileReport) -> list[str]:
     return findings
 
 
-def report_html(report: ApplyFileReport, images: ReportImages | None = None, title: str | None = None) -> str:
-    """The report page for one ``apply`` (:class:`~usd_text2mat.usd.apply_report.ApplyFileReport`)."""
+def _module_url(name: str, imports: dict[str, str]) -> str:
+    """A module file as a ``data:`` URL, its relative imports renamed to import-map names (each must be there:
+    an upgraded three.js that moved one fails here, not silently in a browser)."""
+    text = (WEB_DIR / name).read_text(encoding="utf-8")
+    for old, new in imports.items():
+        quoted = [f"'{old}'", f'"{old}"']
+        if not any(q in text for q in quoted):
+            raise Text2MatError(f"3D view module {name}: expected an import of {old!r}, found none")
+        for q in quoted:
+            text = text.replace(q, f"'{new}'")
+    return "data:text/javascript;base64," + base64.b64encode(text.encode("utf-8")).decode("ascii")
+
+
+def _island(doc: Any) -> str:
+    """JSON for a ``<script type="application/json">`` island: no "<", ">" or "&" that could close or open a tag."""
+    return json.dumps(doc, sort_keys=True).replace("<", "\\u003c").replace(">", "\\u003e").replace("&", "\\u0026")
+
+
+def view3d_html(scene: Mapping[str, Any] | None) -> str:
+    """The report's 3D view: a canvas, the scene island and the modules behind an import map - or a note of why
+    there is none (no scene, or more geometry than :data:`SCENE_BUDGET_BYTES`)."""
+    if scene is None:
+        return '<p class="empty">no 3D view: the stage was not read for one</p>'
+    size = sum(len(m["positions"]) + len(m["normals"] or "") for m in scene["meshes"])
+    if size > SCENE_BUDGET_BYTES:
+        mb = SCENE_BUDGET_BYTES / 2**20
+        return f'<p class="empty">3D view left out: {size / 2**20:.1f} MB of geometry, over its {mb:.0f} MB budget</p>'
+    imports = {name: _module_url(path, renames) for name, (path, renames) in _MODULES.items()}
+    return f"""<p>Drag to turn, scroll to zoom; click a prim to see its binding.
+ <span id="picked3d" class="count">click a prim</span></p>
+<canvas id="view3d"></canvas>
+<script type="application/json" id="scene-data">{_island(scene)}</script>
+<script type="importmap">{json.dumps({"imports": imports})}</script>
+<script type="module">import 't2m-report3d';</script>"""
+
+
+def report_html(
+    report: ApplyFileReport,
+    images: ReportImages | None = None,
+    title: str | None = None,
+    scene: Mapping[str, Any] | None = None,
+) -> str:
+    """The report page for one ``apply`` (:class:`~usd_text2mat.usd.apply_report.ApplyFileReport`); ``scene`` is
+    the stage with its new looks in the lookdev page's format (:func:`usd_text2mat.usd.scene_buffers.scene_buffers`),
+    drawn by :func:`view3d_html`."""
     images = images or ReportImages()
     d = report.decisions
     rows = _binding_rows(report, images)
@@ -261,13 +331,7 @@ def report_html(report: ApplyFileReport, images: ReportImages | None = None, tit
             f"<span>{len(d.conflicts)} conflicts</span>",
         ]
     )
-    # (no "<", ">" or "&" in the data island: nothing in it can close or open a tag)
-    data = (
-        json.dumps(report.to_json_dict(), sort_keys=True)
-        .replace("<", "\\u003c")
-        .replace(">", "\\u003e")
-        .replace("&", "\\u0026")
-    )
+    data = _island(report.to_json_dict())
     headers = ["prim", "mention", "prompt", "look", "swatch", "key values", "why this prim"]
     return f"""<!doctype html>
 <html lang="en"><head><meta charset="utf-8"><title>{_e(title)}</title>
@@ -276,6 +340,8 @@ def report_html(report: ApplyFileReport, images: ReportImages | None = None, tit
 <h1>{_e(title)}</h1>
 <div class="meta">output: {_e(report.output or "(not written)")}</div>
 <div class="summary">{summary}</div>
+<h2>In 3D, after</h2>
+{view3d_html(scene)}
 <h2>Before / after</h2>
 {preview}
 <h2>Bindings</h2>

@@ -1,0 +1,45 @@
+// The HTML report's 3D view: the stage with this run's new looks, drawn as the lookdev page draws it (scene.js,
+// looks.js); click a prim to see its binding and why. Everything it reads is inside the report file: the scene
+// and report data islands, and these modules inlined as data: URLs - it makes no request.
+import { applyParams } from './looks.js';
+import { StageView } from './scene.js';
+
+const $ = (id) => document.getElementById(id);
+const state = { ready: false, error: null, picked: null, info: null };
+window.report3d = state;
+
+try {
+  const doc = JSON.parse($('scene-data').textContent);
+  const report = JSON.parse($('report-data').textContent);
+  const canvas = $('view3d');
+  const view = new StageView(canvas);
+  state.parts = view.parts;
+  state.screenOf = (path) => view.screenOf(path);
+  state.pathAt = (x, y) => view.pathAt(x, y);
+  view.resize();
+  view.build(doc);
+  const looks = new Map((report.materials || []).map((m) => [m.path, m]));
+  // shallower bindings first, so that a part's own binding is the look it shows
+  const rows = (report.bindings || []).filter((b) => b.material && looks.has(b.material));
+  rows.sort((a, b) => a.prim.length - b.prim.length);
+  for (const b of rows) for (const mat of view.materialsUnder(b.prim)) applyParams(mat, looks.get(b.material).params);
+  view.draw();
+  const bindingOf = (path) => [...rows].reverse().find((b) => path === b.prim || path.startsWith(b.prim + '/'));
+  const show = (path) => {
+    const b = path ? bindingOf(path) : undefined;
+    state.picked = path;
+    state.info = b ? { prim: b.prim, material: b.material, prompt: b.prompt, why: b.why } : null;
+    $('picked3d').textContent = !path ? 'nothing there'
+      : b ? `${path}: ${b.material} ("${b.prompt}", bound on ${b.prim}) - ${b.why}` : `${path}: no new look`;
+  };
+  let down = null;
+  canvas.addEventListener('pointerdown', (e) => { down = [e.offsetX, e.offsetY]; });
+  canvas.addEventListener('pointerup', (e) => {
+    if (down && Math.hypot(e.offsetX - down[0], e.offsetY - down[1]) < 4) show(view.pathAt(e.offsetX, e.offsetY));
+    down = null;
+  });
+  state.ready = true;
+} catch (err) {
+  state.error = String(err);
+  $('picked3d').textContent = `the 3D view could not be drawn here: ${err}`;
+}
