@@ -35,3 +35,12 @@ def test_everything_else_is_refused() -> None:
     ]
     for header in refused:
         assert not token_matches(header, TOKEN), header
+
+
+def test_only_the_page_and_its_files_are_challenged() -> None:
+    from usd_text2mat.app.auth import wants_challenge
+
+    assert wants_challenge("GET", "/lookdev") and wants_challenge("HEAD", "/lookdev/static/lookdev.js")
+    assert wants_challenge("get", "/lookdev/static/three/three.module.js")
+    for method, path in [("POST", "/lookdev"), ("GET", "/lookdevX"), ("GET", "/v1/scene"), ("POST", "/v1/predict")]:
+        assert not wants_challenge(method, path), (method, path)

@@ -217,7 +217,7 @@ def test_pick_type_apply_save_on_real_stages(name: str, tmp_path: Path) -> None:
                                    timeout=90_000)  # fmt: skip
             assert page.evaluate("window.lookdev.error") is None
             hit = page.evaluate(_VISIBLE)
-            if hit is None:  # every prim is small on screen (494 teapots): frame one object, as the F key does
+            if hit is None:  # every prim is small on screen (1,000 teapots): frame one object, as the F key does
                 assert page.evaluate(_FRAME_ONE)
                 hit = page.evaluate(_VISIBLE)
             assert hit is not None, "no prim drawn on screen"

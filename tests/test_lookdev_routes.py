@@ -125,9 +125,9 @@ def test_the_scene_is_read_only_inside_the_roots(server: Server, root: Path, sta
         ({"output": "nofolder/looks.usda"}, 404),
         ({"stage": "../outside/kitchen.usda"}, 403),
         ({"assignments": []}, 422),
-        ({"assignments": [{"prim": "Kitchen", "prompt": "oak"}]}, 4),  # a relative prim path: an input error
-        ({"assignments": [{"prim": "/Nowhere", "prompt": "oak"}]}, 4),  # no such prim
-        ({"assignments": [{"prim": FRIDGE, "prompt": "   "}]}, 4),
+        ({"assignments": [{"prim": "Kitchen", "prompt": "oak"}]}, 422),  # a relative prim path: an input error
+        ({"assignments": [{"prim": "/Nowhere", "prompt": "oak"}]}, 404),  # no such prim
+        ({"assignments": [{"prim": FRIDGE, "prompt": "   "}]}, 422),
         ({"assignments": [{"prim": FRIDGE, "prompt": "x" * 1001}]}, 422),
         ({"extra": 1}, 422),
     ],
@@ -139,10 +139,7 @@ def test_assign_refuses_bad_input_and_paths_outside_the_roots(
             "assignments": [{"prim": FRIDGE, "prompt": "oak"}], **change}  # fmt: skip
     before = tree_digest(root.parent)
     got_status, got = call(server.url + "/v1/assign", body)
-    if status == 4:  # a 4xx of the service's input errors
-        assert 400 <= got_status < 500, got
-    else:
-        assert got_status == status, got
+    assert got_status == status, got
     assert got["error"]["code"] and got["error"]["message"]
     assert tree_digest(root.parent) == before, "nothing written, nothing changed"
 
@@ -151,3 +148,22 @@ def test_malformed_bodies_get_json_errors(server: Server) -> None:
     for raw in (b"{not json", b"[1, 2]", b'{"stage": 5}', b"\xff\xfe"):
         status, got = call(server.url + "/v1/assign", raw=raw)
         assert status in (400, 422) and got["error"]["code"], (raw, got)
+
+
+def test_a_page_of_another_site_is_refused_even_with_the_browsers_token(server: Server) -> None:
+    """A browser signed in to the page sends the token with any request to the service - a foreign page's too -
+    so with a token the door refuses an Origin that is not the address called (and allows its own)."""
+    host = server.url.split("://", 1)[1]
+    body = {"prompts": ["oak"]}
+    for origin in ("http://evil.example", f"http://{host}.evil.example", "https://" + host.split(":")[0]):
+        req = urllib.request.Request(server.url + "/v1/predict", data=json.dumps(body).encode(), method="POST",
+                                     headers={"Content-Type": "application/json", "Authorization": basic(TOKEN),
+                                              "Origin": origin})  # fmt: skip
+        with pytest.raises(urllib.error.HTTPError) as e:
+            urllib.request.urlopen(req, timeout=30)
+        assert e.value.code == 403 and json.loads(e.value.read())["error"]["code"] == "cross_site", origin
+    req = urllib.request.Request(server.url + "/v1/predict", data=json.dumps(body).encode(), method="POST",
+                                 headers={"Content-Type": "application/json", "Authorization": basic(TOKEN),
+                                          "Origin": f"http://{host}"})  # fmt: skip
+    with urllib.request.urlopen(req, timeout=30) as r:
+        assert r.status == 200

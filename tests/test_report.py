@@ -16,6 +16,7 @@ from usd_text2mat.app.apply_file import ApplyOptions, apply_file
 from usd_text2mat.render.report import ReportImages, report_html
 from usd_text2mat.usd.apply_report import ApplyFileReport, ApplyReport, BindingRow, UnmatchedRow
 from usd_text2mat.usd.author import MainSurface
+from usd_text2mat.usd.scene_buffers import SceneBuffers, SceneMesh
 
 from .conftest import ROOT
 
@@ -240,10 +241,54 @@ def test_report_3d_view_opens_offline_and_shows_a_binding_in_a_real_browser(
 def test_the_3d_view_is_left_out_over_its_budget() -> None:
     from usd_text2mat.render.report import SCENE_BUDGET_BYTES, view3d_html
 
-    small = {"meshes": [{"positions": "AAAA", "normals": None, "parts": [], "instances": []}], "up": "Y"}
-    html = view3d_html(small)
+    def scene(floats: int) -> SceneBuffers:
+        mesh = SceneMesh(np.zeros((floats // 3, 3), np.float32), None, [], [("/A", [1.0] * 16)])
+        return SceneBuffers("Y", [mesh])
+
+    html = view3d_html(scene(9))
     assert '<script type="importmap">' in html and 'id="scene-data"' in html and "t2m-three-core" in html
-    big = {"meshes": [{"positions": "A" * (SCENE_BUDGET_BYTES + 4), "normals": None, "parts": [], "instances": []}]}
-    html = view3d_html(big)
+    assert scene(3 * 2**20).geometry_bytes == len(scene(3 * 2**20).to_json_dict()["meshes"][0]["positions"])
+    html = view3d_html(scene(SCENE_BUDGET_BYTES // 4 * 3 // 4 * 4 + 3000))
     assert "3D view left out" in html and "importmap" not in html
     assert "no 3D view" in view3d_html(None)
+    assert "IndexError: &lt;x&gt;" in view3d_html("IndexError: <x>")  # why it could not be read, escaped
+
+
+def test_the_3d_view_keeps_the_parts_that_kept_their_look(tmp_path: Path) -> None:
+    """A restyled object's parts that keep their own look (override main) are drawn with it, not the new look."""
+    from pxr import Gf, Sdf, Usd, UsdGeom, UsdShade
+
+    from .helpers import cube_mesh
+
+    stage = Usd.Stage.CreateNew(str(tmp_path / "lamp.usda"))
+    stage.SetDefaultPrim(UsdGeom.Xform.Define(stage, "/World").GetPrim())
+    UsdGeom.Xform.Define(stage, "/World/Lamp")
+    cube_mesh(stage, "/World/Lamp/Base", size=2.0)
+    cube_mesh(stage, "/World/Lamp/Shade", size=1.0, offset=(0, 2, 0))
+    mat = UsdShade.Material.Define(stage, "/World/Looks/Red")
+    ps = UsdShade.Shader.Define(stage, "/World/Looks/Red/PS")
+    ps.CreateIdAttr("UsdPreviewSurface")
+    ps.CreateInput("diffuseColor", Sdf.ValueTypeNames.Color3f).Set(Gf.Vec3f(0.9, 0.02, 0.02))
+    mat.CreateSurfaceOutput().ConnectToSource(ps.ConnectableAPI().CreateOutput("surface", Sdf.ValueTypeNames.Token))
+    UsdShade.MaterialBindingAPI.Apply(stage.GetPrimAtPath("/World/Lamp/Shade")).Bind(mat)
+    stage.GetRootLayer().Save()
+    page_path = tmp_path / "lamp.html"
+    opts = ApplyOptions(str(tmp_path / "lamp.usda"), str(tmp_path / "lamp.looks.usda"), "The lamp is brushed brass.",
+                        html=str(page_path), predictor="retrieval")  # fmt: skip
+    doc = apply_file(opts).report.to_json_dict()
+    assert [k["part"] for k in doc["kept_parts"]] == ["/World/Lamp/Shade"], doc["kept_parts"]
+    exe = chromium()
+    sync_api = pytest.importorskip("playwright.sync_api", reason="the dev extra installs playwright")
+    with sync_api.sync_playwright() as p:
+        args = ["--use-angle=swiftshader", "--enable-unsafe-swiftshader", "--no-sandbox"]
+        browser = p.chromium.launch(executable_path=exe, args=args)
+        page = browser.new_page(viewport={"width": 1200, "height": 900})
+        page.goto(page_path.as_uri())
+        page.wait_for_function("() => window.report3d && (window.report3d.ready || window.report3d.error)",
+                               timeout=90_000)  # fmt: skip
+        assert page.evaluate("window.report3d.error") is None
+        shade = page.evaluate("window.report3d.colorOf('/World/Lamp/Shade')")
+        base = page.evaluate("window.report3d.colorOf('/World/Lamp/Base')")
+        browser.close()
+    assert shade[0] > 0.8 and shade[1] < 0.1 and shade[2] < 0.1, shade  # still its own red
+    assert base[1] > 0.2 and base != shade, base  # the brushed brass

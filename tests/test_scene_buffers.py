@@ -43,14 +43,24 @@ def test_point_instancer_prototypes_are_drawn_at_every_point(tmp_path: Path) -> 
     cube_mesh(stage, "/World/Scatter/Prototypes/Rock/Body", offset=(0, 0, 0))
     UsdGeom.Xform(stage.GetPrimAtPath("/World/Scatter/Prototypes/Rock/Body")).AddTranslateOp().Set(Gf.Vec3d(1, 0, 0))
     pi.CreatePrototypesRel().SetTargets([proto.GetPath()])
-    pi.CreateProtoIndicesAttr(Vt.IntArray([0, 0, 0]))
-    pi.CreatePositionsAttr(Vt.Vec3fArray([Gf.Vec3f(0, 0, 0), Gf.Vec3f(5, 0, 0), Gf.Vec3f(0, 0, 7)]))
+    pi.CreateProtoIndicesAttr(Vt.IntArray([0, 0, 0, 0]))
+    pi.CreatePositionsAttr(
+        Vt.Vec3fArray([Gf.Vec3f(0, 0, 0), Gf.Vec3f(5, 0, 0), Gf.Vec3f(0, 0, 7), Gf.Vec3f(9, 9, 9)])
+    )
+    # the third point turned 90 degrees about y and scaled 2x: the body's offset (1, 0, 1) from the point becomes
+    # (2, 0, -2) - the product's order matters; the fourth point is hidden by its id
+    quarter = Gf.Quath(0.70710678, 0, 0.70710678, 0)
+    pi.CreateOrientationsAttr(Vt.QuathArray([Gf.Quath(1, 0, 0, 0)] * 2 + [quarter, Gf.Quath(1, 0, 0, 0)]))
+    pi.CreateScalesAttr(Vt.Vec3fArray([Gf.Vec3f(1, 1, 1)] * 2 + [Gf.Vec3f(2, 2, 2), Gf.Vec3f(1, 1, 1)]))
+    pi.CreateIdsAttr(Vt.Int64Array([10, 11, 12, 13]))
+    pi.InvisIds(Vt.Int64Array([13]), Usd.TimeCode.Default())
     hidden = cube_mesh(stage, "/World/Hidden")
     hidden.MakeInvisible()
     doc = scene_buffers(stage).to_json_dict()
     path = "/World/Scatter/Prototypes/Rock/Body"
-    got = sorted(tuple(round(float(v), 4) for v in p) for p in _where(doc, path))
-    assert got == [(1.0, 10.0, 1.0), (1.0, 10.0, 8.0), (6.0, 10.0, 1.0)]  # body, prototype root, point, instancer
+    got = sorted(tuple(round(float(v), 2) for v in p) for p in _where(doc, path))  # (orientations are halves)
+    # body, prototype root, point (turned, scaled), instancer; the hidden point is not drawn
+    assert got == [(1.0, 10.0, 1.0), (2.0, 10.0, 5.0), (6.0, 10.0, 1.0)], got
     assert len(doc["meshes"]) == 1 and doc["prims"] == 3  # the prototype is not also drawn where it is defined
     assert not _where(doc, "/World/Hidden")
 

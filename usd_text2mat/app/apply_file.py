@@ -335,9 +335,12 @@ def _html_report(report: ApplyFileReport, opened: OverrideStage, preview_png: Pa
     from pxr import Usd
 
     from ..render.report import report_html, report_images
-    from ..usd.scene_buffers import scene_buffers
+    from ..usd.scene_buffers import SceneBuffers, scene_buffers
 
-    scene = scene_buffers(opened.stage).to_json_dict()  # the stage with this run's looks, for the 3D view
+    try:  # the 3D view is a view: a stage it cannot draw costs the view, never the run
+        scene: SceneBuffers | str = scene_buffers(opened.stage)
+    except Exception as e:  # noqa: BLE001 - USD and numpy raise many kinds; the note names it
+        scene = f"the stage's geometry could not be read for it ({type(e).__name__}: {e})"
     if preview_png is not None and preview_png.is_file():
         images = report_images(report)
         images.preview = preview_png.read_bytes()

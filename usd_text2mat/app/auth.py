@@ -6,7 +6,7 @@ import base64
 import binascii
 import hmac
 
-__all__ = ["CHALLENGE", "token_matches"]
+__all__ = ["CHALLENGE", "token_matches", "wants_challenge"]
 
 #: The challenge a 401 for the lookdev page carries: the browser asks for the token once (any user name, the
 #: token as the password) and sends it with every request of the page.
@@ -27,3 +27,9 @@ def token_matches(header: bytes, token: str) -> bool:
     except (binascii.Error, ValueError):
         return False
     return bool(colon) and hmac.compare_digest(password, token.encode())
+
+
+def wants_challenge(method: str, path: str) -> bool:
+    """Whether a 401 carries :data:`CHALLENGE`: a browser opening the lookdev page or fetching its files (``GET``
+    or ``HEAD`` of ``/lookdev`` or below it; ``path`` without its query). API routes answer a plain 401."""
+    return method.upper() in ("GET", "HEAD") and (path == "/lookdev" or path.startswith("/lookdev/"))

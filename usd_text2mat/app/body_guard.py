@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from .auth import CHALLENGE, token_matches
+from .auth import CHALLENGE, token_matches, wants_challenge
 from .service_api import error_response
 
 
@@ -31,7 +31,7 @@ class BodyGuard:
         if self.token and not token_matches(headers.get(b"authorization", b""), self.token):
             msg = "missing or wrong token; send the header 'Authorization: Bearer <token>'"
             answer = error_response(401, "unauthorized", msg)
-            if str(scope.get("path", "")).startswith("/lookdev"):  # a browser opening the page asks for it
+            if wants_challenge(str(scope.get("method", "")), str(scope.get("path", ""))):  # a browser asks for it
                 answer.headers["www-authenticate"] = CHALLENGE
             await answer(scope, receive, send)
             return

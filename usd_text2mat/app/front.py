@@ -30,7 +30,7 @@ from multiprocessing.connection import Connection
 
 import h11
 
-from .auth import CHALLENGE, token_matches
+from .auth import CHALLENGE, token_matches, wants_challenge
 from .http_head import BadHead, RequestHead, read_head
 
 __all__ = [
@@ -64,7 +64,8 @@ POOL_SIZE = 64
 #: Bytes of request bodies held at once while they arrive (past it: 503), so many slow uploads cannot fill memory.
 BODY_BUDGET = 256 * 1024 * 1024
 _REASONS = {400: "Bad Request", 401: "Unauthorized", 408: "Request Timeout", 411: "Length Required",
-            413: "Content Too Large", 421: "Misdirected Request", 431: "Request Header Fields Too Large",
+            403: "Forbidden", 413: "Content Too Large", 421: "Misdirected Request",
+            431: "Request Header Fields Too Large",
             503: "Service Unavailable"}  # fmt: skip
 #: Answers kept at the door, the bytes they may hold together, and the largest kept (a one-prompt answer is
 #: ~1 KB): at most 32 MiB however the requests are shaped.
@@ -102,6 +103,19 @@ def _foreign(fields: dict[bytes, bytes], hosts: frozenset[str]) -> str:
     origin = fields.get(b"origin")
     if origin is not None and origin.strip().lower() != b"null" and _host(origin) not in hosts:
         return f"Origin {origin.decode('latin-1')!r} is another site; refused"
+    return ""
+
+
+def _cross_site(fields: dict[bytes, bytes]) -> str:
+    """Why a request to a service with a token comes from a page of another site, or "": its Origin is not the
+    address it calls (a browser that signed in to the lookdev page sends the token with any request to this
+    service, a foreign page's too - so a foreign Origin is refused before the token is read)."""
+    origin = fields.get(b"origin")
+    if origin is None or origin.strip().lower() == b"null" or b"host" not in fields:
+        return ""
+    authority = origin.decode("latin-1").strip().lower().split("://", 1)[-1].split("/", 1)[0]
+    if authority != fields[b"host"].decode("latin-1").strip().lower():
+        return f"Origin {origin.decode('latin-1')!r} is another site than this service; refused"
     return ""
 
 
@@ -215,8 +229,10 @@ class Front:
             with contextlib.suppress(Exception):
                 await writer.wait_closed()
 
-    async def _reply(self, writer: asyncio.StreamWriter, status: int, code: str, message: str) -> None:
-        writer.write(_error(status, code, message))
+    async def _reply(
+        self, writer: asyncio.StreamWriter, status: int, code: str, message: str, challenge: str | None = None
+    ) -> None:
+        writer.write(_error(status, code, message, challenge))
         with contextlib.suppress(Exception):
             await asyncio.wait_for(writer.drain(), 5)
 
@@ -242,12 +258,14 @@ class Front:
         if self.hosts is not None and (why := _foreign(fields, self.hosts)):
             await self._reply(writer, 421, "wrong_host", why)
             return
+        if self.hosts is None and (why := _cross_site(fields)):
+            await self._reply(writer, 403, "cross_site", why)
+            return
         if self.token and not token_matches(fields.get(b"authorization", b""), self.token):
             msg = "missing or wrong token; send the header 'Authorization: Bearer <token>'"
-            page = parsed.line.split(b" ")[1:2] == [b"/lookdev"] or parsed.line.startswith(b"GET /lookdev/")
-            writer.write(_error(401, "unauthorized", msg, CHALLENGE if page else None))
-            with contextlib.suppress(Exception):
-                await asyncio.wait_for(writer.drain(), 5)
+            method, _, rest = parsed.line.decode("latin-1").partition(" ")
+            page = wants_challenge(method, rest.split(" ", 1)[0].split("?", 1)[0])
+            await self._reply(writer, 401, "unauthorized", msg, CHALLENGE if page else None)
             return
         got = await self._request_body(reader, writer, parsed, head)
         if got is None:

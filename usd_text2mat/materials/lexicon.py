@@ -59,7 +59,8 @@ FORMS = frozenset(
 )
 
 #: A word that names a chemical compound ("oxide", "dioxide", "nitride", "chloride"...): a name ending in one is
-#: an ionic or covalent solid - a dielectric - never the metal it is made of ("chromium oxide", "zinc oxide").
+#: never the metal it is made of ("chromium oxide", "zinc oxide"): a dielectric, unless its measured optics
+#: (refractiveindex.info) look like a metal's (titanium nitride, molybdenum disulfide).
 COMPOUND = re.compile(
     r"[a-z]*(oxide|nitride|carbide|sulfide|sulphide|chloride|fluoride|bromide|iodide|sulfate|sulphate|carbonate"
     + r"|silicate|phosphate|nitrate|hydroxide|boride)"

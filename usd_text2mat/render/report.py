@@ -17,6 +17,7 @@ import base64
 import html
 import io
 import json
+import re
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
@@ -27,6 +28,7 @@ from ..core.errors import Text2MatError
 from ..core.params import KIND_THRESHOLD
 from ..core.resources import WEB_DIR
 from ..usd.apply_report import ApplyFileReport
+from ..usd.scene_buffers import SceneBuffers
 from .stage_preview import render_stage, swatch_tiles
 
 __all__ = ["SCENE_BUDGET_BYTES", "ReportImages", "report_html", "report_images", "view3d_html"]
@@ -259,9 +261,14 @@ def _findings(report: ApplyFileReport) -> list[str]:
     return findings
 
 
+#: A module's relative import specifiers: ``from './x.js'``, ``import './x.js'``, ``import('./x.js')``.
+_RELATIVE_IMPORT = re.compile(r"""(?:\bfrom|\bimport)\s*\(?\s*['"](\.{1,2}/[^'"]+)['"]""")
+
+
 def _module_url(name: str, imports: dict[str, str]) -> str:
-    """A module file as a ``data:`` URL, its relative imports renamed to import-map names (each must be there:
-    an upgraded three.js that moved one fails here, not silently in a browser)."""
+    """A module file as a ``data:`` URL, its relative imports renamed to import-map names. Each listed import must
+    be there and no other relative import may be left (a data: URL has no folder to resolve one against): an
+    upgraded three.js that moved one fails here, not in a browser."""
     text = (WEB_DIR / name).read_text(encoding="utf-8")
     for old, new in imports.items():
         quoted = [f"'{old}'", f'"{old}"']
@@ -269,6 +276,9 @@ def _module_url(name: str, imports: dict[str, str]) -> str:
             raise Text2MatError(f"3D view module {name}: expected an import of {old!r}, found none")
         for q in quoted:
             text = text.replace(q, f"'{new}'")
+    left = sorted(set(_RELATIVE_IMPORT.findall(text)))
+    if left:
+        raise Text2MatError(f"3D view module {name}: relative imports {left} have no import-map name; expected none")
     return "data:text/javascript;base64," + base64.b64encode(text.encode("utf-8")).decode("ascii")
 
 
@@ -277,12 +287,12 @@ def _island(doc: Any) -> str:
     return json.dumps(doc, sort_keys=True).replace("<", "\\u003c").replace(">", "\\u003e").replace("&", "\\u0026")
 
 
-def view3d_html(scene: Mapping[str, Any] | None) -> str:
+def view3d_html(scene: SceneBuffers | str | None) -> str:
     """The report's 3D view: a canvas, the scene island and the modules behind an import map - or a note of why
-    there is none (no scene, or more geometry than :data:`SCENE_BUDGET_BYTES`)."""
-    if scene is None:
-        return '<p class="empty">no 3D view: the stage was not read for one</p>'
-    size = sum(len(m["positions"]) + len(m["normals"] or "") for m in scene["meshes"])
+    there is none (``scene`` a string: why it could not be read; more geometry than :data:`SCENE_BUDGET_BYTES`)."""
+    if scene is None or isinstance(scene, str):
+        return f'<p class="empty">no 3D view: {_e(scene or "the stage was not read for one")}</p>'
+    size = scene.geometry_bytes
     if size > SCENE_BUDGET_BYTES:
         mb = SCENE_BUDGET_BYTES / 2**20
         return f'<p class="empty">3D view left out: {size / 2**20:.1f} MB of geometry, over its {mb:.0f} MB budget</p>'
@@ -290,7 +300,7 @@ def view3d_html(scene: Mapping[str, Any] | None) -> str:
     return f"""<p>Drag to turn, scroll to zoom; click a prim to see its binding.
  <span id="picked3d" class="count">click a prim</span></p>
 <canvas id="view3d"></canvas>
-<script type="application/json" id="scene-data">{_island(scene)}</script>
+<script type="application/json" id="scene-data">{_island(scene.to_json_dict())}</script>
 <script type="importmap">{json.dumps({"imports": imports})}</script>
 <script type="module">import 't2m-report3d';</script>"""
 
@@ -299,11 +309,11 @@ def report_html(
     report: ApplyFileReport,
     images: ReportImages | None = None,
     title: str | None = None,
-    scene: Mapping[str, Any] | None = None,
+    scene: SceneBuffers | str | None = None,
 ) -> str:
     """The report page for one ``apply`` (:class:`~usd_text2mat.usd.apply_report.ApplyFileReport`); ``scene`` is
-    the stage with its new looks in the lookdev page's format (:func:`usd_text2mat.usd.scene_buffers.scene_buffers`),
-    drawn by :func:`view3d_html`."""
+    the stage's drawable geometry (:func:`usd_text2mat.usd.scene_buffers.scene_buffers`), drawn with the run's
+    new looks by :func:`view3d_html`, or why it could not be read."""
     images = images or ReportImages()
     d = report.decisions
     rows = _binding_rows(report, images)

@@ -267,9 +267,10 @@ def fluid_names(folder: Path) -> frozenset[str]:
     return frozenset(clean(lemma) for lemma, off in first.items() if off in syn and _FLUID.search(defs[off]))
 
 
-#: Halides: the catalogue's clear crystals (calcium fluoride, sodium chloride, potassium bromide: the optical
-#: window crystals). Its other compounds - oxides, nitrides, carbides, sulfides - are seen as ceramics and
-#: powders (silicon nitride, aluminium nitride), whatever the clear films the database measured.
+#: Halides: the catalogue's clear crystals (calcium, magnesium and barium fluoride, potassium chloride: the
+#: optical window crystals; a halide WordNet defines - sodium chloride, "a white crystalline solid" - comes from
+#: WordNet first). Its other compounds - oxides, nitrides, carbides, sulfides - are seen as ceramics and powders
+#: (silicon nitride, aluminium nitride), whatever the clear films the database measured.
 HALIDE = re.compile(r"[a-z]*(fluoride|chloride|bromide|iodide)")
 
 
@@ -364,7 +365,8 @@ KB_SOURCE = "knowledge base (the name's own materials.json row)"
 CRYSTALS = frozenset("sapphire quartz diamond spinel corundum".split())
 def is_compound(name: str) -> bool:
     """Whether a name's last word names a chemical compound (:data:`~usd_text2mat.materials.lexicon.COMPOUND`):
-    never a metal, whatever WordNet's nearest material is (an oxide, a nitride, a salt is a dielectric)."""
+    never a metal by WordNet's nearest material (an oxide, a nitride, a salt is a dielectric); only measured
+    optics make one look like a metal."""
     return bool(COMPOUND.fullmatch(name.split()[-1])) if name.split() else False
 
 

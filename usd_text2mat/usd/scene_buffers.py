@@ -5,9 +5,9 @@ Every gprim the default predicate reaches (instance proxies included, guide purp
 out) becomes triangles de-indexed per corner (positions, and normals where the mesh has them or is a
 subdivision surface), grouped by part: the whole gprim, or its bound GeomSubsets and the rest. Gprims inside
 native instances are read once per prototype gprim and listed with every instance's proxy path and matrix, so
-the page draws one mesh many times (a 494-teapot layout is one teapot); a PointInstancer's prototype gprims are
-drawn at each of its points, with the prototype gprim's path. Each part carries the look it resolves
-to now - UsdPreviewSurface's constants, else ``displayColor`` - as the page's starting material.
+the page draws one mesh many times (the intent-vfx layout's 1,000 teapots are one mesh); a PointInstancer's
+prototype gprims are drawn at each of its points, with the prototype gprim's path. Each part carries the look it
+resolves to now - UsdPreviewSurface's constants, else ``displayColor`` - as the page's starting material.
 """
 
 from __future__ import annotations
@@ -76,6 +76,12 @@ class SceneBuffers:
     meshes: list[SceneMesh]
 
     @property
+    def geometry_bytes(self) -> int:
+        """The base64 bytes the meshes' positions and normals take in :meth:`to_json_dict`."""
+        arrays = [a for m in self.meshes for a in (m.positions, m.normals) if a is not None]
+        return sum(4 * ((a.size * 4 + 2) // 3) for a in arrays)
+
+    @property
     def triangles(self) -> int:
         return sum(len(m.positions) // 3 * len(m.instances) for m in self.meshes)
 
@@ -123,7 +129,8 @@ def part_look(prim: Usd.Prim) -> PartLook:
 
 def _hidden_here(prim: Usd.Prim) -> bool:
     """Whether ``prim`` itself makes its subtree undrawn: its own visibility is invisible, or its own purpose guide
-    or proxy. Both are inherited, so a walk that prunes at the first such prim needs no ancestor lookups."""
+    or proxy. Invisibility is inherited, and the walk draws nothing below a guide or proxy prim (it prunes at
+    the first such prim, with no ancestor lookups)."""
     img = UsdGeom.Imageable(prim)
     if img.GetVisibilityAttr().Get() == UsdGeom.Tokens.invisible:
         return True
@@ -203,18 +210,24 @@ def _place(prim: Usd.Prim, world: np.ndarray, by_key: dict[str, SceneMesh | None
 def _point_instances(pi: UsdGeom.PointInstancer, xc: UsdGeom.XformCache, by_key: dict[str, SceneMesh | None]) -> None:
     """Every gprim of every prototype of a PointInstancer, drawn at each of its points: the gprim's transform
     below its prototype root, then the point's (which holds the prototype root's own, USD's default
-    ``IncludeProtoXform``), then the instancer's. The path of each place is the prototype gprim's - a point has
-    no prim of its own, so a look bound there shows at every point (nested instancers are not drawn)."""
+    ``IncludeProtoXform``), then the instancer's; points its mask hides (``invisibleIds``, ``inactiveIds``) are
+    not drawn. The path of each place is the prototype gprim's - a point has no prim of its own, so a look bound
+    there shows at every point (nested instancers are not drawn)."""
     now = Usd.TimeCode.Default()
-    xforms = pi.ComputeInstanceTransformsAtTime(now, now)
+    # every point's transform, the mask (invisibleIds, inactiveIds) applied below so that k indexes both
+    xforms = pi.ComputeInstanceTransformsAtTime(
+        now, now, UsdGeom.PointInstancer.IncludeProtoXform, UsdGeom.PointInstancer.IgnoreMask
+    )
     indices = pi.GetProtoIndicesAttr().Get()
-    if not xforms or indices is None:
+    if not xforms or indices is None or len(xforms) != len(indices):
         return
+    mask = pi.ComputeMaskAtTime(now)
+    shown = [not len(mask) or bool(mask[k]) for k in range(len(indices))]
     base = np.asarray(xc.GetLocalToWorldTransform(pi.GetPrim()), np.float64)
     stage = pi.GetPrim().GetStage()
     for j, target in enumerate(pi.GetPrototypesRel().GetForwardedTargets()):
         proto = stage.GetPrimAtPath(target)
-        points = [np.asarray(xforms[k], np.float64) @ base for k in range(len(indices)) if indices[k] == j]
+        points = [np.asarray(xforms[k], np.float64) @ base for k in range(len(indices)) if indices[k] == j and shown[k]]
         if not proto or not points:
             continue
         for prim in _walk(proto):

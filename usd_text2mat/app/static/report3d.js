@@ -19,18 +19,38 @@ try {
   view.resize();
   view.build(doc);
   const looks = new Map((report.materials || []).map((m) => [m.path, m]));
+  const under = (path, prim) => path === prim || path.startsWith(prim + '/');
+  // parts of a restyled object that kept their own look (override main): the object's new look is not theirs
+  const kept = report.kept_parts || [];
+  const keptAt = (path) => kept.find((k) => under(path, k.part));
   // shallower bindings first, so that a part's own binding is the look it shows
   const rows = (report.bindings || []).filter((b) => b.material && looks.has(b.material));
   rows.sort((a, b) => a.prim.length - b.prim.length);
-  for (const b of rows) for (const mat of view.materialsUnder(b.prim)) applyParams(mat, looks.get(b.material).params);
+  // a binding at or above the restyled object does not reach its kept parts; one on the part itself does
+  const keeps = (path, b) => { const k = keptAt(path); return k && under(k.object, b.prim) && !under(b.prim, k.part); };
+  for (const b of rows) {
+    for (const [path, where] of view.parts) {
+      if (under(path, b.prim) && !keeps(path, b)) applyParams(where.obj.material[where.index], looks.get(b.material).params);
+    }
+  }
   view.draw();
-  const bindingOf = (path) => [...rows].reverse().find((b) => path === b.prim || path.startsWith(b.prim + '/'));
+  const bindingOf = (path) => [...rows].reverse().find((b) => under(path, b.prim));
   const show = (path) => {
     const b = path ? bindingOf(path) : undefined;
+    const k = path ? keptAt(path) : undefined;
     state.picked = path;
+    if (k && (!b || keeps(path, b))) {
+      state.info = { prim: k.part, material: k.material, prompt: null, why: `kept its own look (${k.object} restyled)` };
+      $('picked3d').textContent = `${path}: kept its own look ${k.material} while ${k.object} was restyled`;
+      return;
+    }
     state.info = b ? { prim: b.prim, material: b.material, prompt: b.prompt, why: b.why } : null;
     $('picked3d').textContent = !path ? 'nothing there'
       : b ? `${path}: ${b.material} ("${b.prompt}", bound on ${b.prim}) - ${b.why}` : `${path}: no new look`;
+  };
+  state.colorOf = (path) => {
+    const where = view.parts.get(path);
+    return where ? where.obj.material[where.index].color.toArray() : null;
   };
   let down = null;
   canvas.addEventListener('pointerdown', (e) => { down = [e.offsetX, e.offsetY]; });
