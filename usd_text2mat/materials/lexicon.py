@@ -59,8 +59,7 @@ FORMS = frozenset(
 )
 
 #: A word that names a chemical compound ("oxide", "dioxide", "nitride", "chloride"...): a name ending in one is
-#: never the metal it is made of ("chromium oxide", "zinc oxide"): a dielectric, unless its measured optics
-#: (refractiveindex.info) look like a metal's (titanium nitride, molybdenum disulfide).
+#: an ionic or covalent solid - a dielectric - never the metal it is made of ("chromium oxide", "zinc oxide").
 COMPOUND = re.compile(
     r"[a-z]*(oxide|nitride|carbide|sulfide|sulphide|chloride|fluoride|bromide|iodide|sulfate|sulphate|carbonate"
     + r"|silicate|phosphate|nitrate|hydroxide|boride)"
