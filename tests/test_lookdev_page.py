@@ -301,3 +301,51 @@ def test_with_a_token_the_browser_signs_in_once_and_the_token_is_in_no_url(stage
         proc.communicate(timeout=30)
     assert any("/v1/predict" in u for u in requests) and any("/v1/scene" in u for u in requests)
     assert not any(token in u for u in requests), "the token is in no URL"
+
+
+def test_f_frames_the_point_that_was_clicked_in_a_point_instancer(tmp_path: Path) -> None:
+    """A PointInstancer's points share their prototype gprim's path; a click remembers which point it hit, so
+    framing the pick looks at that point, not at the first one."""
+    from pxr import Gf, Vt
+
+    stage = Usd.Stage.CreateNew(str(tmp_path / "scatter.usda"))
+    stage.SetDefaultPrim(UsdGeom.Xform.Define(stage, "/World").GetPrim())
+    pi = UsdGeom.PointInstancer.Define(stage, "/World/Scatter")
+    proto = UsdGeom.Xform.Define(stage, "/World/Scatter/Prototypes/Box")
+    cube_mesh(stage, "/World/Scatter/Prototypes/Box/Body")
+    pi.CreatePrototypesRel().SetTargets([proto.GetPath()])
+    pi.CreateProtoIndicesAttr(Vt.IntArray([0, 0]))
+    pi.CreatePositionsAttr(Vt.Vec3fArray([Gf.Vec3f(0, 0, 0), Gf.Vec3f(6, 0, 0)]))
+    stage.GetRootLayer().Save()
+    sync_api, exe = _browser()
+    proc, url = _serve(tmp_path / "scatter.usda", tmp_path)
+    try:
+        with sync_api.sync_playwright() as p:
+            browser = p.chromium.launch(
+                executable_path=exe, args=["--use-angle=swiftshader", "--enable-unsafe-swiftshader", "--no-sandbox"]
+            )
+            page = browser.new_page(viewport={"width": 1000, "height": 700})
+            page.goto(url)
+            page.wait_for_function("() => window.lookdev && (window.lookdev.ready || window.lookdev.error)",
+                                   timeout=60_000)  # fmt: skip
+            assert page.evaluate("window.lookdev.error") is None
+            clicked = None
+            for y in range(60, 640, 20):  # find the second point on screen and click it
+                for x in range(40, 640, 20):
+                    if page.evaluate("([x, y]) => window.lookdev.pathAt(x, y)", [x, y]) is None:
+                        continue
+                    page.mouse.click(x, y)
+                    if page.evaluate("window.lookdev.pickedInstance()") == 1:
+                        clicked = (x, y)
+                        break
+                if clicked:
+                    break
+            assert clicked is not None, "the second point was not found on screen"
+            assert page.text_content("#path") == "/World/Scatter/Prototypes/Box/Body"
+            assert page.evaluate("window.lookdev.frame('/World/Scatter/Prototypes/Box/Body')")
+            target = page.evaluate("window.lookdev.target()")
+            browser.close()
+    finally:
+        proc.send_signal(signal.SIGINT)
+        proc.communicate(timeout=30)
+    assert abs(target[0] - 6.0) < 0.01 and abs(target[1]) < 0.01 and abs(target[2]) < 0.01, target

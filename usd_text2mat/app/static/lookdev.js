@@ -48,6 +48,9 @@ state.frameMs = (n = 20) => {
   times.sort((a, b) => a - b);
   return times[Math.floor(n / 2)];
 };
+// For tests: the place a click picked (its instance in the mesh), and where the camera looks.
+state.pickedInstance = () => (view.picked ? view.picked.instanceId : null);
+state.target = () => view.controls.target.toArray();
 state.colorOf = (path) => {
   const where = view.parts.get(path);
   return where ? where.obj.material[where.index].color.toArray() : null;
@@ -88,7 +91,7 @@ function pick(path) {
 let down = null;
 canvas.addEventListener('pointerdown', (e) => { down = [e.offsetX, e.offsetY]; });
 canvas.addEventListener('pointerup', (e) => {
-  if (down && Math.hypot(e.offsetX - down[0], e.offsetY - down[1]) < 4) pick(view.pathAt(e.offsetX, e.offsetY));
+  if (down && Math.hypot(e.offsetX - down[0], e.offsetY - down[1]) < 4) pick(view.pick(e.offsetX, e.offsetY));
   down = null;
 });
 

@@ -93,23 +93,39 @@ export class StageView {
     return [...out];
   }
 
-  // The prim path under a point of the canvas (CSS pixels from its top left), or null.
-  pathAt(x, y) {
+  // What is under a point of the canvas (CSS pixels from its top left): {path, obj, instanceId}, or null.
+  hitAt(x, y) {
     const ndc = new THREE.Vector2((x / this.canvas.clientWidth) * 2 - 1, -(y / this.canvas.clientHeight) * 2 + 1);
     const ray = new THREE.Raycaster();
     ray.setFromCamera(ndc, this.camera);
     const hit = ray.intersectObjects(this.meshes, false)[0];
     if (!hit) return null;
     const { parts, instances } = hit.object.userData;
-    const inst = instances[hit.instanceId ?? 0];
+    const instanceId = hit.instanceId ?? 0;
+    const inst = instances[instanceId];
     const part = parts.find((p) => hit.faceIndex >= p.start && hit.faceIndex < p.start + p.count);
-    return part && part.name ? `${inst.path}/${part.name}` : inst.path;
+    return { path: part && part.name ? `${inst.path}/${part.name}` : inst.path, obj: hit.object, instanceId };
   }
 
-  // The world matrix of the place a part path is drawn at.
+  // The prim path under a point of the canvas, or null.
+  pathAt(x, y) {
+    const hit = this.hitAt(x, y);
+    return hit ? hit.path : null;
+  }
+
+  // Pick what is under a point: its path, and the place clicked - a PointInstancer's points share their
+  // prototype gprim's path, so framing and locating the pick use the point that was clicked.
+  pick(x, y) {
+    this.picked = this.hitAt(x, y);
+    return this.picked ? this.picked.path : null;
+  }
+
+  // The world matrix of the place a part path is drawn at (the picked place where the pick is in that mesh).
   placeMatrix(path, where) {
     const { obj } = where;
-    const k = obj.userData.instances.findIndex((i) => path === i.path || path.startsWith(i.path + '/'));
+    const same = (i) => path === i.path || path.startsWith(i.path + '/');
+    const picked = this.picked && this.picked.obj === obj && same(obj.userData.instances[this.picked.instanceId]);
+    const k = picked ? this.picked.instanceId : obj.userData.instances.findIndex(same);
     const m = new THREE.Matrix4();
     if (obj.isInstancedMesh) obj.getMatrixAt(k, m); else m.copy(obj.matrix);
     return m.premultiply(this.root.matrixWorld);
