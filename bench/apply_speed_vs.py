@@ -19,6 +19,7 @@ import subprocess
 import sys
 import tempfile
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -42,6 +43,25 @@ def _run(tree: Path, args: list[str], env: dict[str, str]) -> float:
         stderr=subprocess.DEVNULL,
     )
     return time.perf_counter() - t
+
+
+def compare(
+    name: str, trees: dict[str, Path], args_of: Callable[[], list[str]], runs: int, env: dict[str, str],
+    flip: bool = False,
+) -> str:  # fmt: skip
+    """Run the CLI of ``trees`` ("this" first, then the other revision) ``runs`` times each, taking a fresh
+    argument list from ``args_of`` per run (``flip``: every other run in the other order), and the line that
+    reports each tree's median, the ratio this/other and the ranges."""
+    times: dict[str, list[float]] = {k: [] for k in trees}
+    for i in range(runs):
+        order = list(trees.items())
+        for label, tree in order[::-1] if flip and i % 2 else order:
+            times[label].append(_run(tree, args_of(), env))
+    med = {k: statistics.median(v) for k, v in times.items()}
+    this, other = list(trees)
+    spread = ", ".join(f"{k} {min(v):.2f}-{max(v):.2f} s" for k, v in times.items())
+    return (f"{name}: this {med[this]:.2f} s, {other} {med[other]:.2f} s (median of {runs}), "
+            + f"ratio {med[this] / med[other]:.2f}; range {spread}")  # fmt: skip
 
 
 def main() -> int:
@@ -70,14 +90,7 @@ def main() -> int:
         for tree in trees.values():
             _run(tree, cases["cold apply, one-prim stage"][:-2] + ["-o", str(tmp / "warm.usda")], env)
         for name, args in cases.items():
-            times: dict[str, list[float]] = {k: [] for k in trees}
-            for _ in range(a.runs):
-                for label, tree in trees.items():
-                    times[label].append(_run(tree, args, env))
-            med = {k: statistics.median(v) for k, v in times.items()}
-            spread = ", ".join(f"{k} {min(v):.2f}-{max(v):.2f} s" for k, v in times.items())
-            print(f"{name}: this {med['this']:.2f} s, {a.rev} {med[a.rev]:.2f} s (median of {a.runs}), "
-                  + f"ratio {med['this'] / med[a.rev]:.2f}; range {spread}")  # fmt: skip
+            print(compare(name, trees, lambda argv=args: argv, a.runs, env))
     finally:
         subprocess.run(["git", "worktree", "remove", "--force", str(other)], cwd=ROOT, check=False)
     return 0

@@ -14,7 +14,6 @@ from __future__ import annotations
 import argparse
 import os
 import random
-import statistics
 import string
 import subprocess
 import sys
@@ -24,7 +23,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "bench"))
 
-from apply_speed_vs import _run  # noqa: E402
+from apply_speed_vs import _run, compare  # noqa: E402
 
 FINISHES = "shiny matte brushed polished worn glossy rough satin hammered frosted".split()
 COLOURS = "red teal amber olive navy ivory coral plum mauve ochre".split()
@@ -59,15 +58,7 @@ def main() -> int:
         for tree in trees.values():
             _run(tree, ["predict", "oak", "--json"], env)
         for name, prompt in cases.items():
-            times: dict[str, list[float]] = {k: [] for k in trees}
-            for i in range(a.runs):
-                order = list(trees.items()) if i % 2 == 0 else list(trees.items())[::-1]
-                for label, tree in order:
-                    times[label].append(_run(tree, ["predict", prompt(), "--json"], env))
-            med = {k: statistics.median(v) for k, v in times.items()}
-            spread = ", ".join(f"{k} {min(v):.2f}-{max(v):.2f} s" for k, v in times.items())
-            print(f"{name}: this {med['this']:.2f} s, {a.rev} {med[a.rev]:.2f} s (median of {a.runs}), "
-                  + f"ratio {med['this'] / med[a.rev]:.2f}; range {spread}")  # fmt: skip
+            print(compare(name, trees, lambda make=prompt: ["predict", make(), "--json"], a.runs, env, flip=True))
     finally:
         subprocess.run(["git", "worktree", "remove", "--force", str(other)], cwd=ROOT, check=False)
     return 0

@@ -46,21 +46,23 @@ def stage_dir(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 @pytest.fixture(scope="module")
 def lookdev(stage_dir: Path) -> Iterator[str]:
-    proc = subprocess.Popen(
-        [str(EXE), "lookdev", str(stage_dir / "room.usda"), "--port", "0", "--json", "--predictor", "retrieval"],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-    )
-    assert proc.stdout is not None
-    line = proc.stdout.readline()
-    if not line:
-        raise RuntimeError(f"lookdev did not start: {proc.stderr.read() if proc.stderr else ''}")
+    proc, url = _serve(stage_dir / "room.usda", stage_dir)
     try:
-        yield json.loads(line)["page"]
+        yield url
     finally:
         proc.send_signal(signal.SIGINT)
         proc.communicate(timeout=30)
+
+
+#: Chromium's flags for WebGL 2 through SwiftShader, headless.
+SWIFTSHADER = ["--use-angle=swiftshader", "--enable-unsafe-swiftshader", "--no-sandbox"]
+
+
+def _open(page: Any, url: str, timeout_ms: int = 60_000) -> None:
+    """Open the lookdev page and wait until it has drawn its stage, without an error."""
+    page.goto(url)
+    page.wait_for_function("() => window.lookdev && (window.lookdev.ready || window.lookdev.error)", timeout=timeout_ms)
+    assert page.evaluate("window.lookdev.error") is None
 
 
 def _pixel(page: Any, x: float, y: float) -> list[int]:
@@ -78,14 +80,10 @@ def test_pick_type_apply_save_in_a_real_browser(lookdev: str, stage_dir: Path, t
     before = (stage_dir / "room.usda").read_bytes()
     requests: list[str] = []
     with sync_api.sync_playwright() as p:
-        browser = p.chromium.launch(
-            executable_path=exe, args=["--use-angle=swiftshader", "--enable-unsafe-swiftshader", "--no-sandbox"]
-        )
+        browser = p.chromium.launch(executable_path=exe, args=SWIFTSHADER)
         page = browser.new_page(viewport={"width": 1000, "height": 700})
         page.on("request", lambda r: requests.append(r.url))
-        page.goto(lookdev)
-        page.wait_for_function("() => window.lookdev && (window.lookdev.ready || window.lookdev.error)", timeout=60_000)
-        assert page.evaluate("window.lookdev.error") is None
+        _open(page, lookdev)
         where = page.evaluate("window.lookdev.screenOf('/World/Vase')")
         grey = _pixel(page, where["x"], where["y"])
         page.mouse.click(where["x"], where["y"])
@@ -208,14 +206,9 @@ def test_pick_type_apply_save_on_real_stages(name: str, tmp_path: Path) -> None:
     proc, url = _serve(stage, root)
     try:
         with sync_api.sync_playwright() as p:
-            browser = p.chromium.launch(
-                executable_path=exe, args=["--use-angle=swiftshader", "--enable-unsafe-swiftshader", "--no-sandbox"]
-            )
+            browser = p.chromium.launch(executable_path=exe, args=SWIFTSHADER)
             page = browser.new_page(viewport={"width": 1000, "height": 700})
-            page.goto(url)
-            page.wait_for_function("() => window.lookdev && (window.lookdev.ready || window.lookdev.error)",
-                                   timeout=90_000)  # fmt: skip
-            assert page.evaluate("window.lookdev.error") is None
+            _open(page, url, 90_000)
             hit = page.evaluate(_VISIBLE)
             if hit is None:  # every prim is small on screen (1,000 teapots): frame one object, as the F key does
                 assert page.evaluate(_FRAME_ONE)
@@ -276,9 +269,7 @@ def test_with_a_token_the_browser_signs_in_once_and_the_token_is_in_no_url(stage
             urlopen(url.split("#")[0])
         assert refused.value.code == 401 and refused.value.headers["www-authenticate"].startswith("Basic realm=")
         with sync_api.sync_playwright() as p:
-            browser = p.chromium.launch(
-                executable_path=exe, args=["--use-angle=swiftshader", "--enable-unsafe-swiftshader", "--no-sandbox"]
-            )
+            browser = p.chromium.launch(executable_path=exe, args=SWIFTSHADER)
             for credentials in (None, {"username": "me", "password": token + "x"}):  # no sign-in, a wrong one
                 try:  # Chromium either shows the 401 or gives up on the challenge
                     got = browser.new_context(http_credentials=credentials).new_page().goto(url)
@@ -287,10 +278,7 @@ def test_with_a_token_the_browser_signs_in_once_and_the_token_is_in_no_url(stage
                     assert "ERR_INVALID_AUTH_CREDENTIALS" in str(e), e
             page = browser.new_context(http_credentials={"username": "me", "password": token}).new_page()
             page.on("request", lambda r: requests.append(r.url))
-            page.goto(url)
-            page.wait_for_function("() => window.lookdev && (window.lookdev.ready || window.lookdev.error)",
-                                   timeout=60_000)  # fmt: skip
-            assert page.evaluate("window.lookdev.error") is None
+            _open(page, url)
             where = page.evaluate("window.lookdev.screenOf('/World/Lamp')")
             page.mouse.click(where["x"], where["y"])
             page.fill("#prompt", "brushed copper")
@@ -321,14 +309,9 @@ def test_f_frames_the_point_that_was_clicked_in_a_point_instancer(tmp_path: Path
     proc, url = _serve(tmp_path / "scatter.usda", tmp_path)
     try:
         with sync_api.sync_playwright() as p:
-            browser = p.chromium.launch(
-                executable_path=exe, args=["--use-angle=swiftshader", "--enable-unsafe-swiftshader", "--no-sandbox"]
-            )
+            browser = p.chromium.launch(executable_path=exe, args=SWIFTSHADER)
             page = browser.new_page(viewport={"width": 1000, "height": 700})
-            page.goto(url)
-            page.wait_for_function("() => window.lookdev && (window.lookdev.ready || window.lookdev.error)",
-                                   timeout=60_000)  # fmt: skip
-            assert page.evaluate("window.lookdev.error") is None
+            _open(page, url)
             clicked = None
             for y in range(60, 640, 20):  # find the second point on screen and click it
                 for x in range(40, 640, 20):

@@ -28,6 +28,7 @@ import re
 import shutil
 import sys
 from collections import deque
+from collections.abc import Iterator
 from dataclasses import dataclass, replace
 from pathlib import Path
 
@@ -211,16 +212,10 @@ def _clarity(off: str, syn: Synsets, defs: dict[str, str], under: dict[str, str]
     translucent to transparent quartz": the typical piece is translucent), else ``transparent``; None when none
     says. Agate ("banded chalcedony") is translucent through chalcedony; amethyst ("a transparent purple variety
     of quartz") is clear."""
-    seen, queue = {off}, deque([off])
-    while queue:
-        o = queue.popleft()
+    for o in _upwards(off, syn, under):
         words = set(_CLARITY.findall(defs[o]))
         if words:
             return defs[o], next((w for w in ("opaque", "translucent") if w in words), "transparent")
-        for h in syn[o][2]:
-            if h in under and h not in seen:
-                seen.add(h)
-                queue.append(h)
     return None
 
 
@@ -303,19 +298,25 @@ def _nearest_kb(off: str, syn: Synsets, first: dict[str, str],
     """The first knowledge-base name among the synset's lemmas, then its hypernyms' (breadth first). A word whose
     usual sense is a plant names a material only as a substance (oak timber): the "leaf" of a book is not the
     knowledge base's leaf."""
-    seen, queue = {off}, deque([off])
-    while queue:
-        o = queue.popleft()
+    for o in _upwards(off, syn, under):
         for lemma in syn[o][1]:
             sense = first.get(lemma.lower())
             plant_word = sense is not None and sense != o and syn[sense][0] == PLANT_LEXNAME
             if clean(lemma) in kb and not (plant_word and syn[o][0] not in (SUBSTANCE_LEXNAME, PLANT_LEXNAME)):
                 return clean(lemma), f"knowledge-base '{clean(lemma)}'" + ("" if o == off else " (a hypernym)")
+    return fallback, f"knowledge-base '{fallback}' (the root's default)"
+
+
+def _upwards(off: str, syn: Synsets, under: dict[str, str]) -> Iterator[str]:
+    """The synset, then its hypernyms breadth first, each once, staying under the material roots."""
+    seen, queue = {off}, deque([off])
+    while queue:
+        o = queue.popleft()
+        yield o
         for h in syn[o][2]:
             if h in under and h not in seen:
                 seen.add(h)
                 queue.append(h)
-    return fallback, f"knowledge-base '{fallback}' (the root's default)"
 
 
 def curated_entries() -> list[Entry]:

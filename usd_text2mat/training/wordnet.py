@@ -5,6 +5,7 @@ colour adjectives and substance meronyms - what the lexicon build (:mod:`.lexico
 from __future__ import annotations
 
 import re
+from functools import cache
 from pathlib import Path
 
 __all__ = ["CHROMATIC", "clean", "colour_adjectives", "definitions", "read_wordnet", "substance_meronyms"]
@@ -12,6 +13,7 @@ __all__ = ["CHROMATIC", "clean", "colour_adjectives", "definitions", "read_wordn
 Synsets = dict[str, tuple[int, list[str], list[str], list[str], str]]
 
 
+@cache  # the lexicon build and the relations build read the same files several times per run
 def read_wordnet(
     folder: Path,
 ) -> tuple[Synsets, dict[str, str], frozenset[str]]:
@@ -88,6 +90,7 @@ def substance_meronyms(folder: Path) -> dict[str, list[str]]:
     return out
 
 
+@cache
 def definitions(folder: Path) -> dict[str, str]:
     """Noun synset -> its whole definition: every ``;``-separated part of its gloss but the quoted examples
     (:func:`read_wordnet` keeps only the first part: "a pale green variety of chrysolite; used as a gemstone")."""

@@ -88,12 +88,7 @@ function pick(path) {
   }
 }
 
-let down = null;
-canvas.addEventListener('pointerdown', (e) => { down = [e.offsetX, e.offsetY]; });
-canvas.addEventListener('pointerup', (e) => {
-  if (down && Math.hypot(e.offsetX - down[0], e.offsetY - down[1]) < 4) pick(view.pick(e.offsetX, e.offsetY));
-  down = null;
-});
+view.onClick(pick);
 
 let timer = null;
 let asked = 0;

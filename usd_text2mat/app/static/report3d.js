@@ -2,7 +2,7 @@
 // looks.js); click a prim to see its binding and why. Everything it reads is inside the report file: the scene
 // and report data islands, and these modules inlined as data: URLs - it makes no request.
 import { applyParams } from './looks.js';
-import { StageView } from './scene.js';
+import { StageView, atOrBelow as under } from './scene.js';
 
 const $ = (id) => document.getElementById(id);
 const state = { ready: false, error: null, picked: null, info: null };
@@ -19,7 +19,6 @@ try {
   view.resize();
   view.build(doc);
   const looks = new Map((report.materials || []).map((m) => [m.path, m]));
-  const under = (path, prim) => path === prim || path.startsWith(prim + '/');
   // parts of a restyled object that kept their own look (override main): the object's new look is not theirs
   const kept = report.kept_parts || [];
   const keptAt = (path) => kept.find((k) => under(path, k.part));
@@ -52,12 +51,7 @@ try {
     const where = view.parts.get(path);
     return where ? where.obj.material[where.index].color.toArray() : null;
   };
-  let down = null;
-  canvas.addEventListener('pointerdown', (e) => { down = [e.offsetX, e.offsetY]; });
-  canvas.addEventListener('pointerup', (e) => {
-    if (down && Math.hypot(e.offsetX - down[0], e.offsetY - down[1]) < 4) show(view.pathAt(e.offsetX, e.offsetY));
-    down = null;
-  });
+  view.onClick(show);
   state.ready = true;
 } catch (err) {
   state.error = String(err);

@@ -5,6 +5,11 @@ import * as THREE from './three/three.module.js';
 import { OrbitControls } from './three/addons/OrbitControls.js';
 import { RoomEnvironment } from './three/addons/RoomEnvironment.js';
 
+// Whether prim path `path` is `prim` or below it.
+export function atOrBelow(path, prim) {
+  return path === prim || path.startsWith(prim + '/');
+}
+
 function floats(b64) {
   const bin = atob(b64);
   const bytes = new Uint8Array(bin.length);
@@ -88,7 +93,7 @@ export class StageView {
   materialsUnder(path) {
     const out = new Set();
     for (const [p, where] of this.parts) {
-      if (p === path || p.startsWith(path + '/')) out.add(where.obj.material[where.index]);
+      if (atOrBelow(p, path)) out.add(where.obj.material[where.index]);
     }
     return [...out];
   }
@@ -120,10 +125,21 @@ export class StageView {
     return this.picked ? this.picked.path : null;
   }
 
+  // Call `handler(path)` with the pick (pick()) of every click on the canvas - a press and release within 4 px,
+  // so that a drag turns the view instead.
+  onClick(handler) {
+    let down = null;
+    this.canvas.addEventListener('pointerdown', (e) => { down = [e.offsetX, e.offsetY]; });
+    this.canvas.addEventListener('pointerup', (e) => {
+      if (down && Math.hypot(e.offsetX - down[0], e.offsetY - down[1]) < 4) handler(this.pick(e.offsetX, e.offsetY));
+      down = null;
+    });
+  }
+
   // The world matrix of the place a part path is drawn at (the picked place where the pick is in that mesh).
   placeMatrix(path, where) {
     const { obj } = where;
-    const same = (i) => path === i.path || path.startsWith(i.path + '/');
+    const same = (i) => atOrBelow(path, i.path);
     const picked = this.picked && this.picked.obj === obj && same(obj.userData.instances[this.picked.instanceId]);
     const k = picked ? this.picked.instanceId : obj.userData.instances.findIndex(same);
     const m = new THREE.Matrix4();
@@ -150,7 +166,7 @@ export class StageView {
     const box = new THREE.Box3();
     const v = new THREE.Vector3();
     for (const [p, where] of this.parts) {
-      if (p !== path && !p.startsWith(path + '/')) continue;
+      if (!atOrBelow(p, path)) continue;
       const part = where.obj.userData.parts[where.index];
       const m = this.placeMatrix(p, where);
       const pos = where.obj.geometry.attributes.position;
