@@ -64,9 +64,16 @@ def kind_of(p: MaterialParams) -> str:
 
 
 def colour_of(p: MaterialParams) -> np.ndarray:
+    """The colour that shows: a transparent material's transmission colour (when it has one), else its base
+    colour seen through its coat - a coat tints what lies below it by ``coat_color``, weighted by ``coat_weight``
+    (as :mod:`usd_text2mat.render.ball` draws it: an anodised or tinted-lacquer colour lives in the coat)."""
     if kind_of(p) == "transparent" and p.transmission_color is not None:
         return np.asarray(p.transmission_color, np.float64)
-    return np.asarray(p.base_color, np.float64)
+    base = np.asarray(p.base_color, np.float64)
+    if p.coat_color is None:
+        return base
+    tint = np.asarray(p.coat_color, np.float64)
+    return base * (1.0 - p.coat_weight + p.coat_weight * tint)
 
 
 def score(rows: list[Row], predictor: str) -> tuple[float, float, float, list[str]]:

@@ -10,6 +10,8 @@ from usd_text2mat.core.params import MaterialParams
 from usd_text2mat.materials import knowledge
 from usd_text2mat.materials.colour import luminance
 from usd_text2mat.materials.lexicon import lexicon, reads_as_colour
+from usd_text2mat.materials.limits import ALBEDO
+from usd_text2mat.materials.substances import non_metal_substances
 from usd_text2mat.predictors.prompt import parse_prompt
 from usd_text2mat.predictors.registry import predict
 from usd_text2mat.predictors.retrieval import named_values
@@ -220,3 +222,40 @@ def test_treatments_written_apart_and_weathering_steel(predictor: str) -> None:
     assert rows["powder coated steel"].kind == "dielectric"
     corten = rows["corten steel"]
     assert corten.kind == "dielectric" and corten.base_color[0] > corten.base_color[2] * 1.5  # rust brown
+
+
+@pytest.mark.parametrize("predictor", PREDICTORS)
+def test_a_colour_no_metal_has_covers_the_metal(predictor: str) -> None:
+    """A dark colour word on a metal is a film over the whole part (coat weight 1), so what shows is dark: black
+    chrome, oil-rubbed bronze (its curated dark-brown film); the metal stays a metal."""
+    rows = {p.prompt: p.params for p in predict(["black chrome", "oil rubbed bronze", "bronze"], predictor=predictor)}
+    for name in ("black chrome", "oil rubbed bronze"):
+        p = rows[name]
+        assert p.is_metal and p.coat_weight == 1.0, name
+        assert luminance(tuple(b * c for b, c in zip(p.base_color, p.coat_color, strict=True))) < 0.05, name
+    rubbed = rows["oil rubbed bronze"].coat_color
+    assert rubbed[0] > rubbed[2], "a brown film"
+
+
+def test_wood_treatments_move_the_colour() -> None:
+    """Fumed oak is darker than oak, limed oak paler and greyer, shou sugi ban (charred cedar) near black."""
+    rows = {p.prompt: p.params for p in predict(["oak", "fumed oak", "limed oak", "shou sugi ban"])}
+    oak = rows["oak"].base_color
+    assert luminance(rows["fumed oak"].base_color) < 0.5 * luminance(oak)
+    limed = rows["limed oak"].base_color
+    assert luminance(limed) > luminance(oak) and max(limed) - min(limed) < max(oak) - min(oak)
+    assert luminance(rows["shou sugi ban"].base_color) <= ALBEDO[0] + 1e-6  # as dark as a real surface is kept
+    assert all(p.kind == "dielectric" for p in rows.values())
+
+
+def test_unknown_substances_are_no_metal_and_oils_are_clear() -> None:
+    """A word the knowledge does not know but WordNet files as a substance outside the metals is never made a
+    metal by the learned model; an oil is a clear liquid."""
+    assert {"nitrile", "kaolin", "molasses"} <= non_metal_substances()
+    assert not {"iron", "steel", "solder"} & non_metal_substances()
+    preds = predict(["blue nitrile", "kaolin", "molasses", "sunflower oil", "linseed oil"])
+    for p in preds[:3]:
+        assert not p.params.is_metal, p.prompt
+    assert "substance" in preds[0].explain["identity"]
+    for p in preds[3:]:
+        assert p.params.kind == "transparent", p.prompt

@@ -351,6 +351,26 @@ FINISHES: tuple[Finish, ...] = (
         base_color=(("desaturate", 0.6), ("toward_rgb", (0.8, 0.78, 0.74), 0.45)),
     ),
     _f(
+        "fumed",
+        "ammonia fumes react with the wood's tannins and darken it to a deep brown (fumed oak; Hoadley,"
+        + " *Understanding Wood*, 2000)",
+        (),
+        base_color=("scale", 0.3),
+    ),
+    _f(
+        "limed",
+        "liming wax or paste left in the open grain: a paler, greyer surface (limed or cerused oak)",
+        ("cerused",),
+        base_color=(("desaturate", 0.5), ("toward_rgb", (0.85, 0.83, 0.78), 0.5)),
+    ),
+    _f(
+        "charred",
+        "a carbonised surface layer (yakisugi, charred cladding): near black, rough and matte",
+        ("scorched", "carbonised", "carbonized"),
+        base_color=("scale", 0.12),
+        specular_roughness=("toward", 0.9, 0.6),
+    ),
+    _f(
         "raw",
         "unfinished surface without coating",
         ("unfinished", "untreated", "bare"),

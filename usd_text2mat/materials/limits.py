@@ -46,8 +46,9 @@ COATING_ROUGHNESS = 0.3
 #: F0 of a material that only its finish makes a metal under a coloured coat: physicallybased.info Aluminum
 #: (what anodised parts are made of).
 ANODIZED_F0 = (0.916, 0.923, 0.924)
-#: Coat weight from which a colour no metal has tints the coat over the metal instead of painting it.
-COATED = 0.5
+#: Coat weight at least of the tinted coat a colour no metal has puts over the metal: the film covers the part
+#: (OpenPBR's coat weight is its coverage; a half-weight tint left half the metal bare: "black chrome" grey).
+COATED = 1.0
 #: Transmission colour luminance at least (a very dark bottle glass still transmits).
 MIN_TRANSMITTANCE = 0.02
 #: A dielectric's IOR above this is a metal's or a high-index medium's (diamond 2.42, rutile 2.61; Hecht).

@@ -15,7 +15,9 @@ in the paper, each a similarity-weighted sum of the ``k`` nearest text -> value 
 
 Identity first (``docs/lexicon.md``): when a prompt names a known material, the documented rules' answer for it
 (:meth:`~usd_text2mat.predictors.retrieval.KnowledgePredictor.reference`) decides the kind - metal, dielectric or
-transparent - and the model refines values within it (:func:`keep_identity`). When the rules read *every* word
+transparent - and the model refines values within it (:func:`keep_identity`); an unknown word WordNet files as a
+substance that is no metal (:mod:`usd_text2mat.materials.substances`: "nitrile", "kaolin") is never made a metal by
+the model. When the rules read *every* word
 of such a prompt (a known name with known colours and finishes: the very prompts the model is trained to
 reproduce from those rules), the rules' 8 values are used as they are (``rules_first``, on for every model but
 the ``paper`` configuration, which runs the paper's method unaided); the model answers what the rules cannot
@@ -53,6 +55,7 @@ from ..materials.limits import (
     keep_tint,
     plausible,
 )
+from ..materials.substances import non_metal_substances
 from ..text.encode import TextEncoder, default_encoder
 from .prompt import FinishLookup, PromptParts, check_prompt
 from .retrieval import KnowledgePredictor
@@ -298,11 +301,16 @@ def rule_values(reference: MaterialParams) -> F32:
     return np.array([float(getattr(reference, f)) for f in LEARNED_FIELDS], np.float32)
 
 
-def keep_identity(latent: F32, reference: MaterialParams | None) -> F32:
+def keep_identity(latent: F32, reference: MaterialParams | None, substance: bool = False) -> F32:
     """The learned values with the reference's metalness where the model would flip a named material between
     metal and dielectric ("14k gold", "scratched steel"): the model refines values within a material's kind, the
-    name decides the kind. No reference (no known name): the model's values as they are."""
+    name decides the kind. No reference (no known name): the model's values as they are, but no metalness for a
+    ``substance`` (a word WordNet files as a substance that is no metal)."""
     j = LEARNED_FIELDS.index("base_metalness")
+    if reference is None and substance and float(latent[j]) >= KIND_THRESHOLD:
+        out = latent.copy()
+        out[j] = 0.0
+        return out
     if reference is None or (float(latent[j]) >= KIND_THRESHOLD) == reference.is_metal:
         return latent
     out = latent.copy()
@@ -429,7 +437,8 @@ class LearnedPredictor(KnowledgePredictor):
             wm, wt, wi = (softmax_weights([h.similarity for h in hits[i]]) for hits in (mats, trans, iors))
             reference = self.reference(pp)
             ruled = self.rules_first and reference is not None and read_by_rules(pp, self.finish_lookup)
-            guarded = rule_values(reference) if ruled and reference else keep_identity(latent[i], reference)
+            substance = reference is None and noun in non_metal_substances()
+            guarded = rule_values(reference) if ruled and reference else keep_identity(latent[i], reference, substance)
             metal_latent = float(guarded[LEARNED_FIELDS.index("base_metalness")]) >= KIND_THRESHOLD
             color, coated, color_src = self._base_colour(color_word, metal_latent, mats[i], wm)
             if pp.entry is not None and pp.entry.f0 is not None and not color_word and metal_latent:
@@ -463,6 +472,8 @@ class LearnedPredictor(KnowledgePredictor):
                 params = keep_tint(params, color)
             params = plausible(params)
             params, kept = _keep_kind(params, reference, top.params, pp)
+            if substance:
+                kept["substance"] = f"{noun!r}: WordNet files it as a substance that is no metal"
             explain: dict[str, Any] = {
                 "reading": [w.to_json_dict() for w in pp.reading],
                 "identity": kept,

@@ -40,8 +40,8 @@ from ..materials.limits import compose, plausible
 from ..predictors.prompt import STOPWORDS
 from .appearance_build import Look, Named, look_of
 from .optics_build import Optics, optics_for, read_catalog
-from .relations_build import colour_nouns, object_rows
-from .wordnet import Synsets, clean, colour_adjectives, definitions, read_wordnet
+from .relations_build import colour_nouns, object_rows, substance_rows
+from .wordnet import METAL_ROOTS, Synsets, clean, colour_adjectives, definitions, read_wordnet
 
 KNOWLEDGE = Path(knowledge.__file__).resolve().parent  # the data is written into the installed package
 OUT = KNOWLEDGE / "data" / "lexicon.tsv"
@@ -49,6 +49,7 @@ CURATED = KNOWLEDGE / "curated_lexicon.tsv"
 LICENSE_OUT = KNOWLEDGE / "data" / "licenses" / "wordnet_LICENSE.txt"
 COLOUR_NOUNS_OUT = KNOWLEDGE / "data" / "colour_nouns.tsv"
 OBJECTS_OUT = KNOWLEDGE / "data" / "objects.tsv"
+SUBSTANCES_OUT = KNOWLEDGE / "data" / "substances.tsv"
 
 #: (WordNet synset offset, its lemma, the knowledge-base noun a name under it takes when no nearer one is found).
 ROOTS = (
@@ -186,8 +187,6 @@ def wordnet_entries(
     return out
 
 
-#: Metal and alloy roots: a lone word that is also a verb still names the metal when that is its first sense.
-METAL_ROOTS = frozenset({"14649636", "14610949"})
 #: Roots whose names a definition may make a gem ("a pale green variety of chrysolite; used as a gemstone").
 GEM_ROOTS = frozenset({"14720954", "14723913", "14686753"})  # rock, gem, mineral
 #: The parent of a gem a definition names as one (the gem root's default), and of a clear compound or crystal.
@@ -527,6 +526,11 @@ def main(argv: list[str]) -> int:
         w = csv.writer(fh, delimiter="\t", lineterminator="\n")
         w.writerow(["object", "material", "color", "source"])
         w.writerows(object_rows(folder, names - {""}))
+    with SUBSTANCES_OUT.open("w", encoding="utf-8", newline="") as fh:
+        fh.write("# Substances that are no metal (WordNet 3.1 first noun sense; relations_build.substance_rows)\n")
+        w = csv.writer(fh, delimiter="\t", lineterminator="\n")
+        w.writerow(["word", "lexname", "synset"])
+        w.writerows(substance_rows(folder, names - {""}))
     lic = folder.parent / "LICENSE"
     if lic.is_file():
         shutil.copyfile(lic, LICENSE_OUT)

@@ -10,9 +10,9 @@ import re
 from pathlib import Path
 
 from ..materials import knowledge
-from .wordnet import clean, read_wordnet, substance_meronyms
+from .wordnet import METAL_ROOTS, clean, read_wordnet, substance_meronyms
 
-__all__ = ["BASIC_COLOURS", "THING_LEXNAMES", "colour_nouns", "object_rows"]
+__all__ = ["BASIC_COLOURS", "SUBSTANCE_LEXNAMES", "THING_LEXNAMES", "colour_nouns", "object_rows", "substance_rows"]
 
 KNOWLEDGE = Path(knowledge.__file__).resolve().parent
 CURATED_OBJECTS = KNOWLEDGE / "curated_objects.tsv"
@@ -80,5 +80,37 @@ def _gloss_material(gloss: str, names: set[str]) -> str:
     return ""
 
 
-#: Material names that a gloss uses for other things ("a piece of", "a set of", "a device").
-SKIP_OBJECT_WORDS = frozenset("piece set device thing part structure member".split())
+#: Material names that a gloss uses for other things ("a piece of", "a set of", "a device"; "an oil lamp" burns
+#: oil, "an oil well" yields it).
+SKIP_OBJECT_WORDS = frozenset("piece set device thing part structure member oil".split())
+
+
+#: WordNet lexicographer files of stuff (noun.food, noun.substance): a word whose first sense is filed there and
+#: is no metal names a material that is not a metal ("nitrile", "kaolin", "molasses").
+SUBSTANCE_LEXNAMES = frozenset({13, 27})
+
+
+def substance_rows(folder: Path, names: set[str]) -> list[list[str]]:
+    """Rows (word, lexicographer file, synset) of the WordNet noun lemmas whose first sense is a substance
+    or a food not filed under a metal (:data:`METAL_ROOTS`, through any hypernym), and no lexicon name: what
+    the learned model must not make a metal when it meets the word unknown."""
+    syn, first, _ = read_wordnet(folder)
+
+    def under_metal(off: str) -> bool:
+        todo, seen = [off], set()
+        while todo:
+            o = todo.pop()
+            if o in METAL_ROOTS:
+                return True
+            if o not in seen:
+                seen.add(o)
+                todo.extend(syn[o][2])
+        return False
+
+    rows = []
+    for lemma, off in sorted(first.items()):
+        word = clean(lemma)
+        if syn[off][0] in SUBSTANCE_LEXNAMES and word not in names and re.fullmatch(r"[a-z][a-z -]*", word):
+            if not under_metal(off):
+                rows.append([word, str(syn[off][0]), off])
+    return rows

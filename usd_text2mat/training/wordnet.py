@@ -8,7 +8,18 @@ import re
 from functools import cache
 from pathlib import Path
 
-__all__ = ["CHROMATIC", "clean", "colour_adjectives", "definitions", "read_wordnet", "substance_meronyms"]
+__all__ = [
+    "CHROMATIC",
+    "METAL_ROOTS",
+    "clean",
+    "colour_adjectives",
+    "definitions",
+    "read_wordnet",
+    "substance_meronyms",
+]
+
+#: The noun synsets metal names are filed under: metallic element, alloy.
+METAL_ROOTS = frozenset({"14649636", "14610949"})
 
 Synsets = dict[str, tuple[int, list[str], list[str], list[str], str]]
 
