@@ -6,12 +6,12 @@ SwiftShader (software, on the CPU), driven by Playwright against ``usd-text2mat 
 For each stage - a one-cube stage (the same-run baseline: the page's fixed cost), the kitchen sample, the intent-vfx
 teapot layout (../shared, when present) and a generated 10,000-mesh stage (bench/synthetic.py) - the seconds from
 opening the page to its first frame in a service whose workers have started (the scene read, sent and built, and
-its ratio to the baseline's), and the median milliseconds one frame takes (as the page
-measures it; a software GL's frame may finish in the GPU process after the call returns). On the kitchen
-sample, a part is picked and prompts are typed into the page: the
-milliseconds from the last keystroke to the new look on screen (for a new prompt the page's 25 ms debounce and the
-request; a prompt seen before is shown at once from the page's own answers), median of 15 prompts never asked
-before and of the same 15 asked again.
+its ratio to the baseline's), where they went (the page's module, the 3D view, waiting for the scene, building and
+drawing it), and the median milliseconds one frame takes at full and at quick resolution. Every frame is timed to
+a pixel read back (a finish() returns before a software GL in the GPU process has drawn). On the kitchen sample, a
+part is picked and prompts are typed into the page: the milliseconds from the last keystroke to the new look
+drawn (for a new prompt the page's 25 ms debounce and the request; a prompt seen before is shown at once from the
+page's own answers; both a quick frame), median of 15 prompts never asked before and of the same 15 asked again.
 """
 
 from __future__ import annotations
@@ -114,10 +114,16 @@ def main() -> int:
                 ratio = f" ({first / firsts[BASELINE]:.2f}x the baseline)" if name != BASELINE else ""
                 rows.append((f"{name}: page opened to first frame ({prims:,} parts)", f"{first:.2f} s{ratio}"))
                 env = page.evaluate("window.lookdev.envMs")
-                rows.append((f"{name}: of which the studio environment prefiltered (PMREM)", f"{env / 1000:.2f} s"))
-                rows.append(
-                    (f"{name}: one frame (median of 20)", f"{page.evaluate('window.lookdev.frameMs(20)'):.1f} ms")
-                )
+                rows.append((f"{name}: of which the studio environment prefiltered", f"{env / 1000:.2f} s"))
+                t = page.evaluate("window.lookdev.timings")
+                what = f"{name}: the page's module running / the 3D view made (context, environment)"
+                rows.append((what, f"{t['moduleMs'] / 1000:.2f} s / {t['viewMs'] / 1000:.2f} s"))
+                what = f"{name}: then waiting for the scene / building it / drawing it ({t['drawCalls']:,} draw calls)"
+                spent = f"{t['sceneWaitMs'] / 1000:.2f} s / {t['buildMs'] / 1000:.2f} s / {t['drawMs'] / 1000:.2f} s"
+                rows.append((what, spent))
+                full, quick = (page.evaluate(f"window.lookdev.frameMs(9, {q})") for q in ("false", "true"))
+                what = f"{name}: one frame, full / quick resolution (median of 9)"
+                rows.append((what, f"{full:.0f} ms / {quick:.0f} ms"))
                 if name == "kitchen sample":
                     path = next(k for k in page.evaluate("[...window.lookdev.parts.keys()]") if "Refridgerator" in k)
                     where = page.evaluate("(p) => window.lookdev.screenOf(p)", path)

@@ -1,10 +1,15 @@
-"""Fan triangulation of polygon meshes."""
+"""Fan triangulation of polygon meshes, and gprims' geometry read one by one or many together."""
 
 from __future__ import annotations
 
-import numpy as np
+from pathlib import Path
 
-from usd_text2mat.usd.geometry import triangulate
+import numpy as np
+from pxr import Usd, UsdGeom
+
+from usd_text2mat.usd.geometry import gprim_geometry, gprims_geometry, triangulate
+
+from .helpers import cube_mesh
 
 
 def test_a_quad_and_a_triangle_fan_into_three_triangles() -> None:
@@ -17,3 +22,28 @@ def test_a_quad_and_a_triangle_fan_into_three_triangles() -> None:
 def test_counts_that_do_not_match_the_indices_give_nothing() -> None:
     tris, face, _ = triangulate(np.array([4]), np.array([0, 1, 2]))
     assert tris.shape == (0, 3) and face.shape == (0,)
+
+
+def test_many_gprims_read_together_give_each_its_own_geometry(tmp_path: Path) -> None:
+    """gprims_geometry (one triangulation and smoothing pass for all) gives what gprim_geometry gives each: a
+    smooth subdivision cube, a faceted one, a malformed mesh (None) and an implicit sphere."""
+    stage = Usd.Stage.CreateNew(str(tmp_path / "many.usda"))
+    smooth = cube_mesh(stage, "/Smooth")
+    flat = cube_mesh(stage, "/Flat", offset=(3, 0, 0))
+    flat.CreateSubdivisionSchemeAttr(UsdGeom.Tokens.none)
+    broken = cube_mesh(stage, "/Broken")
+    broken.CreateFaceVertexIndicesAttr([0, 1, 2, 99])
+    broken.CreateFaceVertexCountsAttr([4])
+    UsdGeom.Sphere.Define(stage, "/Ball")
+    prims = [stage.GetPrimAtPath(p) for p in ("/Smooth", "/Flat", "/Broken", "/Ball")]
+    together = gprims_geometry(prims)
+    for prim, got in zip(prims, together, strict=True):
+        alone = gprim_geometry(prim)
+        if alone is None:
+            assert got is None, prim.GetPath()
+            continue
+        assert got is not None
+        for a, b in zip(alone, got, strict=True):
+            assert (a is None and b is None) or np.array_equal(a, b), prim.GetPath()
+    assert together[0] is not None and together[0].normals is not None and together[1].normals is None
+    assert smooth and together[2] is None  # 4 corners claimed, 4 given, but an index past the points

@@ -85,14 +85,18 @@ def test_pick_type_apply_save_in_a_real_browser(lookdev: str, stage_dir: Path, t
         page.on("request", lambda r: requests.append(r.url))
         _open(page, lookdev)
         where = page.evaluate("window.lookdev.screenOf('/World/Vase')")
-        grey = _pixel(page, where["x"], where["y"])
+        lamp = page.evaluate("window.lookdev.screenOf('/World/Lamp')")
+        grey, lamp_before = _pixel(page, where["x"], where["y"]), _pixel(page, lamp["x"], lamp["y"])
+        merged = "() => window.lookdev.parts.get('/World/Vase').obj === window.lookdev.parts.get('/World/Lamp').obj"
+        assert page.evaluate(merged), "the two boxes (one look each, drawn once) are one merged mesh"
         page.mouse.click(where["x"], where["y"])
         assert page.text_content("#path") == "/World/Vase"
         page.fill("#prompt", "glossy red plastic")
         page.wait_for_function("() => window.lookdev.prompt === 'glossy red plastic'", timeout=30_000)
         red = _pixel(page, where["x"], where["y"])
         assert red[0] > red[2] + 40 and red != grey, (grey, red)
-        lamp = page.evaluate("window.lookdev.screenOf('/World/Lamp')")
+        page.wait_for_function("() => window.lookdev.fullFrame()", timeout=30_000)  # the quick frame refined
+        assert _pixel(page, lamp["x"], lamp["y"]) == lamp_before, "only the picked prim takes the look"
         assert page.evaluate("([x, y]) => window.lookdev.pathAt(x, y)", [lamp["x"], lamp["y"]]) == "/World/Lamp"
         page.click("#apply")
         page.click("#undo")

@@ -242,12 +242,14 @@ def test_the_3d_view_is_left_out_over_its_budget() -> None:
     from usd_text2mat.render.report import SCENE_BUDGET_BYTES, view3d_html
 
     def scene(floats: int) -> SceneBuffers:
-        mesh = SceneMesh(np.zeros((floats // 3, 3), np.float32), None, [], [("/A", [1.0] * 16)])
-        return SceneBuffers("Y", [mesh])
+        corners = np.arange(floats // 3 * 3, dtype=np.float32).reshape(-1, 3)  # each corner its own vertex
+        mesh = SceneMesh(corners, None, [], [("/A", [1.0] * 16)])
+        return SceneBuffers("Y", [mesh], 1)
 
     html = view3d_html(scene(9))
     assert '<script type="importmap">' in html and 'id="scene-data"' in html and "t2m-three-core" in html
-    assert scene(3 * 2**20).geometry_bytes == len(scene(3 * 2**20).to_json_dict()["meshes"][0]["positions"])
+    big = scene(3 * 2**20).to_json_dict()["meshes"][0]
+    assert scene(3 * 2**20).geometry_bytes == len(big["positions"]) + len(big["indices"])
     html = view3d_html(scene(SCENE_BUDGET_BYTES // 4 * 3 // 4 * 4 + 3000))
     assert "3D view left out" in html and "importmap" not in html
     assert "no 3D view" in view3d_html(None)

@@ -10,9 +10,26 @@ from typing import Any
 import numpy as np
 from pxr import Gf, Sdf, Usd, UsdGeom, UsdShade, Vt
 
-from usd_text2mat.usd.scene_buffers import FORMAT, scene_buffers
+from usd_text2mat.usd.scene_buffers import (
+    FORMAT,
+    MERGE_TRIANGLES,
+    PartLook,
+    SceneMesh,
+    ScenePart,
+    merge_singles,
+    scene_buffers,
+)
 
 from .helpers import cube_mesh, instanced_stage
+
+
+def _floats(b64: str) -> np.ndarray:
+    return np.frombuffer(base64.b64decode(b64), np.float32).reshape(-1, 3)
+
+
+def _corners(mesh: dict[str, Any], key: str) -> np.ndarray:
+    """A mesh's ``positions`` or ``normals`` at each triangle corner (through its ``indices``)."""
+    return _floats(mesh[key])[np.frombuffer(base64.b64decode(mesh["indices"]), "<u4")]
 
 
 def _where(doc: dict[str, Any], path: str) -> list[np.ndarray]:
@@ -29,8 +46,8 @@ def test_native_instances_are_one_mesh_drawn_at_each_instance(tmp_path: Path) ->
     assert len(seats) == 1
     assert [i["path"] for i in seats[0]["instances"]] == ["/World/Chair_0/Seat", "/World/Chair_1/Seat"]
     assert [list(p) for p in _where(doc, "/World/Chair_1/Seat")] == [[3.0, 0.0, 0.0]]
-    positions = np.frombuffer(base64.b64decode(seats[0]["positions"]), np.float32)
-    assert len(positions) == 12 * 3 * 3  # a cube: 6 quads, 12 triangles, 3 corners each, xyz
+    assert len(_corners(seats[0], "positions")) == 12 * 3  # a cube: 6 quads, 12 triangles, 3 corners each
+    assert len(_floats(seats[0]["positions"])) == 8  # smooth (a subdivision surface): its 8 points, shared
     assert doc["prims"] == 4 and doc["triangles"] == 4 * 12
 
 
@@ -77,7 +94,59 @@ def test_parts_are_geomsubsets_with_their_bound_looks(tmp_path: Path) -> None:
     mat.CreateSurfaceOutput().ConnectToSource(ps.ConnectableAPI().CreateOutput("surface", Sdf.ValueTypeNames.Token))
     UsdShade.MaterialBindingAPI.Apply(lid.GetPrim()).Bind(mat)
     doc = scene_buffers(stage).to_json_dict()
-    parts = {p["name"]: p for p in doc["meshes"][0]["parts"]}
+    parts = {p["name"]: p for m in doc["meshes"] for p in m["parts"]}  # one place: merged, a mesh per look
     assert set(parts) == {"Lid", ""} and parts["Lid"]["count"] == 4 and parts[""]["count"] == 8
+    assert parts["Lid"]["path"] == "/World/Box/Lid" and parts[""]["path"] == "/World/Box"
     assert abs(parts["Lid"]["color"][0] - 0.8) < 1e-6 and parts["Lid"]["metallic"] == 1.0
     assert parts[""]["metallic"] == 0.0
+
+
+
+
+def test_gprims_drawn_once_are_merged_per_look_in_world_space(tmp_path: Path) -> None:
+    """Three boxes drawn once each, two grey and one red: two merged meshes (one per starting look), each part
+    with its own path and its triangles moved to where the box stands; an instanced gprim stays its own mesh."""
+    stage = Usd.Stage.Open(str(instanced_stage(tmp_path / "chairs.usda")))
+    for k, x in enumerate((10.0, 20.0, 30.0)):
+        box = cube_mesh(stage, f"/World/Box_{k}")
+        UsdGeom.Xformable(box).AddTranslateOp().Set(Gf.Vec3d(x, 0, 0))
+    UsdGeom.Gprim(stage.GetPrimAtPath("/World/Box_2")).CreateDisplayColorAttr([Gf.Vec3f(1, 0, 0)])
+    doc = scene_buffers(stage).to_json_dict()
+    merged = [m for m in doc["meshes"] if m.get("merged")]
+    assert len(merged) == 2 and all(m["instances"] == [{"path": "", "matrix": list(np.eye(4).reshape(-1))}]
+                                    for m in merged)  # fmt: skip
+    by_path = {p["path"]: (m, p) for m in merged for p in m["parts"]}
+    assert set(by_path) == {"/World/Box_0", "/World/Box_1", "/World/Box_2"}
+    for k, x in enumerate((10.0, 20.0, 30.0)):
+        m, p = by_path[f"/World/Box_{k}"]
+        pos = _corners(m, "positions")[p["start"] * 3 : (p["start"] + p["count"]) * 3]
+        assert p["count"] == 12 and np.allclose(pos.mean(axis=0), [x, 0, 0])  # baked where the box stands
+        normals = _corners(m, "normals")[p["start"] * 3 : (p["start"] + p["count"]) * 3]
+        assert np.allclose(np.linalg.norm(normals, axis=1), 1.0)
+    assert by_path["/World/Box_2"][1]["color"] == [1.0, 0.0, 0.0]
+    assert by_path["/World/Box_0"][0] is by_path["/World/Box_1"][0]  # same look, same mesh
+    seats = [m for m in doc["meshes"] if any(i["path"].endswith("/Seat") for i in m["instances"])]
+    assert len(seats) == 1 and not seats[0].get("merged")  # drawn twice: instanced, not merged
+    assert doc["prims"] == 4 + 3 and doc["triangles"] == 7 * 12
+
+
+def test_merged_meshes_stay_under_the_triangle_budget() -> None:
+    tris = MERGE_TRIANGLES // 2 + 1
+    single = [SceneMesh(np.zeros((tris * 3, 3), np.float32), None, [], [(f"/M{k}", list(np.eye(4).reshape(-1)))])
+              for k in range(3)]  # fmt: skip
+    for m in single:
+        m.parts.append(ScenePart("", 0, tris, PartLook()))
+    out = merge_singles(single)
+    assert len(out) == 3 and all(m.merged and len(m.positions) // 3 == tris for m in out)
+
+
+def test_corners_are_shared_where_position_and_normal_agree() -> None:
+    """The page receives each distinct corner once and three indices a triangle: the same triangles back."""
+    rng = np.random.default_rng(0)
+    points = rng.normal(size=(5, 3)).astype(np.float32)
+    tris = np.array([[0, 1, 2], [0, 2, 3], [0, 3, 4]])
+    mesh = SceneMesh(points[tris].reshape(-1, 3), None, [ScenePart("", 0, 3, PartLook())], [("/M", [0.0] * 16)])
+    doc = mesh.to_json_dict()
+    assert len(_floats(doc["positions"])) == 5 and np.array_equal(_corners(doc, "positions"), mesh.positions)
+    smooth = SceneMesh(mesh.positions, np.repeat(points, 1, 0)[tris].reshape(-1, 3), mesh.parts, mesh.instances)
+    assert np.array_equal(_corners(smooth.to_json_dict(), "normals"), smooth.normals)

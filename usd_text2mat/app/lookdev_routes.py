@@ -88,7 +88,7 @@ def _assign_job(stage: str, roots: tuple[str, ...], req: dict[str, Any]) -> tupl
 
 def _size(doc: dict[str, Any]) -> int:
     """The bytes a kept scene's buffers take (base64 text)."""
-    return sum(len(m["positions"]) + len(m["normals"] or "") for m in doc.get("meshes", []))
+    return sum(len(m["positions"]) + len(m["normals"] or "") + len(m["indices"]) for m in doc.get("meshes", []))
 
 
 def add_lookdev_routes(app: Any, cfg: Any, in_worker: Callable[..., dict[str, Any]], work: Any, api: str) -> None:

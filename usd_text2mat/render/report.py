@@ -41,14 +41,14 @@ _MODULES = {
     "t2m-three-core": ("three/three.core.js", {}),
     "t2m-three": ("three/three.module.js", {"./three.core.js": "t2m-three-core"}),
     "t2m-orbit": ("three/addons/OrbitControls.js", {"../three.module.js": "t2m-three"}),
-    "t2m-room": ("three/addons/RoomEnvironment.js", {"../three.module.js": "t2m-three"}),
+    "t2m-studio": ("studio.js", {"./three/three.module.js": "t2m-three"}),
     "t2m-looks": ("looks.js", {"./three/three.module.js": "t2m-three"}),
     "t2m-scene": (
         "scene.js",
         {
             "./three/three.module.js": "t2m-three",
             "./three/addons/OrbitControls.js": "t2m-orbit",
-            "./three/addons/RoomEnvironment.js": "t2m-room",
+            "./studio.js": "t2m-studio",
         },
     ),
     "t2m-report3d": ("report3d.js", {"./looks.js": "t2m-looks", "./scene.js": "t2m-scene"}),

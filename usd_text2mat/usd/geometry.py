@@ -3,6 +3,7 @@ binding rules' part areas."""
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from typing import NamedTuple
 
 import numpy as np
@@ -11,6 +12,7 @@ from pxr import Usd, UsdGeom
 __all__ = [
     "GprimGeometry",
     "gprim_geometry",
+    "gprims_geometry",
     "implicit_mesh",
     "mesh_normals",
     "smooth_normals",
@@ -177,3 +179,52 @@ def gprim_geometry(prim: Usd.Prim) -> GprimGeometry | None:
         return None
     points, tris = g
     return GprimGeometry(points, tris, np.arange(len(tris)), None, tris)
+
+
+def gprims_geometry(prims: Sequence[Usd.Prim]) -> list[GprimGeometry | None]:
+    """:func:`gprim_geometry` of many gprims, the same values, with the meshes' arrays read one by one but
+    triangulated and smoothed in one pass over all of them (a stage of many small meshes spends its time in
+    per-call overhead, not in the arithmetic)."""
+    out: list[GprimGeometry | None] = [None] * len(prims)
+    batch: list[tuple[int, UsdGeom.Mesh, np.ndarray, np.ndarray, np.ndarray]] = []
+    for i, prim in enumerate(prims):
+        if not prim.IsA(UsdGeom.Mesh):
+            out[i] = gprim_geometry(prim)
+            continue
+        mesh = UsdGeom.Mesh(prim)
+        pts, counts, idx = (a.Get() for a in (mesh.GetPointsAttr(), mesh.GetFaceVertexCountsAttr(),
+                                                mesh.GetFaceVertexIndicesAttr()))  # fmt: skip
+        if pts and counts and idx:
+            batch.append(
+                (i, mesh, np.asarray(pts, np.float64), np.asarray(counts, np.int64), np.asarray(idx, np.int64))
+            )
+    batch = [b for b in batch if _well_formed(b[2], b[3], b[4])]
+    if not batch:
+        return out
+    n_pts = np.array([len(b[2]) for b in batch])
+    n_idx = np.array([len(b[4]) for b in batch])
+    pt0, ix0 = np.cumsum(n_pts) - n_pts, np.cumsum(n_idx) - n_idx
+    points = np.concatenate([b[2] for b in batch])
+    counts = np.concatenate([b[3] for b in batch])
+    indices = np.concatenate([b[4] for b in batch]) + np.repeat(pt0, n_idx)
+    tris, face, corners = triangulate(counts, indices)
+    n_faces = np.array([len(b[3]) for b in batch])
+    f0 = np.cumsum(n_faces) - n_faces
+    n_tris = np.add.reduceat(np.maximum(counts - 2, 0), f0)
+    t0 = np.cumsum(n_tris) - n_tris
+    smooth = smooth_normals(points, tris) if len(tris) else np.zeros((0, 3, 3))
+    for k, (i, mesh, pts, _, _) in enumerate(batch):
+        if not n_tris[k]:
+            continue
+        rows = slice(t0[k], t0[k] + n_tris[k])
+        local, face_k, corners_k = tris[rows] - pt0[k], face[rows] - f0[k], corners[rows] - ix0[k]
+        normals = mesh_normals(mesh, local, face_k, corners_k)
+        if normals is None and mesh.GetSubdivisionSchemeAttr().Get() != UsdGeom.Tokens.none:
+            normals = smooth[rows]  # each mesh's own points only: the smoothing never crosses meshes
+        out[i] = GprimGeometry(pts, local, face_k, normals, corners_k)
+    return out
+
+
+def _well_formed(points: np.ndarray, counts: np.ndarray, indices: np.ndarray) -> bool:
+    """Whether a mesh's face counts and vertex indices describe faces of its points (what triangulate needs)."""
+    return int(counts.sum()) == len(indices) and int(indices.min()) >= 0 and int(indices.max()) < len(points)

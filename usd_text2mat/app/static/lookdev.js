@@ -4,6 +4,8 @@
 import { applyParams, restore, snapshot } from './looks.js';
 import { StageView } from './scene.js';
 
+//: Milliseconds from the page's navigation to this module running (HTML, three.js fetched and compiled).
+const moduleMs = performance.now();
 const $ = (id) => document.getElementById(id);
 const hash = new URLSearchParams(location.hash.slice(1));
 const stagePath = hash.get('stage') || '';
@@ -34,15 +36,15 @@ async function call(path, body) {
   return doc;
 }
 
-// Milliseconds one frame of the whole scene takes to draw (median of n), for bench/lookdev_speed.py.
-state.frameMs = (n = 20) => {
-  const gl = view.renderer.getContext();
+// Milliseconds one frame of the whole scene takes to draw, read back (median of n), at full resolution or as
+// drawn while the user types or turns the view (`quick`), for bench/lookdev_speed.py.
+state.frameMs = (n = 20, quick = false) => {
   const times = [];
   for (let i = 0; i < n; i++) {
     const t = performance.now();
     view.controls.rotateLeft?.(0.01);
-    draw();
-    gl.finish();
+    if (quick) view.drawQuick(); else draw();
+    view.settle();
     times.push(performance.now() - t);
   }
   times.sort((a, b) => a - b);
@@ -50,10 +52,11 @@ state.frameMs = (n = 20) => {
 };
 // For tests: the place a click picked (its instance in the mesh), and where the camera looks.
 state.pickedInstance = () => (view.picked ? view.picked.instanceId : null);
+state.fullFrame = () => view.scale === 1; // the last frame drawn at full resolution (not a quick one)
 state.target = () => view.controls.target.toArray();
 state.colorOf = (path) => {
   const where = view.parts.get(path);
-  return where ? where.obj.material[where.index].color.toArray() : null;
+  return where ? view.materialOf(where).color.toArray() : null;
 };
 
 window.addEventListener('keydown', (e) => {
@@ -111,8 +114,8 @@ async function preview(text) {
   state.lastLook = p;
   for (const mat of materialsUnder(state.picked)) applyParams(mat, p.params);
   previewing = true;
-  draw();
-  view.renderer.getContext().finish(); // the new look is on screen, not only queued
+  view.drawQuick(); // at a quarter of the pixels; the full frame follows when typing stops
+  view.settle(); // the new look is drawn, not only queued
   state.lastPaintMs = performance.now() - t0;
   state.keyToPixelsMs = performance.now() - typedAt;
   state.prompt = text;
@@ -218,9 +221,16 @@ async function main() {
   if (!stagePath) throw new Error('no stage: open /lookdev#stage=PATH (usd-text2mat lookdev STAGE prints it)');
   const t0 = performance.now();
   const doc = await sceneRequest;
+  const t1 = performance.now();
   view.build(doc);
+  const t2 = performance.now();
   draw();
-  state.firstFrameMs = performance.now() - t0;
+  view.settle();
+  const t3 = performance.now();
+  // where the first frame's time went, after the environment: waiting for the scene, building it, drawing it
+  state.timings = { moduleMs, viewMs: view.createdMs, sceneWaitMs: t1 - t0, buildMs: t2 - t1, drawMs: t3 - t2,
+    drawCalls: view.renderer.info.render.calls };
+  state.firstFrameMs = t3 - t0;
   state.ready = true;
   $('status').textContent = `${stagePath}: ${doc.prims} prims, ${doc.triangles.toLocaleString()} triangles`;
 }

@@ -28,9 +28,8 @@ try {
   // a binding at or above the restyled object does not reach its kept parts; one on the part itself does
   const keeps = (path, b) => { const k = keptAt(path); return k && under(k.object, b.prim) && !under(b.prim, k.part); };
   for (const b of rows) {
-    for (const [path, where] of view.parts) {
-      if (under(path, b.prim) && !keeps(path, b)) applyParams(where.obj.material[where.index], looks.get(b.material).params);
-    }
+    const wheres = [...view.parts].filter(([path]) => under(path, b.prim) && !keeps(path, b)).map(([, w]) => w);
+    for (const mat of view.ownMaterials(wheres)) applyParams(mat, looks.get(b.material).params);
   }
   view.draw();
   const bindingOf = (path) => [...rows].reverse().find((b) => under(path, b.prim));
@@ -49,7 +48,7 @@ try {
   };
   state.colorOf = (path) => {
     const where = view.parts.get(path);
-    return where ? where.obj.material[where.index].color.toArray() : null;
+    return where ? view.materialOf(where).color.toArray() : null;
   };
   view.onClick(show);
   state.ready = true;

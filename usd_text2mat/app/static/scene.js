@@ -1,54 +1,107 @@
 // A stage's scene (GET /v1/scene's format, docs/lookdev.md) drawn with three.js, for the lookdev page and the
-// HTML report's 3D view: one mesh per distinct gprim, instanced where it stands many times, each part's material
-// found by its prim path, picking by ray, and where a prim is drawn on the canvas.
+// HTML report's 3D view: one mesh per distinct gprim, instanced where it stands many times, and the gprims that
+// stand once merged per starting look (one draw call for many); each part's material found by its prim path (a
+// merged part gets a material of its own when it is first reached), picking by ray, and where a prim is drawn.
 import * as THREE from './three/three.module.js';
 import { OrbitControls } from './three/addons/OrbitControls.js';
-import { RoomEnvironment } from './three/addons/RoomEnvironment.js';
+import { studioEnvironment } from './studio.js';
 
 // Whether prim path `path` is `prim` or below it.
 export function atOrBelow(path, prim) {
   return path === prim || path.startsWith(prim + '/');
 }
 
-function floats(b64) {
+function bytes(b64) {
   const bin = atob(b64);
-  const bytes = new Uint8Array(bin.length);
-  for (let i = 0; i < bin.length; i++) bytes[i] = bin.charCodeAt(i);
-  return new Float32Array(bytes.buffer);
+  const out = new Uint8Array(bin.length);
+  for (let i = 0; i < bin.length; i++) out[i] = bin.charCodeAt(i);
+  return out.buffer;
+}
+const floats = (b64) => new Float32Array(bytes(b64));
+
+// The prim path of a part where it is drawn: a merged part's own, else the place's path and the subset's name.
+function partPath(inst, part) {
+  if (part.path) return part.path;
+  return part.name ? `${inst.path}/${part.name}` : inst.path;
 }
 
+// The position of corner `k` (triangle k / 3) of a geometry, indexed or not.
+function corner(geo, k, out = new THREE.Vector3()) {
+  return out.fromBufferAttribute(geo.attributes.position, geo.index ? geo.index.getX(k) : k);
+}
+
+// A mesh's draw groups from its parts' materials: one group for each run of parts that share a material.
+function regroup(obj) {
+  const geo = obj.geometry;
+  geo.clearGroups();
+  let run = null;
+  for (const p of obj.userData.parts) {
+    if (run && run.mat === p.mat && run.end === p.start) { run.end += p.count; continue; }
+    if (run) geo.addGroup(run.start * 3, (run.end - run.start) * 3, run.mat);
+    run = { start: p.start, end: p.start + p.count, mat: p.mat };
+  }
+  if (run) geo.addGroup(run.start * 3, (run.end - run.start) * 3, run.mat);
+}
+
+//: The share of the canvas's resolution a frame is drawn at while the user types or turns the view (a software
+//: GL's frame costs in proportion to its pixels: a quarter of them is about a quarter of the time); the full
+//: frame follows once nothing has changed for SETTLE_MS.
+const QUICK_SCALE = 0.5;
+const SETTLE_MS = 250;
+
 export class StageView {
-  // A renderer on `canvas` under a studio environment prefiltered by PMREM, ACES tone-mapped, orbit controls.
+  // A renderer on `canvas` under the prefiltered studio environment (studio.js), ACES tone-mapped, orbit controls.
   constructor(canvas) {
+    const created = performance.now();
     this.canvas = canvas;
     this.renderer = new THREE.WebGLRenderer({ canvas, antialias: true, preserveDrawingBuffer: true });
     this.renderer.toneMapping = THREE.ACESFilmicToneMapping;
     this.renderer.outputColorSpace = THREE.SRGBColorSpace;
     this.scene = new THREE.Scene();
     this.scene.background = new THREE.Color(0x3a3b3f);
-    const pmrem = new THREE.PMREMGenerator(this.renderer);
     const envStart = performance.now();
-    this.scene.environment = pmrem.fromScene(new RoomEnvironment(), 0.04).texture;
-    this.renderer.getContext().finish();
-    this.envMs = performance.now() - envStart; // the environment prefiltered (software GL: mostly shader compiles)
+    this.scene.environment = studioEnvironment();
+    this.envMs = performance.now() - envStart; // the environment prefiltered (on the CPU, in closed form)
     this.camera = new THREE.PerspectiveCamera(40, 1, 0.01, 1e6);
     this.controls = new OrbitControls(this.camera, canvas);
     this.root = new THREE.Group();
     this.scene.add(this.root);
     this.parts = new Map(); // prim path -> {obj, index}: where each part of each placed gprim is drawn
     this.meshes = [];
-    this.controls.addEventListener('change', () => this.draw());
+    this.scale = 1;
+    this.settleTimer = null;
+    this.controls.addEventListener('change', () => this.drawQuick());
+    this.createdMs = performance.now() - created; // the WebGL context, the environment, the controls
   }
 
   resize() {
     const w = this.canvas.clientWidth, h = this.canvas.clientHeight;
+    this.renderer.setPixelRatio((window.devicePixelRatio || 1) * this.scale);
     this.renderer.setSize(w, h, false);
     this.camera.aspect = w / Math.max(h, 1);
     this.camera.updateProjectionMatrix();
   }
 
+  // Draw a full-resolution frame.
   draw() {
+    clearTimeout(this.settleTimer);
+    if (this.scale !== 1) { this.scale = 1; this.resize(); }
     this.renderer.render(this.scene, this.camera);
+  }
+
+  // Draw a frame at QUICK_SCALE of the resolution now, and the full frame once nothing has changed for SETTLE_MS.
+  drawQuick() {
+    clearTimeout(this.settleTimer);
+    if (this.scale !== QUICK_SCALE) { this.scale = QUICK_SCALE; this.resize(); }
+    this.renderer.render(this.scene, this.camera);
+    this.settleTimer = setTimeout(() => this.draw(), SETTLE_MS);
+  }
+
+  // Wait until the last frame is drawn: read one pixel back (a finish() can return before a GPU process - or
+  // software GL in it - has drawn the frame; a read cannot).
+  settle() {
+    const gl = this.renderer.getContext();
+    gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, new Uint8Array(4));
   }
 
   // The scene document's meshes, each part starting with the look it resolves to; framed on the stage's bounds.
@@ -57,25 +110,29 @@ export class StageView {
     for (const m of doc.meshes) {
       const geo = new THREE.BufferGeometry();
       geo.setAttribute('position', new THREE.BufferAttribute(floats(m.positions), 3));
+      geo.setIndex(new THREE.BufferAttribute(new Uint32Array(bytes(m.indices)), 1));
       if (m.normals) geo.setAttribute('normal', new THREE.BufferAttribute(floats(m.normals), 3));
-      else geo.computeVertexNormals();
-      const mats = m.parts.map((p, i) => {
-        geo.addGroup(p.start * 3, p.count * 3, i);
+      else { geo.copy(geo.toNonIndexed()); geo.computeVertexNormals(); } // faceted: a normal per face
+      // a merged mesh's parts share the first part's material until one is reached (materialsUnder)
+      const looks = m.merged ? m.parts.slice(0, 1) : m.parts;
+      const mats = looks.map((p) => {
         const mat = new THREE.MeshPhysicalMaterial({ roughness: p.roughness, metalness: p.metallic,
           transparent: p.opacity < 1, opacity: p.opacity, side: THREE.DoubleSide });
         mat.color.setRGB(p.color[0], p.color[1], p.color[2], THREE.LinearSRGBColorSpace);
         return mat;
       });
+      const parts = m.parts.map((p, i) => ({ ...p, mat: m.merged ? 0 : i }));
       const n = m.instances.length;
       const obj = n > 1 ? new THREE.InstancedMesh(geo, mats, n) : new THREE.Mesh(geo, mats);
+      obj.userData = { parts, instances: m.instances, merged: !!m.merged };
+      regroup(obj);
       m.instances.forEach((inst, k) => {
         const mtx = new THREE.Matrix4().fromArray(inst.matrix); // USD's row-vector matrix, read column-major
         if (n > 1) obj.setMatrixAt(k, mtx);
         else { obj.matrixAutoUpdate = false; obj.matrix.copy(mtx); }
-        m.parts.forEach((p, i) => this.parts.set(p.name ? `${inst.path}/${p.name}` : inst.path, { obj, index: i }));
+        for (const part of parts) this.parts.set(partPath(inst, part), { obj, part });
       });
       if (n > 1) { obj.instanceMatrix.needsUpdate = true; obj.computeBoundingSphere(); }
-      obj.userData = { parts: m.parts, instances: m.instances };
       this.root.add(obj);
       this.meshes.push(obj);
     }
@@ -89,13 +146,30 @@ export class StageView {
     this.controls.update();
   }
 
-  // The materials a path reaches: every part at or below it (a whole object, or one part).
-  materialsUnder(path) {
-    const out = new Set();
-    for (const [p, where] of this.parts) {
-      if (atOrBelow(p, path)) out.add(where.obj.material[where.index]);
+  // The material a part is drawn with now.
+  materialOf(where) {
+    return where.obj.material[where.part.mat];
+  }
+
+  // The materials of these parts (`where`s of this.parts), one each. A merged part still drawn with its mesh's
+  // shared material is given a copy of its own first, so that a new look shows on it alone.
+  ownMaterials(wheres) {
+    const split = new Set();
+    for (const { obj, part } of wheres) {
+      if (obj.userData.merged && part.mat === 0) {
+        obj.material.push(obj.material[0].clone());
+        part.mat = obj.material.length - 1;
+        split.add(obj);
+      }
     }
-    return [...out];
+    for (const obj of split) regroup(obj);
+    return wheres.map((w) => this.materialOf(w));
+  }
+
+  // The materials a path reaches: every part at or below it (a whole object, or one part), each its own.
+  materialsUnder(path) {
+    const wheres = [...this.parts].filter(([p]) => atOrBelow(p, path)).map(([, where]) => where);
+    return [...new Set(this.ownMaterials(wheres))];
   }
 
   // What is under a point of the canvas (CSS pixels from its top left): {path, obj, instanceId}, or null.
@@ -107,9 +181,8 @@ export class StageView {
     if (!hit) return null;
     const { parts, instances } = hit.object.userData;
     const instanceId = hit.instanceId ?? 0;
-    const inst = instances[instanceId];
     const part = parts.find((p) => hit.faceIndex >= p.start && hit.faceIndex < p.start + p.count);
-    return { path: part && part.name ? `${inst.path}/${part.name}` : inst.path, obj: hit.object, instanceId };
+    return { path: partPath(instances[instanceId], part), obj: hit.object, instanceId };
   }
 
   // The prim path under a point of the canvas, or null.
@@ -151,12 +224,11 @@ export class StageView {
   screenOf(path) {
     const where = this.parts.get(path);
     if (!where) return null;
-    const pos = where.obj.geometry.attributes.position;
-    const part = where.obj.userData.parts[where.index];
+    const { part } = where;
     const m = this.placeMatrix(path, where);
     const tri = part.start + Math.floor(part.count / 2);
     const v = new THREE.Vector3();
-    for (let k = 0; k < 3; k++) v.add(new THREE.Vector3().fromBufferAttribute(pos, tri * 3 + k));
+    for (let k = 0; k < 3; k++) v.add(corner(where.obj.geometry, tri * 3 + k));
     v.divideScalar(3).applyMatrix4(m).project(this.camera);
     return { x: (v.x + 1) / 2 * this.canvas.clientWidth, y: (1 - v.y) / 2 * this.canvas.clientHeight };
   }
@@ -167,10 +239,9 @@ export class StageView {
     const v = new THREE.Vector3();
     for (const [p, where] of this.parts) {
       if (!atOrBelow(p, path)) continue;
-      const part = where.obj.userData.parts[where.index];
+      const { part } = where;
       const m = this.placeMatrix(p, where);
-      const pos = where.obj.geometry.attributes.position;
-      for (let t = part.start * 3; t < (part.start + part.count) * 3; t++) box.expandByPoint(v.fromBufferAttribute(pos, t).applyMatrix4(m));
+      for (let t = part.start * 3; t < (part.start + part.count) * 3; t++) box.expandByPoint(corner(where.obj.geometry, t, v).applyMatrix4(m));
     }
     return box;
   }
