@@ -30,3 +30,16 @@ def test_an_object_alone_reads_as_its_material() -> None:
 def test_no_object_becomes_a_metal_by_an_embedding_accident() -> None:
     for p in predict(["a chair", "a doormat", "a tennis ball", "a sofa", "an old sneaker"], predictor="learned"):
         assert not p.params.is_metal, p.prompt
+
+
+def test_an_object_whose_name_holds_a_material_word_is_its_own_material() -> None:
+    """A coffee mug is stoneware (not coffee), a wine bottle green glass, a paper clip steel wire (curated rows
+    with their sources); a material word before an object with no sourced material still names the material
+    (a copper kettle), and a compound stays a compound (chromium oxide)."""
+    assert parse_prompt("a coffee mug").noun == "stoneware"
+    assert parse_prompt("a wine bottle").noun == "green glass"
+    assert parse_prompt("paper clip").noun == "steel"
+    assert parse_prompt("copper kettle").noun == "copper"
+    for prompt, kind in (("a teaspoon", "metal"), ("a beer bottle", "transparent"), ("a windscreen", "transparent")):
+        assert predict([prompt], predictor="retrieval")[0].params.kind == kind, prompt
+    assert object_materials()["teaspoon"].source.startswith("curated")

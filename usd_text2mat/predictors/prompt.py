@@ -157,6 +157,8 @@ def parse_prompt(
     noun, mods, after, named = _material_name(rest, vocab, finish_lookup)
     if not named and noun != GENERIC_NOUN:
         noun, mods, after, named, color = _object(rest, vocab, color, reading, noun, mods, after)
+    elif named and after:  # "coffee mug", "wine bottle", "paper clip": an object whose name holds a material word
+        noun, mods, after, named, color = _object(rest, vocab, color, reading, noun, mods, after, len(after))
     if color is None:  # a colour word left beside a longer name ("pink gold leaf": leaf of pink gold)
         left = [
             m
@@ -295,19 +297,22 @@ def _object(
     noun: str,
     mods: list[str],
     after: list[str],
+    past: int = 0,
 ) -> tuple[str, list[str], list[str], bool, str | None]:
     """An object named without a material word ("tennis ball", "old sneaker"): the material it is usually made of
-    (:mod:`usd_text2mat.materials.objects`), else the neutral dielectric; anything else as it was."""
+    (:mod:`usd_text2mat.materials.objects`), else the neutral dielectric; anything else as it was. With ``past``
+    (the words after a material name), only an object whose name reaches back over that material word and whose
+    material a source names: a coffee mug is stoneware, not coffee; a copper kettle stays copper."""
     table = object_materials()
     for n in (3, 2, 1):
         phrase = " ".join(rest[-n:])
         obj = table.get(phrase) if len(rest) >= n else None
-        if obj is None:
+        if obj is None or (past and (n <= past or not obj.material)):
             continue
         material = obj.material if obj.material in vocab else NEUTRAL
         reading.append(WordReading(phrase, "object", obj.why))
         return material, rest[:-n], [], True, color or obj.color
-    return noun, mods, after, False, color
+    return noun, mods, after, bool(past), color  # past: the material name it was given still names the material
 
 
 def _read_material(

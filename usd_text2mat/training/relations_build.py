@@ -10,7 +10,7 @@ import re
 from pathlib import Path
 
 from ..materials import knowledge
-from .wordnet import METAL_ROOTS, clean, read_wordnet, substance_meronyms
+from .wordnet import METAL_ROOTS, clean, definitions, read_wordnet, substance_meronyms
 
 __all__ = ["BASIC_COLOURS", "SUBSTANCE_LEXNAMES", "THING_LEXNAMES", "colour_nouns", "object_rows", "substance_rows"]
 
@@ -90,11 +90,18 @@ SKIP_OBJECT_WORDS = frozenset("piece set device thing part structure member oil"
 SUBSTANCE_LEXNAMES = frozenset({13, 27})
 
 
+#: Words in a substance's definition that make it a metal, an alloy of one or a chemical element (which may be a
+#: metal WordNet files elsewhere: actinium, austenite "a solid solution of ... carbon in iron").
+METALLIC_DEFINITION = re.compile(r"\b(metals?|metallic|iron|steel|alloy|element)\b")
+
+
 def substance_rows(folder: Path, names: set[str]) -> list[list[str]]:
-    """Rows (word, lexicographer file, synset) of the WordNet noun lemmas whose first sense is a substance
-    or a food not filed under a metal (:data:`METAL_ROOTS`, through any hypernym), and no lexicon name: what
-    the learned model must not make a metal when it meets the word unknown."""
+    """Rows (word, lexicographer file, synset) of the one-word WordNet noun lemmas whose first sense is a
+    substance or a food not filed under a metal (:data:`METAL_ROOTS`, through any hypernym) nor defined as one
+    (:data:`METALLIC_DEFINITION`), and no lexicon name: what the learned model must not make a metal when it
+    meets the word unknown (a prompt's unknown head noun is one word)."""
     syn, first, _ = read_wordnet(folder)
+    defs = definitions(folder)
 
     def under_metal(off: str) -> bool:
         todo, seen = [off], set()
@@ -110,7 +117,7 @@ def substance_rows(folder: Path, names: set[str]) -> list[list[str]]:
     rows = []
     for lemma, off in sorted(first.items()):
         word = clean(lemma)
-        if syn[off][0] in SUBSTANCE_LEXNAMES and word not in names and re.fullmatch(r"[a-z][a-z -]*", word):
-            if not under_metal(off):
+        if syn[off][0] in SUBSTANCE_LEXNAMES and word not in names and re.fullmatch(r"[a-z]+", word):
+            if not under_metal(off) and not METALLIC_DEFINITION.search(defs[off]):
                 rows.append([word, str(syn[off][0]), off])
     return rows
