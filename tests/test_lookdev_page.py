@@ -105,6 +105,10 @@ def test_pick_type_apply_save_in_a_real_browser(lookdev: str, stage_dir: Path, t
         page.click("#save")
         page.wait_for_function("() => window.lookdev.saved !== null", timeout=60_000)
         saved = page.evaluate("window.lookdev.saved")
+        page.click("#crumbs a")  # widen the pick to /World: the boxes' materials are theirs already, none copied
+        assert page.text_content("#path") == "/World"
+        count = "() => window.lookdev.parts.get('/World/Lamp').obj.material.length"
+        assert page.evaluate(count) == 2, "one material for the vase's look, the shared one for the rest"
         browser.close()
     assert "error" not in saved, saved
     assert all(u.startswith(lookdev.split("/lookdev")[0]) for u in requests), "no request leaves the service"

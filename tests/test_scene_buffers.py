@@ -150,3 +150,34 @@ def test_corners_are_shared_where_position_and_normal_agree() -> None:
     assert len(_floats(doc["positions"])) == 5 and np.array_equal(_corners(doc, "positions"), mesh.positions)
     smooth = SceneMesh(mesh.positions, np.repeat(points, 1, 0)[tris].reshape(-1, 3), mesh.parts, mesh.instances)
     assert np.array_equal(_corners(smooth.to_json_dict(), "normals"), smooth.normals)
+
+
+def test_merged_gprims_face_out_under_rotation_scale_and_mirror(tmp_path: Path) -> None:
+    """Baked into world space, a turned, stretched or mirrored box still faces out: each corner's normal points
+    away from the box's centre and agrees with its triangle's winding (what the page draws as the front); a box
+    scaled flat on one axis is drawn too, not an error."""
+    stage = Usd.Stage.CreateNew(str(tmp_path / "turned.usda"))
+    ops = {
+        "Turned": lambda x: x.AddRotateXYZOp().Set(Gf.Vec3f(30, 45, 60)),
+        "Stretched": lambda x: x.AddScaleOp().Set(Gf.Vec3f(3, 1, 0.5)),
+        "Mirrored": lambda x: x.AddScaleOp().Set(Gf.Vec3f(-1, 1, 1)),
+        "Flat": lambda x: x.AddScaleOp().Set(Gf.Vec3f(1, 1, 0)),
+    }
+    for k, (name, op) in enumerate(ops.items()):
+        box = cube_mesh(stage, f"/World/{name}")
+        UsdGeom.Xformable(box).AddTranslateOp().Set(Gf.Vec3d(4 * k, 0, 0))
+        op(UsdGeom.Xformable(box))
+    doc = scene_buffers(stage).to_json_dict()
+    [mesh] = doc["meshes"]
+    pos, nrm = _corners(mesh, "positions"), _corners(mesh, "normals")
+    for p in mesh["parts"]:
+        rows = slice(p["start"] * 3, (p["start"] + p["count"]) * 3)
+        corners, normals = pos[rows].astype(np.float64), nrm[rows].astype(np.float64)
+        if p["path"] == "/World/Flat":
+            assert np.isfinite(corners).all() and np.isfinite(normals).all()
+            continue
+        centre = corners.mean(axis=0)
+        assert (np.einsum("ij,ij->i", normals, corners - centre) > 0).all(), p["path"]  # away from the centre
+        tri = corners.reshape(-1, 3, 3)
+        wound = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
+        assert (np.einsum("ij,ij->i", wound, normals.reshape(-1, 3, 3).mean(axis=1)) > 0).all(), p["path"]

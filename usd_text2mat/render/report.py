@@ -33,8 +33,8 @@ from .stage_preview import render_stage, swatch_tiles
 
 __all__ = ["SCENE_BUDGET_BYTES", "ReportImages", "report_html", "report_images", "view3d_html"]
 
-#: The most geometry (base64 bytes of positions and normals) a report's 3D view inlines; above it the view is left
-#: out and the report says so. The view's modules (three.js) add about 2.9 MB to every report that has one.
+#: The most geometry (base64 bytes of positions, normals and indices) a report's 3D view inlines; above it the view
+#: is left out and the report says so. The view's modules (three.js) add about 2.9 MB to every report that has one.
 SCENE_BUDGET_BYTES = 24 * 1024 * 1024
 #: The modules of the 3D view: import-map name -> (file under ``app/static``, its relative imports -> their names).
 _MODULES = {

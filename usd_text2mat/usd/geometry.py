@@ -168,7 +168,7 @@ def gprim_geometry(prim: Usd.Prim) -> GprimGeometry | None:
             return None
         tris, face_of, corners = triangulate(np.asarray(counts), np.asarray(idx))
         points = np.asarray(pts, np.float64)
-        if not len(tris) or tris.max() >= len(points):
+        if not len(tris) or tris.max() >= len(points) or tris.min() < 0:
             return None
         normals = mesh_normals(mesh, tris, face_of, corners)
         if normals is None and mesh.GetSubdivisionSchemeAttr().Get() != UsdGeom.Tokens.none:
@@ -201,6 +201,14 @@ def gprims_geometry(prims: Sequence[Usd.Prim]) -> list[GprimGeometry | None]:
     batch = [b for b in batch if _well_formed(b[2], b[3], b[4])]
     if not batch:
         return out
+    return _triangulated(batch, out)
+
+
+def _triangulated(
+    batch: list[tuple[int, UsdGeom.Mesh, np.ndarray, np.ndarray, np.ndarray]], out: list[GprimGeometry | None]
+) -> list[GprimGeometry | None]:
+    """The batch's meshes triangulated and smoothed together into ``out`` (a mesh whose triangles reach past its
+    points, or below them, is None, as :func:`gprim_geometry` has it)."""
     n_pts = np.array([len(b[2]) for b in batch])
     n_idx = np.array([len(b[4]) for b in batch])
     pt0, ix0 = np.cumsum(n_pts) - n_pts, np.cumsum(n_idx) - n_idx
@@ -212,6 +220,14 @@ def gprims_geometry(prims: Sequence[Usd.Prim]) -> list[GprimGeometry | None]:
     f0 = np.cumsum(n_faces) - n_faces
     n_tris = np.add.reduceat(np.maximum(counts - 2, 0), f0)
     t0 = np.cumsum(n_tris) - n_tris
+    has = n_tris > 0
+    lo, hi = np.zeros(len(batch), np.int64), np.zeros(len(batch), np.int64)
+    if len(tris):
+        lo[has] = np.minimum.reduceat(tris.min(axis=1), t0[has]) - pt0[has]
+        hi[has] = np.maximum.reduceat(tris.max(axis=1), t0[has]) - pt0[has]
+    bad = has & ((lo < 0) | (hi >= n_pts))
+    if bad.any():  # indices outside a mesh's own points: without those meshes (None), so none reads another's
+        return _triangulated([b for b, drop in zip(batch, bad, strict=True) if not drop], out)
     smooth = smooth_normals(points, tris) if len(tris) else np.zeros((0, 3, 3))
     for k, (i, mesh, pts, _, _) in enumerate(batch):
         if not n_tris[k]:
@@ -226,5 +242,5 @@ def gprims_geometry(prims: Sequence[Usd.Prim]) -> list[GprimGeometry | None]:
 
 
 def _well_formed(points: np.ndarray, counts: np.ndarray, indices: np.ndarray) -> bool:
-    """Whether a mesh's face counts and vertex indices describe faces of its points (what triangulate needs)."""
-    return int(counts.sum()) == len(indices) and int(indices.min()) >= 0 and int(indices.max()) < len(points)
+    """Whether a mesh's face counts add up to its vertex indices (what triangulate needs)."""
+    return int(counts.sum()) == len(indices)

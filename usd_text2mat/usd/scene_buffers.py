@@ -302,8 +302,15 @@ def merge_singles(meshes: list[SceneMesh]) -> list[SceneMesh]:
     worlds = np.array([m.instances[0][1] for m in singles], np.float64).reshape(-1, 4, 4)
     local = np.concatenate([m.positions for m in singles]).astype(np.float64)
     faceted = np.concatenate([np.zeros((len(m.positions), 3)) if m.normals is None else m.normals for m in singles])
+    mirrored = np.linalg.det(worlds[:, :3, :3]) < 0
+    if mirrored.any():  # a mirror turns the triangles' winding: swap two corners so that they face out again
+        swap = np.repeat(mirrored, corners).reshape(-1, 3)[:, 0]
+        for a in (local, faceted):
+            tri = a.reshape(-1, 3, 3)
+            tri[swap] = tri[swap][:, [0, 2, 1]]
     positions = np.einsum("ni,nij->nj", local, worlds[which, :3, :3]) + worlds[which, 3, :3]
-    normals = np.einsum("ni,nji->nj", faceted, np.linalg.inv(worlds[:, :3, :3])[which])  # the inverse transpose
+    # the inverse transpose (a pseudo-inverse: a gprim scaled flat on one axis still draws, as it did unmerged)
+    normals = np.einsum("ni,nji->nj", faceted, np.linalg.pinv(worlds[:, :3, :3])[which])
     flat = np.repeat(np.array([m.normals is None for m in singles]), corners)
     normals[flat] = _face_normals(positions[flat])
     lengths = np.linalg.norm(normals, axis=1, keepdims=True)

@@ -5,7 +5,12 @@ import * as THREE from './three/three.module.js';
 // Our OpenPBR parameters on three's MeshPhysicalMaterial (docs/lookdev.md has the table).
 export function applyParams(mat, p) {
   const c = p.base_color;
-  mat.color.setRGB(c[0], c[1], c[2], THREE.LinearSRGBColorSpace);
+  // a tinted coat (an anodised or oxide colour over a metal) tints what lies below it, as our renderer draws it;
+  // three's clearcoat has no tint, so the tint goes into the base colour
+  const t = p.coat_color || [1, 1, 1];
+  const w = p.coat_weight;
+  const tint = (k) => c[k] * (1 - w + w * t[k]);
+  mat.color.setRGB(tint(0), tint(1), tint(2), THREE.LinearSRGBColorSpace);
   mat.metalness = p.base_metalness;
   mat.roughness = p.specular_roughness;
   mat.ior = Math.min(Math.max(p.specular_ior, 1.0), 2.333);

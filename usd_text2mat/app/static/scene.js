@@ -70,7 +70,8 @@ export class StageView {
     this.meshes = [];
     this.scale = 1;
     this.settleTimer = null;
-    this.controls.addEventListener('change', () => this.drawQuick());
+    this.quiet = false; // the page moving the camera itself: no quick frame for that
+    this.controls.addEventListener('change', () => { if (!this.quiet) this.drawQuick(); });
     this.createdMs = performance.now() - created; // the WebGL context, the environment, the controls
   }
 
@@ -143,7 +144,13 @@ export class StageView {
     this.camera.position.copy(centre).add(new THREE.Vector3(0.6, 0.45, 0.8).multiplyScalar(size));
     this.camera.near = size / 1000; this.camera.far = size * 100; this.camera.updateProjectionMatrix();
     this.controls.target.copy(centre);
-    this.controls.update();
+    this.updateQuietly();
+  }
+
+  // The orbit controls brought up to date without a frame of their own (the caller draws).
+  updateQuietly() {
+    this.quiet = true;
+    try { this.controls.update(); } finally { this.quiet = false; }
   }
 
   // The material a part is drawn with now.
@@ -151,14 +158,24 @@ export class StageView {
     return where.obj.material[where.part.mat];
   }
 
-  // The materials of these parts (`where`s of this.parts), one each. A merged part still drawn with its mesh's
-  // shared material is given a copy of its own first, so that a new look shows on it alone.
+  // The materials of these parts (`where`s of this.parts), one each, such that changing them changes these parts
+  // only: parts that share a material with parts outside the selection (a merged mesh's parts share one until a
+  // look is tried on some of them) are given one copy of it between them first.
   ownMaterials(wheres) {
     const split = new Set();
-    for (const { obj, part } of wheres) {
-      if (obj.userData.merged && part.mat === 0) {
-        obj.material.push(obj.material[0].clone());
-        part.mat = obj.material.length - 1;
+    const groups = new Map(); // obj -> material index -> the selected parts drawn with it
+    for (const w of wheres) {
+      if (!groups.has(w.obj)) groups.set(w.obj, new Map());
+      const byMat = groups.get(w.obj);
+      if (!byMat.has(w.part.mat)) byMat.set(w.part.mat, new Set());
+      byMat.get(w.part.mat).add(w.part);
+    }
+    for (const [obj, byMat] of groups) {
+      for (const [mat, chosen] of byMat) {
+        const users = obj.userData.parts.filter((p) => p.mat === mat).length;
+        if (users === chosen.size) continue; // the material is these parts' alone
+        obj.material.push(obj.material[mat].clone());
+        for (const part of chosen) part.mat = obj.material.length - 1;
         split.add(obj);
       }
     }
@@ -257,7 +274,7 @@ export class StageView {
     this.controls.target.copy(sphere.center);
     this.camera.position.copy(sphere.center).add(dir.multiplyScalar((1.2 * radius) / Math.sin(half)));
     this.camera.near = radius / 100; this.camera.updateProjectionMatrix();
-    this.controls.update();
+    this.updateQuietly();
     this.draw();
     return true;
   }

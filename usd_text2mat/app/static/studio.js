@@ -6,7 +6,7 @@
 // Each panel is a spherical Gaussian (SG) - radiance amp * exp(sharpness * (dot(dir, axis) - 1)) - over a
 // vertical gradient from floor to ceiling. Mip level L of the cube is the environment seen through a GGX lobe of
 // the roughness three reads at that level (roughness r at mip MAX_LOD * r * (2 - r), three's roughnessToMip):
-// the GGX lobe as an SG of sharpness 2 / alpha^2 (alpha = r^2), and an SG blurred by an SG keeps its power
+// the GGX lobe as an SG of sharpness 1 / (2 alpha^2) about the reflection (alpha = r^2), and an SG blurred by an SG keeps its power
 // (amp / sharpness) with sharpness s * g / (s + g). The cube is a three.js PMREM texture (isPMREMTexture): six
 // faces with every level given, half floats, linear.
 import * as THREE from './three/three.module.js';
@@ -22,28 +22,25 @@ const FLOOR = [0.05, 0.05, 0.055];
 const CEILING = [0.2, 0.2, 0.21];
 //: The panels: axis (towards the panel, +y up, +z towards the default camera), sharpness, radiance.
 const PANELS = [
-  { axis: [-0.45, 0.75, 0.48], sharpness: 40, amp: [16.0, 15.6, 15.0] }, // key: above, left, in front
-  { axis: [0.85, 0.3, 0.25], sharpness: 18, amp: [5.0, 5.2, 5.5] }, // fill: right
-  { axis: [0.1, 0.45, -0.9], sharpness: 30, amp: [8.0, 8.0, 8.0] }, // rim: behind
-  { axis: [0.0, 1.0, 0.0], sharpness: 6, amp: [1.5, 1.5, 1.5] }, // the ceiling's glow
+  { axis: [-0.45, 0.75, 0.48], sharpness: 40, amp: [6.0, 5.85, 5.6] }, // key: above, left, in front
+  { axis: [0.85, 0.3, 0.25], sharpness: 18, amp: [2.0, 2.1, 2.2] }, // fill: right
+  { axis: [0.1, 0.45, -0.9], sharpness: 30, amp: [3.0, 3.0, 3.0] }, // rim: behind
+  { axis: [0.0, 1.0, 0.0], sharpness: 6, amp: [0.8, 0.8, 0.8] }, // the ceiling's glow
 ];
 
-// The direction through texel (s, t) in [-1, 1] of cube face `face` (OpenGL's cube map convention).
+// The world direction through texel (s, t) in [-1, 1] of cube face `face`: OpenGL's cube map convention, with x
+// negated because three.js mirrors x when it samples a cube texture that is not a render target.
 function direction(face, s, t) {
-  switch (face) {
-    case 0: return [1, -t, -s];
-    case 1: return [-1, -t, s];
-    case 2: return [s, 1, t];
-    case 3: return [s, -1, -t];
-    case 4: return [s, -t, 1];
-    default: return [-s, -t, -1];
-  }
+  const d = [[1, -t, -s], [-1, -t, s], [s, 1, t], [s, -1, -t], [s, -t, 1], [-s, -t, -1]][face];
+  return [-d[0], d[1], d[2]];
 }
 
-// The panels blurred by the GGX lobe of `roughness`: each SG's sharpness and radiance at that level.
+// The panels blurred by the GGX lobe of `roughness`: each SG's sharpness and radiance at that level. The lobe's
+// SG has sharpness 2 / alpha^2 about the half vector, a quarter of that about the reflected direction (Wang et
+// al. 2009, the lobe warped to the reflection seen along the normal).
 function blurred(roughness) {
   const alpha = Math.max(roughness * roughness, 1e-4);
-  const g = 2 / (alpha * alpha);
+  const g = 1 / (2 * alpha * alpha);
   return PANELS.map(({ axis, sharpness, amp }) => {
     const n = Math.hypot(...axis);
     const s = (sharpness * g) / (sharpness + g);
