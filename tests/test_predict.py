@@ -36,7 +36,7 @@ def test_parse_colour_finish_noun() -> None:
         ("grey slate", "slate"),  # 'grey' is a colour, not gray card
         ("worn leather armchair", "leather"),
         ("terracotta pot", "terracotta"),
-        ("snow globe", "snow"),
+        ("snow globe", "glass"),  # an object whose name holds a material word: a cited row (a glass sphere)
         ("black rubber tyre", "tyre"),  # a name of the tire material (a spelling variant)
         ("clear plexi sheet", "plexi"),  # a trade name of acrylic plastic
         ("frosted glass vase", "frosted glass"),

@@ -155,10 +155,8 @@ def parse_prompt(
     color, used = _colour_phrase(toks, vocab, lex, finish_lookup, reading)
     rest = [t for j, t in enumerate(toks) if not used[j]] or ([] if color else toks)
     noun, mods, after, named = _material_name(rest, vocab, finish_lookup)
-    if not named and noun != GENERIC_NOUN:
-        noun, mods, after, named, color = _object(rest, vocab, color, reading, noun, mods, after)
-    elif named and after:  # "coffee mug", "wine bottle", "paper clip": an object whose name holds a material word
-        noun, mods, after, named, color = _object(rest, vocab, color, reading, noun, mods, after, len(after))
+    if (not named and noun != GENERIC_NOUN) or (named and after):  # also "coffee mug": an object holding a material
+        noun, mods, after, named, color = _object(rest, vocab, color, reading, noun, mods, after, len(after) * named)
     if color is None:  # a colour word left beside a longer name ("pink gold leaf": leaf of pink gold)
         left = [
             m
