@@ -42,9 +42,7 @@ state.frameMs = (n = 20, quick = false) => {
   const times = [];
   for (let i = 0; i < n; i++) {
     const t = performance.now();
-    view.quiet = true;
-    view.controls.rotateLeft?.(0.01); // turns the view and updates the controls: no frame of its own
-    view.quiet = false;
+    view.quietly(() => view.controls.rotateLeft?.(0.01)); // turns the view and updates the controls
     if (quick) view.drawQuick(); else draw();
     view.settle();
     times.push(performance.now() - t);

@@ -144,13 +144,13 @@ export class StageView {
     this.camera.position.copy(centre).add(new THREE.Vector3(0.6, 0.45, 0.8).multiplyScalar(size));
     this.camera.near = size / 1000; this.camera.far = size * 100; this.camera.updateProjectionMatrix();
     this.controls.target.copy(centre);
-    this.updateQuietly();
+    this.quietly();
   }
 
-  // The orbit controls brought up to date without a frame of their own (the caller draws).
-  updateQuietly() {
+  // Run `move` (which moves the camera through the orbit controls) without a frame of its own: the caller draws.
+  quietly(move = () => this.controls.update()) {
     this.quiet = true;
-    try { this.controls.update(); } finally { this.quiet = false; }
+    try { move(); } finally { this.quiet = false; }
   }
 
   // The material a part is drawn with now.
@@ -274,7 +274,7 @@ export class StageView {
     this.controls.target.copy(sphere.center);
     this.camera.position.copy(sphere.center).add(dir.multiplyScalar((1.2 * radius) / Math.sin(half)));
     this.camera.near = radius / 100; this.camera.updateProjectionMatrix();
-    this.updateQuietly();
+    this.quietly();
     this.draw();
     return true;
   }
