@@ -11,7 +11,7 @@ from usd_text2mat.materials import knowledge
 from usd_text2mat.materials.colour import luminance
 from usd_text2mat.materials.lexicon import lexicon, reads_as_colour
 from usd_text2mat.materials.limits import ALBEDO
-from usd_text2mat.materials.substances import non_metal_substances
+from usd_text2mat.materials.substances import clear_liquids, non_metal_substances
 from usd_text2mat.predictors.prompt import parse_prompt
 from usd_text2mat.predictors.registry import predict
 from usd_text2mat.predictors.retrieval import named_values
@@ -259,3 +259,46 @@ def test_unknown_substances_are_no_metal_and_oils_are_clear() -> None:
     assert "substance" in preds[0].explain["identity"]
     for p in preds[3:]:
         assert p.params.kind == "transparent", p.prompt
+
+
+def test_clear_liquids_are_transparent_and_clouded_ones_are_not() -> None:
+    """A substance WordNet files as a liquid, whose definition names nothing that clouds it, is transparent
+    through the learned model ("glycerol", "gin", "brewed tea"); milk, stout and ink are no clear liquids."""
+    assert {"glycerol", "gin", "tea", "brine"} <= clear_liquids() <= non_metal_substances()
+    assert not {"milk", "stout", "ink", "latte", "cholesterol"} & clear_liquids()
+    for p in predict(["glycerol", "gin", "brewed tea"], predictor="learned"):
+        assert p.params.kind == "transparent", p.prompt
+        assert "clear liquid" in p.explain["identity"]["substance"], p.prompt
+
+
+@pytest.mark.parametrize("predictor", PREDICTORS)
+def test_named_alloys_and_metallic_minerals_are_metals(predictor: str) -> None:
+    """Curated named alloys (Monel, vermeil, paktong as nickel silver, shakudo) and minerals Mindat gives a
+    metallic lustre (pyrite, galena) are metals, tungsten carbide too (a curated row outranks the compound rule);
+    pyrite is yellow, shakudo dark; hematite keeps its measured dielectric optics."""
+    names = ["monel", "vermeil", "paktong", "shakudo", "pyrite", "galena", "tungsten carbide", "hematite"]
+    rows = {p.prompt: p.params for p in predict(names, predictor=predictor)}
+    for name in names[:-1]:
+        assert rows[name].is_metal, name
+    r, g, b = rows["pyrite"].base_color
+    assert r > b * 2 and g > b * 1.5, "a brass-yellow metal"
+    shakudo = rows["shakudo"]
+    assert (
+        luminance(tuple(x * c for x, c in zip(shakudo.base_color, shakudo.coat_color or (1, 1, 1), strict=True))) < 0.05
+    )
+    assert not rows["hematite"].is_metal
+
+
+@pytest.mark.parametrize("predictor", PREDICTORS)
+def test_metallised_and_japanned_hide_what_is_under_them(predictor: str) -> None:
+    """Metallised film is an aluminium mirror whatever the film; japanned tin is a glossy black dielectric; a
+    single letter after a number is a catalogue letter ("Pantone 485 C red" is red paint, no metal)."""
+    rows = {p.prompt: p.params for p in predict(["metallised pet film", "metallized paper", "japanned tin",
+                                                  "pantone 485 c red"], predictor=predictor)}  # fmt: skip
+    for name in ("metallised pet film", "metallized paper"):
+        p = rows[name]
+        assert p.is_metal and p.transmission_weight == 0 and min(p.base_color) > 0.7, name
+    japanned = rows["japanned tin"]
+    assert japanned.kind == "dielectric" and luminance(japanned.base_color) < 0.05 and japanned.coat_weight == 1.0
+    red = rows["pantone 485 c red"]
+    assert not red.is_metal and red.base_color[0] > 5 * max(red.base_color[1:])

@@ -43,3 +43,25 @@ def test_an_object_whose_name_holds_a_material_word_is_its_own_material() -> Non
     for prompt, kind in (("a teaspoon", "metal"), ("a beer bottle", "transparent"), ("a windscreen", "transparent")):
         assert predict([prompt], predictor="retrieval")[0].params.kind == kind, prompt
     assert object_materials()["teaspoon"].source.startswith("curated")
+
+
+def test_an_object_takes_its_genus_material_and_coins_are_objects() -> None:
+    """An object with no material of its own takes the material of the hypernym its gloss names as its genus,
+    up to two steps (saucepan -> pan: "a wide metal vessel"; erlenmeyer flask -> flask -> bottle: glass), a
+    curated row of the genus included (car window -> window: float glass); WordNet's possessions are objects
+    where a source names their material (a coin is metal - though "a coin" alone reads as the Colour thesaurus's
+    colour name, as "a penny" does); a gloss clause ends at "where" (a boiler names no
+    material: "a vessel where water is converted to steam")."""
+    table = object_materials()
+    assert table["saucepan"].material == "metal" and "saucepan is a pan" in table["saucepan"].source
+    assert (
+        table["erlenmeyer flask"].material == "glass" and "is a flask is a bottle" in table["erlenmeyer flask"].source
+    )
+    assert table["car window"].material == "glass" and "curated" in table["car window"].source
+    assert table["coin"].material == "metal" and table["dime"].material == "metal"
+    assert table["boiler"].material == ""
+    assert table["statue"].material == ""  # "a work of plastic art" names no plastic
+    for p in predict(["a saucepan", "a church bell", "a sewing needle", "a butter knife", "a dime"],
+                     predictor="learned"):  # fmt: skip
+        assert p.params.is_metal, p.prompt
+    assert predict(["an erlenmeyer flask"], predictor="learned")[0].params.kind == "transparent"

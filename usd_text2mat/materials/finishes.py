@@ -139,7 +139,7 @@ FINISHES: tuple[Finish, ...] = (
     _f(
         "lacquered",
         "a thick glossy clear coat over the base",
-        ("japanned",),
+        (),
         coat_weight=("set", 1.0),
         coat_roughness=("set", 0.03),
     ),
@@ -281,6 +281,17 @@ FINISHES: tuple[Finish, ...] = (
         coat_roughness=("set", 0.04),
     ),
     _f(
+        "japanned",
+        "japanning: a black asphaltum varnish baked on in layers over tinplate, iron or wood, a European imitation"
+        + " of Asian lacquer (Encyclopaedia Britannica, 'japanning'): a glossy black dielectric",
+        (),
+        base_metalness=("set", 0.0),
+        base_color=("toward_rgb", (0.02, 0.018, 0.015), 0.95),
+        specular_roughness=("set", 0.15),
+        coat_weight=("set", 1.0),
+        coat_roughness=("set", 0.05),
+    ),
+    _f(
         "anodized",
         "an oxide layer coloured by dye: metal under a thin transparent film (a colour word tints the film;"
         + " anodic alumina's IOR ~1.65, Hecht)",
@@ -298,6 +309,17 @@ FINISHES: tuple[Finish, ...] = (
         base_metalness=("set", 1.0),
         specular_roughness=("mul", 0.15),
         base_color=("toward_rgb", (0.55, 0.56, 0.55), 0.8),
+    ),
+    _f(
+        "metallised",
+        "a vacuum-deposited aluminium layer tens of nanometres thick (metallised film and paper, EN 13432 /"
+        + " ISO 18603 packaging; vacuum metallising of plastics): aluminium's neutral mirror hides what is under it",
+        ("metallized", "metalised", "metalized", "vacuum-metallised", "vacuum-metallized"),
+        base_metalness=("set", 1.0),
+        specular_roughness=("mul", 0.3),
+        transmission_weight=("set", 0.0),
+        subsurface_weight=("set", 0.0),
+        base_color=("toward_rgb", (0.912, 0.914, 0.920), 0.8),
     ),
     _f(
         "mirror-like",

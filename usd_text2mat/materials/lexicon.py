@@ -240,6 +240,8 @@ def neutral_words(toks: Sequence[str], protected: Iterable[int] = ()) -> dict[in
             out[i] = "a grade, alloy number, size or quantity"
         elif t in _UNITS and i > 0 and _DIGIT.search(toks[i - 1]):
             out[i] = "a unit of a quantity"
+        elif len(t) == 1 and t.isalpha() and i > 0 and _DIGIT.search(toks[i - 1]):
+            out[i] = "a catalogue letter after a number ('485 C', 'grade 5 A')"
         elif t in _ARTICLES:
             out[i] = "an article or determiner"
         elif t in _NUMBER_WORDS:

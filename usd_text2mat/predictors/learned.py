@@ -55,7 +55,7 @@ from ..materials.limits import (
     keep_tint,
     plausible,
 )
-from ..materials.substances import non_metal_substances
+from ..materials.substances import clear_liquids, non_metal_substances
 from ..text.encode import TextEncoder, default_encoder
 from .prompt import FinishLookup, PromptParts, check_prompt
 from .retrieval import KnowledgePredictor
@@ -445,6 +445,9 @@ class LearnedPredictor(KnowledgePredictor):
                 color, color_src = pp.entry.f0, {"f0": pp.entry.look.color}  # the name's measured F0
             coat_tinted = False
             t = sum(w * float(h.metadata["transmission"]) for h, w in zip(trans[i], wt, strict=True))
+            liquid = substance and noun in clear_liquids()
+            if liquid:  # a clear liquid transmits, whatever its neighbours in the transparency table do
+                t = max(t, 1.0)
             ior = sum(w * float(h.metadata["ior"]) for h, w in zip(iors[i], wi, strict=True))
             values: dict[str, Any] = {f: float(v) for f, v in zip(LEARNED_FIELDS, guarded, strict=True)}
             values.update(base_color=color, transmission_weight=t, specular_ior=ior)
@@ -473,7 +476,9 @@ class LearnedPredictor(KnowledgePredictor):
             params = plausible(params)
             params, kept = _keep_kind(params, reference, top.params, pp)
             if substance:
-                kept["substance"] = f"{noun!r}: WordNet files it as a substance that is no metal"
+                kept["substance"] = f"{noun!r}: WordNet files it as a substance that is no metal" + (
+                    ", a clear liquid: transparent" if liquid else ""
+                )
             explain: dict[str, Any] = {
                 "reading": [w.to_json_dict() for w in pp.reading],
                 "identity": kept,

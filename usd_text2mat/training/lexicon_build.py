@@ -116,6 +116,11 @@ class Entry:
     colour_gloss: str = ""  # the WordNet colour adjective's gloss of such a name ("of a vivid red ... color")
     kind_note: str = ""  # why its parent is not its nearest knowledge-base material (the kind's source)
 
+    @property
+    def curated(self) -> bool:
+        """A curated row: its material is stated from a source (a metallic carbide is a metal)."""
+        return self.source.startswith("curated (")
+
 
 def wordnet_entries(
     folder: Path, kb_params: dict[str, MaterialParams], kb: set[str], excluded: set[str], colours: set[str]
@@ -363,6 +368,8 @@ KIND_PARENT = {"metal": "metal", "dielectric": "ceramic"}
 KB_SOURCE = "knowledge base (the name's own materials.json row)"
 #: Crystals that "X glass" names as the synthetic crystal ("sapphire glass": watch crystals are corundum).
 CRYSTALS = frozenset("sapphire quartz diamond spinel corundum".split())
+
+
 def is_compound(name: str) -> bool:
     """Whether a name's last word names a chemical compound (:data:`~usd_text2mat.materials.lexicon.COMPOUND`):
     never a metal by WordNet's nearest material (an oxide, a nitride, a salt is a dielectric); only measured
@@ -422,7 +429,7 @@ def _row(e: Entry, names: list[str], kb_params: dict[str, MaterialParams], measu
     material = e.material
     if optics is not None and (optics.kind == "metal") != kb_params[material].is_metal:
         material = KIND_PARENT[optics.kind]  # the measured optics type the name, not its nearest neighbour
-    elif optics is None and kb_params[material].is_metal and is_compound(e.name):
+    elif optics is None and kb_params[material].is_metal and is_compound(e.name) and not e.curated:
         material = KIND_PARENT["dielectric"]
     if material in names:  # a knowledge-base name: its own row is its look
         look = Look(plausible(kb_params[material]).kind, e.color, None, e.ior, e.finishes, *[KB_SOURCE] * 4)
@@ -529,7 +536,7 @@ def main(argv: list[str]) -> int:
     with SUBSTANCES_OUT.open("w", encoding="utf-8", newline="") as fh:
         fh.write("# Substances that are no metal (WordNet 3.1 first noun sense; relations_build.substance_rows)\n")
         w = csv.writer(fh, delimiter="\t", lineterminator="\n")
-        w.writerow(["word", "lexname", "synset"])
+        w.writerow(["word", "lexname", "synset", "state"])
         w.writerows(substance_rows(folder, names - {""}))
     lic = folder.parent / "LICENSE"
     if lic.is_file():

@@ -10,7 +10,7 @@ import re
 from pathlib import Path
 
 from ..materials import knowledge
-from .wordnet import METAL_ROOTS, clean, definitions, read_wordnet, substance_meronyms
+from .wordnet import METAL_ROOTS, Synsets, clean, definitions, read_wordnet, substance_meronyms
 
 __all__ = ["BASIC_COLOURS", "SUBSTANCE_LEXNAMES", "THING_LEXNAMES", "colour_nouns", "object_rows", "substance_rows"]
 
@@ -18,6 +18,10 @@ KNOWLEDGE = Path(knowledge.__file__).resolve().parent
 CURATED_OBJECTS = KNOWLEDGE / "curated_objects.tsv"
 #: WordNet lexicographer file of man-made objects (noun.artifact): names a prompt may give without a material.
 ARTIFACT_LEXNAME = 6
+#: WordNet's noun.possession, where it files coins, banknotes and cards: an object only where a source names its
+#: material ("coin: a flat metal piece", "credit card: a card (usually plastic)").
+POSSESSION_LEXNAME = 21
+OBJECT_LEXNAMES = frozenset({ARTIFACT_LEXNAME, POSSESSION_LEXNAME})
 
 
 #: WordNet lexicographer files of things (noun.animal, artifact, food, object, plant, substance): a colour name
@@ -41,48 +45,86 @@ def colour_nouns(folder: Path, colours: set[str]) -> list[list[str]]:
 
 
 def object_rows(folder: Path, names: set[str]) -> list[list[str]]:
-    """Rows (object, material, colour, source): every one-sense-first WordNet artifact noun with the material it
+    """Rows (object, material, colour, source): every one-sense-first WordNet artifact noun (and possession noun
+    with a material: coins, banknotes, cards) with the material it
     is usually made of - a substance meronym that is a material name, else the first material name in the leading
-    clause of its gloss ("sneaker: a canvas shoe with a pliable rubber sole" -> canvas) - or no material (blank:
-    a neutral dielectric); curated rows (``curated_objects.tsv``, cited) first. Material names are never objects."""
+    clause of its gloss ("sneaker: a canvas shoe with a pliable rubber sole" -> canvas), else its nearest
+    hypernym's within :data:`HYPERNYM_STEPS` ("saucepan: a deep pan" -> pan: "a wide metal vessel") - or no
+    material (blank: a neutral dielectric); curated rows (``curated_objects.tsv``, cited) first. Material names
+    are never objects."""
     syn, first, _ = read_wordnet(folder)
     meronyms = substance_meronyms(folder)
     lines = [ln for ln in CURATED_OBJECTS.read_text(encoding="utf-8").splitlines() if ln and not ln.startswith("#")]
     rows = {r["object"]: [r["object"], r["material"], r["color"], "curated (curated_objects.tsv): " + r["source"]]
             for r in csv.DictReader(lines, delimiter="\t")}  # fmt: skip
+    cited = dict(rows)
+
+    def made_of(off: str, lemma: str) -> tuple[str, str]:
+        """(material, source) that a synset's curated row or its own entry names, or ("", "")."""
+        curated = next((cited[clean(m)] for m in syn[off][1] if clean(m) in cited), None)
+        if curated is not None and curated[1]:
+            return curated[1], curated[3]
+        made = next((clean(m) for o in meronyms.get(off, ()) for m in syn[o][1] if clean(m) in names), "")
+        if made:
+            return made, f"WordNet 3.1 substance meronym of {lemma} ({off})"
+        made = _gloss_material(syn[off][4], names)
+        return (made, f"WordNet 3.1 gloss of {lemma} ({off}): {syn[off][4][:80]}") if made else ("", "")
+
     for lemma, off in sorted(first.items()):
         obj = clean(lemma)
-        if syn[off][0] != ARTIFACT_LEXNAME or obj in rows or obj in names or not re.fullmatch(r"[a-z][a-z -]*", obj):
+        if syn[off][0] not in OBJECT_LEXNAMES or obj in rows or obj in names or not re.fullmatch(r"[a-z][a-z -]*", obj):
             continue
-        made = next((clean(m) for o in meronyms.get(off, ()) for m in syn[o][1] if clean(m) in names), "")
-        source = f"WordNet 3.1 substance meronym of {lemma} ({off})" if made else ""
-        if not made:
-            made = _gloss_material(syn[off][4], names)
-            source = f"WordNet 3.1 gloss of {lemma} ({off}): {syn[off][4][:80]}" if made else ""
-        rows[obj] = [obj, made, "", source or f"artifact {off}"]  # short: most of the ~12,000 rows name none
+        made, source = made_of(off, lemma)
+        path, at = [obj], off
+        while not made and len(path) <= HYPERNYM_STEPS and (up := _genus(syn, at)):
+            path.append(clean(syn[up][1][0]))
+            made, source = made_of(up, syn[up][1][0])
+            at = up
+        if made and len(path) > 1:
+            source = f"WordNet 3.1: {' is a '.join(path)}; {source}"
+        if made or syn[off][0] == ARTIFACT_LEXNAME:
+            rows[obj] = [obj, made, "", source or f"artifact {off}"]  # short: most of the ~12,000 rows name none
     return [rows[k] for k in sorted(rows)]
 
 
+def _genus(syn: Synsets, off: str) -> str | None:
+    """The object hypernym (an artifact, a possession) a synset's gloss names as its genus ("saucepan: a deep
+    pan with a handle" -> pan), or None: a hypernym the gloss does not name is a class, not the kind of thing it is."""
+    gloss = set(re.findall(r"[a-z]+", syn[off][4].lower()))
+    for up in syn[off][2]:
+        if syn[up][0] in OBJECT_LEXNAMES and any(clean(m).split()[-1] in gloss for m in syn[up][1]):
+            return up
+    return None
+
+
+#: How many hypernym steps an object with no material of its own looks up for one ("church bell" -> bell, one;
+#: "erlenmeyer flask" -> flask -> bottle, two). Further up, WordNet's classes (device, instrumentality, container)
+#: name no material, and a material named there says little about a particular object.
+HYPERNYM_STEPS = 2
+
+
 #: Words that end a gloss's leading clause: what follows is a part or a use, not what the object is made of.
-GLOSS_CLAUSE_END = frozenset("with having used for that which when in on to by at as or and".split())
+GLOSS_CLAUSE_END = frozenset("with having used for that which when where in into on to by at as or and than".split())
 
 
 def _gloss_material(gloss: str, names: set[str]) -> str:
     """The first material name (of up to 3 words) in a gloss's leading clause, or ""."""
-    toks = re.findall(r"[a-z]+(?:-[a-z]+)*", gloss.lower())
+    toks = [t for t in re.findall(r"[a-z]+(?:-[a-z]+)*(?:'s)?", gloss.lower()) if not t.endswith("'s")]
     for i, t in enumerate(toks):
         if t in GLOSS_CLAUSE_END:
             return ""
         for n in (3, 2, 1):
             phrase = " ".join(toks[i : i + n])
             if phrase in names and phrase not in SKIP_OBJECT_WORDS:
-                return phrase
+                return "" if " ".join(toks[i : i + 2]) in NOT_MATERIAL_PHRASES else phrase
     return ""
 
 
 #: Material names that a gloss uses for other things ("a piece of", "a set of", "a device"; "an oil lamp" burns
 #: oil, "an oil well" yields it).
 SKIP_OBJECT_WORDS = frozenset("piece set device thing part structure member oil".split())
+#: Two-word phrases whose first word is a material name used for something else ("a work of plastic art").
+NOT_MATERIAL_PHRASES = frozenset({"plastic art", "plastic arts"})
 
 
 #: WordNet lexicographer files of stuff (noun.food, noun.substance): a word whose first sense is filed there and
@@ -96,18 +138,20 @@ METALLIC_DEFINITION = re.compile(r"\b(metals?|metallic|iron|steel|alloy|element)
 
 
 def substance_rows(folder: Path, names: set[str]) -> list[list[str]]:
-    """Rows (word, lexicographer file, synset) of the one-word WordNet noun lemmas whose first sense is a
+    """Rows (word, lexicographer file, synset, state) of the one-word WordNet noun lemmas whose first sense is a
     substance or a food not filed under a metal (:data:`METAL_ROOTS`, through any hypernym) nor defined as one
     (:data:`METALLIC_DEFINITION`), and no lexicon name: what the learned model must not make a metal when it
-    meets the word unknown (a prompt's unknown head noun is one word)."""
+    meets the word unknown (a prompt's unknown head noun is one word). ``state`` is "clear liquid" for one filed
+    under WordNet's liquids (:data:`LIQUID_ROOTS`) whose definition names nothing that clouds it
+    (:data:`CLOUDED_DEFINITION`: "milk", "dark", "thick"), else ""."""
     syn, first, _ = read_wordnet(folder)
     defs = definitions(folder)
 
-    def under_metal(off: str) -> bool:
+    def under(off: str, roots: frozenset[str]) -> bool:
         todo, seen = [off], set()
         while todo:
             o = todo.pop()
-            if o in METAL_ROOTS:
+            if o in roots:
                 return True
             if o not in seen:
                 seen.add(o)
@@ -118,6 +162,18 @@ def substance_rows(folder: Path, names: set[str]) -> list[list[str]]:
     for lemma, off in sorted(first.items()):
         word = clean(lemma)
         if syn[off][0] in SUBSTANCE_LEXNAMES and word not in names and re.fullmatch(r"[a-z]+", word):
-            if not under_metal(off) and not METALLIC_DEFINITION.search(defs[off]):
-                rows.append([word, str(syn[off][0]), off])
+            if not under(off, METAL_ROOTS) and not METALLIC_DEFINITION.search(defs[off]):
+                clear = under(off, LIQUID_ROOTS) and not CLOUDED_DEFINITION.search(defs[off])
+                rows.append([word, str(syn[off][0]), off, "clear liquid" if clear else ""])
     return rows
+
+
+#: WordNet 3.1's liquid synsets (noun.substance): "fluid matter having no fixed shape but a fixed volume", "a
+#: substance that is liquid at room temperature and pressure" - water, spirits, solvents, brews.
+LIQUID_ROOTS = frozenset({"14964238", "14964524"})
+#: Words in a liquid's definition that make it no clear liquid: a milk or cream in it, a dark or black one, a
+#: thick, cloudy, opaque or muddy one ("stout: a strong very dark heavy-bodied ale", "latte: ... frothed milk").
+CLOUDED_DEFINITION = re.compile(
+    r"\b(milk|milky|cream|creamy|dark|black|opaque|cloudy|turbid|muddy|thick|emulsion|paste|pulp|puree|egg|eggs"
+    + r"|solid|sterol|steroid|printing)\b"
+)
