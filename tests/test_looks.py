@@ -302,3 +302,20 @@ def test_metallised_and_japanned_hide_what_is_under_them(predictor: str) -> None
     assert japanned.kind == "dielectric" and luminance(japanned.base_color) < 0.05 and japanned.coat_weight == 1.0
     red = rows["pantone 485 c red"]
     assert not red.is_metal and red.base_color[0] > 5 * max(red.base_color[1:])
+
+
+@pytest.mark.parametrize("predictor", PREDICTORS)
+def test_alloy_designations_and_metal_effect_paints_are_metals(predictor: str) -> None:
+    """An alloy in chemical notation is its base metal (Ti-6Al-4V titanium, AlSi10Mg aluminium, CuZn37 brass,
+    X5CrNi18-10 stainless steel); a chrome- or metal-effect paint is a metal of that colour; "also" and "an
+    effect" are words."""
+    names = ["dmls ti-6al-4v", "slm alsi10mg", "cuzn37", "x5crni18-10 sheet", "chrome effect spray paint",
+             "copper effect paint", "an effect"]  # fmt: skip
+    rows = {p.prompt: p.params for p in predict(names, predictor=predictor)}
+    for name in names[:-1]:
+        assert rows[name].is_metal, name
+    r, g, b = rows["copper effect paint"].base_color
+    assert r > g > b, "a copper tint"
+    assert not rows["an effect"].is_metal
+    assert parse_prompt("dmls ti-6al-4v").noun == "titanium" and parse_prompt("cuzn37").noun == "brass"
+

@@ -47,21 +47,34 @@ def test_an_object_whose_name_holds_a_material_word_is_its_own_material() -> Non
 
 def test_an_object_takes_its_genus_material_and_coins_are_objects() -> None:
     """An object with no material of its own takes the material of the hypernym its gloss names as its genus,
-    up to two steps (saucepan -> pan: "a wide metal vessel"; erlenmeyer flask -> flask -> bottle: glass), a
-    curated row of the genus included (car window -> window: float glass); WordNet's possessions are objects
-    where a source names their material (a coin is metal - though "a coin" alone reads as the Colour thesaurus's
-    colour name, as "a penny" does); a gloss clause ends at "where" (a boiler names no
-    material: "a vessel where water is converted to steam")."""
+    up to two steps (saucepan -> pan: "a wide metal vessel"; stewpan -> saucepan -> pan), a curated row of the
+    genus included (car window -> window: float glass), never a material the genus's gloss offers as one of
+    several (teapot -> pot: "metal or earthenware cooking vessel" names none); WordNet's possessions are objects
+    where a source names their material (a coin is metal - though "a coin" alone reads as the Colour
+    thesaurus's colour name, as "a penny" does); a gloss clause ends at "where" (a boiler names no material: "a
+    vessel where water is converted to steam"); laboratory glassware is borosilicate glass (ISO 1773, 3819)."""
     table = object_materials()
     assert table["saucepan"].material == "metal" and "saucepan is a pan" in table["saucepan"].source
-    assert (
-        table["erlenmeyer flask"].material == "glass" and "is a flask is a bottle" in table["erlenmeyer flask"].source
-    )
+    assert table["stewpan"].material == "metal" and "stewpan is a saucepan is a pan" in table["stewpan"].source
     assert table["car window"].material == "glass" and "curated" in table["car window"].source
+    assert table["teapot"].material == ""
     assert table["coin"].material == "metal" and table["dime"].material == "metal"
     assert table["boiler"].material == ""
     assert table["statue"].material == ""  # "a work of plastic art" names no plastic
+    assert table["erlenmeyer flask"].material == "borosilicate glass"
     for p in predict(["a saucepan", "a church bell", "a sewing needle", "a butter knife", "a dime"],
                      predictor="learned"):  # fmt: skip
         assert p.params.is_metal, p.prompt
     assert predict(["an erlenmeyer flask"], predictor="learned")[0].params.kind == "transparent"
+
+
+def test_closed_compound_objects_and_cited_everyday_metal_objects() -> None:
+    """A two-word object WordNet writes closed is found ("brass wood screw": woodscrew, "a metal screw"); a
+    thimble, a slinky and a compact disc show metal (Britannica; US patent 2,415,012; IEC 60908's aluminium
+    layer), an eyeglass lens is clear (ISO 14889)."""
+    rows = {p.prompt: p.params for p in predict(["brass wood screw", "a thimble", "a slinky", "compact disc",
+                                                  "an eyeglass lens"], predictor="learned")}  # fmt: skip
+    for name in ("brass wood screw", "a thimble", "a slinky", "compact disc"):
+        assert rows[name].is_metal, name
+    assert rows["an eyeglass lens"].kind == "transparent"
+    assert [w.role for w in parse_prompt("brass wood screw").reading if w.words == "wood screw"] == ["object"]

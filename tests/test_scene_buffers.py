@@ -61,9 +61,7 @@ def test_point_instancer_prototypes_are_drawn_at_every_point(tmp_path: Path) -> 
     UsdGeom.Xform(stage.GetPrimAtPath("/World/Scatter/Prototypes/Rock/Body")).AddTranslateOp().Set(Gf.Vec3d(1, 0, 0))
     pi.CreatePrototypesRel().SetTargets([proto.GetPath()])
     pi.CreateProtoIndicesAttr(Vt.IntArray([0, 0, 0, 0]))
-    pi.CreatePositionsAttr(
-        Vt.Vec3fArray([Gf.Vec3f(0, 0, 0), Gf.Vec3f(5, 0, 0), Gf.Vec3f(0, 0, 7), Gf.Vec3f(9, 9, 9)])
-    )
+    pi.CreatePositionsAttr(Vt.Vec3fArray([Gf.Vec3f(0, 0, 0), Gf.Vec3f(5, 0, 0), Gf.Vec3f(0, 0, 7), Gf.Vec3f(9, 9, 9)]))
     # the third point turned 90 degrees about y and scaled 2x: the body's offset (1, 0, 1) from the point becomes
     # (2, 0, -2) - the product's order matters; the fourth point is hidden by its id
     quarter = Gf.Quath(0.70710678, 0, 0.70710678, 0)
@@ -99,8 +97,6 @@ def test_parts_are_geomsubsets_with_their_bound_looks(tmp_path: Path) -> None:
     assert parts["Lid"]["path"] == "/World/Box/Lid" and parts[""]["path"] == "/World/Box"
     assert abs(parts["Lid"]["color"][0] - 0.8) < 1e-6 and parts["Lid"]["metallic"] == 1.0
     assert parts[""]["metallic"] == 0.0
-
-
 
 
 def test_gprims_drawn_once_are_merged_per_look_in_world_space(tmp_path: Path) -> None:

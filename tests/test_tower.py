@@ -91,19 +91,35 @@ def test_shipped_tower_was_trained_by_this_code_and_sees_metals(encoder) -> None
     assert scores.top5 > 5 / scores.n_names * 3  # well above chance (5 of N)
 
 
+#: (metal word, dielectric words, linear colour of both renders): none of them among the pairs
+#: ``bench/tower_metal_pairs.py`` chooses a tower seed on.
+METAL_OR_DIELECTRIC = (
+    ("copper", "salmon paint", (0.95, 0.64, 0.54)),
+    ("nickel", "beige paint", (0.66, 0.61, 0.53)),
+    ("titanium", "taupe paint", (0.54, 0.50, 0.45)),
+    ("chromium", "grey plastic", (0.55, 0.56, 0.55)),
+    ("platinum", "light grey plastic", (0.67, 0.64, 0.59)),
+    ("zinc", "grey rubber", (0.66, 0.67, 0.66)),
+)
+
+
 def test_studio_renders_separate_metal_from_dielectric_of_one_colour(encoder) -> None:  # type: ignore[no-untyped-def]
+    """A metal render is nearer its metal's name and a same-coloured dielectric render nearer its own words, in
+    at least 4 of 6 pairs (chance: 1 in 4 per pair); one pair alone flips between retrains on near-identical
+    data (the copper pair did)."""
     from usd_text2mat.core.params import MaterialParams
     from usd_text2mat.render.ball import params_tensor
 
     t = tw.load_tower()
-    copper = (0.95, 0.64, 0.54)
-    metal = MaterialParams(base_metalness=1.0, specular_roughness=0.2, base_color=copper)
-    paint = MaterialParams(base_metalness=0.0, specular_roughness=0.2, base_color=copper)
-    with torch.no_grad():
-        e = t.image(tw.render_tower(params_tensor([metal, paint]), 32)).numpy()
-        z = t.text(torch.from_numpy(np.asarray(encoder.encode(["copper", "salmon paint"])))).numpy()
-    s = e @ z.T
-    assert s[0, 0] > s[0, 1] and s[1, 1] > s[1, 0]
+    right = []
+    for metal_word, other, colour in METAL_OR_DIELECTRIC:
+        looks = [MaterialParams(base_metalness=m, specular_roughness=0.2, base_color=colour) for m in (1.0, 0.0)]
+        with torch.no_grad():
+            e = t.image(tw.render_tower(params_tensor(looks), 32)).numpy()
+            z = t.text(torch.from_numpy(np.asarray(encoder.encode([metal_word, other])))).numpy()
+        s = e @ z.T
+        right.append(bool(s[0, 0] > s[0, 1] and s[1, 1] > s[1, 0]))
+    assert sum(right) >= 4, dict(zip([p[0] for p in METAL_OR_DIELECTRIC], right, strict=True))
 
 
 def test_cli_trains_and_scores_a_tower(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:

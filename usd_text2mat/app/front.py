@@ -226,7 +226,9 @@ class Front:
         finally:
             self.open -= 1
             writer.close()
-            with contextlib.suppress(Exception):
+            # a second cancellation can arrive while the socket closes (Ctrl-C during shutdown): the handler ends
+            # here either way, and a cancelled end would be reported with a traceback
+            with contextlib.suppress(Exception, asyncio.CancelledError):
                 await writer.wait_closed()
 
     async def _reply(

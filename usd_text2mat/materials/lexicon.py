@@ -34,6 +34,7 @@ __all__ = [
     "Lexicon",
     "LexiconEntry",
     "LookSources",
+    "alloy_base",
     "colour_nouns",
     "lexicon",
     "neutral_words",
@@ -222,6 +223,37 @@ def _rgb(text: str) -> tuple[float, float, float] | None:
         return None
     r, g, b = (float(x) for x in text.split())
     return (r, g, b)
+
+
+#: The base metal of an alloy written in chemical notation: the base element's symbol, then alloying elements with
+#: their percentages (ISO 209 aluminium "AlSi10Mg", EN 1412 copper "CuZn37", ASTM F136 "Ti-6Al-4V", "CoCr28Mo6",
+#: solders "Sn63Pb37"), and EN 10027-1's high-alloy steels ("X5CrNi18-10") and the precipitation-hardening
+#: stainless grades ("17-4PH"): stainless steel. Copper with zinc first is brass, with tin or aluminium bronze.
+ALLOY_BASES = {
+    "al": "aluminum", "ti": "titanium", "cu": "copper", "ni": "nickel", "mg": "magnesium", "zn": "zinc",
+    "co": "cobalt", "sn": "tin", "pb": "lead",
+}  # fmt: skip
+_ALLOYING = "al|si|mg|v|zn|sn|ni|cr|mo|mn|cu|fe|ti|co|w|nb|zr|pb|ag|be|ta|bi|sb"
+_DESIGNATION = re.compile(rf"({'|'.join(ALLOY_BASES)})(?:-?\d*(?:\.\d+)?(?:{_ALLOYING}))+-?\d*(?:\.\d+)?")
+_HIGH_ALLOY_STEEL = re.compile(r"x\d+(?:cr|ni|mo|ti|mn|nb|v|w|co|cu|n|si)+\d+(?:-\d+)*|\d{2}-\d{1,2}-?ph")
+
+
+def alloy_base(token: str) -> str | None:
+    """The knowledge-base metal an alloy designation names (:data:`ALLOY_BASES`; "ti-6al-4v" -> titanium,
+    "x5crni18-10" -> stainless steel), or None. A designation holds a digit: "also" and "tin" are words."""
+    t = token.lower()
+    if not _DIGIT.search(t):
+        return None
+    if _HIGH_ALLOY_STEEL.fullmatch(t):
+        return "stainless steel"
+    m = _DESIGNATION.fullmatch(t)
+    if m is None:
+        return None
+    if m.group(1) == "cu":
+        first = re.match(rf"cu-?\d*(?:\.\d+)?({_ALLOYING})", t)
+        alloying = first.group(1) if first else ""
+        return {"zn": "brass", "sn": "bronze", "al": "bronze"}.get(alloying, "copper")
+    return ALLOY_BASES[m.group(1)]
 
 
 def neutral_words(toks: Sequence[str], protected: Iterable[int] = ()) -> dict[int, str]:

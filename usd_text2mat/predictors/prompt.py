@@ -16,6 +16,7 @@ from ..materials.lexicon import (
     FORMS,
     Lexicon,
     LexiconEntry,
+    alloy_base,
     colour_nouns,
     lexicon,
     neutral_words,
@@ -195,7 +196,13 @@ def parse_prompt(
 
 
 def _without_neutral(raw: list[str], vocab: frozenset[str], reading: list[WordReading]) -> list[str]:
-    """The tokens without the neutral words (grades, sizes, brands...), except inside a known name."""
+    """The tokens without the neutral words (grades, sizes, brands...), except inside a known name; an alloy
+    designation is its base metal ("ti-6al-4v" -> titanium: :func:`usd_text2mat.materials.lexicon.alloy_base`)."""
+    for i, t in enumerate(raw):
+        base = alloy_base(t) if t not in vocab else None
+        if base is not None and base in vocab:
+            reading.append(WordReading(t, "alloy", f"an alloy designation in chemical notation: {base}"))
+            raw = [*raw[:i], base, *raw[i + 1 :]]
     protected = {
         j
         for n in (4, 3, 2)
@@ -245,15 +252,41 @@ def _colour_phrase(
 
 def _joined_finishes(toks: list[str], finish_lookup: FinishLookup) -> list[str]:
     """Two words written apart that are one finish word closed or hyphenated ("sand blasted" -> "sandblasted",
-    "powder coated" -> "powder-coated") as that word."""
+    "powder coated" -> "powder-coated") as that word; a metal's colour word before "effect" is that colour and
+    the metallic finish ("gold effect paint": metallic gold paint), "chrome effect" the chrome-plated finish."""
     out: list[str] = []
     i = 0
+    toks = [w for j, t in enumerate(toks) for w in _effect(toks, j, finish_lookup)]
     while i < len(toks):
         pair = toks[i : i + 2]
         joined = next((w for w in ("".join(pair), "-".join(pair)) if len(pair) == 2 and finish_lookup(w)), None)
         out.append(joined or toks[i])
         i += 2 if joined else 1
     return out
+
+
+#: Colour words that are metals' colours: before "effect" they name a metal-effect paint ("copper effect").
+METAL_COLOURS = frozenset("gold silver copper bronze brass pewter steel platinum".split())
+#: Words before "effect" that name a mirror: a chrome-effect paint's flat aluminium flakes read as chrome.
+MIRROR_WORDS = frozenset({"chrome", "mirror"})
+
+
+def _effect(toks: list[str], j: int, finish_lookup: FinishLookup) -> list[str]:
+    """``toks[j]`` as it reads around "effect": a metal's colour word before it is the metallic finish and that
+    colour ("copper effect paint" -> metallic copper paint, the finish first so the colour modifies what follows
+    it); "chrome effect" / "mirror effect" is the chrome-plated finish."""
+    t = toks[j]
+    word, hyphen = t.removesuffix("-effect"), t.endswith("-effect")
+    before_effect = hyphen or (j + 1 < len(toks) and toks[j + 1] == "effect")
+    if t == "effect" and j > 0 and toks[j - 1] in METAL_COLOURS | MIRROR_WORDS:
+        return []
+    if not before_effect or finish_lookup(t) is not None:
+        return [t]
+    if word in MIRROR_WORDS and finish_lookup("chrome-plated") is not None:
+        return ["chrome-plated"]
+    if word in METAL_COLOURS and finish_lookup("metallic") is not None:
+        return ["metallic", word]
+    return [t]
 
 
 def _makes_metal(finish: Finish | None) -> bool:
@@ -304,7 +337,8 @@ def _object(
     table = object_materials()
     for n in (3, 2, 1):
         phrase = " ".join(rest[-n:])
-        obj = table.get(phrase) if len(rest) >= n else None
+        # a two-word object WordNet writes closed ("wood screw": woodscrew)
+        obj = (table.get(phrase) or (table.get("".join(rest[-n:])) if n == 2 else None)) if len(rest) >= n else None
         if obj is None or (past and (n <= past or not obj.material)):
             continue
         material = obj.material if obj.material in vocab else NEUTRAL

@@ -59,15 +59,18 @@ def object_rows(folder: Path, names: set[str]) -> list[list[str]]:
             for r in csv.DictReader(lines, delimiter="\t")}  # fmt: skip
     cited = dict(rows)
 
-    def made_of(off: str, lemma: str) -> tuple[str, str]:
-        """(material, source) that a synset's curated row or its own entry names, or ("", "")."""
-        curated = next((cited[clean(m)] for m in syn[off][1] if clean(m) in cited), None)
+    def made_of(off: str, lemma: str, genus: bool = False) -> tuple[str, str]:
+        """(material, source) that a synset's own entry names, or ("", ""); as a ``genus`` its curated row (by its
+        first lemma) first, and no gloss material offered as one of several ("metal or earthenware")."""
+        curated = cited.get(clean(syn[off][1][0])) if genus else None
         if curated is not None and curated[1]:
             return curated[1], curated[3]
         made = next((clean(m) for o in meronyms.get(off, ()) for m in syn[o][1] if clean(m) in names), "")
         if made:
             return made, f"WordNet 3.1 substance meronym of {lemma} ({off})"
         made = _gloss_material(syn[off][4], names)
+        if genus and re.search(rf"\b{re.escape(made)} or |\bor {re.escape(made)}\b", syn[off][4].lower()):
+            return "", ""
         return (made, f"WordNet 3.1 gloss of {lemma} ({off}): {syn[off][4][:80]}") if made else ("", "")
 
     for lemma, off in sorted(first.items()):
@@ -78,10 +81,11 @@ def object_rows(folder: Path, names: set[str]) -> list[list[str]]:
         path, at = [obj], off
         while not made and len(path) <= HYPERNYM_STEPS and (up := _genus(syn, at)):
             path.append(clean(syn[up][1][0]))
-            made, source = made_of(up, syn[up][1][0])
+            made, source = made_of(up, syn[up][1][0], genus=True)
             at = up
         if made and len(path) > 1:
-            source = f"WordNet 3.1: {' is a '.join(path)}; {source}"
+            chain = path[0] + "".join(f" is {'an' if p[0] in 'aeiou' else 'a'} {p}" for p in path[1:])
+            source = f"WordNet 3.1: {chain}; {source}"
         if made or syn[off][0] == ARTIFACT_LEXNAME:
             rows[obj] = [obj, made, "", source or f"artifact {off}"]  # short: most of the ~12,000 rows name none
     return [rows[k] for k in sorted(rows)]
