@@ -55,7 +55,8 @@ COMPOUND_MATERIAL = "ceramic"
 class WordReading:
     """How one word (or phrase) of a prompt was read: ``role`` is ``material``, ``colour``, ``pigment``,
     ``finish``, ``condition``, ``form``, ``modifier`` (an adjective the finish table lacks: the learned model
-    reads it), ``object`` (what the material is on), ``neutral`` (never changes the material) or ``function``;
+    reads it), ``object`` (what the material is on), ``alloy`` (an alloy designation read as its base metal),
+    ``neutral`` (never changes the material) or ``function``;
     ``why`` says what it did and where that comes from."""
 
     words: str
