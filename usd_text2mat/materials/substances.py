@@ -29,7 +29,8 @@ def clear_liquids() -> frozenset[str]:
     return frozenset(word for word, state in _rows() if state == "clear liquid")
 
 
-def _rows() -> list[tuple[str, str]]:
+@cache  # both sets above read it: one read of the file
+def _rows() -> tuple[tuple[str, str], ...]:
     """(word, state) per row of ``knowledge/data/substances.tsv`` (after a comment line and the header)."""
     lines = knowledge.data_path("substances.tsv").read_text(encoding="utf-8").splitlines()
-    return [(f[0], f[3] if len(f) > 3 else "") for f in (ln.split("\t") for ln in lines[2:] if ln)]
+    return tuple((f[0], f[3] if len(f) > 3 else "") for f in (ln.split("\t") for ln in lines[2:] if ln))

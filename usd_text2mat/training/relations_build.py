@@ -69,7 +69,7 @@ def object_rows(folder: Path, names: set[str]) -> list[list[str]]:
         if made:
             return made, f"WordNet 3.1 substance meronym of {lemma} ({off})"
         made = _gloss_material(syn[off][4], names)
-        if genus and re.search(rf"\b{re.escape(made)} or |\bor {re.escape(made)}\b", syn[off][4].lower()):
+        if made and genus and re.search(rf"\b{re.escape(made)} or |\bor {re.escape(made)}\b", syn[off][4].lower()):
             return "", ""
         return (made, f"WordNet 3.1 gloss of {lemma} ({off}): {syn[off][4][:80]}") if made else ("", "")
 
