@@ -49,9 +49,9 @@ def test_no_private_modules_of_dependencies_are_imported() -> None:
 
 
 #: The command-line entry point owns its process; it alone may set environment defaults (PYOPENGL_PLATFORM).
-ENTRY_POINTS = {PKG / "app" / "cli.py"}
+ENTRY_POINTS = {PKG / "app" / "cli" / "main.py"}
 #: Processes that are ours alone may cap their memory: the console script's, and the service's worker children.
-RLIMIT_OWNERS = {PKG / "app" / "cli.py", PKG / "app" / "workers.py"}
+RLIMIT_OWNERS = {PKG / "app" / "cli" / "main.py", PKG / "app" / "cli" / "service.py", PKG / "app" / "workers.py"}
 
 
 def test_no_process_wide_tricks_in_library_code() -> None:
@@ -209,7 +209,10 @@ def test_no_function_is_longer_than_a_screen() -> None:
 
 #: Modules whose function-level imports of the package are there by design, and why (their docstrings say so).
 LAZY_BY_DESIGN = {
-    "usd_text2mat/app/cli.py": "each command imports what it runs: --help loads no pxr, torch, chromadb, fastapi",
+    "usd_text2mat/app/cli/materials.py": "each command imports what it runs: --help loads no pxr, torch, chromadb, fastapi",
+    "usd_text2mat/app/cli/scenes.py": "each command imports what it runs: --help loads no pxr, torch, chromadb, fastapi",
+    "usd_text2mat/app/cli/models.py": "each command imports what it runs: --help loads no pxr, torch, chromadb, fastapi",
+    "usd_text2mat/app/cli/service.py": "each command imports what it runs: --help loads no pxr, torch, chromadb, fastapi",
     "usd_text2mat/app/apply_file.py": "imported when the CLI starts: the USD side loads with the first apply",
 }
 

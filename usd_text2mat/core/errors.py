@@ -1,6 +1,6 @@
 """One exception hierarchy; each class carries the CLI exit code it maps to.
 
-The library raises these and never calls ``sys.exit``; ``cli.py`` prints ``Error: <message>`` and returns
+The library raises these and never calls ``sys.exit``; ``app.cli`` prints ``Error: <message>`` and returns
 ``exit_code``. Messages say what went wrong, where, what was expected and what was got.
 """
 
