@@ -318,4 +318,3 @@ def test_alloy_designations_and_metal_effect_paints_are_metals(predictor: str) -
     assert r > g > b, "a copper tint"
     assert not rows["an effect"].is_metal
     assert parse_prompt("dmls ti-6al-4v").noun == "titanium" and parse_prompt("cuzn37").noun == "brass"
-

@@ -207,12 +207,13 @@ def test_no_function_is_longer_than_a_screen() -> None:
     assert not long, long
 
 
+_CLI_LAZY = "each command imports what it runs: --help loads no pxr, torch, chromadb, fastapi"
 #: Modules whose function-level imports of the package are there by design, and why (their docstrings say so).
 LAZY_BY_DESIGN = {
-    "usd_text2mat/app/cli/materials.py": "each command imports what it runs: --help loads no pxr, torch, chromadb, fastapi",
-    "usd_text2mat/app/cli/scenes.py": "each command imports what it runs: --help loads no pxr, torch, chromadb, fastapi",
-    "usd_text2mat/app/cli/models.py": "each command imports what it runs: --help loads no pxr, torch, chromadb, fastapi",
-    "usd_text2mat/app/cli/service.py": "each command imports what it runs: --help loads no pxr, torch, chromadb, fastapi",
+    "usd_text2mat/app/cli/materials.py": _CLI_LAZY,
+    "usd_text2mat/app/cli/scenes.py": _CLI_LAZY,
+    "usd_text2mat/app/cli/models.py": _CLI_LAZY,
+    "usd_text2mat/app/cli/service.py": _CLI_LAZY,
     "usd_text2mat/app/apply_file.py": "imported when the CLI starts: the USD side loads with the first apply",
 }
 
