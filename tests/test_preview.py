@@ -314,12 +314,12 @@ def test_instances_are_drawn_once_per_prototype_and_look(tmp_path: Path) -> None
     """Instance proxies and PointInstancer instances are drawn as GL instances of one prototype batch."""
     from pxr import Usd
 
-    from usd_text2mat.render.stage_preview import _collect
+    from usd_text2mat.render.stage_preview.scene import collect
 
     from .helpers import instanced_stage
 
     stage = Usd.Stage.Open(str(instanced_stage(tmp_path / "inst.usda")))
-    shared = [b for b in _collect(stage, "") if b.poses is not None]
+    shared = [b for b in collect(stage, "") if b.poses is not None]
     assert shared and all(len(b.poses) == 2 for b in shared)  # Chair_0 and Chair_1 share each prototype batch
     img = render_stage(stage, 160, 120).color.astype(float)
     assert (np.abs(img - np.array([0.92, 0.92, 0.94]) * 255).sum(-1) > 30).mean() > 0.02  # both drawn
