@@ -10,14 +10,9 @@ from pxr import Usd
 from usd_text2mat.text.encode import default_encoder
 from usd_text2mat.text.paragraph import parse
 from usd_text2mat.usd.layers import new_stage
-from usd_text2mat.usd.match import (
-    BIND_THRESHOLD,
-    NEAR_THRESHOLD,
-    PART_OF,
-    head_score,
-    match_mentions,
-    mention_terms,
-)
+from usd_text2mat.usd.match import BIND_THRESHOLD, NEAR_THRESHOLD, match_mentions
+from usd_text2mat.usd.match.rules import PART_OF
+from usd_text2mat.usd.match.scores import head_score, mention_terms
 from usd_text2mat.usd.naming import describes_look, name_head, name_words, prim_head, sibling_variants
 
 from .helpers import cube_mesh
