@@ -1,0 +1,9 @@
+"""``python -m`` entry point."""
+
+from __future__ import annotations
+
+import sys
+
+from .command import main
+
+raise SystemExit(main(sys.argv[1:]))
