@@ -87,7 +87,7 @@ def material_nouns() -> frozenset[str]:
 @cache
 def colors() -> dict[str, tuple[float, float, float]]:
     """Colour name (lower case, single-spaced) -> the linear Rec.709 reflectance of a surface of that colour
-    (albedo within real surfaces' range and Pointer's gamut; ``training/knowledge_build.py: reflectance``)."""
+    (albedo within real surfaces' range and Pointer's gamut; ``training/knowledge_build/colours.py: reflectance``)."""
     return {name: rgb for name, (rgb, _, _) in _color_table().items()}
 
 
