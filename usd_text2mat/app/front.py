@@ -25,11 +25,11 @@ import json
 import multiprocessing as mp
 import re
 import socket
-from collections import OrderedDict
 from multiprocessing.connection import Connection
 
 import h11
 
+from .answers import ANSWER_MAX_BYTES, ANSWERS, ANSWERS_BYTES, Answers
 from .auth import CHALLENGE, token_matches, wants_challenge
 from .http_head import BadHead, RequestHead, read_head
 
@@ -67,11 +67,6 @@ _REASONS = {400: "Bad Request", 401: "Unauthorized", 408: "Request Timeout", 411
             403: "Forbidden", 413: "Content Too Large", 421: "Misdirected Request",
             431: "Request Header Fields Too Large",
             503: "Service Unavailable"}  # fmt: skip
-#: Answers kept at the door, the bytes they may hold together, and the largest kept (a one-prompt answer is
-#: ~1 KB): at most 32 MiB however the requests are shaped.
-ANSWERS = 4_096
-ANSWERS_BYTES = 32 * 1024 * 1024
-ANSWER_MAX_BYTES = 64 * 1024
 #: The application's response field that marks an answer as repeatable for the same request (never forwarded).
 STORE_HEADER = b"x-usd-text2mat-answer"
 _STORE = re.compile(rb"^" + STORE_HEADER + rb":[^\r\n]*\r\n", re.IGNORECASE | re.MULTILINE)
@@ -154,35 +149,6 @@ def _error(status: int, code: str, message: str, challenge: str | None = None) -
         + f"content-length: {len(body)}\r\nconnection: close\r\n\r\n"
     )
     return head.encode() + body
-
-
-class Answers:
-    """Whole responses (head and body, ``connection: close``) by request line and body; least recently used
-    dropped first past ``maxsize`` entries or ``maxbytes`` bytes of keys and answers together."""
-
-    def __init__(self, maxsize: int = ANSWERS, maxbytes: int = ANSWERS_BYTES) -> None:
-        self.maxsize, self.maxbytes = maxsize, maxbytes
-        self.nbytes = 0
-        self._d: OrderedDict[tuple[bytes, bytes], bytes] = OrderedDict()
-
-    def get(self, key: tuple[bytes, bytes]) -> bytes | None:
-        answer = self._d.get(key)
-        if answer is not None:
-            self._d.move_to_end(key)
-        return answer
-
-    def put(self, key: tuple[bytes, bytes], answer: bytes) -> None:
-        old = self._d.pop(key, None)
-        if old is not None:
-            self.nbytes -= len(key[0]) + len(key[1]) + len(old)
-        self._d[key] = answer
-        self.nbytes += len(key[0]) + len(key[1]) + len(answer)
-        while self._d and (len(self._d) > self.maxsize or self.nbytes > self.maxbytes):
-            (line, body), dropped = self._d.popitem(last=False)
-            self.nbytes -= len(line) + len(body) + len(dropped)
-
-    def __len__(self) -> int:
-        return len(self._d)
 
 
 class Front:
