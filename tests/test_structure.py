@@ -207,6 +207,33 @@ def test_no_function_is_longer_than_a_screen() -> None:
     assert not long, long
 
 
+#: Issue 34: a module is one room; past this many lines it holds more than one concept.
+MAX_MODULE_LINES = 500
+
+
+def _room_problems(source: str, where: str) -> list[str]:
+    """A module over :data:`MAX_MODULE_LINES` lines, or without a docstring saying what it owns."""
+    out = []
+    n = source.count("\n") + (not source.endswith("\n") and bool(source))
+    if n > MAX_MODULE_LINES:
+        out.append(f"{where}: {n} lines (at most {MAX_MODULE_LINES})")
+    if not (ast.get_docstring(ast.parse(source)) or "").strip():
+        out.append(f"{where}: no docstring saying what it owns")
+    return out
+
+
+def test_room_check_can_fail() -> None:
+    big = '"""A room."""\n' + "x = 1\n" * MAX_MODULE_LINES
+    assert _room_problems(big, "m.py") == [f"m.py: {MAX_MODULE_LINES + 1} lines (at most {MAX_MODULE_LINES})"]
+    assert _room_problems("x = 1\n", "m.py") == ["m.py: no docstring saying what it owns"]
+    assert _room_problems('"""A room."""\nx = 1\n', "m.py") == []
+
+
+def test_every_module_is_one_room_that_says_what_it_owns() -> None:
+    bad = [x for p in SOURCES for x in _room_problems(p.read_text(encoding="utf-8"), str(p.relative_to(PKG.parent)))]
+    assert not bad, bad
+
+
 _CLI_LAZY = "each command imports what it runs: --help loads no pxr, torch, chromadb, fastapi"
 #: Modules whose function-level imports of the package are there by design, and why (their docstrings say so).
 LAZY_BY_DESIGN = {

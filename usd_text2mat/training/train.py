@@ -15,17 +15,16 @@ Stages (``usd-text2mat train`` runs them all, seeded, with progress bars):
    (``E_T``: the eye's text side - the tower's linear head, the identity otherwise).
 5. **Unsupervised** fine-tuning on mined prompts: ``L1(z_hat, z_T) + (1 - cos(E_I(R(m_hat)), E_T(z_T)))``.
 
-:data:`CONFIGS` holds the paper's configuration (``paper``) and ours (``default``); see ``docs/learned_model.md``.
+:data:`CONFIGS` (:mod:`.configs`) holds the paper's configuration (``paper``) and ours (``default``); see
+``docs/learned_model.md``. The networks are :mod:`.networks`; :func:`export` (:mod:`.export`) writes a model folder.
 """
 
 from __future__ import annotations
 
-import hashlib
-import json
 import random
 import time
-from collections.abc import Callable, Sequence
-from dataclasses import asdict, dataclass, replace
+from collections.abc import Sequence
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -33,108 +32,25 @@ import numpy as np
 import torch
 from torch import nn
 
-from ..core.cache import locked
 from ..core.errors import InputError
-from ..core.files import atomic_write_bytes
 from ..core.params import LEARNED_FIELDS, MaterialParams
-from ..core.version import __version__
 from ..materials import knowledge
 from ..materials.lexicon import lexicon
-from ..predictors.learned import FORMAT, FORMAT_VERSION, FeatureLayout, LearnedModel, blended_base, features
+from ..predictors.features import FeatureLayout, blended_base, features
+from ..predictors.learned_model import LearnedModel
 from ..predictors.prompt import parse_prompt
 from ..render.ball import params_tensor, render
 from ..text.encode import TextEncoder, embed_cached, get_encoder
 from . import dataset
+from .configs import CONFIGS, TrainConfig
+from .export import export
+from .networks import Autoencoder, Eye, ImageEncoder
 from .provenance import code_hash
 from .tower import load_tower, render_tower, tower_id
 
-__all__ = ["CONFIGS", "Autoencoder", "ImageEncoder", "TrainConfig", "code_hash", "train"]
+__all__ = ["CONFIGS", "Autoencoder", "ImageEncoder", "TrainConfig", "code_hash", "export", "train"]
 
 IMG = 32  # render size used inside the training loop
-
-
-@dataclass(frozen=True)
-class TrainConfig:
-    """Hyper-parameters of one training run (recorded in config.json)."""
-
-    name: str
-    encoder_dims: tuple[int, ...] = (384, 256, 128, 64, 32, 8)
-    lr: float = 1e-4
-    lr_schedule: str = "constant"  # or "cosine"
-    weight_decay: float = 0.0
-    param_weight: float = 1.0
-    text_weight: float = 1.0
-    image_weight: float = 1.0
-    sim_weight: float = 1.0
-    embed_noise: float = 0.0  # Gaussian noise on input embeddings (robustness to unseen words)
-    batch: int = 256
-    semi_steps: int = 1200
-    unsup_steps: int = 200
-    image_steps: int = 400
-    composed: int = 8000
-    random_renders: int = 2000
-    random_weight: float = 0.25
-    input: str = "prompt"  # "features": prompt + modifier embeddings + retrieved base (learned.features)
-    residual: bool = False  # add the network's output to the logit of the retrieved base
-    image_every: int = 1  # compute the image-embedding and similarity terms every N steps
-    loo: float = 0.5  # features: share of samples whose base comes from the nearest *other* noun
-    finish_drop: float = 0.5  # features: share of known finishes left out of the base (learned instead)
-    base_k: int = 1  # features: nearest nouns blended into the base (learned.blended_base)
-    tower: bool = False  # image terms through the shipped material tower in the studio (else a CNN fit per run)
-
-
-CONFIGS: dict[str, TrainConfig] = {
-    # The paper: MLP autoencoder, ReLU, sigmoid latent, Adam 1e-4, the four loss terms weighted equally; its
-    # image terms see renders in the studio through the contrastively trained material tower (CLIP's role).
-    "paper": TrainConfig("paper", tower=True),
-    # Ours: same network and losses; a higher, decaying learning rate, the parameter loss weighted up and
-    # input-embedding noise (see docs/learned_model.md for what each change bought on held-out words).
-    "default": TrainConfig(
-        "default",
-        encoder_dims=(777, 256, 128, 64, 32, 8),
-        lr=2e-3,
-        lr_schedule="cosine",
-        param_weight=4.0,
-        embed_noise=0.03,
-        semi_steps=3000,
-        unsup_steps=300,
-        random_weight=0.1,
-        input="features",
-        residual=True,
-        image_every=4,
-    ),
-}
-
-
-class ImageEncoder(nn.Module):
-    """Render (3, 32, 32) -> unit text-embedding-space vector (the per-run eye of ``default``)."""
-
-    def __init__(self, dim: int = 384) -> None:
-        super().__init__()
-        self.net = nn.Sequential(
-            nn.Conv2d(3, 32, 3, stride=2, padding=1),
-            nn.ReLU(),
-            nn.Conv2d(32, 64, 3, stride=2, padding=1),
-            nn.ReLU(),
-            nn.Conv2d(64, 128, 3, stride=2, padding=1),
-            nn.ReLU(),
-            nn.Flatten(),
-            nn.Linear(128 * 4 * 4, 512),
-            nn.ReLU(),
-            nn.Linear(512, dim),
-        )
-
-    def forward(self, img: torch.Tensor) -> torch.Tensor:
-        return nn.functional.normalize(self.net(img * 2.0 - 1.0), dim=-1)
-
-
-@dataclass(frozen=True)
-class Eye:
-    """How training sees a material: parameters -> image embedding, and text embeddings in the same space."""
-
-    see: Callable[[torch.Tensor], torch.Tensor]
-    text: Callable[[torch.Tensor], torch.Tensor]
-    identity: str  # recorded in config.json: "regression", "clip" or "tower:<weights sha256>"
 
 
 def _eye(
@@ -149,36 +65,6 @@ def _eye(
         return Eye(lambda p: tower.image(render_tower(p, IMG)), tower.text, f"tower:{tower_id()}")
     enc = train_image_encoder(p_sup, z_sup, cfg.image_steps, cfg.batch, seed, progress)
     return Eye(lambda p: enc(render(p, IMG)), lambda z: z, "regression")
-
-
-class Autoencoder(nn.Module):
-    """The paper's autoencoder: ReLU MLP down to a sigmoid 8-value latent, mirrored decoder."""
-
-    def __init__(self, dims: Sequence[int], text_dim: int | None = None, residual: bool = False) -> None:
-        super().__init__()
-        self.enc = nn.ModuleList(nn.Linear(a, b) for a, b in zip(dims[:-1], dims[1:], strict=True))
-        r = list(reversed(dims))
-        r[-1] = text_dim or dims[0]
-        self.dec = nn.ModuleList(nn.Linear(a, b) for a, b in zip(r[:-1], r[1:], strict=True))
-        self.text_dim = r[-1]
-        self.residual = residual
-
-    def encode(self, z: torch.Tensor) -> torch.Tensor:
-        x = z
-        for i, layer in enumerate(self.enc):
-            x = layer(x)
-            if i < len(self.enc) - 1:
-                x = torch.relu(x)
-        if self.residual:
-            x = x + torch.logit(z[:, FeatureLayout(self.text_dim).base].clamp(0.02, 0.98))
-        return torch.sigmoid(x)
-
-    def decode(self, m: torch.Tensor) -> torch.Tensor:
-        for i, layer in enumerate(self.dec):
-            m = layer(m)
-            if i < len(self.dec) - 1:
-                m = torch.relu(m)
-        return m
 
 
 def _bar(total: int, desc: str, progress: bool) -> Any:
@@ -508,60 +394,3 @@ def train(
     seconds = time.perf_counter() - t0
     prompts = data.prompts + data.mined
     return export(model, cfg_run, out_dir, encoder, prompts, seed, scale, history, seconds, tg.eye.identity)
-
-
-def export(
-    model: Autoencoder,
-    cfg: TrainConfig,
-    out_dir: Path | str,
-    encoder: TextEncoder,
-    prompts: Sequence[str],
-    seed: int,
-    scale: float,
-    history: list[dict[str, float]],
-    seconds: float,
-    image_encoder: str = "regression",
-) -> LearnedModel:
-    """Write ``model.safetensors`` (weights only) and ``config.json``, each atomically, and reload them."""
-    from safetensors.numpy import save as st_save
-
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    tensors = {k: v.detach().cpu().numpy().astype(np.float32) for k, v in model.state_dict().items()}
-    split = dataset.word_split()
-    meta = {
-        "format": FORMAT,
-        "format_version": FORMAT_VERSION,
-        "name": cfg.name,
-        "encoder_dims": list(cfg.encoder_dims),
-        "latent_fields": list(LEARNED_FIELDS),
-        "input": cfg.input,
-        "base_k": cfg.base_k,
-        "residual": cfg.residual,
-        "text_dim": encoder.dim,
-        "text_encoder": encoder.name,
-        "image_encoder": image_encoder,
-        "train_config": {k: (list(v) if isinstance(v, tuple) else v) for k, v in asdict(cfg).items()},
-        "seed": seed,
-        "scale": scale,
-        "data_hash": dataset.data_hash(prompts),
-        "n_prompts": len(prompts),
-        "split": {
-            "salt": split.salt,
-            "validation_nouns": list(split.validation_nouns),
-            "test_nouns": list(split.test_nouns),
-            "validation_adjectives": sorted(split.validation_forms),
-            "test_adjectives": sorted(split.test_forms),
-        },
-        "knowledge_hash": dataset.data_hash([]),
-        "code_hash": code_hash(),
-        "versions": {"usd_text2mat": __version__, "torch": torch.__version__.split("+")[0], "numpy": np.__version__},
-        "train_seconds": round(seconds, 1),
-        "history": history[-5:],
-    }
-    with locked(f"model-{hashlib.sha256(str(out.resolve()).encode()).hexdigest()[:8]}"):
-        atomic_write_bytes(out / "model.safetensors", st_save(dict(sorted(tensors.items()))))
-        atomic_write_bytes(out / "config.json", (json.dumps(meta, indent=2, sort_keys=True) + "\n").encode())
-        manifest = json.dumps(dataset.split_manifest(split), indent=1, sort_keys=True) + "\n"
-        atomic_write_bytes(out / "split.json", manifest.encode())
-    return LearnedModel.load(out)
