@@ -4,6 +4,7 @@ tricks, no import cycles between our modules and no import from a later layer (f
 from __future__ import annotations
 
 import ast
+import importlib.util
 from pathlib import Path
 
 PKG = Path(__file__).resolve().parent.parent / "usd_text2mat"
@@ -35,6 +36,43 @@ def _imports(path: Path) -> list[tuple[str, int]]:
             out.append((base, node.lineno))
             out += [(f"{base}.{a.name}", node.lineno) for a in node.names]
     return out
+
+
+def _from_modules(source: str, package: list[str]) -> list[tuple[str, int]]:
+    """The module of every ``from X import ...`` in ``source`` (lazy ones too), made absolute for ``package``."""
+    out = []
+    for node in ast.walk(ast.parse(source)):
+        if isinstance(node, ast.ImportFrom):
+            base = node.module or ""
+            if node.level:
+                root = package[: len(package) - node.level + 1]
+                base = ".".join([*root, base] if base else root)
+            out.append((base, node.lineno))
+    return out
+
+
+def _unresolved(source: str, package: list[str], where: str) -> list[str]:
+    """Our modules a file imports from that do not exist (a lazy import with one dot too few: mypy, which runs
+    with ``ignore_missing_imports``, cannot see it, and it fails only when its function runs)."""
+    return [
+        f"{where}:{line}: {name}"
+        for name, line in _from_modules(source, package)
+        if name.startswith(PKG.name) and importlib.util.find_spec(name) is None
+    ]
+
+
+def test_unresolved_import_check_can_fail() -> None:
+    lazy = "def f():\n    from ..no_such_module import x\n    from ..cli import main\n    return x, main\n"
+    assert _unresolved(lazy, ["usd_text2mat", "app", "cli"], "m.py") == ["m.py:2: usd_text2mat.app.no_such_module"]
+
+
+def test_every_import_of_our_modules_resolves() -> None:
+    bad = []
+    for p in SOURCES:
+        here = _module(p).split(".")
+        package = here if p.name == "__init__.py" else here[:-1]
+        bad += _unresolved(p.read_text(encoding="utf-8"), package, str(p.relative_to(PKG.parent)))
+    assert not bad, bad
 
 
 def test_no_private_modules_of_dependencies_are_imported() -> None:
