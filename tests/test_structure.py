@@ -57,13 +57,23 @@ def _unresolved(source: str, package: list[str], where: str) -> list[str]:
     return [
         f"{where}:{line}: {name}"
         for name, line in _from_modules(source, package)
-        if name.startswith(PKG.name) and importlib.util.find_spec(name) is None
+        if name.startswith(PKG.name) and not _exists(name)
     ]
 
 
+def _exists(module: str) -> bool:
+    try:
+        return importlib.util.find_spec(module) is not None
+    except ModuleNotFoundError:  # a parent package that does not exist either
+        return False
+
+
 def test_unresolved_import_check_can_fail() -> None:
-    lazy = "def f():\n    from ..no_such_module import x\n    from ..cli import main\n    return x, main\n"
-    assert _unresolved(lazy, ["usd_text2mat", "app", "cli"], "m.py") == ["m.py:2: usd_text2mat.app.no_such_module"]
+    lazy = "def f():\n    from ..no_such_module import x\n    from ..cli import main\n    from ..usd.author import y\n"
+    assert _unresolved(lazy, ["usd_text2mat", "app", "cli"], "m.py") == [
+        "m.py:2: usd_text2mat.app.no_such_module",
+        "m.py:4: usd_text2mat.app.usd.author",
+    ]
 
 
 def test_every_import_of_our_modules_resolves() -> None:
