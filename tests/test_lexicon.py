@@ -33,7 +33,7 @@ def test_every_lexicon_name_reads_as_itself() -> None:
     bad = []
     for name in sorted(lex.names):
         pp = parse_prompt(name)
-        if pp.name != name or not pp.named:
+        if pp.name not in (name, " ".join(tokens(name))) or not pp.named:  # accents folded: "wengé" is "wenge"
             bad.append(f"{name!r} read as {pp.name!r}")
         elif any(w.role == "colour" and w.words != name for w in pp.reading):
             bad.append(f"{name!r}: a colour read inside the name")
@@ -52,7 +52,7 @@ def test_lexicon_names_through_predict_explain() -> None:
     preds = get_predictor("retrieval").predict(names)
     for name, p in zip(names, preds, strict=True):
         material = [w for w in p.explain["reading"] if w["role"] == "material"]
-        assert [w["words"] for w in material] == [name], name
+        assert [w["words"] for w in material] in ([name], [" ".join(tokens(name))]), name  # accents folded
         kind = lex.entries[name].kind
         if kind in ("metal", "transparent"):
             assert p.params.kind == kind, name
@@ -152,4 +152,4 @@ def test_every_lexicon_name_through_the_cli(capsys: pytest.CaptureFixture[str]) 
     assert main(["predict", *names, "--explain", "--json", "--predictor", "retrieval"]) == 0
     rows = json.loads(capsys.readouterr().out)
     read = {r["prompt"]: [w["words"] for w in r["explain"]["reading"] if w["role"] == "material"] for r in rows}
-    assert [n for n in names if read[n] != [n]] == []
+    assert [n for n in names if read[n] not in ([n], [" ".join(tokens(n))])] == []  # accents folded

@@ -78,3 +78,50 @@ def test_closed_compound_objects_and_cited_everyday_metal_objects() -> None:
         assert rows[name].is_metal, name
     assert rows["an eyeglass lens"].kind == "transparent"
     assert [w.role for w in parse_prompt("brass wood screw").reading if w.words == "wood screw"] == ["object"]
+
+
+def test_a_gloss_that_calls_an_object_transparent_makes_it_see_through() -> None:
+    """WordNet's own gloss of cellophane ("a transparent paperlike product") and of a lens: transparent; glosses
+    that offer it as one of several or give it to a part do not count."""
+    from usd_text2mat.training.relations_build import gloss_transparent
+
+    assert gloss_transparent("a transparent bowl in which small fish are kept")
+    assert gloss_transparent("wrapping consisting of a very thin transparent sheet of plastic")
+    assert not gloss_transparent("a glass housing that is transparent or translucent")
+    assert not gloss_transparent("a shallow box with a transparent front used to display small items")
+    assert not gloss_transparent("a housing for a radar antenna; transparent to radio waves")
+    table = object_materials()
+    assert table["cellophane"].transparent and table["lens"].transparent and not table["chair"].transparent
+    cellophane, chair = predict(["cellophane", "a chair"], predictor="retrieval")
+    assert cellophane.params.kind == "transparent" and chair.params.kind != "transparent"
+
+
+def test_a_natural_object_takes_the_material_its_gloss_opens_with() -> None:
+    table = object_materials()
+    assert table["pebble"].material == "rock" and table["iceberg"].material == "ice"
+    assert parse_prompt("a pebble").noun == table["pebble"].material
+
+
+def test_an_object_name_over_a_material_word_and_an_object_anywhere() -> None:
+    """"paper fastener" is an object (not paper), so the brass before it is the material; a prompt whose last word
+    is no material reads the object before it ("cymbal brilliant finish": WordNet's brass cymbal); a material name
+    that is itself two words stays that name ("window pane")."""
+    assert parse_prompt("brass paper fastener").noun == "brass"
+    assert parse_prompt("cymbal brilliant finish").noun == object_materials()["cymbal"].material
+    assert parse_prompt("window pane").name == "window pane"
+    fastener, cymbal = predict(["brass paper fastener", "cymbal brilliant finish"], predictor="retrieval")
+    assert fastener.params.is_metal and cymbal.params.is_metal
+
+
+def test_galvanised_is_a_zinc_coat_in_either_spelling() -> None:
+    """ISO 1461 hot-dip galvanising: what shows is zinc, a metal, whatever is under it; British and American
+    spellings of an -ise/-ize finish are one finish."""
+    from usd_text2mat.materials.finishes import finish_for
+
+    assert finish_for("galvanized") is finish_for("galvanised") is not None
+    assert finish_for("anodised") is finish_for("anodized")
+    assert finish_for("rise") is None and finish_for("size") is None
+    can, trough = predict(["galvanised watering can", "galvanized water trough"], predictor="retrieval")
+    assert can.params.is_metal and trough.params.is_metal
+    zinc = predict(["zinc"], predictor="retrieval")[0].params.base_color
+    assert max(abs(a - b) for a, b in zip(can.params.base_color, zinc, strict=True)) < 0.1

@@ -122,3 +122,31 @@ def test_material_word_or_colour(prompt: str, material: str, color: str | None) 
 def test_copper_kettle_is_copper() -> None:
     kettle = one("copper kettle")
     assert kettle.params.base_metalness >= 0.9 and kettle.explain["noun_query"] == "copper"
+
+
+def test_accents_are_folded_but_other_scripts_kept() -> None:
+    """The tables are written without accents: "wengé", "curaçao", "lamé" read as "wenge", "curacao", "lame"."""
+    from usd_text2mat.predictors.prompt import tokens
+
+    assert tokens("Wengé Curaçao LAMÉ crème-brûlée") == ["wenge", "curacao", "lame", "creme-brulee"]
+    assert tokens("زجاج 硝子") == ["زجاج", "硝子"]
+
+
+def test_a_library_category_label_is_no_colour_and_satin_after_a_metal_is_its_finish() -> None:
+    """Material libraries name a category first ("metal copper", "m_metal_copper", "wood oak"): a colour noun
+    before a name of the category it names is a label, not a colour; before another material it still colours it.
+    A finish word that is also a material (satin) after a material name is that material's finish."""
+    from usd_text2mat.materials.lexicon import category
+
+    assert category("copper") == "metal" and category("oak") == "wood"
+    for prompt, name in (("m_metal_copper", "copper"), ("metal copper", "copper"), ("wood oak", "oak")):
+        pp = parse_prompt(prompt)
+        assert (pp.name, pp.color) == (name, None), prompt
+    assert parse_prompt("steel grey paint").color == "steel grey"
+    assert parse_prompt("olive leather").color == "olive"
+    for prompt, name in (("brass satin finish", "brass"), ("chrome satin", "chrome"), ("satin dress", "satin")):
+        pp = parse_prompt(prompt)
+        assert pp.name == name, prompt
+        assert ("satin" in [f.word for f in pp.finishes]) == (name != "satin"), prompt
+    copper, brass = predict(["m_metal_copper", "brass satin finish"], predictor="retrieval")
+    assert copper.params.is_metal and brass.params.is_metal

@@ -297,6 +297,17 @@ FINISHES: tuple[Finish, ...] = (
         base_color=("toward_rgb", (0.55, 0.56, 0.55), 0.8),
     ),
     _f(
+        "galvanised",
+        "a hot-dip zinc coating on steel (ISO 1461): what shows is zinc, a bright satin metal (zinc F0 from"
+        + " physicallybased.info), its spangle a slightly rough sheen",
+        ("hot-dip-galvanised", "hot-dipped"),
+        base_metalness=("set", 1.0),
+        specular_roughness=("toward", 0.35, 0.8),
+        transmission_weight=("set", 0.0),
+        subsurface_weight=("set", 0.0),
+        base_color=("toward_rgb", (0.808, 0.844, 0.865), 0.9),
+    ),
+    _f(
         "metallised",
         "a vacuum-deposited aluminium layer tens of nanometres thick (metallised film and paper, EN 13432 /"
         + " ISO 18603 packaging; vacuum metallising of plastics): aluminium's neutral mirror hides what is under it",

@@ -14,6 +14,7 @@ Results are clamped to each field's range. The table itself is :mod:`.finish_tab
 
 from __future__ import annotations
 
+import re
 from typing import Any
 
 from ..core.params import COLOR_FIELDS, KIND_THRESHOLD, RANGES, MaterialParams
@@ -29,8 +30,21 @@ for _fin in FINISHES:
 
 
 def finish_for(word: str) -> Finish | None:
-    """The finish a word names (headword or synonym), or ``None``."""
-    return _BY_WORD.get(word.lower())
+    """The finish a word names (headword or synonym), or ``None``; British and American spellings of an -ise/-ize
+    verb are one word ("galvanised", "galvanized")."""
+    low = word.lower()
+    found = _BY_WORD.get(low)
+    if found is None and (other := _other_spelling(low)) != low:
+        found = _BY_WORD.get(other)
+    return found
+
+
+_ISE = re.compile(r"(?<=[a-z]{3})i([sz])(e|ed|es|ing|ation)$")
+
+
+def _other_spelling(word: str) -> str:
+    """The -ise/-ize spelling of ``word`` that it is not ("anodised" <-> "anodized"), or the word itself."""
+    return _ISE.sub(lambda m: "i" + ("z" if m.group(1) == "s" else "s") + m.group(2), word)
 
 
 def _apply_color(c: tuple[float, float, float], op: Op) -> tuple[float, float, float]:

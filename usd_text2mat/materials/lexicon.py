@@ -203,7 +203,8 @@ def reads_as_colour(words: Sequence[str], i: int, names: frozenset[str] | None =
     """Whether ``words[i]``, a colour-table word, names a colour here (the prompt parser and the matcher's
     look-name rule share this reading). A colour noun (:func:`colour_nouns`) is a colour only where it modifies
     a material: the next word begins a material name of ``names`` (default: the knowledge base's and the
-    lexicon's), or is another colour word ("olive green leather"). Heading a phrase or naming a prim, it is
+    lexicon's) that is not of the category it names ("metal copper", "wood oak": a library's label), or is
+    another colour word ("olive green leather"). Heading a phrase or naming a prim, it is
     the thing itself: "rust streaked chrome", "ash covered steel", a prim called ``Olive_tree``. Any other
     colour word is a colour wherever it stands."""
     word = words[i]
@@ -213,9 +214,23 @@ def reads_as_colour(words: Sequence[str], i: int, names: frozenset[str] | None =
         return False
     nxt = words[i + 1]
     vocab = names if names is not None else lexicon().vocabulary(knowledge.material_nouns())
-    if any(" ".join(words[i + 1 : i + 1 + k]) in vocab for k in range(1, min(4, len(words) - i - 1) + 1)):
-        return True
+    following = [" ".join(words[i + 1 : i + 1 + k]) for k in range(1, min(4, len(words) - i - 1) + 1)]
+    if any(name in vocab for name in following):
+        # a material library's category before a name of that category is a label: "metal copper", "wood oak"
+        return not any(name in vocab and category(name) == word for name in following)
     return nxt in knowledge.colors() and nxt not in colour_nouns()
+
+
+@cache
+def _categories() -> dict[str, str]:
+    return {n: e.category for e in knowledge.index_entries() for n in (e.name, *e.aliases) if e.category}
+
+
+def category(name: str) -> str:
+    """The knowledge base's category of a material name ("copper" -> metal, "oak" -> wood; a lexicon name: its
+    material's), or ""."""
+    entry = lexicon().entries.get(name)
+    return _categories().get(entry.material if entry is not None else name, "")
 
 
 def _rgb(text: str) -> tuple[float, float, float] | None:

@@ -4,7 +4,9 @@ are usually made of.
 ``knowledge/data/objects.tsv`` (built by ``python -m usd_text2mat.training.lexicon_build``) lists WordNet 3.1's
 artifact nouns, each with the material it is usually made of where a source names one - cited curated rows
 (``knowledge/curated_objects.tsv``: a tennis ball is yellow felt), then WordNet's substance meronyms, then the
-first material name in the leading clause of its gloss ("sneaker: a canvas shoe ...") - and none otherwise. The
+first material name in the leading clause of its gloss ("sneaker: a canvas shoe ...") - and none otherwise; natural
+objects whose WordNet gloss opens with a material too ("pebble: a small smooth rounded rock"), and whether the
+gloss calls the object transparent ("cellophane: a transparent paperlike product"). The
 prompt parser reads an object with a material as that material and one without as a neutral dielectric
 (:data:`NEUTRAL`), never as whatever material its embedding happens to be nearest.
 """
@@ -27,19 +29,23 @@ NEUTRAL = "paint"
 @dataclass(frozen=True, slots=True)
 class ObjectMaterial:
     """An object's usual ``material`` (a lexicon or knowledge-base name; "" when no source names one), the
-    colour word it usually has (or None), and the source."""
+    colour word it usually has (or None), whether its source calls it ``transparent``, and the source."""
 
     name: str
     material: str
     color: str | None
     source: str
+    transparent: bool = False
 
     @property
     def why(self) -> str:
+        clear = ", transparent (its gloss says so)" if self.transparent else ""
         if not self.material:
-            return f"an object with no material word and no sourced material ({self.source}): a neutral dielectric"
+            return (
+                f"an object with no material word and no sourced material ({self.source}): a neutral dielectric{clear}"
+            )
         colour = f", {self.color}" if self.color else ""
-        return f"an object with no material word: usually {self.material}{colour} ({self.source})"
+        return f"an object with no material word: usually {self.material}{colour}{clear} ({self.source})"
 
 
 @cache
@@ -47,8 +53,8 @@ def object_materials() -> dict[str, ObjectMaterial]:
     """Object name -> :class:`ObjectMaterial` (``knowledge/data/objects.tsv``)."""
     out: dict[str, ObjectMaterial] = {}
     lines = knowledge.data_path("objects.tsv").read_text(encoding="utf-8").splitlines()
-    for name, material, color, source in csv.reader(lines[2:], delimiter="\t"):  # a comment line, the header
+    for name, material, color, look, source in csv.reader(lines[2:], delimiter="\t"):  # a comment line, the header
         if source.startswith("artifact "):
             source = f"WordNet 3.1 artifact noun, synset {source.removeprefix('artifact ')}"
-        out[name] = ObjectMaterial(name, material, color or None, source)
+        out[name] = ObjectMaterial(name, material, color or None, source, look == "transparent")
     return out

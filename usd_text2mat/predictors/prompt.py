@@ -4,6 +4,7 @@ read prompts with :func:`parse_prompt` (identity first: what the material is, th
 from __future__ import annotations
 
 import re
+import unicodedata
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
@@ -22,7 +23,8 @@ from ..materials.lexicon import (
     neutral_words,
     reads_as_colour,
 )
-from ..materials.objects import NEUTRAL, object_materials
+from ..materials.objects import NEUTRAL, ObjectMaterial, object_materials
+from ..text.inflection import singular
 
 __all__ = [
     "GENERIC_NOUN",
@@ -44,6 +46,8 @@ STOPWORDS = frozenset(
         + " slightly quite rather bit kind sort like"
     ).split()
 )
+#: Words that end a prompt describing a finish ("brilliant finish", "satin look").
+LOOK_WORDS = frozenset("finish finished look surface texture".split())
 #: Noun used when a prompt names only colours and finishes ("shiny red").
 GENERIC_NOUN = "paint"
 #: The knowledge-base material a chemical compound of a named material takes ("chromium oxide", "iron oxide"):
@@ -94,7 +98,10 @@ class PromptParts:
 
 
 def tokens(prompt: str) -> list[str]:
-    return _TOKEN.findall(prompt.lower().replace("\u2019", "'"))
+    """The prompt's words, lower case, accents folded ("lamé" -> "lame", "curaçao" -> "curacao": the tables
+    are written without them); other scripts are kept as they are."""
+    folded = "".join(c for c in unicodedata.normalize("NFKD", prompt.lower()) if not unicodedata.combining(c))
+    return _TOKEN.findall(unicodedata.normalize("NFC", folded).replace("\u2019", "'"))
 
 
 def check_prompt(prompt: object) -> str:
@@ -157,8 +164,9 @@ def parse_prompt(
     color, used = _colour_phrase(toks, vocab, lex, finish_lookup, reading)
     rest = [t for j, t in enumerate(toks) if not used[j]] or ([] if color else toks)
     noun, mods, after, named = _material_name(rest, vocab, finish_lookup)
-    if (not named and noun != GENERIC_NOUN) or (named and after):  # also "coffee mug": an object holding a material
-        noun, mods, after, named, color = _object(rest, vocab, color, reading, noun, mods, after, len(after) * named)
+    if named or noun != GENERIC_NOUN:  # also "coffee mug": an object holding a material
+        read = (noun, mods, after, named)
+        noun, mods, after, named, color = _object(rest, vocab, finish_lookup, color, reading, read, raw)
     if color is None:  # a colour word left beside a longer name ("pink gold leaf": leaf of pink gold)
         left = [
             m
@@ -297,11 +305,17 @@ def _makes_metal(finish: Finish | None) -> bool:
     return any(op == "toward" and args[0] >= 0.5 for op, *args in finish.edits.get("base_metalness", ()))
 
 
+def _named_before(words: list[str], vocab: frozenset[str]) -> bool:
+    """Whether a known material name lies among ``words``."""
+    return any(" ".join(words[i : i + k]) in vocab for i in range(len(words)) for k in (1, 2, 3, 4))
+
+
 def _material_name(
     rest: list[str], vocab: frozenset[str], finish_lookup: FinishLookup
 ) -> tuple[str, list[str], list[str], bool]:
     """(noun, modifiers, words after the noun, whether the noun is a known name): the longest known name ending
-    the words, else the rightmost known name, else the last word with a letter (or paint)."""
+    the words, else the rightmost known name, else the last word with a letter (or paint). A finish word that is
+    also a material name (satin, plush, mirror) after another material name is that material's finish."""
     worded = [i for i, t in enumerate(rest) if any(c.isalpha() for c in t)]
     noun, mods, after, named = GENERIC_NOUN, list(rest), [], False
     if worded:
@@ -309,6 +323,8 @@ def _material_name(
         noun, mods = rest[last], rest[:last] + rest[last + 1 :]
     for end in range(len(rest), 0, -1):  # the suffix first, then further left
         k = next((k for k in range(min(4, end), 0, -1) if " ".join(rest[end - k : end]) in vocab), 0)
+        if k == 1 and finish_lookup(rest[end - 1]) is not None and _named_before(rest[: end - 1], vocab):
+            continue  # a finish word that is also a material, after a material: its finish ("brass satin")
         if k:
             # words after the material noun name the object it is on ("copper kettle"), not the material:
             # only finish words there are modifiers ("canvas ... frosted finish")
@@ -324,28 +340,56 @@ def _material_name(
 def _object(
     rest: list[str],
     vocab: frozenset[str],
+    finish_lookup: FinishLookup,
     color: str | None,
     reading: list[WordReading],
-    noun: str,
-    mods: list[str],
-    after: list[str],
-    past: int = 0,
+    read: tuple[str, list[str], list[str], bool],
+    raw: Sequence[str] = (),
 ) -> tuple[str, list[str], list[str], bool, str | None]:
     """An object named without a material word ("tennis ball", "old sneaker"): the material it is usually made of
-    (:mod:`usd_text2mat.materials.objects`), else the neutral dielectric; anything else as it was. With ``past``
-    (the words after a material name), only an object whose name reaches back over that material word and whose
-    material a source names: a coffee mug is stoneware, not coffee; a copper kettle stays copper."""
+    (:mod:`usd_text2mat.materials.objects`; transparent where its source says so), else the neutral dielectric;
+    ``read`` (noun, modifiers, words after it, whether named) as it was otherwise. After a material name, only an
+    object whose name reaches back over that material word: one whose material a source names ("coffee mug" is
+    stoneware, not coffee; "steel wool" is steel, not wool), or one with none whose material is named before it
+    ("brass paper fastener": brass, not paper); a copper kettle stays copper. Without a material name, in a
+    prompt (``raw``) ending in one of :data:`LOOK_WORDS`, an object before the finish's words names it ("cymbal
+    brilliant finish": the cymbal's brass; not "kettle descaler", whose last word is another thing)."""
+    noun, mods, after, named = read
+    past = len(after) if named else 0
+    anywhere = bool(raw) and raw[-1] in LOOK_WORDS
     table = object_materials()
-    for n in (3, 2, 1):
-        phrase = " ".join(rest[-n:])
+    spans = [(len(rest) - n, n) for n in (3, 2, 1) if len(rest) >= n]
+    if not named and anywhere:  # then further left: the rightmost object with a sourced material
+        spans += [(i, n) for i in range(len(rest) - 2, -1, -1) for n in (3, 2, 1) if 0 <= i and i + n < len(rest)]
+    for i, n in spans:
+        words = rest[i : i + n]
+        phrase = " ".join(words)
         # a two-word object WordNet writes closed ("wood screw": woodscrew)
-        obj = (table.get(phrase) or (table.get("".join(rest[-n:])) if n == 2 else None)) if len(rest) >= n else None
-        if obj is None or (past and (n <= past or not obj.material)):
+        obj = (
+            table.get(phrase)
+            or (table.get("".join(words)) if n == 2 else None)
+            or table.get(" ".join([*words[:-1], singular(words[-1])]))  # "razor blades", "pennies"
+        )
+        at_end = i + n == len(rest)
+        if obj is None or (not at_end and not obj.material):
             continue
+        if named and (n <= past or (not past and n <= len(noun.split()))):
+            continue  # the object's name does not reach back over the material name ("window pane" is the name)
+        if named and not obj.material:
+            before = _material_name(rest[:i], vocab, finish_lookup) if i else None
+            if before is None or not before[3] or before[2]:
+                continue
+            reading.append(WordReading(phrase, "object", f"{obj.why}; made of the material named before it"))
+            return before[0], before[1] + _clear(obj), [], True, color
         material = obj.material if obj.material in vocab else NEUTRAL
         reading.append(WordReading(phrase, "object", obj.why))
-        return material, rest[:-n], [], True, color or obj.color
-    return noun, mods, after, bool(past), color  # past: the material name it was given still names the material
+        return material, rest[:i] + rest[i + n :] + _clear(obj), [], True, color or obj.color
+    return noun, mods, after, named, color
+
+
+def _clear(obj: ObjectMaterial) -> list[str]:
+    """The finish word a transparent object's look adds ("cellophane": transparent plastic)."""
+    return ["transparent"] if obj.transparent else []
 
 
 def _read_material(

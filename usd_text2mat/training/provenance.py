@@ -27,6 +27,7 @@ TRAINING_CODE = (
     "materials/limits.py",
     "materials/lexicon.py",
     "materials/objects.py",
+    "text/inflection.py",
     "training/tower.py",
 )
 

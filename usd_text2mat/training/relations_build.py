@@ -22,6 +22,11 @@ ARTIFACT_LEXNAME = 6
 #: material ("coin: a flat metal piece", "credit card: a card (usually plastic)").
 POSSESSION_LEXNAME = 21
 OBJECT_LEXNAMES = frozenset({ARTIFACT_LEXNAME, POSSESSION_LEXNAME})
+#: WordNet's natural objects (noun.object): a word filed there that is no material name is an object only where
+#: its gloss opens with its material ("pebble: a small smooth rounded rock", "iceberg: a large mass of ice"). Not
+#: substances or foods: what a gloss names there is what they contain or are made from ("air": neon, "copper
+#: sulfate": copper, "ice cream"), not what they look like.
+MADE_OF_LEXNAMES = frozenset({17})
 
 
 #: WordNet lexicographer files of things (noun.animal, artifact, food, object, plant, substance): a colour name
@@ -45,17 +50,19 @@ def colour_nouns(folder: Path, colours: set[str]) -> list[list[str]]:
 
 
 def object_rows(folder: Path, names: set[str]) -> list[list[str]]:
-    """Rows (object, material, colour, source): every one-sense-first WordNet artifact noun (and possession noun
-    with a material: coins, banknotes, cards) with the material it
+    """Rows (object, material, colour, look, source): every one-sense-first WordNet artifact noun (and possession
+    noun or natural object with a material: coins, cards, pebbles) with the material it
     is usually made of - a substance meronym that is a material name, else the first material name in the leading
     clause of its gloss ("sneaker: a canvas shoe with a pliable rubber sole" -> canvas), else its nearest
     hypernym's within :data:`HYPERNYM_STEPS` ("saucepan: a deep pan" -> pan: "a wide metal vessel") - or no
     material (blank: a neutral dielectric); curated rows (``curated_objects.tsv``, cited) first. Material names
-    are never objects."""
+    are never objects. ``look`` is "transparent" where the object's own gloss calls it so in its leading clause
+    (:func:`gloss_transparent`: "cellophane: a transparent paperlike product", "lens: a transparent optical
+    device"), else blank."""
     syn, first, _ = read_wordnet(folder)
     meronyms = substance_meronyms(folder)
     lines = [ln for ln in CURATED_OBJECTS.read_text(encoding="utf-8").splitlines() if ln and not ln.startswith("#")]
-    rows = {r["object"]: [r["object"], r["material"], r["color"], "curated (curated_objects.tsv): " + r["source"]]
+    rows = {r["object"]: [r["object"], r["material"], r["color"], "", "curated (curated_objects.tsv): " + r["source"]]
             for r in csv.DictReader(lines, delimiter="\t")}  # fmt: skip
     cited = dict(rows)
 
@@ -64,7 +71,7 @@ def object_rows(folder: Path, names: set[str]) -> list[list[str]]:
         first lemma) first, and no gloss material offered as one of several ("metal or earthenware")."""
         curated = cited.get(clean(syn[off][1][0])) if genus else None
         if curated is not None and curated[1]:
-            return curated[1], curated[3]
+            return curated[1], curated[4]
         made = next((clean(m) for o in meronyms.get(off, ()) for m in syn[o][1] if clean(m) in names), "")
         if made:
             return made, f"WordNet 3.1 substance meronym of {lemma} ({off})"
@@ -75,7 +82,16 @@ def object_rows(folder: Path, names: set[str]) -> list[list[str]]:
 
     for lemma, off in sorted(first.items()):
         obj = clean(lemma)
-        if syn[off][0] not in OBJECT_LEXNAMES or obj in rows or obj in names or not re.fullmatch(r"[a-z][a-z -]*", obj):
+        lexname = syn[off][0]
+        if lexname not in OBJECT_LEXNAMES | MADE_OF_LEXNAMES or obj in rows or obj in names:
+            continue
+        if not re.fullmatch(r"[a-z][a-z -]*", obj):
+            continue
+        look = "transparent" if gloss_transparent(syn[off][4]) else ""
+        if lexname in MADE_OF_LEXNAMES:
+            made = _gloss_genus(syn[off][4], names)
+            if made:
+                rows[obj] = [obj, made, "", look, f"WordNet 3.1 gloss of {lemma} ({off}): {syn[off][4][:80]}"]
             continue
         made, source = made_of(off, lemma)
         path, at = [obj], off
@@ -86,9 +102,40 @@ def object_rows(folder: Path, names: set[str]) -> list[list[str]]:
         if made and len(path) > 1:
             chain = path[0] + "".join(f" is {'an' if p[0] in 'aeiou' else 'a'} {p}" for p in path[1:])
             source = f"WordNet 3.1: {chain}; {source}"
-        if made or syn[off][0] == ARTIFACT_LEXNAME:
-            rows[obj] = [obj, made, "", source or f"artifact {off}"]  # short: most of the ~12,000 rows name none
+        if made or lexname == ARTIFACT_LEXNAME or look:
+            rows[obj] = [obj, made, "", look, source or f"artifact {off}"]  # short: most of the ~12,000 name none
     return [rows[k] for k in sorted(rows)]
+
+
+#: How far into a natural object's gloss its genus may lie ("pebble: a small smooth rounded rock").
+GENUS_WORDS = 5
+
+
+def _gloss_genus(gloss: str, names: set[str]) -> str:
+    """The material a natural object's gloss opens with, its genus ("pebble: a small smooth rounded rock"), or "":
+    within :data:`GENUS_WORDS` words, before the leading clause ends, and not one of several ("rock or gravel")."""
+    toks = [t for t in re.findall(r"[a-z]+(?:-[a-z]+)*(?:'s)?", gloss.lower()) if not t.endswith("'s")]
+    for i, t in enumerate(toks[:GENUS_WORDS]):
+        if t in GLOSS_CLAUSE_END:
+            return ""
+        for n in (3, 2, 1):
+            phrase = " ".join(toks[i : i + n])
+            if phrase in names and phrase not in SKIP_OBJECT_WORDS:
+                nxt = toks[i + n] if i + n < len(toks) else ""
+                return "" if nxt in {"or", "and"} or " ".join(toks[i : i + 2]) in NOT_MATERIAL_PHRASES else phrase
+    return ""
+
+
+def gloss_transparent(gloss: str) -> bool:
+    """Whether a gloss's leading clause calls the thing transparent ("a transparent bowl in which small fish are
+    kept"), not as one of several ("transparent or translucent"), nor of a part ("with a transparent front")."""
+    toks = re.findall(r"[a-z]+(?:-[a-z]+)*", gloss.lower())
+    for i, t in enumerate(toks):
+        if t in GLOSS_CLAUSE_END:
+            return False
+        if t == "transparent":
+            return i + 1 >= len(toks) or toks[i + 1] not in {"or", "and", "to"}
+    return False
 
 
 def _genus(syn: Synsets, off: str) -> str | None:

@@ -28,9 +28,10 @@ The rooms, in reading order: :mod:`.vocabulary`, :mod:`.records`, :mod:`.words`,
 
 from __future__ import annotations
 
+from ..inflection import singular
 from .reader import parse, parse_text
 from .records import DroppedClause, ObjectMention, ParsedSentence, ParsedText
-from .vocabulary import MIN_VISUAL, singular, visual_norms
+from .vocabulary import MIN_VISUAL, visual_norms
 
 __all__ = [
     "DroppedClause",

@@ -5,10 +5,11 @@ from __future__ import annotations
 import re
 from collections.abc import Sequence
 
+from ..inflection import singular
 from .phrases import noun_phrases, prompt_of, split_prenominal
 from .records import ObjectMention
 from .roles import finish_clause, object_ok, object_then_material, read_mentions
-from .vocabulary import CLAUSE_VERBS, COPULAS, DETERMINERS, IMPERATIVES, LINK_WORDS, singular
+from .vocabulary import CLAUSE_VERBS, COPULAS, DETERMINERS, IMPERATIVES, LINK_WORDS
 from .words import Tok, is_colour, is_finish, is_known, is_noun, join_words, material_word, tokenize
 
 #: Label words of a catalogue line that name no object ("Tractor notes:", "4x4 brief:", "Sedan, showroom spec:").

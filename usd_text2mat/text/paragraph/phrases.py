@@ -5,7 +5,8 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
-from .vocabulary import ADVERBS, COPULAS, DETERMINERS, IMPERATIVES, LINK_WORDS, MATERIAL_ADJ, TONE_WORDS, singular
+from ..inflection import singular
+from .vocabulary import ADVERBS, COPULAS, DETERMINERS, IMPERATIVES, LINK_WORDS, MATERIAL_ADJ, TONE_WORDS
 from .words import Tok, is_known, is_noun, join_words, material_noun, verb_form
 
 

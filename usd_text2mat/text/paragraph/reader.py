@@ -8,12 +8,13 @@ from collections.abc import Sequence
 from dataclasses import replace
 
 from ...core.errors import InputError
+from ..inflection import singular
 from ..tagger import sentence_spans
 from .catalogue import LABEL, catalogue_mentions, only_look, verb_tagged
 from .phrases import prompt_of
 from .records import DroppedClause, ObjectMention, ParsedSentence, ParsedText
 from .roles import object_ok, read_mentions
-from .vocabulary import CLAUSE_VERBS, DETERMINERS, MAX_CHARS, PRO_FORMS, singular, vocab
+from .vocabulary import CLAUSE_VERBS, DETERMINERS, MAX_CHARS, PRO_FORMS, vocab
 from .words import Tok, is_colour, is_finish, is_noun, join_words, material_noun, tokenize
 
 

@@ -4,7 +4,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from .vocabulary import DETERMINERS, LINK_WORDS, singular
+from ..inflection import singular
+from .vocabulary import DETERMINERS, LINK_WORDS
 
 
 @dataclass(frozen=True, slots=True)

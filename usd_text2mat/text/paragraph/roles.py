@@ -7,6 +7,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 from ...materials.lexicon import FORMS
+from ..inflection import singular
 from .phrases import NP, count_plural, imperative_start, noun_phrases, prompt_of, split_prenominal, words_between
 from .records import ObjectMention
 from .vocabulary import (
@@ -23,7 +24,6 @@ from .vocabulary import (
     MATERIAL_PREPS,
     MATERIAL_VERBS,
     STOP_OBJECTS,
-    singular,
 )
 from .words import (
     Tok,

@@ -9,6 +9,7 @@ from dataclasses import dataclass
 from functools import cache
 
 from ...materials.finishes import finish_for
+from ..inflection import singular
 from ..tagger import tagger
 from .vocabulary import (
     COLOUR_WORDS,
@@ -20,7 +21,6 @@ from .vocabulary import (
     MIN_VISUAL,
     PLACE_WORDS,
     WEAK_FINISHES,
-    singular,
     visual_norms,
     vocab,
 )

@@ -41,7 +41,7 @@ def main(argv: list[str]) -> int:
     with OBJECTS_OUT.open("w", encoding="utf-8", newline="") as fh:
         fh.write("# Objects and the material they are usually made of (lexicon_build.object_rows; see SOURCES.md)\n")
         w = csv.writer(fh, delimiter="\t", lineterminator="\n")
-        w.writerow(["object", "material", "color", "source"])
+        w.writerow(["object", "material", "color", "look", "source"])
         w.writerows(object_rows(folder, names - {""}))
     with SUBSTANCES_OUT.open("w", encoding="utf-8", newline="") as fh:
         fh.write("# Substances that are no metal (WordNet 3.1 first noun sense; relations_build.substance_rows)\n")
