@@ -103,7 +103,7 @@ def test_a_natural_object_takes_the_material_its_gloss_opens_with() -> None:
 
 
 def test_an_object_name_over_a_material_word_and_an_object_anywhere() -> None:
-    """"paper fastener" is an object (not paper), so the brass before it is the material; a prompt whose last word
+    """ "paper fastener" is an object (not paper), so the brass before it is the material; a prompt whose last word
     is no material reads the object before it ("cymbal brilliant finish": WordNet's brass cymbal); a material name
     that is itself two words stays that name ("window pane")."""
     assert parse_prompt("brass paper fastener").noun == "brass"
