@@ -14,12 +14,13 @@ prompt parser reads an object with a material as that material and one without a
 from __future__ import annotations
 
 import csv
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
 from functools import cache
 
 from . import knowledge
 
-__all__ = ["NEUTRAL", "ObjectMaterial", "object_materials"]
+__all__ = ["NEUTRAL", "ObjectMaterial", "ObjectTable", "object_materials"]
 
 #: What an object with no sourced material is read as: paint, the knowledge base's plain opaque dielectric (the
 #: same noun a colour-only prompt describes).
@@ -48,13 +49,27 @@ class ObjectMaterial:
         return f"an object with no material word: usually {self.material}{colour}{clear} ({self.source})"
 
 
-@cache
-def object_materials() -> dict[str, ObjectMaterial]:
-    """Object name -> :class:`ObjectMaterial` (``knowledge/data/objects.tsv``)."""
-    out: dict[str, ObjectMaterial] = {}
-    lines = knowledge.data_path("objects.tsv").read_text(encoding="utf-8").splitlines()
-    for name, material, color, look, source in csv.reader(lines[2:], delimiter="\t"):  # a comment line, the header
+class ObjectTable(Mapping[str, ObjectMaterial]):
+    """``objects.tsv`` by object name; a row is parsed when it is looked up (a prompt looks up a few of ~14,000)."""
+
+    def __init__(self, lines: list[str]) -> None:
+        self._rows = {ln.split("\t", 1)[0]: ln for ln in lines}
+
+    def __getitem__(self, name: str) -> ObjectMaterial:
+        obj, material, color, look, source = next(csv.reader([self._rows[name]], delimiter="\t"))
         if source.startswith("artifact "):
             source = f"WordNet 3.1 artifact noun, synset {source.removeprefix('artifact ')}"
-        out[name] = ObjectMaterial(name, material, color or None, source, look == "transparent")
-    return out
+        return ObjectMaterial(obj, material, color or None, source, look == "transparent")
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._rows)
+
+    def __len__(self) -> int:
+        return len(self._rows)
+
+
+@cache
+def object_materials() -> ObjectTable:
+    """Object name -> :class:`ObjectMaterial` (``knowledge/data/objects.tsv``)."""
+    lines = knowledge.data_path("objects.tsv").read_text(encoding="utf-8").splitlines()
+    return ObjectTable(lines[2:])  # after a comment line and the header
