@@ -318,3 +318,20 @@ def test_alloy_designations_and_metal_effect_paints_are_metals(predictor: str) -
     assert r > g > b, "a copper tint"
     assert not rows["an effect"].is_metal
     assert parse_prompt("dmls ti-6al-4v").noun == "titanium" and parse_prompt("cuzn37").noun == "brass"
+
+
+@pytest.mark.parametrize("predictor", PREDICTORS)
+def test_a_dark_metal_is_a_film_over_a_metal_never_a_dielectric(predictor: str) -> None:
+    """Gunmetal's dark grey and a black metallic paint are no metal's F0: the colour is a film over aluminium,
+    and the material stays a metal (as a colour word no metal has tints a coat); "silver metallic car paint" is
+    silver, "gold-tone hardware" shows gold, "midnight blue metallic" is a metallic paint whatever the model says."""
+    prompts = ["gunmetal", "metallic car paint", "silver metallic car paint", "gold-tone hardware"]
+    prompts.append("midnight blue metallic")
+    rows = {p.prompt: p.params for p in predict(prompts, predictor=predictor)}
+    assert all(p.is_metal for p in rows.values()), {k: v.base_metalness for k, v in rows.items()}
+    gun = rows["gunmetal"]
+    assert gun.coat_weight == 1.0 and gun.coat_color is not None
+    assert luminance(tuple(b * c for b, c in zip(gun.base_color, gun.coat_color, strict=True))) < 0.15  # dark grey
+    assert luminance(rows["silver metallic car paint"].base_color) > 0.5
+    gold = rows["gold-tone hardware"].base_color
+    assert gold[0] > gold[2] + 0.2  # a gold tint

@@ -21,7 +21,7 @@ from ..core.params import COLOR_FIELDS, KIND_THRESHOLD, RANGES, MaterialParams
 from .colour import luminance
 from .finish_table import FINISHES, Finish, Op
 
-__all__ = ["FINISHES", "Finish", "apply_finishes", "finish_for"]
+__all__ = ["FINISHES", "Finish", "apply_finishes", "finish_for", "makes_metal"]
 
 _BY_WORD: dict[str, Finish] = {}
 for _fin in FINISHES:
@@ -131,3 +131,10 @@ def apply_finishes(params: MaterialParams, finishes: list[Finish]) -> MaterialPa
                     values[field_name] = _apply_scalar(values[field_name], op)
             values[field_name] = _clamp_field(field_name, values[field_name])
     return MaterialParams.clamped(**values)
+
+
+def makes_metal(finish: Finish | None) -> bool:
+    """Whether a finish turns a surface metallic ("metallic": its metalness edit goes toward 1)."""
+    if finish is None:
+        return False
+    return any(op == "toward" and args[0] >= 0.5 for op, *args in finish.edits.get("base_metalness", ()))

@@ -26,6 +26,7 @@ from dataclasses import dataclass, field
 from functools import cache, cached_property
 
 from . import knowledge
+from .finishes import finish_for, makes_metal
 
 __all__ = [
     "COMPOUND",
@@ -203,8 +204,9 @@ def reads_as_colour(words: Sequence[str], i: int, names: frozenset[str] | None =
     """Whether ``words[i]``, a colour-table word, names a colour here (the prompt parser and the matcher's
     look-name rule share this reading). A colour noun (:func:`colour_nouns`) is a colour only where it modifies
     a material: the next word begins a material name of ``names`` (default: the knowledge base's and the
-    lexicon's) that is not of the category it names ("metal copper", "wood oak": a library's label), or is
-    another colour word ("olive green leather"). Heading a phrase or naming a prim, it is
+    lexicon's) that is not of the category it names ("metal copper", "wood oak": a library's label), is a
+    finish that makes a surface metallic ("silver metallic car paint"), or is another colour word ("olive green
+    leather"). Heading a phrase or naming a prim, it is
     the thing itself: "rust streaked chrome", "ash covered steel", a prim called ``Olive_tree``. Any other
     colour word is a colour wherever it stands."""
     word = words[i]
@@ -213,6 +215,8 @@ def reads_as_colour(words: Sequence[str], i: int, names: frozenset[str] | None =
     if i + 1 >= len(words):
         return False
     nxt = words[i + 1]
+    if makes_metal(finish_for(nxt)):
+        return True  # "silver metallic car paint": the colour of a metallic finish
     vocab = names if names is not None else lexicon().vocabulary(knowledge.material_nouns())
     following = [" ".join(words[i + 1 : i + 1 + k]) for k in range(1, min(4, len(words) - i - 1) + 1)]
     if any(name in vocab for name in following):

@@ -10,8 +10,10 @@ training targets alike), so what a predictor returns is a material, not a displa
   and the metal keeps its F0: a colour word never changes what a material is.
 * A colour word names the body's colour: a medium's tint, its scatter and its fuzz follow it (the entry's own
   ``transmission_color``/``subsurface_color``/``fuzz_color`` give way to the word).
-* :func:`plausible` keeps the rest in range: metals transmit nothing and have F0 luminance >= 0.30 (else they are
-  oxides: dielectric), opaque dielectrics keep albedo luminance in 0.03-0.90, a transmissive medium transmits
+* :func:`plausible` keeps the rest in range: metals transmit nothing and have F0 luminance >= 0.30 (a darker
+  "metal" a source names is a film of its colour over aluminium, as above: gunmetal, a black metallic paint; one
+  only a learned guess makes a metal is an oxide, a dark dielectric), opaque
+  dielectrics keep albedo luminance in 0.03-0.90, a transmissive medium transmits
   something (transmission colour luminance >= 0.02). Ranges and sources: :mod:`usd_text2mat.usd.plausibility`.
 """
 
@@ -39,9 +41,9 @@ __all__ = [
 
 #: Opaque dielectric albedo luminance kept (the build maps colour names into the same range).
 ALBEDO = (0.03, 0.90)
-#: Metal F0 luminance below which a "metal" is an oxide or coating (physicallybased.info: silicon 0.37).
+#: Metal F0 luminance below which a "metal" is a coat over one (physicallybased.info: silicon 0.37).
 MIN_METAL_F0 = 0.30
-#: Roughness at least of an oxide / paint / coating that a dark colour word puts on a metal.
+#: Roughness at least of the oxide or coating a black "metal" nothing names as one is read as.
 COATING_ROUGHNESS = 0.3
 #: F0 of a material that only its finish makes a metal under a coloured coat: physicallybased.info Aluminum
 #: (what anodised parts are made of).
@@ -76,10 +78,14 @@ def colour_of(word: str, metal: bool) -> tuple[tuple[float, float, float], bool]
     return knowledge.colors()[word], False
 
 
-def compose(base: MaterialParams, color: str | None, finishes: Sequence[Finish]) -> MaterialParams:
+def compose(
+    base: MaterialParams, color: str | None, finishes: Sequence[Finish], sourced: bool = True
+) -> MaterialParams:
     """A knowledge entry's parameters with a colour word and finish adjectives, physically kept; a metal that
-    becomes a dielectric (rust, enamel, paint, an oxide) takes a dielectric's IOR (:func:`dielectric_ior`)."""
-    return dielectric_ior(_compose(base, color, finishes), base)
+    becomes a dielectric (rust, enamel, paint, an oxide) takes a dielectric's IOR (:func:`dielectric_ior`).
+    ``sourced``: the prompt names the entry (else it is the nearest to an unknown word, a guess: see
+    :func:`plausible`)."""
+    return dielectric_ior(_compose(base, color, finishes, sourced), base)
 
 
 def dielectric_ior(p: MaterialParams, base: MaterialParams) -> MaterialParams:
@@ -90,8 +96,8 @@ def dielectric_ior(p: MaterialParams, base: MaterialParams) -> MaterialParams:
     return p
 
 
-def _compose(base: MaterialParams, color: str | None, finishes: Sequence[Finish]) -> MaterialParams:
-    base = plausible(base)  # the kind is the plain material's, before any colour word (a too-dark "metal" is none)
+def _compose(base: MaterialParams, color: str | None, finishes: Sequence[Finish], sourced: bool) -> MaterialParams:
+    base = plausible(base, sourced_metal=sourced)  # the kind is the plain material's, before any colour word
     p = base
     if color:
         finished = apply_finishes(base, list(finishes))
@@ -103,11 +109,11 @@ def _compose(base: MaterialParams, color: str | None, finishes: Sequence[Finish]
             # ("anodized lemon", "purple metallic paint") is aluminium under the tint
             f0 = finished.base_color if base.is_metal else ANODIZED_F0
             coat = max(finished.coat_weight, COATED)
-            return plausible(finished.with_(coat_color=rgb, base_color=f0, coat_weight=coat))
+            return plausible(finished.with_(coat_color=rgb, base_color=f0, coat_weight=coat), sourced_metal=sourced)
         p = p.with_(base_color=rgb, transmission_color=None, subsurface_color=None, fuzz_color=None)
         if stays_metal:
-            return plausible(keep_tint(apply_finishes(p, list(finishes)), rgb))
-    return plausible(apply_finishes(p, list(finishes)))
+            return plausible(keep_tint(apply_finishes(p, list(finishes)), rgb), sourced_metal=sourced)
+    return plausible(apply_finishes(p, list(finishes)), sourced_metal=sourced)
 
 
 def keep_tint(p: MaterialParams, tint: Sequence[float]) -> MaterialParams:
@@ -119,13 +125,22 @@ def keep_tint(p: MaterialParams, tint: Sequence[float]) -> MaterialParams:
     return p.with_(base_color=_scale_to(tint, min(luminance(p.base_color), luminance(tint))))
 
 
-def plausible(p: MaterialParams) -> MaterialParams:
-    """``p`` with the physical limits of the module doc applied (a no-op for plausible values)."""
+def plausible(p: MaterialParams, sourced_metal: bool = False) -> MaterialParams:
+    """``p`` with the physical limits of the module doc applied (a no-op for plausible values). A metal too dark
+    for a metal's F0 is a film of its colour over aluminium when a source makes it a metal (``sourced_metal``: the
+    knowledge base's gunmetal, a metallic finish on black car paint), else a dark dielectric (a learned guess)."""
     if p.is_metal:
-        if luminance(p.base_color) < MIN_METAL_F0:  # a black "metal": an oxide or coating, i.e. a dark dielectric
-            return plausible(
-                p.with_(base_metalness=0.0, specular_roughness=max(p.specular_roughness, COATING_ROUGHNESS))
-            )
+        if luminance(p.base_color) < MIN_METAL_F0:
+            if not sourced_metal:  # a black "metal" nothing names as one: an oxide or coating, a dark dielectric
+                return plausible(
+                    p.with_(base_metalness=0.0, specular_roughness=max(p.specular_roughness, COATING_ROUGHNESS))
+                )
+            # a film of that colour over a metal, which stays a metal, as a colour no metal has tints a coat
+            film = [min(1.0, c / f) for c, f in zip(p.base_color, ANODIZED_F0, strict=True)]
+            if p.coat_color is not None:
+                film = [a * b for a, b in zip(film, p.coat_color, strict=True)]
+            coat = max(p.coat_weight, COATED)
+            return plausible(p.with_(base_color=ANODIZED_F0, coat_color=(film[0], film[1], film[2]), coat_weight=coat))
         return p.with_(transmission_weight=0.0) if p.transmission_weight > 0 else p
     y = luminance(p.base_color)
     if p.is_clear:  # not a metal: returned above

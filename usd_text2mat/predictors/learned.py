@@ -53,7 +53,7 @@ from ..materials.substances import clear_liquids, non_metal_substances
 from ..text.encode import TextEncoder, default_encoder
 from .features import F32, blended_base, features, softmax_weights
 from .learned_model import FORMAT, LearnedModel, model_path
-from .prompt import FinishLookup, PromptParts, check_prompt
+from .prompt import GENERIC_NOUN, FinishLookup, PromptParts, check_prompt
 from .retrieval import KnowledgePredictor
 
 if TYPE_CHECKING:
@@ -83,9 +83,11 @@ def _only(fins: Sequence[Finish], fields: set[str]) -> list[Finish]:
 
 
 def read_by_rules(part: PromptParts, finish_lookup: FinishLookup) -> bool:
-    """Whether the documented rules read every word of a prompt that names a known material: no adjective the
-    finish table lacks (colours, finishes, forms, neutral and object words are all rules' words)."""
-    return part.named and all(finish_lookup(m) is not None for m in part.modifiers)
+    """Whether the documented rules read every word of a prompt that names a known material, or of one with only
+    colour and finish words (paint: "midnight blue metallic"): no adjective the finish table lacks (colours,
+    finishes, forms, neutral and object words are all rules' words)."""
+    named = part.named or part.noun == GENERIC_NOUN
+    return named and all(finish_lookup(m) is not None for m in part.modifiers)
 
 
 def rule_values(reference: MaterialParams) -> F32:
@@ -131,7 +133,7 @@ def _keep_kind(
     p = dielectric_ior(p, nearest)
     if part.entry is not None and part.entry.ior is not None and not p.is_metal:
         p = p.with_(specular_ior=part.entry.ior)
-    return plausible(p), why
+    return plausible(p, sourced_metal=reference is not None and reference.is_metal), why
 
 
 class LearnedPredictor(KnowledgePredictor):
@@ -265,7 +267,7 @@ class LearnedPredictor(KnowledgePredictor):
             params = apply_finishes(params, looked_up)
             if color_word and metal_latent and not coated and not coat_tinted:
                 params = keep_tint(params, color)
-            params = plausible(params)
+            params = plausible(params, sourced_metal=reference is not None and reference.is_metal)
             params, kept = _keep_kind(params, reference, top.params, pp)
             if substance:
                 kept["substance"] = f"{noun!r}: WordNet files it as a substance that is no metal" + (

@@ -10,7 +10,7 @@ from dataclasses import dataclass
 
 from ..core.errors import InputError
 from ..materials import knowledge
-from ..materials.finishes import Finish, finish_for
+from ..materials.finishes import Finish, finish_for, makes_metal
 from ..materials.lexicon import (
     COMPOUND,
     CONDITIONS,
@@ -243,7 +243,7 @@ def _colour_phrase(
                     continue  # "rust streaked chrome", "ash covered steel": the thing, not its colour
                 if n == 1 and finish_lookup(phrase) is not None:
                     continue  # "dark", "pale", "light": a finish on the material, not the colour of that name
-                if n > 1 and _makes_metal(finish_lookup(toks[i])) and " ".join(toks[i + 1 : i + n]) in cols:
+                if n > 1 and makes_metal(finish_lookup(toks[i])) and " ".join(toks[i + 1 : i + n]) in cols:
                     continue  # "metallic blue car paint": the colour blue, and a metallic finish on the paint
                 if _in_material_name(toks, i, i + n, vocab):
                     continue  # part of a material name ("pink gold", "olive oil", "red wine"), not a colour
@@ -276,6 +276,9 @@ def _joined_finishes(toks: list[str], finish_lookup: FinishLookup) -> list[str]:
 
 #: Colour words that are metals' colours: before "effect" they name a metal-effect paint ("copper effect").
 METAL_COLOURS = frozenset("gold silver copper bronze brass pewter steel platinum".split())
+#: Words after a metal's colour that make it a metal-look finish: "copper effect paint", "gold-tone hardware" (a
+#: plated or coated part that shows that metal's colour).
+EFFECT_WORDS = frozenset({"effect", "tone", "toned"})
 #: Words before "effect" that name a mirror: a chrome-effect paint's flat aluminium flakes read as chrome.
 MIRROR_WORDS = frozenset({"chrome", "mirror"})
 
@@ -285,9 +288,10 @@ def _effect(toks: list[str], j: int, finish_lookup: FinishLookup) -> list[str]:
     colour ("copper effect paint" -> metallic copper paint, the finish first so the colour modifies what follows
     it); "chrome effect" / "mirror effect" is the chrome-plated finish."""
     t = toks[j]
-    word, hyphen = t.removesuffix("-effect"), t.endswith("-effect")
-    before_effect = hyphen or (j + 1 < len(toks) and toks[j + 1] == "effect")
-    if t == "effect" and j > 0 and toks[j - 1] in METAL_COLOURS | MIRROR_WORDS:
+    hyphen = t.endswith(tuple(f"-{w}" for w in EFFECT_WORDS))
+    word = t.rsplit("-", 1)[0] if hyphen else t
+    before_effect = hyphen or (j + 1 < len(toks) and toks[j + 1] in EFFECT_WORDS)
+    if t in EFFECT_WORDS and j > 0 and toks[j - 1] in METAL_COLOURS | MIRROR_WORDS:
         return []
     if not before_effect or finish_lookup(t) is not None:
         return [t]
@@ -296,13 +300,6 @@ def _effect(toks: list[str], j: int, finish_lookup: FinishLookup) -> list[str]:
     if word in METAL_COLOURS and finish_lookup("metallic") is not None:
         return ["metallic", word]
     return [t]
-
-
-def _makes_metal(finish: Finish | None) -> bool:
-    """Whether a finish turns a surface metallic ("metallic": its metalness edit goes toward 1)."""
-    if finish is None:
-        return False
-    return any(op == "toward" and args[0] >= 0.5 for op, *args in finish.edits.get("base_metalness", ()))
 
 
 def _named_before(words: list[str], vocab: frozenset[str]) -> bool:

@@ -20,7 +20,7 @@ from ..materials.lexicon import Lexicon, lexicon
 from ..materials.limits import compose
 from ..text.encode import TextEncoder, default_encoder
 from ..text.vectordb import KnowledgeDB, open_db
-from .prompt import FinishLookup, PromptParts, check_prompt, parse_prompt
+from .prompt import GENERIC_NOUN, FinishLookup, PromptParts, check_prompt, parse_prompt
 
 __all__ = ["KnowledgePredictor", "Predictor", "RetrievalPredictor", "named_values"]
 
@@ -31,13 +31,14 @@ class Predictor(Protocol):
     def predict(self, prompts: Sequence[str]) -> list[MaterialPrediction]: ...
 
 
-def named_values(base: MaterialParams, part: PromptParts) -> MaterialParams:
+def named_values(base: MaterialParams, part: PromptParts, sourced: bool = True) -> MaterialParams:
     """A material's values with a prompt's colour and finishes (:func:`usd_text2mat.materials.limits.compose`) and the
     name's own look when the lexicon gives one: a metal's measured F0 ("zirconium"), its IOR ("rutile", "sapphire
-    glass"); its colour word and finishes are the prompt's already (:func:`.prompt.parse_prompt`)."""
+    glass"); its colour word and finishes are the prompt's already (:func:`.prompt.parse_prompt`). ``sourced``:
+    the prompt names the material (not the nearest to an unknown word)."""
     if part.entry is not None and part.entry.f0 is not None and base.is_metal:
         base = base.with_(base_color=part.entry.f0)
-    params = compose(base, part.color, part.finishes)
+    params = compose(base, part.color, part.finishes, sourced)
     if part.entry is not None and part.entry.ior is not None and not params.is_metal:
         params = params.with_(specular_ior=part.entry.ior)
     return params
@@ -105,8 +106,9 @@ class KnowledgePredictor:
     def reference(self, part: PromptParts) -> MaterialParams | None:
         """What the documented rules make of a prompt that names a known material: the material's values with
         the colour and finishes applied (retrieval's answer; the identity the learned model must keep). None
-        when the prompt names no known material."""
-        if not part.named or part.noun not in self._by_name:
+        when the prompt names no known material; a prompt of colour and finish words only describes paint (the
+        documented reading), so its reference is paint's."""
+        if not (part.named or part.noun == GENERIC_NOUN) or part.noun not in self._by_name:
             return None
         own = (part.entry.ior, part.entry.f0) if part.entry else None
         key = (part.noun, part.color, tuple(f.word for f in part.finishes), own)
@@ -147,7 +149,7 @@ class RetrievalPredictor(KnowledgePredictor):
         out = []
         for prompt, part, h in zip(clean, parts, hits, strict=True):
             entry = entries[int(h[0].metadata["entry"])]
-            params = named_values(entry.params, part)
+            params = named_values(entry.params, part, sourced=part.named or part.noun == GENERIC_NOUN)
             explain: dict[str, Any] = {
                 "reading": [w.to_json_dict() for w in part.reading],
                 "noun_query": part.noun,

@@ -138,7 +138,7 @@ class Named:
 
 def look_of(entry: Named, optics: Optics | None) -> Look:
     """The entry's look, value by value from the most specific source (module doc)."""
-    parent_kind = plausible(entry.parent).kind
+    parent_kind = plausible(entry.parent, sourced_metal=True).kind
     kind, kind_src = parent_kind, "parent"
     f0: tuple[float, float, float] | None = None
     ior, ior_src = entry.ior, "curated (curated_lexicon.tsv)" if entry.ior else "parent"
