@@ -29,26 +29,25 @@ def _imports(path: Path) -> list[tuple[str, int]]:
         if isinstance(node, ast.Import):
             out += [(a.name, node.lineno) for a in node.names]
         elif isinstance(node, ast.ImportFrom):
-            base = node.module or ""
-            if node.level:
-                root = package[: len(package) - node.level + 1]
-                base = ".".join([*root, base] if base else root)
+            base = _absolute(node, package)
             out.append((base, node.lineno))
             out += [(f"{base}.{a.name}", node.lineno) for a in node.names]
     return out
 
 
+def _absolute(node: ast.ImportFrom, package: list[str]) -> str:
+    """The module a ``from X import ...`` in ``package`` names, made absolute."""
+    base = node.module or ""
+    if node.level:
+        root = package[: len(package) - node.level + 1]
+        base = ".".join([*root, base] if base else root)
+    return base
+
+
 def _from_modules(source: str, package: list[str]) -> list[tuple[str, int]]:
     """The module of every ``from X import ...`` in ``source`` (lazy ones too), made absolute for ``package``."""
-    out = []
-    for node in ast.walk(ast.parse(source)):
-        if isinstance(node, ast.ImportFrom):
-            base = node.module or ""
-            if node.level:
-                root = package[: len(package) - node.level + 1]
-                base = ".".join([*root, base] if base else root)
-            out.append((base, node.lineno))
-    return out
+    tree = ast.parse(source)
+    return [(_absolute(n, package), n.lineno) for n in ast.walk(tree) if isinstance(n, ast.ImportFrom)]
 
 
 def _unresolved(source: str, package: list[str], where: str) -> list[str]:

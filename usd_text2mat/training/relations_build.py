@@ -89,7 +89,7 @@ def object_rows(folder: Path, names: set[str]) -> list[list[str]]:
             continue
         look = "transparent" if gloss_transparent(syn[off][4]) else ""
         if lexname in MADE_OF_LEXNAMES:
-            made = _gloss_genus(syn[off][4], names)
+            made = _gloss_material(syn[off][4], names, within=GENUS_WORDS, alone=True)
             if made:
                 rows[obj] = [obj, made, "", look, f"WordNet 3.1 gloss of {lemma} ({off}): {syn[off][4][:80]}"]
             continue
@@ -111,25 +111,10 @@ def object_rows(folder: Path, names: set[str]) -> list[list[str]]:
 GENUS_WORDS = 5
 
 
-def _gloss_genus(gloss: str, names: set[str]) -> str:
-    """The material a natural object's gloss opens with, its genus ("pebble: a small smooth rounded rock"), or "":
-    within :data:`GENUS_WORDS` words, before the leading clause ends, and not one of several ("rock or gravel")."""
-    toks = [t for t in re.findall(r"[a-z]+(?:-[a-z]+)*(?:'s)?", gloss.lower()) if not t.endswith("'s")]
-    for i, t in enumerate(toks[:GENUS_WORDS]):
-        if t in GLOSS_CLAUSE_END:
-            return ""
-        for n in (3, 2, 1):
-            phrase = " ".join(toks[i : i + n])
-            if phrase in names and phrase not in SKIP_OBJECT_WORDS:
-                nxt = toks[i + n] if i + n < len(toks) else ""
-                return "" if nxt in {"or", "and"} or " ".join(toks[i : i + 2]) in NOT_MATERIAL_PHRASES else phrase
-    return ""
-
-
 def gloss_transparent(gloss: str) -> bool:
     """Whether a gloss's leading clause calls the thing transparent ("a transparent bowl in which small fish are
     kept"), not as one of several ("transparent or translucent"), nor of a part ("with a transparent front")."""
-    toks = re.findall(r"[a-z]+(?:-[a-z]+)*", gloss.lower())
+    toks = _gloss_words(gloss)
     for i, t in enumerate(toks):
         if t in GLOSS_CLAUSE_END:
             return False
@@ -158,16 +143,24 @@ HYPERNYM_STEPS = 2
 GLOSS_CLAUSE_END = frozenset("with having used for that which when where in into on to by at as or and than".split())
 
 
-def _gloss_material(gloss: str, names: set[str]) -> str:
-    """The first material name (of up to 3 words) in a gloss's leading clause, or ""."""
-    toks = [t for t in re.findall(r"[a-z]+(?:-[a-z]+)*(?:'s)?", gloss.lower()) if not t.endswith("'s")]
-    for i, t in enumerate(toks):
+def _gloss_words(gloss: str) -> list[str]:
+    """A gloss's words, lower case, possessives dropped."""
+    return [t for t in re.findall(r"[a-z]+(?:-[a-z]+)*(?:'s)?", gloss.lower()) if not t.endswith("'s")]
+
+
+def _gloss_material(gloss: str, names: set[str], within: int | None = None, alone: bool = False) -> str:
+    """The first material name (of up to 3 words) in a gloss's leading clause, or "": among its first ``within``
+    words when given (a natural object's genus: "pebble: a small smooth rounded rock"), and with ``alone`` not
+    one offered as one of several ("acetate: a salt or ester")."""
+    toks = _gloss_words(gloss)
+    for i, t in enumerate(toks[:within]):
         if t in GLOSS_CLAUSE_END:
             return ""
         for n in (3, 2, 1):
             phrase = " ".join(toks[i : i + n])
             if phrase in names and phrase not in SKIP_OBJECT_WORDS:
-                return "" if " ".join(toks[i : i + 2]) in NOT_MATERIAL_PHRASES else phrase
+                several = alone and toks[i + n : i + n + 1] in (["or"], ["and"])
+                return "" if several or " ".join(toks[i : i + 2]) in NOT_MATERIAL_PHRASES else phrase
     return ""
 
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import json
+from dataclasses import asdict
 from pathlib import Path
 from typing import Any
 
@@ -92,8 +93,6 @@ def cmd_eval(args: argparse.Namespace) -> int:
 
 def _eval_tower(args: argparse.Namespace) -> int:
     _need_torch("eval --tower")
-    from dataclasses import asdict
-
     from ...training.tower import load_tower, score_tower
 
     scores = score_tower(load_tower(None if args.tower == "shipped" else args.tower), args.part)

@@ -7,7 +7,7 @@ import sys
 from dataclasses import asdict
 from typing import Any
 
-from ...core.errors import InputError
+from ...core.errors import BatchFailedError, InputError, ValidationFailedError
 from ...core.files import check_input_file
 from ..apply_file import parse_assign_items
 from .output import emit_json, print_apply, warn
@@ -104,8 +104,6 @@ def cmd_validate(args: argparse.Namespace) -> int:
             n_check = sum(1 for f in physics if f.severity == "check")
             print(f"physics: {len(physics) - n_check} implausible value(s), {n_check} to check")
     if real or bad_physics:
-        from ...core.errors import ValidationFailedError
-
         return ValidationFailedError.exit_code
     return 0
 
@@ -118,8 +116,6 @@ def _validated_layer(stage: Any, name: str | None) -> Any:
     if not name:
         return stage.GetRootLayer()
     from pxr import Sdf
-
-    from ...core.errors import InputError
 
     layer = Sdf.Layer.Find(name) or Sdf.Layer.FindOrOpen(name)
     if layer is None or layer not in stage.GetUsedLayers():
@@ -192,7 +188,6 @@ def cmd_preview(args: argparse.Namespace) -> int:
 
 
 def cmd_batch(args: argparse.Namespace) -> int:
-    from ...core.errors import BatchFailedError
     from ..batch import load_manifest, run_jobs, summary
 
     jobs = load_manifest(args.manifest)
