@@ -66,10 +66,10 @@ def main() -> int:
             print(f"[ablate] trained {name!r} in {time.perf_counter() - t0:.0f} s", file=sys.stderr, flush=True)
         report = evaluate(models=list(dirs.values()), part="validation")
         by_dir = {f"learned:{d}": n for n, d in dirs.items()}
-        for key, res in report["predictors"].items():
+        for key, res in report.predictors.items():
             r = res["heldout_nouns"]
-            rows.append((by_dir.get(key, key), r["metal_auc"], r["roughness_spearman"], r["mae_learned_mean"],
-                         res["heldout_adjectives"]["mae_learned_mean"], res["all"]["mae_learned_mean"]))  # fmt: skip
+            rows.append((by_dir.get(key, key), r.metal_auc, r.roughness_spearman, r.mae_learned_mean,
+                         res["heldout_adjectives"].mae_learned_mean, res["all"].mae_learned_mean))  # fmt: skip
     lines = [
         "| variant (validation) | metal AUC | roughness Spearman | nouns MAE | adjectives MAE | mean MAE, all |",
         "|---|---|---|---|---|---|",

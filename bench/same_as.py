@@ -8,7 +8,8 @@ separate interpreters, printing ``same`` or ``DIFF`` per probe:
 * prompt parser: ``parse_prompt`` on 12 tricky and 4,000 random finish x colour x noun prompts;
 * scene parser: ``parse_text``'s mentions and no-mention reasons on every text in tests/data/*.tsv and the
   sample's description;
-* predictions: ``learned``, ``paper`` and ``retrieval`` on 610 prompts (params, source and explain);
+* predictions: ``learned``, ``paper`` and ``retrieval`` on 610 prompts (params, source, and explain's reading,
+  noun query, identity notes and ``values_from``: the parts every shape of explain has had);
 * ball renders: 16 renders of the material-ball renderer and their gradients, bit for bit.
 
 Both trees use one cache folder made for this run (``USD_TEXT2MAT_CACHE``), with embeddings not persisted
@@ -75,9 +76,15 @@ for t in texts:
 reg = mod("usd_text2mat.predictors.registry", "usd_text2mat.registry")
 fixed = ["a 14k gold ring", "gold-plated brass", "shiny red", "verdigris copper", "black anodized aluminium",
          "dark brass", "polished brass", "frosted glass", "maple syrup", "pink gold leaf"]
+def explained(e):
+    # the parts every shape of explain has had (a dict before the typed Explain, the record since)
+    d = e.to_json_dict() if hasattr(e, "to_json_dict") else dict(e)
+    ident = d.get("identity") or {}
+    return {"reading": d.get("reading"), "noun_query": d.get("noun_query"), "kept": ident.get("kept"),
+            "substance": ident.get("substance"), "values_from": d.get("values_from") if name != "retrieval" else None}
 for name in ("learned", "paper", "retrieval"):
     for p in reg.predict(fixed + prompts(600, 1), predictor=name):
-        print(json.dumps(dict(p.to_json_dict(), explain=p.explain), sort_keys=True))
+        print(json.dumps(dict(p.to_json_dict(), explain=explained(p.explain)), sort_keys=True))
 """,
     "ball renders": """
 import torch

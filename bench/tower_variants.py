@@ -17,7 +17,7 @@ import time
 from dataclasses import replace
 from pathlib import Path
 
-from usd_text2mat.training.tower import TowerConfig, score_tower, train_tower
+from usd_text2mat.training.tower import TowerConfig, train_tower
 
 BASE = TowerConfig()
 VARIANTS = {
@@ -46,8 +46,7 @@ def main() -> int:
             if a.only and name not in a.only:
                 continue
             t0 = time.perf_counter()
-            tower = train_tower(Path(tmp) / str(len(lines)), cfg, seed=a.seed, progress=False)
-            s = score_tower(tower, "validation", size=cfg.size)
+            s = train_tower(Path(tmp) / str(len(lines)), cfg, seed=a.seed, progress=False).validation
             print(f"[tower] {name!r}: {time.perf_counter() - t0:.0f} s", file=sys.stderr, flush=True)
             probes = f"{s.metal_auc:.3f} | {s.roughness_spearman:.3f}"
             lines.append(f"| {name} | {s.n_names} | {s.top1:.3f} | {s.top5:.3f} | {probes} |")

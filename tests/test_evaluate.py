@@ -30,18 +30,21 @@ def tiny() -> dataset.WordSplit:
 
 def test_evaluate_on_a_tiny_split(tiny: dataset.WordSplit) -> None:
     report = evaluate(models=("default",), part="validation", split=tiny, extra={"constant": Constant()})
-    assert report["part"] == "validation" and report["split"]["nouns"] == list(tiny.validation_nouns)
-    assert set(report["predictors"]) == {"retrieval", "learned:default", "constant"}
-    for res in report["predictors"].values():
+    assert report.part == "validation" and report.split.nouns == list(tiny.validation_nouns)
+    assert set(report.predictors) == {"retrieval", "learned:default", "constant"}
+    for res in report.predictors.values():
         nouns = res["heldout_nouns"]
-        assert nouns["n"] == 4 * 7  # each noun alone and with 6 training adjectives
-        assert set(nouns["mae"]) == set(REPORTED_FIELDS) and all(v >= 0 for v in nouns["mae"].values())
-        assert res["heldout_adjectives"]["n"] == 3 * 4 and res["heldout_both"]["n"] == 4 * 2
-        assert res["all"]["n"] == 28 + 12 + 8
-    bad = report["predictors"]["constant"]["heldout_nouns"]["mae_learned_mean"]
+        assert nouns.n == 4 * 7  # each noun alone and with 6 training adjectives
+        assert set(nouns.mae) == set(REPORTED_FIELDS) and all(v >= 0 for v in nouns.mae.values())
+        assert res["heldout_adjectives"].n == 3 * 4 and res["heldout_both"].n == 4 * 2
+        assert res["all"].n == 28 + 12 + 8
+    bad = report.predictors["constant"]["heldout_nouns"].mae_learned_mean
     for good in ("retrieval", "learned:default"):
-        assert report["predictors"][good]["heldout_nouns"]["mae_learned_mean"] < bad
-    assert report["predictors"]["constant"]["heldout_nouns"]["roughness_spearman"] is None  # no ranking at all
+        assert report.predictors[good]["heldout_nouns"].mae_learned_mean < bad
+    assert report.predictors["constant"]["heldout_nouns"].roughness_spearman is None  # no ranking at all
+    doc = report.to_json_dict()  # the JSON `eval --json` writes keeps the documented paths
+    assert doc["predictors"]["constant"]["heldout_nouns"]["mae_learned_mean"] == bad
+    assert doc["predictors"]["retrieval"]["all"]["color_ciede2000_by_value"]["base_color"]["n"] == 28 + 12 + 8
 
 
 def test_rank_metrics() -> None:

@@ -120,9 +120,11 @@ def test_lustrous_copper_done_when(encoder) -> None:  # type: ignore[no-untyped-
 def test_explain_lists_lookup_entries_and_weights(encoder) -> None:  # type: ignore[no-untyped-def]
     p = LearnedPredictor("default", encoder).predict(["frosted glass"])[0]
     ex = p.explain
-    weights = [e["weight"] for e in ex["specular_ior"]]
+    assert ex is not None and ex.predictor == "learned" and len(ex.latent) == 8
+    weights = [r.weight for r in ex.specular_ior.rows]
     assert abs(sum(weights) - 1.0) < 1e-3 and all(0 <= w <= 1 for w in weights)
-    assert ex["transmission_weight"][0]["matched"] and "base_color" in ex
+    assert ex.transmission_weight.rows[0].matched and ex.transmission_weight.rows[0].value is not None
+    assert ex.base_color.how == "the nearest materials' colours" and ex.base_color.rows
     assert p.params.transmission_weight > 0.5 and 1.4 < p.params.specular_ior < 1.6
 
 

@@ -51,8 +51,9 @@ def test_lexicon_names_through_predict_explain() -> None:
     names = sorted(lex.names)
     preds = get_predictor("retrieval").predict(names)
     for name, p in zip(names, preds, strict=True):
-        material = [w for w in p.explain["reading"] if w["role"] == "material"]
-        assert [w["words"] for w in material] in ([name], [" ".join(tokens(name))]), name  # accents folded
+        assert p.explain is not None
+        material = [w for w in p.explain.reading if w.role == "material"]
+        assert [w.words for w in material] in ([name], [" ".join(tokens(name))]), name  # accents folded
         kind = lex.entries[name].kind
         if kind in ("metal", "transparent"):
             assert p.params.kind == kind, name
@@ -130,11 +131,11 @@ def test_rules_first_where_the_rules_read_every_word() -> None:
     the rules read completely takes their values; the paper configuration always runs its network."""
     learned, paper, rules = (get_predictor(n) for n in ("learned", "paper", "retrieval"))
     known, unknown = "polished brass", "lustrous zorbanite"
-    assert learned.predict([known])[0].explain["values_from"].startswith("rules")
+    assert learned.predict([known])[0].explain.values_from.startswith("rules")
     assert learned.predict([known])[0].params.specular_roughness == rules.predict([known])[0].params.specular_roughness
-    assert learned.predict([unknown])[0].explain["values_from"] == "the learned model"
-    assert learned.predict(["lustrous copper"])[0].explain["values_from"] == "the learned model"
-    assert paper.predict([known])[0].explain["values_from"] == "the learned model"
+    assert learned.predict([unknown])[0].explain.values_from == "the learned model"
+    assert learned.predict(["lustrous copper"])[0].explain.values_from == "the learned model"
+    assert paper.predict([known])[0].explain.values_from == "the learned model"
 
 
 def test_object_words_do_not_reach_the_model() -> None:

@@ -144,10 +144,11 @@ def test_every_look_value_has_a_source() -> None:
 
 def test_explain_names_each_value_s_source() -> None:
     p = predict(["sapphire glass"], predictor="retrieval")[0]
-    look = [w for w in p.explain["reading"] if w["role"] == "look"]
-    assert look and "refractiveindex.info" in look[0]["why"] and "IOR 1.768" in look[0]["why"]  # 1.7681
+    assert p.explain is not None
+    look = [w for w in p.explain.reading if w.role == "look"]
+    assert look and "refractiveindex.info" in look[0].why and "IOR 1.768" in look[0].why  # 1.7681
     ball = predict(["a tennis ball"], predictor="retrieval")[0]
-    assert [w["words"] for w in ball.explain["reading"] if w["role"] == "object"] == ["tennis ball"]
+    assert [w.words for w in ball.explain.reading if w.role == "object"] == ["tennis ball"]
 
 
 COMPOUNDS = ["zinc oxide", "titanium dioxide", "calcium fluoride", "magnesium fluoride", "titanium nitride",
@@ -256,7 +257,7 @@ def test_unknown_substances_are_no_metal_and_oils_are_clear() -> None:
     preds = predict(["blue nitrile", "kaolin", "molasses", "sunflower oil", "linseed oil"])
     for p in preds[:3]:
         assert not p.params.is_metal, p.prompt
-    assert "substance" in preds[0].explain["identity"]
+    assert preds[0].explain.identity.substance
     for p in preds[3:]:
         assert p.params.kind == "transparent", p.prompt
 
@@ -268,7 +269,7 @@ def test_clear_liquids_are_transparent_and_clouded_ones_are_not() -> None:
     assert not {"milk", "stout", "ink", "latte", "cholesterol"} & clear_liquids()
     for p in predict(["glycerol", "gin", "brewed tea"], predictor="learned"):
         assert p.params.kind == "transparent", p.prompt
-        assert "clear liquid" in p.explain["identity"]["substance"], p.prompt
+        assert "clear liquid" in (p.explain.identity.substance or ""), p.prompt
 
 
 @pytest.mark.parametrize("predictor", PREDICTORS)

@@ -67,7 +67,8 @@ def test_adjective_directions_on_one_noun() -> None:
 
 def test_explain_lists_sources() -> None:
     e = predict(["brushed steel"], predictor="retrieval")[0].explain
-    assert e["material"]["name"] == "steel" and e["finishes"] == ["brushed"]
+    assert e is not None and e.material.matched == "steel" and e.finishes == ("brushed",)
+    assert e.predictor == "retrieval" and "'steel'" in e.values_from and e.base_color == e.specular_ior
 
 
 @pytest.mark.parametrize("bad", ["", "   ", "!!!", "?" * 5])
@@ -102,7 +103,7 @@ def test_parse_prompt_noun(prompt: str, noun: str, mods: list[str]) -> None:
 
 def test_a_trailing_number_does_not_become_the_material() -> None:
     glass = one("frosted glass 108")
-    assert "glass" in glass.explain["noun_query"] and glass.params.transmission_weight >= 0.8
+    assert "glass" in glass.explain.noun_query and glass.params.transmission_weight >= 0.8
 
 
 @pytest.mark.parametrize(
@@ -121,7 +122,7 @@ def test_material_word_or_colour(prompt: str, material: str, color: str | None) 
 
 def test_copper_kettle_is_copper() -> None:
     kettle = one("copper kettle")
-    assert kettle.params.base_metalness >= 0.9 and kettle.explain["noun_query"] == "copper"
+    assert kettle.params.base_metalness >= 0.9 and kettle.explain.noun_query == "copper"
 
 
 def test_accents_are_folded_but_other_scripts_kept() -> None:

@@ -117,7 +117,9 @@ def test_predict_answers_what_the_api_answers(client: Client) -> None:
         assert g["name"] == w["name"] and g["source"] == w["source"]
         assert flat(g["params"]) == pytest.approx(flat(w["params"]), abs=1e-6)
     explained = client.predict("polished brass", explain=True)[0]
-    assert explained["explain"] and "brass" in json.dumps(explained["explain"])
+    want_explain = predict(["polished brass"])[0].explain
+    assert want_explain is not None and explained["explain"] == json.loads(json.dumps(want_explain.to_json_dict()))
+    assert explained["explain"]["identity"]["kind"] == "metal"
     assert "explain" not in got[0]
 
 

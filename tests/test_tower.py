@@ -51,12 +51,13 @@ def test_training_texts_hold_no_held_out_word() -> None:
 
 
 def test_training_is_deterministic_and_writes_provenance(tmp_path: Path, encoder) -> None:  # type: ignore[no-untyped-def]
-    a = tw.train_tower(tmp_path / "a", seed=3, scale=0.02, encoder=encoder, progress=False)
-    b = tw.train_tower(tmp_path / "b", seed=3, scale=0.02, encoder=encoder, progress=False)
+    run = tw.train_tower(tmp_path / "a", seed=3, scale=0.02, encoder=encoder, progress=False)
+    a, b = run.tower, tw.train_tower(tmp_path / "b", seed=3, scale=0.02, encoder=encoder, progress=False).tower
     assert (tmp_path / "a" / tw.WEIGHTS).read_bytes() == (tmp_path / "b" / tw.WEIGHTS).read_bytes()
     meta = json.loads((tmp_path / "a" / tw.CONFIG).read_text())
     assert meta["seed"] == 3 and meta["code_hash"] == code_hash() and meta["config"]["steps"] == 10
-    assert meta["validation"]["n_names"] == len(tw.tower_split().validation_names)
+    assert meta["validation"]["n_names"] == len(tw.tower_split().validation_names) == run.validation.n_names
+    assert run.provenance == meta and run.seed == 3 and run.n_pairs == meta["n_pairs"]
     loaded = tw.load_tower(tmp_path / "a")
     img = torch.rand(4, 3, 32, 32)
     assert torch.equal(loaded.image(img), a.image(img)) and torch.equal(a.image(img), b.image(img))

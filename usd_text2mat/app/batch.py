@@ -21,7 +21,7 @@ from typing import Any
 from ..core.errors import InputError, InputNotFoundError, Text2MatError
 from .apply_file import ApplyOptions, apply_file, parse_assign_items, read_text_file
 
-__all__ = ["Job", "JobResult", "load_manifest", "run_jobs"]
+__all__ = ["BatchSummary", "Job", "JobResult", "load_manifest", "run_jobs", "summary"]
 
 FIELDS = {"stage", "output", "text", "text_file", "report", "assign", "predictor", "variants"}
 
@@ -226,9 +226,23 @@ def _run_dask(jobs: Sequence[Job], address: str) -> Iterable[JobResult]:
         client.close()
 
 
-def summary(results: Sequence[JobResult]) -> dict[str, Any]:
-    return {
-        "jobs": [asdict(r) | {"ok": r.ok} for r in results],
-        "succeeded": sum(r.ok for r in results),
-        "failed": sum(not r.ok for r in results),
-    }
+@dataclass(frozen=True)
+class BatchSummary:
+    """Every job's result in manifest order, and how many succeeded and failed."""
+
+    jobs: tuple[JobResult, ...]
+    succeeded: int
+    failed: int
+
+    def to_json_dict(self) -> dict[str, Any]:
+        """The JSON ``batch --json`` prints: ``{"jobs": [... with "ok"], "succeeded", "failed"}``."""
+        return {
+            "jobs": [asdict(r) | {"ok": r.ok} for r in self.jobs],
+            "succeeded": self.succeeded,
+            "failed": self.failed,
+        }
+
+
+def summary(results: Sequence[JobResult]) -> BatchSummary:
+    """The batch's results and its counts."""
+    return BatchSummary(tuple(results), sum(r.ok for r in results), sum(not r.ok for r in results))

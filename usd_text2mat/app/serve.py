@@ -34,6 +34,7 @@ from typing import TYPE_CHECKING, Any
 
 from ..core.cache import BoundedDict
 from ..core.errors import InputError, InputNotFoundError, OutputError, Text2MatError
+from ..core.params import MaterialPrediction
 from ..core.version import __version__
 from ..predictors.prompt import MAX_PROMPT_CHARS
 from ..predictors.registry import DEFAULT_PREDICTOR, get_predictor
@@ -197,7 +198,7 @@ class _Service:
             preds = await self.work.predict(req.prompts, req.predictor, self.cfg.timeout_s)
             for k, p in zip(keys, preds, strict=True):
                 self.answered[k] = p
-        rows = [dict(p.to_json_dict(), explain=p.explain) if req.explain else p.to_json_dict() for p in preds]
+        rows = [_prediction(p, req.explain) for p in preds]
         # the same request always gets the same answer (one predictor, loaded once): the front door may keep it
         return _answer({"predictions": rows}, headers={STORE_HEADER.decode(): "repeatable"})
 
@@ -237,6 +238,14 @@ def _answer(body: dict[str, Any], headers: dict[str, str] | None = None) -> Any:
     from starlette.responses import JSONResponse
 
     return JSONResponse(dict(body), headers=headers)
+
+
+def _prediction(p: MaterialPrediction, explain: bool) -> dict[str, Any]:
+    """One prediction's answer; with ``explain`` its typed explanation as JSON."""
+    row = p.to_json_dict()
+    if explain:
+        row["explain"] = p.explain.to_json_dict() if p.explain else None
+    return row
 
 
 def _looks_job(req: LooksRequest, name: str | None) -> dict[str, Any]:

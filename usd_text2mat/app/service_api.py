@@ -9,6 +9,8 @@ from typing import Any, Literal
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from ..core.errors import InputNotFoundError, InputTooLargeError, OutputError, PrimNotFoundError, Text2MatError
+from ..core.explain import Explain
+from ..core.params import MaterialParams
 from ..usd.apply_report import BindingRow, NearestPrim
 from ..usd.author import KeptPart, MainSurface
 from ..usd.plausibility import PhysicsFinding
@@ -138,9 +140,9 @@ class HealthAnswer(_Answer):
 class Prediction(_Answer):
     prompt: str
     name: str = Field(description="the look's prim name")
-    params: dict[str, Any] = Field(description="MaterialParams: the 11 values and the lobes (docs/parameters.md)")
+    params: MaterialParams = Field(description="the 11 values and the lobes (docs/parameters.md)")
     source: str = Field(description="how the values were found, in words")
-    explain: dict[str, Any] | None = Field(None, description="with explain: the lookups behind each value")
+    explain: Explain | None = Field(None, description="with explain: how the prompt was read, each value's source")
 
 
 class PredictAnswer(_Answer):

@@ -15,6 +15,7 @@ from dataclasses import dataclass, field, fields
 from typing import Any
 
 from .errors import InputError, ParameterRangeError
+from .explain import Explain
 
 __all__ = [
     "LEARNED_FIELDS",
@@ -262,7 +263,7 @@ class MaterialPrediction:
     name: str
     params: MaterialParams
     source: str
-    explain: dict[str, Any] = field(default_factory=dict, compare=False)
+    explain: Explain | None = field(default=None, compare=False)
 
     def to_json_dict(self) -> dict[str, Any]:
         """The documented JSON form: ``{"prompt", "name", "params", "source"}``."""

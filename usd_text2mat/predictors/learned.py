@@ -30,11 +30,13 @@ The network itself (loading, validation, the NumPy forward pass) is :mod:`.learn
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import replace
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from ..core.errors import InputError
+from ..core.explain import Explain, Identity, Match, ValueSource
 from ..core.names import look_name
 from ..core.params import KIND_THRESHOLD, LEARNED_FIELDS, LOBE_FIELDS, MaterialParams, MaterialPrediction
 from ..materials import knowledge
@@ -114,15 +116,15 @@ def keep_identity(latent: F32, reference: MaterialParams | None, substance: bool
 
 def _keep_kind(
     p: MaterialParams, reference: MaterialParams | None, nearest: MaterialParams, part: PromptParts
-) -> tuple[MaterialParams, dict[str, Any]]:
+) -> tuple[MaterialParams, Identity]:
     """The final look with the named material's kind (metal / dielectric / transparent) and a dielectric's IOR
     (:func:`usd_text2mat.materials.limits.dielectric_ior`); the lexicon's own IOR for a high-index name; and what was
     kept, for ``explain``."""
-    why: dict[str, Any] = {"named": part.name if part.named else None, "kind": p.kind}
+    why = Identity(named=part.name if part.named else None, kind=p.kind)
     if reference is not None:
-        why["kind_of_name"] = reference.kind
+        why = replace(why, kind_of_name=reference.kind)
         if p.kind != reference.kind:
-            why["kept"] = f"{p.kind} -> {reference.kind}: the name decides what the material is"
+            why = replace(why, kept=f"{p.kind} -> {reference.kind}: the name decides what the material is")
             p = p.with_(
                 base_metalness=reference.base_metalness,
                 transmission_weight=reference.transmission_weight,
@@ -207,16 +209,16 @@ class LearnedPredictor(KnowledgePredictor):
 
     def _base_colour(
         self, color_word: str | None, metal_latent: bool, hits: Sequence[Hit], weights: Sequence[float]
-    ) -> tuple[tuple[float, float, float], bool, dict[str, Any]]:
+    ) -> tuple[tuple[float, float, float], bool, ValueSource]:
         """(base colour, whether a colour word on a metal tints a coat over it, where the colour came from): the
         colour word (a metal tint or a reflectance), else the nearest materials' colours."""
         if color_word:
             color, stays_metal = colour_of(color_word, metal_latent)
             how = "metal tint" if stays_metal else "reflectance"
             # a colour no metal has, on a metal: a tinted film over it (the metal stays a metal)
-            return color, metal_latent and not stays_metal, {"color_word": color_word, "as": how}
-        nearest = [{"matched": h.document, "weight": round(w, 4)} for h, w in zip(hits, weights, strict=True)]
-        return self._nearest_colour(hits, weights), False, {"nearest": nearest}
+            return color, metal_latent and not stays_metal, ValueSource(f"the colour word {color_word!r} as {how}")
+        nearest = tuple(Match(h.document, round(w, 4)) for h, w in zip(hits, weights, strict=True))
+        return self._nearest_colour(hits, weights), False, ValueSource("the nearest materials' colours", nearest)
 
     def _predict(self, clean: list[str]) -> list[MaterialPrediction]:
         if not clean:
@@ -236,7 +238,7 @@ class LearnedPredictor(KnowledgePredictor):
             metal_latent = float(guarded[LEARNED_FIELDS.index("base_metalness")]) >= KIND_THRESHOLD
             color, coated, color_src = self._base_colour(color_word, metal_latent, mats[i], wm)
             if pp.entry is not None and pp.entry.f0 is not None and not color_word and metal_latent:
-                color, color_src = pp.entry.f0, {"f0": pp.entry.look.color}  # the name's measured F0
+                color, color_src = pp.entry.f0, ValueSource(f"the name's measured F0 ({pp.entry.look.color})")
             coat_tinted = False
             t = sum(w * float(h.metadata["transmission"]) for h, w in zip(trans[i], wt, strict=True))
             liquid = substance and noun in clear_liquids()
@@ -254,11 +256,11 @@ class LearnedPredictor(KnowledgePredictor):
             patina = any(f.oxide for f in fins) and copper_alloy(top.params.to_dict()) and not color_word
             if patina:  # an oxidised copper alloy is its verdigris (finishes.patinate)
                 patinate(values)
-                color_src = {"patina": "verdigris (an oxidising finish on a copper alloy)"}
+                color_src = ValueSource("verdigris (an oxidising finish on a copper alloy)")
             if coated:  # a colour no metal has: a film, dyed anodic layer or tinted lacquer over the metal
                 f0 = self._nearest_colour(mats[i], wm) if top.params.is_metal else ANODIZED_F0
                 values.update(coat_color=color, base_color=f0, coat_weight=max(values["coat_weight"], COATED))
-                color_src["as"] = "coat tint (a colour no metal has, over the metal)"
+                color_src = ValueSource(color_src.how + ", a coat tint (a colour no metal has) over the metal")
                 coated, coat_tinted = False, True
             params = MaterialParams.clamped(**values)
             looked_up = _only(
@@ -270,31 +272,31 @@ class LearnedPredictor(KnowledgePredictor):
             params = plausible(params, sourced_metal=reference is not None and reference.is_metal)
             params, kept = _keep_kind(params, reference, top.params, pp)
             if substance:
-                kept["substance"] = f"{noun!r}: WordNet files it as a substance that is no metal" + (
-                    ", a clear liquid: transparent" if liquid else ""
-                )
-            explain: dict[str, Any] = {
-                "reading": [w.to_json_dict() for w in pp.reading],
-                "identity": kept,
-                "values_from": "rules (every word of the prompt is known)" if ruled else "the learned model",
-                "model": str(self.model.config.get("name")),
-                "learned": {f: round(float(v), 4) for f, v in zip(LEARNED_FIELDS, latent[i], strict=True)},
-                "noun_query": noun,
-                "base_color": color_src,
-                "transmission_weight": _weighted(trans[i], wt, "transmission"),
-                "specular_ior": _weighted(iors[i], wi, "ior"),
-                "lobes": {"from": mats[i][0].document, "values": params.lobes()},
-                "finish_edits_on_looked_up_values": [f.word for f in looked_up],
-            }
+                note = f"{noun!r}: WordNet files it as a substance that is no metal"
+                kept = replace(kept, substance=note + (", a clear liquid: transparent" if liquid else ""))
+            explain = Explain(
+                predictor="learned",
+                reading=pp.reading,
+                noun_query=noun,
+                values_from="rules (every word of the prompt is known)" if ruled else "the learned model",
+                identity=kept,
+                material=Match(mats[i][0].document, round(mats[i][0].similarity, 4)),
+                alternatives=tuple(Match(h.document, round(h.similarity, 4)) for h in mats[i][1:]),
+                base_color=color_src,
+                transmission_weight=_weighted("the nearest transparency rows", trans[i], wt, "transmission"),
+                specular_ior=_weighted("the nearest IOR rows", iors[i], wi, "ior"),
+                lobes=ValueSource(f"the nearest material {mats[i][0].document!r}"),
+                finishes=tuple(f.word for f in fins),
+                model=str(self.model.config.get("name")),
+                latent=tuple(round(float(v), 4) for v in latent[i]),
+            )
             near = mats[i][0].document
             src = f"{self.name}: latent from the prompt embedding; colour/transmission/IOR/lobes near {near!r}"
             out.append(MaterialPrediction(prompt, look_name(prompt), params, src, explain))
         return out
 
 
-def _weighted(hits: Sequence[Hit], weights: Sequence[float], key: str) -> list[dict[str, Any]]:
-    """``explain``'s rows for a looked-up value: each nearest entry, its value and its weight."""
-    return [
-        {"matched": h.document, "value": h.metadata[key], "weight": round(w, 4)}
-        for h, w in zip(hits, weights, strict=True)
-    ]
+def _weighted(how: str, hits: Sequence[Hit], weights: Sequence[float], key: str) -> ValueSource:
+    """``explain``'s source of a looked-up value: each nearest row, its weight and its value."""
+    rows = tuple(Match(h.document, round(w, 4), float(h.metadata[key])) for h, w in zip(hits, weights, strict=True))
+    return ValueSource(how, rows)

@@ -9,6 +9,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 from ..core.errors import InputError
+from ..core.explain import WordReading
 from ..materials import knowledge
 from ..materials.finishes import Finish, finish_for, makes_metal
 from ..materials.lexicon import (
@@ -53,22 +54,6 @@ GENERIC_NOUN = "paint"
 #: The knowledge-base material a chemical compound of a named material takes ("chromium oxide", "iron oxide"):
 #: an ionic or covalent solid, a dielectric - never the metal it is made of.
 COMPOUND_MATERIAL = "ceramic"
-
-
-@dataclass(frozen=True, slots=True)
-class WordReading:
-    """How one word (or phrase) of a prompt was read: ``role`` is ``material``, ``colour``, ``pigment``,
-    ``finish``, ``condition``, ``form``, ``modifier`` (an adjective the finish table lacks: the learned model
-    reads it), ``object`` (what the material is on), ``alloy`` (an alloy designation read as its base metal),
-    ``neutral`` (never changes the material) or ``function``;
-    ``why`` says what it did and where that comes from."""
-
-    words: str
-    role: str
-    why: str
-
-    def to_json_dict(self) -> dict[str, str]:
-        return {"words": self.words, "role": self.role, "why": self.why}
 
 
 @dataclass(frozen=True, slots=True)

@@ -12,6 +12,7 @@ from __future__ import annotations
 from collections.abc import Callable, Sequence
 from typing import Any, Protocol
 
+from ..core.explain import Explain, Identity, Match, ValueSource
 from ..core.names import look_name
 from ..core.params import MaterialParams, MaterialPrediction
 from ..materials import knowledge
@@ -19,7 +20,7 @@ from ..materials.finishes import finish_for
 from ..materials.lexicon import Lexicon, lexicon
 from ..materials.limits import compose
 from ..text.encode import TextEncoder, default_encoder
-from ..text.vectordb import KnowledgeDB, open_db
+from ..text.vectordb import Hit, KnowledgeDB, open_db
 from .prompt import GENERIC_NOUN, FinishLookup, PromptParts, check_prompt, parse_prompt
 
 __all__ = ["KnowledgePredictor", "Predictor", "RetrievalPredictor", "named_values"]
@@ -150,20 +151,7 @@ class RetrievalPredictor(KnowledgePredictor):
         for prompt, part, h in zip(clean, parts, hits, strict=True):
             entry = entries[int(h[0].metadata["entry"])]
             params = named_values(entry.params, part, sourced=part.named or part.noun == GENERIC_NOUN)
-            explain: dict[str, Any] = {
-                "reading": [w.to_json_dict() for w in part.reading],
-                "noun_query": part.noun,
-                "material": {
-                    "name": entry.name,
-                    "matched": h[0].document,
-                    "similarity": round(h[0].similarity, 4),
-                    "source": entry.source,
-                },
-                "alternatives": [{"matched": x.document, "similarity": round(x.similarity, 4)} for x in h[1:]],
-                "color": {"name": part.color, "source": knowledge.color_sources()[part.color]} if part.color else None,
-                "finishes": [f.word for f in part.finishes],
-                "lobes": params.lobes(),
-            }
+            explain = _explain(part, entry, h, params)
             desc = [f"material {entry.name!r} (sim {h[0].similarity:.2f}, {entry.source})"]
             if part.color:
                 desc.append(f"colour {part.color!r}")
@@ -171,3 +159,28 @@ class RetrievalPredictor(KnowledgePredictor):
                 desc.append("finishes " + ", ".join(f.word for f in part.finishes))
             out.append(MaterialPrediction(prompt, look_name(prompt), params, "retrieval: " + "; ".join(desc), explain))
         return out
+
+
+def _explain(part: PromptParts, entry: knowledge.MaterialEntry, hits: Sequence[Hit], params: MaterialParams) -> Explain:
+    """``explain`` for retrieval: every value from the nearest knowledge entry, then the colour word and the
+    finishes on top."""
+    values = ValueSource(f"the knowledge entry {entry.name!r} ({entry.source})")
+    color = (
+        ValueSource(f"the colour word {part.color!r} ({knowledge.color_sources()[part.color]})")
+        if part.color
+        else values
+    )
+    return Explain(
+        predictor="retrieval",
+        reading=part.reading,
+        noun_query=part.noun,
+        values_from=values.how,
+        identity=Identity(named=part.name if part.named else None, kind=params.kind),
+        material=Match(hits[0].document, round(hits[0].similarity, 4)),
+        alternatives=tuple(Match(x.document, round(x.similarity, 4)) for x in hits[1:]),
+        base_color=color,
+        transmission_weight=values,
+        specular_ior=values,
+        lobes=values,
+        finishes=tuple(f.word for f in part.finishes),
+    )

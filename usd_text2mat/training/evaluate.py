@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from dataclasses import asdict, dataclass
 from typing import Any
 
 import numpy as np
@@ -32,9 +33,68 @@ from ..text.encode import TextEncoder, default_encoder
 from ..text.vectordb import memory_db
 from . import dataset
 
-__all__ = ["auc", "ciede2000", "evaluate", "knowledge_vocabulary", "linear_to_lab", "spearman"]
+__all__ = [
+    "ColourError",
+    "EvalReport",
+    "EvalSplit",
+    "SetMetrics",
+    "auc",
+    "ciede2000",
+    "evaluate",
+    "knowledge_vocabulary",
+    "linear_to_lab",
+    "spearman",
+]
 
 REPORTED_FIELDS = LEARNED_FIELDS + ("transmission_weight", "specular_ior")
+
+
+@dataclass(frozen=True, slots=True)
+class ColourError:
+    """Mean CIEDE2000 of one colour value over the ``n`` targets where it shows (None where none does), and the
+    same with the looks as authored before the lobes existed."""
+
+    n: int
+    dE00: float | None
+    dE00_before_lobes: float | None
+
+
+@dataclass(frozen=True, slots=True)
+class SetMetrics:
+    """The metrics of one predictor on one evaluation set (module doc); ``mae`` per reported value."""
+
+    n: int
+    mae: dict[str, float]
+    mae_learned_mean: float
+    metal_accuracy: float
+    metal_auc: float | None
+    transmission_auc: float | None
+    roughness_spearman: float | None
+    color_ciede2000: float
+    color_ciede2000_by_value: dict[str, ColourError]
+    render_l1: float | None
+
+
+@dataclass(frozen=True, slots=True)
+class EvalSplit:
+    """The held-out words of the part evaluated: nouns, adjective forms, and the nouns with measured values."""
+
+    nouns: list[str]
+    adjectives: list[str]
+    measured_nouns: list[str]
+
+
+@dataclass(frozen=True, slots=True)
+class EvalReport:
+    """One part's evaluation: predictor name -> evaluation set -> its metrics."""
+
+    part: str
+    split: EvalSplit
+    predictors: dict[str, dict[str, SetMetrics]]
+
+    def to_json_dict(self) -> dict[str, Any]:
+        """The JSON ``eval --json`` writes (these fields, nested)."""
+        return asdict(self)
 
 
 def ciede2000(lab1: np.ndarray, lab2: np.ndarray) -> np.ndarray:
@@ -93,42 +153,31 @@ def _round(x: float | None, nd: int = 4) -> float | None:
     return None if x is None else round(float(x), nd)
 
 
-def set_metrics(pred: Sequence[MaterialParams], target: Sequence[MaterialParams]) -> dict[str, Any]:
+def set_metrics(pred: Sequence[MaterialParams], target: Sequence[MaterialParams]) -> SetMetrics:
     """Metrics of predictions against targets (see module doc)."""
-    out: dict[str, Any] = {"n": len(pred)}
-    out["mae"] = {
-        f: round(float(np.mean([abs(getattr(p, f) - getattr(t, f)) for p, t in zip(pred, target, strict=True)])), 4)
-        for f in REPORTED_FIELDS
-    }
-    out["mae_learned_mean"] = round(float(np.mean([out["mae"][f] for f in LEARNED_FIELDS])), 4)
-    out["metal_accuracy"] = round(
-        float(
-            np.mean(
-                [
-                    (p.base_metalness > KIND_THRESHOLD) == (t.base_metalness > KIND_THRESHOLD)
-                    for p, t in zip(pred, target, strict=True)
-                ]
-            )
-        ),
-        4,
-    )
-    out["metal_auc"] = _round(
-        auc([p.base_metalness for p in pred], [t.base_metalness > KIND_THRESHOLD for t in target])
-    )
-    out["transmission_auc"] = _round(
-        auc([p.transmission_weight for p in pred], [t.transmission_weight >= KIND_THRESHOLD for t in target])
-    )
-    out["roughness_spearman"] = _round(
-        spearman([p.specular_roughness for p in pred], [t.specular_roughness for t in target])
-    )
+    pairs = list(zip(pred, target, strict=True))
+    mae = {f: round(float(np.mean([abs(getattr(p, f) - getattr(t, f)) for p, t in pairs])), 4) for f in REPORTED_FIELDS}
+    metal = [(p.base_metalness > KIND_THRESHOLD) == (t.base_metalness > KIND_THRESHOLD) for p, t in pairs]
     de = ciede2000(
         linear_to_lab(np.array([p.base_color for p in pred])), linear_to_lab(np.array([t.base_color for t in target]))
     )
-    out["color_ciede2000"] = round(float(np.mean(de)), 3)
-    out["color_ciede2000_by_value"] = colour_errors(pred, target)
     err = _render_error(pred, target)
-    out["render_l1"] = None if err is None else round(err, 4)
-    return out
+    return SetMetrics(
+        n=len(pred),
+        mae=mae,
+        mae_learned_mean=round(float(np.mean([mae[f] for f in LEARNED_FIELDS])), 4),
+        metal_accuracy=round(float(np.mean(metal)), 4),
+        metal_auc=_round(auc([p.base_metalness for p in pred], [t.base_metalness > KIND_THRESHOLD for t in target])),
+        transmission_auc=_round(
+            auc([p.transmission_weight for p in pred], [t.transmission_weight >= KIND_THRESHOLD for t in target])
+        ),
+        roughness_spearman=_round(
+            spearman([p.specular_roughness for p in pred], [t.specular_roughness for t in target])
+        ),
+        color_ciede2000=round(float(np.mean(de)), 3),
+        color_ciede2000_by_value=colour_errors(pred, target),
+        render_l1=None if err is None else round(err, 4),
+    )
 
 
 #: Colour values scored, each on the targets where that colour shows: (value, the lobe weight that must be >= 0.5).
@@ -151,27 +200,24 @@ _BEFORE_LOBES = {
 }
 
 
-def colour_errors(pred: Sequence[MaterialParams], target: Sequence[MaterialParams]) -> dict[str, dict[str, Any]]:
+def colour_errors(pred: Sequence[MaterialParams], target: Sequence[MaterialParams]) -> dict[str, ColourError]:
     """Mean CIEDE2000 of each colour value (resolved: a tint that follows base_color is base_color) over the
     target prompts where that colour shows, with their count (``dE00`` None where no target shows it), and
     ``dE00_before_lobes``: the same predictions with every tint a copy of the base colour and a white coat, as
     looks were authored before the lobes existed."""
-    out: dict[str, dict[str, Any]] = {}
+    out: dict[str, ColourError] = {}
     for name, weight in COLOUR_VALUES:
         rows = [(p, t) for p, t in zip(pred, target, strict=True) if weight is None or getattr(t, weight) >= 0.5]
         if not rows:
-            out[name] = {"n": 0, "dE00": None, "dE00_before_lobes": None}
+            out[name] = ColourError(0, None, None)
             continue
         attr = name if name in ("base_color", "coat_color") else f"resolved_{name}"
         b = linear_to_lab(np.array([getattr(t, attr) for _, t in rows]))
-        got = {}
-        for key, preds in (
-            ("dE00", [p for p, _ in rows]),
-            ("dE00_before_lobes", [p.with_(**_BEFORE_LOBES) for p, _ in rows]),
-        ):
+        got = []
+        for preds in ([p for p, _ in rows], [p.with_(**_BEFORE_LOBES) for p, _ in rows]):
             a = linear_to_lab(np.array([getattr(p, attr) for p in preds]))
-            got[key] = round(float(np.mean(ciede2000(a, b))), 3)
-        out[name] = {"n": len(rows), **got}
+            got.append(round(float(np.mean(ciede2000(a, b))), 3))
+        out[name] = ColourError(len(rows), got[0], got[1])
     return out
 
 
@@ -228,8 +274,8 @@ def evaluate(
     part: str = "validation",
     split: dataset.WordSplit | None = None,
     extra: dict[str, Predictor] | None = None,
-) -> dict[str, Any]:
-    """Evaluate retrieval and each learned model on one held-out ``part``; returns a JSON-ready dict.
+) -> EvalReport:
+    """Evaluate retrieval and each learned model on one held-out ``part``.
 
     ``extra`` adds predictors built by the caller on the same restricted knowledge (a test's known-bad one).
     """
@@ -252,41 +298,40 @@ def evaluate(
             m, encoder, db=db, entries=train_entries, finish_lookup=lookup, lex=lex
         )
     predictors.update(extra or {})
-    report: dict[str, Any] = {
-        "part": part,
-        "split": {
-            "nouns": list(split.nouns(part)),
-            "adjectives": sorted(split.forms(part)),
-            "measured_nouns": sorted(measured),
-        },
-        "predictors": {},
-    }
+    report = EvalReport(
+        part, EvalSplit(list(split.nouns(part)), sorted(split.forms(part)), sorted(measured)), predictors={}
+    )
     for name, pred in predictors.items():
-        res: dict[str, Any] = {}
+        res: dict[str, SetMetrics] = {}
         for set_name, samples in sets.items():
             if not samples:
                 continue
             out = pred.predict([s.prompt for s in samples])
             res[set_name] = set_metrics([o.params for o in out], [s.params for s in samples if s.params])
-        report["predictors"][name] = res
+        report.predictors[name] = res
     return report
 
 
-def summary_table(report: dict[str, Any]) -> str:
+def summary_table(report: EvalReport) -> str:
     """A Markdown table of the headline numbers of one part."""
-    cols = [
-        ("nouns MAE", lambda r: r["heldout_nouns"]["mae_learned_mean"]),
-        ("adjectives MAE", lambda r: r["heldout_adjectives"]["mae_learned_mean"]),
-        ("both MAE", lambda r: r["heldout_both"]["mae_learned_mean"]),
-        ("measured MAE", lambda r: r.get("heldout_measured", {}).get("mae_learned_mean")),
-        ("metal AUC", lambda r: r["heldout_nouns"]["metal_auc"]),
-        ("rough. Spearman", lambda r: r["heldout_nouns"]["roughness_spearman"]),
-        ("transm. AUC", lambda r: r["all"].get("transmission_auc")),
-        ("colour dE00", lambda r: r["heldout_nouns"]["color_ciede2000"]),
-        ("render L1", lambda r: r["heldout_nouns"]["render_l1"]),
+
+    def measured(r: dict[str, SetMetrics]) -> float | None:
+        m = r.get("heldout_measured")
+        return None if m is None else m.mae_learned_mean
+
+    cols: list[tuple[str, Any]] = [
+        ("nouns MAE", lambda r: r["heldout_nouns"].mae_learned_mean),
+        ("adjectives MAE", lambda r: r["heldout_adjectives"].mae_learned_mean),
+        ("both MAE", lambda r: r["heldout_both"].mae_learned_mean),
+        ("measured MAE", measured),
+        ("metal AUC", lambda r: r["heldout_nouns"].metal_auc),
+        ("rough. Spearman", lambda r: r["heldout_nouns"].roughness_spearman),
+        ("transm. AUC", lambda r: r["all"].transmission_auc),
+        ("colour dE00", lambda r: r["heldout_nouns"].color_ciede2000),
+        ("render L1", lambda r: r["heldout_nouns"].render_l1),
     ]
     lines = ["| predictor | " + " | ".join(c for c, _ in cols) + " |", "|---" * (len(cols) + 1) + "|"]
-    for name, r in report["predictors"].items():
+    for name, r in report.predictors.items():
         vals = []
         for _, fn in cols:
             v = fn(r)
@@ -295,22 +340,22 @@ def summary_table(report: dict[str, Any]) -> str:
     return "\n".join(lines)
 
 
-def per_value_table(report: dict[str, Any], set_name: str = "all") -> str:
+def per_value_table(report: EvalReport, set_name: str = "all") -> str:
     """MAE of each value on one set (default: every prompt of the part), per predictor (lower is better)."""
-    names = list(report["predictors"])
+    names = list(report.predictors)
     lines = ["| value | " + " | ".join(names) + " |", "|---" * (len(names) + 1) + "|"]
     for f in REPORTED_FIELDS:
-        row = [report["predictors"][n][set_name]["mae"][f] for n in names]
+        row = [report.predictors[n][set_name].mae[f] for n in names]
         lines.append(f"| {f} | " + " | ".join(f"{v:.3f}" for v in row) + " |")
     for f, _ in COLOUR_VALUES:
         cells = []
         for n in names:
-            c = report["predictors"][n][set_name].get("color_ciede2000_by_value", {}).get(f, {})
-            if c.get("dE00") is None:
+            c = report.predictors[n][set_name].color_ciede2000_by_value.get(f)
+            if c is None or c.dE00 is None:
                 cells.append("-")
             elif f == "base_color":
-                cells.append(f"{c['dE00']:.2f} (n {c['n']})")
+                cells.append(f"{c.dE00:.2f} (n {c.n})")
             else:
-                cells.append(f"{c['dE00']:.2f} (before lobes {c['dE00_before_lobes']:.2f}; n {c['n']})")
+                cells.append(f"{c.dE00:.2f} (before lobes {c.dE00_before_lobes:.2f}; n {c.n})")
         lines.append(f"| {f} (dE00) | " + " | ".join(cells) + " |")
     return "\n".join(lines)

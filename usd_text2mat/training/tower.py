@@ -28,6 +28,7 @@ import re
 import time
 from dataclasses import asdict, dataclass, replace
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import torch
@@ -53,6 +54,7 @@ __all__ = [
     "TowerConfig",
     "TowerScores",
     "TowerSplit",
+    "TrainedTower",
     "load_tower",
     "score_tower",
     "tower_samples",
@@ -110,6 +112,19 @@ class TowerScores:
     top5: float
     metal_auc: float | None
     roughness_spearman: float | None
+
+
+@dataclass(frozen=True)
+class TrainedTower:
+    """What :func:`train_tower` made: the frozen tower, its validation scores, and the provenance it wrote to
+    ``tower.json`` (the file's JSON, for ``train --json``)."""
+
+    tower: MaterialTower
+    validation: TowerScores
+    seed: int
+    n_pairs: int
+    train_seconds: float
+    provenance: dict[str, Any]
 
 
 class MaterialTower(nn.Module):
@@ -229,7 +244,7 @@ def train_tower(
     scale: float = 1.0,
     encoder: TextEncoder | None = None,
     progress: bool = True,
-) -> MaterialTower:
+) -> TrainedTower:
     """Train the tower from scratch and write ``tower.safetensors`` + ``tower.json`` (provenance, validation
     scores) into ``out_dir``, each atomically."""
     cfg = cfg or TowerConfig()
@@ -277,8 +292,8 @@ def train_tower(
     tower.freeze()
     scores = score_tower(tower, "validation", encoder, size=run.size)
     seconds = time.perf_counter() - t0
-    _export(tower, run, out_dir, encoder, seed, scale, tsplit, len(samples), scores, history, seconds)
-    return tower
+    meta = _export(tower, run, out_dir, encoder, seed, scale, tsplit, len(samples), scores, history, seconds)
+    return TrainedTower(tower, scores, seed, len(samples), round(seconds, 1), meta)
 
 
 def _export(
@@ -293,7 +308,7 @@ def _export(
     scores: TowerScores,
     history: list[dict[str, float]],
     seconds: float,
-) -> None:
+) -> dict[str, Any]:
     from safetensors.numpy import save as st_save
 
     out = Path(out_dir)
@@ -318,6 +333,7 @@ def _export(
     }
     atomic_write_bytes(out / WEIGHTS, st_save(dict(sorted(tensors.items()))))
     atomic_write_bytes(out / CONFIG, (json.dumps(meta, indent=2, sort_keys=True) + "\n").encode())
+    return meta
 
 
 def tower_id(path: Path | str | None = None) -> str:

@@ -84,6 +84,17 @@ class ClassScore:
     def check_rate(self) -> float:
         return self.held / self.checks if self.checks else 1.0
 
+    def to_json_dict(self) -> dict[str, Any]:
+        """The JSON ``eval --json`` writes under ``wording``: n, flips, flip_rate, checks, check_rate, failures."""
+        return {
+            "n": self.n,
+            "flips": self.flips,
+            "flip_rate": round(self.flip_rate, 4),
+            "checks": self.checks,
+            "check_rate": round(self.check_rate, 4),
+            "failures": list(self.failures),
+        }
+
 
 @cache
 def rows() -> tuple[WordingRow, ...]:
@@ -184,38 +195,25 @@ def score(predictor: Predictor | Callable[[list[str]], list[MaterialParams]], pa
     return out
 
 
-def report(models: Sequence[str] = ("paper", "default"), part: str = "validation") -> dict[str, dict[str, Any]]:
-    """:func:`score` of retrieval and each learned model (full knowledge: the predictors as shipped), JSON-ready:
-    predictor -> class -> n, flips, flip_rate, checks, check_rate, failures."""
+def report(models: Sequence[str] = ("paper", "default"), part: str = "validation") -> dict[str, dict[str, ClassScore]]:
+    """:func:`score` of retrieval and each learned model (full knowledge: the predictors as shipped): predictor
+    -> modifier class -> its score."""
 
     encoder = default_encoder()
     predictors: dict[str, Predictor] = {"retrieval": RetrievalPredictor(encoder)}
     for m in models:
         predictors[f"learned:{m}"] = LearnedPredictor(m, encoder)
-    out: dict[str, dict[str, Any]] = {}
-    for name, pred in predictors.items():
-        out[name] = {
-            cls: {
-                "n": s.n,
-                "flips": s.flips,
-                "flip_rate": round(s.flip_rate, 4),
-                "checks": s.checks,
-                "check_rate": round(s.check_rate, 4),
-                "failures": list(s.failures),
-            }
-            for cls, s in score(pred, part).items()
-        }
-    return out
+    return {name: score(pred, part) for name, pred in predictors.items()}
 
 
-def table(rep: dict[str, dict[str, Any]]) -> str:
+def table(rep: dict[str, dict[str, ClassScore]]) -> str:
     """Markdown: identity-flip rate and checks held per modifier class, one row per predictor."""
     classes = (*CLASSES, "all")
     head = "| predictor | " + " | ".join(f"{c} flips / checks" for c in classes) + " |"
     lines = [head, "|---" * (len(classes) + 1) + "|"]
     for name, r in rep.items():
-        cells = [f"{r[c]['flip_rate']:.3f} / {r[c]['check_rate']:.3f}" for c in classes]
+        cells = [f"{r[c].flip_rate:.3f} / {r[c].check_rate:.3f}" for c in classes]
         lines.append(f"| {name} | " + " | ".join(cells) + " |")
     n = next(iter(rep.values()))
-    lines.append("| prompts | " + " | ".join(str(n[c]["n"]) for c in classes) + " |")
+    lines.append("| prompts | " + " | ".join(str(n[c].n) for c in classes) + " |")
     return "\n".join(lines)

@@ -3,10 +3,9 @@
 from __future__ import annotations
 
 import argparse
-import json
 
 from ...core.errors import InputError
-from .output import emit_json, params_table, warn
+from .output import emit_json, explain_lines, params_table, warn
 
 
 def cmd_predict(args: argparse.Namespace) -> int:
@@ -18,7 +17,7 @@ def cmd_predict(args: argparse.Namespace) -> int:
         for p in preds:
             d = p.to_json_dict()
             if args.explain:
-                d["explain"] = p.explain
+                d["explain"] = p.explain.to_json_dict() if p.explain else None
             out.append(d)
         emit_json(out)
     else:
@@ -26,10 +25,7 @@ def cmd_predict(args: argparse.Namespace) -> int:
         if args.explain:
             for p in preds:
                 print(f"\n{p.prompt}: {p.source}")
-                for w in p.explain.get("reading", []):
-                    print(f"  {w['words']!r:24} {w['role']:10} {w['why']}")
-                rest = {k: v for k, v in p.explain.items() if k != "reading"}
-                print(json.dumps(rest, indent=2, sort_keys=True))
+                print("\n".join(explain_lines(p.explain)) if p.explain else "  (no explanation)")
     return 0
 
 

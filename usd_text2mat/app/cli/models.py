@@ -42,20 +42,23 @@ def cmd_train(args: argparse.Namespace) -> int:
     return 0
 
 
+def _num(x: float | None) -> str:
+    return "-" if x is None else f"{x:.3f}"
+
+
 def _train_tower(args: argparse.Namespace, out: Path, encoder: Any) -> int:
     from ...training.tower import CONFIG, WEIGHTS, train_tower
 
-    train_tower(out, seed=args.seed, scale=args.scale, encoder=encoder, progress=not args.json)
-    meta = json.loads((out / CONFIG).read_text(encoding="utf-8"))
+    run = train_tower(out, seed=args.seed, scale=args.scale, encoder=encoder, progress=not args.json)
     if args.json:
-        emit_json({"output": str(out), "config": meta})
+        emit_json({"output": str(out), "config": run.provenance})
     else:
-        v = meta["validation"]
+        v = run.validation
         print(
-            f"wrote {out}/{WEIGHTS} and {CONFIG} (seed {meta['seed']}, {meta['n_pairs']} pairs, "
-            + f"{meta['train_seconds']} s); validation: zero-shot top-1 {v['top1']:.3f}, top-5 {v['top5']:.3f} "
-            + f"of {v['n_names']} names, metal probe AUC {v['metal_auc']:.3f}, roughness probe Spearman "
-            + f"{v['roughness_spearman']:.3f}"
+            f"wrote {out}/{WEIGHTS} and {CONFIG} (seed {run.seed}, {run.n_pairs} pairs, "
+            + f"{run.train_seconds} s); validation: zero-shot top-1 {v.top1:.3f}, top-5 {v.top5:.3f} "
+            + f"of {v.n_names} names, metal probe AUC {_num(v.metal_auc)}, roughness probe "
+            + f"Spearman {_num(v.roughness_spearman)}"
         )
     return 0
 
@@ -67,23 +70,25 @@ def cmd_eval(args: argparse.Namespace) -> int:
     from ...training.evaluate import evaluate, per_value_table, summary_table
 
     report = evaluate(models=args.models, part=args.part)
-    report["wording"] = wording.report(models=args.models, part=args.part)
+    words = wording.report(models=args.models, part=args.part)
+    doc = report.to_json_dict()
+    doc["wording"] = {name: {c: s.to_json_dict() for c, s in r.items()} for name, r in words.items()}
     if args.output:
         from ...usd.layers import check_output_path
 
         atomic_write_bytes(
             check_output_path(args.output, exts={".json"}),
-            (json.dumps(report, indent=2, sort_keys=True) + "\n").encode(),
+            (json.dumps(doc, indent=2, sort_keys=True) + "\n").encode(),
         )
     if args.json:
-        emit_json(report)
+        emit_json(doc)
     else:
         print(f"{args.part} words\n")
         print(summary_table(report))
         print("\nper value, every prompt of the part (MAE):\n")
         print(per_value_table(report))
         print(f"\nwording set ({args.part} part): identity-flip rate / share of checks held, per modifier class\n")
-        print(wording.table(report["wording"]))
+        print(wording.table(words))
         print(
             "\nMAE = mean absolute error of the 8 learned values; metal AUC = chance a metal ranks above a dielectric"
             + " on predicted metalness (0.5 = chance); dE00 = CIEDE2000. Full numbers: --json."

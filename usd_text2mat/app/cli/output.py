@@ -8,6 +8,8 @@ import sys
 from collections.abc import Sequence
 from typing import TYPE_CHECKING, Any
 
+from ...core.explain import Explain
+
 if TYPE_CHECKING:  # the USD side loads with the command that needs it (pxr and the matcher: ~0.5 s)
     from ...usd.apply_report import ApplyFileReport, BindingRow
 
@@ -46,6 +48,29 @@ def params_table(preds: Sequence[Any]) -> str:
         if lobes:
             lines.append(f"{'':<{w}}  + " + ", ".join(f"{k} {short(v)}" for k, v in lobes.items()))
     return "\n".join(lines)
+
+
+def explain_lines(e: Explain) -> list[str]:
+    """``predict --explain`` as text: how each word was read, then where each value came from."""
+    lines = [f"  {w.words!r:24} {w.role:10} {w.why}" for w in e.reading]
+    lines.append(f"  values from {e.values_from} (nearest material {e.material.matched!r}, {e.material.weight:.2f})")
+    ident = e.identity
+    kind = f"  kind {ident.kind}" + (f" (the name's: {ident.kind_of_name})" if ident.kind_of_name else "")
+    lines += [kind] + [f"    {note}" for note in (ident.kept, ident.substance) if note]
+    for label, src in (
+        ("base_color", e.base_color),
+        ("transmission_weight", e.transmission_weight),
+        ("specular_ior", e.specular_ior),
+        ("lobes", e.lobes),
+    ):
+        lines.append(f"  {label}: {src.how}")
+        lines += [
+            f"    {r.matched!r} weight {r.weight:.2f}" + ("" if r.value is None else f" value {r.value:.3g}")
+            for r in src.rows
+        ]
+    if e.finishes:
+        lines.append("  finishes: " + ", ".join(e.finishes))
+    return lines
 
 
 def short(v: Any) -> str:

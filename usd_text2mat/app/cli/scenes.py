@@ -196,15 +196,15 @@ def cmd_batch(args: argparse.Namespace) -> int:
     results = run_jobs(jobs, workers=args.jobs, dask=args.dask, progress=not args.json)
     doc = summary(results)
     if args.json:
-        emit_json(doc)
+        emit_json(doc.to_json_dict())
     else:
         for r in results:
             status = (
                 f"ok ({r.bindings} bindings, {r.unmatched} unmatched)" if r.ok else f"FAILED [{r.exit_code}] {r.error}"
             )
             print(f"job {r.index}: {r.stage} -> {r.output}: {status}")
-        print(f"{doc['succeeded']} succeeded, {doc['failed']} failed")
-    if doc["failed"]:
-        sys.stderr.write(f"Error: {doc['failed']} of {len(results)} batch job(s) failed (see above)\n")
+        print(f"{doc.succeeded} succeeded, {doc.failed} failed")
+    if doc.failed:
+        sys.stderr.write(f"Error: {doc.failed} of {len(results)} batch job(s) failed (see above)\n")
         return BatchFailedError.exit_code
     return 0
