@@ -1,5 +1,6 @@
 """Everyday prompts against what a shading reference says they must show (issue 14's 60-prompt table,
-``tests/everyday.py``; ``tests/test_everyday.py`` holds each predictor to >= 95 %): prints the table and every miss.
+``tests/usd/everyday.py``; ``tests/usd/test_plausibility_everyday.py`` holds each predictor to >= 95 %): prints
+the table and every miss.
 
     .venv/bin/python bench/everyday_table.py [--predictor retrieval]
 
@@ -15,7 +16,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from tests.everyday import ROWS  # noqa: E402
+from tests.usd.everyday import ROWS  # noqa: E402
 from usd_text2mat.predictors.registry import predict  # noqa: E402
 from usd_text2mat.usd.plausibility import check_surface, surface_values  # noqa: E402
 

@@ -13,8 +13,8 @@ Starts the service with ``--root`` a temporary folder holding a one-mesh stage, 
   (target <= 100 ms);
 * **SIGINT**: the seconds the service takes to stop with the bare-LF sockets still open (target <= 5 s).
 
-Timings are wall-clock on this machine; nothing here is asserted in tests (tests/test_front.py,
-tests/test_http_head.py and tests/test_workers.py hold the behaviour).
+Timings are wall-clock on this machine; nothing here is asserted in tests (tests/app/test_front.py,
+tests/app/test_http_head.py and tests/app/test_workers.py hold the behaviour).
 """
 
 from __future__ import annotations

@@ -4,7 +4,7 @@ is compared with the two text embeddings; a pair is right when each render is ne
 
     .venv/bin/python bench/tower_metal_pairs.py [TOWER_DIR ...]   # default: the shipped tower
 
-The pairs leave out ``tests/test_tower.py``'s copper / salmon-paint check, so they can choose among tower seeds
+The pairs leave out ``tests/training/test_tower.py``'s copper / salmon-paint check, so they can choose among tower seeds
 without choosing on that test (docs/learned_model.md). Prints each pair's four similarities and the count right.
 """
 

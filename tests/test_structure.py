@@ -321,3 +321,51 @@ def test_every_lazy_import_says_why() -> None:
         if where not in LAZY_BY_DESIGN:
             bad += _unexplained_lazy_imports(p.read_text(encoding="utf-8"), where)
     assert not bad, bad
+
+
+TESTS = Path(__file__).resolve().parent
+#: Test files that cover the whole package rather than one module: its public API and these rules.
+WHOLE_PACKAGE_TESTS = {"test_api.py", "test_structure.py"}
+
+
+def _subjects(pkg: Path) -> dict[str, set[str]]:
+    """Each layer of ``pkg`` -> the names a test file there may begin with: its modules and subpackages."""
+    return {
+        layer.name: {p.stem for p in layer.glob("*.py") if p.stem != "__init__"}
+        | {d.name for d in layer.iterdir() if (d / "__init__.py").is_file()}
+        for layer in pkg.iterdir()
+        if (layer / "__init__.py").is_file()
+    }
+
+
+def _misplaced_tests(tests: list[str], subjects: dict[str, set[str]]) -> list[str]:
+    """Test files (paths relative to tests/) outside ``<layer>/test_<module>[_behaviour].py``."""
+    bad = []
+    for rel in tests:
+        parts = rel.split("/")
+        if len(parts) == 1:
+            if parts[0] not in WHOLE_PACKAGE_TESTS:
+                bad.append(f"{rel}: a flat test file (expected tests/<layer>/test_<module>.py)")
+            continue
+        layer, name = parts[0], parts[-1].removeprefix("test_").removesuffix(".py")
+        if len(parts) != 2 or layer not in subjects:
+            bad.append(f"{rel}: {layer!r} is no layer of the package")
+        elif not any(name == s or name.startswith(s + "_") for s in subjects[layer]):
+            bad.append(f"{rel}: names no module of usd_text2mat/{layer}")
+    return bad
+
+
+def test_test_layout_check_can_fail() -> None:
+    subjects = {"usd": {"match", "author"}, "core": {"params"}}
+    tests = ["test_api.py", "test_parse.py", "usd/test_match_real_stages.py", "usd/test_matching.py", "ui/test_x.py"]
+    assert _misplaced_tests(tests, subjects) == [
+        "test_parse.py: a flat test file (expected tests/<layer>/test_<module>.py)",
+        "usd/test_matching.py: names no module of usd_text2mat/usd",
+        "ui/test_x.py: 'ui' is no layer of the package",
+    ]
+
+
+def test_tests_mirror_the_package() -> None:
+    """``tests/<layer>/test_<module>.py``, named after the module it tests (a behaviour may follow the name)."""
+    tests = sorted(str(p.relative_to(TESTS)) for p in TESTS.rglob("test_*.py"))
+    assert _misplaced_tests(tests, _subjects(PKG)) == []

@@ -4,8 +4,8 @@ of measured metals' colours in a*b*. The one place the package does colour arith
 The same conversions colour-science makes (its sRGB colourspace matrix, IEC 61966-2-1, and CIE 1976 L*a*b*),
 without importing it (about 0.5 s) on the paths that lint a stage or score a prediction. Pointer's gamut is
 packaged as the half-spaces of its convex hull in XYZ (``knowledge/data/pointer_gamut.tsv``, written by the
-knowledge build from colour-science's copy of Pointer's 1980 data); ``tests/test_physics.py`` checks the answers
-against ``colour.is_within_pointer_gamut``. The few functions that need colour-science itself (the knowledge
+knowledge build from colour-science's copy of Pointer's 1980 data); ``tests/usd/test_plausibility.py`` checks the
+answers against ``colour.is_within_pointer_gamut``. The few functions that need colour-science itself (the knowledge
 build's inverse conversions and its exact gamut test) say so and import it on call.
 """
 

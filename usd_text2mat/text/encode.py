@@ -4,7 +4,7 @@ The default encoder is all-MiniLM-L6-v2 (384-d) from the offline PyPI package ``
 its ``tokenizer.json`` (``tokenizers``) and an onnxruntime graph exported from its packaged weights once
 (:func:`export_onnx`: transformers + ``torch.onnx.export`` + onnxruntime's BERT optimizer) and cached
 (:class:`MiniLMEncoder`). Running it imports neither torch nor sentence-transformers;
-``tests/test_encode.py`` checks it against sentence-transformers (cosine >= 0.999).
+``tests/text/test_encode.py`` checks it against sentence-transformers (cosine >= 0.999).
 
 Embeddings of texts already seen are kept in a persistent cache (:class:`CachedEncoder`) in the user
 cache directory, keyed by the encoder's identity.

@@ -113,7 +113,7 @@ class KnowledgeDB:
 
 
 #: The (collection, k) lookups the predictors make per noun (retrieval: materials k=3; learned: k=4 in
-#: three collections), answered ahead for the knowledge base's own vocabulary; tests/test_vectordb.py checks
+#: three collections), answered ahead for the knowledge base's own vocabulary; tests/text/test_vectordb.py checks
 #: that a prompt with a known noun then makes no live query.
 VOCAB_QUERIES = (("materials", 3), ("materials", 4), ("transparency", 4), ("ior", 4))
 _VOCAB_MARK = "vocabulary-prequeried"

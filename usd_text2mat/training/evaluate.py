@@ -4,7 +4,7 @@ One held-out *part* at a time: ``validation`` (every choice is made on it) or ``
 release). Every predictor gets the same restricted knowledge: a Chroma database with only the training
 nouns (their names and the aliases that hold no held-out word), only the training adjective forms in the
 finish table, and the training vocabulary for parsing prompts - :func:`knowledge_vocabulary` returns all of
-it, and ``tests/test_leakage.py`` audits it. Targets are built by the documented rules
+it, and ``tests/training/test_evaluate_leakage.py`` audits it. Targets are built by the documented rules
 (:mod:`usd_text2mat.training.dataset`).
 
 Metrics per evaluation set: per-value MAE, metal/dielectric accuracy and metalness AUC (the chance that a

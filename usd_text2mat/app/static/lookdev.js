@@ -1,6 +1,6 @@
 // The lookdev page: the stage drawn with three.js under an image-based studio environment (scene.js); click an
 // object, type what it is made of, see it lit; Apply records the edit, Save writes the looks layer through
-// /v1/assign. The page keeps its state on window.lookdev (read by tests/test_lookdev_page.py in a real browser).
+// /v1/assign. The page keeps its state on window.lookdev (read by tests/app/test_lookdev_routes_in_browser.py in a real browser).
 import { applyParams, restore, snapshot } from './looks.js';
 import { StageView } from './scene.js';
 

@@ -14,7 +14,7 @@ from ...materials.limits import HIGH_INDEX_IOR, MIN_METAL_F0
 @dataclass(frozen=True)
 class Rule:
     """A plausibility rule: what it judges, the range in words (``expected``) and in numbers (``low`` / ``high``,
-    what the check compares with; ``tests/test_physics.py`` keeps the two in agreement), and its source."""
+    what the check compares with; ``tests/usd/test_plausibility.py`` keeps the two in agreement), and its source."""
 
     name: str
     severity: str  # "implausible" | "check"

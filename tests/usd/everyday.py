@@ -1,7 +1,7 @@
 """Issue 14's table of everyday prompts and what any shading reference says each must show.
 
-Used by ``tests/test_everyday.py`` (which holds both predictors to >= 95 % with the linter clean) and by
-``bench/everyday_table.py`` (which prints the table and every miss).
+Used by ``tests/usd/test_plausibility_everyday.py`` (which holds both predictors to >= 95 % with the linter
+clean) and by ``bench/everyday_table.py`` (which prints the table and every miss).
 """
 
 from __future__ import annotations

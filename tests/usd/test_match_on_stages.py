@@ -14,8 +14,8 @@ from usd_text2mat.usd.layers import new_stage
 from usd_text2mat.usd.match import match_mentions
 from usd_text2mat.usd.naming import name_words
 
-from .conftest import ROOT, tree_digest
-from .helpers import bound, cube_mesh
+from ..conftest import ROOT, tree_digest
+from ..helpers import bound, cube_mesh
 
 KITCHEN = ROOT / "samples" / "kitchen"
 P = "/Kitchen_set/Props_grp"

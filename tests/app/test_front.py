@@ -1,6 +1,6 @@
 """The front door (``app/front.py``) on its own: answers the application marks repeatable are kept and served at the
 door, after the token check; nothing else is kept. The upstream here is a small counting HTTP server on a Unix
-socket, so the test can see which requests reached it (the real service is driven in tests/test_serve.py)."""
+socket, so the test can see which requests reached it (the real service is driven in tests/app/test_serve.py)."""
 
 from __future__ import annotations
 
@@ -122,7 +122,7 @@ def test_answers_are_bounded_in_bytes_too() -> None:
 def test_a_connection_cut_short_by_shutdown_ends_quietly(tmp_path: Path) -> None:
     """Ctrl-C while the door relays a long answer to a client that is not reading: asyncio.run cancels the
     connection's task mid-drain. It ends quietly (Python 3.11 reported a handler that ends cancelled as an
-    'Exception in callback' with a traceback: a CI run of the Ctrl-C test in tests/test_serve.py caught it)."""
+    'Exception in callback' with a traceback: a CI run of the Ctrl-C test in tests/app/test_serve.py caught it)."""
     errors: list[str] = []
 
     async def main() -> None:

@@ -19,7 +19,7 @@ from pxr import Usd, UsdGeom, UsdShade
 
 from usd_text2mat.app.cli import main
 
-from .helpers import bound, cube_mesh
+from ..helpers import bound, cube_mesh
 
 EXE = Path(sys.executable).with_name("usd-text2mat")
 
@@ -201,9 +201,9 @@ def test_pick_type_apply_save_on_real_stages(name: str, tmp_path: Path) -> None:
     binds for that prim and prompt, and no input file changes."""
     shared, folder, rel, _ = REAL_STAGES[name]
     if shared is None:
-        src = Path(__file__).resolve().parent.parent / "samples" / folder
+        src = Path(__file__).resolve().parents[2] / "samples" / folder
     else:
-        src = Path(__file__).resolve().parent.parent.parent / "shared" / "usd_assets" / shared
+        src = Path(__file__).resolve().parents[3] / "shared" / "usd_assets" / shared
         if not src.is_dir():
             pytest.skip(f"integration tier: {src} is absent")
     root = tmp_path / folder

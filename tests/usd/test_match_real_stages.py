@@ -12,8 +12,8 @@ from pxr import Gf, Sdf, Usd, UsdGeom, UsdLux, UsdShade
 
 from usd_text2mat.app.cli import main
 
-from .conftest import tree_digest
-from .helpers import bound, cube_mesh, new_errors
+from ..conftest import tree_digest
+from ..helpers import bound, cube_mesh, new_errors
 
 
 def _material(stage: Usd.Stage, path: str) -> UsdShade.Material:

@@ -11,7 +11,7 @@ from usd_text2mat.usd.author import bind_material, define_look, material_params
 from usd_text2mat.usd.layers import new_stage, open_stage, override_stage
 from usd_text2mat.usd.validate import real_errors, validate_stage
 
-from .helpers import bound, cube_mesh, instanced_stage, new_errors
+from ..helpers import bound, cube_mesh, instanced_stage, new_errors
 
 GLASS = MaterialPrediction(
     "clear glass",

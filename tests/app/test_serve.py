@@ -24,7 +24,7 @@ import pytest
 from usd_text2mat.app.client import Client, ServiceError, ServiceUnavailable
 from usd_text2mat.usd.apply_report import BindingRow
 
-from .conftest import ROOT, tree_digest
+from ..conftest import ROOT, tree_digest
 
 EXE = Path(sys.executable).with_name("usd-text2mat")
 KITCHEN = ROOT / "samples" / "kitchen"

@@ -12,7 +12,7 @@ from usd_text2mat.app.apply_file import ApplyOptions, apply_file
 from usd_text2mat.core.errors import InputError
 from usd_text2mat.usd.apply_report import ApplyFileReport, UnmatchedRow
 
-from .conftest import ROOT
+from ..conftest import ROOT
 
 KITCHEN = ROOT / "samples" / "kitchen"
 

@@ -18,7 +18,7 @@ from usd_text2mat.usd.apply_report import ApplyFileReport, ApplyReport, BindingR
 from usd_text2mat.usd.author import MainSurface
 from usd_text2mat.usd.scene_buffers import SceneBuffers, SceneMesh
 
-from .conftest import ROOT
+from ..conftest import ROOT
 
 KITCHEN = ROOT / "samples" / "kitchen"
 
@@ -260,7 +260,7 @@ def test_the_3d_view_keeps_the_parts_that_kept_their_look(tmp_path: Path) -> Non
     """A restyled object's parts that keep their own look (override main) are drawn with it, not the new look."""
     from pxr import Gf, Sdf, Usd, UsdGeom, UsdShade
 
-    from .helpers import cube_mesh
+    from ..helpers import cube_mesh
 
     stage = Usd.Stage.CreateNew(str(tmp_path / "lamp.usda"))
     stage.SetDefaultPrim(UsdGeom.Xform.Define(stage, "/World").GetPrim())

@@ -15,7 +15,7 @@ import pytest
 
 from usd_text2mat.app.cli import main
 
-from .conftest import ROOT
+from ..conftest import ROOT
 
 PROMPTS = [
     "polished brass", "frosted glass", "red velvet", "worn oak", "brushed steel", "glossy car paint",

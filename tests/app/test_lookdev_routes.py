@@ -15,7 +15,7 @@ from typing import Any
 
 import pytest
 
-from .conftest import ROOT, tree_digest
+from ..conftest import ROOT, tree_digest
 from .test_serve import Server
 
 KITCHEN = ROOT / "samples" / "kitchen"

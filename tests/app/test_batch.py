@@ -11,7 +11,7 @@ import pytest
 from usd_text2mat.app.batch import load_manifest, run_jobs
 from usd_text2mat.app.cli import main
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 KITCHEN = ROOT / "samples" / "kitchen"
 
 

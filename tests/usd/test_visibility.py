@@ -8,7 +8,7 @@ from pxr import Usd, UsdGeom
 
 from usd_text2mat.usd.visibility import visible_shares
 
-from .helpers import cube_mesh
+from ..helpers import cube_mesh
 
 
 def _stage(tmp_path: Path) -> Usd.Stage:

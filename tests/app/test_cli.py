@@ -9,8 +9,8 @@ from pxr import Usd, UsdGeom, UsdShade
 from usd_text2mat.app.cli import main
 from usd_text2mat.core.params import LOBE_FIELDS, PARAM_FIELDS
 
-from .conftest import tree_digest
-from .helpers import bound, cube_mesh, instanced_stage
+from ..conftest import tree_digest
+from ..helpers import bound, cube_mesh, instanced_stage
 
 
 def run(capsys: pytest.CaptureFixture[str], *argv: str) -> tuple[int, str, str]:
@@ -195,7 +195,7 @@ def test_cli_errors(
 def _xform_looks_stage(path: Path) -> Path:
     from pxr import UsdGeom
 
-    from .helpers import cube_mesh
+    from ..helpers import cube_mesh
 
     stage = Usd.Stage.CreateNew(str(path))
     world = UsdGeom.Xform.Define(stage, "/World")
@@ -225,7 +225,7 @@ def test_apply_picks_a_free_looks_scope_and_says_so(capsys: pytest.CaptureFixtur
 def test_apply_load_none_says_payloads_are_needed(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
     from pxr import UsdGeom
 
-    from .helpers import cube_mesh
+    from ..helpers import cube_mesh
 
     asset = Usd.Stage.CreateNew(str(tmp_path / "lamp.usda"))
     UsdGeom.Xform.Define(asset, "/Lamp")

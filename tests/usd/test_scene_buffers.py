@@ -20,7 +20,7 @@ from usd_text2mat.usd.scene_buffers import (
     scene_buffers,
 )
 
-from .helpers import cube_mesh, instanced_stage
+from ..helpers import cube_mesh, instanced_stage
 
 
 def _floats(b64: str) -> np.ndarray:

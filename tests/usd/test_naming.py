@@ -23,7 +23,7 @@ from usd_text2mat.usd.naming import (
     sibling_variants,
 )
 
-from .helpers import bound, cube_mesh
+from ..helpers import bound, cube_mesh
 
 
 def _material(stage: Usd.Stage, name: str) -> UsdShade.Material:
@@ -237,7 +237,7 @@ def test_the_kitchen_root_layer_without_its_assets_says_the_fridge_has_no_geomet
     from usd_text2mat.core.errors import NoMaterialPhraseError
 
     root = tmp_path / "kitchen.usda"
-    root.write_bytes((Path(__file__).parent.parent / "samples" / "kitchen" / "kitchen.usda").read_bytes())
+    root.write_bytes((Path(__file__).resolve().parents[2] / "samples" / "kitchen" / "kitchen.usda").read_bytes())
     opened = open_override_stage(root)
     with pytest.raises(NoMaterialPhraseError) as e:
         apply_text(opened.stage, "The fridge is brushed steel.", predictor="retrieval")

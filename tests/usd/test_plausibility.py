@@ -190,7 +190,7 @@ def test_every_rule_says_in_words_the_bounds_it_checks() -> None:
 
 def test_the_docs_table_is_the_rules() -> None:
     """docs/physics.md's rule table says what RULES holds, word for word (so docs and code share the numbers)."""
-    doc = (Path(__file__).resolve().parent.parent / "docs" / "physics.md").read_text(encoding="utf-8")
+    doc = (Path(__file__).resolve().parents[2] / "docs" / "physics.md").read_text(encoding="utf-8")
     rows = {}
     for line in doc.splitlines():
         if line.startswith("| `"):

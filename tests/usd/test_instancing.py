@@ -15,7 +15,7 @@ from usd_text2mat.text.paragraph import ObjectMention
 from usd_text2mat.usd.instancing import class_members, instance_root, plan_instances
 from usd_text2mat.usd.match import Match, MatchReport
 
-from .helpers import bound, cube_mesh, instanced_stage
+from ..helpers import bound, cube_mesh, instanced_stage
 
 
 def _edit(path: Path) -> tuple[Usd.Stage, Sdf.Layer]:

@@ -8,7 +8,7 @@ from hypothesis import strategies as st
 
 from usd_text2mat.text.paragraph import parse, parse_text, singular
 
-DATA = Path(__file__).parent / "data"
+DATA = Path(__file__).resolve().parents[1] / "data"
 Pairs = list[tuple[str, str]]
 
 

@@ -9,7 +9,7 @@ from pxr import Usd, UsdGeom
 
 from usd_text2mat.usd.geometry import gprim_geometry, gprims_geometry, triangulate
 
-from .helpers import cube_mesh
+from ..helpers import cube_mesh
 
 
 def test_a_quad_and_a_triangle_fan_into_three_triangles() -> None:

@@ -13,8 +13,8 @@ from usd_text2mat.render.stage_preview import gl_available, render_stage
 from usd_text2mat.usd.author import bind_material, define_look
 from usd_text2mat.usd.layers import new_stage
 
-from .conftest import ROOT
-from .helpers import cube_mesh
+from ..conftest import ROOT
+from ..helpers import cube_mesh
 
 OK, WHY = gl_available()
 pytestmark = [pytest.mark.gl, pytest.mark.skipif(not OK, reason=WHY or "no GL")]
@@ -316,7 +316,7 @@ def test_instances_are_drawn_once_per_prototype_and_look(tmp_path: Path) -> None
 
     from usd_text2mat.render.stage_preview.scene import collect
 
-    from .helpers import instanced_stage
+    from ..helpers import instanced_stage
 
     stage = Usd.Stage.Open(str(instanced_stage(tmp_path / "inst.usda")))
     shared = [b for b in collect(stage, "") if b.poses is not None]

@@ -15,9 +15,9 @@ from usd_text2mat.usd.match.rules import PART_OF
 from usd_text2mat.usd.match.scores import head_score, mention_terms
 from usd_text2mat.usd.naming import describes_look, name_head, name_words, prim_head, sibling_variants
 
-from .helpers import cube_mesh
+from ..helpers import cube_mesh
 
-PAIRS = Path(__file__).parent / "data" / "name_pairs.tsv"
+PAIRS = Path(__file__).resolve().parents[1] / "data" / "name_pairs.tsv"
 
 
 def _stage(*paths: str) -> Usd.Stage:

@@ -20,8 +20,8 @@ from hypothesis import strategies as st
 from usd_text2mat.app.cli import main
 from usd_text2mat.core.params import PARAM_FIELDS, MaterialParams, MaterialPrediction
 
-from .conftest import ROOT, tree_digest
-from .helpers import instanced_stage
+from ..conftest import ROOT, tree_digest
+from ..helpers import instanced_stage
 
 KITCHEN = ROOT / "samples" / "kitchen"
 BIN = Path(sys.executable).parent / "usd-text2mat"
