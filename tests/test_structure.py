@@ -369,3 +369,32 @@ def test_tests_mirror_the_package() -> None:
     """``tests/<layer>/test_<module>.py``, named after the module it tests (a behaviour may follow the name)."""
     tests = sorted(str(p.relative_to(TESTS)) for p in TESTS.rglob("test_*.py"))
     assert _misplaced_tests(tests, _subjects(PKG)) == []
+
+
+_CLOCKS = {"perf_counter", "time", "monotonic", "perf_counter_ns", "time_ns", "monotonic_ns"}
+
+
+def _clock_asserts(source: str, where: str) -> list[str]:
+    """``assert`` statements that read a clock: a timing is a benchmark's figure (bench/), never a test's pass."""
+    bad = []
+    for node in ast.walk(ast.parse(source)):
+        if isinstance(node, ast.Assert):
+            for sub in ast.walk(node.test):
+                if isinstance(sub, ast.Call) and isinstance(sub.func, ast.Attribute) and sub.func.attr in _CLOCKS:
+                    if isinstance(sub.func.value, ast.Name) and sub.func.value.id == "time":
+                        bad.append(f"{where}:{node.lineno}")
+                        break
+    return bad
+
+
+def test_clock_assert_check_can_fail() -> None:
+    timed = "import time\nt = time.perf_counter()\nassert time.perf_counter() - t < 1.0\n"
+    assert _clock_asserts(timed, "t.py") == ["t.py:3"]
+    assert _clock_asserts("assert deadline_ok()\n", "t.py") == []
+
+
+def test_no_test_asserts_on_a_clock() -> None:
+    bad = []
+    for p in sorted(TESTS.rglob("test_*.py")):
+        bad += _clock_asserts(p.read_text(encoding="utf-8"), str(p.relative_to(TESTS)))
+    assert bad == []

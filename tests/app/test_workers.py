@@ -35,10 +35,9 @@ def test_a_crash_and_a_hang_cost_one_job_each() -> None:
             pool.run(_crash, (), 60)
         assert crashed.value.exitcode == -signal.SIGSEGV
         assert pool.run(_double, (2,), 60) == ("ok", 4)  # a fresh worker took its place
-        t = time.perf_counter()
         with pytest.raises(WorkerTimedOut):
-            pool.run(_hang, (60,), 0.5)
-        assert time.perf_counter() - t < 10  # stopped, not waited for
+            pool.run(_hang, (3_600,), 0.5)
+        # the one worker was stopped, not waited for: a worker still asleep would time this job out
         assert pool.run(_double, (3,), 60) == ("ok", 6)
         assert pool.run(_fail, (), 60) == ("raised", "ValueError: bad input")  # an exception keeps the worker
     finally:

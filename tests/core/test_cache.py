@@ -7,6 +7,7 @@ import os
 import sqlite3
 import subprocess
 import sys
+import threading
 from pathlib import Path
 
 import pytest
@@ -52,12 +53,32 @@ def test_rollback_journal_not_wal(tmp_path: Path) -> None:
     assert mode != "wal" and c.get_many(["a"]) == {"a": "1"}  # a rollback journal (per connection), not WAL
 
 
-def test_lock_is_released_after_use(tmp_path: Path, monkeypatch) -> None:  # type: ignore[no-untyped-def]
+def test_lock_excludes_other_holders_and_is_released_after_use(tmp_path: Path, monkeypatch) -> None:  # type: ignore[no-untyped-def]
+    from filelock import FileLock, Timeout
+
     monkeypatch.setenv("USD_TEXT2MAT_CACHE", str(tmp_path))
     with locked("x"):
-        pass
-    with locked("x"):  # released: a second holder gets it
-        assert (tmp_path / "x.lock").exists()
+        with pytest.raises(Timeout):  # another holder of the same file (as another process would be) waits
+            FileLock(str(tmp_path / "x.lock")).acquire(timeout=0)
+    other = FileLock(str(tmp_path / "x.lock"))
+    other.acquire(timeout=0)  # released: a second holder gets it at once
+    other.release()
+
+
+def _held_elsewhere(name: str) -> bool:
+    """Whether another thread entering ``locked(name)`` is kept out while this one holds it."""
+    entered = threading.Event()
+    t = threading.Thread(target=lambda: _enter(name, entered))
+    with locked(name):
+        t.start()
+        kept_out = not entered.wait(timeout=0.5)
+    t.join(timeout=30)
+    return kept_out and entered.is_set()
+
+
+def _enter(name: str, entered: threading.Event) -> None:
+    with locked(name):
+        entered.set()
 
 
 def test_unwritable_cache_folder_warns_once_and_keeps_state_in_memory(
@@ -73,9 +94,8 @@ def test_unwritable_cache_folder_warns_once_and_keeps_state_in_memory(
         assert cache.writable_cache_dir() is None
         assert cache.writable_cache_dir() is None
     assert len(seen) == 1
-    with locked("x"), locked("y"):  # in-process locks, nothing on disk
-        pass
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["not-a-folder"]
+    assert _held_elsewhere("x")  # an in-process lock still keeps other threads out ...
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["not-a-folder"]  # ... and nothing is on disk
     cache._check_writable.cache_clear()
 
 

@@ -39,15 +39,14 @@ def test_red_region_renders_red_and_covers_frame() -> None:
     assert r > 2 * g and r > 2 * b
 
 
-def test_metal_and_matte_balls_differ() -> None:
+def test_metal_and_matte_balls_differ(tmp_path: Path) -> None:
     from usd_text2mat.render.stage_preview import render_swatches
 
     preds = [
         _pred("metal", base_metalness=1.0, specular_roughness=0.05, base_color=(0.9, 0.9, 0.9)),
         _pred("matte", base_metalness=0.0, specular_roughness=1.0, base_color=(0.9, 0.9, 0.9)),
     ]
-    out = ROOT / ".pytest_cache" / "swatch_test.png"
-    out.parent.mkdir(exist_ok=True)
+    out = tmp_path / "swatch_test.png"
     render_swatches(preds, out, cell=128, columns=2)
     sheet = np.asarray(Image.open(out).convert("L"), float)
     metal, matte = sheet[:128, :128], sheet[:128, 128:256]

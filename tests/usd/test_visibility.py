@@ -26,7 +26,7 @@ def test_a_hidden_part_covers_nothing_and_shares_sum_to_one(tmp_path: Path) -> N
     p = {n: [stage.GetPrimAtPath(f"/Car/{n}")] for n in ("Shell", "Inside", "Lamp")}
     shares = visible_shares(stage, p)
     assert shares["Inside"] == 0.0
-    assert 0 < shares["Lamp"] < 0.05 < 0.9 < shares["Shell"]
+    assert 0 < shares["Lamp"] < 0.05 and shares["Shell"] > 0.9
     assert abs(sum(shares.values()) - 1) < 1e-9
 
 
