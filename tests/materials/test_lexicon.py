@@ -16,7 +16,12 @@ def test_lexicon_has_1200_sourced_names_leading_to_knowledge_materials() -> None
     assert len(lex.names) >= 1200
     for name, e in lex.entries.items():
         assert e.material in kb, name
-        sources = ("WordNet 3.1 noun", "curated (curated_lexicon.tsv): ", "refractiveindex.info catalogue: ")
+        sources = (
+            "WordNet 3.1 noun",
+            "WordNet 3.1 adjective",
+            "curated (curated_lexicon.tsv): ",
+            "refractiveindex.info catalogue: ",
+        )
         assert e.source.startswith(sources), name
         assert e.kind in {"metal", "dielectric", "transparent", "pigment"}
         assert e.color is None or e.color in knowledge.colors()

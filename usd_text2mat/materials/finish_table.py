@@ -259,6 +259,26 @@ FINISHES: tuple[Finish, ...] = (
         transmission_weight=("set", 0.0),
     ),
     _f(
+        "non-stick",
+        "a polytetrafluoroethylene (PTFE) coating sintered onto cookware (Encyclopaedia Britannica,"
+        + " 'polytetrafluoroethylene'): an opaque dielectric film over the metal, dark grey as sold, satin",
+        ("nonstick", "ptfe-coated", "teflon-coated"),
+        base_metalness=("set", 0.0),
+        base_color=("toward_rgb", (0.04, 0.04, 0.045), 0.85),
+        specular_roughness=("toward", 0.4, 0.6),
+        transmission_weight=("set", 0.0),
+    ),
+    _f(
+        "pre-seasoned",
+        "seasoning: cooking oil baked onto cast iron or carbon steel until it polymerises into a hard black film"
+        + " (a dielectric over the metal), slightly glossy",
+        ("preseasoned",),
+        base_metalness=("set", 0.0),
+        base_color=("toward_rgb", (0.02, 0.018, 0.016), 0.9),
+        specular_roughness=("toward", 0.35, 0.6),
+        transmission_weight=("set", 0.0),
+    ),
+    _f(
         "enamelled",
         "fused glass over metal or ceramic: dielectric, glossy",
         ("enameled",),

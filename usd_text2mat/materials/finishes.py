@@ -15,13 +15,17 @@ Results are clamped to each field's range. The table itself is :mod:`.finish_tab
 from __future__ import annotations
 
 import re
+from collections.abc import Callable
 from typing import Any
 
 from ..core.params import COLOR_FIELDS, KIND_THRESHOLD, RANGES, MaterialParams
 from .colour import luminance
 from .finish_table import FINISHES, Finish, Op
 
-__all__ = ["FINISHES", "Finish", "apply_finishes", "finish_for", "makes_metal"]
+__all__ = ["FINISHES", "Finish", "FinishLookup", "apply_finishes", "finish_for", "makes_metal"]
+
+#: How a reader looks a word up in the finish table (evaluation passes one restricted to training words).
+FinishLookup = Callable[[str], Finish | None]
 
 _BY_WORD: dict[str, Finish] = {}
 for _fin in FINISHES:

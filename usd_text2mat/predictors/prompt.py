@@ -5,13 +5,13 @@ from __future__ import annotations
 
 import re
 import unicodedata
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 from ..core.errors import InputError
 from ..core.explain import WordReading
 from ..materials import knowledge
-from ..materials.finishes import Finish, finish_for, makes_metal
+from ..materials.finishes import Finish, FinishLookup, finish_for
 from ..materials.lexicon import (
     COMPOUND,
     CONDITIONS,
@@ -22,10 +22,10 @@ from ..materials.lexicon import (
     colour_nouns,
     lexicon,
     neutral_words,
-    reads_as_colour,
 )
 from ..materials.objects import NEUTRAL, ObjectMaterial, object_materials
 from ..text.inflection import singular
+from .colour_words import colour_phrase
 
 __all__ = [
     "GENERIC_NOUN",
@@ -104,9 +104,6 @@ def check_prompt(prompt: object) -> str:
     return text
 
 
-FinishLookup = Callable[[str], Finish | None]
-
-
 def parse_prompt(
     prompt: str,
     finish_lookup: FinishLookup = finish_for,
@@ -140,13 +137,13 @@ def parse_prompt(
     if lex is None:
         lex = lexicon() if nouns is None else lexicon().restricted(nouns)
     vocab = lex.vocabulary(kb_vocab)
-    raw = tokens(prompt)
     reading: list[WordReading] = []
+    raw = _before_with(_hyphens_apart(tokens(prompt), vocab, finish_lookup), vocab, reading)
     kept = _without_neutral(raw, vocab, reading)
     toks = [t for t in kept if t not in STOPWORDS] or kept
     toks = _joined_finishes(toks, finish_lookup)
     toks, plated = _plating(toks, vocab, finish_lookup, reading)
-    color, used = _colour_phrase(toks, vocab, lex, finish_lookup, reading)
+    color, used = colour_phrase(toks, vocab, lex, finish_lookup, reading)
     rest = [t for j, t in enumerate(toks) if not used[j]] or ([] if color else toks)
     noun, mods, after, named = _material_name(rest, vocab, finish_lookup)
     if named or noun != GENERIC_NOUN:  # also "coffee mug": an object holding a material
@@ -189,6 +186,32 @@ def parse_prompt(
     )
 
 
+def _hyphens_apart(raw: list[str], vocab: frozenset[str], finish_lookup: FinishLookup) -> list[str]:
+    """A hyphenated word no table knows whose words apart are a colour or a material name, as those words
+    ("off-white" -> "off white")."""
+    out: list[str] = []
+    for t in raw:
+        apart = t.replace("-", " ")
+        known = t in vocab or t in knowledge.colors() or finish_lookup(t) is not None
+        if "-" in t and not known and (apart in knowledge.colors() or apart in vocab):
+            out += apart.split()
+        else:
+            out.append(t)
+    return out
+
+
+def _before_with(raw: list[str], vocab: frozenset[str], reading: list[WordReading]) -> list[str]:
+    """The words before "with" when both they and the words after it name a material: what follows "with" is a
+    part of the thing ("brass table lamp with linen shade": a brass lamp), not the material it is made of."""
+    if "with" not in raw[1:]:
+        return raw
+    w = raw.index("with", 1)
+    if not (_named_before(raw[:w], vocab) and _named_before(raw[w + 1 :], vocab)):
+        return raw
+    reading.append(WordReading(" ".join(raw[w:]), "object", "after 'with': a part of the thing, not its material"))
+    return raw[:w]
+
+
 def _without_neutral(raw: list[str], vocab: frozenset[str], reading: list[WordReading]) -> list[str]:
     """The tokens without the neutral words (grades, sizes, brands...), except inside a known name; an alloy
     designation is its base metal ("ti-6al-4v" -> titanium: :func:`usd_text2mat.materials.lexicon.alloy_base`)."""
@@ -208,40 +231,6 @@ def _without_neutral(raw: list[str], vocab: frozenset[str], reading: list[WordRe
     for i, why in sorted(neutral.items()):
         reading.append(WordReading(raw[i], "neutral", why))
     return [t for i, t in enumerate(raw) if i not in neutral] or raw
-
-
-def _colour_phrase(
-    toks: list[str], vocab: frozenset[str], lex: Lexicon, finish_lookup: FinishLookup, reading: list[WordReading]
-) -> tuple[str | None, list[bool]]:
-    """The longest colour-table or pigment phrase that names a colour here, and which tokens it used."""
-    cols = knowledge.colors()
-    pigments = lex.pigments
-    used = [False] * len(toks)
-    for n in (4, 3, 2, 1):
-        # a plain colour word before a material name used as a colour ("copper blue paint" is blue)
-        for i in sorted(range(len(toks) - n + 1), key=lambda i: " ".join(toks[i : i + n]) in vocab):
-            phrase = " ".join(toks[i : i + n])
-            if (phrase in cols or phrase in pigments) and not any(used[i : i + n]):
-                if phrase in vocab and not any(t in vocab for t in toks[i + n :]):
-                    continue
-                if n == 1 and phrase in colour_nouns() and not reads_as_colour(toks, i, vocab):
-                    continue  # "rust streaked chrome", "ash covered steel": the thing, not its colour
-                if n == 1 and finish_lookup(phrase) is not None:
-                    continue  # "dark", "pale", "light": a finish on the material, not the colour of that name
-                if n > 1 and makes_metal(finish_lookup(toks[i])) and " ".join(toks[i + 1 : i + n]) in cols:
-                    continue  # "metallic blue car paint": the colour blue, and a metallic finish on the paint
-                if _in_material_name(toks, i, i + n, vocab):
-                    continue  # part of a material name ("pink gold", "olive oil", "red wine"), not a colour
-                if phrase in pigments and phrase not in cols:
-                    color = pigments[phrase].color
-                    reading.append(WordReading(phrase, "pigment", f"colour {color!r} ({pigments[phrase].source})"))
-                else:
-                    color = phrase
-                    reading.append(WordReading(phrase, "colour", f"colour table: {knowledge.color_sources()[phrase]}"))
-                for j in range(i, i + n):
-                    used[j] = True
-                return color, used
-    return None, used
 
 
 def _joined_finishes(toks: list[str], finish_lookup: FinishLookup) -> list[str]:
@@ -464,12 +453,3 @@ def _plating(
     under = [t for t in out[j + 1 :] if t in vocab]
     reading.append(WordReading("plated", "form", f"plated with {out[j - 1]!r}: the plating is what shows"))
     return [t for t in out[:j]] + [t for t in out[j + 1 :] if t not in vocab], under
-
-
-def _in_material_name(toks: Sequence[str], start: int, end: int, vocab: frozenset[str]) -> bool:
-    """Whether ``toks[start:end]`` lies inside a longer material name of up to 4 words."""
-    for a in range(max(0, start - 3), start + 1):
-        for b in range(end, min(len(toks), a + 4) + 1):
-            if b - a > end - start and " ".join(toks[a:b]) in vocab:
-                return True
-    return False

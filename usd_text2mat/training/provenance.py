@@ -20,6 +20,7 @@ TRAINING_CODE = (
     "predictors/features.py",
     "predictors/retrieval.py",
     "predictors/prompt.py",
+    "predictors/colour_words.py",
     "render/ball.py",
     "materials/finishes.py",
     "materials/finish_table.py",

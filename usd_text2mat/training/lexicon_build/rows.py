@@ -11,6 +11,7 @@ from ...materials.finishes import FINISHES, finish_for
 from ...materials.limits import compose, plausible
 from ..appearance_build import Look, Named, look_of
 from ..optics_build import Optics, optics_for
+from .adjectives import material_adjectives
 from .catalogue import catalogue_entries, curated_entries, fluid_names, variants
 from .sources import KIND_PARENT, Entry, is_compound
 from .wordnet_entries import wordnet_entries
@@ -48,6 +49,7 @@ def build(folder: Path, optics_db: Path) -> list[list[str]]:
     colour_words = set(colors) - set(kb_names)
     lexicon = curated_entries() + wordnet_entries(folder, kb_params, set(kb_names), excluded, colour_words)
     lexicon += catalogue_entries(optics_db, fluid_names(folder))
+    lexicon += material_adjectives(folder, kb_names, set(kb_names) | colour_words | finish_words)
     measured = optics_for(optics_db, sorted({n for e in lexicon for n in _optics_names(e)}))
     for e in lexicon:
         if e.material not in kb_params:
