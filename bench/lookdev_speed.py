@@ -9,9 +9,11 @@ opening the page to its first frame in a service whose workers have started (the
 its ratio to the baseline's), where they went (the page's module, the 3D view, waiting for the scene, building and
 drawing it), and the median milliseconds one frame takes at full and at quick resolution. Every frame is timed to
 a pixel read back (a finish() returns before a software GL in the GPU process has drawn). On the kitchen sample, a
-part is picked and prompts are typed into the page: the milliseconds from the last keystroke to the new look
-drawn (for a new prompt the page's 25 ms debounce and the request; a prompt seen before is shown at once from the
-page's own answers; both a quick frame), median of 15 prompts never asked before and of the same 15 asked again.
+part is picked and, once the programs its looks may need have compiled in the background (the time is reported:
+a person moves from the click to the keyboard meanwhile), prompts are typed into the page: the milliseconds from
+the last keystroke to the new look drawn (for a new prompt the page's 10 ms debounce and the request; a prompt
+seen before is shown at once from the page's own answers; both a preview frame at a sixteenth of the pixels),
+with the request and the drawing apart, median of 15 prompts never asked before and of the same 15 asked again.
 """
 
 from __future__ import annotations
@@ -73,10 +75,12 @@ def _open(browser: Any, page_url: str) -> tuple[Any, float]:
     return page, first
 
 
-def _type(page: Any, text: str) -> float:
+def _type(page: Any, text: str) -> tuple[float, float, float]:
+    """(keystroke to pixels, of which the request, of which the look set and drawn) in ms."""
     page.fill("#prompt", text)
     page.wait_for_function("(t) => window.lookdev.prompt === t", arg=text, timeout=60_000)
-    return float(page.evaluate("window.lookdev.keyToPixelsMs"))
+    got = page.evaluate("[window.lookdev.keyToPixelsMs, window.lookdev.askMs, window.lookdev.paintMs]")
+    return float(got[0]), float(got[1]), float(got[2])
 
 
 BASELINE = "baseline: one-cube stage"
@@ -125,15 +129,24 @@ def main() -> int:
                 what = f"{name}: one frame, full / quick resolution (median of 9)"
                 rows.append((what, f"{full:.0f} ms / {quick:.0f} ms"))
                 if name == "kitchen sample":
+                    rows.append(
+                        ("software GL detected (no multisampling)", str(page.evaluate("window.lookdev.softwareGL")))
+                    )
                     path = next(k for k in page.evaluate("[...window.lookdev.parts.keys()]") if "Refridgerator" in k)
                     where = page.evaluate("(p) => window.lookdev.screenOf(p)", path)
                     page.mouse.click(where["x"], where["y"])
+                    # as a person moves from the click to the keyboard: the pick's programs compile meanwhile
+                    page.wait_for_function("() => window.lookdev.warmMs !== null", timeout=60_000)
+                    warm = page.evaluate("window.lookdev.warmMs")
+                    rows.append(("kitchen sample: a pick's look programs compiled (after the click)", f"{warm:.0f} ms"))
                     new = [_type(page, t) for t in PROMPTS]
                     seen = [_type(page, t) for t in PROMPTS]
-                    rows.append(("keystroke to pixels, new prompt (median of 15)", f"{statistics.median(new):.1f} ms"))
-                    rows.append(
-                        ("keystroke to pixels, seen prompt (median of 15)", f"{statistics.median(seen):.1f} ms")
-                    )
+                    for label, got in (("new", new), ("seen", seen)):
+                        key, ask, paint = (statistics.median(g[j] for g in got) for j in range(3))
+                        what = (
+                            f"keystroke to pixels, {label} prompt (median of 15; of which the request / the look drawn)"
+                        )
+                        rows.append((what, f"{key:.1f} ms ({ask:.1f} / {paint:.1f} ms)"))
                 page.close()
             finally:
                 proc.send_signal(signal.SIGINT)

@@ -2,7 +2,7 @@
 // object, type what it is made of, see it lit; Apply records the edit, Save writes the looks layer through
 // /v1/assign. The page keeps its state on window.lookdev (read by tests/app/test_lookdev_routes_in_browser.py in a real browser).
 import { applyParams, restore, snapshot } from './looks.js';
-import { StageView } from './scene.js';
+import { PREVIEW_SCALE, StageView } from './scene.js';
 
 //: Milliseconds from the page's navigation to this module running (HTML, three.js fetched and compiled).
 const moduleMs = performance.now();
@@ -18,7 +18,7 @@ const canvas = $('view');
 const view = new StageView(canvas);
 const state = {
   ready: false, error: null, picked: null, prompt: '', lastLook: null, edits: [], undone: [], saved: null,
-  parts: view.parts, meshes: view.meshes, lastPaintMs: null, envMs: view.envMs,
+  parts: view.parts, meshes: view.meshes, lastPaintMs: null, envMs: view.envMs, softwareGL: view.software,
   pathAt: (x, y) => view.pathAt(x, y), screenOf: (path) => view.screenOf(path), frame: (path) => view.frame(path),
 };
 window.lookdev = state;
@@ -74,6 +74,11 @@ function pick(path) {
   base = path ? materialsUnder(path).map((m) => [m, snapshot(m)]) : [];
   draw();
   state.picked = path;
+  if (path) { // a faster first look for a new prompt; nothing waits for it (bench/lookdev_speed.py reads warmMs)
+    const t = performance.now();
+    state.warmMs = null;
+    view.warmPrograms(path).then(() => { state.warmMs = performance.now() - t; }).catch(() => {});
+  }
   $('path').textContent = path || 'nothing there';
   $('path').dataset.path = path || '';
   $('prompt').disabled = !path;
@@ -97,29 +102,43 @@ let timer = null;
 let asked = 0;
 let typedAt = 0;
 //: Milliseconds after the last keystroke before the look is asked for (typing faster than this asks once).
-const DEBOUNCE_MS = 25;
+const DEBOUNCE_MS = 10;
 //: Looks already asked for, by prompt: a prompt seen before is shown at once, with no request and no debounce.
 const looks = new Map();
+
+// How a prompt was read, word by word (the explain record's reading).
+const readingOf = (explain) => explain.reading.map((r) => `${r.words}: ${r.role}`).join(' · ');
 
 async function preview(text) {
   const n = ++asked;
   const t0 = performance.now();
   let p = looks.get(text);
   if (p === undefined) {
-    const doc = await call('/v1/predict', { prompts: [text], explain: true });
+    // the look first; how it was read follows (explain), off the path from keystroke to pixels
+    const doc = await call('/v1/predict', { prompts: [text] });
     p = doc.predictions[0];
     looks.set(text, p);
   }
   if (n !== asked || !state.picked) return; // a newer keystroke won
+  const painted = performance.now();
+  state.askMs = painted - t0; // the request (0 for a look seen before), for bench/lookdev_speed.py
   state.lastLook = p;
   for (const mat of materialsUnder(state.picked)) applyParams(mat, p.params);
   previewing = true;
-  view.drawQuick(); // at a quarter of the pixels; the full frame follows when typing stops
+  view.drawQuick(PREVIEW_SCALE); // at a sixteenth of the pixels; the full frame follows when typing stops
   view.settle(); // the new look is drawn, not only queued
+  state.paintMs = performance.now() - painted; // the look set and one quick frame drawn
   state.lastPaintMs = performance.now() - t0;
   state.keyToPixelsMs = performance.now() - typedAt;
   state.prompt = text;
-  $('reading').textContent = (p.explain && p.explain.reading ? p.explain.reading.map((r) => `${r.words}: ${r.role}`).join(' · ') : p.source);
+  $('reading').textContent = p.explain ? readingOf(p.explain) : p.source;
+  if (!p.explain) {
+    const look = p;
+    call('/v1/predict', { prompts: [text], explain: true }).then((doc) => {
+      look.explain = doc.predictions[0].explain;
+      if (state.prompt === text) $('reading').textContent = readingOf(look.explain);
+    }).catch(() => {}); // the look is shown; only its reading is missing
+  }
   $('apply').disabled = false;
 }
 $('prompt').addEventListener('input', (e) => {

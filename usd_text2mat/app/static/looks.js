@@ -3,7 +3,12 @@
 import * as THREE from './three/three.module.js';
 
 // Our OpenPBR parameters on three's MeshPhysicalMaterial (docs/lookdev.md has the table).
+// The features that choose a material's program (three.js compiles one per combination): a change of values
+// within one combination needs no new program, only new uniforms.
+const features = (m) => [m.transmission, m.clearcoat, m.sheen, m.iridescence, m.anisotropy].map((v) => v > 0).join();
+
 export function applyParams(mat, p) {
+  const before = features(mat);
   const c = p.base_color;
   // a tinted coat (an anodised or oxide colour over a metal) tints what lies below it, as our renderer draws it;
   // three's clearcoat has no tint, so the tint goes into the base colour
@@ -29,7 +34,7 @@ export function applyParams(mat, p) {
   mat.anisotropy = p.specular_roughness_anisotropy;
   const e = Math.min(p.emission_luminance / 100, 4);
   mat.emissive.setRGB(p.emission_color[0] * e, p.emission_color[1] * e, p.emission_color[2] * e);
-  mat.needsUpdate = true;
+  if (features(mat) !== before) mat.needsUpdate = true;
 }
 
 // Every property applyParams sets, so that Undo restores a look exactly.
@@ -45,9 +50,10 @@ export function snapshot(mat) {
 }
 
 export function restore(mat, s) {
+  const before = features(mat);
   for (const k of SCALARS) mat[k] = s[k];
   for (const k of COLORS) mat[k].copy(s[k]);
   mat.iridescenceThicknessRange = [...s.iridescenceThicknessRange];
-  mat.needsUpdate = true;
+  if (features(mat) !== before) mat.needsUpdate = true;
 }
 

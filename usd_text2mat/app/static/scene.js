@@ -47,14 +47,39 @@ function regroup(obj) {
 //: GL's frame costs in proportion to its pixels: a quarter of them is about a quarter of the time); the full
 //: frame follows once nothing has changed for SETTLE_MS.
 const QUICK_SCALE = 0.5;
+//: The same while a typed prompt's look is previewed: a sixteenth of the pixels, so that the look shows within a
+//: keystroke's time on a software GL; the full frame follows as above.
+export const PREVIEW_SCALE = 0.25;
 const SETTLE_MS = 250;
+
+// Whether WebGL runs in software here (SwiftShader, llvmpipe): asked of a throwaway context, since a context's
+// multisampling is fixed when it is made.
+function softwareGL() {
+  const gl = document.createElement('canvas').getContext('webgl2');
+  if (!gl) return false;
+  const info = gl.getExtension('WEBGL_debug_renderer_info');
+  const name = String(gl.getParameter(info ? info.UNMASKED_RENDERER_WEBGL : gl.RENDERER));
+  const lose = gl.getExtension('WEBGL_lose_context');
+  if (lose) lose.loseContext();
+  return /swiftshader|llvmpipe|softpipe|software/i.test(name);
+}
+
+//: The program features a look can switch on (three.js compiles a program per combination), and the
+//: combinations predictions have, most common first: of 615 wording-set and bench prompts, 226 none, 85
+//: anisotropy, 76 transmission, 45 sheen, 15 coat, 12 transmission + anisotropy, 6 + 6 + 5 the next three.
+const NO_FEATURES = { transmission: 0, clearcoat: 0, sheen: 0, iridescence: 0, anisotropy: 0 };
+const LOOK_FEATURES = [{}, { anisotropy: 0.5 }, { transmission: 1 }, { sheen: 1 }, { clearcoat: 1 },
+  { transmission: 1, anisotropy: 0.5 }, { sheen: 1, anisotropy: 0.5 }, { clearcoat: 1, anisotropy: 0.5 },
+  { clearcoat: 1, sheen: 1, anisotropy: 0.5 }];
 
 export class StageView {
   // A renderer on `canvas` under the prefiltered studio environment (studio.js), ACES tone-mapped, orbit controls.
   constructor(canvas) {
     const created = performance.now();
     this.canvas = canvas;
-    this.renderer = new THREE.WebGLRenderer({ canvas, antialias: true, preserveDrawingBuffer: true });
+    this.software = softwareGL();
+    // multisampling on a GPU; none on a software GL, where resolving 4 samples a pixel cost 2-6x a frame
+    this.renderer = new THREE.WebGLRenderer({ canvas, antialias: !this.software, preserveDrawingBuffer: true });
     this.renderer.toneMapping = THREE.ACESFilmicToneMapping;
     this.renderer.outputColorSpace = THREE.SRGBColorSpace;
     this.scene = new THREE.Scene();
@@ -90,10 +115,10 @@ export class StageView {
     this.renderer.render(this.scene, this.camera);
   }
 
-  // Draw a frame at QUICK_SCALE of the resolution now, and the full frame once nothing has changed for SETTLE_MS.
-  drawQuick() {
+  // Draw a frame at `scale` of the resolution now, and the full frame once nothing has changed for SETTLE_MS.
+  drawQuick(scale = QUICK_SCALE) {
     clearTimeout(this.settleTimer);
-    if (this.scale !== QUICK_SCALE) { this.scale = QUICK_SCALE; this.resize(); }
+    if (this.scale !== scale) { this.scale = scale; this.resize(); }
     this.renderer.render(this.scene, this.camera);
     this.settleTimer = setTimeout(() => this.draw(), SETTLE_MS);
   }
@@ -184,6 +209,24 @@ export class StageView {
   }
 
   // The materials a path reaches: every part at or below it (a whole object, or one part), each its own.
+  // Compile, in the background, the programs the looks of a prompt may need on the parts under `path`: a
+  // transmission, a coat, a sheen or an anisotropy each make another program, which a software GL takes ~50 ms
+  // to compile when a look first needs it (the combinations are those predictions have: see LOOK_FEATURES).
+  warmPrograms(path) {
+    const where = [...this.parts].find(([p]) => atOrBelow(p, path));
+    const mats = this.materialsUnder(path);
+    if (!where || !mats.length) return Promise.resolve();
+    const { obj } = where[1];
+    const probe = new THREE.Scene();
+    for (const features of LOOK_FEATURES) {
+      const m = mats[0].clone();
+      Object.assign(m, NO_FEATURES, features);
+      probe.add(obj.isInstancedMesh ? new THREE.InstancedMesh(obj.geometry, m, 1) : new THREE.Mesh(obj.geometry, m));
+    }
+    this.warmed = probe; // kept: a program lives while a material using it does
+    return this.renderer.compileAsync(probe, this.camera, this.scene);
+  }
+
   materialsUnder(path) {
     const wheres = [...this.parts].filter(([p]) => atOrBelow(p, path)).map(([, where]) => where);
     return [...new Set(this.ownMaterials(wheres))];
