@@ -14,7 +14,7 @@ from ..core.explain import WordReading
 from ..materials import knowledge
 from ..materials.finishes import FinishLookup, makes_metal
 from ..materials.lexicon import Lexicon, colour_nouns, reads_as_colour
-from ..materials.objects import object_materials
+from ..materials.objects import ObjectMaterial, object_materials
 from ..text.inflection import singular
 
 __all__ = ["TINT_WORDS", "colour_phrase"]
@@ -29,8 +29,7 @@ def _colour_noun_here(toks: Sequence[str], i: int, vocab: frozenset[str], finish
     finish), before a last word no table knows, or last after a material and another word; never a material name
     or a thing whose material a table names."""
     word, last = toks[i], len(toks) - 1
-    table = object_materials()
-    thing = table.get(word) or table.get(singular(word))
+    thing = _object(word)
     if word in vocab or (thing is not None and thing.material):
         return ""  # a material, or a thing whose material a table names ("a pebble": rock)
     if all(finish_lookup(t) is not None for j, t in enumerate(toks) if j != i):
@@ -45,9 +44,14 @@ def _colour_noun_here(toks: Sequence[str], i: int, vocab: frozenset[str], finish
 
 def _unknown(word: str, vocab: frozenset[str], finish_lookup: FinishLookup) -> bool:
     """A word no table reads: no material, colour, finish or object name."""
-    table = object_materials()
     known = word in vocab or word in knowledge.colors() or finish_lookup(word) is not None
-    return not known and word not in table and singular(word) not in table
+    return not known and _object(word) is None
+
+
+def _object(word: str) -> ObjectMaterial | None:
+    """The objects table's row of ``word`` or of its singular ("pennies")."""
+    table = object_materials()
+    return table.get(word) or table.get(singular(word))
 
 
 def colour_phrase(

@@ -190,10 +190,10 @@ def _hyphens_apart(raw: list[str], vocab: frozenset[str], finish_lookup: FinishL
     """A hyphenated word no table knows whose words apart are a colour or a material name, as those words
     ("off-white" -> "off white")."""
     out: list[str] = []
+    cols = knowledge.colors()
     for t in raw:
-        apart = t.replace("-", " ")
-        known = t in vocab or t in knowledge.colors() or finish_lookup(t) is not None
-        if "-" in t and not known and (apart in knowledge.colors() or apart in vocab):
+        apart = t.replace("-", " ") if "-" in t else None  # the lookups below only for hyphenated words
+        if apart and (apart in cols or apart in vocab) and not (t in vocab or t in cols or finish_lookup(t)):
             out += apart.split()
         else:
             out.append(t)

@@ -86,6 +86,23 @@ def colour_adjectives(folder: Path) -> dict[str, str]:
     return out
 
 
+def adjective_first_senses(folder: Path) -> dict[str, str]:
+    """Adjective lemma (spaces for underscores) -> the first clause of its first sense's gloss (``index.adj``'s
+    sense order; quoted examples dropped)."""
+    first: dict[str, str] = {}
+    for line in (folder / "index.adj").read_text(encoding="latin-1").splitlines():
+        if line.startswith(" ") or not line.strip():
+            continue
+        f = line.split()
+        first[f[0].replace("_", " ")] = f[6 + int(f[3])]  # lemma pos synset_cnt p_cnt [ptrs] sense_cnt tagsense_cnt
+    glosses: dict[str, str] = {}
+    for line in (folder / "data.adj").read_text(encoding="latin-1").splitlines():
+        if not line.startswith(" "):
+            head, _, gloss = line.partition(" | ")
+            glosses[head.split(" ", 1)[0]] = gloss.split(";")[0].split('"')[0].strip()
+    return {lemma: glosses.get(off, "") for lemma, off in first.items()}
+
+
 def substance_meronyms(folder: Path) -> dict[str, list[str]]:
     """Synset -> its substance meronyms (``%s``: "what it is made of")."""
     out: dict[str, list[str]] = {}

@@ -7,6 +7,7 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
+from ..wordnet import adjective_first_senses
 from .sources import Entry
 
 __all__ = ["material_adjectives"]
@@ -24,28 +25,13 @@ def material_adjectives(folder: Path, kb_names: dict[str, str], taken: set[str])
     """An entry for each adjective lemma whose first sense (``index.adj``'s order) is made of a knowledge-base
     material (``kb_names``: every name and alias -> its material), unless the lemma is in ``taken`` (a material,
     colour or finish word already)."""
-    first: dict[str, str] = {}
-    for line in (folder / "index.adj").read_text(encoding="latin-1").splitlines():
-        if line.startswith(" ") or not line.strip():
-            continue
-        f = line.split()
-        n_ptr = int(f[3])
-        first[f[0].replace("_", " ")] = f[6 + n_ptr]  # lemma pos synset_cnt p_cnt [ptrs] sense_cnt tagsense_cnt
-    glosses: dict[str, str] = {}
-    for line in (folder / "data.adj").read_text(encoding="latin-1").splitlines():
-        if not line.startswith(" "):
-            head, _, gloss = line.partition(" | ")
-            glosses[head.split(" ", 1)[0]] = gloss.split(";")[0].split('"')[0].strip()
     out = []
-    for lemma, off in sorted(first.items()):
-        gloss = glosses.get(off, "")
+    for lemma, gloss in sorted(adjective_first_senses(folder).items()):
         m = _MADE_OF.search(gloss)
         if lemma in taken or m is None or gloss.startswith("not "):
             continue
         words = m.group(1).split()
         material = next((" ".join(words[:k]) for k in (3, 2, 1) if " ".join(words[:k]) in kb_names), None)
-        if material is None and words and words[0] in kb_names:
-            material = words[0]
         if material is not None:
             source = f"WordNet 3.1 adjective, first sense: {gloss!r}"
             out.append(Entry(lemma, [], kb_names[material], "", "material", "", source))
