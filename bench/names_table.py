@@ -4,11 +4,12 @@
     .venv/bin/python bench/names_table.py tests/data/names_blind.tsv --part test         # once, at the end
 
 Each row is a name as a user types it with what a person expects (written blind: see the table's header): its
-kind - ``metal`` (metalness >= 0.5), ``transparent`` (transmission >= 0.5), else ``opaque`` - and, where it
-names one, a representative sRGB colour. A prediction's colour is its transmission colour when it is
-transparent and has one, else its base colour (a metal's F0 tint), both linear Rec.709; colours are compared
-as CIEDE2000 between CIELAB (D65) values. Reports kind accuracy, the median and mean ΔE2000 over rows with a
-colour, per predictor, and the rows each predictor got wrong.
+kind - ``metal`` (metalness >= 0.5), ``transparent`` (``MaterialParams.is_see_through``: transmission >= 0.5
+through a surface smoother than roughness 0.3 - every table's "you see through it", its frosted glass opaque),
+else ``opaque`` - and, where it names one, a representative sRGB colour. A prediction's colour is its
+transmission colour when it is transparent and has one, else its base colour (a metal's F0 tint), both linear
+Rec.709; colours are compared as CIEDE2000 between CIELAB (D65) values. Reports kind accuracy, the median and
+mean ΔE2000 over rows with a colour, per predictor, and the rows each predictor got wrong.
 """
 
 from __future__ import annotations
@@ -60,7 +61,7 @@ def _linear(srgb: tuple[float, float, float]) -> np.ndarray:
 def kind_of(p: MaterialParams) -> str:
     if p.base_metalness >= KIND_THRESHOLD:
         return "metal"
-    return "transparent" if p.transmission_weight >= KIND_THRESHOLD else "opaque"
+    return "transparent" if p.is_see_through else "opaque"
 
 
 def colour_of(p: MaterialParams) -> np.ndarray:

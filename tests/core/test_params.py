@@ -7,7 +7,14 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from usd_text2mat.core.errors import InputError, ParameterRangeError
-from usd_text2mat.core.params import LEARNED_FIELDS, LOBE_FIELDS, PARAM_FIELDS, MaterialParams, MaterialPrediction
+from usd_text2mat.core.params import (
+    LEARNED_FIELDS,
+    LOBE_FIELDS,
+    PARAM_FIELDS,
+    SEE_THROUGH_ROUGHNESS,
+    MaterialParams,
+    MaterialPrediction,
+)
 
 unit = st.floats(0.0, 1.0, allow_nan=False)
 
@@ -112,3 +119,10 @@ def test_any_float_either_valid_or_range_error(x: float) -> None:
         assert not (0.0 <= x <= 1.0)
     else:
         assert 0.0 <= p.coat_weight <= 1.0
+
+
+def test_see_through_is_clear_and_smoother_than_frosted() -> None:
+    glass = MaterialParams(transmission_weight=1.0, specular_roughness=0.0)
+    assert glass.is_see_through
+    assert not glass.with_(specular_roughness=SEE_THROUGH_ROUGHNESS).is_see_through and glass.is_clear
+    assert not glass.with_(base_metalness=1.0).is_see_through

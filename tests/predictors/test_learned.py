@@ -12,6 +12,7 @@ import pytest
 
 from usd_text2mat.core.errors import EncoderError, InputError
 from usd_text2mat.predictors.learned import LearnedModel, LearnedPredictor, model_path
+from usd_text2mat.predictors.registry import predict
 
 torch = pytest.importorskip("torch")
 
@@ -214,3 +215,9 @@ def test_tiny_clip_loads_offline_and_trains(tmp_path: Path) -> None:
         get_encoder(f"clip:{tmp_path / 'nowhere'}")
     with pytest.raises(EncoderError, match="expected 'minilm'"):
         get_encoder("word2vec")
+
+
+def test_a_see_through_name_stays_see_through_unless_a_finish_word_frosts_it() -> None:
+    clear = predict(["victorian cranberry glass", "mat_diamond_hq"])
+    assert all(p.params.is_see_through for p in clear)
+    assert not predict(["frosted victorian glass"])[0].params.is_see_through  # a finish word frosts it

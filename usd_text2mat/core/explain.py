@@ -14,7 +14,8 @@ class WordReading:
     """How one word (or phrase) of a prompt was read: ``role`` is ``material``, ``colour``, ``pigment``,
     ``finish``, ``condition``, ``form``, ``modifier`` (an adjective the finish table lacks: the learned model
     reads it), ``object`` (what the material is on), ``alloy`` (an alloy designation read as its base metal),
-    ``look`` (a library's label), ``neutral`` (never changes the material) or ``function``;
+    ``look`` (a library's label), ``translated`` (a word of another language read as the English word it means),
+    ``neutral`` (never changes the material) or ``function``;
     ``why`` says what it did and where that comes from."""
 
     words: str

@@ -64,6 +64,9 @@ LOBE_FIELDS: tuple[str, ...] = (
 IOR_RANGE = (1.0, 3.0)
 #: A material is a metal from this metalness, and transmissive from this transmission weight.
 KIND_THRESHOLD = 0.5
+#: The specular roughness from which a transmissive surface blurs what lies behind it past recognising (frosted
+#: glass): below it a clear material is see-through.
+SEE_THROUGH_ROUGHNESS = 0.3
 #: Ranges of the non-unit scalars: (low, high), in the units docs/parameters.md gives each.
 RANGES: dict[str, tuple[float, float]] = {
     "specular_ior": IOR_RANGE,
@@ -175,6 +178,11 @@ class MaterialParams:
     def is_clear(self) -> bool:
         """A transmissive dielectric: not a metal, ``transmission_weight`` at least :data:`KIND_THRESHOLD`."""
         return not self.is_metal and self.transmission_weight >= KIND_THRESHOLD
+
+    @property
+    def is_see_through(self) -> bool:
+        """Clear (:attr:`is_clear`) and smoother than :data:`SEE_THROUGH_ROUGHNESS`: you see through it."""
+        return self.is_clear and self.specular_roughness < SEE_THROUGH_ROUGHNESS
 
     @property
     def kind(self) -> str:

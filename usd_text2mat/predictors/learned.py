@@ -38,7 +38,14 @@ import numpy as np
 from ..core.errors import InputError
 from ..core.explain import Explain, Identity, Match, ValueSource
 from ..core.names import look_name
-from ..core.params import KIND_THRESHOLD, LEARNED_FIELDS, LOBE_FIELDS, MaterialParams, MaterialPrediction
+from ..core.params import (
+    KIND_THRESHOLD,
+    LEARNED_FIELDS,
+    LOBE_FIELDS,
+    SEE_THROUGH_ROUGHNESS,
+    MaterialParams,
+    MaterialPrediction,
+)
 from ..materials import knowledge
 from ..materials.finishes import Finish, apply_finishes, copper_alloy, finish_for, patinate
 from ..materials.lexicon import Lexicon
@@ -101,16 +108,22 @@ def keep_identity(latent: F32, reference: MaterialParams | None, substance: bool
     """The learned values with the reference's metalness where the model would flip a named material between
     metal and dielectric ("14k gold", "scratched steel"): the model refines values within a material's kind, the
     name decides the kind. No reference (no known name): the model's values as they are, but no metalness for a
-    ``substance`` (a word WordNet files as a substance that is no metal)."""
+    ``substance`` (a word WordNet files as a substance that is no metal). A see-through name keeps its roughness
+    where the model would frost it ("victorian cranberry glass", "mat_diamond_hq"): frosting is a finish word's
+    to make, and the rules read every finish word."""
     j = LEARNED_FIELDS.index("base_metalness")
     if reference is None and substance and float(latent[j]) >= KIND_THRESHOLD:
         out = latent.copy()
         out[j] = 0.0
         return out
-    if reference is None or (float(latent[j]) >= KIND_THRESHOLD) == reference.is_metal:
+    if reference is None:
         return latent
     out = latent.copy()
-    out[j] = reference.base_metalness
+    if (float(latent[j]) >= KIND_THRESHOLD) != reference.is_metal:
+        out[j] = reference.base_metalness
+    r = LEARNED_FIELDS.index("specular_roughness")
+    if reference.is_see_through and float(latent[r]) >= SEE_THROUGH_ROUGHNESS:
+        out[r] = reference.specular_roughness  # a clear name stays see-through: only a finish word frosts it
     return out
 
 

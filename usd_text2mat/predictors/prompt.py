@@ -4,7 +4,6 @@ read prompts with :func:`parse_prompt` (identity first: what the material is, th
 from __future__ import annotations
 
 import re
-import unicodedata
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -26,6 +25,7 @@ from ..materials.lexicon import (
 from ..materials.objects import NEUTRAL, ObjectMaterial, object_materials
 from ..text.inflection import singular
 from .colour_words import colour_phrase
+from .prompt_words import named_in, prompt_words, tokens
 
 __all__ = [
     "GENERIC_NOUN",
@@ -40,7 +40,6 @@ __all__ = [
 ]
 
 MAX_PROMPT_CHARS = 1000
-_TOKEN = re.compile(r"[^\W_]+(?:[-'][^\W_]+)*")  # Unicode words: "زجاج" and "naïve" are words too
 STOPWORDS = frozenset(
     (
         "a an the of with and in on made from finish finished look looking surface material texture some very"
@@ -80,13 +79,6 @@ class PromptParts:
     entry: LexiconEntry | None = None
     text: str = ""
     reading: tuple[WordReading, ...] = ()
-
-
-def tokens(prompt: str) -> list[str]:
-    """The prompt's words, lower case, accents folded ("lamé" -> "lame", "curaçao" -> "curacao": the tables
-    are written without them); other scripts are kept as they are."""
-    folded = "".join(c for c in unicodedata.normalize("NFKD", prompt.lower()) if not unicodedata.combining(c))
-    return _TOKEN.findall(unicodedata.normalize("NFC", folded).replace("\u2019", "'"))
 
 
 def check_prompt(prompt: object) -> str:
@@ -138,7 +130,7 @@ def parse_prompt(
         lex = lexicon() if nouns is None else lexicon().restricted(nouns)
     vocab = lex.vocabulary(kb_vocab)
     reading: list[WordReading] = []
-    raw = _before_with(_hyphens_apart(tokens(prompt), vocab, finish_lookup), vocab, reading)
+    raw = prompt_words(prompt, vocab, finish_lookup, reading)
     kept = _without_neutral(raw, vocab, reading)
     toks = [t for t in kept if t not in STOPWORDS] or kept
     toks = _joined_finishes(toks, finish_lookup)
@@ -149,17 +141,11 @@ def parse_prompt(
     if named or noun != GENERIC_NOUN:  # also "coffee mug": an object holding a material
         read = (noun, mods, after, named)
         noun, mods, after, named, color = _object(rest, vocab, finish_lookup, color, reading, read, raw)
-    if color is None:  # a colour word left beside a longer name ("pink gold leaf": leaf of pink gold)
-        left = [
-            m
-            for m in mods
-            if m in knowledge.colors() and finish_lookup(m) is None and m not in vocab and m not in colour_nouns()
-        ]
-        if left:
-            color = left[0]
-            mods = [m for m in mods if m != color]
-            reading.append(WordReading(color, "colour", f"colour table: {knowledge.color_sources()[color]}"))
+    if color is None:
+        color, mods = _left_colour(mods, vocab, finish_lookup, reading)
     name, entry = noun, None
+    if named and after[:1] and after[0] in OXIDATION_STATES:  # "copper(ii) sulfate": the ion's charge
+        after = after[1:] if after[1:2] and COMPOUND.fullmatch(after[1]) else after
     if named and after and COMPOUND.fullmatch(after[0]) and COMPOUND_MATERIAL in kb_vocab:
         # "chromium oxide", "red iron oxide": a compound of the named material, a dielectric
         name, noun, after = f"{noun} {after[0]}", COMPOUND_MATERIAL, after[1:]
@@ -186,30 +172,24 @@ def parse_prompt(
     )
 
 
-def _hyphens_apart(raw: list[str], vocab: frozenset[str], finish_lookup: FinishLookup) -> list[str]:
-    """A hyphenated word no table knows whose words apart are a colour or a material name, as those words
-    ("off-white" -> "off white")."""
-    out: list[str] = []
-    cols = knowledge.colors()
-    for t in raw:
-        apart = t.replace("-", " ") if "-" in t else None  # the lookups below only for hyphenated words
-        if apart and (apart in cols or apart in vocab) and not (t in vocab or t in cols or finish_lookup(t)):
-            out += apart.split()
-        else:
-            out.append(t)
-    return out
+#: Roman numerals a chemical name writes between a metal and its compound word ("iron(iii) oxide").
+OXIDATION_STATES = frozenset("i ii iii iv v vi vii".split())
+
+_DIGIT_IN = re.compile(r"\d")  # a word with a digit ("4k-jpg", "c3") is a code, never the material's name
 
 
-def _before_with(raw: list[str], vocab: frozenset[str], reading: list[WordReading]) -> list[str]:
-    """The words before "with" when both they and the words after it name a material: what follows "with" is a
-    part of the thing ("brass table lamp with linen shade": a brass lamp), not the material it is made of."""
-    if "with" not in raw[1:]:
-        return raw
-    w = raw.index("with", 1)
-    if not (_named_before(raw[:w], vocab) and _named_before(raw[w + 1 :], vocab)):
-        return raw
-    reading.append(WordReading(" ".join(raw[w:]), "object", "after 'with': a part of the thing, not its material"))
-    return raw[:w]
+def _left_colour(
+    mods: list[str], vocab: frozenset[str], finish_lookup: FinishLookup, reading: list[WordReading]
+) -> tuple[str | None, list[str]]:
+    """A colour word left beside a longer name ("pink gold leaf": leaf of pink gold), and the other modifiers."""
+    left = [
+        m for m in mods if m in knowledge.colors() and finish_lookup(m) is None and m not in vocab
+        and m not in colour_nouns()
+    ]  # fmt: skip
+    if not left:
+        return None, mods
+    reading.append(WordReading(left[0], "colour", f"colour table: {knowledge.color_sources()[left[0]]}"))
+    return left[0], [m for m in mods if m != left[0]]
 
 
 def _without_neutral(raw: list[str], vocab: frozenset[str], reading: list[WordReading]) -> list[str]:
@@ -276,25 +256,21 @@ def _effect(toks: list[str], j: int, finish_lookup: FinishLookup) -> list[str]:
     return [t]
 
 
-def _named_before(words: list[str], vocab: frozenset[str]) -> bool:
-    """Whether a known material name lies among ``words``."""
-    return any(" ".join(words[i : i + k]) in vocab for i in range(len(words)) for k in (1, 2, 3, 4))
-
-
 def _material_name(
     rest: list[str], vocab: frozenset[str], finish_lookup: FinishLookup
 ) -> tuple[str, list[str], list[str], bool]:
     """(noun, modifiers, words after the noun, whether the noun is a known name): the longest known name ending
-    the words, else the rightmost known name, else the last word with a letter (or paint). A finish word that is
-    also a material name (satin, plush, mirror) after another material name is that material's finish."""
-    worded = [i for i, t in enumerate(rest) if any(c.isalpha() for c in t)]
+    the words, else the rightmost known name, else the last word with a letter and no digit (or paint). A finish
+    word that is also a material name (satin, plush, mirror) after another material name is that material's
+    finish."""
+    worded = [i for i, t in enumerate(rest) if any(c.isalpha() for c in t) and not _DIGIT_IN.search(t)]
     noun, mods, after, named = GENERIC_NOUN, list(rest), [], False
     if worded:
         last = worded[-1]
         noun, mods = rest[last], rest[:last] + rest[last + 1 :]
     for end in range(len(rest), 0, -1):  # the suffix first, then further left
         k = next((k for k in range(min(4, end), 0, -1) if " ".join(rest[end - k : end]) in vocab), 0)
-        if k == 1 and finish_lookup(rest[end - 1]) is not None and _named_before(rest[: end - 1], vocab):
+        if k == 1 and finish_lookup(rest[end - 1]) is not None and named_in(rest[: end - 1], vocab):
             continue  # a finish word that is also a material, after a material: its finish ("brass satin")
         if k:
             # words after the material noun name the object it is on ("copper kettle"), not the material:

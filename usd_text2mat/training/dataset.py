@@ -314,6 +314,14 @@ def data_hash(prompts: Sequence[str]) -> str:
     h = hashlib.sha256()
     for p in prompts:
         h.update(p.encode("utf-8") + b"\n")
-    for name in ("materials.json", "colors.tsv", "mined_prompts.tsv", "lexicon.tsv", "colour_nouns.tsv", "objects.tsv"):
+    for name in (
+        "materials.json",
+        "colors.tsv",
+        "mined_prompts.tsv",
+        "lexicon.tsv",
+        "colour_nouns.tsv",
+        "objects.tsv",
+        "translations.tsv",
+    ):
         h.update(knowledge.data_path(name).read_bytes())
     return h.hexdigest()[:16]

@@ -20,6 +20,7 @@ TRAINING_CODE = (
     "predictors/features.py",
     "predictors/retrieval.py",
     "predictors/prompt.py",
+    "predictors/prompt_words.py",
     "predictors/colour_words.py",
     "render/ball.py",
     "materials/finishes.py",
@@ -28,6 +29,7 @@ TRAINING_CODE = (
     "materials/limits.py",
     "materials/lexicon.py",
     "materials/objects.py",
+    "materials/translations.py",
     "text/inflection.py",
     "training/tower.py",
 )
