@@ -98,6 +98,16 @@ def test_pick_type_apply_save_in_a_real_browser(lookdev: str, stage_dir: Path, t
         page.wait_for_function("() => window.lookdev.fullFrame()", timeout=30_000)  # the quick frame refined
         assert _pixel(page, lamp["x"], lamp["y"]) == lamp_before, "only the picked prim takes the look"
         assert page.evaluate("([x, y]) => window.lookdev.pathAt(x, y)", [lamp["x"], lamp["y"]]) == "/World/Lamp"
+        # the swatches: the prompt's look and the same words with the next-nearest materials; a click shows one
+        page.wait_for_function("() => window.lookdev.candidates.length >= 3", timeout=30_000)
+        offered = page.evaluate("window.lookdev.candidates")
+        assert offered[0] == "glossy red plastic" and len(set(offered)) == len(offered), offered
+        assert page.locator("#candidates div").count() == len(offered)
+        page.click("#candidates div:nth-child(2)")
+        page.wait_for_function("(p) => window.lookdev.prompt === p", arg=offered[1], timeout=30_000)
+        assert page.input_value("#prompt") == offered[1] and page.evaluate("window.lookdev.candidates") == offered
+        page.click("#candidates div:nth-child(1)")  # back to the typed look, which Apply records
+        page.wait_for_function("() => window.lookdev.prompt === 'glossy red plastic'", timeout=30_000)
         page.click("#apply")
         page.click("#undo")
         assert _pixel(page, where["x"], where["y"]) == grey, "undo restores the look"

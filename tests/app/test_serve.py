@@ -122,6 +122,19 @@ def test_predict_answers_what_the_api_answers(client: Client) -> None:
     assert "explain" not in got[0]
 
 
+def test_predict_offers_candidate_looks_the_api_predicts_too(client: Client, server: Server) -> None:
+    from usd_text2mat import predict
+
+    got = client.predict("worn oak", candidates=4)[0]
+    offered = [c["prompt"] for c in got["candidates"]]
+    assert len(offered) == 3 and all(c.startswith("worn ") and c != "worn oak" for c in offered), offered
+    for c, want in zip(got["candidates"], predict(offered), strict=True):
+        assert flat(c["params"]) == pytest.approx(flat(want.to_json_dict()["params"]), abs=1e-6)
+    assert "candidates" not in client.predict("worn oak")[0]
+    status, body = raw(f"{server.url}/v1/predict", b'{"prompts": ["worn oak"], "candidates": 9}')
+    assert status == 422 and body["error"]["code"] == "invalid_request"
+
+
 def test_looks_layer_is_a_usd_layer_with_every_render_context(client: Client) -> None:
     from pxr import Sdf, Usd, UsdShade
 
@@ -173,7 +186,11 @@ def test_answers_are_what_openapi_documents(client: Client, server: Server, root
     from usd_text2mat.app import service_api as api
 
     api.HealthAnswer.model_validate(client.health())
-    for body in (b'{"prompts": ["polished brass"], "explain": true}', b'{"prompts": ["worn oak"]}'):
+    for body in (
+        b'{"prompts": ["polished brass"], "explain": true}',
+        b'{"prompts": ["worn oak"]}',
+        b'{"prompts": ["worn oak"], "candidates": 3}',
+    ):
         status, answer = raw(f"{server.url}/v1/predict", body)
         assert status == 200 and api.PredictAnswer.model_validate(answer).predictions
     api.LooksAnswer.model_validate(client.looks(["frosted glass"]))

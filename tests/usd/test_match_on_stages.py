@@ -249,15 +249,3 @@ def test_variants_out_of_range(capsys: pytest.CaptureFixture[str], tmp_path: Pat
     code = main(["apply", str(KITCHEN / "kitchen.usda"), "--text", "oak chairs", "-o", str(tmp_path / "o.usda"),
                  "--variants", "40"])  # fmt: skip
     assert code == 4 and "--variants 40" in capsys.readouterr().err
-
-
-def test_variant_candidates_use_the_chosen_predictors_knowledge() -> None:
-    from usd_text2mat.predictors.registry import get_predictor
-    from usd_text2mat.usd.lookdev import candidate_prompts
-
-    got = candidate_prompts("worn oak", 3, "retrieval")
-    assert got[0] == "worn oak" and len(got) == 3 and all(c.startswith("worn ") for c in got)
-    pred = get_predictor("retrieval")
-    names = {e.name for e in pred.entries}  # type: ignore[attr-defined]
-    assert all(c.removeprefix("worn ") in names for c in got[1:])  # alternatives are that predictor's nouns
-    assert candidate_prompts("worn oak", 1) == ["worn oak"]

@@ -53,14 +53,18 @@ class Client:
         return dict(self._call("GET", "/v1/health"))
 
     def predict(
-        self, prompts: Sequence[str] | str, predictor: str | None = None, explain: bool = False
+        self, prompts: Sequence[str] | str, predictor: str | None = None, explain: bool = False, candidates: int = 0
     ) -> list[dict[str, Any]]:
-        """One material per prompt: ``{"prompt", "name", "params", "source"}`` (``explain`` adds lookups)."""
+        """One material per prompt: ``{"prompt", "name", "params", "source"}`` (``explain`` adds lookups;
+        ``candidates`` k of 2 to 8 adds ``"candidates"``: the looks of the same words with the k - 1 next-nearest
+        material nouns)."""
         body: dict[str, Any] = {"prompts": [prompts] if isinstance(prompts, str) else list(prompts)}
         if predictor:
             body["predictor"] = predictor
         if explain:
             body["explain"] = True
+        if candidates:
+            body["candidates"] = candidates
         return list(self._call("POST", "/v1/predict", body)["predictions"])
 
     def looks(self, prompts: Sequence[str] | str, mdl: str | None = None, mtlx: bool = False) -> dict[str, Any]:

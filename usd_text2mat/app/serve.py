@@ -36,6 +36,7 @@ from ..core.cache import BoundedDict
 from ..core.errors import InputError, InputNotFoundError, OutputError, Text2MatError
 from ..core.params import MaterialPrediction
 from ..core.version import __version__
+from ..predictors.candidates import candidate_prompts
 from ..predictors.prompt import MAX_PROMPT_CHARS
 from ..predictors.registry import DEFAULT_PREDICTOR, get_predictor
 from ..predictors.registry import predict as registry_predict
@@ -199,8 +200,24 @@ class _Service:
             for k, p in zip(keys, preds, strict=True):
                 self.answered[k] = p
         rows = [_prediction(p, req.explain) for p in preds]
+        if req.candidates > 1:
+            await self._add_candidates(rows, req)
         # the same request always gets the same answer (one predictor, loaded once): the front door may keep it
         return _answer({"predictions": rows}, headers={STORE_HEADER.decode(): "repeatable"})
+
+    async def _add_candidates(self, rows: list[dict[str, Any]], req: PredictRequest) -> None:
+        """Each row's ``candidates``: the looks of its prompt with the next-nearest material nouns (the swatches
+        the lookdev page offers), found and predicted off the event loop."""
+        name = req.predictor or self.cfg.predictor
+        k = req.candidates
+        others = await self.work.run(
+            lambda: [candidate_prompts(p, k, name)[1:] for p in req.prompts], self.cfg.timeout_s
+        )
+        flat = [c for cs in others for c in cs]
+        preds = await self.work.predict(flat, req.predictor, self.cfg.timeout_s) if flat else []
+        it = iter(preds)
+        for row, cs in zip(rows, others, strict=True):
+            row["candidates"] = [_prediction(next(it), False) for _ in cs]
 
     async def looks(self, req: LooksRequest) -> Any:
         """A looks layer (``.usda`` text) with one Material per prompt, as ``usd-text2mat material``."""

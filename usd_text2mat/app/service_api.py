@@ -53,6 +53,10 @@ def error_response(status: int, code: str, message: str, details: Any = None) ->
     return JSONResponse({"error": {"code": code, "message": message, "details": details}}, status_code=status)
 
 
+#: The most candidate looks ``/v1/predict`` gives a prompt (the prompt's own look among them).
+MAX_CANDIDATES = 8
+
+
 class _Body(BaseModel):
     model_config = ConfigDict(extra="forbid")
 
@@ -77,6 +81,9 @@ class PredictRequest(_Body):
     prompts: list[str] = Field(min_length=1, description="material descriptions, e.g. 'polished brass'")
     predictor: str | None = Field(None, description="learned (default), paper, retrieval or learned:DIR")
     explain: bool = False
+    candidates: int = Field(
+        0, ge=0, le=MAX_CANDIDATES, description="with k > 1: each prompt's k - 1 next-nearest material looks too"
+    )
 
 
 class LooksRequest(_Body):
@@ -137,12 +144,22 @@ class HealthAnswer(_Answer):
     workers: int
 
 
+class Candidate(_Answer):
+    prompt: str
+    name: str
+    params: MaterialParams
+    source: str
+
+
 class Prediction(_Answer):
     prompt: str
     name: str = Field(description="the look's prim name")
     params: MaterialParams = Field(description="the 11 values and the lobes (docs/parameters.md)")
     source: str = Field(description="how the values were found, in words")
     explain: Explain | None = Field(None, description="with explain: how the prompt was read, each value's source")
+    candidates: list[Candidate] | None = Field(
+        None, description="with candidates k: the same words with the k - 1 next-nearest material nouns, their looks"
+    )
 
 
 class PredictAnswer(_Answer):

@@ -10,43 +10,14 @@ from pxr import Sdf, Usd, UsdGeom, UsdShade
 from ..core.errors import InputError
 from ..core.names import look_name, unique_name
 from ..core.options import LookOptions, Purpose
-from ..predictors.prompt import parse_prompt
-from ..predictors.registry import get_predictor, predict
+from ..predictors.candidates import candidate_prompts
+from ..predictors.registry import predict
 from .author import AssignResult, author_looks, looks_scope, purpose_token
 
 __all__ = ["LOOKDEV_SET", "add_lookdev_variants", "candidate_prompts"]
 
 #: Name of the variant set ``--variants`` authors: our own, so an asset's own ``lookdev`` set is never touched.
 LOOKDEV_SET = "usd_text2mat_look"
-
-
-def candidate_prompts(prompt: str, k: int, predictor: str | None = None) -> list[str]:
-    """The prompt and up to ``k - 1`` alternatives: the same words with the next-nearest material nouns, looked
-    up with the chosen predictor's own encoder, knowledge database and vocabulary.
-
-    "worn oak" -> ["worn oak", "worn <2nd nearest wood>", ...] - ranked by Chroma similarity to the noun.
-    """
-    text = " ".join(prompt.split())
-    if k <= 1:
-        return [text]
-    pred = get_predictor(predictor)
-    enc, db = getattr(pred, "encoder", None), getattr(pred, "db", None)
-    if enc is None or db is None:
-        raise InputError(f"--variants: predictor {pred.name!r} has no knowledge database to draw candidates from")
-    parse = getattr(pred, "parse", None)
-    noun = (parse(text) if parse is not None else parse_prompt(text, nouns=getattr(pred, "nouns", None))).noun
-    hits = db.query("materials", enc.encode([noun]), k=4 * k)[0]
-    out = [text]
-    low = text.lower()
-    seen = {noun}
-    for h in hits:
-        name = str(h.metadata["name"])
-        if name in seen or len(out) >= k:
-            continue
-        seen.add(name)
-        i = low.rfind(noun)
-        out.append((text[:i] + name + text[i + len(noun) :]) if i >= 0 else f"{text} {name}")
-    return out
 
 
 def add_lookdev_variants(

@@ -17,7 +17,7 @@ sceneRequest?.catch(() => {}); // handled where main() awaits it
 const canvas = $('view');
 const view = new StageView(canvas);
 const state = {
-  ready: false, error: null, picked: null, prompt: '', lastLook: null, edits: [], undone: [], saved: null,
+  ready: false, error: null, picked: null, prompt: '', lastLook: null, edits: [], undone: [], saved: null, candidates: [],
   parts: view.parts, meshes: view.meshes, lastPaintMs: null, envMs: view.envMs, softwareGL: view.software,
   pathAt: (x, y) => view.pathAt(x, y), screenOf: (path) => view.screenOf(path), frame: (path) => view.frame(path),
 };
@@ -109,7 +109,52 @@ const looks = new Map();
 // How a prompt was read, word by word (the explain record's reading).
 const readingOf = (explain) => explain.reading.map((r) => `${r.words}: ${r.role}`).join(' · ');
 
-async function preview(text) {
+//: Looks offered as swatches beside a typed prompt's: its own and the same words with the next-nearest materials,
+//: asked for this many milliseconds after its look is drawn (a keystroke before that cancels them).
+const CANDIDATES = 5;
+const OFFER_AFTER_MS = 250;
+let offerTimer = null;
+const srgb = (c) => Math.round(255 * (c <= 0.0031308 ? 12.92 * c : 1.055 * c ** (1 / 2.4) - 0.055));
+const rgbCss = (lin, k = 1) => `rgb(${lin.map((c) => srgb(Math.min(1, Math.max(0, c * k)))).join(',')})`;
+
+// A chip's paint for a look: its colour (a clear look's tint), lit from the top left - a metal's highlight
+// bright and tinted, a rough surface's soft.
+function chipCss(params) {
+  const clear = params.transmission_weight >= 0.5 && params.transmission_color;
+  const base = clear ? params.transmission_color : params.base_color;
+  const shine = 1 - params.specular_roughness;
+  const hi = params.base_metalness >= 0.5 ? rgbCss(base, 1 + shine) : rgbCss(base.map((c) => c + 0.5 * shine));
+  return `radial-gradient(circle at 30% 30%, ${hi}, ${rgbCss(base)} 45%, ${rgbCss(base, 0.45)})`;
+}
+
+// The swatches for a typed prompt: asked for after its look is drawn (off the keystroke's path); a click shows
+// that look on the pick as typing it would, and keeps the swatches.
+async function showCandidates(text) {
+  const doc = await call('/v1/predict', { prompts: [text], candidates: CANDIDATES });
+  if (state.prompt !== text) return; // the user typed on
+  const own = doc.predictions[0];
+  const offered = [own, ...(own.candidates || [])];
+  state.candidates = offered.map((c) => c.prompt);
+  const box = $('candidates');
+  box.textContent = '';
+  for (const c of offered) {
+    if (!looks.has(c.prompt)) looks.set(c.prompt, c);
+    const row = document.createElement('div');
+    const chip = document.createElement('span');
+    chip.className = 'swatch';
+    chip.style.background = chipCss(c.params);
+    row.append(chip, c.prompt);
+    row.title = c.source;
+    row.addEventListener('click', () => {
+      $('prompt').value = c.prompt;
+      typedAt = performance.now();
+      preview(c.prompt, false).catch((err) => { $('status').textContent = err.message; });
+    });
+    box.appendChild(row);
+  }
+}
+
+async function preview(text, offer = true) {
   const n = ++asked;
   const t0 = performance.now();
   let p = looks.get(text);
@@ -140,9 +185,14 @@ async function preview(text) {
     }).catch(() => {}); // the look is shown; only its reading is missing
   }
   $('apply').disabled = false;
+  clearTimeout(offerTimer);
+  if (offer) { // once typing has paused: the swatches' predictions never queue before a keystroke's
+    offerTimer = setTimeout(() => showCandidates(text).catch(() => {}), OFFER_AFTER_MS);
+  }
 }
 $('prompt').addEventListener('input', (e) => {
   clearTimeout(timer);
+  clearTimeout(offerTimer);
   typedAt = performance.now();
   const text = e.target.value.trim();
   if (!text) return;
