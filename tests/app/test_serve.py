@@ -133,6 +133,9 @@ def test_predict_offers_candidate_looks_the_api_predicts_too(client: Client, ser
     assert "candidates" not in client.predict("worn oak")[0]
     status, body = raw(f"{server.url}/v1/predict", b'{"prompts": ["worn oak"], "candidates": 9}')
     assert status == 422 and body["error"]["code"] == "invalid_request"
+    many = json.dumps({"prompts": [f"worn oak {i}" for i in range(80)], "candidates": 8}).encode()
+    status, body = raw(f"{server.url}/v1/predict", many)  # 560 candidates: more than the 512 prompts a request
+    assert status == 413 and body["error"]["code"] == "too_many_candidates", body
 
 
 def test_looks_layer_is_a_usd_layer_with_every_render_context(client: Client) -> None:

@@ -210,6 +210,9 @@ class _Service:
         the lookdev page offers), found and predicted off the event loop."""
         name = req.predictor or self.cfg.predictor
         k = req.candidates
+        if len(req.prompts) * (k - 1) > self.cfg.max_prompts:  # each candidate is a prompt's worth of work
+            msg = f"{len(req.prompts)} prompts x {k - 1} candidates; at most {self.cfg.max_prompts} a request"
+            raise ServiceError(413, "too_many_candidates", msg)
         others = await self.work.run(
             lambda: [candidate_prompts(p, k, name)[1:] for p in req.prompts], self.cfg.timeout_s
         )
