@@ -270,6 +270,15 @@ def test_clear_liquids_are_transparent_and_clouded_ones_are_not() -> None:
     for p in predict(["glycerol", "gin", "brewed tea"], predictor="learned"):
         assert p.params.kind == "transparent", p.prompt
         assert "clear liquid" in (p.explain.identity.substance or ""), p.prompt
+    # defined as a liquid or a solution though filed elsewhere; and a liquid's surface is smooth: see-through
+    assert {"toluene", "acetone", "benzene", "saline", "mouthwash"} <= clear_liquids()
+    for p in predict(["toluene", "london dry gin", "sterile saline solution", "blue mouthwash"], predictor="learned"):
+        assert p.params.is_see_through, (p.prompt, p.params.specular_roughness)
+
+
+def test_an_element_defined_as_nonmetallic_is_no_metal() -> None:
+    assert {"nitrogen", "oxygen", "sulfur", "carbon"} <= non_metal_substances()
+    assert not predict(["liquid nitrogen"], predictor="learned")[0].params.is_metal
 
 
 @pytest.mark.parametrize("predictor", PREDICTORS)

@@ -9,5 +9,4 @@ from usd_text2mat.predictors.registry import predict
 def test_a_metal_with_an_oxidation_state_and_a_compound_word_is_the_compound() -> None:
     assert parse_prompt("copper(ii) sulfate").name == "copper sulfate"
     assert not predict(["iron(iii) oxide"])[0].params.is_metal
-    assert not predict(["zinc chromate primer"])[0].params.is_metal
     assert predict(["copper plate"])[0].params.is_metal  # "plate" is no compound

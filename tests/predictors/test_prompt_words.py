@@ -63,3 +63,14 @@ def test_what_follows_with_is_a_part_when_both_sides_name_a_material() -> None:
     finished = parse_prompt("oak with a matte finish")
     assert finished.noun == "oak" and [f.word for f in finished.finishes] == ["matte"]
     assert parse_prompt("table with glass top").noun == "glass"  # no material before "with"
+
+
+def test_a_catalogues_qualifiers_after_a_comma_qualify_the_name_before_it() -> None:
+    assert parse_prompt("acetone, hplc grade").noun == "acetone"
+    assert parse_prompt("glycerol, anhydrous").noun == "glycerol"
+    assert parse_prompt("malachite, banded").name == "malachite"
+    # a material named after the comma keeps its place: the reading is the one without the comma
+    assert (
+        parse_prompt("surfboard, pu foam and polyester resin").noun
+        == parse_prompt("surfboard pu foam and polyester resin").noun
+    )

@@ -64,8 +64,7 @@ FORMS = frozenset(
 #: an ionic or covalent solid - a dielectric - never the metal it is made of ("chromium oxide", "zinc oxide").
 COMPOUND = re.compile(
     r"[a-z]*(oxide|nitride|carbide|sulfide|sulphide|chloride|fluoride|bromide|iodide|sulfate|sulphate|carbonate"
-    + r"|silicate|phosphate|nitrate|hydroxide|boride|chromate|permanganate|acetate|cyanide|hydride|selenide"
-    + r"|telluride|arsenide|titanate|tungstate|molybdate|aluminate|oxalate|borate|chlorate|sulfite|nitrite)"
+    + r"|silicate|phosphate|nitrate|hydroxide|boride)"
 )
 
 _ARTICLES = frozenset("a an the some any this that these those my our your their its one".split())

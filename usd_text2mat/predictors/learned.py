@@ -104,6 +104,10 @@ def rule_values(reference: MaterialParams) -> F32:
     return np.array([float(getattr(reference, f)) for f in LEARNED_FIELDS], np.float32)
 
 
+#: The most roughness a clear liquid's surface takes (a liquid at rest is smooth: see-through).
+LIQUID_ROUGHNESS = 0.05
+
+
 def keep_identity(latent: F32, reference: MaterialParams | None, substance: bool = False) -> F32:
     """The learned values with the reference's metalness where the model would flip a named material between
     metal and dielectric ("14k gold", "scratched steel"): the model refines values within a material's kind, the
@@ -259,6 +263,8 @@ class LearnedPredictor(KnowledgePredictor):
                 t = max(t, 1.0)
             ior = sum(w * float(h.metadata["ior"]) for h, w in zip(iors[i], wi, strict=True))
             values: dict[str, Any] = {f: float(v) for f, v in zip(LEARNED_FIELDS, guarded, strict=True)}
+            if liquid:  # and its surface is smooth: a liquid at rest is see-through, never frosted
+                values["specular_roughness"] = min(values["specular_roughness"], LIQUID_ROUGHNESS)
             values.update(base_color=color, transmission_weight=t, specular_ior=ior)
             top = self.entries[int(mats[i][0].metadata["entry"])]
             lobes = top.params.lobes()

@@ -10,6 +10,7 @@ import unicodedata
 from ..core.explain import WordReading
 from ..materials import knowledge
 from ..materials.finishes import FinishLookup
+from ..materials.substances import non_metal_substances
 from ..materials.translations import translations
 
 __all__ = ["named_in", "prompt_words", "tokens"]
@@ -28,33 +29,47 @@ def tokens(prompt: str) -> list[str]:
 def prompt_words(
     prompt: str, vocab: frozenset[str], finish_lookup: FinishLookup, reading: list[WordReading]
 ) -> list[str]:
-    """The prompt's words as the parser reads them: coats after a comma as finishes, numbers glued to a name
+    """The prompt's words as the parser reads them: coats after a comma as finishes, a catalogue's qualifiers
+    after a comma before the name they qualify, numbers glued to a name
     apart, words of other languages in English, hyphenated names apart, and what follows "with" left out when
     it is a part."""
-    raw = _digits_apart(_coats_after_comma(prompt, vocab, finish_lookup, reading), vocab)
+    parts = _coats_after_comma([tokens(p) for p in prompt.split(",")], vocab, finish_lookup, reading)
+    raw = _digits_apart(_qualifiers_first(parts, vocab, reading), vocab)
     raw = _hyphens_apart(_translated(raw, vocab, reading), vocab, finish_lookup)
     return _before_with(raw, vocab, reading)
 
 
 def _coats_after_comma(
-    prompt: str, vocab: frozenset[str], finish_lookup: FinishLookup, reading: list[WordReading]
-) -> list[str]:
-    """The prompt's words, a coat named after a comma that follows a material read as that material's finish
-    ("birch plywood, clear lacquer" -> "birch plywood lacquered"; "steel, paint": painted steel): a coating
-    noun whose participle is a finish word (lacquer, varnish, glaze, paint, enamel, patina), the segment's colour
-    and finish words kept but "clear", which a coat already is ("bronze statue, brown patina")."""
-    parts = [tokens(p) for p in prompt.split(",")]
-    out = parts[0]
+    parts: list[list[str]], vocab: frozenset[str], finish_lookup: FinishLookup, reading: list[WordReading]
+) -> list[list[str]]:
+    """The comma-separated parts of a prompt, a coat named after a comma that follows a material read as that
+    material's finish ("birch plywood, clear lacquer" -> "birch plywood" + "lacquered"; "steel, paint": painted
+    steel): a coating noun whose participle is a finish word (lacquer, varnish, glaze, paint, enamel, patina), the
+    part's colour and finish words kept but "clear", which a coat already is ("bronze statue, brown patina")."""
+    out = parts[:1]
     for seg in parts[1:]:
         coat = _coat_finish(seg[-1], finish_lookup) if seg else None
-        if coat is None or not named_in(out, vocab):
-            out += seg
+        if coat is None or not named_in([t for p in out for t in p], vocab):
+            out.append(seg)
             continue
         clear = finish_lookup("clear")
         kept = [t for t in seg[:-1] if t in knowledge.colors() or finish_lookup(t) not in (None, clear)]
         reading.append(WordReading(" ".join(seg), "finish", f"a coat over the material named before the comma: {coat}"))
-        out += [*kept, coat]
+        out.append([*kept, coat])
     return out
+
+
+def _qualifiers_first(parts: list[list[str]], vocab: frozenset[str], reading: list[WordReading]) -> list[str]:
+    """The prompt's words, the parts after its first comma before the first when the first names a material (or
+    a substance WordNet files as no metal) and they name none: a catalogue writes the name, then what qualifies
+    it ("acetone, hplc grade" is hplc-grade acetone, "glycerol, anhydrous" anhydrous glycerol) - the name, not the
+    last qualifier, heads the phrase."""
+    rest = [t for p in parts[1:] for t in p]
+    first = parts[0]
+    if not rest or named_in(rest, vocab) or not (named_in(first, vocab) or set(first) & non_metal_substances()):
+        return [t for p in parts for t in p]
+    reading.append(WordReading(" ".join(rest), "modifier", "after a comma: qualifies the name before it"))
+    return [*rest, *first]
 
 
 def _coat_finish(noun: str, finish_lookup: FinishLookup) -> str | None:

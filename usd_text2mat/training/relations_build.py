@@ -181,12 +181,17 @@ SUBSTANCE_LEXNAMES = frozenset({13, 27})
 METALLIC_DEFINITION = re.compile(r"\b(metals?|metallic|iron|steel|alloy|element)\b")
 
 
+#: A definition that says the element is no metal ("nitrogen: a common nonmetallic element").
+NONMETALLIC_DEFINITION = re.compile(r"\bnon-?metallic\b")
+
+
 def substance_rows(folder: Path, names: set[str]) -> list[list[str]]:
     """Rows (word, lexicographer file, synset, state) of the one-word WordNet noun lemmas whose first sense is a
     substance or a food not filed under a metal (:data:`METAL_ROOTS`, through any hypernym) nor defined as one
-    (:data:`METALLIC_DEFINITION`), and no lexicon name: what the learned model must not make a metal when it
-    meets the word unknown (a prompt's unknown head noun is one word). ``state`` is "clear liquid" for one filed
-    under WordNet's liquids (:data:`LIQUID_ROOTS`) whose definition names nothing that clouds it
+    (:data:`METALLIC_DEFINITION`, unless it says nonmetallic), and no lexicon name: what the learned model must
+    not make a metal when it meets the word unknown (a prompt's unknown head noun is one word). ``state`` is
+    "clear liquid" for one filed under WordNet's liquids (:data:`LIQUID_ROOTS`) or defined as a liquid or a
+    solution (:data:`LIQUID_DEFINITION`) whose definition names nothing that clouds it
     (:data:`CLOUDED_DEFINITION`: "milk", "dark", "thick"), else ""."""
     syn, first, _ = read_wordnet(folder)
     defs = definitions(folder)
@@ -206,12 +211,18 @@ def substance_rows(folder: Path, names: set[str]) -> list[list[str]]:
     for lemma, off in sorted(first.items()):
         word = clean(lemma)
         if syn[off][0] in SUBSTANCE_LEXNAMES and word not in names and re.fullmatch(r"[a-z]+", word):
-            if not under(off, METAL_ROOTS) and not METALLIC_DEFINITION.search(defs[off]):
-                clear = under(off, LIQUID_ROOTS) and not CLOUDED_DEFINITION.search(defs[off])
+            metallic = METALLIC_DEFINITION.search(defs[off]) and not NONMETALLIC_DEFINITION.search(defs[off])
+            if not under(off, METAL_ROOTS) and not metallic:
+                liquid = under(off, LIQUID_ROOTS) or LIQUID_DEFINITION.search(defs[off]) is not None
+                clear = liquid and not CLOUDED_DEFINITION.search(defs[off])
                 rows.append([word, str(syn[off][0]), off, "clear liquid" if clear else ""])
     return rows
 
 
+#: Words in a substance's definition that make it a liquid WordNet files elsewhere ("toluene: a colorless
+#: flammable liquid", "saline: an isotonic solution of sodium chloride", "liquid nitrogen: nitrogen in a liquid
+#: state").
+LIQUID_DEFINITION = re.compile(r"\b(liquid|solution)\b")
 #: WordNet 3.1's liquid synsets (noun.substance): "fluid matter having no fixed shape but a fixed volume", "a
 #: substance that is liquid at room temperature and pressure" - water, spirits, solvents, brews.
 LIQUID_ROOTS = frozenset({"14964238", "14964524"})
