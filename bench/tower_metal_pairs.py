@@ -19,10 +19,6 @@ import numpy as np
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-import torch  # noqa: E402
-
-from usd_text2mat.core.params import MaterialParams  # noqa: E402
-from usd_text2mat.render.ball import params_tensor  # noqa: E402
 from usd_text2mat.text.encode import default_encoder  # noqa: E402
 from usd_text2mat.training import tower as tw  # noqa: E402
 
@@ -40,16 +36,7 @@ PAIRS = (
 
 def right_pairs(tower: tw.MaterialTower) -> list[tuple[str, bool, np.ndarray]]:
     """(metal word, right?, 2x2 similarities: renders [metal, dielectric] x words [metal, dielectric]) per pair."""
-    enc = default_encoder()
-    out = []
-    for metal_word, other, colour in PAIRS:
-        looks = [MaterialParams(base_metalness=m, specular_roughness=0.2, base_color=colour) for m in (1.0, 0.0)]
-        with torch.no_grad():
-            e = tower.image(tw.render_tower(params_tensor(looks), 32)).numpy()
-            z = tower.text(torch.from_numpy(np.asarray(enc.encode([metal_word, other])))).numpy()
-        s = e @ z.T
-        out.append((metal_word, bool(s[0, 0] > s[0, 1] and s[1, 1] > s[1, 0]), s))
-    return out
+    return tw.metal_pair_similarities(tower, default_encoder(), PAIRS)
 
 
 def main() -> int:

@@ -5,7 +5,6 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-import numpy as np
 import pytest
 
 from usd_text2mat.core.errors import InputError
@@ -108,19 +107,8 @@ def test_studio_renders_separate_metal_from_dielectric_of_one_colour(encoder) ->
     """A metal render is nearer its metal's name and a same-coloured dielectric render nearer its own words, in
     at least 4 of 6 pairs (chance: 1 in 4 per pair); one pair alone flips between retrains on near-identical
     data (the copper pair did)."""
-    from usd_text2mat.core.params import MaterialParams
-    from usd_text2mat.render.ball import params_tensor
-
-    t = tw.load_tower()
-    right = []
-    for metal_word, other, colour in METAL_OR_DIELECTRIC:
-        looks = [MaterialParams(base_metalness=m, specular_roughness=0.2, base_color=colour) for m in (1.0, 0.0)]
-        with torch.no_grad():
-            e = t.image(tw.render_tower(params_tensor(looks), 32)).numpy()
-            z = t.text(torch.from_numpy(np.asarray(encoder.encode([metal_word, other])))).numpy()
-        s = e @ z.T
-        right.append(bool(s[0, 0] > s[0, 1] and s[1, 1] > s[1, 0]))
-    assert sum(right) >= 4, dict(zip([p[0] for p in METAL_OR_DIELECTRIC], right, strict=True))
+    right = {w: ok for w, ok, _ in tw.metal_pair_similarities(tw.load_tower(), encoder, METAL_OR_DIELECTRIC)}
+    assert sum(right.values()) >= 4, right
 
 
 def test_cli_trains_and_scores_a_tower(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:

@@ -34,7 +34,6 @@ from typing import TYPE_CHECKING, Any
 
 from ..core.cache import BoundedDict
 from ..core.errors import InputError, InputNotFoundError, OutputError, Text2MatError
-from ..core.params import MaterialPrediction
 from ..core.version import __version__
 from ..predictors.candidates import candidate_prompts
 from ..predictors.prompt import MAX_PROMPT_CHARS
@@ -199,7 +198,7 @@ class _Service:
             preds = await self.work.predict(req.prompts, req.predictor, self.cfg.timeout_s)
             for k, p in zip(keys, preds, strict=True):
                 self.answered[k] = p
-        rows = [_prediction(p, req.explain) for p in preds]
+        rows = [p.to_json_dict(explain=req.explain) for p in preds]
         if req.candidates > 1:
             await self._add_candidates(rows, req)
         # the same request always gets the same answer (one predictor, loaded once): the front door may keep it
@@ -220,7 +219,7 @@ class _Service:
         preds = await self.work.predict(flat, req.predictor, self.cfg.timeout_s) if flat else []
         it = iter(preds)
         for row, cs in zip(rows, others, strict=True):
-            row["candidates"] = [_prediction(next(it), False) for _ in cs]
+            row["candidates"] = [next(it).to_json_dict() for _ in cs]
 
     async def looks(self, req: LooksRequest) -> Any:
         """A looks layer (``.usda`` text) with one Material per prompt, as ``usd-text2mat material``."""
@@ -258,14 +257,6 @@ def _answer(body: dict[str, Any], headers: dict[str, str] | None = None) -> Any:
     from starlette.responses import JSONResponse
 
     return JSONResponse(dict(body), headers=headers)
-
-
-def _prediction(p: MaterialPrediction, explain: bool) -> dict[str, Any]:
-    """One prediction's answer; with ``explain`` its typed explanation as JSON."""
-    row = p.to_json_dict()
-    if explain:
-        row["explain"] = p.explain.to_json_dict() if p.explain else None
-    return row
 
 
 def _looks_job(req: LooksRequest, name: str | None) -> dict[str, Any]:

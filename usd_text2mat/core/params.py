@@ -273,9 +273,18 @@ class MaterialPrediction:
     source: str
     explain: Explain | None = field(default=None, compare=False)
 
-    def to_json_dict(self) -> dict[str, Any]:
-        """The documented JSON form: ``{"prompt", "name", "params", "source"}``."""
-        return {"prompt": self.prompt, "name": self.name, "params": self.params.to_dict(), "source": self.source}
+    def to_json_dict(self, explain: bool = False) -> dict[str, Any]:
+        """The documented JSON form: ``{"prompt", "name", "params", "source"}``, with ``explain`` also
+        ``"explain"`` (the typed explanation's JSON, or None) - what ``predict --json`` and ``/v1/predict`` give."""
+        d: dict[str, Any] = {
+            "prompt": self.prompt,
+            "name": self.name,
+            "params": self.params.to_dict(),
+            "source": self.source,
+        }
+        if explain:
+            d["explain"] = self.explain.to_json_dict() if self.explain else None
+        return d
 
     def to_json(self) -> str:
         return json.dumps(self.to_json_dict(), sort_keys=True)

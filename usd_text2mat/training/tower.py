@@ -37,7 +37,7 @@ from tqdm import tqdm
 
 from ..core.errors import InputError
 from ..core.files import atomic_write_bytes
-from ..core.params import KIND_THRESHOLD
+from ..core.params import KIND_THRESHOLD, MaterialParams
 from ..core.resources import MODELS_DIR
 from ..core.version import __version__
 from ..materials import knowledge
@@ -51,6 +51,7 @@ from .provenance import code_hash
 
 __all__ = [
     "MaterialTower",
+    "metal_pair_similarities",
     "TowerConfig",
     "TowerScores",
     "TowerSplit",
@@ -396,3 +397,21 @@ def score_tower(
         auc(list(x_held_b @ metal_w), [p.base_metalness > KIND_THRESHOLD for p in held]),
         spearman(list(x_held_b @ rough_w), [p.specular_roughness for p in held]),
     )
+
+
+def metal_pair_similarities(
+    tower: MaterialTower, encoder: TextEncoder, pairs: tuple[tuple[str, str, tuple[float, float, float]], ...]
+) -> list[tuple[str, bool, np.ndarray]]:
+    """How well the tower tells a metal from a dielectric of one colour, per (metal word, dielectric words,
+    linear colour) pair: (metal word, right?, 2x2 cosine similarities - renders [metal, dielectric] x words
+    [metal, dielectric]); a pair is right when each render is nearer its own words. The tower test and
+    ``bench/tower_metal_pairs.py`` ask it of different pairs."""
+    out = []
+    for metal_word, other, colour in pairs:
+        looks = [MaterialParams(base_metalness=m, specular_roughness=0.2, base_color=colour) for m in (1.0, 0.0)]
+        with torch.no_grad():
+            e = tower.image(render_tower(params_tensor(looks), 32)).numpy()
+            z = tower.text(torch.from_numpy(np.asarray(encoder.encode([metal_word, other])))).numpy()
+        s_ = e @ z.T
+        out.append((metal_word, bool(s_[0, 0] > s_[0, 1] and s_[1, 1] > s_[1, 0]), s_))
+    return out

@@ -13,13 +13,7 @@ def cmd_predict(args: argparse.Namespace) -> int:
 
     preds = predict(args.prompts, predictor=args.predictor, chroma_url=args.chroma_url)
     if args.json:
-        out = []
-        for p in preds:
-            d = p.to_json_dict()
-            if args.explain:
-                d["explain"] = p.explain.to_json_dict() if p.explain else None
-            out.append(d)
-        emit_json(out)
+        emit_json([p.to_json_dict(explain=args.explain) for p in preds])
     else:
         print(params_table(preds))
         if args.explain:
