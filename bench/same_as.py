@@ -30,7 +30,6 @@ import tempfile
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
-REV_LABEL = "there"
 
 PROLOGUE = """
 import hashlib, importlib, json, random, sys
@@ -142,7 +141,7 @@ def main(argv: list[str]) -> int:
             if not same:
                 pairs = [(a, b) for a, b in zip(mine.splitlines(), theirs.splitlines(), strict=False) if a != b]
                 print(f"  {len(pairs)} lines differ; the first: here {pairs[0][0][:300]!r}" if pairs else mine[:300])
-                print(f"  {REV_LABEL}: {pairs[0][1][:300]!r}" if pairs else "")
+                print(f"  there: {pairs[0][1][:300]!r}" if pairs else "")
     return 1 if differ else 0
 
 

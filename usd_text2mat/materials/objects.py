@@ -14,11 +14,11 @@ prompt parser reads an object with a material as that material and one without a
 from __future__ import annotations
 
 import csv
-from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
 from functools import cache
 
 from . import knowledge
+from .row_table import RowTable
 
 __all__ = ["NEUTRAL", "ObjectMaterial", "ObjectTable", "object_materials"]
 
@@ -49,23 +49,18 @@ class ObjectMaterial:
         return f"an object with no material word: usually {self.material}{colour}{clear} ({self.source})"
 
 
-class ObjectTable(Mapping[str, ObjectMaterial]):
+class ObjectTable(RowTable[ObjectMaterial]):
     """``objects.tsv`` by object name; a row is parsed when it is looked up (a prompt looks up a few of ~14,000)."""
 
     def __init__(self, lines: list[str]) -> None:
-        self._rows = {ln.split("\t", 1)[0]: ln for ln in lines}
+        super().__init__(lines, _object_row)
 
-    def __getitem__(self, name: str) -> ObjectMaterial:
-        obj, material, color, look, source = next(csv.reader([self._rows[name]], delimiter="\t"))
-        if source.startswith("artifact "):
-            source = f"WordNet 3.1 artifact noun, synset {source.removeprefix('artifact ')}"
-        return ObjectMaterial(obj, material, color or None, source, look == "transparent")
 
-    def __iter__(self) -> Iterator[str]:
-        return iter(self._rows)
-
-    def __len__(self) -> int:
-        return len(self._rows)
+def _object_row(line: str) -> ObjectMaterial:
+    obj, material, color, look, source = next(csv.reader([line], delimiter="\t"))
+    if source.startswith("artifact "):
+        source = f"WordNet 3.1 artifact noun, synset {source.removeprefix('artifact ')}"
+    return ObjectMaterial(obj, material, color or None, source, look == "transparent")
 
 
 @cache

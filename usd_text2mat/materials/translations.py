@@ -8,11 +8,11 @@ English reads as it did. The prompt parser reads each listed word as its English
 
 from __future__ import annotations
 
-from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
 from functools import cache
 
 from . import knowledge
+from .row_table import RowTable
 
 __all__ = ["Translation", "TranslationTable", "translations"]
 
@@ -33,22 +33,12 @@ class Translation:
         return "FreeDict " + ", ".join(self.dictionaries.split())
 
 
-class TranslationTable(Mapping[str, Translation]):
+class TranslationTable(RowTable[Translation]):
     """``translations.tsv`` by word; a row is parsed when it is looked up."""
 
     def __init__(self, lines: list[str]) -> None:
-        self._rows = {ln.split("\t", 1)[0]: ln for ln in lines}
-        self.longest = max((k.count(" ") + 1 for k in self._rows), default=0)
-
-    def __getitem__(self, word: str) -> Translation:
-        w, english, role, source = self._rows[word].split("\t")
-        return Translation(w, english, role, source)
-
-    def __iter__(self) -> Iterator[str]:
-        return iter(self._rows)
-
-    def __len__(self) -> int:
-        return len(self._rows)
+        super().__init__(lines, lambda line: Translation(*line.split("\t")))
+        self.longest = max((k.count(" ") + 1 for k in self), default=0)
 
 
 @cache

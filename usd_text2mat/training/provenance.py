@@ -30,6 +30,7 @@ TRAINING_CODE = (
     "materials/lexicon.py",
     "materials/objects.py",
     "materials/translations.py",
+    "materials/row_table.py",
     "text/inflection.py",
     "training/tower.py",
 )
